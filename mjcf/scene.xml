@@ -1,0 +1,30 @@
+<mujoco model="mtc_leg scene">
+  <include file="mtc_leg.xml"/>
+
+  <statistic center="-0.1 0 0.22" extent="0.6"/>
+
+  <visual>
+    <headlight diffuse="0.6 0.6 0.6" ambient="0.3 0.3 0.3" specular="0 0 0"/>
+    <rgba haze="0.15 0.25 0.35 1"/>
+    <global azimuth="90" elevation="-10" offwidth="1920" offheight="1080"/>
+  </visual>
+
+  <asset>
+    <texture name="skybox" type="skybox" builtin="gradient" rgb1="0.3 0.5 0.7" rgb2="0 0 0"
+             width="512" height="3072"/>
+    <texture name="groundplane" type="2d" builtin="checker" mark="edge" rgb1="0.2 0.3 0.4"
+             rgb2="0.1 0.2 0.3" markrgb="0.8 0.8 0.8" width="300" height="300"/>
+    <material name="groundplane" texture="groundplane" texuniform="true" texrepeat="5 5"
+              reflectance="0.2"/>
+  </asset>
+
+  <worldbody>
+    <light name="key_light" pos="0.3 -1 1.5" dir="-0.2 1 -1" directional="true"/>
+    <light name="fill_light" pos="-0.5 -1 0.8" dir="0.5 1 -0.5" diffuse="0.3 0.3 0.3"/>
+    <geom name="floor" size="0 0 0.05" pos="0 0 -0.026" type="plane" material="groundplane"
+          contype="0" conaffinity="0"/>
+    <!-- Side view of the whole limb, and a close-up of ankle, heel and tendon. -->
+    <camera name="side" pos="-0.1 -1.25 0.3" xyaxes="1 0 0 0 0.2 1" fovy="45"/>
+    <camera name="ankle_closeup" pos="-0.17 -0.42 0.1" xyaxes="1 0 0 0 0.25 1" fovy="45"/>
+  </worldbody>
+</mujoco>

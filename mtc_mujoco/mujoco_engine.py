@@ -1,0 +1,197 @@
+"""Run the MuJoCo model under Eq. 1 and measure it with MuJoCo's own sensors.
+
+Every output comes from MuJoCo: tendon length and velocity sensors (the force through the
+compiled model's own polynomial spring law), the force plate's force/torque sensors, joint
+sensors for body height and foot angle, and site positions for the loop closure.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+from mujoco import rollout
+
+from mtc_mujoco.controller import control_sequence
+from mtc_mujoco.mujoco_model import DEFAULT_TIMESTEP_S, build_model
+from mtc_mujoco.parameters import Parameters
+from mtc_mujoco.tendon_law import tendon_law
+
+STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
+CHUNK_S = 0.01  # the free scenario is rolled out in chunks of this length to stop at take-off
+# The loop closure is a soft constraint; above this the "rigid" tibia-plate joint has come apart.
+MAX_CONSTRAINT_VIOLATION_M = 1e-4
+
+
+class SimulationDiverged(RuntimeError):
+    """The run went unstable; the message says what to change."""
+
+
+@dataclass
+class Takeoff:
+    time_s: float
+    reason: str  # "toe_reaction_zero", "plantarflexion_limit" or "none"
+
+
+def stability_limit_s(params: Parameters, model: mujoco.MjModel) -> float:
+    """Largest step refused above: 1.8 / omega_max, 10 % inside the explicit limit 2 / omega.
+
+    MuJoCo's integrators treat spring stiffness explicitly, so the stiffest mode, the junction
+    bead (mass m_j) between the tendon (stiffness g'(x) at the largest force) and the muscle
+    spring, bounds the step: omega_max = sqrt((g'(x_max) + k_m) / m_j). For the defaults
+    2 / omega_max = 0.996 ms, and a 1 ms step does diverge.
+    """
+    law = tendon_law(params)
+    force_max = params.force_offset_N + params.force_amplitude_N
+    stiffness = float(law.stiffness(law.elongation(force_max))) + params.muscle_stiffness_N_per_m
+    junction_mass = model.body_mass[model.body("junction").id]
+    return 1.8 / math.sqrt(stiffness / junction_mass)
+
+
+def _sensor(model: mujoco.MjModel, sensordata: np.ndarray, name: str) -> np.ndarray:
+    sensor = model.sensor(name)
+    return sensordata[:, sensor.adr[0] : sensor.adr[0] + sensor.dim[0]]
+
+
+def _tendon_force(model: mujoco.MjModel, length: np.ndarray) -> np.ndarray:
+    """The achilles tendon's passive force from MuJoCo's own polynomial law and dead band."""
+    tid = model.tendon("achilles").id
+    slack = model.tendon_lengthspring[tid, 1]
+    a = model.tendon_stiffness[tid]
+    b, c = model.tendon_stiffnesspoly[tid]
+    x = np.maximum(length - slack, 0.0)
+    return a * x + b * x**2 + c * x**3
+
+
+def _check_run(model, data, times, sensordata):
+    clock = _sensor(model, sensordata, "clock")[:, 0]
+    bad = data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number
+    if bad or not np.all(np.isfinite(sensordata)) or not np.allclose(clock, times, atol=1e-9):
+        raise SimulationDiverged(
+            f"MuJoCo diverged (timestep {model.opt.timestep:g} s); use a smaller --timestep"
+        )
+
+
+def _rollout(params, model, data, state, times):
+    controls = control_sequence(params, times)
+    states, sensordata = rollout.rollout(model, data, state[None], controls[None])
+    return states[0], sensordata[0]
+
+
+def _takeoff_index(params, model, sensordata) -> tuple[int | None, str]:
+    reaction = _sensor(model, sensordata, "toe_force")[:, 2]
+    angle = _sensor(model, sensordata, "foot_angle")[:, 0]
+    lifted = np.flatnonzero(reaction <= 0.0)
+    limit = np.flatnonzero(angle >= params.plantarflexion_limit_rad)
+    first = [
+        (int(idx[0]), why)
+        for idx, why in ((lifted, "toe_reaction_zero"), (limit, "plantarflexion_limit"))
+        if idx.size
+    ]
+    return min(first) if first else (None, "none")
+
+
+def simulate_mujoco(
+    params: Parameters,
+    scenario: str = "paper",
+    duration_s: float | None = None,
+    timestep_s: float | None = None,
+) -> tuple[dict[str, np.ndarray], dict]:
+    """Time series (schema columns plus extras) and engine-specific summary entries."""
+    duration_s = duration_s or params.half_period_s
+    model = build_model(scenario, params=params, timestep_s=timestep_s or DEFAULT_TIMESTEP_S)
+    limit = stability_limit_s(params, model)
+    if timestep_s is None:  # the default, unless these parameters need a finer one
+        timestep_s = min(DEFAULT_TIMESTEP_S, limit)
+        model.opt.timestep = timestep_s
+    if timestep_s > limit:
+        raise ValueError(
+            f"--timestep {timestep_s:g} s is above the stability bound {limit:.3g} s for this "
+            "tendon stiffness and junction mass; use a smaller --timestep"
+        )
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key("start").id)
+    state = np.empty(mujoco.mj_stateSize(model, STATE_SPEC))
+    mujoco.mj_getState(model, data, state, STATE_SPEC)
+
+    nstep = max(1, int(round(duration_s / timestep_s)))
+    times = np.arange(nstep + 1) * timestep_s
+    takeoff = Takeoff(float("nan"), "none")
+    if scenario == "paper":
+        _, sensordata = _rollout(params, model, data, state, times)
+        _check_run(model, data, times, sensordata)
+    else:
+        sensordata, takeoff = _rollout_to_takeoff(params, model, data, state, times)
+
+    ts = _measurements(params, model, sensordata)
+    extras = {
+        "integrator": mujoco.mjtIntegrator(model.opt.integrator).name.removeprefix("mjINT_"),
+        "constraint_violation_max_mm": float(np.max(ts["constraint_violation_m"]) * 1e3),
+        "stability_limit_timestep_s": limit,
+    }
+    if scenario == "free":
+        extras.update(_takeoff_summary(params, ts, takeoff))
+    if extras["constraint_violation_max_mm"] > MAX_CONSTRAINT_VIOLATION_M * 1e3:
+        raise SimulationDiverged(
+            f"the tibia-plate loop closure opened by {extras['constraint_violation_max_mm']:.3f} "
+            f"mm (limit {MAX_CONSTRAINT_VIOLATION_M * 1e3:g} mm); use a smaller --timestep"
+        )
+    return ts, extras
+
+
+def _rollout_to_takeoff(params, model, data, state, times):
+    chunk = max(1, int(round(CHUNK_S / model.opt.timestep)))
+    pieces = []
+    for start in range(0, len(times), chunk):
+        span = times[start : start + chunk]
+        states, sensordata = _rollout(params, model, data, state, span)
+        _check_run(model, data, span, sensordata)
+        index, reason = _takeoff_index(params, model, sensordata)
+        if index is not None:
+            pieces.append(sensordata[: index + 1])
+            return np.concatenate(pieces), Takeoff(float(span[index]), reason)
+        pieces.append(sensordata)
+        state = states[-1]
+    return np.concatenate(pieces), Takeoff(float("nan"), "none")
+
+
+def _measurements(params, model, sensordata) -> dict[str, np.ndarray]:
+    length = _sensor(model, sensordata, "achilles_length")[:, 0]
+    velocity = _sensor(model, sensordata, "achilles_velocity")[:, 0]
+    force = _tendon_force(model, length)
+    slack = model.tendon_lengthspring[model.tendon("achilles").id, 1]
+    gap = _sensor(model, sensordata, "ankle_tibia_pos") - _sensor(
+        model, sensordata, "ankle_foot_pos"
+    )
+    return {
+        "time_s": _sensor(model, sensordata, "clock")[:, 0].copy(),
+        "muscle_force_N": _sensor(model, sensordata, "contractile_force")[:, 0].copy(),
+        "tendon_force_N": force,
+        "tendon_elongation_m": length - slack,
+        "tendon_velocity_m_per_s": velocity.copy(),
+        "tendon_power_W": force * velocity,
+        # The force plate is the sensor's body: positive z is the ground pushing the toe up.
+        "toe_reaction_force_N": _sensor(model, sensordata, "toe_force")[:, 2].copy(),
+        # The torque sensor reports what the ground must supply; the moment the forces on the
+        # plate exert about the toe (plantar-flexing positive, +y) is its negative.
+        "toe_moment_Nm": -_sensor(model, sensordata, "toe_torque")[:, 1],
+        "body_height_m": _sensor(model, sensordata, "body_height")[:, 0].copy(),
+        "foot_angle_rad": _sensor(model, sensordata, "foot_angle")[:, 0].copy(),
+        "body_velocity_m_per_s": _sensor(model, sensordata, "body_velocity")[:, 0].copy(),
+        "constraint_violation_m": np.linalg.norm(gap, axis=1),
+    }
+
+
+def _takeoff_summary(params, ts, takeoff: Takeoff) -> dict:
+    velocity = float(ts["body_velocity_m_per_s"][-1])
+    rise = max(velocity, 0.0) ** 2 / (2.0 * params.gravity_m_per_s2)
+    return {
+        "takeoff_time_s": takeoff.time_s if takeoff.reason != "none" else None,
+        "takeoff_reason": takeoff.reason,
+        "takeoff_velocity_m_per_s": velocity if takeoff.reason != "none" else None,
+        # Ballistic rise of the body after take-off, v^2 / (2 g).
+        "jump_height_m": rise if takeoff.reason != "none" else None,
+        "takeoff_body_height_m": float(ts["body_height_m"][-1]),
+    }

@@ -1,0 +1,112 @@
+"""The MuJoCo realisation: the MJCF in mjcf/ with mtc_mujoco.Parameters applied through MjSpec.
+
+Scenarios:
+  paper  the toe hinge carries the force plate's inertia (Table 1, 1e8) as armature, so the lever is
+         held as in the paper's graph;
+  free   no such inertia: the plate turns about the toe and the body may rise.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from mtc_mujoco.parameters import Parameters
+
+MJCF_DIR = Path(__file__).resolve().parents[1] / "mjcf"
+MODEL_XML = MJCF_DIR / "mtc_leg.xml"
+SCENE_XML = MJCF_DIR / "scene.xml"
+SCENARIOS = ("paper", "free")
+# Default MuJoCo step and integrator, chosen by the timestep study in the README
+# (`mtc-mujoco timestep-study`): the largest step that keeps the MuJoCo-vs-bond-graph tolerances.
+DEFAULT_TIMESTEP_S = 8e-4
+BODY_MASS_ABOVE_KNEE_M = 0.08  # where the body's sphere is drawn above the knee
+
+
+def initial_tendon_velocity_m_per_s(params: Parameters) -> float:
+    """The consistent tendon rate at t = 0, dx/dt = F'(0) / (g'(x0) + k_m) (closed form)."""
+    from mtc_mujoco.tendon_law import tendon_law
+
+    stiffness = float(tendon_law(params).stiffness(params.initial_elongation_m))
+    return float(params.muscle_force_rate_N_per_s(0.0)) / (
+        stiffness + params.muscle_stiffness_N_per_m
+    )
+
+
+def build_spec(
+    params: Parameters,
+    scenario: str = "paper",
+    scene: bool = False,
+    timestep_s: float | None = None,
+) -> mujoco.MjSpec:
+    """Load the MJCF and write every parameter-dependent value into it."""
+    if scenario not in SCENARIOS:
+        raise ValueError(f"unknown scenario {scenario!r}; choose one of {', '.join(SCENARIOS)}")
+    spec = mujoco.MjSpec.from_file(str(SCENE_XML if scene else MODEL_XML))
+    l1, l2, shank = params.toe_to_ankle_m, params.toe_to_heel_m, params.shank_length_m
+    arm = l2 - l1
+
+    spec.option.gravity = [0.0, 0.0, -params.gravity_m_per_s2]
+    if timestep_s is not None:
+        spec.option.timestep = timestep_s
+    else:
+        spec.option.timestep = DEFAULT_TIMESTEP_S
+
+    # Foot plate from the heel (x = -l2) to the toe (x = 0).
+    plate = spec.geom("foot_plate")
+    plate.size = [l2 / 2.0, plate.size[1], plate.size[2]]
+    plate.pos = [-l2 / 2.0, 0.0, 0.0]
+    plate.mass = params.foot_mass_kg
+    spec.site("ankle").pos = [-l1, 0.0, 0.0]
+    spec.site("heel").pos = [-l2, 0.0, 0.0]
+    spec.joint("toe_hinge").armature = (
+        params.force_plate_inertia_kg_m2 if scenario == "paper" else 0.0
+    )
+
+    # Tibia at the ankle; the knee's muscle origin directly above the heel.
+    spec.body("tibia").pos = [-l1, 0.0, 0.0]
+    spec.geom("tibia_shaft").fromto = [0.0, 0.0, 0.02, 0.0, 0.0, shank]
+    spec.geom("knee_arm").fromto = [0.0, 0.0, shank, -arm, 0.0, shank]
+    body = spec.geom("body_mass")
+    body.pos = [0.0, 0.0, shank + BODY_MASS_ABOVE_KNEE_M]
+    body.mass = params.body_mass_kg
+    spec.site("knee").pos = [-arm, 0.0, shank]
+    spec.geom("ankle_slot_pin").mass = params.ankle_slot_mass_kg
+
+    # Junction on the muscle-tendon line, the tendon stretched to carry F(0).
+    x0 = params.initial_elongation_m
+    spec.body("junction").pos = [-l2, 0.0, params.tendon_slack_length_m + x0]
+    spec.geom("junction_bead").mass = params.junction_mass_kg
+
+    from mtc_mujoco.tendon_law import tendon_law
+
+    a, b, c = tendon_law(params).polynomial()
+    achilles = spec.tendon("achilles")
+    achilles.stiffness = [a, b, c]
+    achilles.springlength = [0.0, params.tendon_slack_length_m]  # dead band: slack below L0
+    muscle = spec.tendon("muscle")
+    muscle.stiffness = [params.muscle_stiffness_N_per_m, 0.0, 0.0]
+    rest = params.muscle_rest_length_m
+    muscle.springlength = [rest, rest]
+
+    key = spec.key("start")
+    qvel = np.zeros(5)
+    qvel[4] = initial_tendon_velocity_m_per_s(params)  # junction_z
+    key.qpos = np.zeros(5)
+    key.qvel = qvel
+    key.ctrl = [float(params.muscle_force_N(0.0))]
+    return spec
+
+
+def build_model(
+    scenario: str = "paper",
+    params: Parameters | None = None,
+    scene: bool = False,
+    timestep_s: float | None = None,
+    **overrides,
+) -> mujoco.MjModel:
+    """The compiled model for a scenario; keyword overrides are Parameters fields."""
+    params = (params or Parameters()).replace(**overrides)
+    return build_spec(params, scenario, scene=scene, timestep_s=timestep_s).compile()

@@ -1,0 +1,79 @@
+"""Which MuJoCo step to use: the largest that keeps the MuJoCo-vs-bond-graph tolerances.
+
+Every candidate step runs the paper scenario; its outputs are held against one fine bond-graph run
+(interpolated onto the MuJoCo grid; at 0.1 ms sampling the interpolation error is < 1e-7 of each
+peak) with the tolerances of `mtc_mujoco.compare`, plus the loop-closure limit.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from mtc_mujoco.compare import MUJOCO_TOLERANCES
+from mtc_mujoco.mujoco_engine import MAX_CONSTRAINT_VIOLATION_M, SimulationDiverged
+from mtc_mujoco.simulate import simulate
+
+STUDIED = ("tendon_force_N", "tendon_elongation_m", "tendon_velocity_m_per_s", "tendon_power_W")
+
+
+@dataclass
+class StudyRow:
+    timestep_s: float
+    deviations: dict  # column -> max |dev| / peak
+    violation_mm: float
+    wall_steps: int
+    error: str = ""
+
+    @property
+    def passed(self) -> bool:
+        if self.error:
+            return False
+        within = all(self.deviations[c] <= MUJOCO_TOLERANCES[c][0] for c in STUDIED)
+        return within and self.violation_mm <= MAX_CONSTRAINT_VIOLATION_M * 1e3
+
+
+def run_study(timesteps: list[float], **overrides) -> tuple[list[StudyRow], float | None]:
+    longest = max(timesteps)
+    reference = simulate("paper", "bondgraph", duration_s=None, timestep_s=1e-4, **overrides)
+    ref_t = reference.timeseries["time_s"]
+    if ref_t[-1] < reference.summary["duration_s"] + longest:
+        duration = reference.summary["duration_s"] + longest
+        reference = simulate(
+            "paper", "bondgraph", duration_s=duration, timestep_s=1e-4, **overrides
+        )
+        ref_t = reference.timeseries["time_s"]
+    rows = []
+    for dt in sorted(timesteps, reverse=True):
+        try:
+            run = simulate("paper", "mujoco", timestep_s=dt, **overrides)
+        except (SimulationDiverged, ValueError) as error:
+            rows.append(StudyRow(dt, {}, float("nan"), 0, str(error)))
+            continue
+        t = run.timeseries["time_s"]
+        devs = {}
+        for column in STUDIED:
+            ref = np.interp(t, ref_t, reference.timeseries[column])
+            devs[column] = float(np.max(np.abs(run.timeseries[column] - ref)) / np.max(np.abs(ref)))
+        rows.append(StudyRow(dt, devs, run.summary["constraint_violation_max_mm"], len(t) - 1))
+    passing = [r.timestep_s for r in rows if r.passed]
+    return rows, (max(passing) if passing else None)
+
+
+def format_study(rows: list[StudyRow], chosen: float | None) -> str:
+    head = f"{'dt [s]':>9} {'steps':>6} " + " ".join(f"{c.split('_')[1]:>11}" for c in STUDIED)
+    lines = [head + f" {'violation':>10}  result"]
+    for r in rows:
+        if r.error:
+            lines.append(f"{r.timestep_s:9.2e} {'-':>6}  refused or diverged: {r.error}")
+            continue
+        cells = " ".join(f"{r.deviations[c]:11.2e}" for c in STUDIED)
+        lines.append(
+            f"{r.timestep_s:9.2e} {r.wall_steps:6d} {cells} {r.violation_mm:8.4f}mm  "
+            f"{'ok' if r.passed else 'FAIL'}"
+        )
+    tol = ", ".join(f"{c.split('_')[1]} {MUJOCO_TOLERANCES[c][0]:g}" for c in STUDIED)
+    lines.append(f"tolerances (of peak): {tol}; violation {MAX_CONSTRAINT_VIOLATION_M * 1e3:g} mm")
+    lines.append(f"largest passing step: {chosen:g} s" if chosen else "no step passed")
+    return "\n".join(lines)
