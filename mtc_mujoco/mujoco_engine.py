@@ -98,8 +98,8 @@ def simulate_mujoco(
     scenario: str = "paper",
     duration_s: float | None = None,
     timestep_s: float | None = None,
-) -> tuple[dict[str, np.ndarray], dict]:
-    """Time series (schema columns plus extras) and engine-specific summary entries."""
+) -> tuple[dict[str, np.ndarray], dict, dict]:
+    """Time series, engine-specific summary entries, and arrays for rendering (qpos at t_k)."""
     duration_s = duration_s or params.half_period_s
     model = build_model(scenario, params=params, timestep_s=timestep_s or DEFAULT_TIMESTEP_S)
     limit = stability_limit_s(params, model)
@@ -120,10 +120,11 @@ def simulate_mujoco(
     times = np.arange(nstep + 1) * timestep_s
     takeoff = Takeoff(float("nan"), "none")
     if scenario == "paper":
-        _, sensordata = _rollout(params, model, data, state, times)
+        states, sensordata = _rollout(params, model, data, state, times)
         _check_run(model, data, times, sensordata)
+        qpos = _qpos_at_sensor_times(model, state, states)
     else:
-        sensordata, takeoff = _rollout_to_takeoff(params, model, data, state, times)
+        sensordata, qpos, takeoff = _rollout_to_takeoff(params, model, data, state, times)
 
     ts = _measurements(params, model, sensordata)
     extras = {
@@ -138,23 +139,33 @@ def simulate_mujoco(
             f"the tibia-plate loop closure opened by {extras['constraint_violation_max_mm']:.3f} "
             f"mm (limit {MAX_CONSTRAINT_VIOLATION_M * 1e3:g} mm); use a smaller --timestep"
         )
-    return ts, extras
+    return ts, extras, {"qpos": qpos}
+
+
+def _qpos_at_sensor_times(model, initial_state, states):
+    """Positions at t_k (sensors are computed before step k; states are stored after it)."""
+    full = np.concatenate([initial_state[None], states[:-1]])
+    return full[:, 1 : 1 + model.nq].copy()  # FULLPHYSICS state = [time, qpos, qvel, ...]
 
 
 def _rollout_to_takeoff(params, model, data, state, times):
     chunk = max(1, int(round(CHUNK_S / model.opt.timestep)))
-    pieces = []
+    pieces, positions = [], []
     for start in range(0, len(times), chunk):
         span = times[start : start + chunk]
         states, sensordata = _rollout(params, model, data, state, span)
         _check_run(model, data, span, sensordata)
+        qpos = _qpos_at_sensor_times(model, state, states)
         index, reason = _takeoff_index(params, model, sensordata)
         if index is not None:
             pieces.append(sensordata[: index + 1])
-            return np.concatenate(pieces), Takeoff(float(span[index]), reason)
+            positions.append(qpos[: index + 1])
+            takeoff = Takeoff(float(span[index]), reason)
+            return np.concatenate(pieces), np.concatenate(positions), takeoff
         pieces.append(sensordata)
+        positions.append(qpos)
         state = states[-1]
-    return np.concatenate(pieces), Takeoff(float("nan"), "none")
+    return np.concatenate(pieces), np.concatenate(positions), Takeoff(float("nan"), "none")
 
 
 def _measurements(params, model, sensordata) -> dict[str, np.ndarray]:

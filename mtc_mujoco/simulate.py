@@ -79,7 +79,8 @@ def simulate(
     if engine == "mujoco":
         from mtc_mujoco.mujoco_engine import simulate_mujoco
 
-        ts, engine_summary = simulate_mujoco(params, scenario, duration, timestep_s)
+        ts, engine_summary, arrays = simulate_mujoco(params, scenario, duration, timestep_s)
+        extras.update(arrays)
         step = float(ts["time_s"][1] - ts["time_s"][0])
     else:
         step = timestep_s or DEFAULT_SAMPLE_S
