@@ -7,6 +7,7 @@ sensors for body height and foot angle, and site positions for the loop closure.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -80,7 +81,7 @@ def _rollout(params, model, data, state, times):
     return states[0], sensordata[0]
 
 
-def _takeoff_index(params, model, sensordata) -> tuple[int | None, str]:
+def takeoff_index(params, model, sensordata) -> tuple[int | None, str]:
     reaction = _sensor(model, sensordata, "toe_force")[:, 2]
     angle = _sensor(model, sensordata, "foot_angle")[:, 0]
     lifted = np.flatnonzero(reaction <= 0.0)
@@ -93,6 +94,55 @@ def _takeoff_index(params, model, sensordata) -> tuple[int | None, str]:
     return min(first) if first else (None, "none")
 
 
+@dataclass
+class RunSetup:
+    """Everything a rollout needs: the compiled model, its start state, the sample times."""
+
+    params: Parameters
+    scenario: str
+    model: mujoco.MjModel
+    data: mujoco.MjData
+    state: np.ndarray  # FULLPHYSICS state at t = 0 (the keyframe `start`)
+    times: np.ndarray  # t_k at which the sensors are read (before step k)
+    stability_limit_s: float
+
+    @property
+    def controls(self) -> np.ndarray:
+        return control_sequence(self.params, self.times)
+
+
+@functools.lru_cache(maxsize=32)
+def _compiled(params: Parameters, scenario: str, timestep_s: float) -> mujoco.MjModel:
+    # Compiling from the spec is most of a short run's cost; a model is never mutated here.
+    return build_model(scenario, params=params, timestep_s=timestep_s)
+
+
+def prepare_run(
+    params: Parameters,
+    scenario: str = "paper",
+    duration_s: float | None = None,
+    timestep_s: float | None = None,
+) -> RunSetup:
+    """Compile (or reuse) the model, check the step against the stability bound, set the start."""
+    duration_s = duration_s or params.half_period_s
+    limit = stability_limit_s(params, _compiled(params, scenario, DEFAULT_TIMESTEP_S))
+    if timestep_s is None:  # the default, unless these parameters need a finer one
+        timestep_s = min(DEFAULT_TIMESTEP_S, limit)
+    if timestep_s > limit:
+        raise ValueError(
+            f"--timestep {timestep_s:g} s is above the stability bound {limit:.3g} s for this "
+            "tendon stiffness and junction mass; use a smaller --timestep"
+        )
+    model = _compiled(params, scenario, timestep_s)
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key("start").id)
+    state = np.empty(mujoco.mj_stateSize(model, STATE_SPEC))
+    mujoco.mj_getState(model, data, state, STATE_SPEC)
+    nstep = max(1, int(round(duration_s / timestep_s)))
+    times = np.arange(nstep + 1) * timestep_s
+    return RunSetup(params, scenario, model, data, state, times, limit)
+
+
 def simulate_mujoco(
     params: Parameters,
     scenario: str = "paper",
@@ -100,39 +150,28 @@ def simulate_mujoco(
     timestep_s: float | None = None,
 ) -> tuple[dict[str, np.ndarray], dict, dict]:
     """Time series, engine-specific summary entries, and arrays for rendering (qpos at t_k)."""
-    duration_s = duration_s or params.half_period_s
-    model = build_model(scenario, params=params, timestep_s=timestep_s or DEFAULT_TIMESTEP_S)
-    limit = stability_limit_s(params, model)
-    if timestep_s is None:  # the default, unless these parameters need a finer one
-        timestep_s = min(DEFAULT_TIMESTEP_S, limit)
-        model.opt.timestep = timestep_s
-    if timestep_s > limit:
-        raise ValueError(
-            f"--timestep {timestep_s:g} s is above the stability bound {limit:.3g} s for this "
-            "tendon stiffness and junction mass; use a smaller --timestep"
-        )
-    data = mujoco.MjData(model)
-    mujoco.mj_resetDataKeyframe(model, data, model.key("start").id)
-    state = np.empty(mujoco.mj_stateSize(model, STATE_SPEC))
-    mujoco.mj_getState(model, data, state, STATE_SPEC)
-
-    nstep = max(1, int(round(duration_s / timestep_s)))
-    times = np.arange(nstep + 1) * timestep_s
-    takeoff = Takeoff(float("nan"), "none")
+    setup = prepare_run(params, scenario, duration_s, timestep_s)
+    model, data, state, times = setup.model, setup.data, setup.state, setup.times
     if scenario == "paper":
         states, sensordata = _rollout(params, model, data, state, times)
         _check_run(model, data, times, sensordata)
         qpos = _qpos_at_sensor_times(model, state, states)
+        takeoff = Takeoff(float("nan"), "none")
     else:
         sensordata, qpos, takeoff = _rollout_to_takeoff(params, model, data, state, times)
+    return finish_run(setup, sensordata, qpos, takeoff)
 
-    ts = _measurements(params, model, sensordata)
+
+def finish_run(setup: RunSetup, sensordata, qpos, takeoff: Takeoff):
+    """Measurements, summary entries and the loop-closure check for a finished rollout."""
+    params, model = setup.params, setup.model
+    ts = measurements(model, sensordata)
     extras = {
         "integrator": mujoco.mjtIntegrator(model.opt.integrator).name.removeprefix("mjINT_"),
         "constraint_violation_max_mm": float(np.max(ts["constraint_violation_m"]) * 1e3),
-        "stability_limit_timestep_s": limit,
+        "stability_limit_timestep_s": setup.stability_limit_s,
     }
-    if scenario == "free":
+    if setup.scenario == "free":
         extras.update(_takeoff_summary(params, ts, takeoff))
     if extras["constraint_violation_max_mm"] > MAX_CONSTRAINT_VIOLATION_M * 1e3:
         raise SimulationDiverged(
@@ -156,7 +195,7 @@ def _rollout_to_takeoff(params, model, data, state, times):
         states, sensordata = _rollout(params, model, data, state, span)
         _check_run(model, data, span, sensordata)
         qpos = _qpos_at_sensor_times(model, state, states)
-        index, reason = _takeoff_index(params, model, sensordata)
+        index, reason = takeoff_index(params, model, sensordata)
         if index is not None:
             pieces.append(sensordata[: index + 1])
             positions.append(qpos[: index + 1])
@@ -168,7 +207,8 @@ def _rollout_to_takeoff(params, model, data, state, times):
     return np.concatenate(pieces), np.concatenate(positions), Takeoff(float("nan"), "none")
 
 
-def _measurements(params, model, sensordata) -> dict[str, np.ndarray]:
+def measurements(model, sensordata) -> dict[str, np.ndarray]:
+    """The schema's columns (plus extras) from a rollout's sensor data, one row per t_k."""
     length = _sensor(model, sensordata, "achilles_length")[:, 0]
     velocity = _sensor(model, sensordata, "achilles_velocity")[:, 0]
     force = _tendon_force(model, length)
