@@ -7,9 +7,11 @@ errors (bad option or parameter). Errors are one line; --debug shows the traceba
 from __future__ import annotations
 
 import argparse
+import importlib
 import sys
 from pathlib import Path
 
+from mtc_mujoco.output import check_output_dir
 from mtc_mujoco.parameters import parse_assignment
 from mtc_mujoco.simulate import ENGINES, PIVOTS, SCENARIOS
 
@@ -36,6 +38,11 @@ TABLE_KEYS = (
     ("takeoff_velocity_m_per_s", "take-off speed [m/s]", "{:.3f}"),
     ("jump_height_m", "jump height [m]", "{:.4f}"),
 )
+
+
+# Subcommands defined beside their own code: each module has add_parser(subparsers) and run(args).
+# None of them may import mujoco at import time (MUJOCO_GL is read at that import).
+EXTENSIONS: tuple[str, ...] = ()
 
 
 class UsageError(ValueError):
@@ -85,6 +92,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("simulate", help="run one engine, print its peaks, write its results")
     _add_run_options(p, engine_default="bondgraph")
     p.add_argument("--out", type=Path, default=None, help="folder for summary.json, timeseries.csv")
+    p.add_argument("--force", action="store_true", help="overwrite existing results in --out")
 
     p = sub.add_parser("compare", help="run the engines side by side; exit 1 on a deviation")
     _add_run_options(p, engine_default=None)
@@ -105,12 +113,18 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("reproduce", help="the main job: every engine and reading, with a table")
     p.add_argument("--out", type=Path, default=Path("renders"))
+    p.add_argument("--force", action="store_true", help="overwrite existing results in --out")
+    for module in EXTENSIONS:
+        importlib.import_module(module).add_parser(sub)
     return parser
 
 
 def cmd_simulate(args) -> int:
+    from mtc_mujoco.results import RESULT_FILES
     from mtc_mujoco.simulate import simulate
 
+    if args.out is not None:
+        check_output_dir(args.out, RESULT_FILES, args.force)
     result = simulate(
         args.scenario, args.engine, args.pivot, args.duration, args.timestep, **_overrides(args)
     )
@@ -183,7 +197,7 @@ def cmd_bench(args) -> int:
 def cmd_reproduce(args) -> int:
     from mtc_mujoco.reproduce import reproduce
 
-    return reproduce(args.out)
+    return reproduce(args.out, force=args.force)
 
 
 COMMANDS = {
@@ -199,16 +213,17 @@ COMMANDS = {
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    handler = COMMANDS.get(args.command) or args.handler
     try:
-        return COMMANDS[args.command](args)
+        return handler(args)
+    except KeyboardInterrupt:
+        print("mtc-mujoco: interrupted; finished results are kept", file=sys.stderr)
+        return 130
     except Exception as error:  # one line, not a traceback, unless --debug
         if args.debug:
             raise
-        from mtc_mujoco.mujoco_engine import SimulationDiverged
-
-        code = 1 if isinstance(error, SimulationDiverged | FloatingPointError) else 2
-        if not isinstance(error, ValueError | SimulationDiverged | FloatingPointError):
-            code = 1
+        # ValueError: the input was wrong (usage, exit 2); anything else failed at run time.
+        code = 2 if isinstance(error, ValueError) else 1
         print(f"mtc-mujoco: error: {error}", file=sys.stderr)
         return code
 

@@ -5,7 +5,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from mtc_mujoco.results import _atomic_write
+from mtc_mujoco.output import check_output_dir
+from mtc_mujoco.results import RESULT_FILES, atomic_write
 from mtc_mujoco.simulate import simulate
 
 RUNS = (
@@ -52,8 +53,10 @@ def table(summaries: dict[str, dict]) -> str:
     return "\n".join(lines)
 
 
-def reproduce(out: Path) -> int:
+def reproduce(out: Path, force: bool = False) -> int:
     out = Path(out)
+    names = [f"{folder}/{name}" for folder, *_ in RUNS for name in RESULT_FILES]
+    check_output_dir(out, names + ["reproduction.md", "reproduction.json"], force)
     summaries = {}
     for i, (folder, scenario, engine, pivot) in enumerate(RUNS, 1):
         print(
@@ -64,8 +67,8 @@ def reproduce(out: Path) -> int:
         summaries[folder] = result.summary
     text = table(summaries)
     out.mkdir(parents=True, exist_ok=True)
-    _atomic_write(out / "reproduction.md", "# Reproduction of the paper's values\n\n" + text + "\n")
-    _atomic_write(out / "reproduction.json", json.dumps(summaries, indent=2) + "\n")
+    atomic_write(out / "reproduction.md", "# Reproduction of the paper's values\n\n" + text + "\n")
+    atomic_write(out / "reproduction.json", json.dumps(summaries, indent=2) + "\n")
     print(text)
     print(f"wrote {out}/reproduction.md, reproduction.json and one folder per run")
     return 0

@@ -34,12 +34,36 @@ class Result:
     extras: dict = field(default_factory=dict)  # engine-specific objects (not written)
 
     def write(self, out_dir: str | os.PathLike) -> Path:
-        """Write summary.json and timeseries.csv; each file appears whole or not at all."""
+        """Write summary.json and timeseries.csv; both are complete before either is renamed."""
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
-        _atomic_write(out / "summary.json", json.dumps(self.summary, indent=2) + "\n")
-        _atomic_write(out / "timeseries.csv", _csv_text(self.timeseries))
+        write_files(
+            out,
+            {
+                "summary.json": json.dumps(self.summary, indent=2) + "\n",
+                "timeseries.csv": _csv_text(self.timeseries),
+            },
+        )
         return out
+
+
+RESULT_FILES = ["summary.json", "timeseries.csv"]
+
+
+def write_files(out: Path, texts: dict[str, str]) -> None:
+    """Write every file to a temporary name first, then rename them all into place."""
+    temporaries = []
+    try:
+        for name, text in texts.items():
+            fd, tmp = tempfile.mkstemp(prefix=f".{name}.", dir=out)
+            temporaries.append((tmp, out / name))
+            with os.fdopen(fd, "w") as handle:
+                handle.write(text)
+        for tmp, final in temporaries:
+            os.replace(tmp, final)
+    finally:
+        for tmp, _ in temporaries:
+            Path(tmp).unlink(missing_ok=True)
 
 
 def peak_time(t: np.ndarray, y: np.ndarray) -> float:
@@ -107,13 +131,9 @@ def read_timeseries(path: str | os.PathLike) -> dict[str, np.ndarray]:
     return {name: data[:, i] for i, name in enumerate(header)}
 
 
-def _atomic_write(path: Path, text: str) -> None:
+def atomic_write(path: Path, text: str) -> None:
     """Write to a temporary file beside the target, then rename it into place."""
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w") as handle:
-            handle.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    write_files(path.parent, {path.name: text})
+
+
+_atomic_write = atomic_write  # old name, kept for callers not yet moved over
