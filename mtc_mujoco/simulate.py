@@ -38,6 +38,11 @@ def check_run_options(engine, scenario, pivot, duration_s, timestep_s) -> None:
             raise ValueError(f"--{name} must be a positive number of seconds, got {value!r}")
     if duration_s is not None and duration_s > MAX_DURATION_S:
         raise ValueError(f"--duration {duration_s:g} s exceeds the limit of {MAX_DURATION_S:g} s")
+    if duration_s and timestep_s and timestep_s > duration_s:
+        raise ValueError(
+            f"--timestep {timestep_s:g} s is longer than --duration {duration_s:g} s; "
+            "use a smaller --timestep"
+        )
     if duration_s and timestep_s and duration_s / timestep_s > MAX_SAMPLES:
         raise ValueError(
             f"--duration / --timestep gives {duration_s / timestep_s:.0f} steps, more than "
