@@ -1,0 +1,129 @@
+"""Misuse, as an unkind user would try it: exit code, one-line message, no partial output.
+
+Exit codes: 2 for usage errors, 1 for failures at run time. Each case runs the real CLI in-process
+(`mtc_mujoco.cli.main`) with --out pointing into a fresh folder, then checks that nothing was
+written there.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from mtc_mujoco.cli import main
+
+# (arguments, expected exit code, a piece of the message). "{out}" becomes a fresh folder.
+MISUSES = [
+    # simulate: choices
+    (["simulate", "--engine", "spring"], 2, "invalid choice: 'spring'"),
+    (["simulate", "--scenario", "moon"], 2, "invalid choice: 'moon'"),
+    (["simulate", "--pivot", "knee"], 2, "invalid choice: 'knee'"),
+    (["simulate", "--tendon", "cubic"], 2, "invalid choice: 'cubic'"),
+    # simulate: --param
+    (["simulate", "--param", "body_mass_kg"], 2, "malformed; write NAME=VALUE"),
+    (["simulate", "--param", "=40"], 2, "malformed"),
+    (["simulate", "--param", "mass=3"], 2, "unknown parameter 'mass'"),
+    (["simulate", "--param", "body_mass_kg=heavy"], 2, "needs a number"),
+    (["simulate", "--param", "body_mass_kg=nan"], 2, "body_mass_kg must be finite"),
+    (["simulate", "--param", "body_mass_kg=inf"], 2, "body_mass_kg must be finite"),
+    (["simulate", "--param", "body_mass_kg=0"], 2, "body_mass_kg must be > 0"),
+    (["simulate", "--param", "muscle_compliance_m_per_N=-0.1"], 2, "must be > 0"),
+    (["simulate", "--param", "tendon_quadratic_stiffness_N_per_m2=0"], 2, "must be > 0"),
+    (["simulate", "--param", "force_frequency_rad_per_s=0"], 2, "must be > 0"),
+    (["simulate", "--param", "toe_to_heel_m=0.1"], 2, "heel lies beyond the ankle"),
+    (["simulate", "--param", "force_amplitude_N=5000"], 2, "a muscle cannot push"),
+    (["simulate", "--param", "tendon_law=cubic"], 2, "tendon_law must be one of"),
+    # simulate: duration and step
+    (["simulate", "--duration", "0"], 2, "--duration must be a positive number"),
+    (["simulate", "--duration", "-1"], 2, "--duration must be a positive number"),
+    (["simulate", "--duration", "nan"], 2, "--duration must be a positive number"),
+    (["simulate", "--duration", "60"], 2, "exceeds the limit of 10 s"),
+    (["simulate", "--timestep", "0"], 2, "--timestep must be a positive number"),
+    (["simulate", "--duration", "0.1", "--timestep", "1"], 2, "longer than --duration"),
+    (["simulate", "--duration", "10", "--timestep", "1e-6"], 2, "steps, more than"),
+    (["simulate", "--engine", "mujoco", "--timestep", "0.002"], 2, "above the stability bound"),
+    # simulate: engine and reading combinations
+    (["simulate", "--engine", "mujoco", "--pivot", "ankle"], 2, "toe-pivot mechanism"),
+    (["simulate", "--engine", "analytic", "--scenario", "free"], 2, "free scenario runs on"),
+    # compare
+    (["compare", "--scenario", "free"], 2, "compare needs two engines"),
+    (["compare", "--param", "body_mass_kg=-1"], 2, "body_mass_kg must be > 0"),
+    (["compare", "--timestep", "0.005"], 2, "above the stability bound"),
+    # other commands
+    (["bench", "--repeats", "0"], 2, "--repeats must be at least 1"),
+    (["timestep-study", "--timesteps", "fast"], 2, "must be comma-separated seconds"),
+    (["graph", "--pivot", "hip"], 2, "invalid choice: 'hip'"),
+    (["launch"], 2, "invalid choice: 'launch'"),
+]
+
+
+@pytest.mark.parametrize("args, code, message", MISUSES, ids=lambda v: str(v)[:60])
+def test_misuse_is_refused(tmp_path, capsys, args, code, message):
+    out = tmp_path / "out"
+    if args[0] == "simulate":
+        args = [*args, "--out", str(out)]
+    try:
+        returned = main(args)
+    except SystemExit as exit_:  # argparse's own usage errors
+        returned = exit_.code
+    captured = capsys.readouterr()
+    assert returned == code
+    assert message in captured.err
+    assert "Traceback" not in captured.err
+    assert not out.exists()
+
+
+def test_output_folder_problems_are_refused(tmp_path, capsys):
+    a_file = tmp_path / "file"
+    a_file.write_text("not a folder")
+    cases = [
+        (["simulate", "--out", str(a_file)], "is a file; name a folder"),
+        (["simulate", "--out", str(a_file / "below")], "lies under the file"),
+        (["simulate", "--out", "/proc/mtc_mujoco"], "cannot be written"),
+        (["reproduce", "--out", "/proc/mtc_mujoco"], "cannot be written"),
+    ]
+    for args, message in cases:
+        assert main(args) == 2
+        assert message in capsys.readouterr().err
+    assert a_file.read_text() == "not a folder"
+
+
+def test_existing_results_are_kept_without_force(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main(["simulate", "--engine", "analytic", "--out", str(out)]) == 0
+    before = (out / "summary.json").read_text()
+    assert main(["simulate", "--engine", "analytic", "--tendon", "linear", "--out", str(out)]) == 2
+    assert "already exists; pass --force" in capsys.readouterr().err
+    assert (out / "summary.json").read_text() == before
+    assert (
+        main(
+            ["simulate", "--engine", "analytic", "--tendon", "linear", "--out", str(out), "--force"]
+        )
+        == 0
+    )
+    assert '"tendon_law": "linear"' in (out / "summary.json").read_text()
+
+
+def test_a_diverging_run_is_caught(params):
+    # Bypass the up-front bound: a 2 ms step is twice the explicit limit 2/omega (1 ms) and
+    # MuJoCo's state blows up; the run must stop with the fix, not hand out numbers.
+    import mujoco
+    import numpy as np
+
+    from mtc_mujoco import mujoco_engine
+    from mtc_mujoco.mujoco_model import build_model
+
+    model = build_model("paper", timestep_s=2e-3)
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, 0)
+    state = np.empty(mujoco.mj_stateSize(model, mujoco_engine.STATE_SPEC))
+    mujoco.mj_getState(model, data, state, mujoco_engine.STATE_SPEC)
+    times = np.arange(300) * 2e-3
+    _, sensordata = mujoco_engine._rollout(params, model, data, state, times)
+    with pytest.raises(mujoco_engine.SimulationDiverged, match="use a smaller --timestep"):
+        mujoco_engine._check_run(model, data, times, sensordata)
+
+
+def test_a_failed_comparison_exits_1(capsys):
+    # A 50 kg junction is no longer the graph's massless node (see test_cli): a run-time failure.
+    assert main(["compare", "--param", "junction_mass_kg=50"]) == 1
+    assert "outside tolerance" in capsys.readouterr().err
