@@ -7,6 +7,8 @@
     <headlight diffuse="0.6 0.6 0.6" ambient="0.3 0.3 0.3" specular="0 0 0"/>
     <rgba haze="0.15 0.25 0.35 1"/>
     <global azimuth="90" elevation="-10" offwidth="1920" offheight="1080"/>
+    <!-- A smaller shadow map: software rendering spends most of its time on the default 4096. -->
+    <quality shadowsize="1024"/>
   </visual>
 
   <asset>
@@ -24,7 +26,7 @@
     <geom name="floor" size="0 0 0.05" pos="0 0 -0.026" type="plane" material="groundplane"
           contype="0" conaffinity="0"/>
     <!-- Side view of the whole limb, and a close-up of ankle, heel and tendon. -->
-    <camera name="side" pos="-0.1 -1.25 0.3" xyaxes="1 0 0 0 0.2 1" fovy="45"/>
+    <camera name="side" pos="-0.1 -1.5 0.38" xyaxes="1 0 0 0 0.1 1" fovy="35"/>
     <camera name="ankle_closeup" pos="-0.17 -0.42 0.1" xyaxes="1 0 0 0 0.25 1" fovy="45"/>
   </worldbody>
 </mujoco>

@@ -42,7 +42,7 @@ TABLE_KEYS = (
 
 # Subcommands defined beside their own code: each module has add_parser(subparsers) and run(args).
 # None of them may import mujoco at import time (MUJOCO_GL is read at that import).
-EXTENSIONS: tuple[str, ...] = ()
+EXTENSIONS = ("mtc_mujoco.rendering", "mtc_mujoco.figures", "mtc_mujoco.report")
 
 
 class UsageError(ValueError):

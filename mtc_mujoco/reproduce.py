@@ -1,4 +1,8 @@
-"""The main job: every engine and reading of the paper, written under one folder, with a table."""
+"""The main job: every engine and reading, one folder per run, a table, figures, a clip, a report.
+
+The runs are made once (`figures.collect_runs`) and feed the run folders, the table and the
+report alike.
+"""
 
 from __future__ import annotations
 
@@ -7,16 +11,16 @@ from pathlib import Path
 
 from mtc_mujoco.output import check_output_dir
 from mtc_mujoco.results import RESULT_FILES, atomic_write
-from mtc_mujoco.simulate import simulate
 
-RUNS = (
-    # (folder, scenario, engine, pivot)
-    ("analytic_toe", "paper", "analytic", "toe"),
-    ("bondgraph_toe", "paper", "bondgraph", "toe"),
-    ("bondgraph_ankle", "paper", "bondgraph", "ankle"),
-    ("mujoco_paper", "paper", "mujoco", "toe"),
-    ("mujoco_free", "free", "mujoco", "toe"),
-)
+# run folder -> key in figures.collect_runs' results
+RUNS = {
+    "analytic_toe": "analytic",
+    "bondgraph_toe": "bondgraph",
+    "analytic_ankle": "analytic_ankle",
+    "bondgraph_ankle": "bondgraph_ankle",
+    "mujoco_paper": "mujoco",
+    "mujoco_free": "mujoco_free",
+}
 ROWS = (
     ("peak tendon force [N]", "tendon_force_peak_N", "2600", "3081 +- 667", "{:.1f}"),
     ("peak time [s]", "tendon_force_peak_time_s", "pi/(2w) = 0.2856", "-", "{:.4f}"),
@@ -38,6 +42,7 @@ ROWS = (
     ("take-off time [s]", "takeoff_time_s", "-", "-", "{:.4f}"),
     ("take-off reason", "takeoff_reason", "-", "-", "{}"),
 )
+REPORT_FILES = ["reproduction.md", "reproduction.json", "report.md"]
 
 
 def table(summaries: dict[str, dict]) -> str:
@@ -54,21 +59,22 @@ def table(summaries: dict[str, dict]) -> str:
 
 
 def reproduce(out: Path, force: bool = False) -> int:
+    from mtc_mujoco import figures, rendering, report
+
     out = Path(out)
-    names = [f"{folder}/{name}" for folder, *_ in RUNS for name in RESULT_FILES]
-    check_output_dir(out, names + ["reproduction.md", "reproduction.json"], force)
+    names = [f"{folder}/{name}" for folder in RUNS for name in RESULT_FILES]
+    check_output_dir(out, names + REPORT_FILES, force)
+    rendering.check_options(out=out / "clip_free.gif", **report.DEFAULT_CLIP)
+    rendering.choose_gl_backend()  # before the runs first import mujoco
+    rows, results = figures.collect_runs(print)
     summaries = {}
-    for i, (folder, scenario, engine, pivot) in enumerate(RUNS, 1):
-        print(
-            f"[{i}/{len(RUNS)}] {engine} engine, {scenario} scenario, {pivot} pivot ...", flush=True
-        )
-        result = simulate(scenario, engine, pivot)
-        result.write(out / folder)
-        summaries[folder] = result.summary
+    for folder, key in RUNS.items():
+        results[key].write(out / folder)
+        summaries[folder] = results[key].summary
     text = table(summaries)
-    out.mkdir(parents=True, exist_ok=True)
     atomic_write(out / "reproduction.md", "# Reproduction of the paper's values\n\n" + text + "\n")
     atomic_write(out / "reproduction.json", json.dumps(summaries, indent=2) + "\n")
     print(text)
-    print(f"wrote {out}/reproduction.md, reproduction.json and one folder per run")
+    report.write_report(out, runs=(rows, results))
+    print(f"wrote {out}/reproduction.md, report.md, figures, a clip and one folder per run")
     return 0

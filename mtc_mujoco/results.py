@@ -54,9 +54,12 @@ def write_files(out: Path, texts: dict[str, str]) -> None:
     """Write every file to a temporary name first, then rename them all into place."""
     temporaries = []
     try:
+        umask = os.umask(0)
+        os.umask(umask)
         for name, text in texts.items():
             fd, tmp = tempfile.mkstemp(prefix=f".{name}.", dir=out)
             temporaries.append((tmp, out / name))
+            os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; results are ordinary files
             with os.fdopen(fd, "w") as handle:
                 handle.write(text)
         for tmp, final in temporaries:
@@ -134,6 +137,3 @@ def read_timeseries(path: str | os.PathLike) -> dict[str, np.ndarray]:
 def atomic_write(path: Path, text: str) -> None:
     """Write to a temporary file beside the target, then rename it into place."""
     write_files(path.parent, {path.name: text})
-
-
-_atomic_write = atomic_write  # old name, kept for callers not yet moved over

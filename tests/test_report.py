@@ -1,0 +1,112 @@
+"""The report: written from real runs, its numbers equal to the engines' own summaries."""
+
+from __future__ import annotations
+
+import re
+
+import pytest
+
+from mtc_mujoco import rendering, report
+from mtc_mujoco.simulate import simulate
+
+CLIP = {"size": "96x54", "fps": 5.0, "slowmo": 2.0}  # a tiny clip keeps the test short
+
+
+@pytest.fixture(scope="module")
+def written(tmp_path_factory):
+    try:
+        rendering.check_gl()  # probes a context in a subprocess
+        make_clip = True
+    except rendering.GLUnavailable:
+        make_clip = False  # the numbers and figures are still tested; the clip test skips
+    out = tmp_path_factory.mktemp("report")
+    path = report.write_report(out, clip=CLIP, make_clip=make_clip, progress=None)
+    return path, path.read_text(), make_clip
+
+
+def _row(text: str, label: str) -> list[str]:
+    """The cells of the first table row whose first cell is `label`."""
+    for line in text.splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if cells and cells[0] == label:
+            return cells[1:]
+    raise AssertionError(f"no row {label!r} in report.md")
+
+
+def _close(text: str, value: float) -> None:
+    """Equal to the printed precision: within half a unit of the last printed digit."""
+    decimals = len(text.split(".")[1]) if "." in text else 0
+    assert abs(float(text) - value) <= 0.5 * 10.0**-decimals * (1 + 1e-9), (text, value)
+
+
+def test_report_and_its_files_are_written(written):
+    path, text, make_clip = written
+    names = {p.name for p in path.parent.iterdir()}
+    assert "report.md" in names
+    for name in ("fig8_ankle_pivot", "fig15a_force_elongation", "free_vs_paper"):
+        assert f"{name}.png" in names and f"{name}.svg" in names and f"({name}.png)" in text
+    if make_clip:
+        assert "clip_free.gif" in names and "(clip_free.gif)" in text
+    assert not any(n.startswith(".") for n in names)  # no temporary files left
+
+
+def test_quantity_table_equals_the_engines_summaries(written, mujoco_run):
+    _, text, _ = written
+    step, duration = mujoco_run.summary["timestep_s"], mujoco_run.summary["duration_s"]
+    engines = [
+        simulate("paper", "analytic", duration_s=duration, timestep_s=step).summary,
+        simulate("paper", "bondgraph", duration_s=duration, timestep_s=step).summary,
+        mujoco_run.summary,
+    ]
+    for label, key in (
+        ("peak tendon force [N]", "tendon_force_peak_N"),
+        ("time of peak force [s]", "tendon_force_peak_time_s"),
+        ("peak tendon elongation [mm]", "tendon_elongation_peak_mm"),
+        ("min elongation speed [m/s]", "tendon_velocity_min_m_per_s"),
+        ("max tendon power [W]", "tendon_power_max_W"),
+        ("energy stored [J]", "tendon_energy_stored_J"),
+        ("peak toe reaction [N]", "toe_reaction_force_peak_N"),
+    ):
+        cells = _row(text, label)
+        for cell, summary in zip(cells[2:], engines, strict=True):
+            _close(cell, summary[key])
+
+
+def test_ankle_pivot_numbers_equal_the_bond_graph_run(written):
+    _, text, _ = written
+    s = simulate("paper", "bondgraph", "ankle").summary
+    _close(_row(text, "peak toe force R [N]")[0], s["toe_reaction_force_peak_N"])
+    _close(_row(text, "T = R l1/(l2 - l1) = 3R [N]")[0], s["tendon_force_from_toe_force_N"])
+    inverted = _row(text, "T = R (l2 - l1)/l1 = R/3 (lever inverted) [N]")[0]
+    _close(inverted, s["tendon_force_from_toe_force_inverted_lever_N"])
+    factor = re.search(r"\(l1/\(l2 - l1\)\)\^2 = ([0-9.]+)", text).group(1)
+    assert abs(float(factor) - s["inverted_lever_factor"]) < 0.005  # printed with 3 digits
+
+
+def test_free_scenario_numbers_equal_the_free_run(written, mujoco_free_run):
+    _, text, _ = written
+    s = mujoco_free_run.summary
+    _close(_row(text, "take-off time [s]")[0], s["takeoff_time_s"])
+    assert _row(text, "take-off reason")[0] == s["takeoff_reason"]
+    _close(_row(text, "body speed at take-off [m/s]")[0], s["takeoff_velocity_m_per_s"])
+    _close(_row(text, "ballistic jump height v^2/(2g) [m]")[0], s["jump_height_m"])
+    _close(_row(text, "peak tendon force reached [N]")[0], s["tendon_force_peak_N"])
+
+
+def test_deviation_table_lists_every_compare_row(written):
+    _, text, _ = written
+    rows = [line for line in text.splitlines() if line.startswith(("| analytic |", "| mujoco |"))]
+    assert len(rows) == 16  # 8 outputs, closed form and MuJoCo each against the bond graph
+
+
+def test_clip_decodes(written):
+    import imageio_ffmpeg
+
+    path, _, make_clip = written
+    if not make_clip:
+        pytest.skip("no OpenGL context can be created")
+    clip = path.parent / "clip_free.gif"
+    frames, _ = imageio_ffmpeg.count_frames_and_secs(str(clip))
+    free = simulate("free", "mujoco").summary
+    # Exact: one written frame per frame time (fps x slowmo per simulated second).
+    assert frames == len(rendering.frame_times(free["duration_s"], CLIP["fps"], CLIP["slowmo"]))
