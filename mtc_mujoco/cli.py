@@ -42,7 +42,14 @@ TABLE_KEYS = (
 
 # Subcommands defined beside their own code: each module has add_parser(subparsers) and run(args).
 # None of them may import mujoco at import time (MUJOCO_GL is read at that import).
-EXTENSIONS = ("mtc_mujoco.rendering", "mtc_mujoco.figures", "mtc_mujoco.report")
+EXTENSIONS = (
+    "mtc_mujoco.rendering",
+    "mtc_mujoco.figures",
+    "mtc_mujoco.report",
+    "mtc_mujoco.sweep",
+    "mtc_mujoco.benchmark",
+    "mtc_mujoco.integrator_study",
+)
 
 
 class UsageError(ValueError):
@@ -107,9 +114,6 @@ def build_parser() -> argparse.ArgumentParser:
         default="0.001,0.0009,0.0008,0.0005,0.0002,0.0001",
         help="comma-separated steps in seconds",
     )
-
-    p = sub.add_parser("bench", help="wall time of a MuJoCo run against bare mj_step")
-    p.add_argument("--repeats", type=int, default=5)
 
     p = sub.add_parser("reproduce", help="the main job: every engine and reading, with a table")
     p.add_argument("--out", type=Path, default=Path("renders"))
@@ -185,15 +189,6 @@ def cmd_timestep_study(args) -> int:
     return 0 if chosen is not None else 1
 
 
-def cmd_bench(args) -> int:
-    from mtc_mujoco.benchmark import format_bench, run_bench
-
-    if args.repeats < 1:
-        raise UsageError("--repeats must be at least 1")
-    print(format_bench(run_bench(args.repeats)))
-    return 0
-
-
 def cmd_reproduce(args) -> int:
     from mtc_mujoco.reproduce import reproduce
 
@@ -205,7 +200,6 @@ COMMANDS = {
     "compare": cmd_compare,
     "graph": cmd_graph,
     "timestep-study": cmd_timestep_study,
-    "bench": cmd_bench,
     "reproduce": cmd_reproduce,
 }
 

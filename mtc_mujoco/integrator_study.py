@@ -1,0 +1,293 @@
+"""Cost per accuracy: MuJoCo timesteps x integrators against the bond graph.
+
+Every combination runs the paper scenario with the model's `opt.integrator` set through MjSpec
+(`spec.option.integrator`); its tendon outputs are held against one fine bond-graph run
+(0.1 ms sampling, interpolated onto the MuJoCo grid, as `timestep_study` does) with the
+tolerances of `compare.MUJOCO_TOLERANCES` and the loop-closure limit. The stability bound of
+`prepare_run` (1.8 / omega_max) is bypassed here, so that steps above it show what happens: a
+run that blows up is reported as "diverged".
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from mtc_mujoco.compare import MUJOCO_TOLERANCES
+from mtc_mujoco.mujoco_engine import (
+    MAX_CONSTRAINT_VIOLATION_M,
+    STATE_SPEC,
+    RunSetup,
+    SimulationDiverged,
+    _check_run,
+    _rollout,
+    finish_run,
+    stability_limit_s,
+)
+from mtc_mujoco.mujoco_model import build_spec
+from mtc_mujoco.parameters import Parameters
+from mtc_mujoco.simulate import simulate
+from mtc_mujoco.timestep_study import STUDIED
+
+INTEGRATORS = {
+    "euler": mujoco.mjtIntegrator.mjINT_EULER,
+    "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
+    "rk4": mujoco.mjtIntegrator.mjINT_RK4,
+}
+DEFAULT_TIMESTEPS = (1e-3, 8e-4, 5e-4, 2e-4, 1e-4)
+DEFAULT_INTEGRATOR, DEFAULT_TIMESTEP_S = "implicitfast", 8e-4
+REFERENCE_SAMPLE_S = 1e-4
+
+
+@dataclass
+class IntegratorRow:
+    timestep_s: float
+    integrator: str
+    steps: int
+    wall_s: float  # best wall time of one run (rollout + measurements), model compiled
+    deviations: dict  # column -> max |dev| / peak of the reference
+    violation_mm: float
+    error: str = ""
+
+    @property
+    def passed(self) -> bool:
+        if self.error:
+            return False
+        within = all(self.deviations[c] <= MUJOCO_TOLERANCES[c][0] for c in STUDIED)
+        return within and self.violation_mm <= MAX_CONSTRAINT_VIOLATION_M * 1e3
+
+
+def compiled_model(params: Parameters, timestep_s: float, integrator: str) -> mujoco.MjModel:
+    """The paper-scenario model with the given step and integrator (no stability check)."""
+    if integrator not in INTEGRATORS:
+        raise ValueError(f"unknown integrator {integrator!r}; choose from {', '.join(INTEGRATORS)}")
+    spec = build_spec(params, "paper", timestep_s=timestep_s)
+    spec.option.integrator = INTEGRATORS[integrator]
+    return spec.compile()
+
+
+def run_variant(params: Parameters, timestep_s: float, integrator: str, duration_s=None):
+    """One paper run with this step and integrator: (time series, extras); may raise
+    SimulationDiverged."""
+    model = compiled_model(params, timestep_s, integrator)
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key("start").id)
+    state = np.empty(mujoco.mj_stateSize(model, STATE_SPEC))
+    mujoco.mj_getState(model, data, state, STATE_SPEC)
+    nstep = max(1, int(round((duration_s or params.half_period_s) / timestep_s)))
+    times = np.arange(nstep + 1) * timestep_s
+    setup = RunSetup(params, "paper", model, data, state, times, stability_limit_s(params, model))
+    with np.errstate(all="ignore"):
+        _, sensordata = _rollout(params, model, data, state, times)
+    _check_run(model, data, times, sensordata)
+    ts, extras, _ = finish_run(setup, sensordata, None, None)
+    for name in STUDIED:
+        if not np.all(np.isfinite(ts[name])):
+            raise SimulationDiverged(f"non-finite {name}")
+    return ts, extras
+
+
+def _reference(params: Parameters, longest: float):
+    duration = params.half_period_s + longest  # covers the last MuJoCo sample of any step
+    ref = simulate(
+        "paper", "bondgraph", duration_s=duration, timestep_s=REFERENCE_SAMPLE_S, params=params
+    )
+    return ref.timeseries
+
+
+def deviations(ts: dict, reference: dict) -> dict:
+    ref_t = reference["time_s"]
+    devs = {}
+    for column in STUDIED:
+        ref = np.interp(ts["time_s"], ref_t, reference[column])
+        devs[column] = float(np.max(np.abs(ts[column] - ref)) / np.max(np.abs(ref)))
+    return devs
+
+
+def run_integrator_study(
+    timesteps=DEFAULT_TIMESTEPS,
+    integrators=tuple(INTEGRATORS),
+    repeats: int = 3,
+    params: Parameters | None = None,
+) -> list[IntegratorRow]:
+    params = params or Parameters()
+    timesteps = [float(t) for t in timesteps]
+    for dt in timesteps:
+        if not math.isfinite(dt) or dt <= 0:
+            raise ValueError(f"--timesteps: {dt!r} is not a positive number of seconds")
+        if params.half_period_s / dt > 2_000_000:
+            raise ValueError(f"--timesteps: {dt:g} s gives over 2,000,000 steps; use larger steps")
+    for name in integrators:
+        if name not in INTEGRATORS:
+            raise ValueError(
+                f"--integrators: unknown integrator {name!r}; choose from {', '.join(INTEGRATORS)}"
+            )
+    if repeats < 1:
+        raise ValueError(f"--repeats {repeats} must be at least 1")
+    reference = _reference(params, max(timesteps))
+    rows = []
+    for dt in sorted(timesteps, reverse=True):
+        for name in integrators:
+            try:
+                ts, extras = run_variant(params, dt, name)
+            except (SimulationDiverged, FloatingPointError) as error:
+                rows.append(IntegratorRow(dt, name, 0, float("nan"), {}, float("nan"), str(error)))
+                continue
+            wall = float("inf")
+            for _ in range(repeats):  # the model is compiled again each time, but not timed
+                model = compiled_model(params, dt, name)
+                data = mujoco.MjData(model)
+                mujoco.mj_resetDataKeyframe(model, data, model.key("start").id)
+                state = np.empty(mujoco.mj_stateSize(model, STATE_SPEC))
+                mujoco.mj_getState(model, data, state, STATE_SPEC)
+                times = ts["time_s"]
+                setup = RunSetup(params, "paper", model, data, state, times, 0.0)
+                start = time.perf_counter()
+                _, sensordata = _rollout(params, model, data, state, times)
+                finish_run(setup, sensordata, None, None)
+                wall = min(wall, time.perf_counter() - start)
+            rows.append(
+                IntegratorRow(
+                    dt,
+                    name,
+                    len(ts["time_s"]),
+                    wall,
+                    deviations(ts, reference),
+                    extras["constraint_violation_max_mm"],
+                )
+            )
+    return rows
+
+
+def format_table(rows: list[IntegratorRow]) -> str:
+    cols = " ".join(f"{c.split('_')[1]:>11}" for c in STUDIED)
+    lines = [
+        f"{'dt [ms]':>7} {'integrator':12} {'steps':>6} {'wall [ms]':>9} {cols} "
+        f"{'gap [mm]':>9}  result"
+    ]
+    for r in rows:
+        head = f"{r.timestep_s * 1e3:7.3g} {r.integrator:12}"
+        if r.error:
+            lines.append(f"{head} {'-':>6} {'-':>9}  diverged: {r.error}")
+            continue
+        cells = " ".join(f"{r.deviations[c]:11.2e}" for c in STUDIED)
+        lines.append(
+            f"{head} {r.steps:6d} {r.wall_s * 1e3:9.2f} {cells} {r.violation_mm:9.4f}  "
+            f"{'ok' if r.passed else 'FAIL'}"
+        )
+    tol = ", ".join(f"{c.split('_')[1]} {MUJOCO_TOLERANCES[c][0]:g}" for c in STUDIED)
+    lines.append(
+        f"deviation: largest |MuJoCo - bond graph| over the run / peak; tolerances {tol}; "
+        f"loop gap {MAX_CONSTRAINT_VIOLATION_M * 1e3:g} mm"
+    )
+    passing = [r for r in rows if r.passed]
+    if passing:
+        cheapest = min(passing, key=lambda r: r.wall_s)
+        lines.append(
+            f"cheapest passing: {cheapest.integrator} at {cheapest.timestep_s * 1e3:g} ms "
+            f"({cheapest.wall_s * 1e3:.2f} ms a run)"
+        )
+    else:
+        lines.append("no combination passed")
+    return "\n".join(lines)
+
+
+def _check_out(out) -> Path:
+    out = Path(out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / f".integrator-study-{os.getpid()}"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as error:
+        raise ValueError(
+            f"--out {out} cannot be written ({error.strerror or error}); choose a writable folder"
+        ) from None
+    return out
+
+
+def write_plot(rows: list[IntegratorRow], out: str | os.PathLike) -> Path:
+    """Deviation against wall time per run, one line per integrator, for force and speed."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    out = _check_out(out)
+    fig = Figure(figsize=(10.0, 4.2), dpi=120)
+    FigureCanvasAgg(fig)
+    for k, column in enumerate(("tendon_force_N", "tendon_velocity_m_per_s")):
+        ax = fig.add_subplot(1, 2, k + 1)
+        for name in INTEGRATORS:
+            done = sorted(
+                (r for r in rows if r.integrator == name and not r.error), key=lambda r: r.wall_s
+            )
+            if not done:
+                continue
+            x = [r.wall_s * 1e3 for r in done]
+            y = [max(r.deviations[column], 1e-16) for r in done]
+            ax.loglog(x, y, marker="o", label=name)
+            for r, xi, yi in zip(done, x, y, strict=True):
+                ax.annotate(
+                    f"{r.timestep_s * 1e3:g}",
+                    (xi, yi),
+                    fontsize=7,
+                    textcoords="offset points",
+                    xytext=(3, 3),
+                )
+        ax.axhline(MUJOCO_TOLERANCES[column][0], color="k", ls="--", lw=0.8, label="tolerance")
+        ax.set_xlabel("wall time per run [ms]")
+        ax.set_ylabel(f"max |dev| / peak, {column}")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle("MuJoCo vs bond graph, paper scenario (labels: dt in ms)", fontsize=10)
+    fig.tight_layout()
+    path = out / "integrator_study.png"
+    tmp = path.with_name(f".{path.name}.tmp")
+    try:
+        fig.savefig(tmp, format="png")
+        os.replace(tmp, path)
+    except OSError as error:
+        raise ValueError(
+            f"--out {out} cannot be written ({error.strerror or error}); choose a writable folder"
+        ) from None
+    return path
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser(
+        "integrator-study",
+        help="MuJoCo timesteps x integrators: cost against deviation from the bond graph",
+    )
+    p.add_argument(
+        "--timesteps",
+        default=",".join(f"{t:g}" for t in DEFAULT_TIMESTEPS),
+        help="comma-separated steps in seconds",
+    )
+    p.add_argument(
+        "--integrators",
+        default=",".join(INTEGRATORS),
+        help="comma-separated: euler,implicitfast,rk4",
+    )
+    p.add_argument("--repeats", type=int, default=3, help="best of this many timed runs")
+    p.add_argument("--out", type=Path, default=Path("renders"), help="folder for the plot")
+    p.set_defaults(handler=run)
+
+
+def run(args) -> int:
+    try:
+        steps = [float(s) for s in args.timesteps.split(",")]
+    except ValueError:
+        raise ValueError(
+            f"--timesteps {args.timesteps!r} must be comma-separated seconds"
+        ) from None
+    integrators = [s.strip() for s in args.integrators.split(",") if s.strip()]
+    _check_out(args.out)
+    rows = run_integrator_study(steps, integrators, args.repeats)
+    print(format_table(rows))
+    print(f"wrote {write_plot(rows, args.out)}")
+    return 0
