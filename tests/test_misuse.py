@@ -49,7 +49,7 @@ MISUSES = [
     (["compare", "--param", "body_mass_kg=-1"], 2, "body_mass_kg must be > 0"),
     (["compare", "--timestep", "0.005"], 2, "above the stability bound"),
     # other commands
-    (["bench", "--repeats", "0"], 2, "--repeats must be at least 1"),
+    (["bench", "--repeats", "0"], 2, "--repeats 0 must be at least 1"),
     (["timestep-study", "--timesteps", "fast"], 2, "must be comma-separated seconds"),
     (["graph", "--pivot", "hip"], 2, "invalid choice: 'hip'"),
     (["launch"], 2, "invalid choice: 'launch'"),
