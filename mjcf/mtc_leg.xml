@@ -128,11 +128,20 @@
     <jointvel name="body_velocity" joint="tibia_slide"/>
     <framepos name="ankle_tibia_pos" objtype="site" objname="ankle_tibia"/>
     <framepos name="ankle_foot_pos" objtype="site" objname="ankle"/>
+    <!-- For the free scenario's energy bookkeeping: the muscle's rate (its work) and every
+         joint's speed (kinetic energy, with the constant mass matrix of these joints). -->
+    <tendonvel name="muscle_velocity" tendon="muscle"/>
+    <jointvel name="foot_rate" joint="toe_hinge"/>
+    <jointvel name="slot_rate" joint="ankle_slot_x"/>
+    <jointvel name="junction_x_rate" joint="junction_x"/>
+    <jointvel name="junction_z_rate" joint="junction_z"/>
   </sensor>
 
   <keyframe>
     <!-- Plate flat, body at rest, tendon stretched to carry F(0) = 1300 N (18.24 mm), the muscle
          spring at rest; the junction already moves at the consistent tendon rate (F'(0)/(g' + k_m)). -->
     <key name="start" qpos="0 0 0 0 0" qvel="0 0 0 0 0.050166" ctrl="1300"/>
+    <!-- The free scenario's start is rewritten by build_spec from mtc_mujoco.free_jump.free_start
+         (the counter-movement option: initial_foot_angle_rad, initial_body_velocity_m_per_s). -->
   </keyframe>
 </mujoco>

@@ -1,5 +1,8 @@
 """Engines side by side: the largest deviation of each output against the bond graph.
 
+The paper scenario holds the closed form and MuJoCo against the paper's graph; the free scenario
+holds MuJoCo against the free graph with the real geometry (`mtc_mujoco.free_graph`).
+
 Tolerances, and why each is right:
   closed form vs bond graph, every tendon output: 1e-6 of the peak. Both solve the same equations;
   the graph's integrator runs at rtol 1e-10, and the held plate (1e8 inertia) moves by ~1e-7 rad,
@@ -43,6 +46,40 @@ ANALYTIC_TOLERANCES = {
 }
 
 
+# The free scenario, MuJoCo against the free bond graph, up to take-off, on MuJoCo's step grid:
+#   body height 1 mm absolute and tendon force 1 % of its peak (the issue's tolerances); foot
+#   angle 0.0067 rad, the angle that moves the ankle by 1 mm at theta = 0; tendon elongation 1 %
+#   of its peak, the force's tolerance through F ~ x^2 halved; body speed 1 % of its peak (the
+#   jump height goes as v^2, so 1 % in v is 2 % in height); toe reaction 1 % of its peak: MuJoCo's
+#   force sensor still sees the plate's 1 N weight that gravity compensation takes off the plate
+#   (0.14 % of the peak), plus the loop closure's ringing. The jump: take-off time 2 ms absolute
+#   (2.5 MuJoCo steps), jump height 2 %, muscle work and the tendon's stored energy 1 %.
+# Reported, not held (tolerance inf): tendon speed and power. MuJoCo's 0.05 kg junction bead,
+#   the stiffest mode (omega dt ~ 1.6 at 0.8 ms, near the explicit limit 2), rings by a few
+#   micrometres (~1 N) as the line tilts faster towards take-off; the sampled speed shows the
+#   ringing at full size: 24 % of the peak at 0.8 ms, 8 % at 0.2 ms (Table 1, from rest).
+FREE_REPORTED = {
+    "tendon_velocity_m_per_s": (float("inf"), None),
+    "tendon_power_W": (float("inf"), None),
+}
+FREE_TOLERANCES = {
+    "tendon_force_N": (1e-2, None),
+    "tendon_elongation_m": (1e-2, None),
+    "toe_reaction_force_N": (1e-2, None),
+    "body_height_m": (None, 1e-3),
+    "foot_angle_rad": (None, 6.7e-3),
+    "body_velocity_m_per_s": (1e-2, None),
+}
+FREE_SUMMARY_TOLERANCES = {
+    "takeoff_time_s": (None, 2e-3),
+    "jump_height_m": (2e-2, None),
+    "takeoff_velocity_m_per_s": (1e-2, None),
+    "tendon_force_peak_N": (1e-2, None),
+    "muscle_work_J": (1e-2, None),
+    "tendon_energy_stored_J": (1e-2, None),
+}
+
+
 @dataclass
 class Deviation:
     engine: str
@@ -75,13 +112,37 @@ def deviations(result, reference, engine, reference_name, tolerances) -> list[De
     return rows
 
 
+def summary_deviations(result, reference, engine, reference_name, tolerances) -> list[Deviation]:
+    """Rows for scalar summary entries (a take-off time, a jump height)."""
+    rows = []
+    for key, (rel, abs_tol) in tolerances.items():
+        a, b = result.summary.get(key), reference.summary.get(key)
+        if a is None or b is None:  # e.g. no take-off in one engine: fails visibly
+            rows.append(Deviation(engine, reference_name, key, float("inf"), 1.0, 0.0))
+            continue
+        max_abs = abs(float(a) - float(b))
+        scale, tol = (abs(float(b)), rel) if rel is not None else (1.0, abs_tol)
+        rows.append(Deviation(engine, reference_name, key, max_abs, scale, tol))
+    return rows
+
+
+def compare_free(timestep_s: float | None = None, **overrides):
+    """MuJoCo against the free bond graph up to take-off, on MuJoCo's step grid."""
+    mujoco_result = simulate("free", "mujoco", timestep_s=timestep_s, **overrides)
+    step = mujoco_result.summary["timestep_s"]
+    graph = simulate("free", "bondgraph", timestep_s=step, **overrides)
+    rows = deviations(mujoco_result, graph, "mujoco", "bondgraph", FREE_TOLERANCES)
+    rows += deviations(mujoco_result, graph, "mujoco", "bondgraph", FREE_REPORTED)
+    rows += summary_deviations(mujoco_result, graph, "mujoco", "bondgraph", FREE_SUMMARY_TOLERANCES)
+    return rows, {"bondgraph": graph, "mujoco": mujoco_result}
+
+
 def compare(scenario: str = "paper", timestep_s: float | None = None, **overrides):
     """Run the engines on one time grid and hold each against the bond graph."""
+    if scenario == "free":
+        return compare_free(timestep_s=timestep_s, **overrides)
     if scenario != "paper":
-        raise ValueError(
-            "compare needs two engines; the free scenario runs on MuJoCo only so far. "
-            "Use --scenario paper"
-        )
+        raise ValueError(f"unknown scenario {scenario!r}; choose paper or free")
     mujoco_result = simulate(scenario, "mujoco", timestep_s=timestep_s, **overrides)
     step = mujoco_result.summary["timestep_s"]
     duration = mujoco_result.summary["duration_s"]

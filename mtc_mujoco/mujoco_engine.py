@@ -15,9 +15,11 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
+from mtc_mujoco import takeoff as takeoff_rules
 from mtc_mujoco.controller import control_sequence
 from mtc_mujoco.mujoco_model import DEFAULT_TIMESTEP_S, build_model
 from mtc_mujoco.parameters import Parameters
+from mtc_mujoco.takeoff import Takeoff  # noqa: F401 - re-exported (defined once, there)
 from mtc_mujoco.tendon_law import tendon_law
 
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
@@ -28,12 +30,6 @@ MAX_CONSTRAINT_VIOLATION_M = 1e-4
 
 class SimulationDiverged(RuntimeError):
     """The run went unstable; the message says what to change."""
-
-
-@dataclass
-class Takeoff:
-    time_s: float
-    reason: str  # "toe_reaction_zero", "plantarflexion_limit" or "none"
 
 
 def stability_limit_s(params: Parameters, model: mujoco.MjModel) -> float:
@@ -82,16 +78,12 @@ def _rollout(params, model, data, state, times):
 
 
 def takeoff_index(params, model, sensordata) -> tuple[int | None, str]:
+    """First sample at or past take-off, by the shared rule in `mtc_mujoco.takeoff`."""
     reaction = _sensor(model, sensordata, "toe_force")[:, 2]
     angle = _sensor(model, sensordata, "foot_angle")[:, 0]
-    lifted = np.flatnonzero(reaction <= 0.0)
-    limit = np.flatnonzero(angle >= params.plantarflexion_limit_rad)
-    first = [
-        (int(idx[0]), why)
-        for idx, why in ((lifted, "toe_reaction_zero"), (limit, "plantarflexion_limit"))
-        if idx.size
-    ]
-    return min(first) if first else (None, "none")
+    clock = _sensor(model, sensordata, "clock")[:, 0]
+    found = takeoff_rules.find_takeoff(params, clock, reaction, angle)
+    return found.index, found.reason
 
 
 @dataclass
@@ -172,6 +164,7 @@ def finish_run(setup: RunSetup, sensordata, qpos, takeoff: Takeoff):
         "stability_limit_timestep_s": setup.stability_limit_s,
     }
     if setup.scenario == "free":
+        ts.update(free_measurements(model, sensordata, params))
         extras.update(_takeoff_summary(params, ts, takeoff))
     if extras["constraint_violation_max_mm"] > MAX_CONSTRAINT_VIOLATION_M * 1e3:
         raise SimulationDiverged(
@@ -199,7 +192,7 @@ def _rollout_to_takeoff(params, model, data, state, times):
         if index is not None:
             pieces.append(sensordata[: index + 1])
             positions.append(qpos[: index + 1])
-            takeoff = Takeoff(float(span[index]), reason)
+            takeoff = Takeoff(float(span[index]), reason, start + index)
             return np.concatenate(pieces), np.concatenate(positions), takeoff
         pieces.append(sensordata)
         positions.append(qpos)
@@ -236,13 +229,50 @@ def measurements(model, sensordata) -> dict[str, np.ndarray]:
 
 
 def _takeoff_summary(params, ts, takeoff: Takeoff) -> dict:
-    velocity = float(ts["body_velocity_m_per_s"][-1])
-    rise = max(velocity, 0.0) ** 2 / (2.0 * params.gravity_m_per_s2)
+    """The jump's summary (shared with the bond graph: `mtc_mujoco.free_jump.jump_summary`)."""
+    from mtc_mujoco.free_jump import jump_summary
+
+    return jump_summary(params, ts, takeoff)
+
+
+def _mass_matrix(model: mujoco.MjModel) -> np.ndarray:
+    """The joint-space mass matrix; constant for these joints (a hinge about a fixed axis and
+    sliders), so kinetic energy is 1/2 qvel M qvel with qvel from the sensors."""
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    full = np.zeros((model.nv, model.nv))
+    mujoco.mj_fullM(model, data, full)
+    return full
+
+
+def free_measurements(model, sensordata, params: Parameters) -> dict[str, np.ndarray]:
+    """Energy-bookkeeping columns of the free scenario, from MuJoCo's sensors and model.
+
+    muscle_work_J is cumulative: sum F_k (L_m(t_k) - L_m(t_k+1)), exact for the force held over
+    each step (the controls are a zero-order hold); from lengths, so the junction bead's ringing
+    in the speed sensor does not alias into it.
+    """
+    names = ("foot_rate", "body_velocity", "slot_rate", "junction_x_rate", "junction_z_rate")
+    qvel = np.column_stack([_sensor(model, sensordata, n)[:, 0] for n in names])
+    kinetic = 0.5 * np.einsum("ki,ij,kj->k", qvel, _mass_matrix(model), qvel)
+    force = _sensor(model, sensordata, "contractile_force")[:, 0]
+    shortening = -_sensor(model, sensordata, "muscle_velocity")[:, 0]
+    length = _sensor(model, sensordata, "achilles_length")[:, 0]
+    tid = model.tendon("achilles").id
+    x = np.maximum(length - model.tendon_lengthspring[tid, 1], 0.0)
+    a = model.tendon_stiffness[tid]
+    b, c = model.tendon_stiffnesspoly[tid]
+    mid = model.tendon("muscle").id
+    muscle = _sensor(model, sensordata, "muscle_length")[:, 0]
+    stretch = muscle - model.tendon_lengthspring[mid, 0]
+    height = _sensor(model, sensordata, "body_height")[:, 0]
     return {
-        "takeoff_time_s": takeoff.time_s if takeoff.reason != "none" else None,
-        "takeoff_reason": takeoff.reason,
-        "takeoff_velocity_m_per_s": velocity if takeoff.reason != "none" else None,
-        # Ballistic rise of the body after take-off, v^2 / (2 g).
-        "jump_height_m": rise if takeoff.reason != "none" else None,
-        "takeoff_body_height_m": float(ts["body_height_m"][-1]),
+        "body_velocity_m_per_s": qvel[:, 1].copy(),
+        "muscle_shortening_speed_m_per_s": shortening,
+        "muscle_tension_N": force + model.tendon_stiffness[mid] * stretch,
+        "kinetic_energy_J": kinetic,
+        "gravity_energy_J": params.body_weight_N * height,
+        "tendon_energy_J": a * x**2 / 2.0 + b * x**3 / 3.0 + c * x**4 / 4.0,
+        "muscle_spring_energy_J": 0.5 * model.tendon_stiffness[mid] * stretch**2,
+        "muscle_work_J": np.concatenate([[0.0], np.cumsum(-force[:-1] * np.diff(muscle))]),
     }

@@ -97,7 +97,41 @@ def build_spec(
     key.qpos = np.zeros(5)
     key.qvel = qvel
     key.ctrl = [float(params.muscle_force_N(0.0))]
+    if scenario == "free":
+        key.qpos, key.qvel = free_keyframe(params)
     return spec
+
+
+def free_keyframe(params: Parameters) -> tuple[np.ndarray, np.ndarray]:
+    """qpos, qvel of the free scenario's start (from rest, or a counter-movement).
+
+    Joints: toe_hinge, tibia_slide, ankle_slot_x, junction_x, junction_z; the junction's
+    sliders are measured from its body position (-l2, L0 + x0(F(0))).
+    """
+    from mtc_mujoco.free_jump import free_start
+
+    start = free_start(params)
+    jx, jz = start.junction_xz_m
+    vx, vz = start.junction_velocity_xz_m_per_s
+    qpos = np.array(
+        [
+            start.foot_angle_rad,
+            start.body_height_m,
+            start.slot_x_m,
+            jx + params.toe_to_heel_m,
+            jz - (params.tendon_slack_length_m + params.initial_elongation_m),
+        ]
+    )
+    qvel = np.array(
+        [
+            start.foot_rate_rad_per_s,
+            start.body_velocity_m_per_s,
+            start.slot_rate_m_per_s,
+            vx,
+            vz,
+        ]
+    )
+    return qpos, qvel
 
 
 def build_model(

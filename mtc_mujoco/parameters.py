@@ -24,6 +24,8 @@ CALIBRATED_K2_N_PER_M2 = PAPER_PEAK_TENDON_FORCE_N / PAPER_PEAK_TENDON_ELONGATIO
 # "Measurement of Joint Motion", 0-50 deg). With the tibia held vertical the plate angle is the
 # ankle's plantar-flexion angle, so this bounds the free reading's stance phase.
 DEFAULT_PLANTARFLEXION_LIMIT_RAD = math.radians(50.0)
+# Counter-movement starts are accepted down to 45 degrees of dorsiflexion of the plate.
+MAX_INITIAL_DORSIFLEXION_RAD = math.pi / 4
 
 
 POSITIVE_FIELDS = frozenset(
@@ -82,6 +84,12 @@ class Parameters:
     # weight), so it is not made lighter than this.
     ankle_slot_mass_kg: float = 0.5
     plantarflexion_limit_rad: float = DEFAULT_PLANTARFLEXION_LIMIT_RAD
+    # --- free scenario start (counter-movement option; not in the paper) -----------------------
+    # Plate angle at t = 0 (negative = dorsiflexed, heel below the toe) and the body's vertical
+    # speed at t = 0 (negative = moving down). 0 and 0 is the start from rest; the start is made
+    # kinematically consistent from them (see mtc_mujoco.free_jump.free_start).
+    initial_foot_angle_rad: float = 0.0
+    initial_body_velocity_m_per_s: float = 0.0
 
     def __post_init__(self) -> None:
         for name in field_names():
@@ -111,6 +119,15 @@ class Parameters:
         if self.plantarflexion_limit_rad >= math.pi / 2:
             raise ValueError(
                 f"plantarflexion_limit_rad must be < pi/2, got {self.plantarflexion_limit_rad}"
+            )
+        if (
+            not -MAX_INITIAL_DORSIFLEXION_RAD
+            <= self.initial_foot_angle_rad
+            < (self.plantarflexion_limit_rad)
+        ):
+            raise ValueError(
+                "initial_foot_angle_rad must lie in [-pi/4, plantarflexion_limit_rad), got "
+                f"{self.initial_foot_angle_rad}"
             )
         if self.muscle_rest_length_m <= 0:
             raise ValueError(

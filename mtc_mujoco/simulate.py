@@ -53,10 +53,10 @@ def check_run_options(engine, scenario, pivot, duration_s, timestep_s) -> None:
             "the MuJoCo model is the toe-pivot mechanism; --pivot ankle is a reading of the "
             "paper's graph, available with --engine bondgraph or analytic"
         )
-    if scenario == "free" and engine != "mujoco":
+    if scenario == "free" and engine == "analytic":
         raise ValueError(
-            "the free scenario runs on --engine mujoco; the closed form and the paper's graphs "
-            "are the paper reading (--scenario paper)"
+            "the free scenario runs on --engine mujoco or bondgraph (the free graph with the "
+            "real geometry); the closed form is the paper reading (--scenario paper)"
         )
     if scenario == "free" and pivot != "toe":
         raise ValueError("the free scenario turns the plate about the toe; use --pivot toe")
@@ -74,7 +74,9 @@ def simulate(
     """Run one engine. Keyword overrides are `Parameters` fields, e.g. ``body_mass_kg=60``.
 
     Starts from the equilibrium at F(0) with its rate (tendon stretched to carry F(0), moving
-    at F'(0)/(g' + k_m)), and runs to duration_s (default pi/omega).
+    at F'(0)/(g' + k_m)), and runs to duration_s (default pi/omega). The free scenario stops at
+    take-off (`mtc_mujoco.takeoff`) and may start from a counter-movement
+    (``initial_foot_angle_rad=-0.17, initial_body_velocity_m_per_s=-0.3``).
     """
     check_run_options(engine, scenario, pivot, duration_s, timestep_s)
     params = (params or Parameters()).replace(**overrides)
@@ -94,6 +96,11 @@ def simulate(
             from mtc_mujoco import closed_form
 
             ts = closed_form.solve(params, times, pivot)
+        elif scenario == "free":
+            from mtc_mujoco import free_graph
+
+            ts, engine_summary, graph = free_graph.run(params, times)
+            extras["graph"] = graph
         else:
             from mtc_mujoco import paper_graphs
 

@@ -32,6 +32,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from mtc_mujoco.free_jump import FREE_SUMMARY_KEYS
 from mtc_mujoco.parameters import Parameters, field_names
 from mtc_mujoco.results import summarize
 from mtc_mujoco.simulate import ENGINES, SCENARIOS, check_choice, check_run_options
@@ -56,13 +57,7 @@ SUMMARY_KEYS = (
     "toe_moment_peak_Nm",
 )
 MUJOCO_KEYS = ("integrator", "constraint_violation_max_mm", "stability_limit_timestep_s")
-FREE_KEYS = (
-    "takeoff_time_s",
-    "takeoff_reason",
-    "takeoff_velocity_m_per_s",
-    "jump_height_m",
-    "takeoff_body_height_m",
-)
+FREE_KEYS = FREE_SUMMARY_KEYS  # the jump summary, defined once beside the take-off rule
 STRING_COLUMNS = frozenset(
     {"error", "scenario", "engine", "pivot", "tendon_law", "integrator", "takeoff_reason"}
 )

@@ -98,10 +98,9 @@ def test_graph_prints_the_state_equations():
         (["simulate", "--param", "mass=3"], "unknown parameter 'mass'"),
         (["simulate", "--param", "body_mass_kg=-40"], "body_mass_kg must be > 0"),
         (["simulate", "--engine", "mujoco", "--pivot", "ankle"], "toe-pivot mechanism"),
-        (["simulate", "--engine", "bondgraph", "--scenario", "free"], "free scenario runs on"),
+        (["simulate", "--engine", "analytic", "--scenario", "free"], "free scenario runs on"),
         (["simulate", "--duration", "-1"], "--duration must be a positive number"),
         (["simulate", "--duration", "100"], "exceeds the limit"),
-        (["compare", "--scenario", "free"], "compare needs two engines"),
     ],
 )
 def test_bad_input_is_refused_in_one_line(tmp_path, args, message):

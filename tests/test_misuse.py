@@ -45,7 +45,7 @@ MISUSES = [
     (["simulate", "--engine", "mujoco", "--pivot", "ankle"], 2, "toe-pivot mechanism"),
     (["simulate", "--engine", "analytic", "--scenario", "free"], 2, "free scenario runs on"),
     # compare
-    (["compare", "--scenario", "free"], 2, "compare needs two engines"),
+    (["compare", "--scenario", "free", "--param", "initial_foot_angle_rad=-1"], 2, "[-pi/4"),
     (["compare", "--param", "body_mass_kg=-1"], 2, "body_mass_kg must be > 0"),
     (["compare", "--timestep", "0.005"], 2, "above the stability bound"),
     # other commands
