@@ -213,7 +213,7 @@ def format_bench(b: dict) -> str:
         lines.append(
             f"  missed by {full_ratio / FULL_RUN_TARGET - 1:.0%}: the run adds "
             f"{(b['full_run_s'] - b['rollout_s']) * 1e3:.2f} ms to the stepping, of which "
-            f"prepare_run (a new MjData and the keyframe state; the model is cached) "
+            f"prepare_run (reset the cached MjData to the keyframe; the model is cached) "
             f"{b['prepare_s'] * 1e3:.2f} ms and measurements + summary "
             f"{b['measure_s'] * 1e3:.2f} ms"
         )
@@ -238,8 +238,8 @@ def format_bench(b: dict) -> str:
         lines.append(
             f"  missed by {1 - sweep_ratio / SWEEP_TARGET:.0%}: a paper variant is only "
             f"{b['rollout_s'] * 1e3:.1f} ms of stepping, and each adds "
-            f"{per_variant * 1e3:.2f} ms of serial Python-side work (parse the MJCF file and "
-            "compile the model, a new MjData, measurements and summary) that the thread pool "
+            f"{per_variant * 1e3:.2f} ms of serial Python-side work (compile the model from its "
+            "spec, a new MjData, measurements and summary) that the thread pool "
             "cannot share out"
         )
     bg = b["bondgraph_s"] / b["hand_s"]

@@ -12,7 +12,7 @@ import sys
 from pathlib import Path
 
 from mtc_mujoco.output import check_output_dir
-from mtc_mujoco.parameters import parse_assignment
+from mtc_mujoco.parameters import COUNTER_MOVEMENT_START, parse_assignment
 from mtc_mujoco.simulate import ENGINES, PIVOTS, SCENARIOS
 
 PAPER_VALUES = {
@@ -37,6 +37,10 @@ TABLE_KEYS = (
     ("takeoff_reason", "take-off reason", "{}"),
     ("takeoff_velocity_m_per_s", "take-off speed [m/s]", "{:.3f}"),
     ("jump_height_m", "jump height [m]", "{:.4f}"),
+    ("contact_time_s", "contact time [s]", "{:.4f}"),
+    ("tendon_force_at_takeoff_N", "tendon force at take-off [N]", "{:.1f}"),
+    ("muscle_work_J", "muscle work in contact [J]", "{:.2f}"),
+    ("tendon_energy_returned_J", "tendon energy returned [J]", "{:.3f}"),
 )
 
 
@@ -74,6 +78,11 @@ def _add_run_options(parser: argparse.ArgumentParser, engine_default: str | None
         metavar="NAME=VALUE",
         help="override a Parameters field, e.g. --param body_mass_kg=60",
     )
+    parser.add_argument(
+        "--counter-movement",
+        action="store_true",
+        help="free scenario: start dorsiflexed, body moving down (illustrative)",
+    )
     parser.add_argument("--duration", type=float, default=None, help="seconds (default pi/omega)")
     parser.add_argument("--timestep", type=float, default=None, help="seconds")
 
@@ -85,6 +94,10 @@ def _overrides(args) -> dict:
         overrides[name] = value
     if args.tendon:
         overrides["tendon_law"] = args.tendon
+    if args.counter_movement:
+        if args.scenario != "free":
+            raise UsageError("--counter-movement applies to --scenario free")
+        overrides = {**COUNTER_MOVEMENT_START, **overrides}
     return overrides
 
 
@@ -162,7 +175,9 @@ def cmd_compare(args) -> int:
     if failed:
         print(f"{len(failed)} output(s) outside tolerance", file=sys.stderr)
         return 1
-    print(f"all {len(rows)} outputs within tolerance")
+    reported = sum(r.tolerance == float("inf") for r in rows)
+    note = f" ({reported} more reported, not held)" if reported else ""
+    print(f"all {len(rows) - reported} held outputs within tolerance{note}")
     return 0
 
 

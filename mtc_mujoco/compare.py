@@ -161,8 +161,9 @@ def format_rows(rows: list[Deviation]) -> str:
     ]
     for r in rows:
         unit = "of peak" if r.scale != 1.0 else "abs"
+        verdict = "reported" if r.tolerance == float("inf") else ("ok" if r.passed else "FAIL")
         lines.append(
             f"{r.engine:9} {r.reference:10} {r.column:24} {r.max_abs:12.4g} "
-            f"{r.relative:10.3g} {r.tolerance:10.3g}  {'ok' if r.passed else 'FAIL'} ({unit})"
+            f"{r.relative:10.3g} {r.tolerance:10.3g}  {verdict} ({unit})"
         )
     return "\n".join(lines)

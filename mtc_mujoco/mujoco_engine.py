@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import functools
 import math
+import threading
 from dataclasses import dataclass
 
 import mujoco
@@ -109,6 +110,24 @@ def _compiled(params: Parameters, scenario: str, timestep_s: float) -> mujoco.Mj
     return build_model(scenario, params=params, timestep_s=timestep_s)
 
 
+_thread_data = threading.local()
+
+
+def _data_for(model: mujoco.MjModel) -> mujoco.MjData:
+    """One MjData per cached model and thread, reset before each run (a new one costs ~0.4 ms,
+    a tenth of a paper run). mj_resetDataKeyframe clears every field, warm start and warning
+    counters included, so a reused MjData gives bit-identical runs."""
+    cache = getattr(_thread_data, "by_model", None)
+    if cache is None:
+        cache = _thread_data.by_model = {}
+    entry = cache.get(id(model))
+    if entry is None or entry[0] is not model:
+        if len(cache) >= 32:
+            cache.clear()
+        entry = cache[id(model)] = (model, mujoco.MjData(model))
+    return entry[1]
+
+
 def prepare_run(
     params: Parameters,
     scenario: str = "paper",
@@ -126,7 +145,7 @@ def prepare_run(
             "tendon stiffness and junction mass; use a smaller --timestep"
         )
     model = _compiled(params, scenario, timestep_s)
-    data = mujoco.MjData(model)
+    data = _data_for(model)
     mujoco.mj_resetDataKeyframe(model, data, model.key("start").id)
     state = np.empty(mujoco.mj_stateSize(model, STATE_SPEC))
     mujoco.mj_getState(model, data, state, STATE_SPEC)

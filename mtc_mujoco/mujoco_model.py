@@ -8,6 +8,7 @@ Scenarios:
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 
 import mujoco
@@ -35,6 +36,12 @@ def initial_tendon_velocity_m_per_s(params: Parameters) -> float:
     )
 
 
+@functools.lru_cache(maxsize=2)
+def _parsed(path: Path) -> mujoco.MjSpec:
+    """The MJCF parsed once; build_spec edits a copy (parsing costs ~8x a copy)."""
+    return mujoco.MjSpec.from_file(str(path))
+
+
 def build_spec(
     params: Parameters,
     scenario: str = "paper",
@@ -44,7 +51,7 @@ def build_spec(
     """Load the MJCF and write every parameter-dependent value into it."""
     if scenario not in SCENARIOS:
         raise ValueError(f"unknown scenario {scenario!r}; choose one of {', '.join(SCENARIOS)}")
-    spec = mujoco.MjSpec.from_file(str(SCENE_XML if scene else MODEL_XML))
+    spec = _parsed(SCENE_XML if scene else MODEL_XML).copy()
     l1, l2, shank = params.toe_to_ankle_m, params.toe_to_heel_m, params.shank_length_m
     arm = l2 - l1
 

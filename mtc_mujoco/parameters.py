@@ -26,6 +26,10 @@ CALIBRATED_K2_N_PER_M2 = PAPER_PEAK_TENDON_FORCE_N / PAPER_PEAK_TENDON_ELONGATIO
 DEFAULT_PLANTARFLEXION_LIMIT_RAD = math.radians(50.0)
 # Counter-movement starts are accepted down to 45 degrees of dorsiflexion of the plate.
 MAX_INITIAL_DORSIFLEXION_RAD = math.pi / 4
+# The `--counter-movement` start: plate dorsiflexed by 0.17 rad (about 10 degrees) and the body
+# moving down at 0.3 m/s. Illustrative values: the experiment's counter-movement kinematics are
+# not given in the paper or in the abstract of Kawakami et al. (2002).
+COUNTER_MOVEMENT_START = {"initial_foot_angle_rad": -0.17, "initial_body_velocity_m_per_s": -0.3}
 
 
 POSITIVE_FIELDS = frozenset(
