@@ -29,7 +29,19 @@ ENGINE_STYLE = {
     "bondgraph": dict(color="tab:blue", ls="--", lw=1.6, label="bond graph"),
     "mujoco": dict(color="tab:orange", ls=":", lw=1.8, label="MuJoCo"),
 }
-RUN_KEYS = ("analytic", "bondgraph", "mujoco", "analytic_ankle", "bondgraph_ankle", "mujoco_free")
+RUN_KEYS = (
+    "analytic",
+    "bondgraph",
+    "mujoco",
+    "analytic_ankle",
+    "bondgraph_ankle",
+    "mujoco_free",
+    "bondgraph_free",
+    "mujoco_free_cm",
+    "bondgraph_free_cm",
+    "free_rows",
+    "load_finding",
+)
 FIGURE_NAMES = (
     "fig8_ankle_pivot",
     "fig15a_force_elongation",
@@ -39,27 +51,42 @@ FIGURE_NAMES = (
 
 
 def collect_runs(progress=print):
-    """Every run the figures and the report need: (compare rows, results by RUN_KEYS)."""
+    """Every run the figures and the report need: (compare rows, results by RUN_KEYS).
+
+    Besides Results, `results` holds "free_rows" (MuJoCo against the free bond graph) and
+    "load_finding" (the body load that lets the paper's peak be reached in contact).
+    """
     from mtc_mujoco.compare import compare
+    from mtc_mujoco.free_jump import load_for_paper_peak
+    from mtc_mujoco.parameters import COUNTER_MOVEMENT_START
     from mtc_mujoco.simulate import simulate
 
     steps = (
-        ("compare: closed form, bond graph and MuJoCo, paper scenario", None),
+        ("compare: closed form, bond graph and MuJoCo, paper scenario", "paper"),
         ("bond graph, ankle pivot", ("paper", "bondgraph", "ankle")),
         ("closed form, ankle pivot", ("paper", "analytic", "ankle")),
-        ("MuJoCo, free scenario", ("free", "mujoco", "toe")),
+        ("compare: MuJoCo and the free bond graph, free scenario", "free"),
+        ("MuJoCo, free scenario, counter-movement start", ("free", "mujoco", "toe")),
+        ("bond graph, free scenario, counter-movement start", ("free", "bondgraph", "toe")),
+        ("the body load that reaches 2600 N in contact (MuJoCo, bisection)", "load"),
     )
     results = {}
     rows = []
     for i, (label, run) in enumerate(steps, 1):
         if progress:
             progress(f"[run {i}/{len(steps)}] {label} ...")
-        if run is None:
+        if run == "paper":
             rows, three = compare("paper")
             results.update(three)
+        elif run == "free":
+            results["free_rows"], two = compare("free")
+            results["mujoco_free"], results["bondgraph_free"] = two["mujoco"], two["bondgraph"]
+        elif run == "load":
+            results["load_finding"] = load_for_paper_peak("mujoco")
+        elif run[0] == "free":
+            results[f"{run[1]}_free_cm"] = simulate(*run, **COUNTER_MOVEMENT_START)
         else:
-            key = {"bondgraph": "bondgraph_ankle", "analytic": "analytic_ankle"}.get(run[1])
-            results[key if run[0] == "paper" else "mujoco_free"] = simulate(*run)
+            results[f"{run[1]}_ankle"] = simulate(*run)
     return rows, results
 
 
@@ -205,6 +232,13 @@ def _free(results, fig):
             lw=2,
             label="free scenario (plate turns about the toe)",
         )
+        for key, style, name in (
+            ("bondgraph_free", dict(color="black", ls=":", lw=1.5), "free, bond graph"),
+            ("mujoco_free_cm", dict(color="tab:green", lw=1.5), "free, counter-movement start"),
+        ):
+            if key in results:
+                run = results[key]
+                ax.plot(_ms(run), run.timeseries[column] * scale, label=name, **style)
         if s.get("takeoff_time_s") is not None:
             ax.axvline(
                 s["takeoff_time_s"] * 1e3,
@@ -218,7 +252,7 @@ def _free(results, fig):
     for ax in axes[2:]:
         ax.set_xlabel("time [ms]")
     axes[0].legend(fontsize=7)
-    fig.suptitle("MuJoCo: free scenario beside the paper scenario")
+    fig.suptitle("Free scenario beside the paper scenario (MuJoCo; bond graph dotted)")
 
 
 DRAWERS = {

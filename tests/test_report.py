@@ -95,7 +95,10 @@ def test_free_scenario_numbers_equal_the_free_run(written, mujoco_free_run):
 
 def test_deviation_table_lists_every_compare_row(written):
     _, text, _ = written
-    rows = [line for line in text.splitlines() if line.startswith(("| analytic |", "| mujoco |"))]
+    section = text.split("## Deviations between the engines")[1].split("\n## ")[0]
+    rows = [
+        line for line in section.splitlines() if line.startswith(("| analytic |", "| mujoco |"))
+    ]
     assert len(rows) == 16  # 8 outputs, closed form and MuJoCo each against the bond graph
 
 
