@@ -13,6 +13,7 @@ import os
 import tempfile
 from pathlib import Path
 
+import matplotlib
 import numpy as np
 
 # The paper's and the experiment's reference values (Kawakami et al. 2002), quoted, not computed.
@@ -268,7 +269,10 @@ def _save(fig, path: Path) -> None:
     fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=path.parent)
     os.close(fd)
     try:
-        fig.savefig(tmp, dpi=110, format=path.suffix[1:])
+        # No date and fixed element ids, so the same runs give byte-identical files.
+        metadata = {"Date": None} if path.suffix == ".svg" else {}
+        with matplotlib.rc_context({"svg.hashsalt": "mtc_mujoco"}):
+            fig.savefig(tmp, dpi=110, format=path.suffix[1:], metadata=metadata)
         umask = os.umask(0)
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)
