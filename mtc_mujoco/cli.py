@@ -191,15 +191,9 @@ def cmd_graph(args) -> int:
 
 
 def cmd_timestep_study(args) -> int:
-    from mtc_mujoco.timestep_study import format_study, run_study
+    from mtc_mujoco.timestep_study import format_study, parse_timesteps, run_study
 
-    try:
-        steps = [float(s) for s in args.timesteps.split(",")]
-    except ValueError:
-        raise UsageError(
-            f"--timesteps {args.timesteps!r} must be comma-separated seconds"
-        ) from None
-    rows, chosen = run_study(steps)
+    rows, chosen = run_study(parse_timesteps(args.timesteps))
     print(format_study(rows, chosen))
     return 0 if chosen is not None else 1
 

@@ -33,6 +33,7 @@ import mujoco
 import numpy as np
 
 from mtc_mujoco.free_jump import FREE_SUMMARY_KEYS
+from mtc_mujoco.output import check_output_dir
 from mtc_mujoco.parameters import Parameters, field_names
 from mtc_mujoco.results import summarize
 from mtc_mujoco.simulate import ENGINES, SCENARIOS, check_choice, check_run_options
@@ -373,15 +374,8 @@ class _Progress:
 
 
 def _prepare_out(out: Path) -> None:
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        probe = out / f".sweep-write-test-{os.getpid()}"
-        probe.write_text("")
-        probe.unlink()
-    except OSError as error:
-        raise ValueError(
-            f"--out {out} cannot be written ({error.strerror or error}); choose a writable folder"
-        ) from None
+    check_output_dir(out, [], force=True)  # rows are appended and resumed by design
+    out.mkdir(parents=True, exist_ok=True)
 
 
 def _check_config(out: Path, config: dict) -> None:

@@ -7,6 +7,7 @@ peak) with the tolerances of `mtc_mujoco.compare`, plus the loop-closure limit.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -28,10 +29,24 @@ class StudyRow:
 
     @property
     def passed(self) -> bool:
-        if self.error:
-            return False
-        within = all(self.deviations[c] <= MUJOCO_TOLERANCES[c][0] for c in STUDIED)
-        return within and self.violation_mm <= MAX_CONSTRAINT_VIOLATION_M * 1e3
+        return not self.error and within_tolerances(self.deviations, self.violation_mm)
+
+
+def within_tolerances(deviations: dict, violation_mm: float) -> bool:
+    """The MuJoCo-vs-bond-graph tolerances of `compare` and the loop-closure limit."""
+    within = all(deviations[c] <= MUJOCO_TOLERANCES[c][0] for c in STUDIED)
+    return within and violation_mm <= MAX_CONSTRAINT_VIOLATION_M * 1e3
+
+
+def parse_timesteps(text: str) -> list[float]:
+    """``--timesteps 0.001,0.0005`` as seconds; one-line ValueError otherwise."""
+    try:
+        steps = [float(s) for s in text.split(",")]
+    except ValueError:
+        raise ValueError(f"--timesteps {text!r} must be comma-separated seconds") from None
+    if not all(math.isfinite(s) and s > 0 for s in steps):
+        raise ValueError(f"--timesteps {text!r} must be positive numbers of seconds")
+    return steps
 
 
 def run_study(timesteps: list[float], **overrides) -> tuple[list[StudyRow], float | None]:

@@ -146,7 +146,7 @@ def test_bad_sweeps_are_refused(tmp_path):
         run_sweep("mujoco", "jump", _specs(MASSES), tmp_path / "c")
     blocker = tmp_path / "file"
     blocker.write_text("")
-    with pytest.raises(ValueError, match="cannot be written"):
+    with pytest.raises(ValueError, match="lies under the file"):
         run_sweep("mujoco", "paper", _specs(MASSES), blocker / "out")
     with pytest.raises(ValueError, match="given twice"):
         run_sweep("mujoco", "paper", _specs(MASSES, "body_mass_kg=20,25"), tmp_path / "d")
