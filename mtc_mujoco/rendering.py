@@ -224,6 +224,7 @@ def check_options(
         size = parse_size(size, extension)
     else:
         size = parse_size(f"{size[0]}x{size[1]}", extension)
+    find_ffmpeg()  # a missing encoder is found before the run, not after it
     return ClipOptions(scenario, camera, float(fps), size, float(slowmo), out, overlay)
 
 
@@ -375,12 +376,30 @@ def render_frames(result, options: ClipOptions, progress=None):
     return frames, frame_t
 
 
+def find_ffmpeg() -> str:
+    """The ffmpeg program on PATH, else the one the imageio-ffmpeg wheel ships."""
+    import shutil
+
+    on_path = shutil.which("ffmpeg")
+    if on_path:
+        return on_path
+    try:
+        import imageio_ffmpeg
+
+        return imageio_ffmpeg.get_ffmpeg_exe()
+    except (ImportError, RuntimeError):
+        raise RuntimeError(
+            "no ffmpeg program found to write the clip; run `pip install imageio-ffmpeg` "
+            "(it ships one) or `apt-get install ffmpeg`"
+        ) from None
+
+
 def write_clip(frames, path: Path, fps: float) -> Path:
-    """Write frames with mediapy (ffmpeg from imageio-ffmpeg) via a temporary name and rename."""
-    import imageio_ffmpeg
+    """Write frames with mediapy (ffmpeg from PATH or imageio-ffmpeg) via a temporary name and
+    rename."""
     import mediapy
 
-    mediapy.set_ffmpeg(imageio_ffmpeg.get_ffmpeg_exe())
+    mediapy.set_ffmpeg(find_ffmpeg())
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=path.parent)
@@ -510,6 +529,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         default=None,
         help="FILE.mp4 or FILE.gif (default renders/clip_<scenario>.mp4)",
     )
+    p.add_argument("--force", action="store_true", help="overwrite an existing clip")
     p.set_defaults(handler=run)
 
     b = subparsers.add_parser("render-bench", help="offscreen render frames/s per GL backend")
@@ -531,6 +551,9 @@ def run(args) -> int:
         overlay=getattr(args, "overlay", True),
     )
     opts = check_options(**options)
+    from mtc_mujoco.output import check_output_dir
+
+    check_output_dir(opts.out.parent, [opts.out.name], getattr(args, "force", False))
     start = time.perf_counter()
     path = render_clip(progress=_terminal_progress(f"render {opts.out}"), **options)
     print(

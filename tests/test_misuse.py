@@ -48,6 +48,27 @@ MISUSES = [
     (["compare", "--scenario", "free", "--param", "initial_foot_angle_rad=-1"], 2, "[-pi/4"),
     (["compare", "--param", "body_mass_kg=-1"], 2, "body_mass_kg must be > 0"),
     (["compare", "--timestep", "0.005"], 2, "above the stability bound"),
+    # render (checked before any run; --out is a clip file)
+    (["render", "--camera", "top", "--out", "{out}/c.mp4"], 2, "unknown camera 'top'; choose one"),
+    (["render", "--size", "640by360", "--out", "{out}/c.mp4"], 2, "--size"),
+    (["render", "--size", "4000x3000", "--out", "{out}/c.mp4"], 2, "1920x1080"),
+    (["render", "--fps", "0", "--out", "{out}/c.mp4"], 2, "--fps"),
+    (["render", "--slowmo", "-2", "--out", "{out}/c.mp4"], 2, "--slowmo"),
+    (["render", "--out", "{out}/c.avi"], 2, "extension"),
+    (["render", "--scenario", "moon", "--out", "{out}/c.mp4"], 2, "invalid choice: 'moon'"),
+    # report
+    (["report", "--out", "/proc/mtc_mujoco_report"], 2, "cannot be written"),
+    (["report", "--clip-size", "12", "--out", "{out}"], 2, "--size"),
+    # sweep
+    (["sweep", "--param", "body_mass_kg=1:2", "--out", "{out}"], 2, "body_mass_kg=1:2"),
+    (["sweep", "--param", "body_mass_kg=1:2:0", "--out", "{out}"], 2, "at least 1"),
+    (["sweep", "--param", "mass=1,2", "--out", "{out}"], 2, "unknown parameter 'mass'"),
+    (["sweep", "--param", "body_mass_kg=-1,40", "--out", "{out}"], 2, "body_mass_kg must be > 0"),
+    (
+        ["sweep", "--engine", "spring", "--param", "body_mass_kg=40", "--out", "{out}"],
+        2,
+        "'spring'",
+    ),
     # other commands
     (["bench", "--repeats", "0"], 2, "--repeats 0 must be at least 1"),
     (["timestep-study", "--timesteps", "fast"], 2, "must be comma-separated seconds"),
@@ -61,6 +82,7 @@ def test_misuse_is_refused(tmp_path, capsys, args, code, message):
     out = tmp_path / "out"
     if args[0] == "simulate":
         args = [*args, "--out", str(out)]
+    args = [a.replace("{out}", str(out)) for a in args]
     try:
         returned = main(args)
     except SystemExit as exit_:  # argparse's own usage errors
@@ -127,3 +149,30 @@ def test_a_failed_comparison_exits_1(capsys):
     # A 50 kg junction is no longer the graph's massless node (see test_cli): a run-time failure.
     assert main(["compare", "--param", "junction_mass_kg=50"]) == 1
     assert "outside tolerance" in capsys.readouterr().err
+
+
+def test_a_missing_ffmpeg_is_named_before_any_run(tmp_path):
+    # Hide both encoders for real: an empty PATH and imageio_ffmpeg blocked from importing.
+    import subprocess
+    import sys
+
+    code = (
+        "import sys; sys.modules['imageio_ffmpeg'] = None; "
+        "from mtc_mujoco.cli import main; "
+        f"sys.exit(main(['render', '--out', {str(tmp_path / 'c.mp4')!r}]))"
+    )
+    proc = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, env={"PATH": ""}, timeout=120
+    )
+    assert proc.returncode == 1
+    assert "pip install imageio-ffmpeg" in proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert not any(tmp_path.iterdir())
+
+
+def test_an_existing_clip_is_kept_without_force(tmp_path, capsys):
+    clip = tmp_path / "c.gif"
+    clip.write_bytes(b"earlier clip")
+    assert main(["render", "--out", str(clip)]) == 2
+    assert "already exists; pass --force" in capsys.readouterr().err
+    assert clip.read_bytes() == b"earlier clip"
