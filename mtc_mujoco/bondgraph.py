@@ -672,10 +672,20 @@ class CompiledSystem:
     _MAX_NEWTON = 30
     _NEWTON_TOL = 1e-12
 
-    def __init__(self, model: _Model):
+    def __init__(self, model: _Model, scales: dict[str, float] | None = None):
         model.check_laws()
         model.check_index()
         self.state_names: list[str] = list(model.state_names)
+        # Typical magnitude of each state (default 1): the finite-difference step for d/dt of
+        # derivative-causality inputs is relative to it, so a state of nanometres is not probed
+        # with micrometre steps (which would cross a tension-only law's kink at zero).
+        self._scales = np.ones(len(self.state_names))
+        for name, value in (scales or {}).items():
+            if name not in self.state_names:
+                raise ValueError(f"scales: unknown state '{name}'; states are {self.state_names}")
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"scales: '{name}' needs a positive magnitude, got {value}")
+            self._scales[self.state_names.index(name)] = float(value)
         self._state_exprs = model.state_exprs
         self._unknowns = model.unknowns
         self.unknown_names: list[str] = [u.name for u in model.unknowns]
@@ -703,7 +713,7 @@ class CompiledSystem:
         for h, indices, timed in self._h_info:
             grad = np.zeros(len(x))
             for i in indices:
-                step = _FD_STEP * max(1.0, abs(x[i]))
+                step = _FD_STEP * max(self._scales[i], abs(x[i]))
                 xp, xm = x.copy(), x.copy()
                 xp[i] += step
                 xm[i] -= step
@@ -1143,9 +1153,10 @@ class BondGraph:
                 lines.append(f"  {u.name} = {u.expr.render()}   ({u.description})")
         return "\n".join(lines)
 
-    def compile(self) -> CompiledSystem:
-        """Numerical ODE system for the current causal assignment."""
-        return CompiledSystem(self._model())
+    def compile(self, scales: dict[str, float] | None = None) -> CompiledSystem:
+        """Numerical ODE system for the current causal assignment; `scales` gives states their
+        typical magnitude (default 1) for the finite differences."""
+        return CompiledSystem(self._model(), scales)
 
     def simulate(
         self,
@@ -1153,17 +1164,22 @@ class BondGraph:
         x0: dict[str, float] | None = None,
         t_eval=None,
         rtol: float = 1e-10,
-        atol: float = 1e-12,
+        atol: float | dict[str, float] = 1e-12,
         method: str = "DOP853",
         max_step: float = np.inf,
+        scales: dict[str, float] | None = None,
     ) -> SimulationResult:
-        """Integrate from t=0 to ``t_final`` with ``scipy.integrate.solve_ivp``."""
-        system = self.compile()
-        x_start = np.zeros(len(system.state_names))
-        for name, value in (x0 or {}).items():
-            if name not in system.state_names:
-                raise ValueError(f"x0: unknown state '{name}'; states are {system.state_names}")
-            x_start[system.state_names.index(name)] = float(value)
+        """Integrate from t=0 to ``t_final`` with ``scipy.integrate.solve_ivp``.
+
+        ``atol`` is one absolute tolerance for every state, or a dict giving some states their
+        own (the rest keep 1e-12): a state that is small in its units (a stiff spring's
+        displacement of nanometres) needs an absolute tolerance scaled to it, or the solver
+        accepts errors as large as the state itself.
+        """
+        system = self.compile(scales)
+        x_start = self._state_vector(system, x0 or {}, "x0", 0.0)
+        if isinstance(atol, dict):
+            atol = self._state_vector(system, atol, "atol", 1e-12)
         sol = solve_ivp(
             system.rhs,
             (0.0, float(t_final)),
@@ -1190,3 +1206,12 @@ class BondGraph:
             if not np.all(np.isfinite(arr)):
                 raise RuntimeError(f"simulation of '{self.name}' produced non-finite '{key}'")
         return SimulationResult(t=sol.t, values=arrays, state_names=system.state_names)
+
+    @staticmethod
+    def _state_vector(system, values: dict[str, float], what: str, default: float) -> np.ndarray:
+        vector = np.full(len(system.state_names), default)
+        for name, value in values.items():
+            if name not in system.state_names:
+                raise ValueError(f"{what}: unknown state '{name}'; states are {system.state_names}")
+            vector[system.state_names.index(name)] = float(value)
+        return vector

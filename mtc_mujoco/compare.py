@@ -88,6 +88,7 @@ class Deviation:
     max_abs: float
     scale: float  # the reference's peak |value|, or 1 for absolute tolerances
     tolerance: float  # in units of `scale`
+    absolute: bool = False  # the tolerance is in the output's own units, not of its peak
 
     @property
     def relative(self) -> float:
@@ -99,16 +100,25 @@ class Deviation:
 
 
 def deviations(result, reference, engine, reference_name, tolerances) -> list[Deviation]:
+    """Largest deviation of each column, sample by sample on the shared time grid."""
+    t_a, t_b = result.timeseries["time_s"], reference.timeseries["time_s"]
+    n = min(len(t_a), len(t_b))
+    # The engines run on one grid; in the free scenario one may stop a sample earlier at take-off.
+    if abs(len(t_a) - len(t_b)) > 1 or not np.allclose(t_a[:n], t_b[:n], rtol=0, atol=1e-9):
+        raise RuntimeError(
+            f"{engine} and {reference_name} were sampled at different times "
+            f"({len(t_a)} and {len(t_b)} samples); they cannot be compared sample by sample"
+        )
     rows = []
     for column, (rel, abs_tol) in tolerances.items():
-        a, b = result.timeseries[column], reference.timeseries[column]
-        n = min(len(a), len(b))
-        max_abs = float(np.max(np.abs(a[:n] - b[:n])))
+        a, b = result.timeseries[column][:n], reference.timeseries[column][:n]
+        max_abs = float(np.max(np.abs(a - b)))
         if rel is not None:
-            scale, tol = float(np.max(np.abs(b[:n]))), rel
+            rows.append(
+                Deviation(engine, reference_name, column, max_abs, float(np.max(np.abs(b))), rel)
+            )
         else:
-            scale, tol = 1.0, abs_tol
-        rows.append(Deviation(engine, reference_name, column, max_abs, scale, tol))
+            rows.append(Deviation(engine, reference_name, column, max_abs, 1.0, abs_tol, True))
     return rows
 
 
@@ -121,8 +131,10 @@ def summary_deviations(result, reference, engine, reference_name, tolerances) ->
             rows.append(Deviation(engine, reference_name, key, float("inf"), 1.0, 0.0))
             continue
         max_abs = abs(float(a) - float(b))
-        scale, tol = (abs(float(b)), rel) if rel is not None else (1.0, abs_tol)
-        rows.append(Deviation(engine, reference_name, key, max_abs, scale, tol))
+        if rel is not None:
+            rows.append(Deviation(engine, reference_name, key, max_abs, abs(float(b)), rel))
+        else:
+            rows.append(Deviation(engine, reference_name, key, max_abs, 1.0, abs_tol, True))
     return rows
 
 
@@ -160,7 +172,7 @@ def format_rows(rows: list[Deviation]) -> str:
         f"{'tolerance':>10}  result"
     ]
     for r in rows:
-        unit = "of peak" if r.scale != 1.0 else "abs"
+        unit = "abs" if r.absolute else "of peak"
         verdict = "reported" if r.tolerance == float("inf") else ("ok" if r.passed else "FAIL")
         lines.append(
             f"{r.engine:9} {r.reference:10} {r.column:24} {r.max_abs:12.4g} "

@@ -227,13 +227,18 @@ def solve(params: Parameters, times: np.ndarray, start: FreeStart | None = None)
     """
     start = start or free_start(params)
     g = build(params)
-    system = g.compile()
+    # The tendon's finite-difference scale follows its stretch (nanometres for a stiff tendon).
+    system = g.compile(scales={"q_C_tendon": params.initial_elongation_m})
     names = system.state_names
     x0 = np.zeros(len(names))
     for name, value in initial_states(params, start).items():
         x0[names.index(name)] = value
 
     angle_index = names.index("foot_angle")
+    # Per-state absolute tolerance: the tendon's scaled to its own stretch (a stiff tendon
+    # stretches by nanometres), the rest at ATOL.
+    atol = np.full(len(names), ATOL)
+    atol[names.index("q_C_tendon")] = min(ATOL, 1e-10 * params.initial_elongation_m)
 
     def toe_event(t, x):
         c = _columns(params, system, t, x)
@@ -255,7 +260,7 @@ def solve(params: Parameters, times: np.ndarray, start: FreeStart | None = None)
         t_eval=times,
         events=events,
         rtol=RTOL,
-        atol=ATOL,
+        atol=atol,
     )
     if not sol.success:
         raise RuntimeError(f"integration of the free graph failed: {sol.message}")
@@ -266,7 +271,7 @@ def solve(params: Parameters, times: np.ndarray, start: FreeStart | None = None)
         x_event = next(ye[0] for ye in sol.y_events if len(ye))
         t_next = float(times[len(sol.t)])
         step = solve_ivp(
-            system.rhs, (t_event, t_next), x_event, method=METHOD, rtol=RTOL, atol=ATOL
+            system.rhs, (t_event, t_next), x_event, method=METHOD, rtol=RTOL, atol=atol
         )
         samples_t.append(t_next)
         samples_x.append(step.y[:, -1])

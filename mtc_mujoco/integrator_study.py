@@ -33,7 +33,7 @@ from mtc_mujoco.mujoco_engine import (
 from mtc_mujoco.mujoco_model import build_spec
 from mtc_mujoco.output import check_output_dir
 from mtc_mujoco.parameters import Parameters
-from mtc_mujoco.simulate import simulate
+from mtc_mujoco.simulate import MAX_SAMPLES, simulate
 from mtc_mujoco.timestep_study import STUDIED, parse_timesteps, within_tolerances
 
 INTEGRATORS = {
@@ -119,7 +119,7 @@ def run_integrator_study(
     for dt in timesteps:
         if not math.isfinite(dt) or dt <= 0:
             raise ValueError(f"--timesteps: {dt!r} is not a positive number of seconds")
-        if params.half_period_s / dt > 2_000_000:
+        if params.half_period_s / dt > MAX_SAMPLES:
             raise ValueError(f"--timesteps: {dt:g} s gives over 2,000,000 steps; use larger steps")
     for name in integrators:
         if name not in INTEGRATORS:

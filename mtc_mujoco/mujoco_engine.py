@@ -18,9 +18,11 @@ from mujoco import rollout
 
 from mtc_mujoco import takeoff as takeoff_rules
 from mtc_mujoco.controller import control_sequence
+from mtc_mujoco.free_jump import jump_summary
 from mtc_mujoco.mujoco_model import DEFAULT_TIMESTEP_S, build_model
 from mtc_mujoco.parameters import Parameters
-from mtc_mujoco.takeoff import Takeoff  # noqa: F401 - re-exported (defined once, there)
+from mtc_mujoco.simulate import check_steps
+from mtc_mujoco.takeoff import Takeoff  # defined once there, for both engines
 from mtc_mujoco.tendon_law import tendon_law
 
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
@@ -53,14 +55,24 @@ def _sensor(model: mujoco.MjModel, sensordata: np.ndarray, name: str) -> np.ndar
     return sensordata[:, sensor.adr[0] : sensor.adr[0] + sensor.dim[0]]
 
 
+def _achilles_stretch_and_law(model: mujoco.MjModel, length: np.ndarray):
+    """Stretch past the dead band and (a, b, c) of MuJoCo's f = a x + b x^2 + c x^3."""
+    tid = model.tendon("achilles").id
+    x = np.maximum(length - model.tendon_lengthspring[tid, 1], 0.0)
+    b, c = model.tendon_stiffnesspoly[tid]
+    return x, (model.tendon_stiffness[tid], b, c)
+
+
 def _tendon_force(model: mujoco.MjModel, length: np.ndarray) -> np.ndarray:
     """The achilles tendon's passive force from MuJoCo's own polynomial law and dead band."""
-    tid = model.tendon("achilles").id
-    slack = model.tendon_lengthspring[tid, 1]
-    a = model.tendon_stiffness[tid]
-    b, c = model.tendon_stiffnesspoly[tid]
-    x = np.maximum(length - slack, 0.0)
+    x, (a, b, c) = _achilles_stretch_and_law(model, length)
     return a * x + b * x**2 + c * x**3
+
+
+def _tendon_energy(model: mujoco.MjModel, length: np.ndarray) -> np.ndarray:
+    """Its elastic energy, the integral of that force over the stretch."""
+    x, (a, b, c) = _achilles_stretch_and_law(model, length)
+    return a * x**2 / 2.0 + b * x**3 / 3.0 + c * x**4 / 4.0
 
 
 def _check_run(model, data, times, sensordata):
@@ -144,6 +156,7 @@ def prepare_run(
             f"--timestep {timestep_s:g} s is above the stability bound {limit:.3g} s for this "
             "tendon stiffness and junction mass; use a smaller --timestep"
         )
+    check_steps(duration_s, timestep_s)
     model = _compiled(params, scenario, timestep_s)
     data = _data_for(model)
     mujoco.mj_resetDataKeyframe(model, data, model.key("start").id)
@@ -184,7 +197,7 @@ def finish_run(setup: RunSetup, sensordata, qpos, takeoff: Takeoff):
     }
     if setup.scenario == "free":
         ts.update(free_measurements(model, sensordata, params))
-        extras.update(_takeoff_summary(params, ts, takeoff))
+        extras.update(jump_summary(params, ts, takeoff))
     if extras["constraint_violation_max_mm"] > MAX_CONSTRAINT_VIOLATION_M * 1e3:
         raise SimulationDiverged(
             f"the tibia-plate loop closure opened by {extras['constraint_violation_max_mm']:.3f} "
@@ -247,13 +260,6 @@ def measurements(model, sensordata) -> dict[str, np.ndarray]:
     }
 
 
-def _takeoff_summary(params, ts, takeoff: Takeoff) -> dict:
-    """The jump's summary (shared with the bond graph: `mtc_mujoco.free_jump.jump_summary`)."""
-    from mtc_mujoco.free_jump import jump_summary
-
-    return jump_summary(params, ts, takeoff)
-
-
 def _mass_matrix(model: mujoco.MjModel) -> np.ndarray:
     """The joint-space mass matrix; constant for these joints (a hinge about a fixed axis and
     sliders), so kinetic energy is 1/2 qvel M qvel with qvel from the sensors."""
@@ -277,10 +283,6 @@ def free_measurements(model, sensordata, params: Parameters) -> dict[str, np.nda
     force = _sensor(model, sensordata, "contractile_force")[:, 0]
     shortening = -_sensor(model, sensordata, "muscle_velocity")[:, 0]
     length = _sensor(model, sensordata, "achilles_length")[:, 0]
-    tid = model.tendon("achilles").id
-    x = np.maximum(length - model.tendon_lengthspring[tid, 1], 0.0)
-    a = model.tendon_stiffness[tid]
-    b, c = model.tendon_stiffnesspoly[tid]
     mid = model.tendon("muscle").id
     muscle = _sensor(model, sensordata, "muscle_length")[:, 0]
     stretch = muscle - model.tendon_lengthspring[mid, 0]
@@ -291,7 +293,7 @@ def free_measurements(model, sensordata, params: Parameters) -> dict[str, np.nda
         "muscle_tension_N": force + model.tendon_stiffness[mid] * stretch,
         "kinetic_energy_J": kinetic,
         "gravity_energy_J": params.body_weight_N * height,
-        "tendon_energy_J": a * x**2 / 2.0 + b * x**3 / 3.0 + c * x**4 / 4.0,
+        "tendon_energy_J": _tendon_energy(model, length),
         "muscle_spring_energy_J": 0.5 * model.tendon_stiffness[mid] * stretch**2,
         "muscle_work_J": np.concatenate([[0.0], np.cumsum(-force[:-1] * np.diff(muscle))]),
     }

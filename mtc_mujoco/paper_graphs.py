@@ -123,7 +123,16 @@ def solve(params: Parameters, times: np.ndarray, pivot: str = "toe"):
     """Integrate a paper graph from the equilibrium at F(0) and return the schema's columns."""
     g = build(params, pivot)
     x0 = {"q_C_tendon": params.initial_elongation_m}
-    sim = g.simulate(float(times[-1]), x0=x0, t_eval=times)
+    # The tendon's tolerance and finite-difference scale follow its own stretch: a stiff tendon
+    # stretches by nanometres, which a fixed 1e-12 m tolerance or 1e-6 m probe would swamp.
+    x0_m = params.initial_elongation_m
+    sim = g.simulate(
+        float(times[-1]),
+        x0=x0,
+        t_eval=times,
+        atol={"q_C_tendon": min(1e-12, 1e-10 * x0_m)},
+        scales={"q_C_tendon": x0_m},
+    )
     v = sim.values
     force = v["e_C_tendon"]
     velocity = v["f_C_tendon"]

@@ -70,7 +70,7 @@ def deviation_table(rows) -> str:
         "|---|---|---|---:|---:|---:|---|",
     ]
     for r in rows:
-        unit = "of peak" if r.scale != 1.0 else "absolute"
+        unit = "absolute" if r.absolute else "of peak"
         verdict = "reported" if r.tolerance == float("inf") else ("ok" if r.passed else "FAIL")
         tolerance = "-" if r.tolerance == float("inf") else f"{r.tolerance:.3g} ({unit})"
         lines.append(

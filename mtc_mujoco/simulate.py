@@ -29,6 +29,21 @@ def check_choice(name: str, value: str, choices: tuple[str, ...]) -> None:
         raise ValueError(f"unknown {name} {value!r}; choose one of {', '.join(choices)}")
 
 
+def check_steps(duration_s: float, timestep_s: float) -> None:
+    """The step actually used against the duration actually used (also for defaults)."""
+    if timestep_s > duration_s:
+        raise ValueError(
+            f"the step {timestep_s:g} s is longer than the duration {duration_s:g} s; "
+            "use a smaller --timestep or a longer --duration"
+        )
+    if duration_s / timestep_s > MAX_SAMPLES:
+        raise ValueError(
+            f"{duration_s:g} s at a {timestep_s:g} s step is {duration_s / timestep_s:.0f} steps, "
+            f"more than {MAX_SAMPLES}; use a larger --timestep or a shorter --duration (a stiff "
+            "tendon or a light junction lowers MuJoCo's default step)"
+        )
+
+
 def check_run_options(engine, scenario, pivot, duration_s, timestep_s) -> None:
     check_choice("engine", engine, ENGINES)
     check_choice("scenario", scenario, SCENARIOS)
@@ -38,16 +53,8 @@ def check_run_options(engine, scenario, pivot, duration_s, timestep_s) -> None:
             raise ValueError(f"--{name} must be a positive number of seconds, got {value!r}")
     if duration_s is not None and duration_s > MAX_DURATION_S:
         raise ValueError(f"--duration {duration_s:g} s exceeds the limit of {MAX_DURATION_S:g} s")
-    if duration_s and timestep_s and timestep_s > duration_s:
-        raise ValueError(
-            f"--timestep {timestep_s:g} s is longer than --duration {duration_s:g} s; "
-            "use a smaller --timestep"
-        )
-    if duration_s and timestep_s and duration_s / timestep_s > MAX_SAMPLES:
-        raise ValueError(
-            f"--duration / --timestep gives {duration_s / timestep_s:.0f} steps, more than "
-            f"{MAX_SAMPLES}; use a larger --timestep"
-        )
+    if duration_s and timestep_s:
+        check_steps(duration_s, timestep_s)
     if engine == "mujoco" and pivot != "toe":
         raise ValueError(
             "the MuJoCo model is the toe-pivot mechanism; --pivot ankle is a reading of the "
@@ -91,6 +98,7 @@ def simulate(
         step = float(ts["time_s"][1] - ts["time_s"][0])
     else:
         step = timestep_s or DEFAULT_SAMPLE_S
+        check_steps(duration, step)
         times = time_grid(duration, step)
         if engine == "analytic":
             from mtc_mujoco import closed_form

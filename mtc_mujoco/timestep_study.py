@@ -71,7 +71,8 @@ def run_study(timesteps: list[float], **overrides) -> tuple[list[StudyRow], floa
         for column in STUDIED:
             ref = np.interp(t, ref_t, reference.timeseries[column])
             devs[column] = float(np.max(np.abs(run.timeseries[column] - ref)) / np.max(np.abs(ref)))
-        rows.append(StudyRow(dt, devs, run.summary["constraint_violation_max_mm"], len(t) - 1))
+        # mj_step calls: one per sample, as the sensors are read before each step.
+        rows.append(StudyRow(dt, devs, run.summary["constraint_violation_max_mm"], len(t)))
     passing = [r.timestep_s for r in rows if r.passed]
     return rows, (max(passing) if passing else None)
 

@@ -38,7 +38,10 @@ MISUSES = [
     (["simulate", "--duration", "nan"], 2, "--duration must be a positive number"),
     (["simulate", "--duration", "60"], 2, "exceeds the limit of 10 s"),
     (["simulate", "--timestep", "0"], 2, "--timestep must be a positive number"),
-    (["simulate", "--duration", "0.1", "--timestep", "1"], 2, "longer than --duration"),
+    (["simulate", "--duration", "0.1", "--timestep", "1"], 2, "longer than the duration"),
+    (["simulate", "--engine", "analytic", "--duration", "1e-9"], 2, "longer than the duration"),
+    (["simulate", "--engine", "mujoco", "--param", "junction_mass_kg=1e-9"], 2, "steps, more than"),
+    (["simulate", "--engine", "analytic", "--timestep", "1e-8"], 2, "steps, more than"),
     (["simulate", "--duration", "10", "--timestep", "1e-6"], 2, "steps, more than"),
     (["simulate", "--engine", "mujoco", "--timestep", "0.002"], 2, "above the stability bound"),
     # simulate: engine and reading combinations

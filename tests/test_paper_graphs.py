@@ -80,3 +80,24 @@ def test_ankle_pivot_estimate_is_self_consistent(params):
         s["tendon_force_at_toe_force_peak_N"] / 9.0, rel=1e-6
     )
     assert s["inverted_lever_factor"] == pytest.approx(9.0, rel=1e-12)
+
+
+@pytest.mark.parametrize(
+    "overrides",
+    [
+        {"tendon_law": "linear", "tendon_compliance_m_per_N": 1e-12},
+        {"tendon_quadratic_stiffness_N_per_m2": 1e14},
+    ],
+    ids=["linear, C = 1e-12 m/N", "quadratic, k2 = 1e14 N/m^2"],
+)
+def test_a_stiff_tendon_still_matches_the_closed_form(params, overrides):
+    # A tendon that stretches by nanometres: the graph's tolerances and finite-difference probes
+    # must follow the state's own scale (a micrometre probe crosses the tension-only kink at 0 and
+    # halves the slope: T - F(0) came out as 2 (F - F(0))). Same 1e-6-of-peak bound as above.
+    p = params.replace(**overrides)
+    t = np.linspace(0.0, p.half_period_s, 401)
+    graph, _ = paper_graphs.solve(p, t, "toe")
+    exact = closed_form.solve(p, t, "toe")
+    for column in SCHEMA_TENDON:
+        peak = np.max(np.abs(exact[column]))
+        assert_allclose(graph[column], exact[column], rtol=0, atol=1e-6 * peak, err_msg=column)
