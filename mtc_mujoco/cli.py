@@ -213,11 +213,20 @@ COMMANDS = {
 }
 
 
+def _quiet_mujoco_warnings() -> None:
+    """MuJoCo prints its warnings and appends them to MUJOCO_LOG.TXT in the working folder; the
+    engine reads the warning counters itself and reports one line, so keep MuJoCo quiet."""
+    import mujoco
+
+    mujoco.set_mju_user_warning(lambda message: None)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     handler = COMMANDS.get(args.command) or args.handler
     try:
+        _quiet_mujoco_warnings()
         return handler(args)
     except KeyboardInterrupt:
         print("mtc-mujoco: interrupted; finished results are kept", file=sys.stderr)

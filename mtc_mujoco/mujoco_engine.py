@@ -78,9 +78,14 @@ def _tendon_energy(model: mujoco.MjModel, length: np.ndarray) -> np.ndarray:
 def _check_run(model, data, times, sensordata):
     clock = _sensor(model, sensordata, "clock")[:, 0]
     bad = data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number
-    if bad or not np.all(np.isfinite(sensordata)) or not np.allclose(clock, times, atol=1e-9):
+    off = ~np.isclose(clock, times, rtol=0, atol=1e-9) | ~np.all(np.isfinite(sensordata), axis=1)
+    if bad or np.any(off):
+        # MuJoCo resets the state when it diverges, so the clock jumps back there.
+        when = float(times[np.argmax(off)]) if np.any(off) else float(times[-1])
         raise SimulationDiverged(
-            f"MuJoCo diverged (timestep {model.opt.timestep:g} s); use a smaller --timestep"
+            f"MuJoCo diverged near t = {when:.3f} s at a {model.opt.timestep:g} s step; use a "
+            "smaller --timestep, or a shorter --duration (past 3 pi/(2 omega) Eq. 1 takes the "
+            "muscle force to zero, the tendon goes slack and the light junction rings)"
         )
 
 
