@@ -21,16 +21,9 @@ RUNS = {
     "mujoco_paper": "mujoco",
     "mujoco_free": "mujoco_free",
 }
-ROWS = (
-    ("peak tendon force [N]", "tendon_force_peak_N", "2600", "3081 +- 667", "{:.1f}"),
-    ("peak time [s]", "tendon_force_peak_time_s", "pi/(2w) = 0.2856", "-", "{:.4f}"),
-    ("peak tendon elongation [mm]", "tendon_elongation_peak_mm", "25.8", "about 30", "{:.2f}"),
-    ("max tendon speed [m/s]", "tendon_velocity_max_m_per_s", "right after onset", "-", "{:.4f}"),
-    ("min tendon speed [m/s]", "tendon_velocity_min_m_per_s", "negative after peak", "-", "{:.4f}"),
-    ("max tendon power [W]", "tendon_power_max_W", "positive first", "-", "{:.2f}"),
-    ("min tendon power [W]", "tendon_power_min_W", "negative after", "-", "{:.2f}"),
-    ("energy stored [J]", "tendon_energy_stored_J", "-", "-", "{:.3f}"),
-    ("peak toe reaction [N]", "toe_reaction_force_peak_N", "-", "-", "{:.1f}"),
+# The report's quantity rows (label, summary key, paper, experiment, format), then the rows that
+# only some runs have.
+EXTRA_ROWS = (
     ("T read from toe force, 3R [N]", "tendon_force_from_toe_force_N", "-", "-", "{:.1f}"),
     (
         "T, lever inverted, R/3 [N]",
@@ -46,10 +39,12 @@ REPORT_FILES = ["reproduction.md", "reproduction.json", "report.md"]
 
 
 def table(summaries: dict[str, dict]) -> str:
+    from mtc_mujoco.report import TABLE
+
     names = list(summaries)
     head = f"| quantity | paper | experiment | {' | '.join(names)} |"
     lines = [head, "|" + "---|" * (3 + len(names))]
-    for label, key, paper, experiment, fmt in ROWS:
+    for label, key, paper, experiment, fmt in (*TABLE, *EXTRA_ROWS):
         cells = []
         for name in names:
             value = summaries[name].get(key)
