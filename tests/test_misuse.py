@@ -179,3 +179,33 @@ def test_an_existing_clip_is_kept_without_force(tmp_path, capsys):
     assert main(["render", "--out", str(clip)]) == 2
     assert "already exists; pass --force" in capsys.readouterr().err
     assert clip.read_bytes() == b"earlier clip"
+
+
+def test_an_unwritable_cache_is_named_and_the_work_still_done(tmp_path):
+    # matplotlib's cache folder cannot be created (/proc refuses it even to root): matplotlib
+    # falls back to a temporary one and says which variable fixes it; the plot is still written.
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "MPLCONFIGDIR": "/proc/mtc_mujoco_mpl"}
+    out = tmp_path / "sweep"
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "mtc_mujoco.cli",
+            "sweep",
+            "--param",
+            "body_mass_kg=40,50",
+            "--out",
+            str(out),
+        ],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert "MPLCONFIGDIR" in proc.stderr
+    assert (out / "sweep_tendon_force_peak_N.png").stat().st_size > 1000
