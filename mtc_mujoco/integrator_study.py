@@ -33,8 +33,14 @@ from mtc_mujoco.mujoco_engine import (
 from mtc_mujoco.mujoco_model import build_spec
 from mtc_mujoco.output import check_output_dir
 from mtc_mujoco.parameters import Parameters
-from mtc_mujoco.simulate import MAX_SAMPLES, simulate
-from mtc_mujoco.timestep_study import STUDIED, parse_timesteps, within_tolerances
+from mtc_mujoco.simulate import check_steps
+from mtc_mujoco.timestep_study import (
+    STUDIED,
+    deviations,
+    parse_timesteps,
+    reference_run,
+    within_tolerances,
+)
 
 INTEGRATORS = {
     "euler": mujoco.mjtIntegrator.mjINT_EULER,
@@ -43,7 +49,6 @@ INTEGRATORS = {
 }
 DEFAULT_TIMESTEPS = (1e-3, 8e-4, 5e-4, 2e-4, 1e-4)
 DEFAULT_INTEGRATOR, DEFAULT_TIMESTEP_S = "implicitfast", 8e-4
-REFERENCE_SAMPLE_S = 1e-4
 
 
 @dataclass
@@ -70,42 +75,33 @@ def compiled_model(params: Parameters, timestep_s: float, integrator: str) -> mu
     return spec.compile()
 
 
-def run_variant(params: Parameters, timestep_s: float, integrator: str, duration_s=None):
-    """One paper run with this step and integrator: (time series, extras); may raise
-    SimulationDiverged."""
+def _setup(params: Parameters, timestep_s: float, integrator: str, times) -> RunSetup:
+    """A fresh model with this step and integrator, reset to the keyframe (no stability check)."""
     model = compiled_model(params, timestep_s, integrator)
     data = mujoco.MjData(model)
     mujoco.mj_resetDataKeyframe(model, data, model.key("start").id)
     state = np.empty(mujoco.mj_stateSize(model, STATE_SPEC))
     mujoco.mj_getState(model, data, state, STATE_SPEC)
+    return RunSetup(params, "paper", model, data, state, times, stability_limit_s(params, model))
+
+
+def _roll(setup: RunSetup):
+    return _rollout(setup.params, setup.model, setup.data, setup.state, setup.times)[1]
+
+
+def run_variant(params: Parameters, timestep_s: float, integrator: str, duration_s=None):
+    """One paper run with this step and integrator: (time series, extras); may raise
+    SimulationDiverged."""
     nstep = max(1, int(round((duration_s or params.half_period_s) / timestep_s)))
-    times = np.arange(nstep + 1) * timestep_s
-    setup = RunSetup(params, "paper", model, data, state, times, stability_limit_s(params, model))
+    setup = _setup(params, timestep_s, integrator, np.arange(nstep + 1) * timestep_s)
     with np.errstate(all="ignore"):
-        _, sensordata = _rollout(params, model, data, state, times)
-    _check_run(model, data, times, sensordata)
+        sensordata = _roll(setup)
+    _check_run(setup.model, setup.data, setup.times, sensordata)
     ts, extras, _ = finish_run(setup, sensordata, None, None)
     for name in STUDIED:
         if not np.all(np.isfinite(ts[name])):
             raise SimulationDiverged(f"non-finite {name}")
     return ts, extras
-
-
-def _reference(params: Parameters, longest: float):
-    duration = params.half_period_s + longest  # covers the last MuJoCo sample of any step
-    ref = simulate(
-        "paper", "bondgraph", duration_s=duration, timestep_s=REFERENCE_SAMPLE_S, params=params
-    )
-    return ref.timeseries
-
-
-def deviations(ts: dict, reference: dict) -> dict:
-    ref_t = reference["time_s"]
-    devs = {}
-    for column in STUDIED:
-        ref = np.interp(ts["time_s"], ref_t, reference[column])
-        devs[column] = float(np.max(np.abs(ts[column] - ref)) / np.max(np.abs(ref)))
-    return devs
 
 
 def run_integrator_study(
@@ -119,8 +115,7 @@ def run_integrator_study(
     for dt in timesteps:
         if not math.isfinite(dt) or dt <= 0:
             raise ValueError(f"--timesteps: {dt!r} is not a positive number of seconds")
-        if params.half_period_s / dt > MAX_SAMPLES:
-            raise ValueError(f"--timesteps: {dt:g} s gives over 2,000,000 steps; use larger steps")
+        check_steps(params.half_period_s, dt)
     for name in integrators:
         if name not in INTEGRATORS:
             raise ValueError(
@@ -128,7 +123,7 @@ def run_integrator_study(
             )
     if repeats < 1:
         raise ValueError(f"--repeats {repeats} must be at least 1")
-    reference = _reference(params, max(timesteps))
+    reference = reference_run(max(timesteps), params=params)
     rows = []
     for dt in sorted(timesteps, reverse=True):
         for name in integrators:
@@ -139,16 +134,9 @@ def run_integrator_study(
                 continue
             wall = float("inf")
             for _ in range(repeats):  # the model is compiled again each time, but not timed
-                model = compiled_model(params, dt, name)
-                data = mujoco.MjData(model)
-                mujoco.mj_resetDataKeyframe(model, data, model.key("start").id)
-                state = np.empty(mujoco.mj_stateSize(model, STATE_SPEC))
-                mujoco.mj_getState(model, data, state, STATE_SPEC)
-                times = ts["time_s"]
-                setup = RunSetup(params, "paper", model, data, state, times, 0.0)
+                setup = _setup(params, dt, name, ts["time_s"])
                 start = time.perf_counter()
-                _, sensordata = _rollout(params, model, data, state, times)
-                finish_run(setup, sensordata, None, None)
+                finish_run(setup, _roll(setup), None, None)
                 wall = min(wall, time.perf_counter() - start)
             rows.append(
                 IntegratorRow(

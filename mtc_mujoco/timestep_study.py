@@ -49,16 +49,31 @@ def parse_timesteps(text: str) -> list[float]:
     return steps
 
 
+REFERENCE_SAMPLE_S = 1e-4  # the bond graph's sampling; interpolation error < 1e-7 of each peak
+
+
+def reference_run(longest_step_s: float, params=None, **overrides) -> dict:
+    """One bond-graph paper run long enough to cover the last MuJoCo sample of any step."""
+    from mtc_mujoco.parameters import Parameters
+
+    params = (params or Parameters()).replace(**overrides)
+    duration = params.half_period_s + longest_step_s
+    return simulate(
+        "paper", "bondgraph", duration_s=duration, timestep_s=REFERENCE_SAMPLE_S, params=params
+    ).timeseries
+
+
+def deviations(ts: dict, reference: dict) -> dict:
+    """Largest |MuJoCo - bond graph| / peak of each studied column, on MuJoCo's samples."""
+    devs = {}
+    for column in STUDIED:
+        ref = np.interp(ts["time_s"], reference["time_s"], reference[column])
+        devs[column] = float(np.max(np.abs(ts[column] - ref)) / np.max(np.abs(ref)))
+    return devs
+
+
 def run_study(timesteps: list[float], **overrides) -> tuple[list[StudyRow], float | None]:
-    longest = max(timesteps)
-    reference = simulate("paper", "bondgraph", duration_s=None, timestep_s=1e-4, **overrides)
-    ref_t = reference.timeseries["time_s"]
-    if ref_t[-1] < reference.summary["duration_s"] + longest:
-        duration = reference.summary["duration_s"] + longest
-        reference = simulate(
-            "paper", "bondgraph", duration_s=duration, timestep_s=1e-4, **overrides
-        )
-        ref_t = reference.timeseries["time_s"]
+    reference = reference_run(max(timesteps), **overrides)
     rows = []
     for dt in sorted(timesteps, reverse=True):
         try:
@@ -66,13 +81,10 @@ def run_study(timesteps: list[float], **overrides) -> tuple[list[StudyRow], floa
         except (SimulationDiverged, ValueError) as error:
             rows.append(StudyRow(dt, {}, float("nan"), 0, str(error)))
             continue
-        t = run.timeseries["time_s"]
-        devs = {}
-        for column in STUDIED:
-            ref = np.interp(t, ref_t, reference.timeseries[column])
-            devs[column] = float(np.max(np.abs(run.timeseries[column] - ref)) / np.max(np.abs(ref)))
+        devs = deviations(run.timeseries, reference)
         # mj_step calls: one per sample, as the sensors are read before each step.
-        rows.append(StudyRow(dt, devs, run.summary["constraint_violation_max_mm"], len(t)))
+        steps = len(run.timeseries["time_s"])
+        rows.append(StudyRow(dt, devs, run.summary["constraint_violation_max_mm"], steps))
     passing = [r.timestep_s for r in rows if r.passed]
     return rows, (max(passing) if passing else None)
 
