@@ -107,8 +107,25 @@ def _walk(value, path: str):
         yield path, value
 
 
+def _all_finite_floats(mapping: dict) -> bool:
+    """True if every value of ``mapping`` (nested dicts included) is a finite float or a
+    string: the common summary, checked without building a path per entry."""
+    for value in mapping.values():
+        kind = type(value)
+        if kind is float:
+            if not math.isfinite(value):
+                return False
+        elif kind is dict:
+            if not _all_finite_floats(value):
+                return False
+        elif kind is not str:
+            return False
+    return True
+
+
 def _check_finite(summary: dict, timeseries: dict) -> None:
-    for path, value in _walk(summary, ""):
+    # The walk below names the first offending entry; it runs only when the quick pass fails.
+    for path, value in () if _all_finite_floats(summary) else _walk(summary, ""):
         if value is None:
             raise ResultRefused(
                 f"summary key {path} has no value; a key that does not apply must be absent"
@@ -121,7 +138,11 @@ def _check_finite(summary: dict, timeseries: dict) -> None:
                 "parameters are degenerate: use a smaller <timestep_s> or other parameters"
             )
     for name, column in timeseries.items():
-        bad = ~np.isfinite(np.asarray(column, dtype=float))
+        column = np.asarray(column, dtype=float)
+        # a sum is finite only if every term is (or it overflowed: the exact test follows)
+        if math.isfinite(np.add.reduce(column, axis=None)):
+            continue
+        bad = ~np.isfinite(column)
         if np.any(bad):
             raise ResultRefused(
                 f"non-finite values in {name} (first at sample {int(np.argmax(bad))}); the run "
@@ -136,10 +157,10 @@ def _check_held_plate(engine: str, pivot: str, params: Parameters, ts: dict) -> 
         ts["toe_moment_Nm"],
         ts["tendon_force_N"],
     )
-    allowance = BALANCE_ALLOWANCE_FRACTION * (weight + float(np.max(tension)))
+    allowance = BALANCE_ALLOWANCE_FRACTION * (weight + float(np.maximum.reduce(tension)))
     leak = foot_weight_leak_N(engine, params)
     if pivot == "toe":
-        expected_r = np.full_like(reaction, weight)
+        expected_r = weight
         expected_m = tension * (l2 - l1) - weight * l1
         tol_r, tol_m = leak + allowance, leak * l2 / 2.0 + allowance * l1
         what = "R = W", "M = T (l2 - l1) - W l1"
@@ -153,8 +174,10 @@ def _check_held_plate(engine: str, pivot: str, params: Parameters, ts: dict) -> 
         ("toe moment", moment, expected_m, tol_m, what[1], "N m"),
     ):
         off = np.abs(got - expected)
+        if np.maximum.reduce(off) <= tol:  # np.max without its wrapper; NaN falls through
+            continue
         i = int(np.argmax(off))
-        if off[i] > tol:
+        if not off[i] <= tol:
             raise ResultRefused(
                 f"the held plate is out of balance: {name} off {rule} by {off[i]:.4g} {unit} at "
                 f"t = {ts['time_s'][i]:.4f} s (tolerance {tol:.4g} {unit}: the foot's weight leak "
@@ -194,8 +217,11 @@ def _check_free(engine: str, params: Parameters, summary: dict, ts: dict) -> Non
 
 def _check_foot_angle(params: Parameters, angle: np.ndarray) -> None:
     angle = np.asarray(angle, dtype=float)
-    travel = float(np.max(np.abs(np.diff(angle)))) if len(angle) > 1 else 0.0
+    steps = np.abs(angle[1:] - angle[:-1])  # np.diff's own operation
+    travel = float(np.maximum.reduce(steps)) if len(angle) > 1 else 0.0
     low, high = -MAX_INITIAL_DORSIFLEXION_RAD, params.plantarflexion_limit_rad + travel
+    if low <= np.minimum.reduce(angle) and np.maximum.reduce(angle) <= high:
+        return  # (NaN compares false, so it goes on to the message below)
     i = int(np.argmax((angle < low) | (angle > high)))
     if not low <= angle[i] <= high:
         raise ResultRefused(

@@ -8,6 +8,7 @@ graph takes muscle tension as negative; as a tension magnitude F(t) = 1300 + 130
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass
 
@@ -176,9 +177,9 @@ class Parameters:
     thelen_max_force_N: float = muscle_law.LUMPED["F_max_N"]
 
     def __post_init__(self) -> None:
-        for name in field_names():
+        for name in _field_names():
+            value = getattr(self, name)
             if name in CHOICE_FIELDS:
-                value = getattr(self, name)
                 if value not in CHOICE_FIELDS[name]:
                     raise ValueError(
                         f"{name} must be one of {', '.join(CHOICE_FIELDS[name])}, got {value!r}"
@@ -186,8 +187,10 @@ class Parameters:
                 continue
             # Any real number type (numpy scalars, ints, fractions) is stored as a float, so
             # equal parameter sets compare and hash equal; the rest is refused naming the field.
-            value = real_number(name, getattr(self, name))
-            object.__setattr__(self, name, value)
+            # (A finite float is kept as it is: a sweep builds thousands of these.)
+            if type(value) is not float or not math.isfinite(value):
+                value = real_number(name, value)
+                object.__setattr__(self, name, value)
             if name in POSITIVE_FIELDS and value <= 0:
                 raise ValueError(f"{name} must be > 0, got {value!r}")
         self._check_hill()
@@ -309,17 +312,33 @@ class Parameters:
 
     def replace(self, **overrides) -> Parameters:
         """A copy with some fields changed; unknown names are refused with the valid list."""
-        unknown = sorted(set(overrides) - set(field_names()))
+        unknown = sorted(set(overrides) - _field_set())
         if unknown:
             raise ValueError(
                 f"unknown parameter {unknown[0]!r}; valid names: {', '.join(field_names())}"
             )
-        return dataclasses.replace(self, **overrides)
+        # dataclasses.replace without its per-field bookkeeping (every field is an init field):
+        # the same fields, then the same checks in __post_init__.
+        copy = object.__new__(Parameters)
+        copy.__dict__.update(self.__dict__)
+        copy.__dict__.update(overrides)
+        copy.__post_init__()
+        return copy
 
 
 def field_names() -> list[str]:
-    """Names of every Parameters field, in declaration order."""
-    return [f.name for f in dataclasses.fields(Parameters)]
+    """Names of every Parameters field, in declaration order (a new list each call)."""
+    return list(_field_names())
+
+
+@functools.cache
+def _field_names() -> tuple[str, ...]:
+    return tuple(f.name for f in dataclasses.fields(Parameters))
+
+
+@functools.cache
+def _field_set() -> frozenset[str]:
+    return frozenset(_field_names())
 
 
 def parse_assignment(text: str) -> tuple[str, object]:

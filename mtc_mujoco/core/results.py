@@ -111,6 +111,12 @@ SUMMARY_KEYS = (
 )
 
 
+def _trapezoid(y: np.ndarray, t: np.ndarray) -> float:
+    """``np.trapezoid(y, t)`` for 1-D arrays: its own operations in its order (the same bits),
+    without its general-case bookkeeping."""
+    return float(np.add.reduce((t[1:] - t[:-1]) * (y[1:] + y[:-1]) / 2.0))
+
+
 def summarize(ts: dict[str, np.ndarray], **header) -> dict:
     """The summary keys of the schema, computed from a time series."""
     t = ts["time_s"]
@@ -129,7 +135,7 @@ def summarize(ts: dict[str, np.ndarray], **header) -> dict:
             "tendon_power_max_W": float(np.max(power)),
             "tendon_power_min_W": float(np.min(power)),
             # Work done on the tendon while it lengthens: the integral of the positive power.
-            "tendon_energy_stored_J": float(np.trapezoid(np.maximum(power, 0.0), t)),
+            "tendon_energy_stored_J": _trapezoid(np.maximum(power, 0.0), t),
             "toe_reaction_force_peak_N": float(np.max(ts["toe_reaction_force_N"])),
             "toe_moment_peak_Nm": float(np.max(ts["toe_moment_Nm"])),
         }
@@ -141,6 +147,10 @@ def summarize(ts: dict[str, np.ndarray], **header) -> dict:
 def check_finite(summary: dict, ts: dict[str, np.ndarray]) -> None:
     """Refuse to hand out NaN or infinite numbers as if they were results."""
     for name, column in ts.items():
+        # A sum is finite only if every term is (or it overflowed: then the exact test below
+        # finds nothing), and costs a third of isfinite + all on these short columns.
+        if math.isfinite(np.add.reduce(column, axis=None)):
+            continue
         if not np.all(np.isfinite(column)):
             raise FloatingPointError(f"non-finite values in {name}; the run diverged")
     for name, value in summary.items():

@@ -74,7 +74,15 @@ def jump_height_m(params: Parameters, takeoff_velocity_m_per_s: float) -> float:
 
 def _trapezoid(y, t) -> float:
     y, t = np.asarray(y, dtype=float), np.asarray(t, dtype=float)
-    return float(np.sum(0.5 * (y[1:] + y[:-1]) * np.diff(t))) if len(t) > 1 else 0.0
+    # np.sum and np.diff's own operations, called directly (a sweep calls this per variant)
+    return float(np.add.reduce(0.5 * (y[1:] + y[:-1]) * (t[1:] - t[:-1]))) if len(t) > 1 else 0.0
+
+
+def _energy_rises_falls(energy: np.ndarray) -> tuple[float, float]:
+    """The sums of a cumulative energy's rises and of its falls between samples [J]."""
+    steps = energy[1:] - energy[:-1]  # np.diff's operation
+    rises = float(np.add.reduce(np.maximum(steps, 0.0)))
+    return rises, float(np.add.reduce(np.maximum(-steps, 0.0)))
 
 
 def takeoff_summary(params: Parameters, ts: dict[str, np.ndarray], takeoff: Takeoff) -> dict:
@@ -89,6 +97,13 @@ def takeoff_summary(params: Parameters, ts: dict[str, np.ndarray], takeoff: Take
     t = ts["time_s"]
     velocity = float(ts["body_velocity_m_per_s"][-1])
     power = ts["tendon_power_W"]
+    if "tendon_energy_J" in ts:
+        # From the tendon's own energy E(x): the sums of its rises and falls between samples
+        # (the integrals of the power's two parts, without the aliasing of a ringing speed).
+        stored, returned = _energy_rises_falls(np.asarray(ts["tendon_energy_J"], dtype=float))
+    else:
+        stored = _trapezoid(np.maximum(power, 0.0), t)
+        returned = _trapezoid(np.maximum(-power, 0.0), t)
     out = {
         "takeoff_time_s": takeoff.time_s if found else None,
         "takeoff_reason": takeoff.reason,
@@ -96,8 +111,8 @@ def takeoff_summary(params: Parameters, ts: dict[str, np.ndarray], takeoff: Take
         "jump_height_m": jump_height_m(params, velocity) if found else None,
         "takeoff_body_height_m": float(ts["body_height_m"][-1]),
         "contact_time_s": float(t[-1] - t[0]) if found else None,
-        "tendon_energy_stored_J": _trapezoid(np.maximum(power, 0.0), t),
-        "tendon_energy_returned_J": _trapezoid(np.maximum(-power, 0.0), t),
+        "tendon_energy_stored_J": stored,
+        "tendon_energy_returned_J": returned,
         "tendon_force_at_takeoff_N": float(ts["tendon_force_N"][-1]),
         # The margin's zero itself: the solver's event (bond graph) or interpolated (MuJoCo).
         "takeoff_event_time_s": (
@@ -109,11 +124,6 @@ def takeoff_summary(params: Parameters, ts: dict[str, np.ndarray], takeoff: Take
         else None,
     }
     if "tendon_energy_J" in ts:
-        # From the tendon's own energy E(x): the sums of its rises and falls between samples
-        # (the integrals of the power's two parts, without the aliasing of a ringing speed).
-        steps = np.diff(ts["tendon_energy_J"])
-        out["tendon_energy_stored_J"] = float(np.sum(np.maximum(steps, 0.0)))
-        out["tendon_energy_returned_J"] = float(np.sum(np.maximum(-steps, 0.0)))
         out["tendon_energy_at_takeoff_J"] = float(ts["tendon_energy_J"][-1])
     if "muscle_work_J" in ts:  # cumulative, each engine's own quadrature
         out["muscle_work_J"] = float(ts["muscle_work_J"][-1])

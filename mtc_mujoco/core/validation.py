@@ -52,6 +52,8 @@ def real_number(name: str, value) -> float:
     Refused with a ValueError naming `name`: booleans (True is not a length), strings, complex
     numbers, and integers too large for a float (they would overflow to inf).
     """
+    if type(value) is float and math.isfinite(value):  # the common case, without the ABC checks
+        return value
     if isinstance(value, bool | np.bool_):
         raise ArgumentError(f"<{name}> must be a number, got the boolean {value!r}")
     if not isinstance(value, numbers.Real):

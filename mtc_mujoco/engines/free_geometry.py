@@ -15,11 +15,11 @@ Both engines start from `free_start(params)`, and both are measured by `energy_b
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
 
 from mtc_mujoco.core.energy import energy_balance
 from mtc_mujoco.core.parameters import Parameters
@@ -85,6 +85,7 @@ class FreeStart:
         }
 
 
+@functools.lru_cache(maxsize=1024)  # a pure function of frozen parameters; a free run asks twice
 def free_start(params: Parameters) -> FreeStart:
     """The start both engines use: loop closed, junction on the heel-knee line, in balance.
 
@@ -118,6 +119,9 @@ def free_start(params: Parameters) -> FreeStart:
     if theta == 0.0 and v0 == 0.0:
         x0 = float(params.initial_elongation_m)  # the start from rest, exactly
     else:
+        # imported here: a start from rest needs no root finder, and scipy costs ~0.4 s to
+        # import in each of a sweep's worker processes
+        from scipy.optimize import brentq
 
         def imbalance(x):
             return float(law.force(x)) - (f0 + km * (distance - slack - x - rest))

@@ -44,14 +44,20 @@ from mtc_mujoco.engines.mujoco_model import (
 )
 
 STATE_SPEC = engine.STATE_SPEC
+# Variants per rollout call (and model copies per thread): large enough that the call's own
+# overhead is < 0.1 % of 32 variants' stepping, small enough that a worker process makes its
+# pool (~0.3-0.5 ms a copy) in ~15 ms rather than ~0.1 s for a batch of 256.
+POOL_SIZE = 32
 PAPER_COLUMNS = ("clock", "achilles_length", "achilles_velocity", "toe_force", "toe_torque")
 
 
 # --------------------------------------------------------------------------------------------
 # Step and grid, as `mujoco_engine.prepare_run` chooses them
 # --------------------------------------------------------------------------------------------
+@functools.lru_cache(maxsize=64)  # a single run asks again for the same parameters
 def plan_run(params: Parameters, scenario: str, duration_s=None, timestep_s=None):
-    """(step, sample times, stability limit) of a variant; refuses a step above the limit."""
+    """(step, sample times (read-only), stability limit) of a variant; refuses a step above
+    the limit."""
     duration_s = duration_s or params.half_period_s
     limit = engine.stability_limit_for(params, scenario)
     if timestep_s is None:  # the scenario's default, unless these parameters need a finer one
@@ -62,7 +68,9 @@ def plan_run(params: Parameters, scenario: str, duration_s=None, timestep_s=None
             "this tendon stiffness and junction mass; use a smaller <timestep_s>"
         )
     check_steps(duration_s, timestep_s)
-    return timestep_s, time_grid(duration_s, timestep_s), limit
+    times = time_grid(duration_s, timestep_s)
+    times.flags.writeable = False  # shared by the calls the cache answers
+    return timestep_s, times, limit
 
 
 def controls(params_list, times: np.ndarray) -> np.ndarray:
@@ -94,7 +102,7 @@ class BatchRunner:
         """``count`` model copies of ``scenario``'s template, grown on demand and reused."""
         pool = self.pools.setdefault(scenario, [])
         while len(pool) < count:
-            pool.append(copy.copy(template(scenario)))  # 0.2 ms each, once per thread
+            pool.append(copy.copy(template(scenario)))  # 0.2-0.5 ms each, once per thread
         return pool[:count]
 
     def initial_states(self, models, params_list, scenario, step) -> np.ndarray:
@@ -135,83 +143,122 @@ def thread_runner() -> BatchRunner:
 # Measurements
 # --------------------------------------------------------------------------------------------
 def _peak_times(t: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """`results.peak_time` row by row: a parabola through the samples around each maximum."""
-    rows = np.arange(y.shape[0])
+    """`results.peak_time` row by row: a parabola through the samples around each maximum
+    (the same operations in the same order, so the same bits). ``t`` and ``y`` are (B, n)
+    and C-contiguous (the three samples are gathered by flat index)."""
+    count, n = y.shape
     i = np.argmax(y, axis=1)
-    out = t[rows, i].astype(float)
-    inner = (i > 0) & (i < y.shape[1] - 1)
-    r, k = rows[inner], i[inner]
-    y0, y1, y2 = y[r, k - 1], y[r, k], y[r, k + 1]
+    # flat indices of k-1, k, k+1 in each row, held inside the row at its ends
+    around = np.minimum(np.maximum(i[:, None] + _NEIGHBOURS, 0), n - 1)
+    around += (np.arange(count) * n)[:, None]
+    ys, ts = y.reshape(-1)[around], t.reshape(-1)[around]
+    y0, y1, y2 = ys[:, 0], ys[:, 1], ys[:, 2]
     denom = y0 - 2.0 * y1 + y2
-    with np.errstate(divide="ignore", invalid="ignore"):
-        refined = t[r, k] + 0.5 * (y0 - y2) / denom * (t[r, k + 1] - t[r, k - 1]) / 2.0
-    out[r] = np.where(denom < 0.0, refined, out[r])
-    return out
+    # Where the sample is an end or the parabola opens upwards the peak stays on the sample;
+    # there the refinement is not used, so its divisor is replaced rather than warned about.
+    use = (i > 0) & (i < n - 1) & (denom < 0.0)
+    safe = np.where(use, denom, -1.0)
+    refined = ts[:, 1] + 0.5 * (y0 - y2) / safe * (ts[:, 2] - ts[:, 0]) / 2.0
+    return np.where(use, refined, ts[:, 1])
 
 
-def paper_summaries(models, sensordata: np.ndarray, times: np.ndarray, limits) -> list:
-    """Each paper variant's summary (the keys of `results.summarize` + the MuJoCo entries), or
-    the error text of a diverged run, from (B, n, ns) sensor data. The operations are those of
-    `mujoco_engine.measurements` + `results.summarize`, over the batch."""
+_NEIGHBOURS = np.array([-1, 0, 1])
+
+
+def paper_columns(models, sensordata: np.ndarray) -> dict[str, np.ndarray]:
+    """The paper scenario's time-series columns, each (B, n), from (B, n, ns) sensor data: the
+    operations of `mujoco_engine.measurements` (same bits), over the batch. The sensor data is
+    transposed once so that every column is contiguous (the reductions run along it)."""
     ix = model_index("paper")
-    count = sensordata.shape[0]
-    col = {n: ix.sensor[n] for n in PAPER_COLUMNS}
+    by_sensor = np.ascontiguousarray(sensordata.transpose(2, 0, 1))  # (ns, B, n)
     tendon = ix.t_achilles
     slack = np.array([m.tendon_lengthspring[tendon, 1] for m in models])[:, None]
     a = np.array([m.tendon_stiffness[tendon] for m in models])[:, None]
     bc = np.array([m.tendon_stiffnesspoly[tendon] for m in models])
     b, c = bc[:, :1], bc[:, 1:]
-    t = sensordata[:, :, col["clock"]]
-    length = sensordata[:, :, col["achilles_length"]]
-    velocity = sensordata[:, :, col["achilles_velocity"]]
+    length = by_sensor[ix.sensor["achilles_length"]]
+    velocity = by_sensor[ix.sensor["achilles_velocity"]]
     elongation = length - slack
     x = np.maximum(elongation, 0.0)
     force = a * x + b * x**2 + c * x**3
-    power = force * velocity
     tib, foot = ix.sensor["ankle_tibia_pos"], ix.sensor["ankle_foot_pos"]
-    gap = sensordata[:, :, tib : tib + 3] - sensordata[:, :, foot : foot + 3]
-    positive = np.maximum(power, 0.0)
-    out = {
-        "timestep_s": t[:, 1] - t[:, 0],
-        "duration_s": t[:, -1] - t[:, 0],
-        "tendon_force_peak_N": np.max(force, axis=1),
-        "tendon_force_peak_time_s": _peak_times(t, force),
-        "tendon_elongation_peak_mm": np.max(elongation, axis=1) * 1e3,
-        "tendon_velocity_max_m_per_s": np.max(velocity, axis=1),
-        "tendon_velocity_min_m_per_s": np.min(velocity, axis=1),
-        "tendon_power_max_W": np.max(power, axis=1),
-        "tendon_power_min_W": np.min(power, axis=1),
-        "tendon_energy_stored_J": (
-            np.diff(t, axis=1) * (positive[:, 1:] + positive[:, :-1]) / 2.0
-        ).sum(axis=1),
-        "toe_reaction_force_peak_N": np.max(sensordata[:, :, col["toe_force"] + 2], axis=1),
-        "toe_moment_peak_Nm": np.max(-sensordata[:, :, col["toe_torque"] + 1], axis=1),
-        # np.linalg.norm's own sum of squares, without its checks
-        "constraint_violation_max_mm": np.max(np.sqrt((gap * gap).sum(axis=2)), axis=1) * 1e3,
+    gap = by_sensor[tib : tib + 3] - by_sensor[foot : foot + 3]  # (3, B, n)
+    return {
+        "time_s": by_sensor[ix.sensor["clock"]],
+        "muscle_force_N": by_sensor[ix.sensor["contractile_force"]],
+        "tendon_force_N": force,
+        "tendon_elongation_m": elongation,
+        "tendon_velocity_m_per_s": velocity,
+        "tendon_power_W": force * velocity,
+        "toe_reaction_force_N": by_sensor[ix.sensor["toe_force"] + 2],
+        "toe_moment_Nm": -by_sensor[ix.sensor["toe_torque"] + 1],
+        "body_height_m": by_sensor[ix.sensor["body_height"]],
+        "foot_angle_rad": by_sensor[ix.sensor["foot_angle"]],
+        "body_velocity_m_per_s": by_sensor[ix.sensor["body_velocity"]],
+        # np.linalg.norm's own sum of squares (in the same order), without its checks
+        "constraint_violation_m": np.sqrt((gap * gap).sum(axis=0)),
     }
-    finite = np.isfinite(sensordata.sum(axis=(1, 2)))
-    on_clock = np.all(np.abs(t - times[None, :]) <= 1e-9, axis=1)
-    columns = {k: v.tolist() for k, v in out.items()}
+
+
+# The maxima and minima a paper summary reports: (key, column, np.maximum or np.minimum),
+# reduced as ufuncs (np.max's and np.min's own reductions, without their wrappers: a sweep
+# calls this per batch and a single run per run, where the wrappers are most of the cost).
+_PAPER_EXTREMA = (
+    ("tendon_force_peak_N", "tendon_force_N", np.maximum),
+    ("tendon_elongation_peak_mm", "tendon_elongation_m", np.maximum),
+    ("tendon_velocity_max_m_per_s", "tendon_velocity_m_per_s", np.maximum),
+    ("tendon_velocity_min_m_per_s", "tendon_velocity_m_per_s", np.minimum),
+    ("tendon_power_max_W", "tendon_power_W", np.maximum),
+    ("tendon_power_min_W", "tendon_power_W", np.minimum),
+    ("toe_reaction_force_peak_N", "toe_reaction_force_N", np.maximum),
+    ("toe_moment_peak_Nm", "toe_moment_Nm", np.maximum),
+    ("constraint_violation_max_mm", "constraint_violation_m", np.maximum),
+)
+
+
+def paper_summaries(models, sensordata: np.ndarray, times: np.ndarray, limits,
+                    columns: dict | None = None) -> list:
+    """Each paper variant's summary (the keys of `results.summarize` + the MuJoCo entries), or
+    the error text of a diverged run, from (B, n, ns) sensor data and its `paper_columns`
+    (computed here unless given). The operations are those of `results.summarize`, over the
+    batch."""
+    if columns is None:
+        columns = paper_columns(models, sensordata)
+    t, force, power = columns["time_s"], columns["tendon_force_N"], columns["tendon_power_W"]
+    out = {key: extreme.reduce(columns[name], axis=1) for key, name, extreme in _PAPER_EXTREMA}
+    positive = np.maximum(power, 0.0)
+    out["tendon_elongation_peak_mm"] = out["tendon_elongation_peak_mm"] * 1e3
+    out["constraint_violation_max_mm"] = out["constraint_violation_max_mm"] * 1e3
+    out["timestep_s"] = t[:, 1] - t[:, 0]
+    out["duration_s"] = t[:, -1] - t[:, 0]
+    out["tendon_force_peak_time_s"] = _peak_times(t, force)
+    out["tendon_energy_stored_J"] = (
+        (t[:, 1:] - t[:, :-1]) * (positive[:, 1:] + positive[:, :-1]) / 2.0
+    ).sum(axis=1)
+    # A run is good if every sensor value is finite (a sum of finite values is finite, barring
+    # overflow) and its clock is on the grid (MuJoCo resets a diverged state, so its clock
+    # jumps back).
+    good = np.isfinite(sensordata.sum(axis=(1, 2)))
+    good &= np.abs(t - times[None, :]).max(axis=1) <= 1e-9
+    values = {k: v.tolist() for k, v in out.items()}
     results = []
-    for r in range(count):
-        if not (finite[r] and on_clock[r]):
-            results.append(_diverged_text(models[r], times, t[r]))
+    for r, model in enumerate(models):
+        if not good[r]:
+            results.append(_diverged_text(model, times, t[r]))
             continue
-        violation = columns["constraint_violation_max_mm"][r]
+        violation = values["constraint_violation_max_mm"][r]
         if violation > engine.MAX_CONSTRAINT_VIOLATION_M * 1e3:
             results.append(engine.loop_closure_text(violation))
             continue
         row = {"scenario": "paper", "engine": "mujoco", "pivot": "toe"}
         row["tendon_law"] = None  # filled below, in the single run's key order
         for key in ("timestep_s", *SUMMARY_KEYS):
-            row[key] = columns[key][r]
-        row["integrator"] = engine.integrator_name(models[r])
+            row[key] = values[key][r]
+        row["integrator"] = engine.integrator_name(model)
         row["constraint_violation_max_mm"] = violation
         row["stability_limit_timestep_s"] = float(limits[r])
         results.append(row)
     return results
-
-
 
 
 def _diverged_text(model, times, clock) -> str:
@@ -286,23 +333,23 @@ def _free_group(runner, params_list, step, times, limits, want_states=False):
         good = np.isfinite(sd.sum(axis=(1, 2))) & np.all(np.abs(clock - span) <= 1e-9, axis=1)
         hit = np.any((sd[:, :, toe_z] <= 0.0) | (flex_limit[live] - sd[:, :, angle] <= 0.0),
                      axis=1)
-        keep = []
-        for j, i in enumerate(live):
-            if not good[j]:
-                results[i] = _diverged_text(models[i], span, clock[j])
-                continue
-            end = len(span)
-            if hit[j]:
-                index, reason = engine.takeoff_index(params_list[i], models[i], sd[j])
-                takeoffs[i] = Takeoff(float(span[index]), reason, start + index)
-                end = index + 1
-            else:
-                keep.append(j)
-            pieces[i].append(sd[j, :end])
-            if want_states:
+        if want_states:
+            for j, i in enumerate(live):  # positions at t_k: the state before each step
                 full = np.concatenate([state[i][None], st[j, :-1]])
-                qpos[i].append(full[:end, 1 : 1 + models[i].nq])
-            state[i] = st[j, -1]
+                qpos[i].append(full[:, 1 : 1 + models[i].nq])
+        state[live] = st[:, -1]
+        for j in np.flatnonzero(~good):
+            results[live[j]] = _diverged_text(models[live[j]], span, clock[j])
+        for j in np.flatnonzero(good & hit):  # cut at take-off
+            i = live[j]
+            index, reason = engine.takeoff_index(params_list[i], models[i], sd[j])
+            takeoffs[i] = Takeoff(float(span[index]), reason, start + index)
+            pieces[i].append(sd[j, : index + 1])
+            if want_states:
+                qpos[i][-1] = qpos[i][-1][: index + 1]
+        keep = np.flatnonzero(good & ~hit)
+        for j in keep:
+            pieces[live[j]].append(sd[j])
         live = live[keep]
     data = runner.data("free")
     series = []
@@ -366,16 +413,20 @@ def run_variants(
         step, times, limit = plan_run(params, scenario, duration_s, timestep_s)
         plans[i] = (times, limit)
         groups.setdefault((len(times), step), []).append(i)
-    for (_, step), members in groups.items():
-        group = [params_list[i] for i in members]
-        times = plans[members[0]][0]
-        limits = [plans[i][1] for i in members]
-        if scenario == "paper":
-            out = _paper_group(runner, group, step, times, limits)[0]
-        else:
-            out = _free_group(runner, group, step, times, limits)[0]
-        for i, result in zip(members, out, strict=True):
-            results[i] = result
+    for (_, step), group_members in groups.items():
+        times = plans[group_members[0]][0]
+        # Rolled out POOL_SIZE at a time: each variant is independent of the others in its
+        # rollout, so the rows do not depend on it; a small pool is quick to make per process.
+        for start in range(0, len(group_members), POOL_SIZE):
+            members = group_members[start : start + POOL_SIZE]
+            group = [params_list[i] for i in members]
+            limits = [plans[i][1] for i in members]
+            if scenario == "paper":
+                out = _paper_group(runner, group, step, times, limits)[0]
+            else:
+                out = _free_group(runner, group, step, times, limits)[0]
+            for i, result in zip(members, out, strict=True):
+                results[i] = result
     return results
 
 
@@ -421,12 +472,14 @@ def simulate_mujoco(
     prepared = _prepared_paper(params, step, len(times))
     model, initial, ctrl = prepared
     sensordata, states = runner.roll([model], initial, ctrl, "paper", True)
-    results = paper_summaries([model], sensordata, times, [limit])
+    columns = paper_columns([model], sensordata)
+    results = paper_summaries([model], sensordata, times, [limit], columns)
     if isinstance(results[0], str):
         raise engine.SimulationDiverged(results[0])
     results[0]["tendon_law"] = params.tendon_law
-    # Every sensor value was finite (paper_summaries checked), so is every column derived here.
-    ts = engine.measurements(model, sensordata[0])
+    # Every sensor value was finite (paper_summaries checked), so is every column here; the
+    # columns are `mujoco_engine.measurements`' (the same operations), row 0 of the batch.
+    ts = {name: column[0] for name, column in columns.items()}
     qpos = np.concatenate([initial[:1], states[0, :-1]])[:, 1 : 1 + model.nq]
     return ts, results[0], {"qpos": qpos}
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 import functools
 import math
 import threading
+import weakref
 from dataclasses import dataclass
 
 import mujoco
@@ -86,24 +87,51 @@ def loop_closure_text(violation_mm: float) -> str:
 
 def integrator_name(model: mujoco.MjModel) -> str:
     """The model's integrator without the mjINT_ prefix (e.g. "IMPLICITFAST")."""
-    return mujoco.mjtIntegrator(model.opt.integrator).name.removeprefix("mjINT_")
+    return _integrator_name(int(model.opt.integrator))
+
+
+@functools.cache
+def _integrator_name(code: int) -> str:
+    return mujoco.mjtIntegrator(code).name.removeprefix("mjINT_")
+
+
+# Each model's sensors by name, (address, dimension): a model's structure never changes, so
+# the table is made once per model (a sweep's pooled copies live for the whole process).
+_SENSOR_TABLES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
 def _sensor(model: mujoco.MjModel, sensordata: np.ndarray, name: str) -> np.ndarray:
-    sensor = model.sensor(name)
-    return sensordata[:, sensor.adr[0] : sensor.adr[0] + sensor.dim[0]]
+    table = _SENSOR_TABLES.get(model)
+    if table is None:
+        table = _SENSOR_TABLES[model] = {
+            model.sensor(i).name: (int(model.sensor_adr[i]), int(model.sensor_dim[i]))
+            for i in range(model.nsensor)
+        }
+    if name not in table:
+        model.sensor(name)  # MuJoCo's own KeyError, naming the valid sensors
+    adr, dim = table[name]
+    return sensordata[:, adr : adr + dim]
 
 
 def _achilles_pieces(model: mujoco.MjModel):
     """(dead band, a, b, c) of each piece of the Achilles tendon: the MJCF's "achilles" and,
     for the Thelen law, its spline pieces "achilles_spline_<k>" (same sites, same length)."""
+    ids = _ACHILLES_IDS.get(model)
+    if ids is None:  # which tendons they are is structure (made once per model); their numbers
+        ids = _ACHILLES_IDS[model] = [  # are read each time
+            tid
+            for tid in range(model.ntendon)
+            if (name := model.tendon(tid).name) == "achilles"
+            or name.startswith("achilles_spline_")
+        ]
     pieces = []
-    for tid in range(model.ntendon):
-        name = model.tendon(tid).name
-        if name == "achilles" or name.startswith("achilles_spline_"):
-            b, c = model.tendon_stiffnesspoly[tid]
-            pieces.append((model.tendon_lengthspring[tid, 1], model.tendon_stiffness[tid], b, c))
+    for tid in ids:
+        b, c = model.tendon_stiffnesspoly[tid]
+        pieces.append((model.tendon_lengthspring[tid, 1], model.tendon_stiffness[tid], b, c))
     return pieces
+
+
+_ACHILLES_IDS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
 def _tendon_force(model: mujoco.MjModel, length: np.ndarray) -> np.ndarray:
@@ -253,7 +281,8 @@ def finish_run(setup: RunSetup, sensordata, qpos, takeoff: Takeoff, data=None):
         "stability_limit_timestep_s": setup.stability_limit_s,
     }
     if setup.scenario == "free":
-        ts.update(free_measurements(model, sensordata, params, data))
+        # (the tendon force from the same lengths as `measurements`' column: passed, not redone)
+        ts.update(free_measurements(model, sensordata, params, data, ts["tendon_force_N"]))
     if params.muscle_model == "hill":
         from mtc_mujoco.engines.mujoco_hill import hill_measurements
 
@@ -324,7 +353,8 @@ def measurements(model, sensordata) -> dict[str, np.ndarray]:
         "body_height_m": _sensor(model, sensordata, "body_height")[:, 0].copy(),
         "foot_angle_rad": _sensor(model, sensordata, "foot_angle")[:, 0].copy(),
         "body_velocity_m_per_s": _sensor(model, sensordata, "body_velocity")[:, 0].copy(),
-        "constraint_violation_m": np.linalg.norm(gap, axis=1),
+        # np.linalg.norm's own sum of squares (in the same order), without its checks
+        "constraint_violation_m": np.sqrt(np.add.reduce(gap * gap, axis=1)),
     }
 
 
@@ -353,15 +383,40 @@ def tendon_rate_from_length(times_s: np.ndarray, length_m: np.ndarray) -> np.nda
     """
     if len(length_m) < 2:
         return np.zeros_like(length_m)
-    return np.gradient(length_m, times_s)
+    return _gradient(np.asarray(times_s, dtype=float), np.asarray(length_m, dtype=float))
 
 
-def free_measurements(model, sensordata, params: Parameters, data=None) -> dict[str, np.ndarray]:
+def _gradient(x: np.ndarray, f: np.ndarray) -> np.ndarray:
+    """``np.gradient(f, x)`` for 1-D float arrays of >= 2 samples (edge_order 1), with numpy's
+    own operations in its order, so the same bits, without its general-case bookkeeping
+    (most of its cost on a run's few hundred samples; a free sweep calls it per variant)."""
+    dx = x[1:] - x[:-1]
+    out = np.empty_like(f)
+    if (dx == dx[0]).all():  # numpy's test for uniform spacing
+        h = dx[0]
+        out[1:-1] = (f[2:] - f[:-2]) / (2.0 * h)
+        first = last = h
+    else:
+        dx1, dx2 = dx[:-1], dx[1:]
+        a = -(dx2) / (dx1 * (dx1 + dx2))
+        b = (dx2 - dx1) / (dx1 * dx2)
+        c = dx1 / (dx2 * (dx1 + dx2))
+        out[1:-1] = a * f[:-2] + b * f[1:-1] + c * f[2:]
+        first, last = dx[0], dx[-1]
+    out[0] = (f[1] - f[0]) / first
+    out[-1] = (f[-1] - f[-2]) / last
+    return out
+
+
+def free_measurements(
+    model, sensordata, params: Parameters, data=None, tendon_force_N=None
+) -> dict[str, np.ndarray]:
     """Energy-bookkeeping columns of the free scenario, from MuJoCo's sensors and model.
 
     muscle_work_J is cumulative: sum F_k (L_m(t_k) - L_m(t_k+1)), exact for the force held over
     each step (the controls are a zero-order hold); from lengths, so the junction bead's ringing
-    in the speed sensor does not alias into it.
+    in the speed sensor does not alias into it. `tendon_force_N`: the tendon force at these
+    samples if already measured (`measurements`), else computed here from the same lengths.
     """
     names = ("foot_rate", "body_velocity", "slot_rate", "junction_x_rate", "junction_z_rate")
     qvel = np.column_stack([_sensor(model, sensordata, n)[:, 0] for n in names])
@@ -378,7 +433,9 @@ def free_measurements(model, sensordata, params: Parameters, data=None) -> dict[
         # The tendon's speed as the rate of its length (central differences, one-sided at the
         # ends), the sensor's reading kept beside it; see `tendon_rate_from_length`.
         "tendon_velocity_m_per_s": speed,
-        "tendon_power_W": _tendon_force(model, length) * speed,
+        "tendon_power_W": (
+            _tendon_force(model, length) if tendon_force_N is None else tendon_force_N
+        ) * speed,
         "tendon_velocity_sensor_m_per_s": _sensor(model, sensordata, "achilles_velocity")[
             :, 0
         ].copy(),

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 
 import numpy as np
@@ -162,9 +161,9 @@ def _summary(
     if pivot == "ankle":
         summary.update(ankle_pivot_estimates(params, ts))
     summary.update(engine_summary)
-    # (flat fields of numbers and a name: the same dict as dataclasses.asdict, without its
-    # deep copy)
-    summary["parameters"] = {f.name: getattr(params, f.name) for f in dataclasses.fields(params)}
+    # (flat fields of numbers and names, in declaration order: the same dict as
+    # dataclasses.asdict, without its deep copy and per-field lookups)
+    summary["parameters"] = dict(vars(params))
     return summary
 
 

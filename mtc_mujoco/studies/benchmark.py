@@ -1,11 +1,13 @@
 """Speed figures, each a ratio of two timings taken in one process (best of several runs).
 
 (a) one MuJoCo paper run (`simulate("paper", "mujoco")`: plan, write the model, roll out, measure,
-    summarise) against bare `mujoco.mj_step(model, data, nstep=N)` of the same model and steps;
-    target <= 1.2x.
+    summarise, check) against bare `mujoco.mj_step(model, data, nstep=N)` of the same model and
+    steps, best CPU times of the two alternating; target <= 1.2x.
 (b) sweeps of thousands of variants through `run_sweep`, everything included (set-up, stepping,
     measurement, CSV), in steps/s against cores x the single-thread bare `mj_step` rate of the
-    same variants' models; targets >= 0.8x (paper), >= 0.7x (free).
+    same variants' models (each stepped from its keyframe, again and again for 1 s); targets
+    >= 0.8x (paper), >= 0.7x (free). Beside it, the bare rate of as many processes at once as
+    the sweep has workers, measured right after it: what the cores delivered at the time.
 (c) 10,000 paper variants (20 x 20 x 25 grid of body mass, heel lever, force amplitude), wall
     time; target <= 20 s on the 2-core reference machine.
 (d) a Sobol' analysis of 6 parameters with N = 512 (7,168 runs) of the paper scenario through
@@ -46,27 +48,6 @@ SOBOL_RANGES = (
 )
 
 
-def _best_of(repeats: int, fn) -> float:
-    best = float("inf")
-    for _ in range(repeats):
-        start = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - start)
-    return best
-
-
-def _bare_seconds(models, steps) -> float:
-    """Single-thread bare stepping: mj_step(m, d, nstep=N) of each model from its keyframe."""
-    total = 0.0
-    for model, n in zip(models, steps, strict=True):
-        data = mujoco.MjData(model)
-        mujoco.mj_resetDataKeyframe(model, data, 0)
-        start = time.perf_counter()
-        mujoco.mj_step(model, data, nstep=n)
-        total += time.perf_counter() - start
-    return total
-
-
 # --------------------------------------------------------------------------------------------
 # (a) one paper run against bare stepping
 # --------------------------------------------------------------------------------------------
@@ -82,12 +63,15 @@ def _single_run(repeats: int) -> dict:
         mujoco.mj_resetDataKeyframe(model, data, 0)
         mujoco.mj_step(model, data, nstep=steps)
 
-    repeats = max(repeats, 20)  # ~1-4 ms each
+    # ~1-4 ms each: the best CPU time of many, the two alternating, so that other work on a
+    # shared machine falls on neither
+    full, stepping = _best_interleaved(max(repeats, 20) * 10, lambda: simulate("paper", "mujoco"),
+                                       bare)
     return {
         "steps": steps,
         "timestep_s": result.summary["timestep_s"],
-        "full_run_s": _best_of(repeats, lambda: simulate("paper", "mujoco")),
-        "mj_step_s": _best_of(repeats, bare),
+        "full_run_s": full,
+        "mj_step_s": stepping,
     }
 
 
@@ -123,31 +107,61 @@ def _sweep(scenario: str, specs_text, threads: int, folder: Path) -> dict:
     pick = list(range(0, len(rows), max(1, len(rows) // 64)))
     models = [variant_model(params[i], scenario, rows[i]["timestep_s"]) for i in pick]
     picked_steps = [steps[i] for i in pick]
-    bare = _bare_seconds(models, picked_steps)
     return {
         "variants": report.total,
         "failed": report.failed,
         "wall_s": wall,
         "steps": sum(steps),
-        "bare_rate": sum(picked_steps) / bare,
+        "bare_rate": _bare_single_rate(models, picked_steps),
         "bare_all_cores_rate": _bare_all_cores_rate(models, picked_steps, threads),
         "threads": threads,
     }
 
 
-def _bare_all_cores_rate(models, steps, threads: int) -> float:
-    """What the cores deliver right now: the same models stepped bare on `threads` threads at
-    once (mj_step loops, GIL released), in steps/s. On an idle machine this is about
-    threads x the single-thread rate; on a loaded one it shows the share the sweep could get."""
-    from concurrent.futures import ThreadPoolExecutor
+_BARE_WORK: tuple = ()  # (models, steps) for the bare-stepping worker processes (forked)
 
-    def work(k):
-        _bare_seconds(models[k::threads], steps[k::threads])
 
-    start = time.perf_counter()
-    with ThreadPoolExecutor(threads) as pool:
-        list(pool.map(work, range(threads)))
-    return sum(steps) / (time.perf_counter() - start)
+def _bare_share(args) -> float:
+    """One process's bare stepping rate [steps/s]: its share of the models, stepped from their
+    keyframes again and again for `seconds`."""
+    share, workers, seconds = args
+    models, steps = _BARE_WORK
+    mine = [(models[i], steps[i], mujoco.MjData(models[i]))
+            for i in range(share, len(models), workers)]
+    done, start = 0, time.perf_counter()
+    while time.perf_counter() - start < seconds:
+        for model, n, data in mine:
+            mujoco.mj_resetDataKeyframe(model, data, 0)
+            mujoco.mj_step(model, data, nstep=n)
+            done += n
+    return done / (time.perf_counter() - start)
+
+
+def _bare_single_rate(models, steps, seconds: float = 1.0) -> float:
+    """Single-thread bare stepping [steps/s]: `_bare_share`'s loop in this process."""
+    global _BARE_WORK
+    _BARE_WORK = (models, steps)
+    try:
+        return _bare_share((0, 1, seconds))
+    finally:
+        _BARE_WORK = ()
+
+
+def _bare_all_cores_rate(models, steps, workers: int, seconds: float = 1.0) -> float:
+    """What the cores deliver right now: the same models stepped bare in `workers` processes at
+    once for `seconds` (as the sweep's worker processes do), in steps/s summed. On an idle
+    machine with independent cores this is about workers x the single-thread rate; below
+    that, the cores are shared with other work or do not scale (a virtual machine's)."""
+    import multiprocessing
+
+    global _BARE_WORK
+    _BARE_WORK = (models, steps)
+    method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
+    try:
+        with multiprocessing.get_context(method).Pool(workers) as pool:
+            return sum(pool.map(_bare_share, [(k, workers, seconds) for k in range(workers)]))
+    finally:
+        _BARE_WORK = ()
 
 
 # --------------------------------------------------------------------------------------------
@@ -317,7 +331,8 @@ def _single_lines(b: dict) -> list[str]:
     return [
         f"machine: {b['cores']} cores; load average (1, 5, 15 min) before {_load(b['load_before'])}"
         f", after {_load(b['load_after'])} (above {b['cores']}: other work shared the cores)",
-        f"(a) one paper run, {s['steps']} steps at {s['timestep_s'] * 1e3:g} ms (best of several)",
+        f"(a) one paper run, {s['steps']} steps at {s['timestep_s'] * 1e3:g} ms (best CPU times, "
+        "the two alternating)",
         f"  simulate('paper', 'mujoco'):           {s['full_run_s'] * 1e3:8.3f} ms",
         f"  bare mj_step(m, d, nstep={s['steps']}):       {s['mj_step_s'] * 1e3:8.3f} ms",
         f"  ratio {ratio:.2f} (target <= {FULL_RUN_TARGET}): "
@@ -341,10 +356,10 @@ def _sweep_lines(w: dict, label: str) -> list[str]:
         " steps/s (same variants' models)",
         f"  ratio sweep / ({w['threads']} x bare) {r:.2f} (target >= {target}): "
         + ("met" if r >= target else
-           f"MISSED by {1 - r / target:.0%}; bare stepping on {w['threads']} threads reached "
-           f"{now / (w['threads'] * w['bare_rate']):.2f} of {w['threads']} x single-thread "
-           "at the time"),
-        f"  bare mj_step on {w['threads']} threads at once, measured now: {now:12,.0f} "
+           f"MISSED by {1 - r / target:.0%}; bare stepping in {w['threads']} processes at once "
+           f"reached {now / (w['threads'] * w['bare_rate']):.2f} of {w['threads']} x "
+           "single-thread at the time"),
+        f"  bare mj_step in {w['threads']} processes at once, measured now: {now:12,.0f} "
         f"steps/s ({now / w['bare_rate']:.2f} x single-thread); sweep / that "
         f"{rate / now:.2f}",
     ]

@@ -194,7 +194,7 @@ def run_sensitivity(
     out = Path(out)
     bar = _progress_bar(len(unique), progress)
     try:
-        csv_path, ran, _ = sweep.run_grid(
+        csv_path, ran, _, _ = sweep.run_grid(
             engine, scenario, names, unique, out, config, threads, batch, timestep_s,
             None, advance=bar.update if bar is not None else None, dask=dask,
         )

@@ -191,6 +191,16 @@ def run_batch(
     return [_run_other(p, engine, scenario, duration_s, timestep_s) for p in variants]
 
 
+def batch_rows(values_list, variants, columns, engine, scenario, duration_s, timestep_s,
+               backend="cpu") -> tuple[list[list[str]], int]:
+    """A batch's CSV rows (cells as text) and how many of them are failures: `run_batch` and
+    the formatting together, so that a worker process does both and the one writer only
+    appends. `values_list` holds each variant's swept values (its row's first cells)."""
+    results = run_batch(variants, engine, scenario, duration_s, timestep_s, backend)
+    rows = _rows(values_list, range(len(values_list)), results, columns)
+    return rows, sum(isinstance(result, str) for result in results)
+
+
 def _run_other(params, engine, scenario, duration_s, timestep_s):
     from mtc_mujoco.engines.simulate import simulate
 
@@ -239,39 +249,37 @@ def run_batches(
 ) -> None:
     """Run the variants `todo` (indices into grid / params_list) in batches on `threads`
     workers, or as tasks on a Dask cluster (`dask`: an address or "local[:N]"), and append each
-    finished batch's rows to `csv_path`, in batch order (`advance(n)` after each)."""
+    finished batch's rows to `csv_path`, in batch order (`advance(n)` after each); returns how
+    many of the rows are failures."""
+    if batch is None:  # a GPU backend wants its launches large; the CPU's workers, several each
+        batch = DEFAULT_BATCH[engine] if backend != "cpu" else default_batch(
+            engine, len(todo), threads
+        )
     batches = split_batches(todo, batch)
     if dask is not None and batches:
-        _run_on_dask(
+        return _run_on_dask(
             dask, engine, scenario, grid, params_list, batches, csv_path, columns,
             duration_s, timestep_s, advance, backend,
         )
-        return
+
+    def arguments(ix):
+        return ([grid[i] for i in ix], [params_list[i] for i in ix], columns, engine, scenario,
+                duration_s, timestep_s, backend)
+
     pool = None
-    if backend != "cpu":  # one launch per batch, on this process's device
-        stream = (
-            (ix, run_batch([params_list[i] for i in ix], engine, scenario, duration_s,
-                           timestep_s, backend))
-            for ix in batches
-        )
-    elif threads == 1 or len(batches) <= 1:
-        stream = (
-            (ix, run_batch([params_list[i] for i in ix], engine, scenario, duration_s, timestep_s))
-            for ix in batches
-        )
+    if backend != "cpu" or threads == 1 or len(batches) <= 1:
+        # here: a backend's one launch per batch on this process's device, or one worker
+        stream = ((ix, batch_rows(*arguments(ix))) for ix in batches)
     else:
         pool = _executor(threads)
-
-        def submit(ix):
-            variants = [params_list[i] for i in ix]
-            return pool.submit(run_batch, variants, engine, scenario, duration_s, timestep_s)
-
-        stream = _ordered_results(submit, batches, threads)
-    done = 0  # batches come back in order, so the one that fails is batches[done]
+        stream = _ordered_results(lambda ix: pool.submit(batch_rows, *arguments(ix)), batches,
+                                  threads)
+    done = failed = 0  # batches come back in order, so the one that fails is batches[done]
     try:
-        for current, results in stream:
-            _append(csv_path, _rows(grid, current, results, columns), header=columns)
+        for current, (rows, errors) in stream:
+            _append(csv_path, rows, header=columns)
             done += 1
+            failed += errors
             if advance is not None:
                 advance(len(current))
     except ValueError as error:
@@ -283,19 +291,25 @@ def run_batches(
     finally:
         if pool is not None:
             pool.shutdown(wait=True, cancel_futures=True)
+    return failed
 
 
 def _run_on_dask(
     dask, engine, scenario, grid, params_list, batches, csv_path, columns,
     duration_s, timestep_s, advance, backend,
-) -> None:
+) -> int:
     """The batches as tasks on a Dask cluster, the same `run_batch` on the workers; only this
     client appends rows, in batch order, so the CSV is a local sweep's and resumes like one (a
-    worker lost mid-batch has its batch rerun elsewhere by Dask's scheduler)."""
+    worker lost mid-batch has its batch rerun elsewhere by Dask's scheduler). Returns how many
+    rows are failures."""
     from mtc_mujoco.studies.distributed import dask_client, map_batches
 
+    failed = 0
+
     def on_result(k: int, results) -> None:
+        nonlocal failed
         _append(csv_path, _rows(grid, batches[k], results, columns), header=columns)
+        failed += sum(isinstance(result, str) for result in results)
         if advance is not None:
             advance(len(batches[k]))
 
@@ -305,6 +319,7 @@ def _run_on_dask(
             client, run_batch, variant_lists, on_result,
             args=(engine, scenario, duration_s, timestep_s, backend), ordered=True,
         )
+    return failed
 
 
 # --------------------------------------------------------------------------------------------
@@ -338,18 +353,24 @@ def check_backend(backend: str, engine: str, dask: str | None) -> None:
 
 
 def check_run_settings(engine, scenario, threads, batch, duration_s, timestep_s):
-    """Refuse bad sweep settings before any work; (threads, batch) with the defaults filled."""
+    """Refuse bad sweep settings before any work; (threads with its default filled, batch or
+    None for `default_batch`)."""
     check_choice("engine", engine, ENGINES)
     check_choice("scenario", scenario, SCENARIOS)
     check_run_options(engine, scenario, "toe", duration_s, timestep_s)
     threads = (os.cpu_count() or 1) if threads is None else threads
     if threads < 1:
         raise ValueError(f"--threads {threads} must be at least 1")
-    if batch is None:
-        batch = DEFAULT_BATCH[engine]
-    if batch < 1:
+    if batch is not None and batch < 1:
         raise ValueError(f"--batch {batch} must be at least 1")
     return threads, batch
+
+
+def default_batch(engine: str, variants: int, workers: int) -> int:
+    """Variants per batch when none is given: the engine's `DEFAULT_BATCH`, but small enough
+    that every worker gets about four batches (a short sweep still runs on all cores, and the
+    last batches do not leave a core idle for long)."""
+    return max(1, min(DEFAULT_BATCH[engine], math.ceil(variants / (4 * workers))))
 
 
 def run_grid(
@@ -360,7 +381,7 @@ def run_grid(
     out: Path,
     config: dict,
     threads: int,
-    batch: int,
+    batch: int | None,
     timestep_s: float | None = None,
     duration_s: float | None = None,
     progress_stream=None,
@@ -368,11 +389,11 @@ def run_grid(
     params_list: list[Parameters] | None = None,
     dask: str | None = None,
     backend: str = "cpu",
-) -> tuple[Path, int, list[str]]:
+) -> tuple[Path, int, int, list[str]]:
     """Run the variants of `grid` (dicts of `names`) not yet in `out`/sweep.csv and append their
-    rows; (csv path, how many ran, notes). `config` is kept beside the CSV (sweep.json) and a
-    folder holding another run's is refused; `advance(n)` replaces the built-in progress bar.
-    Used by `run_sweep` and by the sensitivity study."""
+    rows; (csv path, how many ran, how many of those failed, notes). `config` is kept beside
+    the CSV (sweep.json) and a folder holding another run's is refused; `advance(n)` replaces
+    the built-in progress bar. Used by `run_sweep` and by the sensitivity study."""
     check_scenario_fields(scenario, names, None if "muscle_model" in names else "eq1")
     if params_list is None:
         params_list = variant_parameters(grid)
@@ -423,14 +444,14 @@ def _run_grid_locked(
         )
         advance = bar.update
     try:
-        run_batches(
+        failed = run_batches(
             engine, scenario, grid, params_list, todo, csv_path, columns, threads, batch,
             duration_s, timestep_s, advance, dask, backend,
         )
     finally:
         if bar is not None:
             bar.close()
-    return csv_path, len(todo), notes
+    return csv_path, len(todo), failed, notes
 
 
 def run_sweep(
@@ -475,7 +496,7 @@ def run_sweep(
     if backend != "cpu":  # its rows are not C MuJoCo's: a CSV holds one backend's
         config["backend"] = backend
     out = Path(out)
-    csv_path, ran, notes = run_grid(
+    csv_path, ran, failed, notes = run_grid(
         engine, scenario, names, grid, out, config, threads, batch, timestep_s, duration_s,
         progress_stream, params_list=params_list, dask=dask, backend=backend,
     )
@@ -484,12 +505,13 @@ def run_sweep(
         written, note = write_plots(csv_path, specs, plots, out)
         if note:
             notes.append(note)
-    wanted = {_variant_key(values, names) for values in grid}
-    failed = sum(
-        1
-        for row in read_sweep_csv(csv_path)
-        if row.get("error") and _variant_key(row, names) in wanted
-    )
+    if ran < len(grid):  # resumed: the failures among the rows already there count too
+        wanted = {_variant_key(values, names) for values in grid}
+        failed = sum(
+            1
+            for row in read_sweep_csv(csv_path)
+            if row.get("error") and _variant_key(row, names) in wanted
+        )
     return SweepReport(csv_path, len(grid), len(grid) - ran, ran, failed, written, notes)
 
 
