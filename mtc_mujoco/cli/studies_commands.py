@@ -142,7 +142,7 @@ def add_bench_parser(subparsers) -> None:
     p.add_argument(
         "--quick",
         action="store_true",
-        help="smaller sweeps (1,000 variants, Sobol' N = 64), no 10,000 grid",
+        help="smaller sweeps (1,000 paper and 200 free variants, Sobol' N = 64), no 10,000 grid",
     )
     p.set_defaults(handler=cmd_bench)
 

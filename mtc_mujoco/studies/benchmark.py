@@ -95,12 +95,9 @@ def _sweep(scenario: str, specs_text, threads: int, folder: Path) -> dict:
     report = run_sweep("mujoco", scenario, specs, out, threads=threads, plots=None)
     wall = time.perf_counter() - start
     rows = read_sweep_csv(out / CSV_NAME)
-    # Steps each variant took: the sensors are read before each step, one sample per step.
-    steps = [
-        int(round(r["duration_s"] / r["timestep_s"])) + 1 if scenario == "paper"
-        else int(round(r["contact_time_s"] / r["timestep_s"])) + 1
-        for r in rows
-    ]
+    # Steps each variant took: the sensors are read before each step, one sample per step, and
+    # a free run's series ends at its take-off (duration_s is its contact time).
+    steps = [int(round(r["duration_s"] / r["timestep_s"])) + 1 for r in rows]
     # The bare rate on a sample of the same variants (every 50th), single thread.
     grid = expand_grid(specs)
     params = variant_parameters(grid)
@@ -289,7 +286,8 @@ def run_bench(
     repeats: int = 5, threads: int | None = None, quick: bool = False
 ) -> dict:
     """Every figure; `repeats` best-of runs for the single runs (the bond graph at most 2).
-    `quick` shrinks the sweeps (1,000 variants, Sobol' N = 64) and skips the 10,000 grid."""
+    `quick` shrinks the sweeps (1,000 paper and 200 free variants, Sobol' N = 64) and skips
+    the 10,000 grid."""
     if repeats < 1:
         raise ValueError(f"--repeats {repeats} must be at least 1")
     threads = threads or os.cpu_count() or 1
@@ -298,7 +296,7 @@ def run_bench(
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         paper = ("body_mass_kg=30:60:40", "force_amplitude_N=800:1300:" + ("25" if quick else "75"))
-        free = ("body_mass_kg=30:60:20", "force_amplitude_N=800:1300:" + ("10" if quick else "50"))
+        free = ("body_mass_kg=30:60:20", "force_amplitude_N=800:1300:" + ("10" if quick else "100"))
         bench["sweep_paper"] = _sweep("paper", paper, threads, folder)
         bench["sweep_free"] = _sweep("free", free, threads, folder)
         if not quick:
