@@ -6,12 +6,13 @@ A batch of variants of one scenario is grouped by (steps, timestep); each group
   (`mujoco_model.apply_parameters`, bit-identical to a spec compile; no compile per variant);
 * builds every variant's Eq. 1 controls in one numpy expression (the same elementwise operations
   as `Parameters.muscle_force_N`, so the same bits);
-* rolls out with one `Rollout.rollout(..., skip_checks=True)` call into preallocated arrays (the
-  paper scenario over the whole window; the free scenario in `CHUNK_S` chunks, as the single run,
-  dropping each variant at its take-off: every chunk starts from a zero solver warm start, so the
-  chunking is part of the result);
-* measures the paper scenario vectorised over the (variants, samples) arrays
-  (`paper_summaries`); the free scenario's jump summary per variant (`free_summary`).
+* rolls out with one `Rollout.rollout(..., skip_checks=True)` call per `POOL_SIZE` variants into
+  preallocated arrays (the paper scenario over the whole window; the free scenario in `CHUNK_S`
+  chunks, as the single run, dropping each variant at its take-off: every chunk starts from a
+  zero solver warm start, so the chunking is part of the result);
+* measures the paper scenario vectorised over the (variants, samples) arrays (`paper_columns`,
+  whose row 0 is also the single run's time series, and `paper_summaries`); the free
+  scenario's jump summary per variant (`free_summary`).
 
 `run_variants` is the pure function a sweep calls per batch (each thread keeps its own pool, MjData
 and serial `Rollout`, so several threads run batches side by side; the rollout releases the GIL);
@@ -48,7 +49,6 @@ STATE_SPEC = engine.STATE_SPEC
 # overhead is < 0.1 % of 32 variants' stepping, small enough that a worker process makes its
 # pool (~0.3-0.5 ms a copy) in ~15 ms rather than ~0.1 s for a batch of 256.
 POOL_SIZE = 32
-PAPER_COLUMNS = ("clock", "achilles_length", "achilles_velocity", "toe_force", "toe_torque")
 
 
 # --------------------------------------------------------------------------------------------

@@ -62,7 +62,7 @@ def _cell(value) -> str:
     if value is None:
         return ""
     if isinstance(value, float):
-        return repr(value)  # round-trips exactly
+        return float.__repr__(value)  # round-trips exactly (a numpy float64 the same way)
     return str(value)
 
 
@@ -176,17 +176,19 @@ def todo_indices(csv_path: Path, grid: list[dict], names: list[str]) -> list[int
 
 
 def _rows(grid, indices, results, columns) -> list[list[str]]:
+    known = set(columns)
     rows = []
     for i, result in zip(indices, results, strict=True):
         row = dict(grid[i])
         if isinstance(result, str):
             row["error"] = result
         else:
-            unknown = set(result) - set(columns)
-            if unknown:
+            if not known.issuperset(result):
+                unknown = set(result) - known
                 raise RuntimeError(f"sweep columns lack the summary keys {unknown}")
             row.update(result)
-        rows.append([_cell(row.get(c)) for c in columns])
+        get = row.get
+        rows.append([_cell(get(c)) for c in columns])
     return rows
 
 
