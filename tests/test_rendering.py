@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from mtc_mujoco.cli import build_parser
-from mtc_mujoco.outputs import rendering
+from mtc_mujoco.outputs import render_bench, rendering
 
 SMALL = (160, 90)  # small frames keep the module's runtime to a few seconds
 
@@ -112,13 +112,13 @@ def test_bad_options_are_refused_before_any_work(tmp_path, argv, message):
 
 
 def test_benchmark_reports_frames_per_second_or_why_not(gl_backend):
-    row = rendering.benchmark_fps(
-        gl_backend if gl_backend in rendering.BACKENDS else "egl", 5, SMALL
+    row = render_bench.benchmark_fps(
+        gl_backend if gl_backend in render_bench.BACKENDS else "egl", 5, SMALL
     )
     if "error" in row:
         pytest.skip(row["error"])
-    assert row["fps"] > 0.0 and row["frames"] == 5
-    assert "frames/s" in rendering.format_bench([row])
+    assert row["fps"] > 0.0 and row["frames"] == 5 and row["frames_written"] == 5
+    assert "frames/s" in render_bench.format_bench([row])
 
 
 @pytest.mark.parametrize(

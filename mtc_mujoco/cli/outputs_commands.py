@@ -88,10 +88,27 @@ def add_render_parsers(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--force", action="store_true", help="overwrite an existing clip")
     p.set_defaults(handler=cmd_render)
 
-    b = subparsers.add_parser("render-bench", help="offscreen render frames/s per GL backend")
-    b.add_argument("--frames", type=int, default=60)
-    b.add_argument("--size", default="640x360", help="WIDTHxHEIGHT (default 640x360)")
-    b.add_argument("--backends", default=",".join(BACKENDS), help="comma-separated, egl,osmesa")
+    b = subparsers.add_parser(
+        "render-bench",
+        help="offscreen frames/s per GL backend, bare and for the whole clip pipeline",
+        description="Time the scene's anti-aliased renderer and the whole clip pipeline (tendon "
+        "colour, render, overlay, h264 encode) on the same frames of the paper run, per GL "
+        "backend in its own process, and print each of issue 12's targets (bare >= 15 frames/s "
+        "at 640x480; pipeline >= 0.9 x bare) as met or missed, with the load average.",
+    )
+    b.add_argument(
+        "--frames", type=int, default=60, help="frames per measurement, at least 2 (default 60)"
+    )
+    b.add_argument(
+        "--size",
+        default="640x480",
+        help="WIDTHxHEIGHT of the frames (default 640x480, the size the target is set at)",
+    )
+    b.add_argument(
+        "--backends",
+        default=",".join(BACKENDS),
+        help=f"comma-separated GL backends (default {','.join(BACKENDS)})",
+    )
     b.set_defaults(handler=cmd_render_bench)
     return p
 
@@ -120,8 +137,10 @@ def cmd_render(args) -> int:
 
 
 def cmd_render_bench(args) -> int:
-    """``render-bench``: print frames per second of each backend; returns 1 if none could run."""
-    from mtc_mujoco.outputs.rendering import BACKENDS, benchmark_fps, format_bench, parse_size
+    """``render-bench``: print frames per second of each backend, bare and for the clip
+    pipeline, against issue 12's targets; returns 1 if no backend could run."""
+    from mtc_mujoco.outputs.render_bench import benchmark_fps, format_bench
+    from mtc_mujoco.outputs.rendering import parse_size
 
     size = parse_size(args.size)
     backends = [b.strip() for b in args.backends.split(",") if b.strip()]
@@ -130,10 +149,11 @@ def cmd_render_bench(args) -> int:
     for backend in backends:
         if backend not in BACKENDS:
             raise ValueError(f"unknown backend {backend!r}; choose from {', '.join(BACKENDS)}")
-    if args.frames < 1:
-        raise ValueError(f"--frames {args.frames} must be at least 1")
+    if args.frames < 2:
+        raise ValueError(f"--frames {args.frames} must be at least 2")
+    load_before = os.getloadavg()
     rows = [benchmark_fps(backend, args.frames, size) for backend in backends]
-    print(format_bench(rows))
+    print(format_bench(rows, load_before, os.getloadavg()))
     return 0 if any("error" not in r for r in rows) else 1
 
 

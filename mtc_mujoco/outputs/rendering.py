@@ -1,5 +1,7 @@
 """Offscreen clips of the MuJoCo model: the Achilles tendon coloured by its force, with an overlay.
 
+Each frame is rendered at 1.5 x the clip's size and box-filtered down (anti-aliasing, see
+`mtc_mujoco.outputs.pipeline`), and encoded in a background thread while the next one renders.
 The OpenGL backend is chosen in `mtc_mujoco.outputs.gl` before anything imports ``mujoco``
 (MuJoCo reads ``MUJOCO_GL`` once, at that import); `render_clip` calls it first.
 
@@ -10,12 +12,9 @@ partial file.
 
 from __future__ import annotations
 
-import json
 import logging
 import math
 import os
-import subprocess
-import sys
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
@@ -38,6 +37,12 @@ from mtc_mujoco.outputs.gl import (  # noqa: F401  (re-exported: the renderers' 
     make_renderer,
     probe_backend,
     require_usable,
+)
+from mtc_mujoco.outputs.pipeline import (  # noqa: F401  (find_ffmpeg re-exported)
+    SUPERSAMPLE,
+    ClipWriter,
+    SupersampledRenderer,
+    find_ffmpeg,
 )
 
 log = logging.getLogger(__name__)
@@ -76,9 +81,16 @@ def scene_cameras_and_buffer(scene: Path | None = None) -> tuple[list[str], tupl
     return cameras, buffer
 
 
+def max_clip_size(scene: Path | None = None) -> tuple[int, int]:
+    """The largest clip (width, height) [px]: the offscreen buffer over `SUPERSAMPLE` (each
+    frame is rendered at 1.5 x its size), 1920x1080 for mjcf/scene.xml."""
+    _, (buffer_w, buffer_h) = scene_cameras_and_buffer(scene)
+    return math.floor(buffer_w / SUPERSAMPLE), math.floor(buffer_h / SUPERSAMPLE)
+
+
 def parse_size(text: str, extension: str = ".mp4") -> tuple[int, int]:
-    """'WxH' -> (W, H), refused outside 16 px .. the offscreen buffer (and odd sizes for mp4)."""
-    _, (max_w, max_h) = scene_cameras_and_buffer()
+    """'WxH' -> (W, H), refused outside 16 px .. `max_clip_size` (and odd sizes for mp4)."""
+    max_w, max_h = max_clip_size()
     parts = str(text).lower().split("x")
     try:
         width, height = (int(p) for p in parts) if len(parts) == 2 else (None, None)
@@ -90,8 +102,8 @@ def parse_size(text: str, extension: str = ".mp4") -> tuple[int, int]:
         )
     if not (16 <= width <= max_w and 16 <= height <= max_h):
         raise ArgumentError(
-            f"<size> {text} is outside 16x16 .. {max_w}x{max_h} (the scene's offscreen buffer); "
-            "use a smaller <size>"
+            f"<size> {text} is outside 16x16 .. {max_w}x{max_h} (the scene's offscreen buffer "
+            f"over the {SUPERSAMPLE:g}x supersampling); use a smaller <size>"
         )
     if extension == ".mp4" and (width % 2 or height % 2):
         raise ArgumentError(f"<size> {text}: H.264 needs even width and height; use e.g. 640x360")
@@ -198,11 +210,12 @@ def sample(times: np.ndarray, t: np.ndarray, values: np.ndarray) -> np.ndarray:
     return np.column_stack([np.interp(t, times, values[:, j]) for j in range(values.shape[1])])
 
 
-def tendon_rgba(force_N: float, force_max_N: float = FORCE_COLOR_MAX_N) -> np.ndarray:
-    """Colour of the tendon for a force: the colormap from 0 N to force_max_N."""
+def tendon_rgba(force_N, force_max_N: float = FORCE_COLOR_MAX_N) -> np.ndarray:
+    """Colour (RGBA, float32) of the tendon for a force [N]: the colormap from 0 N to
+    force_max_N. A scalar gives shape (4,); an array of n forces gives (n, 4) in one call."""
     from matplotlib import colormaps
 
-    level = float(np.clip(force_N / force_max_N, 0.0, 1.0))
+    level = np.clip(np.asarray(force_N, dtype=float) / force_max_N, 0.0, 1.0)
     return np.asarray(colormaps[COLORMAP](level), dtype=np.float32)
 
 
@@ -281,79 +294,140 @@ class Overlay:
         return np.asarray(image)
 
 
-def render_frames(result, options: ClipOptions, progress: bool = True):
-    """Frames (uint8, H x W x 3) at the clip's frame times, and those times.
+@dataclass
+class ClipPlan:
+    """What each frame of a clip shows, for n frames: simulation times [s] (n,), joint positions
+    (n, nq), tendon force [N] and elongation [mm] (n,), tendon colours (n, 4) and
+    scales (n,) of the tendon's width; the slow-motion factor, and the overlay (None without
+    one)."""
 
-    progress: a tqdm bar (shown in a terminal or a notebook, not in a log file)."""
-    import mujoco
-    from tqdm.auto import tqdm
+    times_s: np.ndarray
+    qpos: np.ndarray
+    force_N: np.ndarray
+    elongation_mm: np.ndarray
+    rgba: np.ndarray
+    width_scale: np.ndarray
+    slowmo: float
+    overlay: Overlay | None
 
-    from mtc_mujoco.engines.mujoco_model import build_model
+    def finish(self, index: int, frame: np.ndarray) -> np.ndarray:
+        """Frame `index` with its overlay drawn (the frame itself without one)."""
+        if self.overlay is None:
+            return frame
+        return self.overlay.draw(
+            frame,
+            float(self.times_s[index]),
+            float(self.force_N[index]),
+            float(self.elongation_mm[index]),
+        )
 
+
+def plan_clip(result, options: ClipOptions) -> ClipPlan:
+    """The frames of a clip of a MuJoCo run (`simulate(..., "mujoco")`): the run sampled at the
+    frame times, the tendon's colour and width from its force (vectorised over the frames)."""
     ts = result.timeseries
     times = ts["time_s"]
     frame_t, slowmo = plan_frames(float(times[-1] - times[0]), options.fps, options.slowmo)
     frame_t = frame_t + times[0]
-    qpos = sample(times, frame_t, result.extras["qpos"])
     force = sample(times, frame_t, ts["tendon_force_N"])
-    elongation_mm = sample(times, frame_t, ts["tendon_elongation_m"]) * 1e3
-
-    model = build_model(options.scenario, scene=True)
-    data = mujoco.MjData(model)
-    tendon = model.tendon("achilles").id
-    base_width = float(model.tendon_width[tendon])
-    width, height = options.size
     overlay = None
     if options.overlay:
         title = f"MuJoCo, {options.scenario} scenario" + (
             f", {slowmo:g}x slower" if slowmo != 1 else ""
         )
-        overlay = Overlay(width, height, times, ts["tendon_force_N"], title)
-    frames = []
-    renderer = make_renderer(model, height, width)
-    try:
-        bar = tqdm(
-            frame_t,
-            desc=f"render {options.out.name}",
-            unit="frame",
-            disable=None if progress else True,
-        )
-        for k, tk in enumerate(bar):
-            data.qpos[:] = qpos[k]
-            mujoco.mj_forward(model, data)
-            model.tendon_rgba[tendon] = tendon_rgba(force[k])
-            model.tendon_width[tendon] = base_width * (1.0 + force[k] / FORCE_COLOR_MAX_N)
-            renderer.update_scene(data, camera=options.camera)
-            frame = renderer.render()
-            if overlay is not None:
-                frame = overlay.draw(frame, float(tk), float(force[k]), float(elongation_mm[k]))
-            frames.append(frame)
-    finally:
-        renderer.close()
-    return frames, frame_t
+        overlay = Overlay(*options.size, times, ts["tendon_force_N"], title)
+    return ClipPlan(
+        times_s=frame_t,
+        qpos=sample(times, frame_t, result.extras["qpos"]),
+        force_N=force,
+        elongation_mm=sample(times, frame_t, ts["tendon_elongation_m"]) * 1e3,
+        rgba=tendon_rgba(force),
+        width_scale=1.0 + force / FORCE_COLOR_MAX_N,  # twice as wide at the colour scale's top
+        slowmo=slowmo,
+        overlay=overlay,
+    )
 
 
-def find_ffmpeg() -> str:
-    """The ffmpeg program on PATH, else the one the imageio-ffmpeg wheel ships."""
-    import shutil
+class ClipScene:
+    """The scene's model (`build_model(scenario, scene=True)`), posed frame by frame, and its
+    anti-aliased renderer (`SupersampledRenderer`, `factor` x the size [px])."""
 
-    on_path = shutil.which("ffmpeg")
-    if on_path:
-        return on_path
-    try:
-        import imageio_ffmpeg
+    def __init__(self, scenario: str, size: tuple[int, int], factor: float = SUPERSAMPLE):
+        import mujoco
 
-        return imageio_ffmpeg.get_ffmpeg_exe()
-    except (ImportError, RuntimeError):
-        raise RuntimeError(
-            "no ffmpeg program found to write the clip; run `pip install imageio-ffmpeg` "
-            "(it ships one) or `apt-get install ffmpeg`"
-        ) from None
+        from mtc_mujoco.engines.mujoco_model import build_model
+
+        self._mujoco = mujoco
+        self.model = build_model(scenario, scene=True)
+        self.data = mujoco.MjData(self.model)
+        self.tendon = self.model.tendon("achilles").id
+        self.base_width_m = float(self.model.tendon_width[self.tendon])
+        self.renderer = SupersampledRenderer(self.model, *size, factor=factor)
+
+    def render_raw(self, plan: ClipPlan, index: int, camera: str) -> np.ndarray:
+        """Frame `index` of `plan` from `camera`, as rendered (before filtering)."""
+        self.data.qpos[:] = plan.qpos[index]
+        self._mujoco.mj_forward(self.model, self.data)
+        self.model.tendon_rgba[self.tendon] = plan.rgba[index]
+        self.model.tendon_width[self.tendon] = self.base_width_m * plan.width_scale[index]
+        self.renderer.update_scene(self.data, camera)
+        return self.renderer.render_raw()
+
+    def close(self) -> None:
+        """Free the GL context."""
+        self.renderer.close()
+
+    def __enter__(self) -> ClipScene:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def _bar(options: ClipOptions, count: int, progress: bool):
+    from tqdm.auto import tqdm
+
+    return tqdm(
+        range(count),
+        desc=f"render {options.out.name}",
+        unit="frame",
+        disable=None if progress else True,
+    )
+
+
+def render_frames(result, options: ClipOptions, progress: bool = True):
+    """Frames (uint8, H x W x 3, anti-aliased, with the overlay if asked) at the clip's frame
+    times, and those times [s].
+
+    progress: a tqdm bar (shown in a terminal or a notebook, not in a log file)."""
+    plan = plan_clip(result, options)
+    with ClipScene(options.scenario, options.size) as scene:
+        frames = [
+            plan.finish(k, scene.renderer.downsample(scene.render_raw(plan, k, options.camera)))
+            for k in _bar(options, len(plan.times_s), progress)
+        ]
+    return frames, plan.times_s
+
+
+def stream_clip(
+    scene: ClipScene, plan: ClipPlan, options: ClipOptions, path: Path, progress: bool = True
+) -> int:
+    """Render every frame of `plan` in this thread while a `ClipWriter` filters, draws the
+    overlay and encodes them to `path` in another; returns the number of frames written."""
+    downsample = scene.renderer.downsample
+
+    def finish(index: int, raw: np.ndarray) -> np.ndarray:
+        return plan.finish(index, downsample(raw))
+
+    with ClipWriter(path, options.fps, options.size, finish) as writer:
+        for k in _bar(options, len(plan.times_s), progress):
+            writer.put(scene.render_raw(plan, k, options.camera))
+    return writer.frames_written
 
 
 def write_clip(frames, path: Path, fps: float) -> Path:
-    """Write frames with mediapy (ffmpeg from PATH or imageio-ffmpeg) via a temporary name and
-    rename."""
+    """Write finished frames with mediapy (ffmpeg from PATH or imageio-ffmpeg) via a temporary
+    name and rename."""
     import mediapy
 
     mediapy.set_ffmpeg(find_ffmpeg())
@@ -371,7 +445,8 @@ def render_clip(result=None, progress: bool = True, **options) -> Path:
     Options (see `check_options`): scenario ("paper" or "free"), camera, fps, size ("WxH" or a
     pair), slowmo (None: slow enough for the clip to last at least MIN_CLIP_S = 3 s), out
     (.mp4 or .gif; default renders/clip_<scenario>.mp4), overlay. Returns the clip's path.
-    An unusable MUJOCO_GL is refused in one line (GLUnavailable) before any run.
+    An unusable MUJOCO_GL is refused in one line (GLUnavailable) before any run. Frames are
+    encoded while the next ones render (`stream_clip`); the clip appears only when complete.
     """
     opts = check_options(**options)
     choose_gl_backend()
@@ -379,112 +454,9 @@ def render_clip(result=None, progress: bool = True, **options) -> Path:
         from mtc_mujoco.engines.simulate import simulate
 
         result = simulate(opts.scenario, "mujoco")
-    frames, _ = render_frames(result, opts, progress)
-    fps = opts.fps
-    return write_clip(frames, opts.out, fps)
+    plan = plan_clip(result, opts)
+    opts.out.parent.mkdir(parents=True, exist_ok=True)
+    with ClipScene(opts.scenario, opts.size) as scene, replacing(opts.out) as (tmp,):
+        stream_clip(scene, plan, opts, tmp, progress)
+    return opts.out
 
-
-# ----------------------------------------------------------------------------- benchmark
-
-_BENCH = """
-import json, os, sys, time
-os.environ['MUJOCO_GL'] = sys.argv[1]
-import mujoco
-from mtc_mujoco.engines.mujoco_model import build_model
-width, height, frames = int(sys.argv[2]), int(sys.argv[3]), int(sys.argv[4])
-model = build_model('paper', scene=True)
-data = mujoco.MjData(model)
-mujoco.mj_resetDataKeyframe(model, data, 0)
-mujoco.mj_forward(model, data)
-t0 = time.perf_counter()
-renderer = mujoco.Renderer(model, height, width)
-setup = time.perf_counter() - t0
-renderer.update_scene(data, camera='side'); renderer.render()  # warm-up
-t0 = time.perf_counter()
-for _ in range(frames):
-    renderer.update_scene(data, camera='side')
-    renderer.render()
-elapsed = time.perf_counter() - t0
-# The whole clip pipeline on the same scene: the tendon coloured per frame, render, overlay,
-# encode (h264 through mediapy), as render_frames + write_clip do it.
-import tempfile
-import numpy as np
-from mtc_mujoco.outputs.rendering import Overlay, tendon_rgba, write_clip
-t = np.linspace(0.0, 0.57, 64)
-force = 2600.0 * np.sin(np.pi * t / 0.57)
-t0 = time.perf_counter()
-overlay = Overlay(width, height, t, force, 'bench')
-tendon = model.tendon('achilles').id
-out = []
-for k in range(frames):
-    tk = float(t[k % len(t)]); fk = float(force[k % len(t)])
-    model.tendon_rgba[tendon] = tendon_rgba(fk)
-    renderer.update_scene(data, camera='side')
-    out.append(overlay.draw(renderer.render(), tk, fk, 20.0))
-with tempfile.TemporaryDirectory() as tmp:
-    write_clip(out, os.path.join(tmp, 'bench.mp4'), 30)
-pipeline = time.perf_counter() - t0
-renderer.close()
-print("BENCH " + json.dumps({'fps': frames / elapsed, 'setup_s': setup, 'frames': frames,
-                              'pipeline_fps': frames / pipeline}))
-"""
-PIPELINE_TARGET = 0.9  # the clip pipeline's frames/s against the bare renderer's, at least
-
-
-def benchmark_fps(backend: str, frames: int = 60, size: tuple[int, int] = DEFAULT_SIZE) -> dict:
-    """Offscreen frames per second for one backend, measured in its own process.
-
-    Returns {"backend", "fps", "setup_s", "frames", "size"} or {"backend", "error"}.
-    """
-    if backend not in BACKENDS:
-        raise ValueError(f"unknown backend {backend!r}; choose one of {', '.join(BACKENDS)}")
-    if frames < 1:
-        raise ArgumentError(f"<frames> {frames} must be at least 1")
-    reason = probe_backend(backend)
-    if reason is not None:
-        return {"backend": backend, "error": reason}
-    env = dict(os.environ, MUJOCO_GL=backend)
-    env.pop("PYOPENGL_PLATFORM", None)
-    proc = subprocess.run(
-        [sys.executable, "-c", _BENCH, backend, str(size[0]), str(size[1]), str(frames)],
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
-    if proc.returncode != 0:
-        lines = proc.stderr.strip().splitlines() or [f"exit {proc.returncode}"]
-        return {"backend": backend, "error": f"{backend}: {lines[-1]}"}
-    # OSMesa's PyOpenGL may print its own lines; the result is the one marked BENCH.
-    marked = [line for line in proc.stdout.splitlines() if line.startswith("BENCH ")]
-    if not marked:
-        return {"backend": backend, "error": f"{backend}: no result printed"}
-    out = json.loads(marked[-1].removeprefix("BENCH "))
-    return {"backend": backend, "size": f"{size[0]}x{size[1]}", **out}
-
-
-def format_bench(rows: list[dict]) -> str:
-    """The render benchmark rows as text: frames per second per backend, or why it was skipped."""
-    lines = []
-    for row in rows:
-        if "error" in row:
-            lines.append(f"{row['backend']:7} skipped: {row['error']}")
-        else:
-            lines.append(
-                f"{row['backend']:7} {row['fps']:8.1f} frames/s at {row['size']} "
-                f"({row['frames']} frames, context set-up {row['setup_s']:.2f} s)"
-            )
-            if "pipeline_fps" in row:
-                ratio = row["pipeline_fps"] / row["fps"]
-                verdict = "met" if ratio >= PIPELINE_TARGET else (
-                    f"MISSED by {1 - ratio / PIPELINE_TARGET:.0%}"
-                )
-                lines.append(
-                    f"{'':7} {row['pipeline_fps']:8.1f} frames/s for the whole clip pipeline "
-                    f"(render, overlay, encode): {ratio:.2f} of the bare renderer "
-                    f"(target >= {PIPELINE_TARGET}: {verdict})"
-                )
-    return "\n".join(lines)
-
-
-# ----------------------------------------------------------------------------- CLI

@@ -1,0 +1,173 @@
+"""`render-bench`: offscreen frames per second of the scene per GL backend, and of the whole clip
+pipeline on the same frames, against issue 12's targets.
+
+Each backend is measured in its own process (MuJoCo reads ``MUJOCO_GL`` once, at its import).
+In it, the paper run's frames are drawn three times from one renderer:
+
+1. bare: pose, render (at 1.5 x the size) and box-filter each frame, as `render_frames` does;
+2. the whole clip pipeline (`stream_clip`): the same, plus the overlay and the h264 encode of
+   an .mp4, from the encoder's start to the finished file;
+3. bare again. The bare rate is the mean over 1 and 3, so a load that changes during the
+   measurement weighs on both figures alike.
+
+Targets (issue 12, item 5): the bare renderer >= 15 frames/s at 640x480, and the pipeline >= 0.9
+x the bare rate. The machine's load average is printed beside them: other work on the cores
+slows the figures.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from mtc_mujoco.core.validation import ArgumentError
+from mtc_mujoco.outputs.gl import BACKENDS, probe_backend
+
+BENCH_SIZE = (640, 480)  # the issue's size; `render-bench --size` measures another
+RENDER_TARGET_FPS = 15.0  # bare frames/s at BENCH_SIZE, at least
+PIPELINE_TARGET = 0.9  # the clip pipeline's frames/s against the bare renderer's, at least
+CLIP_FPS = 30.0  # the benchmark clip's frame rate (its slow motion sets the frame count)
+
+_SCRIPT = """
+import json, os, sys
+os.environ['MUJOCO_GL'] = sys.argv[1]
+from mtc_mujoco.outputs.render_bench import measure
+row = measure((int(sys.argv[2]), int(sys.argv[3])), int(sys.argv[4]))
+print("BENCH " + json.dumps(row))
+"""
+
+
+def measure(size: tuple[int, int] = BENCH_SIZE, frames: int = 60, camera: str = "side") -> dict:
+    """Frames/s [1/s] of the bare renderer and of the clip pipeline in this process (run it
+    where MUJOCO_GL is already chosen), on `frames` frames of the paper run.
+
+    Returns {"fps", "pipeline_fps", "frames", "frames_written", "setup_s", "render_size"}.
+    """
+    from mtc_mujoco.engines.simulate import simulate
+    from mtc_mujoco.outputs.rendering import (
+        ClipScene,
+        check_options,
+        plan_clip,
+        stream_clip,
+    )
+
+    if frames < 2:
+        raise ArgumentError(f"<frames> {frames} must be at least 2")
+    result = simulate("paper", "mujoco")
+    times = result.timeseries["time_s"]
+    duration_s = float(times[-1] - times[0])
+    # floor(duration * fps * slowmo) + 1 = frames (frame_times allows the round-off).
+    slowmo = (frames - 1) / (CLIP_FPS * duration_s)
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "bench.mp4"
+        options = check_options("paper", camera, CLIP_FPS, size, slowmo, out, overlay=True)
+        plan = plan_clip(result, options)
+        count = len(plan.times_s)
+        start = time.perf_counter()
+        with ClipScene("paper", options.size) as scene:
+            setup_s = time.perf_counter() - start
+            scene.render_raw(plan, 0, camera)  # warm-up: the first frame compiles shaders
+
+            def bare() -> float:
+                start = time.perf_counter()
+                for k in range(count):
+                    scene.renderer.downsample(scene.render_raw(plan, k, camera))
+                return time.perf_counter() - start
+
+            bare_s = bare()
+            start = time.perf_counter()
+            written = stream_clip(scene, plan, options, out, progress=False)
+            pipeline_s = time.perf_counter() - start
+            bare_s += bare()
+            render_size = (scene.renderer.raw_width, scene.renderer.raw_height)
+    return {
+        "fps": 2 * count / bare_s,
+        "pipeline_fps": count / pipeline_s,
+        "frames": count,
+        "frames_written": written,
+        "setup_s": setup_s,
+        "render_size": f"{render_size[0]}x{render_size[1]}",
+    }
+
+
+def benchmark_fps(backend: str, frames: int = 60, size: tuple[int, int] = BENCH_SIZE) -> dict:
+    """`measure` for one backend, in its own process.
+
+    Returns {"backend", "size", "fps", "pipeline_fps", ...} or {"backend", "error"}.
+    """
+    if backend not in BACKENDS:
+        raise ValueError(f"unknown backend {backend!r}; choose one of {', '.join(BACKENDS)}")
+    if frames < 2:
+        raise ArgumentError(f"<frames> {frames} must be at least 2")
+    reason = probe_backend(backend)
+    if reason is not None:
+        return {"backend": backend, "error": reason}
+    env = dict(os.environ, MUJOCO_GL=backend)
+    env.pop("PYOPENGL_PLATFORM", None)
+    proc = subprocess.run(
+        [sys.executable, "-c", _SCRIPT, backend, str(size[0]), str(size[1]), str(frames)],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=900,
+    )
+    if proc.returncode != 0:
+        lines = proc.stderr.strip().splitlines() or [f"exit {proc.returncode}"]
+        return {"backend": backend, "error": f"{backend}: {lines[-1]}"}
+    # OSMesa's PyOpenGL may print its own lines; the result is the one marked BENCH.
+    marked = [line for line in proc.stdout.splitlines() if line.startswith("BENCH ")]
+    if not marked:
+        return {"backend": backend, "error": f"{backend}: no result printed"}
+    out = json.loads(marked[-1].removeprefix("BENCH "))
+    return {"backend": backend, "size": f"{size[0]}x{size[1]}", **out}
+
+
+def _verdict(value: float, target: float) -> str:
+    return "met" if value >= target else f"MISSED by {1 - value / target:.0%}"
+
+
+def _row_lines(row: dict) -> list[str]:
+    if "error" in row:
+        return [f"{row['backend']:7} skipped: {row['error']}"]
+    fps, ratio = row["fps"], row["pipeline_fps"] / row["fps"]
+    size = row["size"]
+    on_target = size == f"{BENCH_SIZE[0]}x{BENCH_SIZE[1]}"
+    target = (
+        f"target >= {RENDER_TARGET_FPS:g} frames/s: {_verdict(fps, RENDER_TARGET_FPS)}"
+        if on_target
+        else f"the {RENDER_TARGET_FPS:g} frames/s target is set at {BENCH_SIZE[0]}x"
+        f"{BENCH_SIZE[1]}, not judged at {size}"
+    )
+    return [
+        f"{row['backend']:7} bare renderer {fps:6.1f} frames/s at {size} (drawn at "
+        f"{row['render_size']} and box-filtered; {row['frames']} frames, context set-up "
+        f"{row['setup_s']:.2f} s); {target}",
+        f"{'':7} clip pipeline {row['pipeline_fps']:6.1f} frames/s (tendon colour, render, "
+        f"overlay, h264 encode of {row['frames_written']} frames): {ratio:.2f} of the bare "
+        f"renderer; target >= {PIPELINE_TARGET}: {_verdict(ratio, PIPELINE_TARGET)}",
+    ]
+
+
+def format_bench(rows: list[dict], load_before=None, load_after=None) -> str:
+    """The render benchmark as text: per backend the bare and pipeline frames/s with each
+    target met or missed (by how much), and the load average before and after, if given."""
+    lines = []
+    if load_before is not None:
+        after = "" if load_after is None else f", after {_load(load_after)}"
+        cores = os.cpu_count()
+        lines.append(
+            f"machine: {cores} cores; load average (1, 5, 15 min) before {_load(load_before)}"
+            f"{after} (above {cores}: other work shared the cores)"
+        )
+    for row in rows:
+        lines += _row_lines(row)
+    return "\n".join(lines)
+
+
+def _load(values) -> str:
+    return " / ".join(f"{v:.2f}" for v in values)
