@@ -128,14 +128,19 @@ def test_render_bench_prints_each_target_met_or_missed():
         "size": "640x480",
         "render_size": "960x720",
         "fps": 12.0,
+        "filter_ms": 6.0,
         "pipeline_fps": 11.4,
         "frames": 60,
         "frames_written": 60,
         "setup_s": 0.5,
+        "repeats": 3,
     }
     text = render_bench.format_bench([row], (1.0, 1.5, 2.0), (1.1, 1.5, 2.0))
     # 12 against 15 frames/s: 1 - 12/15 = 20 % short; 11.4 / 12 = 0.95 >= 0.9.
     assert "target >= 15 frames/s: MISSED by 20%" in text
+    # What keeps it from the target: 1000/12 = 83.3 ms a frame against 1000/15 = 66.7 ms, of
+    # which the filter takes the row's 6.0 ms and the GL render the other 77.3 ms.
+    assert "(83.3 ms a frame against 66.7: the GL render and read-back 77.3 ms, the box " in text
     assert "0.95 of the bare renderer; target >= 0.9: met" in text
     assert "load average (1, 5, 15 min) before 1.00 / 1.50 / 2.00, after 1.10" in text
     # 16 frames/s and a pipeline at 0.81 of it (1 - 0.81/0.9 = 10 % short).

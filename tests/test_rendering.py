@@ -113,7 +113,7 @@ def test_bad_options_are_refused_before_any_work(tmp_path, argv, message):
 
 def test_benchmark_reports_frames_per_second_or_why_not(gl_backend):
     row = render_bench.benchmark_fps(
-        gl_backend if gl_backend in render_bench.BACKENDS else "egl", 5, SMALL
+        gl_backend if gl_backend in render_bench.BACKENDS else "egl", 5, SMALL, repeats=1
     )
     if "error" in row:
         pytest.skip(row["error"])

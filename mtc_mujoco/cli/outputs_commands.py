@@ -100,6 +100,12 @@ def add_render_parsers(subparsers) -> argparse.ArgumentParser:
         "--frames", type=int, default=60, help="frames per measurement, at least 2 (default 60)"
     )
     b.add_argument(
+        "--repeats",
+        type=int,
+        default=3,
+        help="alternating bare and pipeline runs; each rate is the best of them (default 3)",
+    )
+    b.add_argument(
         "--size",
         default="640x480",
         help="WIDTHxHEIGHT of the frames (default 640x480, the size the target is set at)",
@@ -151,8 +157,10 @@ def cmd_render_bench(args) -> int:
             raise ValueError(f"unknown backend {backend!r}; choose from {', '.join(BACKENDS)}")
     if args.frames < 2:
         raise ValueError(f"--frames {args.frames} must be at least 2")
+    if args.repeats < 1:
+        raise ValueError(f"--repeats {args.repeats} must be at least 1")
     load_before = os.getloadavg()
-    rows = [benchmark_fps(backend, args.frames, size) for backend in backends]
+    rows = [benchmark_fps(backend, args.frames, size, args.repeats) for backend in backends]
     print(format_bench(rows, load_before, os.getloadavg()))
     return 0 if any("error" not in r for r in rows) else 1
 

@@ -2,13 +2,14 @@
 pipeline on the same frames, against issue 12's targets.
 
 Each backend is measured in its own process (MuJoCo reads ``MUJOCO_GL`` once, at its import).
-In it, the paper run's frames are drawn three times from one renderer:
+In it, the paper run's frames are drawn from one renderer, alternately
 
-1. bare: pose, render (at 1.5 x the size) and box-filter each frame, as `render_frames` does;
-2. the whole clip pipeline (`stream_clip`): the same, plus the overlay and the h264 encode of
-   an .mp4, from the encoder's start to the finished file;
-3. bare again. The bare rate is the mean over 1 and 3, so a load that changes during the
-   measurement weighs on both figures alike.
+- bare: pose, render (at 1.5 x the size) and box-filter each frame, as `render_frames` does;
+- the whole clip pipeline (`stream_clip`): the same, plus the overlay and the h264 encode of
+  an .mp4, from the encoder's start to the finished file;
+
+`repeats` times each; each rate is the best of its repeats, so that other work on the shared
+cores, which only ever slows a run down, weighs on both figures alike.
 
 Targets (issue 12, item 5): the bare renderer >= 15 frames/s at 640x480, and the pipeline >= 0.9
 x the bare rate. The machine's load average is printed beside them: other work on the cores
@@ -37,16 +38,20 @@ _SCRIPT = """
 import json, os, sys
 os.environ['MUJOCO_GL'] = sys.argv[1]
 from mtc_mujoco.outputs.render_bench import measure
-row = measure((int(sys.argv[2]), int(sys.argv[3])), int(sys.argv[4]))
+row = measure((int(sys.argv[2]), int(sys.argv[3])), int(sys.argv[4]), repeats=int(sys.argv[5]))
 print("BENCH " + json.dumps(row))
 """
 
 
-def measure(size: tuple[int, int] = BENCH_SIZE, frames: int = 60, camera: str = "side") -> dict:
+def measure(
+    size: tuple[int, int] = BENCH_SIZE, frames: int = 60, camera: str = "side", repeats: int = 3
+) -> dict:
     """Frames/s [1/s] of the bare renderer and of the clip pipeline in this process (run it
-    where MUJOCO_GL is already chosen), on `frames` frames of the paper run.
+    where MUJOCO_GL is already chosen), on `frames` frames of the paper run, each the best of
+    `repeats` alternating runs.
 
-    Returns {"fps", "pipeline_fps", "frames", "frames_written", "setup_s", "render_size"}.
+    Returns {"fps", "filter_ms" (the box filter's share of a bare frame [ms]), "pipeline_fps",
+    "frames", "frames_written", "repeats", "setup_s", "render_size"}.
     """
     from mtc_mujoco.engines.simulate import simulate
     from mtc_mujoco.outputs.rendering import (
@@ -58,6 +63,8 @@ def measure(size: tuple[int, int] = BENCH_SIZE, frames: int = 60, camera: str = 
 
     if frames < 2:
         raise ArgumentError(f"<frames> {frames} must be at least 2")
+    if repeats < 1:
+        raise ArgumentError(f"<repeats> {repeats} must be at least 1")
     result = simulate("paper", "mujoco")
     times = result.timeseries["time_s"]
     duration_s = float(times[-1] - times[0])
@@ -73,29 +80,38 @@ def measure(size: tuple[int, int] = BENCH_SIZE, frames: int = 60, camera: str = 
             setup_s = time.perf_counter() - start
             scene.render_raw(plan, 0, camera)  # warm-up: the first frame compiles shaders
 
-            def bare() -> float:
-                start = time.perf_counter()
+            def bare() -> tuple[float, float]:
+                """(wall time [s] of all frames, of which the box filter [s])."""
+                filter_s, start = 0.0, time.perf_counter()
                 for k in range(count):
-                    scene.renderer.downsample(scene.render_raw(plan, k, camera))
-                return time.perf_counter() - start
+                    raw = scene.render_raw(plan, k, camera)
+                    mark = time.perf_counter()
+                    scene.renderer.downsample(raw)
+                    filter_s += time.perf_counter() - mark
+                return time.perf_counter() - start, filter_s
 
-            bare_s = bare()
-            start = time.perf_counter()
-            written = stream_clip(scene, plan, options, out, progress=False)
-            pipeline_s = time.perf_counter() - start
-            bare_s += bare()
+            bare_s, pipeline_s = [], []
+            for _ in range(repeats):
+                bare_s.append(bare())
+                start = time.perf_counter()
+                written = stream_clip(scene, plan, options, out, progress=False)
+                pipeline_s.append(time.perf_counter() - start)
             render_size = (scene.renderer.raw_width, scene.renderer.raw_height)
     return {
-        "fps": 2 * count / bare_s,
-        "pipeline_fps": count / pipeline_s,
+        "fps": count / min(bare_s)[0],
+        "filter_ms": 1e3 * min(bare_s)[1] / count,
+        "pipeline_fps": count / min(pipeline_s),
         "frames": count,
         "frames_written": written,
+        "repeats": repeats,
         "setup_s": setup_s,
         "render_size": f"{render_size[0]}x{render_size[1]}",
     }
 
 
-def benchmark_fps(backend: str, frames: int = 60, size: tuple[int, int] = BENCH_SIZE) -> dict:
+def benchmark_fps(
+    backend: str, frames: int = 60, size: tuple[int, int] = BENCH_SIZE, repeats: int = 3
+) -> dict:
     """`measure` for one backend, in its own process.
 
     Returns {"backend", "size", "fps", "pipeline_fps", ...} or {"backend", "error"}.
@@ -104,13 +120,15 @@ def benchmark_fps(backend: str, frames: int = 60, size: tuple[int, int] = BENCH_
         raise ValueError(f"unknown backend {backend!r}; choose one of {', '.join(BACKENDS)}")
     if frames < 2:
         raise ArgumentError(f"<frames> {frames} must be at least 2")
+    if repeats < 1:
+        raise ArgumentError(f"<repeats> {repeats} must be at least 1")
     reason = probe_backend(backend)
     if reason is not None:
         return {"backend": backend, "error": reason}
     env = dict(os.environ, MUJOCO_GL=backend)
     env.pop("PYOPENGL_PLATFORM", None)
     proc = subprocess.run(
-        [sys.executable, "-c", _SCRIPT, backend, str(size[0]), str(size[1]), str(frames)],
+        [sys.executable, "-c", _SCRIPT, backend, *map(str, (*size, frames, repeats))],
         env=env,
         capture_output=True,
         text=True,
@@ -137,15 +155,24 @@ def _row_lines(row: dict) -> list[str]:
     fps, ratio = row["fps"], row["pipeline_fps"] / row["fps"]
     size = row["size"]
     on_target = size == f"{BENCH_SIZE[0]}x{BENCH_SIZE[1]}"
+    frame_ms, filter_ms = 1e3 / fps, row["filter_ms"]
     target = (
         f"target >= {RENDER_TARGET_FPS:g} frames/s: {_verdict(fps, RENDER_TARGET_FPS)}"
+        + (
+            ""
+            if fps >= RENDER_TARGET_FPS
+            else f" ({frame_ms:.1f} ms a frame against {1e3 / RENDER_TARGET_FPS:.1f}: the GL "
+            f"render and read-back {frame_ms - filter_ms:.1f} ms, the box filter "
+            f"{filter_ms:.1f} ms)"
+        )
         if on_target
         else f"the {RENDER_TARGET_FPS:g} frames/s target is set at {BENCH_SIZE[0]}x"
         f"{BENCH_SIZE[1]}, not judged at {size}"
     )
     return [
         f"{row['backend']:7} bare renderer {fps:6.1f} frames/s at {size} (drawn at "
-        f"{row['render_size']} and box-filtered; {row['frames']} frames, context set-up "
+        f"{row['render_size']} and box-filtered; best of {row['repeats']} x {row['frames']} "
+        "frames, context set-up "
         f"{row['setup_s']:.2f} s); {target}",
         f"{'':7} clip pipeline {row['pipeline_fps']:6.1f} frames/s (tendon colour, render, "
         f"overlay, h264 encode of {row['frames_written']} frames): {ratio:.2f} of the bare "
