@@ -316,7 +316,9 @@ def _free_group(runner, params_list, step, times, limits, want_states=False):
     ix = model_index("free")
     toe_z, angle = ix.sensor["toe_force"] + 2, ix.sensor["foot_angle"]
     flex_limit = np.array([p.plantarflexion_limit_rad for p in params_list])[:, None]
-    pieces: list[list] = [[] for _ in range(count)]
+    # Every variant's sensor rows in one array (a chunk is one assignment), cut at its end.
+    recorded = np.empty((count, len(times), models[0].nsensordata))
+    ends = np.full(count, len(times))
     qpos: list[list] = [[] for _ in range(count)]
     takeoffs: list = [Takeoff(float("nan"), "none")] * count
     results: list = [None] * count
@@ -338,19 +340,17 @@ def _free_group(runner, params_list, step, times, limits, want_states=False):
                 full = np.concatenate([state[i][None], st[j, :-1]])
                 qpos[i].append(full[:, 1 : 1 + models[i].nq])
         state[live] = st[:, -1]
+        recorded[live, start : start + len(span)] = sd
         for j in np.flatnonzero(~good):
             results[live[j]] = _diverged_text(models[live[j]], span, clock[j])
         for j in np.flatnonzero(good & hit):  # cut at take-off
             i = live[j]
             index, reason = engine.takeoff_index(params_list[i], models[i], sd[j])
             takeoffs[i] = Takeoff(float(span[index]), reason, start + index)
-            pieces[i].append(sd[j, : index + 1])
+            ends[i] = start + index + 1
             if want_states:
                 qpos[i][-1] = qpos[i][-1][: index + 1]
-        keep = np.flatnonzero(good & ~hit)
-        for j in keep:
-            pieces[live[j]].append(sd[j])
-        live = live[keep]
+        live = live[np.flatnonzero(good & ~hit)]
     data = runner.data("free")
     series = []
     for i, params in enumerate(params_list):
@@ -361,7 +361,7 @@ def _free_group(runner, params_list, step, times, limits, want_states=False):
         positions = np.concatenate(qpos[i]) if want_states else None
         try:
             ts, summary, arrays = free_summary(
-                setup, np.concatenate(pieces[i]), positions, takeoffs[i], data
+                setup, recorded[i, : ends[i]], positions, takeoffs[i], data
             )
         except (engine.SimulationDiverged, FloatingPointError) as error:
             results[i] = str(error)
