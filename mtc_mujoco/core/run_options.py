@@ -34,8 +34,10 @@ SECONDS_PER_SAMPLE = {
     ("bondgraph", "free"): 3e-4,
     ("bondgraph-numeric", "paper"): 5e-4,
     ("bondgraph-numeric", "free"): 4e-3,
-    ("mujoco", "paper"): 2e-5,
-    ("mujoco", "free"): 4e-5,
+    # MuJoCo sweeps, CPU per sample, everything included: 10,000 paper variants (2.29 M samples)
+    # took 22.9 CPU-s, 2,000 free ones 1.2-1.5e-5 s a sample (`bench`); kept a little above
+    ("mujoco", "paper"): 1.2e-5,
+    ("mujoco", "free"): 2e-5,
     ("opensim", "paper"): 4e-4,
     ("opensim", "free"): 5e-4,
 }
