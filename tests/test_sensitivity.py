@@ -34,6 +34,9 @@ def test_paper_peak_force_is_set_by_eq1_not_by_the_body(tmp_path):
     assert float(rows["force_amplitude_N"]["ST"]) > 0.5
     assert report.plot_path.stat().st_size > 0
     assert report.runs == 32 * 6
+    # Saltelli's design repeats points; each distinct one is one row of the sweep CSV, run once.
+    swept = _read(out / "sweep.csv")
+    assert report.distinct == report.ran == len(swept) < report.runs
     # Resumable: every point is in the sweep CSV, so a rerun runs nothing.
     again = run_sensitivity(
         "mujoco", "paper", "sobol",

@@ -264,7 +264,10 @@ def cmd_sensitivity(args) -> int:
         dask=args.dask,
     )
     print(sensitivity.format_rows(report.rows))
-    print(f"{report.runs} runs ({report.ran} run now, the rest already in the sweep CSV)")
+    print(
+        f"{report.runs} sample points, {report.distinct} distinct: {report.ran} run now, "
+        f"{report.distinct - report.ran} already in the sweep CSV"
+    )
     print(f"wrote {report.csv_path} and {report.plot_path}")
     return 0
 

@@ -158,6 +158,7 @@ class SensitivityReport:
     runs: int  # sample points of the design
     ran: int  # distinct points run now (the others were in the sweep CSV already)
     rows: list[dict]  # the sensitivity.csv rows
+    distinct: int = 0  # distinct points of the design (a design may repeat a point)
 
 
 def run_sensitivity(
@@ -206,7 +207,7 @@ def run_sensitivity(
     sens_path, plot_path = out / CSV_NAME, out / PLOT_NAME
     _write_table(sens_path, method, rows)
     _write_chart(plot_path, method, rows, outputs, names, engine, scenario, len(grid))
-    return SensitivityReport(sens_path, plot_path, len(grid), ran, rows)
+    return SensitivityReport(sens_path, plot_path, len(grid), ran, rows, len(unique))
 
 
 def _config(engine, scenario, timestep_s, method, ranges, samples, seed) -> dict:
