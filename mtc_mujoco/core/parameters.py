@@ -319,7 +319,7 @@ class Parameters:
             )
         # dataclasses.replace without its per-field bookkeeping (every field is an init field):
         # the same fields, then the same checks in __post_init__.
-        copy = object.__new__(Parameters)
+        copy = object.__new__(type(self))
         copy.__dict__.update(self.__dict__)
         copy.__dict__.update(overrides)
         copy.__post_init__()
