@@ -3,7 +3,7 @@
 A batch of variants of one scenario is grouped by (steps, timestep); each group
 
 * writes its variants' numbers into a pool of copies of one compiled model
-  (`mujoco_model.apply_parameters`, bit-identical to a spec compile; no compile per variant);
+  (`mujoco_model.apply_batch`, bit-identical to a spec compile; no compile per variant);
 * builds every variant's Eq. 1 controls in one numpy expression (the same elementwise operations
   as `Parameters.muscle_force_N`, so the same bits);
 * rolls out with one `Rollout.rollout(..., skip_checks=True)` call per `POOL_SIZE` variants into
@@ -37,6 +37,7 @@ from mtc_mujoco.core.takeoff import Takeoff
 from mtc_mujoco.core.validation import ArgumentError
 from mtc_mujoco.engines import mujoco_engine as engine
 from mtc_mujoco.engines.mujoco_model import (
+    apply_batch,
     apply_parameters,
     default_timestep_s,
     model_index,
@@ -110,8 +111,8 @@ class BatchRunner:
         data = self.data(scenario)
         key = model_index(scenario).key
         out = np.empty((len(models), mujoco.mj_stateSize(models[0], STATE_SPEC)))
-        for i, (model, params) in enumerate(zip(models, params_list, strict=True)):
-            apply_parameters(model, data, params, scenario, step)
+        apply_batch(models, data, params_list, scenario, step)
+        for i, model in enumerate(models):
             mujoco.mj_resetDataKeyframe(model, data, key)
             mujoco.mj_getState(model, data, out[i], STATE_SPEC)
         return out

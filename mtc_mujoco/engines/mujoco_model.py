@@ -261,9 +261,14 @@ class ModelIndex:
         self.t_achilles = model.tendon("achilles").id
         self.t_muscle = model.tendon("muscle").id
         self.key = model.key("start").id
+        self._geom_size = model.geom_size.copy()  # sphere radii: no variant changes them
         self.sensor = {
             model.sensor(i).name: int(model.sensor_adr[i]) for i in range(model.nsensor)
         }
+
+    def radius(self, geom: int) -> float:
+        """A geom's first size [m] (a sphere's radius), as every variant has it."""
+        return self._geom_size[geom, 0]
 
 
 @functools.lru_cache(maxsize=4)
@@ -272,16 +277,26 @@ def model_index(scenario: str = "paper", scene: bool = False) -> ModelIndex:
     return ModelIndex(template(scenario, scene))
 
 
-def _box_inertia(mass: float, half: np.ndarray) -> np.ndarray:
-    # The compiler's box: I_x = m (b^2 + c^2) / 3 with half-sizes (a, b, c).
-    a, b, c = half
-    return np.array([mass * (b * b + c * c) / 3, mass * (a * a + c * c) / 3,
-                     mass * (a * a + b * b) / 3])
+def _box_inertia(mass: np.ndarray, half: np.ndarray) -> np.ndarray:
+    # The compiler's box: I_x = m (b^2 + c^2) / 3 with half-sizes (a, b, c); (B,) masses and
+    # (B, 3) half-sizes give (B, 3).
+    a, b, c = half[:, 0], half[:, 1], half[:, 2]
+    return np.stack([mass * (b * b + c * c) / 3, mass * (a * a + c * c) / 3,
+                     mass * (a * a + b * b) / 3], axis=1)
 
 
-def _sphere_inertia(mass: float, radius: float) -> np.ndarray:
+def _sphere_inertia(mass: np.ndarray, radius: float) -> np.ndarray:
     i = 2 * mass * radius * radius / 5
-    return np.array([i, i, i])
+    return np.stack([i, i, i], axis=1)
+
+
+# The model arrays `apply_batch` writes, whole rows (a field's other entries keep the template's
+# values, which no variant changes).
+WRITTEN_FIELDS = (
+    "geom_size", "geom_pos", "body_mass", "body_ipos", "body_inertia", "body_pos", "site_pos",
+    "dof_armature", "tendon_stiffness", "tendon_stiffnesspoly", "tendon_lengthspring",
+    "key_qpos", "key_qvel", "key_ctrl", "actuator_ctrlrange",
+)
 
 
 def apply_parameters(
@@ -296,109 +311,142 @@ def apply_parameters(
     `model` is a copy of `template(scenario)` (any earlier variant's numbers are overwritten);
     `data` any MjData of the same structure, used as scratch by `mj_setConst`.
     """
+    apply_batch([model], data, [params], scenario, timestep_s)
+
+
+def apply_batch(models, data: mujoco.MjData, params_list, scenario: str = "paper",
+                timestep_s: float | None = None) -> None:
+    """`apply_parameters` for each (model, params) pair: every written field's values for all
+    the variants computed at once in numpy (the operations of a one-by-one write, so the same
+    bits), then one whole-row write per field and model, `mj_setConst`, and the statistics."""
     ix = model_index(scenario)
-    m = model
-    m.opt.gravity[:] = (0.0, 0.0, -params.gravity_m_per_s2)
-    m.opt.timestep = default_timestep_s(scenario, params) if timestep_s is None else timestep_s
-    _write_foot(m, ix, params, scenario)
-    _write_tibia(m, ix, params)
-    law, x0 = _write_junction(m, ix, params, scenario)
-    _write_tendons(m, ix, params, law, x0)
-    _write_keyframe(m, ix, params, scenario, law, x0)
-    mujoco.mj_setConst(m, data)
-    # mj_setConst leaves mjStatistic alone: the compiler's meaninertia (trace of M(qpos0) / nv,
-    # which scales the constraint solver's tolerance) and meanmass are rewritten here.
-    m.stat.meaninertia = float(np.sum(m.dof_M0)) / m.nv
-    m.stat.meanmass = float(np.sum(m.body_mass[1:])) / (m.nbody - 1)
+    fields = {name: np.array([getattr(template(scenario), name)] * len(models))
+              for name in WRITTEN_FIELDS}
+    scalars = _variant_scalars(params_list, scenario)
+    _write_foot(fields, ix, scalars, scenario)
+    _write_tibia(fields, ix, scalars)
+    _write_junction_and_tendons(fields, ix, scalars)
+    _write_keyframe(fields, ix, params_list, scalars, scenario)
+    for i, (m, params) in enumerate(zip(models, params_list, strict=True)):
+        m.opt.gravity[:] = (0.0, 0.0, -params.gravity_m_per_s2)
+        m.opt.timestep = default_timestep_s(scenario, params) if timestep_s is None else timestep_s
+        for name, values in fields.items():
+            getattr(m, name)[:] = values[i]
+        mujoco.mj_setConst(m, data)
+        # mj_setConst leaves mjStatistic alone: the compiler's meaninertia (trace of M(qpos0) /
+        # nv, which scales the constraint solver's tolerance) and meanmass are rewritten here.
+        m.stat.meaninertia = float(np.sum(m.dof_M0)) / m.nv
+        m.stat.meanmass = float(np.sum(m.body_mass[1:])) / (m.nbody - 1)
 
 
-def _write_foot(m: mujoco.MjModel, ix: ModelIndex, params: Parameters, scenario: str) -> None:
-    """Foot plate size [m], mass [kg] and inertia [kg m^2], its sites and the hinge armature."""
-    l1, l2 = params.toe_to_ankle_m, params.toe_to_heel_m
-    # The foot plate, a box from the heel to the toe and the foot's only massive geom.
-    g, b = ix.g_foot_plate, ix.b_foot
-    m.geom_size[g, 0] = l2 / 2.0
-    m.geom_pos[g] = (-l2 / 2.0, 0.0, 0.0)
-    m.body_mass[b] = params.foot_mass_kg
-    m.body_ipos[b] = m.geom_pos[g]
-    m.body_inertia[b] = _box_inertia(params.foot_mass_kg, m.geom_size[g])
-    m.site_pos[ix.s_ankle] = (-l1, 0.0, 0.0)
-    m.site_pos[ix.s_heel] = (-l2, 0.0, 0.0)
-    m.dof_armature[ix.dof_toe] = params.force_plate_inertia_kg_m2 if scenario == "paper" else 0.0
-
-
-def _write_tibia(m: mujoco.MjModel, ix: ModelIndex, params: Parameters) -> None:
-    """Tibia, knee arm and body mass geometry [m], masses [kg] and inertias [kg m^2]."""
-    l1, l2, shank = params.toe_to_ankle_m, params.toe_to_heel_m, params.shank_length_m
-    arm = l2 - l1
-    # The tibia: fromto capsules become a centre and a half-length (their axes do not turn).
-    m.body_pos[ix.b_tibia] = (-l1, 0.0, 0.0)
-    m.geom_pos[ix.g_tibia_shaft] = (0.0, 0.0, (SHAFT_BOTTOM_M + shank) / 2.0)
-    m.geom_size[ix.g_tibia_shaft, 1] = (shank - SHAFT_BOTTOM_M) / 2.0
-    m.geom_pos[ix.g_knee_arm] = (-arm / 2.0, 0.0, shank)
-    m.geom_size[ix.g_knee_arm, 1] = arm / 2.0
-    g, b = ix.g_body_mass, ix.b_tibia
-    m.geom_pos[g] = (0.0, 0.0, shank + BODY_MASS_ABOVE_KNEE_M)
-    m.body_mass[b] = params.body_mass_kg
-    m.body_ipos[b] = m.geom_pos[g]
-    m.body_inertia[b] = _sphere_inertia(params.body_mass_kg, m.geom_size[g, 0])
-    m.site_pos[ix.s_knee] = (-arm, 0.0, shank)
-    b = ix.b_ankle_slot
-    m.body_mass[b] = params.ankle_slot_mass_kg
-    pin = m.geom_size[ix.g_ankle_slot_pin, 0]
-    m.body_inertia[b] = _sphere_inertia(params.ankle_slot_mass_kg, pin)
-
-
-def _write_junction(m: mujoco.MjModel, ix: ModelIndex, params: Parameters, scenario: str):
-    """Junction bead position [m], mass [kg] and inertia; returns (tendon law, x0 [m])."""
+def _variant_scalars(params_list, scenario: str) -> dict[str, np.ndarray]:
+    """(B,) arrays of the numbers the writes use: lengths [m], masses [kg], the tendon law's
+    polynomial and the stretch x0 [m] carrying F(0)."""
     from mtc_mujoco.core.tendon_law import tendon_law
 
-    l2 = params.toe_to_heel_m
+    laws = [tendon_law(p) for p in params_list]
+    x0 = [law.elongation(p.force_offset_N) for law, p in zip(laws, params_list, strict=True)]
+    column = {
+        name: np.array([getattr(p, name) for p in params_list], dtype=float)
+        for name in ("toe_to_ankle_m", "toe_to_heel_m", "shank_length_m", "foot_mass_kg",
+                     "body_mass_kg", "ankle_slot_mass_kg", "force_plate_inertia_kg_m2",
+                     "tendon_slack_length_m", "muscle_stiffness_N_per_m")
+    }
+    column["bead_kg"] = np.array([junction_mass_kg(p, scenario) for p in params_list], dtype=float)
+    column["x0"] = np.array(x0, dtype=float)  # Parameters.initial_elongation_m, once
+    column["polynomial"] = np.array([law.polynomial() for law in laws], dtype=float)  # (B, 3)
+    column["laws"] = laws
+    return column
+
+
+def _write_foot(f: dict, ix: ModelIndex, v: dict, scenario: str) -> None:
+    """Foot plate size [m], mass [kg] and inertia [kg m^2], its sites and the hinge armature."""
+    l1, l2 = v["toe_to_ankle_m"], v["toe_to_heel_m"]
+    # The foot plate, a box from the heel to the toe and the foot's only massive geom.
+    g, b = ix.g_foot_plate, ix.b_foot
+    f["geom_size"][:, g, 0] = l2 / 2.0
+    f["geom_pos"][:, g] = 0.0
+    f["geom_pos"][:, g, 0] = -l2 / 2.0
+    f["body_mass"][:, b] = v["foot_mass_kg"]
+    f["body_ipos"][:, b] = f["geom_pos"][:, g]
+    f["body_inertia"][:, b] = _box_inertia(v["foot_mass_kg"], f["geom_size"][:, g])
+    for site, x in ((ix.s_ankle, -l1), (ix.s_heel, -l2)):
+        f["site_pos"][:, site] = 0.0
+        f["site_pos"][:, site, 0] = x
+    paper = scenario == "paper"
+    f["dof_armature"][:, ix.dof_toe] = v["force_plate_inertia_kg_m2"] if paper else 0.0
+
+
+def _write_tibia(f: dict, ix: ModelIndex, v: dict) -> None:
+    """Tibia, knee arm and body mass geometry [m], masses [kg] and inertias [kg m^2]."""
+    l1, l2, shank = v["toe_to_ankle_m"], v["toe_to_heel_m"], v["shank_length_m"]
+    arm = l2 - l1
+    # The tibia: fromto capsules become a centre and a half-length (their axes do not turn).
+    for array, index, xyz in (
+        ("body_pos", ix.b_tibia, (-l1, 0.0, 0.0)),
+        ("geom_pos", ix.g_tibia_shaft, (0.0, 0.0, (SHAFT_BOTTOM_M + shank) / 2.0)),
+        ("geom_pos", ix.g_knee_arm, (-arm / 2.0, 0.0, shank)),
+        ("geom_pos", ix.g_body_mass, (0.0, 0.0, shank + BODY_MASS_ABOVE_KNEE_M)),
+        ("site_pos", ix.s_knee, (-arm, 0.0, shank)),
+    ):
+        for axis, value in enumerate(xyz):
+            f[array][:, index, axis] = value
+    f["geom_size"][:, ix.g_tibia_shaft, 1] = (shank - SHAFT_BOTTOM_M) / 2.0
+    f["geom_size"][:, ix.g_knee_arm, 1] = arm / 2.0
+    g, b = ix.g_body_mass, ix.b_tibia
+    f["body_mass"][:, b] = v["body_mass_kg"]
+    f["body_ipos"][:, b] = f["geom_pos"][:, g]
+    radius = ix.radius(g)
+    f["body_inertia"][:, b] = _sphere_inertia(v["body_mass_kg"], radius)
+    b = ix.b_ankle_slot
+    f["body_mass"][:, b] = v["ankle_slot_mass_kg"]
+    pin = ix.radius(ix.g_ankle_slot_pin)
+    f["body_inertia"][:, b] = _sphere_inertia(v["ankle_slot_mass_kg"], pin)
+
+
+def _write_junction_and_tendons(f: dict, ix: ModelIndex, v: dict) -> None:
+    """Junction bead position [m], mass [kg] and inertia; the Achilles polynomial [N/m, N/m^2,
+    N/m^3] and dead band [m], the muscle's spring [N/m] and rest length [m]."""
+    l2, slack, x0 = v["toe_to_heel_m"], v["tendon_slack_length_m"], v["x0"]
     # The junction bead on the line, the tendon stretched to carry F(0).
     b = ix.b_junction
-    law = tendon_law(params)
-    x0 = law.elongation(params.force_offset_N)  # Parameters.initial_elongation_m, once
-    m.body_pos[b] = (-l2, 0.0, params.tendon_slack_length_m + x0)
-    bead_kg = junction_mass_kg(params, scenario)
-    m.body_mass[b] = bead_kg
-    m.body_inertia[b] = _sphere_inertia(bead_kg, m.geom_size[ix.g_junction_bead, 0])
-    return law, x0
-
-
-def _write_tendons(m: mujoco.MjModel, ix: ModelIndex, params: Parameters, law, x0: float) -> None:
-    """Achilles polynomial [N/m, N/m^2, N/m^3] and dead band [m], the muscle's spring [N/m]."""
-    shank = params.shank_length_m
+    f["body_pos"][:, b, 0] = -l2
+    f["body_pos"][:, b, 1] = 0.0
+    f["body_pos"][:, b, 2] = slack + x0
+    f["body_mass"][:, b] = v["bead_kg"]
+    bead = ix.radius(ix.g_junction_bead)
+    f["body_inertia"][:, b] = _sphere_inertia(v["bead_kg"], bead)
     # Tendons: MuJoCo 4 keeps the linear coefficient in tendon_stiffness and (x^2, x^3) in
     # tendon_stiffnesspoly.
-    a2, b2, c2 = law.polynomial()
     t = ix.t_achilles
-    m.tendon_stiffness[t] = a2
-    m.tendon_stiffnesspoly[t] = (b2, c2)
-    m.tendon_lengthspring[t] = (0.0, params.tendon_slack_length_m)
+    f["tendon_stiffness"][:, t] = v["polynomial"][:, 0]
+    f["tendon_stiffnesspoly"][:, t] = v["polynomial"][:, 1:]
+    f["tendon_lengthspring"][:, t, 0] = 0.0
+    f["tendon_lengthspring"][:, t, 1] = slack
     t = ix.t_muscle
-    m.tendon_stiffness[t] = params.muscle_stiffness_N_per_m
-    m.tendon_stiffnesspoly[t] = (0.0, 0.0)
-    rest = shank - params.tendon_slack_length_m - x0  # Parameters.muscle_rest_length_m
-    m.tendon_lengthspring[t] = (rest, rest)
+    f["tendon_stiffness"][:, t] = v["muscle_stiffness_N_per_m"]
+    f["tendon_stiffnesspoly"][:, t] = 0.0
+    rest = v["shank_length_m"] - slack - x0  # Parameters.muscle_rest_length_m
+    f["tendon_lengthspring"][:, t, 0] = rest
+    f["tendon_lengthspring"][:, t, 1] = rest
 
 
-def _write_keyframe(
-    m: mujoco.MjModel, ix: ModelIndex, params: Parameters, scenario: str, law, x0: float
-) -> None:
+def _write_keyframe(f: dict, ix: ModelIndex, params_list, v: dict, scenario: str) -> None:
     """The keyframe ``start`` (state and control at t = 0) and the control range [N]."""
     k = ix.key
-    if scenario == "free":
-        m.key_qpos[k], m.key_qvel[k] = free_keyframe(params)
-    else:
-        m.key_qpos[k] = 0.0
-        m.key_qvel[k] = 0.0
-        # junction_z: initial_tendon_velocity_m_per_s, with the law and x0 above
-        m.key_qvel[k, 4] = float(params.muscle_force_rate_N_per_s(0.0)) / (
-            float(law.stiffness(x0)) + params.muscle_stiffness_N_per_m
-        )
-    m.key_ctrl[k, 0] = float(params.muscle_force_N(0.0))
-    offset, amplitude = params.force_offset_N, abs(params.force_amplitude_N)
-    m.actuator_ctrlrange[0] = (offset - amplitude, offset + amplitude)  # as build_spec sets it
+    for i, (params, law) in enumerate(zip(params_list, v["laws"], strict=True)):
+        if scenario == "free":
+            f["key_qpos"][i, k], f["key_qvel"][i, k] = free_keyframe(params)
+        else:
+            f["key_qpos"][i, k] = 0.0
+            f["key_qvel"][i, k] = 0.0
+            # junction_z: initial_tendon_velocity_m_per_s, with the law and x0 above
+            f["key_qvel"][i, k, 4] = float(params.muscle_force_rate_N_per_s(0.0)) / (
+                float(law.stiffness(v["x0"][i])) + params.muscle_stiffness_N_per_m
+            )
+        f["key_ctrl"][i, k, 0] = float(params.muscle_force_N(0.0))
+        offset, amplitude = params.force_offset_N, abs(params.force_amplitude_N)
+        f["actuator_ctrlrange"][i, 0] = (offset - amplitude, offset + amplitude)
 
 
 def variant_model(
