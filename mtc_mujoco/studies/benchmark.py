@@ -333,9 +333,9 @@ def _single_lines(b: dict) -> list[str]:
         "the two alternating)",
         f"  simulate('paper', 'mujoco'):           {s['full_run_s'] * 1e3:8.3f} ms",
         f"  bare mj_step(m, d, nstep={s['steps']}):       {s['mj_step_s'] * 1e3:8.3f} ms",
-        f"  ratio {ratio:.2f} (target <= {FULL_RUN_TARGET}): "
+        f"  ratio {ratio:.3f} (target <= {FULL_RUN_TARGET}): "
         + ("met" if ratio <= FULL_RUN_TARGET else
-           f"MISSED by {ratio / FULL_RUN_TARGET - 1:.0%}: the run adds "
+           f"MISSED by {ratio / FULL_RUN_TARGET - 1:.1%}: the run adds "
            f"{(s['full_run_s'] - s['mj_step_s']) * 1e3:.3f} ms (the vectorised summary, the time "
            "series, the summary dict; the model, start and controls are kept per parameters)"),
     ]
@@ -352,9 +352,9 @@ def _sweep_lines(w: dict, label: str) -> list[str]:
         f"{w['threads']} workers, CSV included: {w['wall_s']:.2f} s",
         f"  sweep {rate:12,.0f} steps/s; bare single-thread mj_step {w['bare_rate']:12,.0f}"
         " steps/s (same variants' models)",
-        f"  ratio sweep / ({w['threads']} x bare) {r:.2f} (target >= {target}): "
+        f"  ratio sweep / ({w['threads']} x bare) {r:.3f} (target >= {target}): "
         + ("met" if r >= target else
-           f"MISSED by {1 - r / target:.0%}; bare stepping in {w['threads']} processes at once "
+           f"MISSED by {1 - r / target:.1%}; bare stepping in {w['threads']} processes at once "
            f"reached {now / (w['threads'] * w['bare_rate']):.2f} of {w['threads']} x "
            "single-thread at the time"),
         f"  bare mj_step in {w['threads']} processes at once, measured now: {now:12,.0f} "
@@ -373,7 +373,7 @@ def _grid_line(b: dict) -> str:
         f"{g['wall_s']:.1f} s wall, {g['steps'] / g['variants']:.0f} steps a variant "
         f"(target <= {GRID_TARGET_S:g} s): "
         + ("met" if g["wall_s"] <= GRID_TARGET_S else
-           f"MISSED by {g['wall_s'] / GRID_TARGET_S - 1:.0%}; bare stepping alone needs "
+           f"MISSED by {g['wall_s'] / GRID_TARGET_S - 1:.1%}; bare stepping alone needs "
            f"{g['steps'] / g['bare_rate'] / g['threads']:.1f} s on {g['threads']} cores")
     )
 
@@ -385,7 +385,7 @@ def _sobol_line(b: dict) -> str:
         f"(d) Sobol' of 6 parameters, {so['runs']:,} runs (paper, MuJoCo): {so['wall_s']:.1f} s "
         + (f"(target <= {SOBOL_TARGET_S:g} s for 7,168 runs): "
            + ("met" if so["wall_s"] <= SOBOL_TARGET_S else
-              f"MISSED by {so['wall_s'] / SOBOL_TARGET_S - 1:.0%}")
+              f"MISSED by {so['wall_s'] / SOBOL_TARGET_S - 1:.1%}")
            if so["runs"] == 7168 else "(--quick; the target is for N = 512)")
     )
 
