@@ -42,8 +42,9 @@ def add_sweep_parser(subparsers) -> None:
         "--batch",
         type=int,
         default=None,
-        help="variants per batch (default 4 x threads; 1 "
-        "for the bond graph); each finished batch is appended to the CSV",
+        help="variants per batch (default: up to 256 for MuJoCo, 16 for the closed form, 1 for "
+        "the bond graph and OpenSim, fewer when needed to give each worker about 4 batches); "
+        "each finished batch is appended to the CSV",
     )
     p.add_argument("--timestep", type=float, default=None, help="seconds (engine default)")
     p.add_argument("--duration", type=float, default=None, help="seconds (default pi/omega)")

@@ -246,7 +246,7 @@ def _ordered_results(submit, batches: list, workers: int):
 def run_batches(
     engine, scenario, grid, params_list, todo, csv_path, columns, threads, batch,
     duration_s=None, timestep_s=None, advance=None, dask=None, backend="cpu",
-) -> None:
+) -> int:
     """Run the variants `todo` (indices into grid / params_list) in batches on `threads`
     workers, or as tasks on a Dask cluster (`dask`: an address or "local[:N]"), and append each
     finished batch's rows to `csv_path`, in batch order (`advance(n)` after each); returns how
