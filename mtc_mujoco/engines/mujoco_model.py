@@ -319,9 +319,8 @@ def apply_batch(models, data: mujoco.MjData, params_list, scenario: str = "paper
     """`apply_parameters` for each (model, params) pair: every written field's values for all
     the variants computed at once in numpy (the operations of a one-by-one write, so the same
     bits), then one whole-row write per field and model, `mj_setConst`, and the statistics."""
-    ix = model_index(scenario)
-    fields = {name: np.array([getattr(template(scenario), name)] * len(models))
-              for name in WRITTEN_FIELDS}
+    ix, base = model_index(scenario), template(scenario)
+    fields = {name: np.array([getattr(base, name)] * len(models)) for name in WRITTEN_FIELDS}
     scalars = _variant_scalars(params_list, scenario)
     _write_foot(fields, ix, scalars, scenario)
     _write_tibia(fields, ix, scalars)
