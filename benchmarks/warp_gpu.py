@@ -30,7 +30,7 @@ os.environ.setdefault("MUJOCO_GL", "disable")  # nothing is drawn
 import numpy as np  # noqa: E402
 
 from mtc_mujoco.engines import mujoco_engine  # noqa: E402
-from mtc_mujoco.engines import warp_batch as wb  # noqa: E402
+from mtc_mujoco.engines.warp import batch as wb  # noqa: E402
 from mtc_mujoco.studies import backend_bench as bb  # noqa: E402
 
 

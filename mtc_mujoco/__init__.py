@@ -27,8 +27,8 @@ __version__ = package_version()
 _PUBLIC = {
     "Parameters": ("mtc_mujoco.core.parameters", "Parameters"),
     "simulate": ("mtc_mujoco.engines.simulate", "simulate"),
-    "build_model": ("mtc_mujoco.engines.mujoco_model", "build_model"),
-    "build_spec": ("mtc_mujoco.engines.mujoco_model", "build_spec"),
+    "build_model": ("mtc_mujoco.engines.mujoco.model", "build_model"),
+    "build_spec": ("mtc_mujoco.engines.mujoco.model", "build_spec"),
     "compare": ("mtc_mujoco.studies.compare", "compare"),
     "sweep": ("mtc_mujoco.studies.sweep", "run_sweep"),
     "render_clip": ("mtc_mujoco.outputs.rendering", "render_clip"),

@@ -12,9 +12,9 @@ import sympy as sp
 from numpy.testing import assert_allclose
 
 from mtc_mujoco.bondgraph import BondGraph, LinearI, LinearR, Symbolic, codegen
+from mtc_mujoco.core.geometry import free_start
 from mtc_mujoco.core.run_options import time_grid
-from mtc_mujoco.engines import free_graph, paper_graphs, paper_symbolic
-from mtc_mujoco.engines.free_geometry import free_start
+from mtc_mujoco.engines.graphs import free_graph, paper_graphs, paper_symbolic
 
 # Compiled and numeric paths integrate the same equations with the same DOP853 at rtol 1e-10
 # (1e-9 for the free graph). They differ by rounding in the right-hand side and by the numeric

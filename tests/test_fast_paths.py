@@ -9,8 +9,8 @@ import pytest
 from mtc_mujoco.core import results, takeoff
 from mtc_mujoco.core.invariants import ResultRefused, check_result
 from mtc_mujoco.core.parameters import Parameters
-from mtc_mujoco.engines import mujoco_batch as mb
-from mtc_mujoco.engines import mujoco_engine as me
+from mtc_mujoco.engines.mujoco import batch as mb
+from mtc_mujoco.engines.mujoco import engine as me
 from mtc_mujoco.engines.simulate import simulate
 
 

@@ -13,13 +13,14 @@ import mujoco
 import numpy as np
 import pytest
 
+from mtc_mujoco.core import geometry as free_geometry
 from mtc_mujoco.core import takeoff
 from mtc_mujoco.core.energy import energy_balance
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.reference import PAPER_PEAK_TENDON_FORCE_N
-from mtc_mujoco.engines import free_geometry, free_graph
-from mtc_mujoco.engines.mujoco_engine import _mass_matrix, takeoff_index
-from mtc_mujoco.engines.mujoco_model import build_model
+from mtc_mujoco.engines.graphs import free_graph
+from mtc_mujoco.engines.mujoco.engine import _mass_matrix, takeoff_index
+from mtc_mujoco.engines.mujoco.model import build_model
 from mtc_mujoco.engines.simulate import simulate
 from mtc_mujoco.studies import load_finding
 from mtc_mujoco.studies.compare import compare
@@ -197,7 +198,7 @@ def test_takeoff_rule_is_shared(rest_pair, params):
         params, ts["time_s"], ts["toe_reaction_force_N"], ts["foot_angle_rad"]
     )
     assert again.index == len(ts["time_s"]) - 1
-    assert takeoff_index.__module__ == "mtc_mujoco.engines.mujoco_engine"
+    assert takeoff_index.__module__ == "mtc_mujoco.engines.mujoco.engine"
 
 
 def test_counter_movement_parameters_are_validated():

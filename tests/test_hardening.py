@@ -213,7 +213,7 @@ def test_other_types_are_refused_naming_the_field(value):
 
 @pytest.mark.parametrize("step", [-1e-3, 0.0, math.nan, math.inf, "1e-3", True])
 def test_build_model_refuses_a_bad_timestep(step):
-    from mtc_mujoco.engines.mujoco_model import build_model
+    from mtc_mujoco.engines.mujoco.model import build_model
 
     with pytest.raises(ValueError, match="timestep_s must be a positive number"):
         build_model("paper", timestep_s=step)

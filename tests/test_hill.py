@@ -95,8 +95,8 @@ def test_thelen_law_is_thelen_2003():
 def test_thelen_spline_in_mujoco():
     # The dead-band spline of spatial tendons against the law: within 1e-4 of F0 (the fit's
     # error is 4e-5 F0), read from the compiled model's own stiffness polynomials.
-    from mtc_mujoco.engines.mujoco_engine import _tendon_force
-    from mtc_mujoco.engines.mujoco_model import build_model
+    from mtc_mujoco.engines.mujoco.engine import _tendon_force
+    from mtc_mujoco.engines.mujoco.model import build_model
 
     params = Parameters(tendon_law="thelen")
     model = build_model("paper", params=params)

@@ -205,8 +205,8 @@ def test_a_diverging_run_is_caught(params):
     import mujoco
     import numpy as np
 
-    from mtc_mujoco.engines import mujoco_engine
-    from mtc_mujoco.engines.mujoco_model import build_model
+    from mtc_mujoco.engines.mujoco import engine as mujoco_engine
+    from mtc_mujoco.engines.mujoco.model import build_model
 
     # (the 0.05 kg bead of the free scenario, set explicitly: the paper default is 0.5 kg)
     model = build_model("paper", timestep_s=2e-3, paper_junction_mass_kg=0.05)

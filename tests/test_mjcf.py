@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from mtc_mujoco.engines.mjcf_files import mjcf_dir
-from mtc_mujoco.engines.mujoco_model import build_model
+from mtc_mujoco.engines.mujoco.mjcf_files import mjcf_dir
+from mtc_mujoco.engines.mujoco.model import build_model
 
 MJCF_FILES = sorted(mjcf_dir().glob("*.xml"))
 

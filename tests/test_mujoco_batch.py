@@ -8,9 +8,9 @@ import pytest
 
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.results import summarize
-from mtc_mujoco.engines import mujoco_engine as me
-from mtc_mujoco.engines.mujoco_batch import run_variants
-from mtc_mujoco.engines.mujoco_model import build_model, diff_models, variant_model
+from mtc_mujoco.engines.mujoco import engine as me
+from mtc_mujoco.engines.mujoco.batch import run_variants
+from mtc_mujoco.engines.mujoco.model import build_model, diff_models, variant_model
 from mtc_mujoco.engines.simulate import simulate
 
 # Written from the template, these place only the renderer's camera and stay the defaults'.

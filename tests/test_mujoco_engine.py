@@ -77,6 +77,6 @@ def test_stiffer_tendon_lowers_the_default_step():
     # mode is sqrt(2) faster; the default step drops with the bound instead of diverging.
     run = simulate("paper", "mujoco", tendon_quadratic_stiffness_N_per_m2=4 * 3.906e6)
     assert run.summary["timestep_s"] <= run.summary["stability_limit_timestep_s"]
-    from mtc_mujoco.engines.mujoco_model import default_timestep_s
+    from mtc_mujoco.engines.mujoco.model import default_timestep_s
 
     assert run.summary["timestep_s"] < default_timestep_s("paper")

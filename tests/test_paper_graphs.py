@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from mtc_mujoco.engines import closed_form, paper_graphs
+from mtc_mujoco.engines import closed_form
+from mtc_mujoco.engines.graphs import paper_graphs
 
 SCHEMA_TENDON = (
     "tendon_force_N",

@@ -50,7 +50,7 @@ def test_scene_keeps_its_software_rendering_settings(gl_backend):
     # What makes the scene affordable on a software rasteriser (mjcf/scene.xml): no multisampling
     # (the renderer supersamples instead), one shadow-casting light, a 1024 shadow map and no
     # reflective floor. Each one turned back costs 1.5-2x the frame time.
-    from mtc_mujoco.engines.mujoco_model import build_model
+    from mtc_mujoco.engines.mujoco.model import build_model
 
     model = build_model("paper", scene=True)
     assert model.vis.quality.offsamples == 0
@@ -76,7 +76,7 @@ def test_supersampled_renderer_draws_the_clip_size(gl_backend, mujoco_run):
 
 
 def test_a_frame_beyond_the_buffer_is_refused(gl_backend):
-    from mtc_mujoco.engines.mujoco_model import build_model
+    from mtc_mujoco.engines.mujoco.model import build_model
 
     model = build_model("paper", scene=True)
     with pytest.raises(ValueError, match="beyond the scene's offscreen buffer 2880x1620"):

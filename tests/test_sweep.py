@@ -85,8 +85,7 @@ def test_free_sweep_is_the_chunked_single_run(tmp_path):
     rollout cut at take-off differs (by ~1e-10 of the force, from the first chunk boundary on), so
     the sweep rolls out chunk by chunk as well and matches bit for bit."""
     from mtc_mujoco.core.parameters import Parameters
-    from mtc_mujoco.engines import mujoco_engine as me
-
+    from mtc_mujoco.engines.mujoco import engine as me
     params = Parameters()
     setup = me.prepare_run(params, "free")
     _, long_run = me._rollout(params, setup.model, setup.data, setup.state, setup.times)

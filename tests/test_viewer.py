@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 
 from mtc_mujoco.core.parameters import COUNTER_MOVEMENT_START, Parameters
-from mtc_mujoco.engines.mjcf_files import scene_xml
-from mtc_mujoco.engines.mujoco_model import build_model
+from mtc_mujoco.engines.mujoco.mjcf_files import scene_xml
+from mtc_mujoco.engines.mujoco.model import build_model
 from mtc_mujoco.engines.simulate import simulate
 from mtc_mujoco.outputs.viewer import LiveRun, check_slowdown
 

@@ -31,8 +31,8 @@ import pytest
 from numpy.testing import assert_allclose
 
 from mtc_mujoco.core.parameters import COUNTER_MOVEMENT_START, Parameters
-from mtc_mujoco.engines import warp_batch as wb
 from mtc_mujoco.engines.simulate import simulate
+from mtc_mujoco.engines.warp import batch as wb
 
 pytestmark = pytest.mark.slow  # the first call compiles (~50 s cold cache, ~2 s warm)
 
@@ -143,7 +143,7 @@ def test_unknown_device_is_refused_in_one_line():
 def test_without_the_extra_the_message_names_it():
     code = (
         "import sys; sys.modules['warp'] = None\n"  # as if warp-lang were not installed
-        "from mtc_mujoco.engines.warp_batch import load_warp\n"
+        "from mtc_mujoco.engines.warp.batch import load_warp\n"
         "try:\n    load_warp()\nexcept RuntimeError as e:\n    print(e)\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
@@ -154,7 +154,7 @@ def test_without_the_extra_the_message_names_it():
 
 def test_backend_bench_runs_the_same_sweep_on_each_backend():
     from mtc_mujoco.core.run_options import time_grid
-    from mtc_mujoco.engines.mujoco_model import default_timestep_s
+    from mtc_mujoco.engines.mujoco.model import default_timestep_s
     from mtc_mujoco.studies import backend_bench as bb
 
     variants = bb.bench_variants(4)

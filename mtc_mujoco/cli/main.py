@@ -232,7 +232,7 @@ def cmd_export_osim(args) -> int:
     path = check_output_file(args.out, (".osim",), args.force)
     params = Parameters().replace(**_overrides(args))
     require_opensim("export-osim")
-    from mtc_mujoco.engines.opensim_model import write_osim
+    from mtc_mujoco.engines.opensim.model import write_osim
 
     write_osim(params, args.scenario, path)
     print(
@@ -280,12 +280,10 @@ def cmd_compare(args) -> int:
 def cmd_graph(args) -> int:
     """``graph``: print a paper bond graph's bonds, causality and symbolic equations; returns 0."""
     from mtc_mujoco.core.parameters import Parameters
-    from mtc_mujoco.engines import paper_graphs, paper_symbolic
-
+    from mtc_mujoco.engines.graphs import paper_graphs, paper_symbolic
     params = Parameters(tendon_law=args.tendon or "quadratic", muscle_model=args.muscle)
     if args.muscle == "hill":
-        from mtc_mujoco.engines import hill_graphs
-
+        from mtc_mujoco.engines.graphs import hill_graphs
         if args.latex:
             raise UsageError(
                 "--latex prints the symbolic equations of the Eq. 1 graphs; the Hill muscle's "

@@ -148,7 +148,7 @@ class Parameters:
     # --- free scenario start (counter-movement option; not in the paper) -----------------------
     # Plate angle at t = 0 (negative = dorsiflexed, heel below the toe) and the body's vertical
     # speed at t = 0 (negative = moving down). 0 and 0 is the start from rest; the start is made
-    # kinematically consistent from them (see mtc_mujoco.engines.free_geometry.free_start).
+    # kinematically consistent from them (see mtc_mujoco.core.geometry.free_start).
     initial_foot_angle_rad: float = 0.0
     initial_body_velocity_m_per_s: float = 0.0
     # --- muscle model: Eq. 1 (the paper's force source, default) or a Hill-type muscle --------

@@ -195,7 +195,7 @@ class ThelenTendon:
         """Not available: the Thelen law is not one polynomial (ValueError naming the spline)."""
         raise ValueError(
             "the thelen tendon law is not a single polynomial; MuJoCo realises it as a spline "
-            "of dead-band tendons (mtc_mujoco.engines.thelen_spline)"
+            "of dead-band tendons (mtc_mujoco.engines.mujoco.thelen_spline)"
         )
 
 

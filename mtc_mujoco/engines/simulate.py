@@ -87,14 +87,14 @@ def _run_engine(
     extras: dict = {}
     engine_summary: dict = {}
     if engine == "mujoco":
-        from mtc_mujoco.engines.mujoco_batch import simulate_mujoco
+        from mtc_mujoco.engines.mujoco.batch import simulate_mujoco
 
         ts, engine_summary, arrays = simulate_mujoco(params, scenario, duration, timestep_s)
         extras.update(arrays)
         step = float(ts["time_s"][1] - ts["time_s"][0])
     elif engine == "opensim":
         require_opensim()
-        from mtc_mujoco.engines.opensim_engine import simulate_opensim
+        from mtc_mujoco.engines.opensim.engine import simulate_opensim
 
         step = timestep_s or DEFAULT_SAMPLE_S
         ts, engine_summary, opensim_extras = simulate_opensim(params, scenario, duration, step)
@@ -116,21 +116,17 @@ def _run_own_engine(engine: str, scenario: str, pivot: str, params: Parameters, 
     engine_summary: dict = {}
     if engine == "analytic":
         from mtc_mujoco.engines import closed_form
-
         return closed_form.solve(params, times, pivot), engine_summary, None
     if params.muscle_model == "hill":
-        from mtc_mujoco.engines import hill_graphs
-
+        from mtc_mujoco.engines.graphs import hill_graphs
         if scenario == "free":
             return hill_graphs.solve_free(params, times)
         ts, graph = hill_graphs.solve_paper(params, times, pivot)
         return ts, engine_summary, graph
     if scenario == "free":
-        from mtc_mujoco.engines import free_graph
-
+        from mtc_mujoco.engines.graphs import free_graph
         return free_graph.run(params, times)
-    from mtc_mujoco.engines import paper_graphs
-
+    from mtc_mujoco.engines.graphs import paper_graphs
     ts, graph = paper_graphs.solve(params, times, pivot)
     return ts, engine_summary, graph
 
@@ -191,7 +187,7 @@ def estimate_variants_s(
     runs = []
     for p in variants:
         if engine == "mujoco":
-            from mtc_mujoco.engines.mujoco_model import default_timestep_s
+            from mtc_mujoco.engines.mujoco.model import default_timestep_s
 
             step = timestep_s or default_timestep_s(scenario, p)
         else:

@@ -27,7 +27,7 @@ from mtc_mujoco.core.run_options import SCENARIOS, check_choice
 from mtc_mujoco.core.validation import ArgumentError, real_number
 
 # mjcf_files, not mujoco_model: that imports mujoco, which fixes the GL backend.
-from mtc_mujoco.engines.mjcf_files import scene_xml
+from mtc_mujoco.engines.mujoco.mjcf_files import scene_xml
 from mtc_mujoco.outputs.gl import (  # noqa: F401  (re-exported: the renderers' GL names)
     BACKENDS,
     GL_FIX,
@@ -355,7 +355,7 @@ class ClipScene:
     def __init__(self, scenario: str, size: tuple[int, int], factor: float = SUPERSAMPLE):
         import mujoco
 
-        from mtc_mujoco.engines.mujoco_model import build_model
+        from mtc_mujoco.engines.mujoco.model import build_model
 
         self._mujoco = mujoco
         self.model = build_model(scenario, scene=True)

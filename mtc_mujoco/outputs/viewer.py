@@ -80,8 +80,8 @@ class LiveRun:
     def __init__(self, params: Parameters, scenario: str, duration_s: float | None = None):
         import mujoco
 
-        from mtc_mujoco.engines.mujoco_engine import prepare_run
-        from mtc_mujoco.engines.mujoco_model import build_model
+        from mtc_mujoco.engines.mujoco.engine import prepare_run
+        from mtc_mujoco.engines.mujoco.model import build_model
 
         self.params, self.scenario = params, scenario
         # prepare_run checks the step against the stability bound and the run's length.
@@ -130,7 +130,7 @@ class LiveRun:
 
     def tendon_force_N(self) -> float:
         """The Achilles tendon's force now, from MuJoCo's own spring law."""
-        from mtc_mujoco.engines.mujoco_engine import _tendon_force
+        from mtc_mujoco.engines.mujoco.engine import _tendon_force
 
         length = self.data.ten_length[self.tendon]
         return float(_tendon_force(self.model, length))

@@ -73,7 +73,7 @@ def available_backends() -> list[str]:
     """ "mujoco-c" and, with the warp extra, "warp:cpu" and "warp:cuda:N" for each GPU."""
     names = ["mujoco-c"]
     try:
-        from mtc_mujoco.engines.warp_batch import warp_devices
+        from mtc_mujoco.engines.warp.batch import warp_devices
 
         names += [f"warp:{device}" for device in warp_devices()]
     except RuntimeError:  # the extra is not installed
@@ -86,8 +86,8 @@ def _run_c(variants: list[Parameters], threads: int) -> BackendSpeed:
     import mujoco
     from mujoco import rollout
 
-    from mtc_mujoco.engines import mujoco_engine
-    from mtc_mujoco.engines.warp_batch import summary_row
+    from mtc_mujoco.engines.mujoco import engine as mujoco_engine
+    from mtc_mujoco.engines.warp.batch import summary_row
 
     mujoco_engine._compiled.cache_clear()  # fresh compiles, as a sweep of new variants has
     start = time.perf_counter()
@@ -112,8 +112,8 @@ def _run_c(variants: list[Parameters], threads: int) -> BackendSpeed:
 
 def _run_warp(variants: list[Parameters], device: str) -> BackendSpeed:
     """MuJoCo Warp: the variants as one batch on `device`, after a one-variant warm-up."""
-    from mtc_mujoco.engines import mujoco_engine
-    from mtc_mujoco.engines.warp_batch import run_warp_batch
+    from mtc_mujoco.engines.mujoco import engine as mujoco_engine
+    from mtc_mujoco.engines.warp.batch import run_warp_batch
 
     start = time.perf_counter()
     run_warp_batch([Parameters(body_mass_kg=41.0)], "paper", device=device)

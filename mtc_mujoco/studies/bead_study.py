@@ -56,7 +56,7 @@ class BeadRow:
 
 def run_candidate(scenario: str, bead_kg: float, timestep_s: float) -> BeadRow:
     """One (bead, step) in one scenario, through `compare` with its tolerances."""
-    from mtc_mujoco.engines.mujoco_engine import SimulationDiverged, stability_limit_for
+    from mtc_mujoco.engines.mujoco.engine import SimulationDiverged, stability_limit_for
     from mtc_mujoco.studies.compare import compare
 
     row = BeadRow(scenario, bead_kg, timestep_s)

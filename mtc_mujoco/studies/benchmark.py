@@ -52,7 +52,7 @@ SOBOL_RANGES = (
 # (a) one paper run against bare stepping
 # --------------------------------------------------------------------------------------------
 def _single_run(repeats: int) -> dict:
-    from mtc_mujoco.engines.mujoco_model import variant_model
+    from mtc_mujoco.engines.mujoco.model import variant_model
 
     result = simulate("paper", "mujoco")
     steps = len(result.timeseries["time_s"])
@@ -79,7 +79,7 @@ def _single_run(repeats: int) -> dict:
 # (b, c) sweeps through run_sweep, CSV included
 # --------------------------------------------------------------------------------------------
 def _sweep(scenario: str, specs_text, threads: int, folder: Path) -> dict:
-    from mtc_mujoco.engines.mujoco_model import variant_model
+    from mtc_mujoco.engines.mujoco.model import variant_model
     from mtc_mujoco.studies.sweep import (
         CSV_NAME,
         expand_grid,
@@ -230,8 +230,7 @@ def hand_written_toe_pivot(params: Parameters, times: np.ndarray) -> dict[str, n
 
 def _bond_graph(repeats: int) -> dict:
     from mtc_mujoco.bondgraph import codegen
-    from mtc_mujoco.engines import paper_graphs
-
+    from mtc_mujoco.engines.graphs import paper_graphs
     params = Parameters()
     codegen.clear_cache()
     start = time.process_time()

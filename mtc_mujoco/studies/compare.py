@@ -2,8 +2,9 @@
 
 The paper scenario holds the closed form, MuJoCo and OpenSim against the paper's graph (and
 OpenSim's peaks against the closed form); the free scenario holds MuJoCo and OpenSim against the
-free graph with the real geometry (`mtc_mujoco.engines.free_graph`). OpenSim is an optional extra:
-without it installed its rows are left out (`opensim_skipped` in the results says so).
+free graph with the real geometry (`mtc_mujoco.engines.graphs.free_graph`). OpenSim is an
+optional extra: without it installed its rows are left out (`opensim_skipped` in the results
+says so).
 
 Tolerances, and why each is right:
   closed form vs bond graph, every tendon output: 1e-6 of the peak. Both solve the same equations;

@@ -22,7 +22,7 @@ import numpy as np
 from mtc_mujoco.core.files import check_output_dir, replacing
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.run_options import check_steps, time_grid
-from mtc_mujoco.engines.mujoco_engine import (
+from mtc_mujoco.engines.mujoco.engine import (
     MAX_CONSTRAINT_VIOLATION_M,
     STATE_SPEC,
     RunSetup,
@@ -32,7 +32,7 @@ from mtc_mujoco.engines.mujoco_engine import (
     finish_run,
     stability_limit_s,
 )
-from mtc_mujoco.engines.mujoco_model import build_spec
+from mtc_mujoco.engines.mujoco.model import build_spec
 from mtc_mujoco.studies.compare import MUJOCO_TOLERANCES
 from mtc_mujoco.studies.timestep_study import (
     STUDIED,

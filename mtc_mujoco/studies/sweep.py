@@ -8,7 +8,7 @@
   worker can run it) -> append the batch's rows to the CSV (`sweep_csv._append`), in order.
 
 Batches run side by side on `--threads` worker processes (each keeps its own pool of MuJoCo
-models and one MjData, `mtc_mujoco.engines.mujoco_batch`). Each variant's row is what
+models and one MjData, `mtc_mujoco.engines.mujoco.batch`). Each variant's row is what
 `simulate(...)` gives for it, bit for bit: the single MuJoCo run is a batch of one through the
 same functions (the free scenario's chunked rollouts included, see `mujoco_batch`).
 
@@ -172,20 +172,20 @@ def run_batch(
     """The summary of each variant (a dict of the CSV's output columns), or its error text.
 
     backend "warp": a MuJoCo batch runs as one MuJoCo Warp launch
-    (`mtc_mujoco.engines.warp_batch`, float32: peaks within 1e-4 of C MuJoCo, not bit-identical).
+    (`mtc_mujoco.engines.warp.batch`, float32: peaks within 1e-4 of C MuJoCo, not bit-identical).
 
     A pure function of its arguments, picklable in and out, so a batch can run on any worker (a
     thread, a process, a remote machine): each row is what `simulate(scenario, engine,
-    params=variant)` reports. MuJoCo batches run through `mtc_mujoco.engines.mujoco_batch` (one
+    params=variant)` reports. MuJoCo batches run through `mtc_mujoco.engines.mujoco.batch` (one
     rollout call per batch on this thread); the other engines run one variant after another.
     A step refused for a variant (above its stability bound) raises ValueError.
     """
     if backend == "warp":
-        from mtc_mujoco.engines.warp_batch import run_warp_batch
+        from mtc_mujoco.engines.warp.batch import run_warp_batch
 
         return run_warp_batch(list(variants), scenario, duration_s, timestep_s)
     if engine == "mujoco":
-        from mtc_mujoco.engines.mujoco_batch import run_variants
+        from mtc_mujoco.engines.mujoco.batch import run_variants
 
         return run_variants(list(variants), scenario, duration_s, timestep_s)
     return [_run_other(p, engine, scenario, duration_s, timestep_s) for p in variants]

@@ -16,10 +16,10 @@ import os
 from pathlib import Path
 
 from mtc_mujoco.core.files import check_output_dir
+from mtc_mujoco.core.geometry import FREE_SUMMARY_KEYS
 from mtc_mujoco.core.parameters import CHOICE_FIELDS
 from mtc_mujoco.core.provenance import provenance
 from mtc_mujoco.core.results import SUMMARY_KEYS
-from mtc_mujoco.engines.free_geometry import FREE_SUMMARY_KEYS
 
 CSV_NAME = "sweep.csv"
 CONFIG_NAME = "sweep.json"

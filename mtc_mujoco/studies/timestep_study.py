@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mtc_mujoco.engines.mujoco_engine import MAX_CONSTRAINT_VIOLATION_M, SimulationDiverged
+from mtc_mujoco.engines.mujoco.engine import MAX_CONSTRAINT_VIOLATION_M, SimulationDiverged
 from mtc_mujoco.engines.simulate import simulate
 from mtc_mujoco.studies.compare import MUJOCO_TOLERANCES
 

@@ -25,7 +25,7 @@ def muscle_line_at_start_m(params: Parameters, scenario: str) -> float:
     (shank - slack - x0) in the paper scenario, the free start's (a counter-movement start
     moves the knee and the heel)."""
     if scenario == "free":
-        from mtc_mujoco.engines.free_geometry import free_start
+        from mtc_mujoco.core.geometry import free_start
 
         return free_start(params).muscle_length_m
     return params.muscle_rest_length_m
@@ -76,7 +76,7 @@ def hill_measurements(params: Parameters, ts: dict, length, velocity, actuator_f
     activation the ctrl a(t_k), or, with MuJoCo's activation dynamics, that same force over
     F_max FL FV (the state act, read back through the curves).
     """
-    from mtc_mujoco.engines.hill_graphs import hill_columns
+    from mtc_mujoco.engines.graphs.hill_graphs import hill_columns
 
     muscle = muscle_law.HillMuscle(params)
     c = muscle.cos_alpha

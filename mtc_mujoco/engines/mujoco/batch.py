@@ -35,8 +35,8 @@ from mtc_mujoco.core.results import SUMMARY_KEYS, summarize
 from mtc_mujoco.core.run_options import SCENARIOS, check_choice, check_steps, time_grid
 from mtc_mujoco.core.takeoff import Takeoff
 from mtc_mujoco.core.validation import ArgumentError
-from mtc_mujoco.engines import mujoco_engine as engine
-from mtc_mujoco.engines.mujoco_model import (
+from mtc_mujoco.engines.mujoco import engine
+from mtc_mujoco.engines.mujoco.model import (
     apply_batch,
     apply_parameters,
     default_timestep_s,

@@ -41,8 +41,8 @@ from pathlib import Path
 import opensim as osim
 
 from mtc_mujoco.core.files import replacing
+from mtc_mujoco.core.geometry import FOOT_PLATE_HALF_THICKNESS_M, FreeStart, free_start
 from mtc_mujoco.core.parameters import Parameters
-from mtc_mujoco.engines.free_geometry import FOOT_PLATE_HALF_THICKNESS_M, FreeStart, free_start
 
 SCENARIOS = ("paper", "free")
 COORDINATES = ("toe_angle", "tibia_z", "ankle_slot_x", "junction_x", "junction_z")

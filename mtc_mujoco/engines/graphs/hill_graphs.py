@@ -20,7 +20,7 @@ Paper graphs (toe and ankle pivots): the Hill muscle on J0_mtc in place of J1_mu
 graph: the muscle-tendon unit is one straight line from the heel to the knee (the junction
 massless, so it lies on the line in balance, tendon force = muscle line force), its lengthening
 rate driven by the plate and the body through MTFs; the rest (plate, tibia, loop closure) is
-`mtc_mujoco.engines.free_graph`'s.
+`mtc_mujoco.engines.graphs.free_graph`'s.
 """
 
 from __future__ import annotations
@@ -33,11 +33,11 @@ import numpy as np
 from mtc_mujoco.bondgraph import BondGraph
 from mtc_mujoco.core import muscle_law
 from mtc_mujoco.core.energy import cumulative_trapezoid
+from mtc_mujoco.core.geometry import free_start, jump_summary, plate_inertia_about_toe_kg_m2
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.run_options import PIVOTS, check_choice
 from mtc_mujoco.core.takeoff import find_takeoff
 from mtc_mujoco.core.tendon_law import tendon_law
-from mtc_mujoco.engines.free_geometry import free_start, jump_summary, plate_inertia_about_toe_kg_m2
 
 
 class ContractileLaw:
@@ -98,8 +98,7 @@ def attach_muscle(g: BondGraph, params: Parameters, j0, duration_s: float, sign:
 
 def build_paper(params: Parameters, pivot: str, duration_s: float) -> tuple[BondGraph, tuple]:
     """The toe- or ankle-pivot graph of `paper_graphs` with the Hill muscle."""
-    from mtc_mujoco.engines import paper_graphs
-
+    from mtc_mujoco.engines.graphs import paper_graphs
     check_choice("pivot", pivot, PIVOTS)
     g = BondGraph(f"{pivot}_pivot_hill")
     j0 = g.zero("J0_mtc")  # common effort: the muscle-tendon force T
@@ -145,8 +144,7 @@ def solve_paper(params: Parameters, times: np.ndarray, pivot: str = "toe"):
         scales={"q_C_tendon": x0_m, "q_C_passive": muscle.start_fibre_length_m},
     )
     v = sim.values
-    from mtc_mujoco.engines import paper_graphs
-
+    from mtc_mujoco.engines.graphs import paper_graphs
     # the muscle's line force equals the tendon's (massless junction node)
     ts = paper_graphs.lever_timeseries(params, sim, pivot, v["e_C_tendon"])
     ts.update(
@@ -177,8 +175,7 @@ def _line(params: Parameters, theta: float) -> tuple[float, float, float]:
 
 def build_free(params: Parameters, duration_s: float):
     """The free graph with a massless junction and the Hill muscle (see the module docstring)."""
-    from mtc_mujoco.engines import free_graph
-
+    from mtc_mujoco.engines.graphs import free_graph
     l2 = params.toe_to_heel_m
     g = BondGraph("free_reading_hill")
     j_plate, j_body = free_graph.attach_plate_and_body(g, params)
@@ -260,8 +257,7 @@ def _belly_offset(params, muscle) -> float:
 
 def solve_free(params: Parameters, times: np.ndarray):
     """Integrate the free Hill graph on `times` until take-off: (time series, summary, graph)."""
-    from mtc_mujoco.engines import free_graph
-
+    from mtc_mujoco.engines.graphs import free_graph
     start = free_start(params)
     g, (muscle, activation) = build_free(params, float(times[-1]))
     system = g.compile(scales={"q_C_tendon": params.initial_elongation_m})

@@ -15,7 +15,7 @@ def control_sequence(params: Parameters, times_s: np.ndarray) -> np.ndarray:
     """Controls (n, 1) for steps starting at times_s: the tension F(t_k), held over each step
     (for the Hill muscle the activation a(t_k) derived from it)."""
     if params.muscle_model == "hill":
-        from mtc_mujoco.engines.mujoco_hill import hill_control_sequence
+        from mtc_mujoco.engines.mujoco.hill import hill_control_sequence
 
         return hill_control_sequence(params, times_s)
     return np.asarray(params.muscle_force_N(times_s), dtype=float)[:, None]

@@ -23,12 +23,12 @@ import numpy as np
 import opensim as osim
 
 from mtc_mujoco.core.energy import cumulative_trapezoid
+from mtc_mujoco.core.geometry import jump_summary
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.run_options import DEFAULT_SAMPLE_S, check_steps, time_grid
 from mtc_mujoco.core.takeoff import Takeoff, find_takeoff
 from mtc_mujoco.core.tendon_law import tendon_law
-from mtc_mujoco.engines.free_geometry import jump_summary
-from mtc_mujoco.engines.opensim_model import (
+from mtc_mujoco.engines.opensim.model import (
     COORDINATES,
     build_model,
     check_muscle_model,

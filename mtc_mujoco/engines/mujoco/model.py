@@ -18,7 +18,7 @@ import numpy as np
 from mtc_mujoco.core.parameters import MAX_INITIAL_DORSIFLEXION_RAD, Parameters, junction_field
 from mtc_mujoco.core.run_options import SCENARIOS, check_choice
 from mtc_mujoco.core.validation import ArgumentError, positive_seconds
-from mtc_mujoco.engines.mjcf_files import model_xml, scene_xml
+from mtc_mujoco.engines.mujoco.mjcf_files import model_xml, scene_xml
 
 # Default MuJoCo step and integrator, chosen by the timestep study in the README
 # (`mtc-mujoco timestep-study`): the largest step that keeps the MuJoCo-vs-bond-graph tolerances.
@@ -154,7 +154,7 @@ def _set_tendons(spec: mujoco.MjSpec, params: Parameters) -> None:
 
     achilles = spec.tendon("achilles")
     if params.tendon_law == "thelen":
-        from mtc_mujoco.engines.thelen_spline import apply_thelen
+        from mtc_mujoco.engines.mujoco.thelen_spline import apply_thelen
 
         apply_thelen(spec, tendon_law(params))
     else:
@@ -175,7 +175,7 @@ def _set_keyframe(spec: mujoco.MjSpec, params: Parameters, scenario: str) -> Non
     key.qvel = qvel
     key.ctrl = [float(params.muscle_force_N(0.0))]
     if params.muscle_model == "hill":
-        from mtc_mujoco.engines.mujoco_hill import apply_hill
+        from mtc_mujoco.engines.mujoco.hill import apply_hill
 
         apply_hill(spec, params, scenario)
     if scenario == "free":
@@ -188,7 +188,7 @@ def free_keyframe(params: Parameters) -> tuple[np.ndarray, np.ndarray]:
     Joints: toe_hinge, tibia_slide, ankle_slot_x, junction_x, junction_z; the junction's
     sliders are measured from its body position (-l2, L0 + x0(F(0))).
     """
-    from mtc_mujoco.engines.free_geometry import free_start
+    from mtc_mujoco.core.geometry import free_start
 
     start = free_start(params)
     jx, jz = start.junction_xz_m
@@ -461,7 +461,7 @@ def variant_model(
 @functools.lru_cache(maxsize=4)
 def _scratch_data(scenario: str) -> mujoco.MjData:
     # mj_setConst's workspace; its contents are never read. One per scenario (not thread-safe:
-    # the sweep's threads each keep their own, see mtc_mujoco.engines.mujoco_batch).
+    # the sweep's threads each keep their own, see mtc_mujoco.engines.mujoco.batch).
     return mujoco.MjData(template(scenario))
 
 

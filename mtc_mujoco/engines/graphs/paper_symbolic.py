@@ -24,7 +24,7 @@ import sympy as sp
 from mtc_mujoco.bondgraph.codegen import CompiledGraph
 from mtc_mujoco.bondgraph.symbolic import T
 from mtc_mujoco.core.parameters import Parameters
-from mtc_mujoco.engines import paper_graphs
+from mtc_mujoco.engines.graphs import paper_graphs
 
 
 @dataclass(frozen=True)

@@ -1,6 +1,6 @@
 """The free reading as a bond graph with the real (tilting) geometry, integrated to take-off.
 
-Same mechanism and numbers as the MuJoCo `free` scenario (see `mtc_mujoco.engines.free_geometry`
+Same mechanism and numbers as the MuJoCo `free` scenario (see `mtc_mujoco.core.geometry`
 for the geometry): the plate turns about the toe (angle theta, rate omega), the tibia slides
 vertically and meets the plate's ankle through a pin in a horizontal slot (rigid loop closure),
 the tendon runs from the heel to a junction bead, the muscle from the bead to the knee.
@@ -41,16 +41,16 @@ from scipy.integrate import solve_ivp
 from mtc_mujoco.bondgraph import BondGraph, LinearC, LinearI, Symbolic
 from mtc_mujoco.bondgraph.simulation import outputs_over_samples
 from mtc_mujoco.core.energy import cumulative_trapezoid
-from mtc_mujoco.core.parameters import Parameters
-from mtc_mujoco.core.takeoff import Takeoff, find_takeoff, takeoff_margins
-from mtc_mujoco.core.tendon_law import tendon_law
-from mtc_mujoco.engines.free_geometry import (
+from mtc_mujoco.core.geometry import (
     FreeStart,
     free_start,
     jump_summary,
     plate_inertia_about_toe_kg_m2,
 )
-from mtc_mujoco.engines.paper_graphs import muscle_force_symbolic
+from mtc_mujoco.core.parameters import Parameters
+from mtc_mujoco.core.takeoff import Takeoff, find_takeoff, takeoff_margins
+from mtc_mujoco.core.tendon_law import tendon_law
+from mtc_mujoco.engines.graphs.paper_graphs import muscle_force_symbolic
 
 PREFERRED_ORDER = ["I_plate", "I_bead_x", "I_bead_z", "C_tendon", "C_muscle"]
 RTOL, ATOL = 1e-9, 1e-12

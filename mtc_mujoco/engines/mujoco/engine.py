@@ -18,14 +18,14 @@ import numpy as np
 from mujoco import rollout
 
 from mtc_mujoco.core import takeoff as takeoff_rules
+from mtc_mujoco.core.geometry import jump_summary
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.run_options import check_resolved_run, time_grid
 from mtc_mujoco.core.takeoff import Takeoff  # defined once there, for both engines
 from mtc_mujoco.core.tendon_law import tendon_law
 from mtc_mujoco.core.validation import ArgumentError, RunFailure
-from mtc_mujoco.engines.controller import control_sequence
-from mtc_mujoco.engines.free_geometry import jump_summary
-from mtc_mujoco.engines.mujoco_model import (
+from mtc_mujoco.engines.mujoco.controller import control_sequence
+from mtc_mujoco.engines.mujoco.model import (
     build_spec,
     default_timestep_s,
     junction_mass_kg,
@@ -284,7 +284,7 @@ def finish_run(setup: RunSetup, sensordata, qpos, takeoff: Takeoff, data=None):
         # (the tendon force from the same lengths as `measurements`' column: passed, not redone)
         ts.update(free_measurements(model, sensordata, params, data, ts["tendon_force_N"]))
     if params.muscle_model == "hill":
-        from mtc_mujoco.engines.mujoco_hill import hill_measurements
+        from mtc_mujoco.engines.mujoco.hill import hill_measurements
 
         ts.update(
             hill_measurements(

@@ -40,8 +40,8 @@ import numpy as np
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.run_options import SCENARIOS, check_choice
 from mtc_mujoco.core.takeoff import Takeoff
-from mtc_mujoco.engines.mujoco_batch import mujoco_summary
-from mtc_mujoco.engines.mujoco_engine import (
+from mtc_mujoco.engines.mujoco.batch import mujoco_summary
+from mtc_mujoco.engines.mujoco.engine import (
     CHUNK_S,
     SimulationDiverged,
     finish_run,
@@ -114,8 +114,7 @@ def check_device(device: str) -> None:
 def _kernels():
     """The per-step kernels (their module imports warp, an optional extra)."""
     load_warp()
-    from mtc_mujoco.engines import warp_kernels
-
+    from mtc_mujoco.engines.warp import kernels as warp_kernels
     return warp_kernels.set_ctrl, warp_kernels.record, warp_kernels.advance
 
 

@@ -13,7 +13,7 @@ from pathlib import Path
 
 MODEL_FILE = "mtc_leg.xml"
 SCENE_FILE = "scene.xml"
-_SOURCE_TREE = Path(__file__).resolve().parents[2] / "mjcf"  # a checkout run without installing
+_SOURCE_TREE = Path(__file__).resolve().parents[3] / "mjcf"  # a checkout run without installing
 
 
 class ModelFileMissing(RuntimeError):
