@@ -13,11 +13,12 @@ import sys
 from pathlib import Path
 
 from mtc_mujoco.cli import outputs_commands, studies_commands
+from mtc_mujoco.core.errors import MtcError
 from mtc_mujoco.core.files import check_output_dir, check_output_file
 from mtc_mujoco.core.parameters import COUNTER_MOVEMENT_START, parse_assignment
 from mtc_mujoco.core.reference import PAPER_VALUES
 from mtc_mujoco.core.run_options import ENGINES, PIVOTS, SCENARIOS
-from mtc_mujoco.core.validation import _NamedMessage, failures_at_run_time
+from mtc_mujoco.core.validation import failures_at_run_time
 
 TABLE_KEYS = (
     ("tendon_force_peak_N", "peak tendon force [N]", "{:.1f}"),
@@ -401,7 +402,7 @@ def option_names(parser: argparse.ArgumentParser, args) -> dict[str, str]:
 
 def error_line(error: Exception, names: dict[str, str]) -> str:
     """One line for an error: argument names rendered as options, OSError without [Errno]."""
-    if isinstance(error, _NamedMessage):
+    if isinstance(error, MtcError):
         return error.render(names)
     if isinstance(error, OSError) and error.strerror:
         where = f": {error.filename}" if error.filename else ""

@@ -42,17 +42,26 @@ import numbers
 
 import numpy as np
 
+from mtc_mujoco.core.errors import ArgumentError, ResultRefused
 from mtc_mujoco.core.parameters import MAX_INITIAL_DORSIFLEXION_RAD, Parameters
-from mtc_mujoco.core.validation import ArgumentError, RunFailure
 
 BALANCE_ALLOWANCE_FRACTION = 0.05
 ENERGY_CLOSURE_TOLERANCE = {"bondgraph": 1e-3, "mujoco": 2e-2, "opensim": 1e-3}
-MAX_LOOP_GAP_MM = 0.1
+# The tibia-plate loop closure's largest gap, by engine (defined here once): MuJoCo's closure is
+# a soft equality constraint, so a gap of 0.1 mm means the "rigid" joint came apart; OpenSim's
+# is projected by Simbody to 1e-10 m, so 1e-3 mm means the run broke down.
+MAX_LOOP_GAP_M = {"mujoco": 1e-4, "opensim": 1e-6}
+MAX_LOOP_GAP_MM = MAX_LOOP_GAP_M["mujoco"] * 1e3  # every engine's result is held to MuJoCo's
+
+
+def loop_closure_text(engine: str, violation_mm: float, fix: str) -> str:
+    """The one-line message of a run whose loop closure opened beyond its engine's limit."""
+    limit_mm = MAX_LOOP_GAP_M[engine] * 1e3
+    return (
+        f"the tibia-plate loop closure opened by {violation_mm:.3f} mm (limit {limit_mm:g} mm); "
+        f"{fix}"
+    )
 MAX_LOOP_DRIFT_OF_STRETCH = 1e-4
-
-
-class ResultRefused(RunFailure):
-    """A finished run broke one of the model's invariants; nothing is written."""
 
 
 def foot_weight_leak_N(engine: str, params: Parameters) -> float:

@@ -1,4 +1,10 @@
-"""One result type for every engine: a time series, a summary derived from it, and their files."""
+"""One result type for every engine: a time series, a summary derived from it, and their files.
+
+`Result` is one run (its plan, summary, time series and engine extras); `BatchRow` one row of a
+batch (a sweep's variant): its plan and either its summary or the error that ended it. The
+summary's keys, units and meanings are `mtc_mujoco.core.schema.SUMMARY_SCHEMA`; `load` reads a
+run folder that `Result.write` made back into a Result.
+"""
 
 from __future__ import annotations
 
@@ -11,8 +17,11 @@ from pathlib import Path
 
 import numpy as np
 
+from mtc_mujoco.core.errors import ArgumentError
 from mtc_mujoco.core.files import write_files
+from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.provenance import provenance
+from mtc_mujoco.core.schema import SCHEMA
 from mtc_mujoco.core.storage_files import mot_text, sto_text
 
 # The output schema shared by every engine (timeseries.csv columns, in order).
@@ -32,12 +41,29 @@ TIMESERIES_COLUMNS = (
 
 @dataclass
 class Result:
-    """One run: `summary` (peaks, take-off, parameters; SI-named keys), `timeseries` (columns
-    of equal length, `TIMESERIES_COLUMNS` first, then engine extras) and engine `extras`."""
+    """One run: `summary` (peaks, take-off, parameters; SI-named keys, `schema.SUMMARY_SCHEMA`),
+    `timeseries` (columns of equal length, `TIMESERIES_COLUMNS` first, then engine extras),
+    engine `extras` (objects not written: MuJoCo's qpos at t_k, the bond graph, the OpenSim
+    model) and the `plan` that made it (written into summary.json, so `load` can repeat it)."""
 
     summary: dict
     timeseries: dict[str, np.ndarray]
-    extras: dict = field(default_factory=dict)  # engine-specific objects (not written)
+    extras: dict = field(default_factory=dict)
+    plan: RunPlan | None = None
+
+    def summary_frame(self):
+        """The summary as a pandas DataFrame: one row per key (parameters excluded) with its
+        value, unit and meaning from the schema."""
+        import pandas as pd
+
+        rows = []
+        for key, value in self.summary.items():
+            if key == "parameters":
+                continue
+            entry = SCHEMA.get(key)
+            rows.append({"key": key, "value": value, "unit": entry.unit if entry else "",
+                         "meaning": entry.meaning if entry else ""})
+        return pd.DataFrame(rows).set_index("key")
 
     def to_dataframe(self):
         """The time series as a pandas DataFrame, one column per quantity, named with its SI
@@ -60,7 +86,10 @@ class Result:
         check_result(self.summary, self.timeseries)
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
-        summary = {**self.summary, "provenance": provenance()}
+        summary = dict(self.summary)
+        if self.plan is not None:
+            summary["plan"] = self.plan.to_dict()
+        summary["provenance"] = provenance()
         texts = {"summary.json": json.dumps(summary, indent=2, allow_nan=False) + "\n"}
         if "csv" in formats:
             texts["timeseries.csv"] = _csv_text(self.timeseries)
@@ -70,6 +99,48 @@ class Result:
             texts["coordinates.mot"] = mot_text(self.timeseries, l1)
         write_files(out, texts)
         return out
+
+
+@dataclass
+class BatchRow:
+    """One row of a batch: the plan it ran and its summary (parameters excluded), or the error
+    text that ended it (summary None); `timeseries` and `arrays` (qpos at t_k) when asked for."""
+
+    plan: RunPlan
+    summary: dict | None = None
+    error: str | None = None
+    timeseries: dict | None = None
+    arrays: dict | None = None
+
+    @property
+    def ok(self) -> bool:
+        """Whether the run gave a summary."""
+        return self.error is None
+
+
+def load(run_dir: str | os.PathLike) -> Result:
+    """The run a folder holds (written by `Result.write` or `mtc-mujoco simulate --out`): its
+    summary.json (with the plan and parameters) and timeseries.csv, as a Result.
+
+    Raises ArgumentError naming the missing or unreadable file and what to do."""
+    folder = Path(run_dir)
+    summary_path, series_path = folder / "summary.json", folder / "timeseries.csv"
+    if not summary_path.is_file():
+        raise ArgumentError(
+            f"{summary_path} is missing; give a folder written by simulate --out or Result.write"
+        )
+    try:
+        summary = json.loads(summary_path.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
+        raise ArgumentError(f"{summary_path} is not a readable summary: {error}") from None
+    if not series_path.is_file():
+        raise ArgumentError(
+            f"{series_path} is missing; write the run with --format csv or both to load it"
+        )
+    plan_dict = summary.pop("plan", None)
+    summary.pop("provenance", None)
+    plan = RunPlan.from_dict(plan_dict, summary["parameters"]) if plan_dict else None
+    return Result(summary=summary, timeseries=read_timeseries(series_path), plan=plan)
 
 
 RESULT_FILES = ["summary.json", "timeseries.csv"]
@@ -93,22 +164,6 @@ def peak_time(t: np.ndarray, y: np.ndarray) -> float:
             shift = 0.5 * (y0 - y2) / denom
             return float(t[i] + shift * (t[i + 1] - t[i - 1]) / 2.0)
     return float(t[i])
-
-
-# The summary keys every engine reports after its header, in `summarize`'s order.
-SUMMARY_KEYS = (
-    "duration_s",
-    "tendon_force_peak_N",
-    "tendon_force_peak_time_s",
-    "tendon_elongation_peak_mm",
-    "tendon_velocity_max_m_per_s",
-    "tendon_velocity_min_m_per_s",
-    "tendon_power_max_W",
-    "tendon_power_min_W",
-    "tendon_energy_stored_J",
-    "toe_reaction_force_peak_N",
-    "toe_moment_peak_Nm",
-)
 
 
 def _trapezoid(y: np.ndarray, t: np.ndarray) -> float:
@@ -177,3 +232,46 @@ def read_timeseries(path: str | os.PathLike) -> dict[str, np.ndarray]:
         header = next(reader)
         data = np.array([[float(v) for v in row] for row in reader])
     return {name: data[:, i] for i, name in enumerate(header)}
+
+
+def ankle_pivot_estimates(params, ts: dict[str, np.ndarray]) -> dict:
+    """The tendon force read off the toe force at its peak, as the paper's section 2.4 does.
+
+    A rigid plate balanced about the ankle gives T = R l1 / (l2 - l1) = 3 R. Reading the lever the
+    other way round, T = R (l2 - l1) / l1 = R / 3, is nine times smaller: (l1 / (l2 - l1))^2 = 9,
+    close to the paper's factor of 8.5 between its 350 N and the experiment's 3081 N.
+    """
+    i = int(np.argmax(ts["toe_reaction_force_N"]))
+    toe_force = float(ts["toe_reaction_force_N"][i])
+    l1, heel_arm = params.toe_to_ankle_m, params.heel_arm_about_ankle_m
+    return {
+        "toe_force_peak_time_s": float(ts["time_s"][i]),
+        "tendon_force_at_toe_force_peak_N": float(ts["tendon_force_N"][i]),
+        "tendon_force_from_toe_force_N": toe_force * l1 / heel_arm,
+        "tendon_force_from_toe_force_inverted_lever_N": toe_force * heel_arm / l1,
+        "inverted_lever_factor": (l1 / heel_arm) ** 2,
+    }
+
+
+def build_result(plan: RunPlan, ts: dict[str, np.ndarray], entries: dict,
+                 extras: dict | None = None, summary: dict | None = None) -> Result:
+    """A run's Result from its time series and engine entries: the summary's header (from the
+    plan), the schema's common keys (`summarize`; or ``summary``, an engine's own, already
+    built the same way), the ankle-pivot reading when the plan's pivot is the ankle, the
+    engine's entries and the parameters."""
+    if summary is None:
+        summary = summarize(
+            ts,
+            scenario=plan.scenario,
+            engine=plan.engine,
+            pivot=plan.pivot,
+            tendon_law=plan.params.tendon_law,
+            timestep_s=plan.timestep_s,
+        )
+    else:
+        summary = dict(summary)
+    if plan.pivot == "ankle":
+        summary.update(ankle_pivot_estimates(plan.params, ts))
+    summary.update(entries)
+    summary["parameters"] = plan.params.as_dict()
+    return Result(summary=summary, timeseries=ts, extras=extras or {}, plan=plan)

@@ -10,14 +10,23 @@ from __future__ import annotations
 
 import importlib.util
 import math
+from typing import Literal, get_args
 
 import numpy as np
 
-from mtc_mujoco.core.validation import ArgumentError, positive_seconds
+from mtc_mujoco.core.errors import ArgumentError, MissingDependency
 
-ENGINES = ("analytic", "bondgraph", "mujoco", "opensim")
-SCENARIOS = ("paper", "free")
-PIVOTS = ("toe", "ankle")
+Scenario = Literal["paper", "free"]
+EngineName = Literal["analytic", "bondgraph", "mujoco", "opensim"]
+Pivot = Literal["toe", "ankle"]
+# How the MuJoCo engine steps: "cpu" (C MuJoCo, mujoco.rollout) or "warp" (MuJoCo Warp, on a
+# CPU or CUDA device). MuJoCo Warp is a backend of the MuJoCo engine, not an engine of its own:
+# the same model, controls and measurements, stepped elsewhere.
+Backend = Literal["cpu", "warp"]
+SCENARIOS: tuple[str, ...] = get_args(Scenario)
+ENGINES: tuple[str, ...] = get_args(EngineName)
+PIVOTS: tuple[str, ...] = get_args(Pivot)
+BACKENDS: tuple[str, ...] = get_args(Backend)
 DEFAULT_SAMPLE_S = 1e-4  # output sampling of the analytic and bond-graph engines
 MAX_DURATION_S = 10.0  # Eq. 1 is one push; longer runs are refused rather than left to crawl
 MAX_SAMPLES = 2_000_000
@@ -147,38 +156,6 @@ def format_seconds(seconds: float) -> str:
     if seconds < 7200:
         return f"{seconds / 60:.0f} min"
     return f"{seconds / 3600:.1f} h"
-
-
-def check_run_options(engine, scenario, pivot, duration_s, timestep_s) -> tuple:
-    """The options as given (choices, signs, combinations); returns (duration_s, timestep_s) as
-    floats or None. `check_duration` and `check_resolved_run` then hold the resolved run."""
-    check_choice("engine", engine, ENGINES)
-    check_choice("scenario", scenario, SCENARIOS)
-    check_choice("pivot", pivot, PIVOTS)
-    duration_s = positive_seconds("duration_s", duration_s)
-    timestep_s = positive_seconds("timestep_s", timestep_s)
-    if duration_s is not None:
-        check_duration(duration_s, True, 0.0)
-    if duration_s and timestep_s:
-        check_steps(duration_s, timestep_s)
-    if engine in ("mujoco", "opensim") and pivot != "toe":
-        name = "MuJoCo" if engine == "mujoco" else "OpenSim"
-        raise ArgumentError(
-            f"the {name} model is the toe-pivot mechanism; <pivot> ankle is a reading of the "
-            "paper's graph, available with <engine> bondgraph or analytic"
-        )
-    if scenario == "free" and engine == "analytic":
-        raise ArgumentError(
-            "the free scenario runs on <engine> mujoco, opensim or bondgraph (the free graph with "
-            "the real geometry); the closed form is the paper reading (<scenario> paper)"
-        )
-    if scenario == "free" and pivot != "toe":
-        raise ArgumentError("the free scenario turns the plate about the toe; use <pivot> toe")
-    return duration_s, timestep_s
-
-
-class MissingDependency(RuntimeError):
-    """An optional dependency the run needs is not installed (a run-time fault: exit 1)."""
 
 
 def opensim_available() -> bool:

@@ -11,39 +11,14 @@ from __future__ import annotations
 import contextlib
 import math
 import numbers
-import re
 from collections.abc import Iterator
 
 import numpy as np
 
-_NAME = re.compile(r"<([a-z_]+)>")
+from mtc_mujoco.core.errors import ArgumentError, RunFailure
 
-
-class _NamedMessage:
-    """A message whose ``<name>`` marks are argument names, rendered for the caller."""
-
-    template: str
-
-    def render(self, names: dict[str, str] | None = None) -> str:
-        """The message with each ``<name>`` replaced by names[name], else by the name itself."""
-        names = names or {}
-        return _NAME.sub(lambda m: names.get(m.group(1), m.group(1)), self.template)
-
-
-class ArgumentError(_NamedMessage, ValueError):
-    """A bad argument: a usage error (exit 2 on the command line)."""
-
-    def __init__(self, template: str):
-        self.template = template
-        super().__init__(self.render())
-
-
-class RunFailure(_NamedMessage, RuntimeError):
-    """A run that failed or whose results were refused: a run-time failure (exit 1)."""
-
-    def __init__(self, template: str):
-        self.template = template
-        super().__init__(self.render())
+__all__ = ["ArgumentError", "RunFailure", "failures_at_run_time", "positive_seconds",
+           "real_number"]
 
 
 def real_number(name: str, value) -> float:

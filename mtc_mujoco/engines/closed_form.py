@@ -37,9 +37,14 @@ moment about the ankle is M = R l1.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from mtc_mujoco.core.parameters import Parameters
+from mtc_mujoco.core.plan import Capabilities, RunPlan
+from mtc_mujoco.core.results import Result, build_result
+from mtc_mujoco.core.run_options import DEFAULT_SAMPLE_S, PIVOTS
 from mtc_mujoco.core.tendon_law import QuadraticTendon, ThelenTendon, tendon_law
 
 
@@ -100,3 +105,37 @@ def solve(params: Parameters, t: np.ndarray, pivot: str = "toe") -> dict[str, np
         "foot_angle_rad": np.zeros_like(t),
         "tendon_energy_J": law.energy(x),
     }
+
+
+class ClosedFormEngine:
+    """The closed form of the paper reading as an engine (`core.plan.Engine`)."""
+
+    name = "analytic"
+    capabilities = Capabilities(
+        label="closed form (engine analytic)",
+        scenarios=("paper",),
+        pivots=PIVOTS,
+        muscle_models=("eq1",),
+        advice={
+            "scenario": "the free scenario runs on <engine> mujoco, opensim or bondgraph (the "
+            "free graph with the real geometry); the closed form is the paper reading "
+            "(<scenario> paper)",
+            "muscle_model": "its fibre length is a differential equation; use <engine> "
+            "bondgraph or mujoco with the Hill muscle",
+        },
+    )
+
+    def default_timestep_s(self, scenario: str, params: Parameters) -> float:
+        """The output sampling [s] (DEFAULT_SAMPLE_S)."""
+        return DEFAULT_SAMPLE_S
+
+    def stability_limit_s(self, scenario: str, params: Parameters) -> float:
+        """No bound: the closed form is evaluated, not integrated."""
+        return math.inf
+
+    def run(self, plan: RunPlan) -> Result:
+        """The closed form at the plan's sample times."""
+        return build_result(plan, solve(plan.params, plan.times, plan.pivot), {})
+
+
+ENGINE = ClosedFormEngine()

@@ -1,2 +1,49 @@
 """The MuJoCo engine: the MJCF model written from `Parameters`, batched roll-outs (a single run
-is a batch of one) and the measurements taken from MuJoCo's own sensors."""
+is a batch of one, `batch.run_plans`) and the measurements taken from MuJoCo's own sensors
+(`measure`). MuJoCo Warp is a backend of this engine (`mtc_mujoco.engines.warp`).
+
+Importing this package does not import mujoco: plans are made before MuJoCo loads (MUJOCO_GL is
+read at that import)."""
+
+from __future__ import annotations
+
+from mtc_mujoco.core.parameters import Parameters
+from mtc_mujoco.core.plan import Capabilities, RunPlan
+from mtc_mujoco.core.results import Result, build_result
+from mtc_mujoco.core.run_options import BACKENDS, SCENARIOS
+from mtc_mujoco.engines.mujoco import steps
+
+
+class MujocoEngine:
+    """MuJoCo as an engine (`core.plan.Engine`): the toe-pivot mechanism in both scenarios,
+    either muscle and every tendon law; stepped on the CPU or by MuJoCo Warp."""
+
+    name = "mujoco"
+    capabilities = Capabilities(
+        label="MuJoCo model",
+        scenarios=SCENARIOS,
+        backends=BACKENDS,
+        advice={
+            "pivot": "the MuJoCo model is the toe-pivot mechanism; <pivot> ankle is a reading "
+            "of the paper's graph, available with <engine> bondgraph or analytic",
+        },
+    )
+
+    def default_timestep_s(self, scenario: str, params: Parameters) -> float:
+        """The scenario's default step [s] for this muscle model (`steps.default_timestep_s`)."""
+        return steps.default_timestep_s(scenario, params)
+
+    def stability_limit_s(self, scenario: str, params: Parameters) -> float:
+        """The largest stable step [s] for this tendon and junction bead (1.8 / omega_max)."""
+        return steps.stability_limit_s(params, scenario)
+
+    def run(self, plan: RunPlan) -> Result:
+        """A batch of one (`batch.run_one`): the same function as a sweep row."""
+        from mtc_mujoco.engines.mujoco.batch import run_one
+
+        row = run_one(plan)
+        assert row.summary is not None and row.timeseries is not None  # run_one raised if not
+        return build_result(plan, row.timeseries, {}, row.arrays, summary=row.summary)
+
+
+ENGINE = MujocoEngine()

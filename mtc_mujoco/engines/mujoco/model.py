@@ -19,32 +19,7 @@ from mtc_mujoco.core.parameters import MAX_INITIAL_DORSIFLEXION_RAD, Parameters,
 from mtc_mujoco.core.run_options import SCENARIOS, check_choice
 from mtc_mujoco.core.validation import ArgumentError, positive_seconds
 from mtc_mujoco.engines.mujoco.mjcf_files import model_xml, scene_xml
-
-# Default MuJoCo step and integrator, chosen by the timestep study in the README
-# (`mtc-mujoco timestep-study`): the largest step that keeps the MuJoCo-vs-bond-graph tolerances.
-# The free scenario keeps its 0.05 kg bead and 0.8 ms; the paper scenario's 0.5 kg bead
-# (`Parameters.paper_junction_mass_kg`) allows 2.5 ms (`mtc-mujoco bead-study`, README "Speed").
-DEFAULT_TIMESTEP_S = 8e-4
-SCENARIO_TIMESTEP_S = {"paper": 2.5e-3, "free": DEFAULT_TIMESTEP_S}
-
-
-# The Hill muscle in the free scenario: MuJoCo's step error is first order there (the muscle's
-# force-velocity damping, ~5-6 kN s/m along the line, is integrated implicitly with the tendon's
-# stiffness explicit, while the unit shortens fast): tendon force off the free bond graph by 219 N
-# at 0.8 ms, 60 N at 0.2 ms, 17 N at 0.05 ms (peak 1504 N). This step keeps it inside compare's
-# 1 % (measured: see the README, "The Hill muscle"). The Hill muscle's paper scenario keeps the
-# 0.8 ms step its comparison was measured at.
-HILL_FREE_TIMESTEP_S = 2.5e-5
-HILL_TIMESTEP_S = {"paper": DEFAULT_TIMESTEP_S, "free": HILL_FREE_TIMESTEP_S}
-
-
-def default_timestep_s(scenario: str, params: Parameters | None = None) -> float:
-    """The scenario's default MuJoCo step [s] for these parameters' muscle model (lowered per
-    run to the stability bound if needed)."""
-    if params is not None and params.muscle_model == "hill":
-        return HILL_TIMESTEP_S[scenario]
-    return SCENARIO_TIMESTEP_S[scenario]
-
+from mtc_mujoco.engines.mujoco.steps import default_timestep_s, junction_mass_kg
 
 def needs_own_model(params: Parameters) -> bool:
     """True when a variant differs from the template in structure, not only in numbers (the
@@ -53,9 +28,6 @@ def needs_own_model(params: Parameters) -> bool:
     return params.muscle_model != "eq1" or params.tendon_law == "thelen"
 
 
-def junction_mass_kg(params: Parameters, scenario: str) -> float:
-    """The junction bead's mass [kg] in this scenario's model (`junction_field`)."""
-    return getattr(params, junction_field(scenario, params.muscle_model))
 BODY_MASS_ABOVE_KNEE_M = 0.08  # where the body's sphere is drawn above the knee
 # The toe hinge's range ends this far past the plantar-flexion limit: a free run stops at the
 # first sample past the limit (take-off), about one step's rotation (< 0.01 rad) beyond it, so
@@ -240,8 +212,19 @@ def build_model(
 SHAFT_BOTTOM_M = 0.02  # the tibia_shaft capsule starts this far above the ankle (MJCF fromto)
 
 
+def structure(params: Parameters, scenario: str) -> tuple:
+    """What fixes the compiled model's structure (TEMPORARY shim: default structure only)."""
+    hill = params.muscle_model == "hill"
+    return (scenario, params.muscle_model, params.hill_activation if hill else None,
+            params.tendon_law == "thelen")
+
+
 @functools.lru_cache(maxsize=4)
-def template(scenario: str = "paper", scene: bool = False) -> mujoco.MjModel:
+def template(scenario="paper", scene: bool = False) -> mujoco.MjModel:
+    if isinstance(scenario, tuple):
+        if scenario[1:] != ("eq1", None, False):
+            raise NotImplementedError(scenario)
+        scenario = scenario[0]
     """The scenario's structure compiled once at the defaults; never mutated (copy it)."""
     return build_model(scenario, scene=scene)
 
@@ -272,7 +255,7 @@ class ModelIndex:
 
 
 @functools.lru_cache(maxsize=4)
-def model_index(scenario: str = "paper", scene: bool = False) -> ModelIndex:
+def model_index(scenario="paper", scene: bool = False) -> ModelIndex:
     """Ids of the named geoms, bodies, sites, joints, tendons and sensors of a scenario's model."""
     return ModelIndex(template(scenario, scene))
 

@@ -1,2 +1,49 @@
 """The OpenSim engine: the same mechanism built as an OpenSim model, run by OpenSim's Manager,
-and written as `.osim`."""
+and written as `.osim`. Importing this package does not import opensim (an optional extra)."""
+
+from __future__ import annotations
+
+import math
+
+from mtc_mujoco.core.parameters import Parameters
+from mtc_mujoco.core.plan import Capabilities, RunPlan
+from mtc_mujoco.core.results import Result, build_result
+from mtc_mujoco.core.run_options import DEFAULT_SAMPLE_S, SCENARIOS
+
+
+class OpenSimEngine:
+    """OpenSim as an engine (`core.plan.Engine`): the Eq. 1 muscle with the quadratic or linear
+    tendon, both scenarios; needs the optional `opensim` package."""
+
+    name = "opensim"
+    capabilities = Capabilities(
+        label="OpenSim model",
+        scenarios=SCENARIOS,
+        muscle_models=("eq1",),
+        tendon_laws=("quadratic", "linear"),
+        requires="opensim",
+        advice={
+            "pivot": "the OpenSim model is the toe-pivot mechanism; <pivot> ankle is a reading "
+            "of the paper's graph, available with <engine> bondgraph or analytic",
+            "muscle_model": "use <engine> bondgraph or mujoco for it",
+            "tendon_law": "use <engine> bondgraph or mujoco for it",
+        },
+    )
+
+    def default_timestep_s(self, scenario: str, params: Parameters) -> float:
+        """The output grid [s] (DEFAULT_SAMPLE_S); the integrator chooses its own steps."""
+        return DEFAULT_SAMPLE_S
+
+    def stability_limit_s(self, scenario: str, params: Parameters) -> float:
+        """No bound: an error-controlled integrator."""
+        return math.inf
+
+    def run(self, plan: RunPlan) -> Result:
+        """OpenSim's Manager over the plan's grid (`engine.simulate_opensim`)."""
+        from mtc_mujoco.engines.opensim.engine import simulate_opensim
+
+        ts, entries, extras = simulate_opensim(plan)
+        return build_result(plan, ts, entries, extras)
+
+
+ENGINE = OpenSimEngine()

@@ -23,9 +23,11 @@ import numpy as np
 import opensim as osim
 
 from mtc_mujoco.core.energy import cumulative_trapezoid
+from mtc_mujoco.core.errors import SimulationDiverged
 from mtc_mujoco.core.geometry import jump_summary
+from mtc_mujoco.core.invariants import MAX_LOOP_GAP_M, loop_closure_text
 from mtc_mujoco.core.parameters import Parameters
-from mtc_mujoco.core.run_options import DEFAULT_SAMPLE_S, check_steps, time_grid
+from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.takeoff import Takeoff, find_takeoff
 from mtc_mujoco.core.tendon_law import tendon_law
 from mtc_mujoco.engines.opensim.model import (
@@ -39,8 +41,6 @@ from mtc_mujoco.engines.opensim.model import (
 INTEGRATOR = "RungeKuttaMerson"
 INTEGRATOR_ACCURACY = 1e-7  # relative; 1e-5 to 1e-9 give the same peaks to 1e-9 (measured)
 CONSTRAINT_TOLERANCE = 1e-10  # loop-closure projection tolerance (m)
-# A rigid closure held by Simbody's projection: more than this means the run broke down.
-MAX_CONSTRAINT_VIOLATION_M = 1e-6
 # Columns of the free scenario beyond the schema (the energy bookkeeping, as the other engines).
 FREE_COLUMNS = (
     "muscle_shortening_speed_m_per_s",
@@ -50,10 +50,6 @@ FREE_COLUMNS = (
     "tendon_energy_J",
     "muscle_spring_energy_J",
 )
-
-
-class SimulationDiverged(RuntimeError):
-    """The OpenSim run went unstable or its loop closure opened; the message says what to do."""
 
 
 @dataclass
@@ -188,25 +184,18 @@ def run_rows(h: Handles, scenario: str, times: np.ndarray, accuracy: float):
 
 
 def simulate_opensim(
-    params: Parameters,
-    scenario: str = "paper",
-    duration_s: float | None = None,
-    timestep_s: float | None = None,
+    plan: RunPlan,
     model: osim.Model | None = None,
     accuracy: float = INTEGRATOR_ACCURACY,
 ) -> tuple[dict[str, np.ndarray], dict, dict]:
-    """(time series, engine summary entries, extras) on the grid 0, dt, ..., like the bond graph.
+    """(time series, engine summary entries, extras) on the plan's grid 0, dt, ..., like the
+    bond graph (the plan's step is the output grid; the integrator chooses its own steps).
 
-    timestep_s is the output grid (default 1e-4 s); the integrator chooses its own steps.
     `model` may be one loaded from an .osim file written for the same params and scenario (its
     default state is the start). extras holds the model.
     """
-    check_muscle_model(params)
+    params, scenario, times = plan.params, plan.scenario, plan.times
     osim.Logger.setLevelString("warn")  # the Manager logs at info on every call otherwise
-    duration_s = duration_s or params.half_period_s
-    step = timestep_s or DEFAULT_SAMPLE_S
-    check_steps(duration_s, step)
-    times = time_grid(duration_s, step)
     model = model or build_model(params, scenario)
     rows, takeoff = run_rows(Handles.of(model, params, scenario), scenario, times, accuracy)
     ts = {key: np.array([row[key] for row in rows]) for key in rows[0]}
@@ -218,10 +207,9 @@ def simulate_opensim(
         for column in FREE_COLUMNS:
             del ts[column]
     violation_mm = float(np.max(ts["constraint_violation_m"]) * 1e3)
-    if violation_mm > MAX_CONSTRAINT_VIOLATION_M * 1e3:
+    if violation_mm > MAX_LOOP_GAP_M["opensim"] * 1e3:
         raise SimulationDiverged(
-            f"the tibia-plate loop closure opened by {violation_mm:.3g} mm (limit "
-            f"{MAX_CONSTRAINT_VIOLATION_M * 1e3:g} mm); use a shorter --duration"
+            loop_closure_text("opensim", violation_mm, "use a shorter <duration_s>")
         )
     summary = {
         "integrator": INTEGRATOR,

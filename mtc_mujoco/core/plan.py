@@ -1,0 +1,164 @@
+"""The run plan: every choice of one run, resolved and checked once, then handed down.
+
+A `RunPlan` is made at each entry (the API's `simulate`, `sweep`, `compare`; the command line)
+by `mtc_mujoco.engines.registry.make_plan`, which checks the choices against the engine's
+declared `Capabilities`, resolves the window (pi/omega unless given) and the step (the engine's
+default unless given; MuJoCo lowers it to its stability bound) and checks the limits. Engines,
+sweeps, workers, reports and files receive the plan; nothing below the entry re-checks a choice.
+A plan is frozen, hashable and picklable; `to_dict` is what `summary.json` holds under "plan"
+(the parameters are beside it under "parameters"), and `from_dict` makes the same plan again.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+
+from mtc_mujoco.core.parameters import (
+    COUNTER_MOVEMENT_START,
+    HILL_ACTIVATIONS,
+    MUSCLE_MODELS,
+    TENDON_LAWS,
+    Parameters,
+)
+from mtc_mujoco.core.run_options import (  # the choices, defined once there
+    BACKENDS,
+    ENGINES,
+    PIVOTS,
+    SCENARIOS,
+    Backend,
+    EngineName,
+    Pivot,
+    Scenario,
+    time_grid,
+)
+
+__all__ = ["BACKENDS", "ENGINES", "PIVOTS", "SCENARIOS", "Backend", "Capabilities", "Engine",
+           "EngineName", "Pivot", "RunPlan", "Scenario"]
+
+
+@dataclass(frozen=True)
+class Capabilities:
+    """What an engine can run: the choices a plan may ask of it, and the optional package it
+    needs (None: none). `refusal` says in one line what a plan asks for that is missing."""
+
+    label: str
+    scenarios: tuple[str, ...]
+    pivots: tuple[str, ...] = ("toe",)
+    muscle_models: tuple[str, ...] = MUSCLE_MODELS
+    hill_activations: tuple[str, ...] = HILL_ACTIVATIONS
+    tendon_laws: tuple[str, ...] = TENDON_LAWS
+    backends: tuple[str, ...] = ("cpu",)
+    requires: str | None = None
+    # choice -> what to use instead, appended to a refusal ("<engine> bondgraph or analytic")
+    advice: dict[str, str] = field(default_factory=dict, hash=False, compare=False)
+
+    def refusal(self, scenario: str, pivot: str, params: Parameters, backend: str) -> str | None:
+        """The one-line reason this engine cannot run the choices, or None if it can."""
+        asks = (
+            ("scenario", scenario, self.scenarios),
+            ("pivot", pivot, self.pivots),
+            ("muscle_model", params.muscle_model, self.muscle_models),
+            ("tendon_law", params.tendon_law, self.tendon_laws),
+            ("backend", backend, self.backends),
+        )
+        if params.muscle_model == "hill":
+            asks += (("hill_activation", params.hill_activation, self.hill_activations),)
+        for what, value, offered in asks:
+            if value not in offered:
+                line = (
+                    f"the {self.label} has no {what} {value!r} (it offers "
+                    f"{', '.join(offered)})"
+                )
+                hint = self.advice.get(f"{what}={value}") or self.advice.get(what)
+                return f"{line}; {hint}" if hint else line
+        return None
+
+
+@dataclass(frozen=True)
+class RunPlan:
+    """One run's every choice, resolved: what `simulate` runs and `summary.json` records.
+
+    scenario: "paper" (plate held by the force plate's inertia) or "free" (plate turns);
+    engine: "analytic", "bondgraph", "mujoco" or "opensim"; pivot: "toe" or "ankle" (graph
+    engines); params: every physical number and model choice (`Parameters`); duration_s: the
+    window [s] (pi/omega unless given); timestep_s: the step [s] (MuJoCo's integration step,
+    the output grid of the others); backend: how MuJoCo steps ("cpu" or "warp");
+    stability_limit_s: MuJoCo's largest accepted step [s] (None for the other engines);
+    duration_given / timestep_given: whether the caller set them (else defaults).
+    """
+
+    scenario: str
+    engine: str
+    params: Parameters
+    duration_s: float
+    timestep_s: float
+    pivot: str = "toe"
+    backend: str = "cpu"
+    stability_limit_s: float | None = None
+    duration_given: bool = False
+    timestep_given: bool = False
+
+    @property
+    def times(self) -> np.ndarray:
+        """The sample times t = 0, dt, ..., N dt [s] (N dt the step multiple nearest the window)."""
+        return time_grid(self.duration_s, self.timestep_s)
+
+    @property
+    def samples(self) -> int:
+        """How many samples the window holds (len(times))."""
+        return max(1, int(round(self.duration_s / self.timestep_s))) + 1
+
+    @property
+    def counter_movement(self) -> bool:
+        """Whether the run starts with the counter-movement (plate dorsiflexed, body moving)."""
+        p = self.params
+        return all(getattr(p, name) == value for name, value in COUNTER_MOVEMENT_START.items())
+
+    def to_dict(self) -> dict:
+        """The plan as JSON-ready values (the parameters travel beside it, as "parameters")."""
+        return {
+            "scenario": self.scenario,
+            "engine": self.engine,
+            "pivot": self.pivot,
+            "backend": self.backend,
+            "duration_s": self.duration_s,
+            "timestep_s": self.timestep_s,
+            "duration_given": self.duration_given,
+            "timestep_given": self.timestep_given,
+            "stability_limit_s": self.stability_limit_s,
+        }
+
+    @classmethod
+    def from_dict(cls, plan: dict, parameters: dict) -> RunPlan:
+        """The plan that `to_dict` wrote, with its parameters (a summary.json's "parameters")."""
+        names = ("scenario", "engine", "pivot", "backend", "duration_s", "timestep_s",
+                 "duration_given", "timestep_given", "stability_limit_s")
+        return cls(params=Parameters(**parameters), **{name: plan[name] for name in names})
+
+
+class Engine(Protocol):
+    """An engine: its name, what it can run, its default step, and `run(plan) -> Result`."""
+
+    name: str
+    capabilities: Capabilities
+
+    def default_timestep_s(self, scenario: str, params: Parameters) -> float:
+        """The step [s] a plan gets when none is given (before any stability bound)."""
+        ...
+
+    def stability_limit_s(self, scenario: str, params: Parameters) -> float:
+        """The largest step [s] the engine accepts for these parameters (inf: no bound)."""
+        ...
+
+    def run(self, plan: RunPlan):  # -> mtc_mujoco.core.results.Result
+        """Run the plan; returns a Result (summary, time series, extras)."""
+        ...
+
+
+def finite_or_none(value: float) -> float | None:
+    """A bound for a plan: the number, or None where there is none (inf)."""
+    return None if math.isinf(value) else value

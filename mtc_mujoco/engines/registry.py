@@ -1,0 +1,187 @@
+"""The engines by name, and the one place a run's choices are resolved into a `RunPlan`.
+
+`make_plan` is called once at each entry (the API, the command line, a sweep): it checks every
+choice (scenario, engine, pivot, backend, the muscle and tendon in the parameters) against the
+engine's declared `Capabilities`, resolves the window and the step (`plan_variant`: the step
+rule, one for every engine) and checks the limits and the model's invariants that are known
+before a run. A sweep makes one plan and then one per variant with `plan_variant`, which
+resolves a variant's own window and step under the same rule without re-checking the choices.
+
+Importing this module imports no engine's heavy dependency (mujoco, opensim): each engine loads
+it when it runs.
+"""
+
+from __future__ import annotations
+
+import math
+
+from mtc_mujoco.core.errors import ArgumentError, UnsupportedRun
+from mtc_mujoco.core.invariants import check_plan
+from mtc_mujoco.core.parameters import COUNTER_MOVEMENT_START, Parameters, check_scenario_fields
+from mtc_mujoco.core.plan import Engine, RunPlan
+from mtc_mujoco.core.run_options import (
+    BACKENDS,
+    ENGINES,
+    MAX_RUN_ESTIMATE_S,
+    PIVOTS,
+    SCENARIOS,
+    check_choice,
+    check_duration,
+    check_steps,
+    cost_key,
+    estimate_run_s,
+    estimate_sweep_s,
+    require_opensim,
+)
+from mtc_mujoco.core.validation import positive_seconds
+from mtc_mujoco.engines import closed_form, graphs, mujoco, opensim
+
+REGISTRY: dict[str, Engine] = {
+    engine.name: engine
+    for engine in (closed_form.ENGINE, graphs.ENGINE, mujoco.ENGINE, opensim.ENGINE)
+}
+
+
+def get_engine(name: str) -> Engine:
+    """The engine registered as ``name`` (ArgumentError listing the names otherwise)."""
+    check_choice("engine", name, ENGINES)
+    return REGISTRY[name]
+
+
+def make_plan(
+    scenario: str = "paper",
+    engine: str = "bondgraph",
+    pivot: str = "toe",
+    duration_s: float | None = None,
+    timestep_s: float | None = None,
+    params: Parameters | None = None,
+    *,
+    counter_movement: bool = False,
+    backend: str = "cpu",
+    **overrides,
+) -> RunPlan:
+    """The checked, resolved plan of one run.
+
+    Args:
+        scenario: "paper" (plate held, the paper's reading) or "free" (plate turns, may jump).
+        engine: "analytic", "bondgraph", "mujoco" or "opensim".
+        pivot: "toe" (the paper's model) or "ankle" (its first reading; graph engines only).
+        duration_s: the window [s]; default pi/omega of Eq. 1.
+        timestep_s: the step [s]; default the engine's (MuJoCo: per scenario and muscle,
+            lowered to its stability bound; the others: the 1e-4 s output grid).
+        params: a `Parameters` (default Table 1), changed by ``overrides`` (field=value).
+        counter_movement: free scenario: start dorsiflexed with the body moving down
+            (`core.parameters.COUNTER_MOVEMENT_START`).
+        backend: how MuJoCo steps, "cpu" or "warp".
+
+    Returns the RunPlan. Raises ArgumentError (UnsupportedRun for a choice the engine lacks)
+    naming what is wrong and what to do; MissingDependency when the engine's optional package
+    is not installed.
+    """
+    check_choice("scenario", scenario, SCENARIOS)
+    check_choice("engine", engine, ENGINES)
+    check_choice("pivot", pivot, PIVOTS)
+    check_choice("backend", backend, BACKENDS)
+    duration_s = positive_seconds("duration_s", duration_s)
+    timestep_s = positive_seconds("timestep_s", timestep_s)
+    if duration_s is not None:
+        check_duration(duration_s, True, 0.0)
+    if duration_s and timestep_s:
+        check_steps(duration_s, timestep_s)
+    params = run_parameters(scenario, params, overrides, counter_movement)
+    check_engine(engine, scenario, pivot, params, backend)
+    check_plan(engine, scenario, params)
+    base = RunPlan(scenario, engine, params, duration_s or 0.0, timestep_s or 0.0, pivot,
+                   backend, None, duration_s is not None, timestep_s is not None)
+    return plan_variant(base, params)
+
+
+def run_parameters(scenario: str, params: Parameters | None, overrides: dict,
+                   counter_movement: bool = False) -> Parameters:
+    """The run's Parameters: ``params`` (or the defaults) with ``overrides`` and the
+    counter-movement start, checked (a junction bead the scenario does not read is refused)."""
+    if params is not None and not isinstance(params, Parameters):
+        raise ArgumentError(f"<params> must be a Parameters, got {type(params).__name__}")
+    if counter_movement:
+        if scenario != "free":
+            raise ArgumentError("<counter_movement> applies to the free scenario (<scenario> free)")
+        explicit = sorted(set(COUNTER_MOVEMENT_START) & set(overrides))
+        if explicit:
+            raise ArgumentError(
+                f"<counter_movement> sets {', '.join(COUNTER_MOVEMENT_START)}; drop it or "
+                f"{explicit[0]}"
+            )
+        overrides = {**COUNTER_MOVEMENT_START, **overrides}
+    params = params or _DEFAULT
+    if overrides:
+        params = params.replace(**overrides)
+    check_scenario_fields(scenario, overrides, params.muscle_model)
+    return params
+
+
+def check_engine(engine: str, scenario: str, pivot: str, params: Parameters,
+                 backend: str = "cpu") -> None:
+    """Refuse, in one line, what the engine's capabilities lack (UnsupportedRun), a pivot the
+    scenario does not turn about, and a missing optional package (MissingDependency)."""
+    capabilities = REGISTRY[engine].capabilities
+    refusal = capabilities.refusal(scenario, pivot, params, backend)
+    if refusal is None and scenario == "free" and pivot != "toe":
+        refusal = "the free scenario turns the plate about the toe; use <pivot> toe"
+    if refusal is not None:
+        raise UnsupportedRun(refusal)
+    if capabilities.requires == "opensim":
+        require_opensim("<engine> opensim")
+
+
+def plan_variant(base: RunPlan, params: Parameters) -> RunPlan:
+    """``base`` with ``params``: the window (the given one, else pi/omega of these parameters)
+    and the step (the given one, else the engine's default, lowered to its stability bound) of
+    this variant, and the limits on both. Raises ArgumentError for a step above the bound, a
+    window or sample count over the limits, or a run estimated over MAX_RUN_ESTIMATE_S."""
+    engine = REGISTRY[base.engine]
+    duration = base.duration_s if base.duration_given else params.half_period_s
+    check_duration(duration, base.duration_given, params.force_frequency_rad_per_s)
+    limit = engine.stability_limit_s(base.scenario, params)
+    if base.timestep_given:
+        step = base.timestep_s
+        if step > limit:
+            raise ArgumentError(
+                f"<timestep_s> {step:g} s is above the stability bound {limit:.3g} s for "
+                "this tendon stiffness and junction mass; use a smaller <timestep_s>"
+            )
+    else:  # the engine's default, unless these parameters need a finer one
+        step = min(engine.default_timestep_s(base.scenario, params), limit)
+    check_steps(duration, step)
+    key = cost_key(base.engine, params)
+    estimate = estimate_run_s(key, base.scenario, duration, step)
+    if estimate > MAX_RUN_ESTIMATE_S:
+        raise ArgumentError(
+            f"{duration:g} s at a {step:g} s step on the {base.engine} engine would take "
+            f"about {estimate / 60:.0f} min (limit {MAX_RUN_ESTIMATE_S / 60:.0f} min); use a "
+            "larger <timestep_s> or a shorter <duration_s>"
+        )
+    return RunPlan(
+        scenario=base.scenario,
+        engine=base.engine,
+        params=params,
+        duration_s=duration,
+        timestep_s=step,
+        pivot=base.pivot,
+        backend=base.backend,
+        stability_limit_s=None if math.isinf(limit) else limit,
+        duration_given=base.duration_given,
+        timestep_given=base.timestep_given,
+    )
+
+
+def estimate_plans_s(plans: list[RunPlan], threads: int = 1) -> float:
+    """Estimated wall time [s] of running every plan (a sweep), before any run: each plan's
+    samples times its engine's cost per sample; MuJoCo plans run `threads` at a time."""
+    if not plans:
+        return 0.0
+    first = plans[0]
+    runs = [(p.duration_s, p.timestep_s) for p in plans]
+    return estimate_sweep_s(cost_key(first.engine, first.params), first.scenario, runs, threads)
+
+
+_DEFAULT = Parameters()  # frozen, so one instance serves every call
