@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 from mtc_mujoco.core import muscle_law
 from mtc_mujoco.core.reference import PAPER_PEAK_TENDON_ELONGATION_M, PAPER_PEAK_TENDON_FORCE_N
-from mtc_mujoco.core.validation import real_number
+from mtc_mujoco.core.validation import ArgumentError, real_number
 
 TENDON_LAWS = ("quadratic", "linear", "thelen")
 MUSCLE_MODELS = ("eq1", "hill")
@@ -29,6 +29,16 @@ CHOICE_FIELDS = {
 # The quadratic law F = k2 x^2 is calibrated on the paper's own peak pair (2600 N at 25.8 mm):
 # k2 = 2600 / 0.0258^2 (see the README, "Calibrations").
 CALIBRATED_K2_N_PER_M2 = PAPER_PEAK_TENDON_FORCE_N / PAPER_PEAK_TENDON_ELONGATION_M**2
+
+# Gravity when neither the body weight nor gravity is given: the paper's Table 1 pairs the 40 kg
+# body (I) with a 400 N weight (Se), i.e. W = m g with g = 10 m/s^2.
+TABLE_1_GRAVITY_M_PER_S2 = 10.0
+# Weight and gravity both given must satisfy W = m g to this relative tolerance: far above the
+# rounding of m = W / g and back (a few 1e-16, e.g. a sweep's load W / g or a CSV round trip),
+# far below any physical difference.
+WEIGHT_CONSISTENCY_RELATIVE = 1e-12
+# The two fields that follow the mass when not given (None): at most one of them is free.
+_FOLLOWING_FIELDS = ("body_weight_N", "gravity_m_per_s2")
 
 # Normal active ankle plantar-flexion range, 0-50 degrees (American Academy of Orthopaedic
 # Surgeons, "Joint Motion: Method of Measuring and Recording", 1965; Norkin & White,
@@ -77,6 +87,7 @@ POSITIVE_FIELDS = frozenset(
         "toe_to_heel_m",
         "body_weight_N",
         "body_mass_kg",
+        "gravity_m_per_s2",
         "force_plate_inertia_kg_m2",
         "muscle_compliance_m_per_N",
         "tendon_compliance_m_per_N",
@@ -110,13 +121,21 @@ class Parameters:
     Fields marked "MuJoCo geometry" are not in the paper: the bond graph needs no lengths other
     than the lever arms, but a MuJoCo model needs bodies with mass and a tendon with a rest length.
     They are chosen so that they do not change the paper reading's results (see the README).
+
+    The body weight follows the mass: W = m g, with g = TABLE_1_GRAVITY_M_PER_S2 (10 m/s^2, Table
+    1's 400 N for 40 kg) unless body_weight_N or gravity_m_per_s2 is given. Given only the weight,
+    g = W / m; given both, they must satisfy W = m g. The resolved floats are stored in both
+    fields; which of them was given is kept (not a field) so that `replace` lets the other one
+    follow a new mass: ``Parameters().replace(body_mass_kg=60).body_weight_N == 600.0``.
     """
 
     # --- Table 1 -----------------------------------------------------------------------------
     toe_to_ankle_m: float = 0.15  # l1, TF = 1/l1 = 6.7
     toe_to_heel_m: float = 0.20  # l2, TF = 1/l2 = 5.0
-    body_weight_N: float = 400.0  # Se acting at the knee
+    body_weight_N: float | None = None  # Se acting at the knee; None: m g (400 N)
     body_mass_kg: float = 40.0  # I (weight)
+    # None: W / m if the weight is given, else TABLE_1_GRAVITY_M_PER_S2 (10 m/s^2)
+    gravity_m_per_s2: float | None = None
     force_plate_inertia_kg_m2: float = 1.0e8  # I (force plate), "the earth mass", on the rotation
     muscle_compliance_m_per_N: float = 0.1  # C (muscle), parallel elastic element
     tendon_compliance_m_per_N: float = 3.0e-6  # C (tendon), used by the linear law
@@ -177,8 +196,9 @@ class Parameters:
     thelen_max_force_N: float = muscle_law.LUMPED["F_max_N"]
 
     def __post_init__(self) -> None:
+        values = self.__dict__
         for name in _field_names():
-            value = getattr(self, name)
+            value = values[name]
             if name in CHOICE_FIELDS:
                 if value not in CHOICE_FIELDS[name]:
                     raise ValueError(
@@ -189,10 +209,13 @@ class Parameters:
             # equal parameter sets compare and hash equal; the rest is refused naming the field.
             # (A finite float is kept as it is: a sweep builds thousands of these.)
             if type(value) is not float or not math.isfinite(value):
+                if value is None and name in _FOLLOWING_FIELDS:
+                    continue  # resolved below
                 value = real_number(name, value)
                 object.__setattr__(self, name, value)
             if name in POSITIVE_FIELDS and value <= 0:
                 raise ValueError(f"{name} must be > 0, got {value!r}")
+        self._resolve_weight()
         self._check_hill()
         if self.toe_to_heel_m <= self.toe_to_ankle_m:
             raise ValueError(
@@ -223,6 +246,39 @@ class Parameters:
                 f"stretch ({self.tendon_slack_length_m + self.initial_elongation_m:.4f} m), "
                 f"got {self.shank_length_m}"
             )
+
+    def _resolve_weight(self) -> None:
+        """W = m g: fill in whichever of body_weight_N and gravity_m_per_s2 is None, check both
+        when both are given, and remember which were given (for `replace`)."""
+        values = self.__dict__
+        mass, weight, gravity = (
+            values["body_mass_kg"], values["body_weight_N"], values["gravity_m_per_s2"]
+        )
+        given = (weight is not None, gravity is not None)
+        if weight is None:
+            if gravity is None:
+                gravity = TABLE_1_GRAVITY_M_PER_S2
+            weight = mass * gravity
+            if not 0.0 < weight < math.inf:
+                raise ArgumentError(
+                    f"body_weight_N = body_mass_kg * gravity_m_per_s2 = {mass!r} * {gravity!r} "
+                    f"= {weight!r} is not a positive finite weight; change the mass or gravity"
+                )
+        elif gravity is None:
+            gravity = weight / mass
+            if not 0.0 < gravity < math.inf:
+                raise ArgumentError(
+                    f"gravity_m_per_s2 = body_weight_N / body_mass_kg = {weight!r} / {mass!r} = "
+                    f"{gravity!r} is not a positive finite gravity; change the weight or mass"
+                )
+        elif abs(weight - mass * gravity) > WEIGHT_CONSISTENCY_RELATIVE * weight:
+            raise ArgumentError(
+                f"body_weight_N = {weight:.15g} N is not body_mass_kg * gravity_m_per_s2 = "
+                f"{mass:.15g} kg * {gravity:.15g} m/s^2 = {mass * gravity:.15g} N; give the "
+                "weight or the gravity, not both (None lets one follow W = m g), or make them agree"
+            )
+        values["body_weight_N"], values["gravity_m_per_s2"] = weight, gravity
+        values["_weight_given"] = given
 
     def _check_hill(self) -> None:
         if not 0.0 <= self.hill_pennation_rad < math.pi / 2:
@@ -270,11 +326,6 @@ class Parameters:
         return self.toe_to_heel_m - self.toe_to_ankle_m
 
     @property
-    def gravity_m_per_s2(self) -> float:
-        """The gravity that makes the body's weight exactly body_weight_N (10 m/s^2 by default)."""
-        return self.body_weight_N / self.body_mass_kg
-
-    @property
     def half_period_s(self) -> float:
         """pi / omega: the default window, from F(0) over the force peak back to F(0)."""
         return math.pi / self.force_frequency_rad_per_s
@@ -310,8 +361,17 @@ class Parameters:
         omega = self.force_frequency_rad_per_s
         return self.force_amplitude_N * omega * np.cos(omega * np.asarray(t))
 
+    def as_dict(self) -> dict:
+        """Every field and its value, in declaration order (the resolved weight and gravity):
+        ``Parameters(**p.as_dict()) == p``, with both weight and gravity then given."""
+        values = self.__dict__
+        return {name: values[name] for name in _field_names()}
+
     def replace(self, **overrides) -> Parameters:
-        """A copy with some fields changed; unknown names are refused with the valid list."""
+        """A copy with some fields changed; unknown names are refused with the valid list.
+
+        Of body_weight_N and gravity_m_per_s2, one that was not given follows W = m g again
+        (a new mass moves the weight unless the weight was given, then gravity follows)."""
         unknown = sorted(set(overrides) - _field_set())
         if unknown:
             raise ValueError(
@@ -320,8 +380,14 @@ class Parameters:
         # dataclasses.replace without its per-field bookkeeping (every field is an init field):
         # the same fields, then the same checks in __post_init__.
         copy = object.__new__(type(self))
-        copy.__dict__.update(self.__dict__)
-        copy.__dict__.update(overrides)
+        values = copy.__dict__
+        values.update(self.__dict__)
+        weight_given, gravity_given = values.pop("_weight_given")
+        if not weight_given:
+            values["body_weight_N"] = None
+        if not gravity_given:
+            values["gravity_m_per_s2"] = None
+        values.update(overrides)
         copy.__post_init__()
         return copy
 

@@ -158,8 +158,8 @@ def _summary(
         summary.update(ankle_pivot_estimates(params, ts))
     summary.update(engine_summary)
     # (flat fields of numbers and names, in declaration order: the same dict as
-    # dataclasses.asdict, without its deep copy and per-field lookups)
-    summary["parameters"] = dict(vars(params))
+    # dataclasses.asdict, without its deep copy and per-field lookups, nor private attributes)
+    summary["parameters"] = params.as_dict()
     return summary
 
 
