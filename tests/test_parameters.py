@@ -6,7 +6,13 @@ import math
 
 import pytest
 
-from mtc_mujoco.core.parameters import Parameters, field_names, parse_assignment
+from mtc_mujoco.core.parameters import (
+    TABLE_1_GRAVITY_M_PER_S2,
+    Parameters,
+    field_names,
+    parse_assignment,
+)
+from mtc_mujoco.core.validation import ArgumentError
 
 
 def test_defaults_are_the_papers_table_1_and_eq_1(params):
@@ -95,3 +101,118 @@ def test_parse_assignment_types_values():
     assert parse_assignment("body_mass_kg=60") == ("body_mass_kg", 60.0)
     assert parse_assignment("tendon_law=linear") == ("tendon_law", "linear")
     assert "tendon_law" in field_names()
+
+
+# --- the body weight follows the mass: W = m g ------------------------------------------------
+# Tolerances: weights and gravities built from exact inputs are compared exactly or to a
+# relative 1e-12 (a few roundings of one product or quotient are ~1e-16).
+
+
+def test_table_1_gravity_gives_the_weight_of_any_mass():
+    assert TABLE_1_GRAVITY_M_PER_S2 == 10.0  # Table 1: 40 kg (I) with 400 N (Se)
+    assert Parameters().gravity_m_per_s2 == 10.0
+    assert Parameters(body_mass_kg=60).body_weight_N == 600.0
+    assert Parameters().replace(body_mass_kg=60).body_weight_N == 600.0
+    assert Parameters().replace(body_mass_kg=60).gravity_m_per_s2 == 10.0
+
+
+def test_given_gravity_sets_the_weight():
+    params = Parameters(gravity_m_per_s2=9.81, body_mass_kg=60)
+    assert params.body_weight_N == pytest.approx(588.6, rel=1e-12)
+    assert Parameters(gravity_m_per_s2=9.81).replace(body_mass_kg=60) == params
+    assert parse_assignment("gravity_m_per_s2=9.81") == ("gravity_m_per_s2", 9.81)
+    assert "gravity_m_per_s2" in field_names()
+
+
+def test_given_weight_is_kept_and_gravity_follows():
+    params = Parameters(body_weight_N=500)
+    assert (params.body_weight_N, params.gravity_m_per_s2) == (500.0, 12.5)
+    heavier = params.replace(body_mass_kg=60)
+    assert heavier.body_weight_N == 500.0
+    assert heavier.gravity_m_per_s2 == pytest.approx(500 / 60, rel=1e-12)
+    # Explicitness survives a chain of replaces and a change of another field.
+    again = heavier.replace(toe_to_heel_m=0.21).replace(body_mass_kg=50)
+    assert (again.body_weight_N, again.gravity_m_per_s2) == (500.0, 10.0)
+
+
+def test_a_follower_given_later_takes_over():
+    # The weight was not given, so giving gravity later moves the weight, and vice versa.
+    assert Parameters().replace(gravity_m_per_s2=9.81).body_weight_N == pytest.approx(392.4)
+    assert Parameters().replace(body_weight_N=300).gravity_m_per_s2 == 7.5
+    # None returns a field to following W = m g.
+    back = Parameters(body_weight_N=500).replace(body_weight_N=None, body_mass_kg=60)
+    assert back.body_weight_N == 600.0
+
+
+def test_weight_and_gravity_that_disagree_are_refused():
+    with pytest.raises(ArgumentError) as error:
+        Parameters(body_weight_N=500, gravity_m_per_s2=9.81)
+    message = str(error.value)
+    assert "\n" not in message
+    for text in ("body_weight_N = 500 N", "40 kg", "9.81 m/s^2", "392.4 N", "not both"):
+        assert text in message
+    # A given weight and a given gravity stay given, so a new mass breaks their agreement.
+    with pytest.raises(ValueError, match="body_weight_N = 400 N is not"):
+        Parameters(body_weight_N=400, gravity_m_per_s2=10).replace(body_mass_kg=60)
+    # Agreement to rounding is accepted: W = m g with m = W / g computed in floats.
+    mass = 485.3 / 9.81
+    agreed = Parameters(body_weight_N=485.3, gravity_m_per_s2=9.81, body_mass_kg=mass)
+    assert (agreed.body_weight_N, agreed.gravity_m_per_s2) == (485.3, 9.81)
+    with pytest.raises(ValueError, match="not both"):
+        Parameters(body_weight_N=400 * (1 + 1e-9), gravity_m_per_s2=10)
+
+
+def test_gravity_must_be_positive_and_finite():
+    for value in (0.0, -9.81, float("nan"), float("inf")):
+        with pytest.raises(ValueError, match="gravity_m_per_s2"):
+            Parameters(gravity_m_per_s2=value)
+
+
+def test_as_dict_round_trip_has_fields_only():
+    params = Parameters(body_weight_N=500).replace(body_mass_kg=60)
+    values = params.as_dict()
+    assert list(values) == field_names()
+    assert Parameters(**values) == params
+    assert values["body_weight_N"] == 500.0 and values["gravity_m_per_s2"] == 500 / 60
+    # Equal fields compare and hash equal whichever of weight and gravity was given.
+    assert Parameters(**Parameters().as_dict()) == Parameters()
+    assert hash(Parameters(**Parameters().as_dict())) == hash(Parameters())
+    assert not any(name.startswith("_") for name in values)
+
+
+def test_sweep_and_sensitivity_variants_of_the_mass_carry_its_weight(tmp_path):
+    # The held plate's toe reaction is the body weight (closed form R = W), so each run's row
+    # shows which weight its variant had: m g with g = 10, to a relative 1e-12.
+    from mtc_mujoco.studies import sweep
+    from mtc_mujoco.studies.sensitivity import run_sensitivity
+
+    variants = sweep.variant_parameters(sweep.expand_grid([("body_mass_kg", [30.0, 60.0])]))
+    assert [p.body_weight_N for p in variants] == [300.0, 600.0]
+    sweep.run_sweep("analytic", "paper", [("body_mass_kg", [30.0, 60.0])], tmp_path / "grid",
+                    plots=None)
+    run_sensitivity(
+        "analytic", "paper", "sobol",
+        [("body_mass_kg", 30.0, 60.0), ("force_amplitude_N", 800.0, 1300.0)],
+        4, ["toe_reaction_force_peak_N"], tmp_path / "sobol", progress=False,
+    )
+    for folder, count in (("grid", 2), ("sobol", None)):
+        rows = sweep.read_sweep_csv(tmp_path / folder / "sweep.csv")
+        assert count is None or len(rows) == count
+        masses = {float(r["body_mass_kg"]) for r in rows}
+        assert len(masses) > 1  # (Saltelli points share masses across amplitudes)
+        for row in rows:
+            expected = 10.0 * float(row["body_mass_kg"])
+            assert float(row["toe_reaction_force_peak_N"]) == pytest.approx(expected, rel=1e-12)
+
+
+def test_a_heavier_body_jumps_lower():
+    """Free jump, MuJoCo: 60 kg weighs 600 N under the same 10 m/s^2, and the same tendon pushes
+    it off slower, so it jumps lower than 40 kg (6.0 cm): a 60 kg body weighing 400 N (gravity
+    6.7 m/s^2) would jump higher, 6.8 cm."""
+    import mtc_mujoco
+
+    light = mtc_mujoco.simulate("free", "mujoco").summary
+    heavy = mtc_mujoco.simulate("free", "mujoco", body_mass_kg=60).summary
+    assert heavy["parameters"]["body_weight_N"] == 600.0
+    assert heavy["parameters"]["gravity_m_per_s2"] == 10.0
+    assert heavy["jump_height_m"] < light["jump_height_m"]
