@@ -18,7 +18,8 @@ Tolerances (each derived from a stated source, not fitted to pass):
     fraction measured (3.6 N of W + T(0) = 1700 N, 0.2 %, at the first sample of the default
     run; the README's "Known departures"). The ringing enters the moment through N_B at lever
     l1. A leak m_f g above 5 % of W is refused up front: the sensor would then no longer read
-    the weight it holds (body_mass_kg = 1e-6 gives g = 4e8 m/s^2 and a 4e7 N leak).
+    the weight it holds. The ratio is m_f / m whatever g (W = m g), so a body under 2 kg with
+    the 0.1 kg foot is refused (body_mass_kg = 1e-6: a 1 N leak on a 1e-5 N weight).
   * ankle pivot (graph engines only, no leak): R = T (l2 - l1) / l1 and M = R l1, same a.
   * energy bookkeeping (free scenario): |losses| / |muscle work| <= 1e-3 for the bond graph (the
     property test's bound for the trapezoid quadrature of the work at these samplings; measured
@@ -69,11 +70,11 @@ def check_plan(engine: str, scenario: str, params: Parameters) -> None:
         allowance = BALANCE_ALLOWANCE_FRACTION * params.body_weight_N
         if leak > allowance:
             raise ArgumentError(
-                f"the foot's own weight m_f g = {leak:.4g} N (g = W/m = "
+                f"the foot's own weight m_f g = {leak:.4g} N (g = "
                 f"{params.gravity_m_per_s2:.4g} m/s^2) would register on the force plate, more "
                 f"than {BALANCE_ALLOWANCE_FRACTION:.0%} of the body weight "
-                f"{params.body_weight_N:g} N; raise body_mass_kg (or lower body_weight_N or "
-                "foot_mass_kg)"
+                f"{params.body_weight_N:g} N; raise body_mass_kg or lower foot_mass_kg (the "
+                "ratio is m_f / m whatever the gravity)"
             )
 
 
