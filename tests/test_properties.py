@@ -20,8 +20,7 @@ def parameter_sets(draw):
     return Parameters(
         toe_to_ankle_m=l1,
         toe_to_heel_m=l1 + draw(st.floats(0.02, 0.10)),
-        body_mass_kg=mass,
-        body_weight_N=10.0 * mass,
+        body_mass_kg=mass,  # weighing m g with g = 10 m/s^2
         force_offset_N=offset,
         force_amplitude_N=draw(st.floats(0.0, 1.0)) * offset,
         force_frequency_rad_per_s=draw(st.floats(2.0, 10.0)),

@@ -34,7 +34,8 @@ def table1_jump(engine: str = "bondgraph", **overrides) -> dict:
 
 
 def _load_overrides(weight_N: float, params: Parameters) -> dict:
-    """Body weight W and mass W / g: gravity stays at the default W/m (10 m/s^2)."""
+    """Body weight W and mass W / g, both given: gravity stays the base's (10 m/s^2 by default)
+    and the run's weight is W exactly, not (W / g) g."""
     g = params.gravity_m_per_s2
     return {"body_weight_N": weight_N, "body_mass_kg": weight_N / g}
 
