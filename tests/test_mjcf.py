@@ -66,8 +66,11 @@ def test_parameters_are_applied_through_mjspec(params):
     # The muscle-tendon line is vertical: knee site directly above the heel.
     assert_allclose(data.site("knee").xpos[0], -0.22, atol=1e-12)
     assert_allclose(model.body_subtreemass[model.body("tibia").id], 60.0 + 0.5, rtol=1e-12)
-    # The weight stays 400 N: gravity = W / m.
-    assert_allclose(-model.opt.gravity[2] * 60.0, 400.0, rtol=1e-12)
+    # The weight follows the mass, W = m g = 600 N under Table 1's 10 m/s^2; a weight given with
+    # it is kept, gravity = W / m.
+    assert_allclose(-model.opt.gravity[2], 10.0, rtol=1e-12)
+    held = build_model("paper", body_mass_kg=60.0, body_weight_N=400.0)
+    assert_allclose(-held.opt.gravity[2] * 60.0, 400.0, rtol=1e-12)
 
 
 def test_scenarios_differ_only_in_the_force_plate_inertia(params):
