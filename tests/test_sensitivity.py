@@ -48,13 +48,14 @@ def test_paper_peak_force_is_set_by_eq1_not_by_the_body(tmp_path):
 
 def test_free_jump_height_depends_on_body_mass(tmp_path):
     """Free scenario: the same tendon pushes a heavier body off slower (take-off speed ~ impulse
-    / mass, height ~ v^2), so doubling the mass (30-60 kg) must move the jump height by far more
-    than its sampling noise: Morris mu* above 10 % of the mean height and above its own
-    confidence half-width."""
+    / mass, height ~ v^2), so 30-50 kg must move the jump height by far more than its sampling
+    noise: Morris mu* above 10 % of the mean height and above its own confidence half-width.
+    (Every point jumps: 50 kg, 500 N, at 800 N of amplitude still leaves at 0.39 s, 15 mm; 55 kg
+    at 800 N and 60 kg at 1000 N stay on the plate through the window.)"""
     out = tmp_path / "morris"
     run_sensitivity(
         "mujoco", "free", "morris",
-        [("body_mass_kg", 30.0, 60.0), ("force_amplitude_N", 800.0, 1300.0)],
+        [("body_mass_kg", 30.0, 50.0), ("force_amplitude_N", 800.0, 1300.0)],
         4, ["jump_height_m"], out, progress=False,
     )
     table = _read(out / "sensitivity.csv")
