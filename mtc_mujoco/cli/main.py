@@ -13,37 +13,14 @@ import sys
 from pathlib import Path
 
 from mtc_mujoco.cli import outputs_commands, studies_commands
-from mtc_mujoco.core.errors import MtcError
+from mtc_mujoco.cli.run_args import Parser, add_run_options, plan_from_args, run_choices
+from mtc_mujoco.core.errors import ArgumentError, MtcError
 from mtc_mujoco.core.files import check_output_dir, check_output_file
-from mtc_mujoco.core.parameters import COUNTER_MOVEMENT_START, parse_assignment
+from mtc_mujoco.core.parameters import MUSCLE_MODELS, TENDON_LAWS
 from mtc_mujoco.core.reference import PAPER_VALUES
-from mtc_mujoco.core.run_options import ENGINES, PIVOTS, SCENARIOS
+from mtc_mujoco.core.run_options import PIVOTS, SCENARIOS
+from mtc_mujoco.core.schema import table_keys
 from mtc_mujoco.core.validation import failures_at_run_time
-
-TABLE_KEYS = (
-    ("tendon_force_peak_N", "peak tendon force [N]", "{:.1f}"),
-    ("tendon_force_peak_time_s", "at time [s]", "{:.4f}"),
-    ("tendon_elongation_peak_mm", "peak tendon elongation [mm]", "{:.2f}"),
-    ("tendon_velocity_max_m_per_s", "max tendon speed [m/s]", "{:.4f}"),
-    ("tendon_velocity_min_m_per_s", "min tendon speed [m/s]", "{:.4f}"),
-    ("tendon_power_max_W", "max tendon power [W]", "{:.2f}"),
-    ("tendon_power_min_W", "min tendon power [W]", "{:.2f}"),
-    ("tendon_energy_stored_J", "energy stored [J]", "{:.3f}"),
-    ("toe_reaction_force_peak_N", "peak toe reaction [N]", "{:.1f}"),
-    ("toe_moment_peak_Nm", "peak toe moment [N m]", "{:.2f}"),
-    ("tendon_force_from_toe_force_N", "T from toe force, 3R [N]", "{:.1f}"),
-    ("tendon_force_from_toe_force_inverted_lever_N", "T, lever inverted, R/3 [N]", "{:.1f}"),
-    ("constraint_violation_max_mm", "loop-closure violation [mm]", "{:.2g}"),
-    ("takeoff_time_s", "take-off time [s]", "{:.4f}"),
-    ("takeoff_reason", "take-off reason", "{}"),
-    ("takeoff_velocity_m_per_s", "take-off speed [m/s]", "{:.3f}"),
-    ("jump_height_m", "jump height [m]", "{:.4f}"),
-    ("contact_time_s", "contact time [s]", "{:.4f}"),
-    ("tendon_force_at_takeoff_N", "tendon force at take-off [N]", "{:.1f}"),
-    ("muscle_work_J", "muscle work in contact [J]", "{:.2f}"),
-    ("tendon_energy_returned_J", "tendon energy returned [J]", "{:.3f}"),
-)
-
 
 # Subcommands of the studies and outputs layers, registered in this order after main's own.
 # None of their modules may import mujoco at import time (MUJOCO_GL is read at that import).
@@ -60,79 +37,13 @@ EXTENSIONS = (
 )
 
 
-class UsageError(ValueError):
+class UsageError(ArgumentError):
     """Bad input from the user (exit 2)."""
-
-
-def _add_run_options(parser: argparse.ArgumentParser, engine_default: str | None) -> None:
-    parser.add_argument("--scenario", choices=SCENARIOS, default="paper")
-    if engine_default is not None:
-        parser.add_argument("--engine", choices=ENGINES, default=engine_default)
-        parser.add_argument("--pivot", choices=PIVOTS, default="toe")
-    parser.add_argument(
-        "--tendon",
-        choices=("quadratic", "linear", "thelen"),
-        default=None,
-        help="tendon law (default: quadratic, k2 calibrated on 2600 N at 25.8 mm)",
-    )
-    parser.add_argument(
-        "--muscle",
-        choices=("eq1", "hill"),
-        default=None,
-        help="muscle model (default: eq1, the paper's force source; hill: Rajagopal 2016 curves)",
-    )
-    parser.add_argument(
-        "--param",
-        action="append",
-        default=[],
-        metavar="NAME=VALUE",
-        help="override a Parameters field, e.g. --param body_mass_kg=60",
-    )
-    parser.add_argument(
-        "--counter-movement",
-        action="store_true",
-        help="free scenario: start dorsiflexed, body moving down (illustrative)",
-    )
-    if engine_default is not None:  # compare runs each engine on MuJoCo's own window
-        parser.add_argument(
-            "--duration", type=float, default=None, help="seconds (default pi/omega)"
-        )
-    parser.add_argument("--timestep", type=float, default=None, help="seconds")
-
-
-def _overrides(args) -> dict:
-    """The Parameters overrides from --param, --tendon and --counter-movement; conflicts refused."""
-    overrides = {}
-    for text in args.param:
-        name, value = parse_assignment(text)
-        if name in overrides:
-            raise UsageError(f"--param {name} is given twice; give each parameter once")
-        overrides[name] = value
-    if args.tendon:
-        given = overrides.get("tendon_law", args.tendon)
-        if given != args.tendon:
-            raise UsageError(
-                f"--tendon {args.tendon} and --param tendon_law={given} disagree; give one"
-            )
-        overrides["tendon_law"] = args.tendon
-    if getattr(args, "muscle", None):
-        overrides["muscle_model"] = args.muscle
-    if args.counter_movement:
-        if args.scenario != "free":
-            raise UsageError("--counter-movement applies to --scenario free")
-        explicit = sorted(set(COUNTER_MOVEMENT_START) & set(overrides))
-        if explicit:
-            raise UsageError(
-                f"--counter-movement sets {', '.join(COUNTER_MOVEMENT_START)}; drop it or "
-                f"--param {explicit[0]}"
-            )
-        overrides = {**COUNTER_MOVEMENT_START, **overrides}
-    return overrides
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The ``mtc-mujoco`` argument parser with every subcommand (does not import mujoco)."""
-    parser = argparse.ArgumentParser(
+    parser = Parser(
         prog="mtc-mujoco",
         description="Bond-graph and MuJoCo reproduction of the toe-pivot muscle-tendon jump model.",
     )
@@ -141,10 +52,10 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--debug", action="store_true", help="show tracebacks")
     parser.add_argument("--version", action="version", version=f"%(prog)s {package_version()}")
     parser.add_argument("--quiet", action="store_true", help="no log lines, only results")
-    sub = parser.add_subparsers(dest="command", required=True)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
 
     p = sub.add_parser("simulate", help="run one engine, print its peaks, write its results")
-    _add_run_options(p, engine_default="bondgraph")
+    add_run_options(p, engine="bondgraph", pivot=True)
     p.add_argument("--out", type=Path, default=None, help="folder for summary.json, timeseries.csv")
     p.add_argument(
         "--format",
@@ -158,22 +69,24 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "export-osim", help="write the OpenSim model (.osim) of a scenario, ready to run"
     )
-    p.add_argument("--scenario", choices=SCENARIOS, default="paper")
-    p.add_argument("--tendon", choices=("quadratic", "linear"), default=None)
-    p.add_argument(
-        "--param", action="append", default=[], metavar="NAME=VALUE", help="override a field"
-    )
-    p.add_argument("--counter-movement", action="store_true", help="free scenario: CM start")
+    add_run_options(p, window=False)
     p.add_argument("--out", type=Path, required=True, help="the .osim file to write")
     p.add_argument("--force", action="store_true", help="overwrite an existing --out")
 
     p = sub.add_parser("compare", help="run the engines side by side; exit 1 on a deviation")
-    _add_run_options(p, engine_default=None)
+    add_run_options(p, window=False)
+    p.add_argument("--timestep", type=float, default=None,
+                   help="MuJoCo's step in seconds (default its own); the others sample on it")
 
-    p = sub.add_parser("graph", help="print a paper graph's bonds, causality and state equations")
-    p.add_argument("--pivot", choices=PIVOTS, default="toe")
-    p.add_argument("--tendon", choices=("quadratic", "linear", "thelen"), default=None)
-    p.add_argument("--muscle", choices=("eq1", "hill"), default="eq1")
+    p = sub.add_parser(
+        "graph", help="print a bond graph's bonds, causality and state equations"
+    )
+    p.add_argument("--scenario", choices=SCENARIOS, default="paper",
+                   help="paper: the paper's graphs (Fig. 12, 6-7); free: the free graph")
+    p.add_argument("--pivot", choices=PIVOTS, default="toe", help="paper graphs: the pivot")
+    p.add_argument("--tendon", choices=TENDON_LAWS, default=None,
+                   help="tendon law (default quadratic)")
+    p.add_argument("--muscle", choices=MUSCLE_MODELS, default="eq1", help="muscle model")
     p.add_argument(
         "--latex", action="store_true", help="also print the symbolic state equations in LaTeX"
     )
@@ -195,10 +108,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 def cmd_simulate(args) -> int:
     """``simulate``: run one engine and scenario, write its files, print the summary; returns 0."""
-    from mtc_mujoco.core.parameters import Parameters, check_scenario_fields
     from mtc_mujoco.core.results import FORMATS, result_files
     from mtc_mujoco.core.run_options import NOTE_RUN_ESTIMATE_S, format_seconds
-    from mtc_mujoco.engines.simulate import estimate_variants_s, simulate
+    from mtc_mujoco.engines.registry import estimate_plans_s
+    from mtc_mujoco.engines.simulate import run_plan
 
     formats = FORMATS[args.format or "both"]
     if args.out is not None:
@@ -206,17 +119,11 @@ def cmd_simulate(args) -> int:
     elif args.force or args.format:
         option = "--force" if args.force else "--format"
         raise UsageError(f"{option} applies with --out (it names the files written there)")
-    overrides = _overrides(args)
-    params = Parameters().replace(**overrides)
-    check_scenario_fields(args.scenario, overrides, params.muscle_model)
-    estimate = estimate_variants_s(
-        args.engine, args.scenario, [params], args.duration, args.timestep
-    )
+    plan = plan_from_args(args)
+    estimate = estimate_plans_s([plan])
     if estimate > NOTE_RUN_ESTIMATE_S:  # a long run says so before it starts
         print(f"estimated {format_seconds(estimate)} for this run", file=sys.stderr)
-    result = simulate(
-        args.scenario, args.engine, args.pivot, args.duration, args.timestep, params=params
-    )
+    result = run_plan(plan)
     print(format_summary(result.summary))
     if args.out is not None:
         with failures_at_run_time():  # a failure while writing is a run-time failure (exit 1)
@@ -227,17 +134,13 @@ def cmd_simulate(args) -> int:
 
 def cmd_export_osim(args) -> int:
     """``export-osim``: write the model as an OpenSim .osim file; returns 0."""
-    from mtc_mujoco.core.parameters import Parameters
-    from mtc_mujoco.core.run_options import require_opensim
-
     path = check_output_file(args.out, (".osim",), args.force)
-    params = Parameters().replace(**_overrides(args))
-    require_opensim("export-osim")
+    plan = plan_from_args(args, engine="opensim")
     from mtc_mujoco.engines.opensim.model import write_osim
 
-    write_osim(params, args.scenario, path)
+    write_osim(plan.params, plan.scenario, path)
     print(
-        f"wrote {path} ({args.scenario} scenario): open it in the OpenSim GUI with File > Open "
+        f"wrote {path} ({plan.scenario} scenario): open it in the OpenSim GUI with File > Open "
         "Model and run Tools > Forward Dynamics (the Eq. 1 controller and the start are inside)"
     )
     return 0
@@ -252,11 +155,12 @@ def format_summary(summary: dict) -> str:
     if summary.get("parameters", {}).get("muscle_model") == "hill":
         title += ", Hill muscle"
     lines = [title, f"{'quantity':32} {'value':>12} {'paper':>8} {'experiment':>12}"]
-    for key, label, fmt in TABLE_KEYS:
-        if summary.get(key) is None:
+    for key in table_keys():
+        if summary.get(key.name) is None:
             continue
-        paper, experiment = PAPER_VALUES.get(key, ("", ""))
-        lines.append(f"{label:32} {fmt.format(summary[key]):>12} {paper!s:>8} {experiment:>12}")
+        paper, experiment = PAPER_VALUES.get(key.name, ("", ""))
+        value = key.fmt.format(summary[key.name])
+        lines.append(f"{key.label:32} {value:>12} {paper!s:>8} {experiment:>12}")
     return "\n".join(lines)
 
 
@@ -264,10 +168,14 @@ def cmd_compare(args) -> int:
     """``compare``: run every engine on a scenario and print the deviation table; returns 0 or 1."""
     from mtc_mujoco.studies.compare import compare, format_rows
 
-    rows, results = compare(args.scenario, timestep_s=args.timestep, **_overrides(args))
+    choices = run_choices(args, engine="mujoco")
+    for name in ("engine", "pivot", "duration_s"):
+        choices.pop(name)
+    comparison = compare(**choices)
+    rows = comparison.rows
     print(format_rows(rows))
-    if "opensim_skipped" in results:
-        print(results["opensim_skipped"])
+    if comparison.skipped:
+        print(comparison.skipped)
     failed = [r for r in rows if not r.passed]
     if failed:
         print(f"{len(failed)} output(s) outside tolerance", file=sys.stderr)
@@ -279,23 +187,13 @@ def cmd_compare(args) -> int:
 
 
 def cmd_graph(args) -> int:
-    """``graph``: print a paper bond graph's bonds, causality and symbolic equations; returns 0."""
-    from mtc_mujoco.core.parameters import Parameters
-    from mtc_mujoco.engines.graphs import paper_graphs, paper_symbolic
-    params = Parameters(tendon_law=args.tendon or "quadratic", muscle_model=args.muscle)
-    if args.muscle == "hill":
-        from mtc_mujoco.engines.graphs import hill_graphs
-        if args.latex:
-            raise UsageError(
-                "--latex prints the symbolic equations of the Eq. 1 graphs; the Hill muscle's "
-                "contractile element is solved numerically: drop --latex or use --muscle eq1"
-            )
-        graph, _ = hill_graphs.build_paper(params, args.pivot, params.half_period_s)
-        print(paper_graphs.describe(graph))
-        return 0
-    print(paper_graphs.describe(paper_graphs.build(params, args.pivot)))
-    print()
-    print(paper_symbolic.describe(params, args.pivot, latex=args.latex))
+    """``graph``: print a bond graph's bonds, causality and symbolic equations; returns 0."""
+    from mtc_mujoco.engines.graphs.describe import describe_graphs
+
+    if args.scenario == "free" and args.pivot != "toe":
+        raise UsageError("the free graph turns the plate about the toe; use --pivot toe")
+    print(describe_graphs(args.scenario, args.pivot, args.tendon or "quadratic", args.muscle,
+                          args.latex))
     return 0
 
 

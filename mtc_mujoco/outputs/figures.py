@@ -70,7 +70,6 @@ def collect_runs(progress: bool = True):
     """
     from tqdm.auto import tqdm
 
-    from mtc_mujoco.core.parameters import COUNTER_MOVEMENT_START
     from mtc_mujoco.engines.simulate import simulate
     from mtc_mujoco.studies.compare import compare
     from mtc_mujoco.studies.load_finding import load_for_paper_peak
@@ -93,8 +92,11 @@ def collect_runs(progress: bool = True):
         if progress:
             log.info("[run %d/%d] %s ...", i, len(steps), label)
         if run == "paper":
-            rows, three = compare("paper")
-            results.update(three)
+            comparison = compare("paper")
+            rows = comparison.rows
+            results.update(comparison.results)
+            if comparison.skipped:
+                results["opensim_skipped"] = comparison.skipped
         elif run == "free":
             results["free_rows"], two = compare("free")
             results["mujoco_free"], results["bondgraph_free"] = two["mujoco"], two["bondgraph"]
@@ -109,7 +111,7 @@ def collect_runs(progress: bool = True):
 
             results["hill"] = hill_report.collect(progress=None)
         elif run[0] == "free":
-            results[f"{run[1]}_free_cm"] = simulate(*run, **COUNTER_MOVEMENT_START)
+            results[f"{run[1]}_free_cm"] = simulate(*run, counter_movement=True)
         else:
             results[f"{run[1]}_ankle"] = simulate(*run)
     return rows, results

@@ -23,8 +23,10 @@ import sys
 import threading
 import time
 
+import numpy as np
+
 from mtc_mujoco.core.parameters import Parameters
-from mtc_mujoco.core.run_options import SCENARIOS, check_choice
+from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.takeoff import REASONS, takeoff_margins
 from mtc_mujoco.outputs.gl import GLUnavailable, gl_fault
 from mtc_mujoco.outputs.rendering import FORCE_COLOR_MAX_N, tendon_rgba
@@ -75,23 +77,21 @@ def check_slowdown(slowdown: float) -> float:
 
 
 class LiveRun:
-    """The scenario stepped one mj_step at a time under Eq. 1, with the take-off rule."""
+    """A plan's MuJoCo run stepped one mj_step at a time under its controls (Eq. 1's tension,
+    or the Hill muscle's activation: `controller.control_sequence`, as the batch run), with the
+    take-off rule; the scene's model of the plan's parameters and step."""
 
-    def __init__(self, params: Parameters, scenario: str, duration_s: float | None = None):
+    def __init__(self, plan: RunPlan):
         import mujoco
 
-        from mtc_mujoco.engines.mujoco.engine import prepare_run
-        from mtc_mujoco.engines.mujoco.model import build_model
+        from mtc_mujoco.engines.mujoco.model import build_spec
 
-        self.params, self.scenario = params, scenario
-        # prepare_run checks the step against the stability bound and the run's length.
-        setup = prepare_run(params, scenario, duration_s)
-        self.model = build_model(
-            scenario, params=params, scene=True, timestep_s=setup.model.opt.timestep
-        )
+        self.plan, self.params, self.scenario = plan, plan.params, plan.scenario
+        spec = build_spec(plan.params, plan.scenario, scene=True, timestep_s=plan.timestep_s)
+        self.model = spec.compile()
         self.data = mujoco.MjData(self.model)
         mujoco.mj_resetDataKeyframe(self.model, self.data, self.model.key("start").id)
-        self.end_s = float(setup.times[-1])
+        self.end_s = float(plan.times[-1])
         self.tendon = self.model.tendon("achilles").id
         self.base_width = float(self.model.tendon_width[self.tendon])
         self._reaction = self.model.sensor("toe_force").adr[0] + 2  # z of the plate's force
@@ -106,8 +106,10 @@ class LiveRun:
 
         if self.reason is not None:
             return False
+        from mtc_mujoco.engines.mujoco.controller import control_sequence
+
         t = self.data.time
-        self.data.ctrl[0] = float(self.params.muscle_force_N(t))
+        self.data.ctrl[0] = float(control_sequence(self.params, np.array([t]))[0, 0])
         mujoco.mj_step(self.model, self.data)
         self.steps += 1
         # mj_step computes the sensors of the state at t, then integrates to t + dt: the same
@@ -130,7 +132,7 @@ class LiveRun:
 
     def tendon_force_N(self) -> float:
         """The Achilles tendon's force now, from MuJoCo's own spring law."""
-        from mtc_mujoco.engines.mujoco.engine import _tendon_force
+        from mtc_mujoco.engines.mujoco.measure import _tendon_force
 
         length = self.data.ten_length[self.tendon]
         return float(_tendon_force(self.model, length))
@@ -148,21 +150,34 @@ def view(
     slowdown: float = DEFAULT_SLOWDOWN,
     close_at_end: bool = False,
     duration_s: float | None = None,
+    timestep_s: float | None = None,
+    *,
+    counter_movement: bool = False,
     **overrides,
 ) -> dict:
     """Run the scenario live in MuJoCo's viewer; return how it ended.
 
-    slowdown: simulation runs this many times slower than the wall clock. Returns
-    {"scenario", "reason" ("plantarflexion_limit", "toe_reaction_zero", "end of run",
+    scenario, params, duration_s, timestep_s, counter_movement, overrides: the MuJoCo run, as
+    for `simulate`; slowdown: simulation runs this many times slower than the wall clock.
+    Returns {"scenario", "reason" ("plantarflexion_limit", "toe_reaction_zero", "end of run",
     "window closed" or "diverged"), "end_time_s" (simulation time), "steps", "slowdown"}.
     """
-    check_choice("scenario", scenario, SCENARIOS)
+    from mtc_mujoco.engines.registry import make_plan
+
+    plan = make_plan(scenario, "mujoco", "toe", duration_s, timestep_s, params,
+                     counter_movement=counter_movement, **overrides)
+    return view_plan(plan, slowdown, close_at_end)
+
+
+def view_plan(plan: RunPlan, slowdown: float = DEFAULT_SLOWDOWN,
+              close_at_end: bool = False) -> dict:
+    """`view` of a plan made by `make_plan` (its engine MuJoCo)."""
+    scenario = plan.scenario
     slowdown = check_slowdown(slowdown)
-    params = (params or Parameters()).replace(**overrides)
     check_view_gl()
     import mujoco.viewer
 
-    run = LiveRun(params, scenario, duration_s)
+    run = LiveRun(plan)
     side = run.model.camera("side").id
     before = set(threading.enumerate())
     handle = mujoco.viewer.launch_passive(

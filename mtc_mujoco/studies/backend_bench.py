@@ -21,8 +21,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mtc_mujoco.core.errors import ArgumentError, MissingDependency
 from mtc_mujoco.core.parameters import Parameters
+from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.takeoff import Takeoff
+from mtc_mujoco.engines.registry import make_plan, plan_variant
 
 
 @dataclass
@@ -35,7 +38,7 @@ class BackendSpeed:
     wall_s: float  # compile + step + measure
     step_s: float  # stepping alone
     warmup_s: float = 0.0  # warp: first call in the process (kernel load/compile), untimed
-    rows: list | None = None  # the summaries (dicts, or error text)
+    rows: list | None = None  # the rows (BatchRow: a summary or an error)
 
     @property
     def variants_per_s(self) -> float:
@@ -76,35 +79,40 @@ def available_backends() -> list[str]:
         from mtc_mujoco.engines.warp.batch import warp_devices
 
         names += [f"warp:{device}" for device in warp_devices()]
-    except RuntimeError:  # the extra is not installed
+    except MissingDependency:  # the extra is not installed
         pass
     return names
 
 
+def bench_plans(variants: list[Parameters]) -> list[RunPlan]:
+    """Each variant's MuJoCo paper plan (its own default step)."""
+    base = make_plan("paper", "mujoco")
+    return [plan_variant(base, p) for p in variants]
+
+
 def _run_c(variants: list[Parameters], threads: int) -> BackendSpeed:
-    """C MuJoCo: compile each variant, one `mujoco.rollout` over all of them on `threads`."""
+    """C MuJoCo: build each variant's model, one `mujoco.rollout` over all of them on
+    `threads`, each measured by the engine's own functions."""
     import mujoco
     from mujoco import rollout
 
-    from mtc_mujoco.engines.mujoco import engine as mujoco_engine
-    from mtc_mujoco.engines.warp.batch import summary_row
+    from mtc_mujoco.engines.warp.batch import WarpWorld, summary_row
 
-    mujoco_engine._compiled.cache_clear()  # fresh compiles, as a sweep of new variants has
     start = time.perf_counter()
-    setups = [mujoco_engine.prepare_run(p, "paper") for p in variants]
-    if len({len(s.times) for s in setups}) != 1:
-        raise ValueError("the bench's variants must share one time grid (the default step)")
-    datas = [mujoco.MjData(setups[0].model) for _ in range(threads)]
-    initial = np.stack([s.state for s in setups])
-    controls = np.stack([s.controls for s in setups])
+    worlds = [WarpWorld.of(plan) for plan in bench_plans(variants)]
+    if len({len(w.times) for w in worlds}) != 1:
+        raise ArgumentError("the bench's variants must share one time grid (the default step)")
+    datas = [mujoco.MjData(worlds[0].model) for _ in range(threads)]
+    initial = np.stack([w.state for w in worlds])
+    controls = np.stack([w.controls for w in worlds])
     with rollout.Rollout(nthread=threads if threads > 1 else 0) as runner:
         step_start = time.perf_counter()
-        _, sensordata = runner.rollout([s.model for s in setups], datas, initial, controls)
+        _, sensordata = runner.rollout([w.model for w in worlds], datas, initial, controls)
         step_s = time.perf_counter() - step_start
     none = Takeoff(float("nan"), "none")
-    rows = [summary_row(s, sensordata[i], none) for i, s in enumerate(setups)]
+    rows = [summary_row(w, sensordata[i], none) for i, w in enumerate(worlds)]
     wall_s = time.perf_counter() - start
-    steps = sum(len(s.times) for s in setups)
+    steps = sum(len(w.times) for w in worlds)
     return BackendSpeed(
         f"mujoco-c ({threads} threads)", len(variants), steps, wall_s, step_s, rows=rows
     )
@@ -112,18 +120,17 @@ def _run_c(variants: list[Parameters], threads: int) -> BackendSpeed:
 
 def _run_warp(variants: list[Parameters], device: str) -> BackendSpeed:
     """MuJoCo Warp: the variants as one batch on `device`, after a one-variant warm-up."""
-    from mtc_mujoco.engines.mujoco import engine as mujoco_engine
     from mtc_mujoco.engines.warp.batch import run_warp_batch
 
     start = time.perf_counter()
-    run_warp_batch([Parameters(body_mass_kg=41.0)], "paper", device=device)
+    run_warp_batch(bench_plans([Parameters(body_mass_kg=41.0)]), device=device)
     warmup_s = time.perf_counter() - start
-    mujoco_engine._compiled.cache_clear()
     timings: dict = {}
+    plans = bench_plans(variants)
     start = time.perf_counter()
-    rows = run_warp_batch(variants, "paper", device=device, timings=timings)
+    rows = run_warp_batch(plans, device=device, timings=timings)
     wall_s = time.perf_counter() - start
-    steps = len(variants) * len(mujoco_engine.prepare_run(variants[0]).times)
+    steps = sum(p.samples for p in plans)
     return BackendSpeed(
         f"warp {device}", len(variants), steps, wall_s, timings["step_s"], warmup_s, rows
     )
@@ -153,8 +160,8 @@ def largest_peak_difference(results: list[BackendSpeed], key="tendon_force_peak_
     worst = 0.0
     for other in results[1:]:
         for a, b in zip(ref, other.rows, strict=True):
-            if isinstance(a, dict) and isinstance(b, dict):
-                worst = max(worst, abs(b[key] - a[key]) / abs(a[key]))
+            if a.ok and b.ok:
+                worst = max(worst, abs(b.summary[key] - a.summary[key]) / abs(a.summary[key]))
     return worst
 
 

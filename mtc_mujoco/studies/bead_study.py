@@ -56,12 +56,13 @@ class BeadRow:
 
 def run_candidate(scenario: str, bead_kg: float, timestep_s: float) -> BeadRow:
     """One (bead, step) in one scenario, through `compare` with its tolerances."""
-    from mtc_mujoco.engines.mujoco.engine import SimulationDiverged, stability_limit_for
+    from mtc_mujoco.core.errors import SimulationDiverged
+    from mtc_mujoco.engines.mujoco.steps import stability_limit_s
     from mtc_mujoco.studies.compare import compare
 
     row = BeadRow(scenario, bead_kg, timestep_s)
     bead = {JUNCTION_MASS_FIELD[scenario]: bead_kg}
-    row.bound_s = stability_limit_for(Parameters(**bead), scenario)
+    row.bound_s = stability_limit_s(Parameters(**bead), scenario)
     try:
         rows, results = compare(scenario, timestep_s=timestep_s, **bead)
     except (SimulationDiverged, ValueError, RuntimeError) as error:

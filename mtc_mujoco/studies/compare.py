@@ -25,8 +25,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mtc_mujoco.core.parameters import Parameters
+from mtc_mujoco.core.plan import RunPlan
+from mtc_mujoco.core.results import Result
 from mtc_mujoco.core.run_options import opensim_available
-from mtc_mujoco.engines.simulate import simulate
+from mtc_mujoco.engines.registry import make_plan
+from mtc_mujoco.engines.simulate import run_plan
 
 # (column, relative-to-peak tolerance or None, absolute tolerance or None)
 MUJOCO_TOLERANCES = {
@@ -255,18 +259,36 @@ def _every(result, k: int):
     """The result with every k-th sample of its time series (the same object for k = 1)."""
     if k == 1:
         return result
-    from mtc_mujoco.core.results import Result
-
     ts = {name: np.asarray(col)[::k] for name, col in result.timeseries.items()}
-    return Result(summary=result.summary, timeseries=ts, extras=result.extras)
+    return Result(summary=result.summary, timeseries=ts, extras=result.extras, plan=result.plan)
 
 
-def compare_free_hill(timestep_s: float | None = None, **overrides):
+@dataclass
+class Comparison:
+    """What `compare` found: the deviation rows, each engine's Result, and why OpenSim's rows
+    were left out (None when they were not). Unpacks as ``rows, results``."""
+
+    rows: list[Deviation]
+    results: dict[str, Result]
+    skipped: str | None = None
+
+    def __iter__(self):
+        return iter((self.rows, self.results))
+
+
+def on_grid(base: RunPlan, engine: str, timestep_s: float,
+            duration_s: float | None = None) -> RunPlan:
+    """The base run's plan on another engine, sampled at ``timestep_s`` [s] (and over
+    ``duration_s`` when given): the same scenario, pivot and parameters."""
+    return make_plan(base.scenario, engine, base.pivot, duration_s, timestep_s, base.params)
+
+
+def compare_free_hill(base: RunPlan) -> Comparison:
     """The Hill muscle's free jump: MuJoCo at its fine step, the graph on a 1 ms grid."""
-    mujoco_result = simulate("free", "mujoco", timestep_s=timestep_s, **overrides)
+    mujoco_result = run_plan(base)
     step = mujoco_result.summary["timestep_s"]
     k = max(1, int(round(HILL_GRAPH_SAMPLE_S / step)))
-    graph = simulate("free", "bondgraph", timestep_s=k * step, **overrides)
+    graph = run_plan(on_grid(base, "bondgraph", k * step))
     sampled = _every(mujoco_result, k)
     rows = deviations(sampled, graph, "mujoco", "bondgraph", HILL_FREE_TOLERANCES)
     rows.append(power_row(sampled, graph))
@@ -279,24 +301,25 @@ def compare_free_hill(timestep_s: float | None = None, **overrides):
         for key in ("takeoff_time_s", "jump_height_m", "takeoff_velocity_m_per_s"):
             summary_tolerances.pop(key)
     rows += summary_deviations(mujoco_result, graph, "mujoco", "bondgraph", summary_tolerances)
-    return rows, {"bondgraph": graph, "mujoco": mujoco_result}
+    return Comparison(rows, {"bondgraph": graph, "mujoco": mujoco_result})
 
 
-def compare_free(timestep_s: float | None = None, opensim: bool | None = None, **overrides):
+def compare_free(base: RunPlan, opensim: bool | None = None) -> Comparison:
     """MuJoCo and OpenSim against the free bond graph up to take-off, on MuJoCo's step grid
     (the Hill muscle: `compare_free_hill`; OpenSim has no Hill muscle of these curves)."""
-    if overrides.get("muscle_model") == "hill":
-        return compare_free_hill(timestep_s, **overrides)
-    mujoco_result = simulate("free", "mujoco", timestep_s=timestep_s, **overrides)
+    if base.params.muscle_model == "hill":
+        return compare_free_hill(base)
+    mujoco_result = run_plan(base)
     step = mujoco_result.summary["timestep_s"]
-    graph = simulate("free", "bondgraph", timestep_s=step, **overrides)
+    graph = run_plan(on_grid(base, "bondgraph", step))
     rows = deviations(mujoco_result, graph, "mujoco", "bondgraph", FREE_TOLERANCES)
     rows.append(power_row(mujoco_result, graph))
     rows.append(sensor_speed_row(mujoco_result, graph))
     rows += summary_deviations(mujoco_result, graph, "mujoco", "bondgraph", FREE_SUMMARY_TOLERANCES)
     results = {"bondgraph": graph, "mujoco": mujoco_result}
-    if _with_opensim(opensim, results, overrides):
-        osim_result = simulate("free", "opensim", timestep_s=step, **overrides)
+    use, skipped = _with_opensim(opensim, base)
+    if use:
+        osim_result = run_plan(on_grid(base, "opensim", step))
         rows += deviations(osim_result, graph, "opensim", "bondgraph", FREE_TOLERANCES)
         rows += deviations(
             osim_result, graph, "opensim", "bondgraph", OPENSIM_FREE_SPEED_TOLERANCES
@@ -305,49 +328,59 @@ def compare_free(timestep_s: float | None = None, opensim: bool | None = None, *
             osim_result, graph, "opensim", "bondgraph", FREE_SUMMARY_TOLERANCES
         )
         results["opensim"] = osim_result
-    return rows, results
+    return Comparison(rows, results, skipped)
 
 
-def _with_opensim(requested: bool | None, results: dict, overrides: dict | None = None) -> bool:
-    """Whether to run OpenSim: as requested, else when it is installed and builds this variant
-    (Eq. 1 with the quadratic or linear tendon; noted when it is left out)."""
-    law = (overrides or {}).get("tendon_law", "quadratic")
+def _with_opensim(requested: bool | None, base: RunPlan) -> tuple[bool, str | None]:
+    """Whether to run OpenSim, and why not if not: as requested, else when it is installed and
+    builds this variant (Eq. 1 with the quadratic or linear tendon)."""
+    law = base.params.tendon_law
     if requested is None and law not in ("quadratic", "linear"):
-        results["opensim_skipped"] = (
+        return False, (
             f"OpenSim builds the quadratic and linear tendon laws, not {law!r}; its rows are "
             "left out"
         )
-        return False
     if requested is None:
-        requested = opensim_available()
-        if not requested:
-            results["opensim_skipped"] = (
+        if not opensim_available():
+            return False, (
                 "OpenSim is not installed (pip install 'mtc_mujoco[opensim]'); its rows are "
                 "left out"
             )
-    return requested
+        return True, None
+    return requested, None
 
 
 def compare(
     scenario: str = "paper",
     timestep_s: float | None = None,
     opensim: bool | None = None,
+    *,
+    params: Parameters | None = None,
+    counter_movement: bool = False,
     **overrides,
-):
+) -> Comparison:
     """Run the engines on one time grid and hold each against the bond graph.
 
-    opensim: include OpenSim (True), leave it out (False), or include it when installed (None).
-    Returns (rows, results by engine).
+    Args:
+        scenario: "paper" (closed form, MuJoCo and OpenSim against the paper's graph) or
+            "free" (MuJoCo and OpenSim against the free graph, up to take-off).
+        timestep_s: MuJoCo's step [s] (default its own); the other engines sample on it.
+        opensim: include OpenSim (True), leave it out (False), or include it when installed
+            and it builds the variant (None).
+        params, counter_movement, overrides: the run, as for `simulate`.
+
+    Returns a Comparison (rows, results by engine, why OpenSim was skipped); it unpacks as
+    ``rows, results``.
     """
+    base = make_plan(scenario, "mujoco", "toe", None, timestep_s, params,
+                     counter_movement=counter_movement, **overrides)
     if scenario == "free":
-        return compare_free(timestep_s=timestep_s, opensim=opensim, **overrides)
-    if scenario != "paper":
-        raise ValueError(f"unknown scenario {scenario!r}; choose paper or free")
-    mujoco_result = simulate(scenario, "mujoco", timestep_s=timestep_s, **overrides)
+        return compare_free(base, opensim)
+    mujoco_result = run_plan(base)
     step = mujoco_result.summary["timestep_s"]
     duration = mujoco_result.summary["duration_s"]
-    graph = simulate(scenario, "bondgraph", duration_s=duration, timestep_s=step, **overrides)
-    if overrides.get("muscle_model") == "hill":  # no closed form for the Hill muscle
+    graph = run_plan(on_grid(base, "bondgraph", step, duration))
+    if base.params.muscle_model == "hill":  # no closed form for the Hill muscle
         toe_moment_N_m = (  # the toe reaction's 2 % carried by the lever l1 (see above)
             MUJOCO_TOLERANCES["toe_reaction_force_N"][0]
             * float(np.max(np.abs(graph.timeseries["toe_reaction_force_N"])))
@@ -357,21 +390,20 @@ def compare(
             MUJOCO_TOLERANCES | HILL_EXTRA_TOLERANCES | {"toe_moment_Nm": (None, toe_moment_N_m)}
         )
         rows = deviations(mujoco_result, graph, "mujoco", "bondgraph", tolerances)
-        return rows, {"bondgraph": graph, "mujoco": mujoco_result}
-    closed = simulate(scenario, "analytic", duration_s=duration, timestep_s=step, **overrides)
+        return Comparison(rows, {"bondgraph": graph, "mujoco": mujoco_result})
+    closed = run_plan(on_grid(base, "analytic", step, duration))
     rows = deviations(closed, graph, "analytic", "bondgraph", ANALYTIC_TOLERANCES)
     rows += deviations(mujoco_result, graph, "mujoco", "bondgraph", MUJOCO_TOLERANCES)
     results = {"analytic": closed, "bondgraph": graph, "mujoco": mujoco_result}
-    if _with_opensim(opensim, results, overrides):
-        osim_result = simulate(
-            scenario, "opensim", duration_s=duration, timestep_s=step, **overrides
-        )
+    use, skipped = _with_opensim(opensim, base)
+    if use:
+        osim_result = run_plan(on_grid(base, "opensim", step, duration))
         rows += deviations(osim_result, graph, "opensim", "bondgraph", MUJOCO_TOLERANCES)
         rows += summary_deviations(
             osim_result, closed, "opensim", "analytic", OPENSIM_PEAK_TOLERANCES
         )
         results["opensim"] = osim_result
-    return rows, results
+    return Comparison(rows, results, skipped)
 
 
 def format_rows(rows: list[Deviation]) -> str:

@@ -19,20 +19,15 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from mtc_mujoco.core.errors import SimulationDiverged
 from mtc_mujoco.core.files import check_output_dir, replacing
 from mtc_mujoco.core.parameters import Parameters
-from mtc_mujoco.core.run_options import check_steps, time_grid
-from mtc_mujoco.engines.mujoco.engine import (
-    MAX_CONSTRAINT_VIOLATION_M,
-    STATE_SPEC,
-    RunSetup,
-    SimulationDiverged,
-    _check_run,
-    _rollout,
-    finish_run,
-    stability_limit_s,
-)
+from mtc_mujoco.core.plan import RunPlan
+from mtc_mujoco.core.run_options import check_steps
+from mtc_mujoco.engines.mujoco.batch import run_on_models
+from mtc_mujoco.engines.mujoco.measure import MAX_CONSTRAINT_VIOLATION_M
 from mtc_mujoco.engines.mujoco.model import build_spec
+from mtc_mujoco.engines.mujoco.steps import stability_limit_s
 from mtc_mujoco.studies.compare import MUJOCO_TOLERANCES
 from mtc_mujoco.studies.timestep_study import (
     STUDIED,
@@ -80,33 +75,32 @@ def compiled_model(params: Parameters, timestep_s: float, integrator: str) -> mu
     return spec.compile()
 
 
-def _setup(params: Parameters, timestep_s: float, integrator: str, times) -> RunSetup:
-    """A fresh model with this step and integrator, reset to the keyframe (no stability check)."""
-    model = compiled_model(params, timestep_s, integrator)
-    data = mujoco.MjData(model)
-    mujoco.mj_resetDataKeyframe(model, data, model.key("start").id)
-    state = np.empty(mujoco.mj_stateSize(model, STATE_SPEC))
-    mujoco.mj_getState(model, data, state, STATE_SPEC)
-    return RunSetup(params, "paper", model, data, state, times, stability_limit_s(params, model))
+def study_plan(params: Parameters, timestep_s: float, duration_s=None) -> RunPlan:
+    """The paper run at this step [s], made directly: the study runs steps above the stability
+    bound on purpose (the plan records the bound; `make_plan` would refuse such a step)."""
+    return RunPlan("paper", "mujoco", params, duration_s or params.half_period_s, timestep_s,
+                   stability_limit_s=stability_limit_s(params, "paper"), timestep_given=True)
 
 
-def _roll(setup: RunSetup):
-    return _rollout(setup.params, setup.model, setup.data, setup.state, setup.times)[1]
+def _run(plan: RunPlan, integrator: str):
+    """The plan on a fresh model with this integrator: the engine's own roll-out and
+    measurement (`batch.run_on_models`)."""
+    model = compiled_model(plan.params, plan.timestep_s, integrator)
+    return run_on_models([plan], [model])[0]
 
 
 def run_variant(params: Parameters, timestep_s: float, integrator: str, duration_s=None):
-    """One paper run with this step and integrator: (time series, extras); may raise
+    """One paper run with this step and integrator: (time series, summary); may raise
     SimulationDiverged."""
-    times = time_grid(duration_s or params.half_period_s, timestep_s)
-    setup = _setup(params, timestep_s, integrator, times)
     with np.errstate(all="ignore"):
-        sensordata = _roll(setup)
-    _check_run(setup.model, setup.data, setup.times, sensordata)
-    ts, extras, _ = finish_run(setup, sensordata, None, None)
+        row = _run(study_plan(params, timestep_s, duration_s), integrator)
+    if row.error is not None:
+        raise SimulationDiverged(row.error)
+    ts = row.timeseries
     for name in STUDIED:
         if not np.all(np.isfinite(ts[name])):
             raise SimulationDiverged(f"non-finite {name}")
-    return ts, extras
+    return ts, row.summary
 
 
 def run_integrator_study(
@@ -139,10 +133,11 @@ def run_integrator_study(
                 rows.append(IntegratorRow(dt, name, 0, float("nan"), {}, float("nan"), str(error)))
                 continue
             wall = float("inf")
+            plan = study_plan(params, dt)
             for _ in range(repeats):  # the model is compiled again each time, but not timed
-                setup = _setup(params, dt, name, ts["time_s"])
+                model = compiled_model(params, dt, name)
                 start = time.perf_counter()
-                finish_run(setup, _roll(setup), None, None)
+                run_on_models([plan], [model])
                 wall = min(wall, time.perf_counter() - start)
             rows.append(
                 IntegratorRow(

@@ -32,6 +32,7 @@ import numpy as np
 from mtc_mujoco.core.files import replacing
 from mtc_mujoco.core.parameters import Parameters, check_scenario_fields, field_names
 from mtc_mujoco.core.run_options import check_choice
+from mtc_mujoco.engines.registry import make_plan
 from mtc_mujoco.studies import sweep
 
 METHODS = ("sobol", "morris")
@@ -162,8 +163,8 @@ class SensitivityReport:
 
 
 def run_sensitivity(
-    engine: str,
     scenario: str,
+    engine: str,
     method: str,
     ranges: list[tuple[str, float, float]],
     samples: int,
@@ -175,11 +176,21 @@ def run_sensitivity(
     progress: bool = True,
     timestep_s: float | None = None,
     dask: str | None = None,
+    *,
+    params: Parameters | None = None,
+    counter_movement: bool = False,
+    **overrides,
 ) -> SensitivityReport:
-    """Sample, run every point through the sweep machinery, analyse, write table and chart;
-    `dask` runs the points' batches on a Dask cluster ("local[:N]" or a scheduler address)."""
-    threads, batch = sweep.check_run_settings(engine, scenario, threads, batch, None, timestep_s)
-    sweep.check_backend("cpu", engine, dask)
+    """Sample, run every point through the sweep machinery, analyse, write table and chart.
+
+    scenario, engine, timestep_s, params, counter_movement and overrides define the base run
+    as for `simulate`; method "sobol" or "morris"; ranges (field, low, high); samples N;
+    outputs summary keys to analyse; `dask` runs the points' batches on a Dask cluster
+    ("local[:N]" or a scheduler address). Returns a SensitivityReport."""
+    base_plan = make_plan(scenario, engine, "toe", None, timestep_s, params,
+                          counter_movement=counter_movement, **overrides)
+    threads, batch = sweep.check_run_settings(threads, batch)
+    sweep.check_backend(base_plan, dask)
     check_design(method, samples, ranges)
     names = [n for n, _, _ in ranges]
     check_scenario_fields(scenario, names, None if "muscle_model" in names else "eq1")
@@ -188,16 +199,19 @@ def run_sensitivity(
     points = draw(method, problem, samples, seed)
     grid = [dict(zip(names, map(float, row), strict=True)) for row in points]
     unique = list({sweep._variant_key(v, names): v for v in grid}.values())
-    base = Parameters()
+    base = base_plan.params
     for values in ({n: lo for n, lo, _ in ranges}, {n: hi for n, _, hi in ranges}):
         base.replace(**values)  # a refused bound stops here, before any folder is made
-    config = _config(engine, scenario, timestep_s, method, ranges, samples, seed)
+    config = _config(base_plan, method, ranges, samples, seed)
+    config.update({k: v for k, v in sweep.sweep_config(base_plan, names, overrides,
+                                                        counter_movement).items()
+                   if k == "base"})
     out = Path(out)
     bar = _progress_bar(len(unique), progress)
     try:
         csv_path, ran, _, _ = sweep.run_grid(
-            engine, scenario, names, unique, out, config, threads, batch, timestep_s,
-            None, advance=bar.update if bar is not None else None, dask=dask,
+            base_plan, names, unique, out, config, threads, batch,
+            advance=bar.update if bar is not None else None, dask=dask,
         )
     finally:
         if bar is not None:
@@ -210,12 +224,12 @@ def run_sensitivity(
     return SensitivityReport(sens_path, plot_path, len(grid), ran, rows, len(unique))
 
 
-def _config(engine, scenario, timestep_s, method, ranges, samples, seed) -> dict:
+def _config(plan, method, ranges, samples, seed) -> dict:
     """The sweep folder's config: the run settings and the design (method, ranges, N, seed)."""
     return {
-        "engine": engine,
-        "scenario": scenario,
-        "timestep_s": timestep_s,
+        "engine": plan.engine,
+        "scenario": plan.scenario,
+        "timestep_s": plan.timestep_s if plan.timestep_given else None,
         "duration_s": None,
         "parameters": [n for n, _, _ in ranges],
         "method": method,

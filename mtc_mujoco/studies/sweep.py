@@ -30,9 +30,12 @@ from pathlib import Path
 import numpy as np
 from tqdm.auto import tqdm
 
+from mtc_mujoco.core.errors import ArgumentError
+from mtc_mujoco.core.invariants import check_plan
 from mtc_mujoco.core.parameters import CHOICE_FIELDS, Parameters, check_scenario_fields, field_names
-from mtc_mujoco.core.run_options import ENGINES, SCENARIOS, check_choice, check_run_options
-from mtc_mujoco.core.validation import ArgumentError
+from mtc_mujoco.core.plan import RunPlan
+from mtc_mujoco.core.results import BatchRow
+from mtc_mujoco.engines.registry import check_engine, make_plan, plan_variant
 from mtc_mujoco.studies import sweep_csv
 from mtc_mujoco.studies.sweep_csv import (
     CSV_NAME,
@@ -158,58 +161,70 @@ def variant_parameters(grid: list[dict], base: Parameters | None = None) -> list
     return out
 
 
-# --------------------------------------------------------------------------------------------
-# Running variants: make variants -> split into batches -> run a batch -> append its rows
-# --------------------------------------------------------------------------------------------
-def run_batch(
-    variants: list[Parameters],
-    engine: str = "mujoco",
-    scenario: str = "paper",
-    duration_s: float | None = None,
-    timestep_s: float | None = None,
-    backend: str = "cpu",
-) -> list:
-    """The summary of each variant (a dict of the CSV's output columns), or its error text.
+def variant_plans(base: RunPlan, params_list: list[Parameters]) -> list[RunPlan | BatchRow]:
+    """Each variant's plan (`registry.plan_variant`: its own window and step under the engine's
+    rule), or, where the plan is refused (a step above the variant's stability bound, a run
+    known to break an invariant, a choice the engine lacks), the variant's error row."""
+    out: list[RunPlan | BatchRow] = []
+    for params in params_list:
+        try:
+            check_engine(base.engine, base.scenario, base.pivot, params, base.backend)
+            check_plan(base.engine, base.scenario, params)
+            out.append(plan_variant(base, params))
+        except ArgumentError as error:
+            out.append(BatchRow(None, error=str(error)))
+    return out
 
-    backend "warp": a MuJoCo batch runs as one MuJoCo Warp launch
-    (`mtc_mujoco.engines.warp.batch`, float32: peaks within 1e-4 of C MuJoCo, not bit-identical).
 
-    A pure function of its arguments, picklable in and out, so a batch can run on any worker (a
-    thread, a process, a remote machine): each row is what `simulate(scenario, engine,
-    params=variant)` reports. MuJoCo batches run through `mtc_mujoco.engines.mujoco.batch` (one
-    rollout call per batch on this thread); the other engines run one variant after another.
-    A step refused for a variant (above its stability bound) raises ValueError.
+# --------------------------------------------------------------------------------------------
+# Running variants: make plans -> split into batches -> run a batch -> append its rows
+# --------------------------------------------------------------------------------------------
+def run_batch(items: list[RunPlan | BatchRow]) -> list[BatchRow]:
+    """Each variant's row: its summary (the CSV's output columns) or its error text.
+
+    A pure function of its plans, picklable in and out, so a batch can run on any worker (a
+    thread, a process, a remote machine): each row is what `simulate` reports for the plan.
+    MuJoCo batches run through `mtc_mujoco.engines.mujoco.batch` (one rollout call per batch on
+    this thread), or, with the plan's backend "warp", as one MuJoCo Warp launch
+    (`mtc_mujoco.engines.warp.batch`, float32: peaks within 1e-4 of C MuJoCo, not
+    bit-identical); the other engines run one variant after another. Items that are already
+    rows (refused plans) are passed through.
     """
-    if backend == "warp":
+    plans = [item for item in items if isinstance(item, RunPlan)]
+    if not plans:
+        ran: list[BatchRow] = []
+    elif plans[0].backend == "warp":
         from mtc_mujoco.engines.warp.batch import run_warp_batch
 
-        return run_warp_batch(list(variants), scenario, duration_s, timestep_s)
-    if engine == "mujoco":
-        from mtc_mujoco.engines.mujoco.batch import run_variants
+        ran = run_warp_batch(plans)
+    elif plans[0].engine == "mujoco":
+        from mtc_mujoco.engines.mujoco.batch import run_plans
 
-        return run_variants(list(variants), scenario, duration_s, timestep_s)
-    return [_run_other(p, engine, scenario, duration_s, timestep_s) for p in variants]
+        ran = run_plans(plans)
+    else:
+        ran = [_run_other(plan) for plan in plans]
+    rows = iter(ran)
+    return [next(rows) if isinstance(item, RunPlan) else item for item in items]
 
 
-def batch_rows(values_list, variants, columns, engine, scenario, duration_s, timestep_s,
-               backend="cpu") -> tuple[list[list[str]], int]:
+def batch_rows(values_list, items, columns) -> tuple[list[list[str]], int]:
     """A batch's CSV rows (cells as text) and how many of them are failures: `run_batch` and
     the formatting together, so that a worker process does both and the one writer only
     appends. `values_list` holds each variant's swept values (its row's first cells)."""
-    results = run_batch(variants, engine, scenario, duration_s, timestep_s, backend)
+    results = run_batch(items)
     rows = _rows(values_list, range(len(values_list)), results, columns)
-    return rows, sum(isinstance(result, str) for result in results)
+    return rows, sum(not result.ok for result in results)
 
 
-def _run_other(params, engine, scenario, duration_s, timestep_s):
-    from mtc_mujoco.engines.simulate import simulate
+def _run_other(plan: RunPlan) -> BatchRow:
+    from mtc_mujoco.engines.simulate import run_plan
 
     try:
-        summary = simulate(scenario, engine, "toe", duration_s, timestep_s, params=params).summary
-    except (FloatingPointError, RuntimeError) as error:
-        return str(error)
+        summary = run_plan(plan).summary
+    except (FloatingPointError, RuntimeError) as error:  # a run's failure, not the sweep's
+        return BatchRow(plan, error=str(error))
     summary.pop("parameters", None)
-    return summary
+    return BatchRow(plan, summary=summary)
 
 
 def split_batches(indices: list[int], batch: int) -> list[list[int]]:
@@ -244,30 +259,26 @@ def _ordered_results(submit, batches: list, workers: int):
 
 
 def run_batches(
-    engine, scenario, grid, params_list, todo, csv_path, columns, threads, batch,
-    duration_s=None, timestep_s=None, advance=None, dask=None, backend="cpu",
+    base: RunPlan, grid, items, todo, csv_path, columns, threads, batch, advance=None,
+    dask=None,
 ) -> int:
-    """Run the variants `todo` (indices into grid / params_list) in batches on `threads`
-    workers, or as tasks on a Dask cluster (`dask`: an address or "local[:N]"), and append each
-    finished batch's rows to `csv_path`, in batch order (`advance(n)` after each); returns how
-    many of the rows are failures."""
+    """Run the variants `todo` (indices into grid / items, the variants' plans or refused rows)
+    in batches on `threads` workers, or as tasks on a Dask cluster (`dask`: an address or
+    "local[:N]"), and append each finished batch's rows to `csv_path`, in batch order
+    (`advance(n)` after each); returns how many of the rows are failures."""
     if batch is None:  # a GPU backend wants its launches large; the CPU's workers, several each
-        batch = DEFAULT_BATCH[engine] if backend != "cpu" else default_batch(
-            engine, len(todo), threads
+        batch = DEFAULT_BATCH[base.engine] if base.backend != "cpu" else default_batch(
+            base.engine, len(todo), threads
         )
     batches = split_batches(todo, batch)
     if dask is not None and batches:
-        return _run_on_dask(
-            dask, engine, scenario, grid, params_list, batches, csv_path, columns,
-            duration_s, timestep_s, advance, backend,
-        )
+        return _run_on_dask(dask, grid, items, batches, csv_path, columns, advance)
 
     def arguments(ix):
-        return ([grid[i] for i in ix], [params_list[i] for i in ix], columns, engine, scenario,
-                duration_s, timestep_s, backend)
+        return ([grid[i] for i in ix], [items[i] for i in ix], columns)
 
     pool = None
-    if backend != "cpu" or threads == 1 or len(batches) <= 1:
+    if base.backend != "cpu" or threads == 1 or len(batches) <= 1:
         # here: a backend's one launch per batch on this process's device, or one worker
         stream = ((ix, batch_rows(*arguments(ix))) for ix in batches)
     else:
@@ -294,10 +305,7 @@ def run_batches(
     return failed
 
 
-def _run_on_dask(
-    dask, engine, scenario, grid, params_list, batches, csv_path, columns,
-    duration_s, timestep_s, advance, backend,
-) -> int:
+def _run_on_dask(dask, grid, items, batches, csv_path, columns, advance) -> int:
     """The batches as tasks on a Dask cluster, the same `run_batch` on the workers; only this
     client appends rows, in batch order, so the CSV is a local sweep's and resumes like one (a
     worker lost mid-batch has its batch rerun elsewhere by Dask's scheduler). Returns how many
@@ -309,16 +317,13 @@ def _run_on_dask(
     def on_result(k: int, results) -> None:
         nonlocal failed
         _append(csv_path, _rows(grid, batches[k], results, columns), header=columns)
-        failed += sum(isinstance(result, str) for result in results)
+        failed += sum(not result.ok for result in results)
         if advance is not None:
             advance(len(batches[k]))
 
-    variant_lists = [[params_list[i] for i in ix] for ix in batches]
+    item_lists = [[items[i] for i in ix] for ix in batches]
     with dask_client(dask) as client:
-        map_batches(
-            client, run_batch, variant_lists, on_result,
-            args=(engine, scenario, duration_s, timestep_s, backend), ordered=True,
-        )
+        map_batches(client, run_batch, item_lists, on_result, args=(), ordered=True)
     return failed
 
 
@@ -338,31 +343,27 @@ class SweepReport:
     notes: list[str] = field(default_factory=list)
 
 
-BACKENDS = ("cpu", "warp")
-
-
-def check_backend(backend: str, engine: str, dask: str | None) -> None:
-    """Refuse a backend that does not exist or does not apply, and a bad --dask, before work."""
-    check_choice("backend", backend, BACKENDS)
-    if backend == "warp" and engine != "mujoco":
-        raise ValueError("--backend warp runs the MuJoCo engine; use --engine mujoco with it")
+def check_backend(base: RunPlan, dask: str | None) -> None:
+    """Refuse a backend that does not apply to the plan's engine, and a bad --dask, before
+    work."""
+    if base.backend == "warp" and base.engine != "mujoco":
+        raise ArgumentError(
+            "<backend> warp runs the MuJoCo engine; use <engine> mujoco with it"
+        )
     if dask is not None:
         from mtc_mujoco.studies.distributed import parse_dask_address
 
         parse_dask_address(dask)
 
 
-def check_run_settings(engine, scenario, threads, batch, duration_s, timestep_s):
+def check_run_settings(threads, batch):
     """Refuse bad sweep settings before any work; (threads with its default filled, batch or
     None for `default_batch`)."""
-    check_choice("engine", engine, ENGINES)
-    check_choice("scenario", scenario, SCENARIOS)
-    check_run_options(engine, scenario, "toe", duration_s, timestep_s)
     threads = (os.cpu_count() or 1) if threads is None else threads
     if threads < 1:
-        raise ValueError(f"--threads {threads} must be at least 1")
+        raise ArgumentError(f"<threads> {threads} must be at least 1")
     if batch is not None and batch < 1:
-        raise ValueError(f"--batch {batch} must be at least 1")
+        raise ArgumentError(f"<batch> {batch} must be at least 1")
     return threads, batch
 
 
@@ -374,35 +375,32 @@ def default_batch(engine: str, variants: int, workers: int) -> int:
 
 
 def run_grid(
-    engine: str,
-    scenario: str,
+    base: RunPlan,
     names: list[str],
     grid: list[dict],
     out: Path,
     config: dict,
     threads: int,
     batch: int | None,
-    timestep_s: float | None = None,
-    duration_s: float | None = None,
     progress_stream=None,
     advance=None,
     params_list: list[Parameters] | None = None,
     dask: str | None = None,
-    backend: str = "cpu",
 ) -> tuple[Path, int, int, list[str]]:
-    """Run the variants of `grid` (dicts of `names`) not yet in `out`/sweep.csv and append their
-    rows; (csv path, how many ran, how many of those failed, notes). `config` is kept beside
-    the CSV (sweep.json) and a folder holding another run's is refused; `advance(n)` replaces
-    the built-in progress bar. Used by `run_sweep` and by the sensitivity study."""
-    check_scenario_fields(scenario, names, None if "muscle_model" in names else "eq1")
+    """Run the variants of `grid` (dicts of `names` applied to the base plan's parameters) not
+    yet in `out`/sweep.csv and append their rows; (csv path, how many ran, how many of those
+    failed, notes). `config` is kept beside the CSV (sweep.json) and a folder holding another
+    run's is refused; `advance(n)` replaces the built-in progress bar. Used by `run_sweep` and
+    by the sensitivity study."""
+    check_scenario_fields(base.scenario, names, None if "muscle_model" in names else "eq1")
     if params_list is None:
-        params_list = variant_parameters(grid)
-    columns = columns_for(names, engine, scenario)
+        params_list = variant_parameters(grid, base.params)
+    columns = columns_for(names, base.engine, base.scenario)
     _prepare_out(out)
     with _one_writer(out):
         return _run_grid_locked(
-            engine, scenario, names, grid, out, config, threads, batch, timestep_s, duration_s,
-            progress_stream, advance, params_list, dask, backend, columns,
+            base, names, grid, out, config, threads, batch, progress_stream, advance,
+            params_list, dask, columns,
         )
 
 
@@ -428,14 +426,17 @@ def _one_writer(out: Path):
 
 
 def _run_grid_locked(
-    engine, scenario, names, grid, out, config, threads, batch, timestep_s, duration_s,
-    progress_stream, advance, params_list, dask, backend, columns,
+    base, names, grid, out, config, threads, batch, progress_stream, advance, params_list, dask,
+    columns,
 ):
     """`run_grid`'s work, with the folder's writer lock held."""
     _check_config(out, config)
     csv_path = out / CSV_NAME
     notes = open_csv(csv_path, columns)
     todo = todo_indices(csv_path, grid, names)
+    items: list = [None] * len(grid)
+    for i, item in zip(todo, variant_plans(base, [params_list[i] for i in todo]), strict=True):
+        items[i] = item
     bar = None
     if advance is None:
         # tqdm.auto: a bar in a terminal or a Jupyter notebook, nothing in a log file.
@@ -445,8 +446,7 @@ def _run_grid_locked(
         advance = bar.update
     try:
         failed = run_batches(
-            engine, scenario, grid, params_list, todo, csv_path, columns, threads, batch,
-            duration_s, timestep_s, advance, dask, backend,
+            base, grid, items, todo, csv_path, columns, threads, batch, advance, dask
         )
     finally:
         if bar is not None:
@@ -455,8 +455,8 @@ def _run_grid_locked(
 
 
 def run_sweep(
-    engine: str,
     scenario: str,
+    engine: str,
     specs: list[tuple[str, list]],
     out: str | os.PathLike,
     threads: int | None = None,
@@ -467,38 +467,47 @@ def run_sweep(
     progress_stream=None,
     dask: str | None = None,
     backend: str = "cpu",
+    *,
+    params: Parameters | None = None,
+    counter_movement: bool = False,
+    **overrides,
 ) -> SweepReport:
-    """Run the grid of `specs` ((name, values) pairs); see the module docstring. `dask`: run
-    the batches on a Dask cluster ("local[:N]" or a scheduler address); `backend`: "cpu" (C
-    MuJoCo) or "warp" (MuJoCo Warp, MuJoCo engine only)."""
-    threads, batch = check_run_settings(engine, scenario, threads, batch, duration_s, timestep_s)
-    check_backend(backend, engine, dask)
+    """Run the full grid of `specs` and write one CSV row per variant (see the module doc).
+
+    Args:
+        scenario, engine: as for `simulate` ("paper"/"free"; "analytic", "bondgraph",
+            "mujoco", "opensim").
+        specs: (field name, values) pairs; every combination runs, the last varying fastest
+            (`parse_param_spec` reads ``NAME=START:STOP:N`` and ``NAME=v1,v2``).
+        out: the sweep folder (sweep.csv, sweep.json, plots); a folder of the same sweep is
+            resumed, one of another is refused.
+        threads: worker processes (default: every core); batch: variants per batch.
+        timestep_s, duration_s: as for `simulate`, the same for every variant (default: each
+            variant's own).
+        plots: summary keys to plot against the swept fields.
+        dask: run the batches on a Dask cluster ("local[:N]" or a scheduler address).
+        backend: "cpu" (C MuJoCo) or "warp" (MuJoCo Warp, MuJoCo engine only).
+        params, counter_movement, overrides: the base run every variant changes, as for
+            `simulate` (e.g. ``muscle_model="hill"``).
+
+    Returns a SweepReport (the CSV's path, variants in all, skipped, ran, failed, plots).
+    """
+    base = make_plan(scenario, engine, "toe", duration_s, timestep_s, params,
+                     counter_movement=counter_movement, backend=backend, **overrides)
+    threads, batch = check_run_settings(threads, batch)
+    check_backend(base, dask)
     if not specs:
-        raise ValueError("give at least one --param NAME=START:STOP:N or NAME=v1,v2")
+        raise ArgumentError("give at least one --param NAME=START:STOP:N or NAME=v1,v2")
     names = [name for name, _ in specs]
     check_scenario_fields(scenario, names, None if "muscle_model" in names else "eq1")
     grid = expand_grid(specs)
-    params_list = variant_parameters(grid)  # a refused value stops it before any folder
+    params_list = variant_parameters(grid, base.params)  # a refused value stops it before work
     columns = columns_for(names, engine, scenario)
-    for column in plots or ():
-        if column not in columns or column in STRING_COLUMNS or column in names:
-            numeric = [c for c in columns[len(names) :] if c not in STRING_COLUMNS]
-            raise ValueError(
-                f"--plot {column!r} is not an output; choose from {', '.join(numeric)}"
-            )
-    config = {
-        "engine": engine,
-        "scenario": scenario,
-        "timestep_s": timestep_s,
-        "duration_s": duration_s,
-        "parameters": names,
-    }
-    if backend != "cpu":  # its rows are not C MuJoCo's: a CSV holds one backend's
-        config["backend"] = backend
+    check_plot_columns(plots, columns, names)
     out = Path(out)
     csv_path, ran, failed, notes = run_grid(
-        engine, scenario, names, grid, out, config, threads, batch, timestep_s, duration_s,
-        progress_stream, params_list=params_list, dask=dask, backend=backend,
+        base, names, grid, out, sweep_config(base, names, overrides, counter_movement),
+        threads, batch, progress_stream, params_list=params_list, dask=dask,
     )
     written = []
     if plots:
@@ -513,6 +522,35 @@ def run_sweep(
             if row.get("error") and _variant_key(row, names) in wanted
         )
     return SweepReport(csv_path, len(grid), len(grid) - ran, ran, failed, written, notes)
+
+
+def check_plot_columns(plots, columns: list[str], names: list[str]) -> None:
+    """Refuse a plot of something that is not a numeric output column."""
+    for column in plots or ():
+        if column not in columns or column in STRING_COLUMNS or column in names:
+            numeric = [c for c in columns[len(names) :] if c not in STRING_COLUMNS]
+            raise ArgumentError(
+                f"--plot {column!r} is not an output; choose from {', '.join(numeric)}"
+            )
+
+
+def sweep_config(base: RunPlan, names: list[str], overrides: dict,
+                 counter_movement: bool = False) -> dict:
+    """sweep.json's settings: what must match for a folder's sweep to be resumed (the engine,
+    scenario, given step and window, swept fields; the backend and the base run's changes
+    when they are not the defaults)."""
+    config = {
+        "engine": base.engine,
+        "scenario": base.scenario,
+        "timestep_s": base.timestep_s if base.timestep_given else None,
+        "duration_s": base.duration_s if base.duration_given else None,
+        "parameters": names,
+    }
+    if base.backend != "cpu":  # its rows are not C MuJoCo's: a CSV holds one backend's
+        config["backend"] = base.backend
+    if overrides or counter_movement:
+        config["base"] = {**overrides, **({"counter_movement": True} if counter_movement else {})}
+    return config
 
 
 # --------------------------------------------------------------------------------------------

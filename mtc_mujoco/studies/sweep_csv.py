@@ -19,7 +19,7 @@ from mtc_mujoco.core.files import check_output_dir
 from mtc_mujoco.core.geometry import FREE_SUMMARY_KEYS
 from mtc_mujoco.core.parameters import CHOICE_FIELDS
 from mtc_mujoco.core.provenance import provenance
-from mtc_mujoco.core.results import SUMMARY_KEYS
+from mtc_mujoco.core.schema import SUMMARY_KEYS
 
 CSV_NAME = "sweep.csv"
 CONFIG_NAME = "sweep.json"

@@ -12,7 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mtc_mujoco.engines.mujoco.engine import MAX_CONSTRAINT_VIOLATION_M, SimulationDiverged
+from mtc_mujoco.core.errors import SimulationDiverged
+from mtc_mujoco.core.invariants import MAX_LOOP_GAP_M
 from mtc_mujoco.engines.simulate import simulate
 from mtc_mujoco.studies.compare import MUJOCO_TOLERANCES
 
@@ -38,7 +39,7 @@ class StudyRow:
 def within_tolerances(deviations: dict, violation_mm: float) -> bool:
     """The MuJoCo-vs-bond-graph tolerances of `compare` and the loop-closure limit."""
     within = all(deviations[c] <= MUJOCO_TOLERANCES[c][0] for c in STUDIED)
-    return within and violation_mm <= MAX_CONSTRAINT_VIOLATION_M * 1e3
+    return within and violation_mm <= MAX_LOOP_GAP_M["mujoco"] * 1e3
 
 
 def parse_timesteps(text: str) -> list[float]:
@@ -114,6 +115,7 @@ def format_study(rows: list[StudyRow], chosen: float | None) -> str:
             f"{'ok' if r.passed else 'FAIL'}"
         )
     tol = ", ".join(f"{c.split('_')[1]} {MUJOCO_TOLERANCES[c][0]:g}" for c in STUDIED)
-    lines.append(f"tolerances (of peak): {tol}; violation {MAX_CONSTRAINT_VIOLATION_M * 1e3:g} mm")
+    gap_mm = MAX_LOOP_GAP_M["mujoco"] * 1e3
+    lines.append(f"tolerances (of peak): {tol}; violation {gap_mm:g} mm")
     lines.append(f"largest passing step: {chosen:g} s" if chosen else "no step passed")
     return "\n".join(lines)

@@ -30,7 +30,8 @@ from mujoco import rollout
 
 from mtc_mujoco.core.errors import SimulationDiverged
 from mtc_mujoco.core.plan import RunPlan
-from mtc_mujoco.core.results import SUMMARY_KEYS, BatchRow, summarize
+from mtc_mujoco.core.results import BatchRow, summarize
+from mtc_mujoco.core.schema import SUMMARY_KEYS
 from mtc_mujoco.core.takeoff import Takeoff
 from mtc_mujoco.engines.mujoco import measure
 from mtc_mujoco.engines.mujoco.controller import control_sequence
@@ -301,10 +302,9 @@ def measure_group(models, plans: list[RunPlan], rolled: Rolled, data, want_serie
         try:
             if summaries is not None:
                 summary = summaries[i]
-                if summary["constraint_violation_max_mm"] > measure.MAX_CONSTRAINT_VIOLATION_M * 1e3:
-                    raise SimulationDiverged(
-                        measure.loop_closure_text(summary["constraint_violation_max_mm"])
-                    )
+                gap_mm = summary["constraint_violation_max_mm"]
+                if gap_mm > measure.MAX_CONSTRAINT_VIOLATION_M * 1e3:
+                    raise SimulationDiverged(measure.loop_closure_text(gap_mm))
             else:
                 ts, entries = measure.finish(
                     plan, models[i], rolled.sensordata[i, :end], rolled.takeoffs[i], data, ts
@@ -359,3 +359,18 @@ def run_one(plan: RunPlan) -> BatchRow:
     if row.error is not None:
         raise SimulationDiverged(row.error)
     return row
+
+
+def run_on_models(plans: list[RunPlan], models: list[mujoco.MjModel],
+                  want_series: bool = True) -> list[BatchRow]:
+    """Plans on models the caller built (of the plans' structure, e.g. with another
+    integrator): the same roll-out and measurement as `run_plans`, from each model's keyframe."""
+    runner = thread_runner()
+    key = structure(plans[0].params, plans[0].scenario)
+    data = runner.data(key)
+    initial = np.empty((len(models), mujoco.mj_stateSize(models[0], STATE_SPEC)))
+    for i, model in enumerate(models):
+        mujoco.mj_resetDataKeyframe(model, data, model.key("start").id)
+        mujoco.mj_getState(model, data, initial[i], STATE_SPEC)
+    rolled = roll_group(runner, models, initial, plans, key, want_series)
+    return measure_group(models, plans, rolled, data, want_series)

@@ -15,11 +15,12 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from mtc_mujoco.core.parameters import MAX_INITIAL_DORSIFLEXION_RAD, Parameters, junction_field
+from mtc_mujoco.core.parameters import MAX_INITIAL_DORSIFLEXION_RAD, Parameters
 from mtc_mujoco.core.run_options import SCENARIOS, check_choice
 from mtc_mujoco.core.validation import ArgumentError, positive_seconds
 from mtc_mujoco.engines.mujoco.mjcf_files import model_xml, scene_xml
 from mtc_mujoco.engines.mujoco.steps import default_timestep_s, junction_mass_kg
+
 
 def needs_own_model(params: Parameters) -> bool:
     """True when a variant differs from the template in structure, not only in numbers (the

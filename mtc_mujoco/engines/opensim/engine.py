@@ -33,7 +33,6 @@ from mtc_mujoco.core.tendon_law import tendon_law
 from mtc_mujoco.engines.opensim.model import (
     COORDINATES,
     build_model,
-    check_muscle_model,
     knee_in_tibia,
     vec3,
 )

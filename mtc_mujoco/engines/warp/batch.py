@@ -1,13 +1,13 @@
 """Many MuJoCo variants as one batched MuJoCo Warp run, on the CPU or a CUDA GPU.
 
-`run_warp_batch(variants, scenario)` gives each variant's summary in the form the C MuJoCo path
-gives it (the row a sweep writes): every variant is compiled by `mujoco_model.build_model` (through
-`mujoco_engine.prepare_run`, so the step and the stability check are the C path's), the model
+`run_warp_batch(plans)` gives each plan's row in the form the C MuJoCo path gives it (the row a
+sweep writes): every variant's model is the C path's (`model.variant_model`, a copy of the
+structure's template with the plan's numbers; the step is the plan's), the model
 fields that differ between variants are uploaded with one entry per world
 (`mujoco_warp.put_model(batch_sizes=...)`), each world starts from its own keyframe `start`, Eq. 1
 is a device table (step, world) copied into the controls by a kernel, and one step (controls,
 `mujoco_warp.step`, recording the sensors) is captured once as a graph and replayed. The recorded
-sensor data go through the C path's own `mujoco_engine.finish_run` and `results.summarize`, so
+sensor data go through the C path's own `measure.finish` and `batch.mujoco_summary`, so
 summaries are computed by the same functions from the same sensors.
 
 Scenarios: paper (the whole window in one go) and free (stepped in `CHUNK_S` chunks like the C
@@ -37,17 +37,14 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from mtc_mujoco.core.parameters import Parameters
-from mtc_mujoco.core.run_options import SCENARIOS, check_choice
+from mtc_mujoco.core.errors import ArgumentError, MissingDependency, SimulationDiverged
+from mtc_mujoco.core.plan import RunPlan
+from mtc_mujoco.core.results import BatchRow
 from mtc_mujoco.core.takeoff import Takeoff
-from mtc_mujoco.engines.mujoco.batch import mujoco_summary
-from mtc_mujoco.engines.mujoco.engine import (
-    CHUNK_S,
-    SimulationDiverged,
-    finish_run,
-    prepare_run,
-    takeoff_index,
-)
+from mtc_mujoco.engines.mujoco.batch import CHUNK_S, STATE_SPEC, mujoco_summary
+from mtc_mujoco.engines.mujoco.controller import control_sequence
+from mtc_mujoco.engines.mujoco.measure import finish, takeoff_index
+from mtc_mujoco.engines.mujoco.model import variant_model
 
 WARP_EXTRA = "pip install 'mtc_mujoco[warp]'"
 # Host memory for one launch's recorded sensors (float32, steps x worlds x sensors); a larger
@@ -58,7 +55,7 @@ RECORD_BUDGET_BYTES = 1 << 30
 IGNORED_FIELDS = frozenset({"dof_length"})
 
 
-class WarpUnsupported(ValueError):
+class WarpUnsupported(ArgumentError):
     """The model or the variants use something MuJoCo Warp cannot run; the message says what."""
 
 
@@ -77,8 +74,8 @@ def load_warp():
     try:
         import warp as wp
     except ImportError:
-        raise RuntimeError(
-            f"--backend warp needs MuJoCo Warp, which is not installed; {WARP_EXTRA}"
+        raise MissingDependency(
+            f"<backend> warp needs MuJoCo Warp, which is not installed; {WARP_EXTRA}"
         ) from None
     cache = kernel_cache_dir()
     cache.mkdir(parents=True, exist_ok=True)
@@ -89,8 +86,8 @@ def load_warp():
     try:
         import mujoco_warp as mjw
     except ImportError:
-        raise RuntimeError(
-            f"--backend warp needs mujoco_warp, which is not installed; {WARP_EXTRA}"
+        raise MissingDependency(
+            f"<backend> warp needs mujoco_warp, which is not installed; {WARP_EXTRA}"
         ) from None
     wp.init()
     return wp, mjw
@@ -106,7 +103,7 @@ def check_device(device: str) -> None:
     """Refuse, in one line, a device warp does not have here."""
     devices = warp_devices()
     if device not in devices:
-        raise ValueError(
+        raise ArgumentError(
             f"warp device {device!r} is not available here; choose one of {', '.join(devices)}"
         )
 
@@ -175,12 +172,40 @@ def put_model_checked(mjm: mujoco.MjModel, nworld: int = 1, fields: list[str] = 
         ) from None
 
 
-def check_warp_model(scenario: str = "paper", params: Parameters | None = None) -> None:
+def check_warp_model(plan: RunPlan) -> None:
     """Refuse, in one line, a model mujoco_warp cannot run (its put_model checks every feature:
     tendon stiffness polynomial, equality and actuator types, sensors, integrator, solver)."""
-    check_choice("scenario", scenario, SCENARIOS)
     load_warp()
-    put_model_checked(prepare_run(params or Parameters(), scenario).model, 1, [])
+    put_model_checked(WarpWorld.of(plan).model, 1, [])
+
+
+@dataclasses.dataclass
+class WarpWorld:
+    """One variant of a launch: its plan, its C model (the C path's) and start state."""
+
+    plan: RunPlan
+    model: mujoco.MjModel
+    state: np.ndarray  # FULLPHYSICS state at t = 0 (the keyframe `start`)
+
+    @classmethod
+    def of(cls, plan: RunPlan) -> WarpWorld:
+        """The world of a plan: `variant_model` and its keyframe state."""
+        model = variant_model(plan.params, plan.scenario, plan.timestep_s)
+        data = mujoco.MjData(model)
+        mujoco.mj_resetDataKeyframe(model, data, model.key("start").id)
+        state = np.empty(mujoco.mj_stateSize(model, STATE_SPEC))
+        mujoco.mj_getState(model, data, state, STATE_SPEC)
+        return cls(plan, model, state)
+
+    @property
+    def times(self) -> np.ndarray:
+        """The plan's sample times [s]."""
+        return self.plan.times
+
+    @property
+    def controls(self) -> np.ndarray:
+        """Controls (n, 1) at the sample times (`controller.control_sequence`)."""
+        return control_sequence(self.plan.params, self.plan.times)
 
 
 # --------------------------------------------------------------------------------------------
@@ -190,7 +215,7 @@ def check_warp_model(scenario: str = "paper", params: Parameters | None = None) 
 class WarpRollout:
     """One variant's recorded sensors (float64 copy of warp's float32), cut at take-off."""
 
-    setup: object  # mujoco_engine.RunSetup
+    setup: WarpWorld
     sensordata: np.ndarray | None
     takeoff: Takeoff
     error: str | None = None
@@ -220,7 +245,7 @@ def _per_world_arrays(wp, m, models, index, fields, opt_fields, check):
 class WarpLaunch:
     """Model, data, control table and sensor record for one group of worlds on one device.
 
-    `setups` are distinct variants (`prepare_run`) with one time grid; world w runs
+    `setups` are distinct variants (`WarpWorld`) with one time grid; world w runs
     setups[index[w]]. `steps(n)` advances every world n steps (at most len(times) in all),
     `sensors(a, b)` returns the recorded samples a..b-1, (worlds, b - a, nsensordata).
     """
@@ -339,7 +364,7 @@ def _run_launch(setups, index, scenario, device, timings=None) -> list[WarpRollo
             if scenario == "paper":
                 pieces[w].append(data)
                 continue
-            found, reason = takeoff_index(setup.params, setup.model, data)
+            found, reason = takeoff_index(setup.plan.params, setup.model, data)
             if found is None:
                 pieces[w].append(data)
                 continue
@@ -353,36 +378,32 @@ def _run_launch(setups, index, scenario, device, timings=None) -> list[WarpRollo
 
 
 def rollout_warp_batch(
-    variants: list[Parameters],
-    scenario: str = "paper",
-    duration_s: float | None = None,
-    timestep_s: float | None = None,
+    plans: list[RunPlan],
     device: str = "cpu",
     timings: dict | None = None,
 ) -> list[WarpRollout]:
-    """Recorded sensors of each variant (in order) from batched MuJoCo Warp runs.
+    """Recorded sensors of each plan (in order) from batched MuJoCo Warp runs.
 
-    Variants are grouped by (number of samples, step), as the step may be lowered per variant by
-    its stability bound; each group runs as one launch (several if its record would pass
-    RECORD_BUDGET_BYTES). A step above a variant's stability bound raises ValueError, as in C.
-    `timings`, if given, gains the seconds spent in "prepare_s" (C compiles), "upload_s" (to the
-    device, with the first call's kernel compile) and "step_s" (stepping only).
+    Plans are grouped by (number of samples, step); each group runs as one launch (several if
+    its record would pass RECORD_BUDGET_BYTES). `timings`, if given, gains the seconds spent in
+    "prepare_s" (the C models), "upload_s" (to the device, with the first call's kernel
+    compile) and "step_s" (stepping only).
     """
-    check_choice("scenario", scenario, SCENARIOS)
-    if not variants:
+    if not plans:
         return []
     check_device(device)
-    # Identical variants are compiled once and share their per-world values.
-    distinct: dict[Parameters, int] = {}
-    which = [distinct.setdefault(p, len(distinct)) for p in variants]
+    scenario = plans[0].scenario
+    # Identical plans are built once and share their per-world values.
+    distinct: dict[RunPlan, int] = {}
+    which = [distinct.setdefault(p, len(distinct)) for p in plans]
     start_s = time.perf_counter()
-    setups = [prepare_run(p, scenario, duration_s, timestep_s) for p in distinct]
+    setups = [WarpWorld.of(p) for p in distinct]
     _add(timings, "prepare_s", start_s)
     groups: dict[tuple, list[int]] = {}
     for position, d in enumerate(which):
         key = (len(setups[d].times), float(setups[d].model.opt.timestep))
         groups.setdefault(key, []).append(position)
-    results: list[WarpRollout | None] = [None] * len(variants)
+    results: list[WarpRollout | None] = [None] * len(plans)
     for (nsample, _), positions in groups.items():
         per_world = nsample * setups[0].model.nsensordata * 4
         size = max(1, min(len(positions), RECORD_BUDGET_BYTES // per_world))
@@ -399,62 +420,50 @@ def rollout_warp_batch(
             )
             for p, r in zip(part, rolled, strict=True):
                 results[p] = r
-    return results
+    return results  # type: ignore[return-value]  # every position is filled above
 
 
 # --------------------------------------------------------------------------------------------
 # Results in the C path's form
 # --------------------------------------------------------------------------------------------
-def summary_row(setup, sensordata: np.ndarray, takeoff: Takeoff):
-    """The summary `simulate(scenario, "mujoco")` reports (less "parameters") for a finished
-    rollout's sensor data, by the C path's own `finish_run` and `summarize`; or the error text
-    of a diverged run. Shared by the warp batch and the C rollout in `studies.backend_bench`."""
+def measured(world: WarpWorld, sensordata: np.ndarray, takeoff: Takeoff):
+    """(time series, summary) of a finished rollout's sensor data by the C path's own
+    `measure.finish` and `mujoco_summary`, or the error text of a diverged run. Shared by the
+    warp batch and the C rollout in `studies.backend_bench`."""
     try:
-        ts, extras, _ = finish_run(setup, sensordata, None, takeoff)
+        ts, entries = finish(world.plan, world.model, sensordata, takeoff)
     except (SimulationDiverged, FloatingPointError) as error:
         return str(error)
-    return mujoco_summary(setup.params, setup.scenario, ts, extras)
+    return ts, mujoco_summary(world.plan, ts, entries)
 
 
-def _finish(rolled: WarpRollout):
-    """(time series, engine summary entries) by the C path's finish_run, or the error text."""
-    if rolled.error is not None:
-        return rolled.error
-    try:
-        ts, extras, _ = finish_run(rolled.setup, rolled.sensordata, None, rolled.takeoff)
-    except (SimulationDiverged, FloatingPointError) as error:
-        return str(error)
-    return ts, extras
+def summary_row(world: WarpWorld, sensordata: np.ndarray, takeoff: Takeoff) -> BatchRow:
+    """The row `simulate(...)` reports (less "parameters") for a finished rollout."""
+    out = measured(world, sensordata, takeoff)
+    if isinstance(out, str):
+        return BatchRow(world.plan, error=out)
+    return BatchRow(world.plan, summary=out[1])
 
 
-def simulate_warp_batch(
-    variants: list[Parameters],
-    scenario: str = "paper",
-    duration_s: float | None = None,
-    timestep_s: float | None = None,
-    device: str = "cpu",
-) -> list:
-    """Per variant, (time series, MuJoCo summary entries) as `simulate_mujoco` gives them (from
-    the same measurement functions), or the error text of a diverged variant."""
-    return [
-        _finish(r) for r in rollout_warp_batch(variants, scenario, duration_s, timestep_s, device)
-    ]
+def simulate_warp_batch(plans: list[RunPlan], device: str = "cpu") -> list:
+    """Per plan, (time series, summary) as the C path gives them (from the same measurement
+    functions), or the error text of a diverged variant."""
+    out = []
+    for r in rollout_warp_batch(plans, device):
+        out.append(r.error if r.error is not None else measured(r.setup, r.sensordata, r.takeoff))
+    return out
 
 
 def run_warp_batch(
-    variants: list[Parameters],
-    scenario: str = "paper",
-    duration_s: float | None = None,
-    timestep_s: float | None = None,
-    device: str = "cpu",
-    timings: dict | None = None,
-) -> list:
-    """Per variant, the summary `simulate(scenario, "mujoco", params=variant)` reports (without
-    "parameters": a sweep row's output columns), computed from a MuJoCo Warp batch, or the error
-    text of a diverged variant. Same keys as the C path; values agree to float32 (module doc).
-    A pure function of its arguments (picklable in and out): a sweep's batch function."""
-    rolled = rollout_warp_batch(variants, scenario, duration_s, timestep_s, device, timings)
+    plans: list[RunPlan], device: str = "cpu", timings: dict | None = None
+) -> list[BatchRow]:
+    """Per plan, the row `simulate(...)` reports (its summary less "parameters": a sweep row's
+    output columns), computed from a MuJoCo Warp batch, or the error of a diverged variant.
+    Same keys as the C path; values agree to float32 (module doc). A pure function of its
+    plans (picklable in and out): a sweep's batch function."""
+    rolled = rollout_warp_batch(plans, device, timings)
     return [
-        r.error if r.error is not None else summary_row(r.setup, r.sensordata, r.takeoff)
+        BatchRow(r.setup.plan, error=r.error) if r.error is not None
+        else summary_row(r.setup, r.sensordata, r.takeoff)
         for r in rolled
     ]

@@ -1,0 +1,122 @@
+"""The run-defining options every running command shares, defined once, and the plan they make.
+
+`add_run_options` adds --scenario, --engine and --pivot (where the command offers a choice),
+--muscle, --tendon, --counter-movement, the fixed field assignments (--param NAME=VALUE, or
+--set on sweep and sensitivity, whose --param is the swept grid), --duration and --timestep.
+`run_choices(args)` turns them into `make_plan`'s arguments; `plan_from_args` makes the plan.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from mtc_mujoco.core.errors import ArgumentError
+from mtc_mujoco.core.parameters import MUSCLE_MODELS, TENDON_LAWS, parse_assignment
+from mtc_mujoco.core.plan import RunPlan
+from mtc_mujoco.core.run_options import ENGINES, PIVOTS, SCENARIOS
+
+
+class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
+    """--help with every option's default, unless its help already states it."""
+
+    def _get_help_string(self, action: argparse.Action) -> str | None:
+        text = action.help or ""
+        if "default" in text or action.default in (None, False, [], argparse.SUPPRESS):
+            return text
+        return super()._get_help_string(action)
+
+
+class Parser(argparse.ArgumentParser):
+    """An argument parser whose --help shows the defaults (`HelpFormatter`)."""
+
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", HelpFormatter)
+        super().__init__(*args, **kwargs)
+
+
+def add_run_options(
+    parser: argparse.ArgumentParser,
+    *,
+    engine: str | None = None,
+    engines: tuple[str, ...] = ENGINES,
+    pivot: bool = False,
+    window: bool = True,
+    fixed_flag: str = "--param",
+) -> None:
+    """Add the shared run options to ``parser``.
+
+    engine: the default of --engine (None: the command has no --engine); engines: its choices;
+    pivot: whether --pivot is offered; window: whether --duration and --timestep are;
+    fixed_flag: the option of fixed field assignments NAME=VALUE ("--param", or "--set" where
+    --param is the command's own).
+    """
+    parser.add_argument("--scenario", choices=SCENARIOS, default="paper",
+                        help="paper: plate held (the paper's reading); free: plate turns")
+    if engine is not None:
+        parser.add_argument("--engine", choices=engines, default=engine, help="the engine")
+    if pivot:
+        parser.add_argument("--pivot", choices=PIVOTS, default="toe",
+                            help="toe (the paper's model) or ankle (graph engines)")
+    parser.add_argument(
+        "--muscle", choices=MUSCLE_MODELS, default=None,
+        help="muscle model (default eq1, the paper's force source; hill: Rajagopal 2016 curves)",
+    )
+    parser.add_argument(
+        "--tendon", choices=TENDON_LAWS, default=None,
+        help="tendon law (default quadratic, k2 calibrated on 2600 N at 25.8 mm)",
+    )
+    parser.add_argument(
+        "--counter-movement", action="store_true",
+        help="free scenario: start dorsiflexed 0.17 rad, body moving down at 0.3 m/s",
+    )
+    parser.add_argument(
+        fixed_flag, action="append", default=[], metavar="NAME=VALUE", dest="fixed",
+        help="set a Parameters field, e.g. body_mass_kg=60 (repeatable)",
+    )
+    if window:
+        parser.add_argument("--duration", type=float, default=None,
+                            help="seconds (default pi/omega)")
+        parser.add_argument("--timestep", type=float, default=None,
+                            help="seconds (default the engine's step)")
+
+
+def run_overrides(args) -> dict:
+    """The Parameters fields the options set (the fixed assignments, --tendon, --muscle), each
+    given once; an option and an assignment that disagree are refused."""
+    overrides: dict = {}
+    for text in args.fixed:
+        name, value = parse_assignment(text)
+        if name in overrides:
+            raise ArgumentError(f"{name} is set twice; set each parameter once")
+        overrides[name] = value
+    for option, field in (("tendon", "tendon_law"), ("muscle", "muscle_model")):
+        value = getattr(args, option, None)
+        if value is None:
+            continue
+        given = overrides.get(field, value)
+        if given != value:
+            raise ArgumentError(f"--{option} {value} and {field}={given} disagree; give one")
+        overrides[field] = value
+    return overrides
+
+
+def run_choices(args, engine: str | None = None) -> dict:
+    """`make_plan`'s keyword arguments from the options (``engine`` for a command without
+    --engine): scenario, engine, pivot, duration_s, timestep_s, counter_movement and the
+    Parameters overrides."""
+    return {
+        "scenario": args.scenario,
+        "engine": engine or args.engine,
+        "pivot": getattr(args, "pivot", "toe"),
+        "duration_s": getattr(args, "duration", None),
+        "timestep_s": getattr(args, "timestep", None),
+        "counter_movement": args.counter_movement,
+        **run_overrides(args),
+    }
+
+
+def plan_from_args(args, engine: str | None = None) -> RunPlan:
+    """The run plan the options describe (`registry.make_plan`, every choice checked)."""
+    from mtc_mujoco.engines.registry import make_plan
+
+    return make_plan(**run_choices(args, engine))
