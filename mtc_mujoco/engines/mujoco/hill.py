@@ -9,15 +9,25 @@ it failed to converge on this model). So MuJoCo evaluates exactly the curves of
 `muscle_law`. ctrl is the activation a(t) (dyntype none), or the excitation with MuJoCo's own
 first-order activation dynamics (dyntype muscle, dynprm = the two time constants). The muscle
 tendon's own spring k_m is removed: the Hill muscle's passive element is its FP curve.
+`write_hill_fields` writes the same numbers (`hill_actuator`) into a compiled Hill template's
+copies.
 """
 
 from __future__ import annotations
+
+from typing import NamedTuple
 
 import mujoco
 import numpy as np
 
 from mtc_mujoco.core import muscle_law
 from mtc_mujoco.core.parameters import Parameters
+
+
+# The model arrays `write_hill_fields` writes, beyond the Eq. 1 model's (`model.WRITTEN_FIELDS`).
+HILL_FIELDS = ("actuator_gainprm", "actuator_biasprm", "actuator_gear", "actuator_lengthrange")
+HILL_DYNAMICS_FIELDS = ("actuator_dynprm", "key_act")
+HILL_CTRLRANGE = (0.0, 1.0)  # ctrl is an activation (or excitation), not newtons
 
 
 def muscle_line_at_start_m(params: Parameters, scenario: str) -> float:
@@ -31,31 +41,75 @@ def muscle_line_at_start_m(params: Parameters, scenario: str) -> float:
     return params.muscle_rest_length_m
 
 
-def apply_hill(spec: mujoco.MjSpec, params: Parameters, scenario: str) -> None:
-    """Turn the force actuator of the MJCF into the Hill muscle of `params`."""
+class HillActuator(NamedTuple):
+    """The numbers `apply_hill` writes (and `write_hill_fields`, the same arithmetic)."""
+
+    prm: np.ndarray  # (10,) gainprm = biasprm
+    gear: list[float]  # (6,)
+    lengthrange: tuple[float, float]  # [m]
+    dynprm: np.ndarray | None  # (10,) the two time constants [s]; None without dynamics
+    activation: float  # a(0), the keyframe's ctrl (and act, with dynamics)
+
+
+def hill_actuator(params: Parameters, scenario: str) -> HillActuator:
+    """The Hill actuator of `params` in this scenario (see the module's docstring)."""
     muscle = muscle_law.HillMuscle(params)
-    act = spec.actuator("contractile_element")
     prm = np.zeros(10)
     prm[:9] = muscle_law.mujoco_muscle_prm(params)
-    act.gaintype = mujoco.mjtGain.mjGAIN_MUSCLE
-    act.biastype = mujoco.mjtBias.mjBIAS_MUSCLE
-    act.gainprm = prm
-    act.biasprm = prm
-    act.gear = [muscle.cos_alpha, 0, 0, 0, 0, 0]
-    act.ctrlrange = [0.0, 1.0]  # ctrl is an activation (or excitation), not newtons
     line_at_start = muscle_line_at_start_m(params, scenario)
-    act.lengthrange = muscle_law.lengthrange(params, muscle.cos_alpha * line_at_start)
-    spec.tendon("muscle").stiffness = [0.0, 0.0, 0.0]
+    dynprm = None
     if params.hill_activation == "dynamics":
-        act.dyntype = mujoco.mjtDyn.mjDYN_MUSCLE
         dynprm = np.zeros(10)
         dynprm[:2] = [
             params.hill_activation_time_constant_s,
             params.hill_deactivation_time_constant_s,
         ]
-        act.dynprm = dynprm
-        spec.key("start").act = [float(muscle.derived_activation(0.0))]
-    spec.key("start").ctrl = [float(muscle.derived_activation(0.0))]
+    return HillActuator(
+        prm,
+        [muscle.cos_alpha, 0, 0, 0, 0, 0],
+        muscle_law.lengthrange(params, muscle.cos_alpha * line_at_start),
+        dynprm,
+        float(muscle.derived_activation(0.0)),
+    )
+
+
+def apply_hill(spec: mujoco.MjSpec, params: Parameters, scenario: str) -> None:
+    """Turn the force actuator of the MJCF into the Hill muscle of `params`."""
+    hill = hill_actuator(params, scenario)
+    act = spec.actuator("contractile_element")
+    act.gaintype = mujoco.mjtGain.mjGAIN_MUSCLE
+    act.biastype = mujoco.mjtBias.mjBIAS_MUSCLE
+    act.gainprm = hill.prm
+    act.biasprm = hill.prm
+    act.gear = hill.gear
+    act.ctrlrange = HILL_CTRLRANGE
+    act.lengthrange = hill.lengthrange
+    spec.tendon("muscle").stiffness = [0.0, 0.0, 0.0]
+    if hill.dynprm is not None:
+        act.dyntype = mujoco.mjtDyn.mjDYN_MUSCLE
+        act.dynprm = hill.dynprm
+        spec.key("start").act = [hill.activation]
+    spec.key("start").ctrl = [hill.activation]
+
+
+def write_hill_fields(fields: dict, index, params_list, scenario: str) -> None:
+    """`apply_hill`'s numbers into (B, ...) arrays of the model fields (`apply_batch`), over the
+    Eq. 1 values written before: the actuator's parameters, its control range and the
+    keyframe's control (and activation), the muscle tendon's spring removed."""
+    u, k, t = index.actuator, index.key, index.t_muscle
+    for i, params in enumerate(params_list):
+        hill = hill_actuator(params, scenario)
+        fields["actuator_gainprm"][i, u] = hill.prm
+        fields["actuator_biasprm"][i, u] = hill.prm
+        fields["actuator_gear"][i, u] = hill.gear
+        fields["actuator_lengthrange"][i, u] = hill.lengthrange
+        if hill.dynprm is not None:
+            fields["actuator_dynprm"][i, u] = hill.dynprm
+            fields["key_act"][i, k, 0] = hill.activation
+        fields["key_ctrl"][i, k, 0] = hill.activation
+    fields["actuator_ctrlrange"][:, u] = HILL_CTRLRANGE
+    fields["tendon_stiffness"][:, t] = 0.0
+    fields["tendon_stiffnesspoly"][:, t] = 0.0
 
 
 def hill_control_sequence(params: Parameters, times_s: np.ndarray) -> np.ndarray:
