@@ -23,7 +23,6 @@ import numpy as np
 from mtc_mujoco.core import muscle_law
 from mtc_mujoco.core.parameters import Parameters
 
-
 # The model arrays `write_hill_fields` writes, beyond the Eq. 1 model's (`model.WRITTEN_FIELDS`).
 HILL_FIELDS = ("actuator_gainprm", "actuator_biasprm", "actuator_gear", "actuator_lengthrange")
 HILL_DYNAMICS_FIELDS = ("actuator_dynprm", "key_act")
