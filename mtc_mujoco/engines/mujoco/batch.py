@@ -44,6 +44,7 @@ from mtc_mujoco.engines.mujoco.model import (
     needs_own_model,
     template,
 )
+from mtc_mujoco.engines.mujoco.structure import default_structure
 
 STATE_SPEC = engine.STATE_SPEC
 # Variants per rollout call (and model copies per thread): large enough that the call's own
@@ -96,20 +97,20 @@ class BatchRunner:
     def data(self, scenario: str) -> mujoco.MjData:
         """This thread's MjData for ``scenario`` (made once)."""
         if scenario not in self.datas:
-            self.datas[scenario] = mujoco.MjData(template(scenario))
+            self.datas[scenario] = mujoco.MjData(template(default_structure(scenario)))
         return self.datas[scenario]
 
     def models(self, scenario: str, count: int) -> list[mujoco.MjModel]:
         """``count`` model copies of ``scenario``'s template, grown on demand and reused."""
         pool = self.pools.setdefault(scenario, [])
-        while len(pool) < count:
-            pool.append(copy.copy(template(scenario)))  # 0.2-0.5 ms each, once per thread
+        while len(pool) < count:  # 0.2-0.5 ms a copy, once per thread
+            pool.append(copy.copy(template(default_structure(scenario))))
         return pool[:count]
 
     def initial_states(self, models, params_list, scenario, step) -> np.ndarray:
         """Write each variant into its model; (B, nstate) FULLPHYSICS states at the keyframe."""
         data = self.data(scenario)
-        key = model_index(scenario).key
+        key = model_index(default_structure(scenario)).key
         out = np.empty((len(models), mujoco.mj_stateSize(models[0], STATE_SPEC)))
         apply_batch(models, data, params_list, scenario, step)
         for i, model in enumerate(models):
@@ -170,7 +171,7 @@ def paper_columns(models, sensordata: np.ndarray) -> dict[str, np.ndarray]:
     """The paper scenario's time-series columns, each (B, n), from (B, n, ns) sensor data: the
     operations of `mujoco_engine.measurements` (same bits), over the batch. The sensor data is
     transposed once so that every column is contiguous (the reductions run along it)."""
-    ix = model_index("paper")
+    ix = model_index(default_structure("paper"))
     by_sensor = np.ascontiguousarray(sensordata.transpose(2, 0, 1))  # (ns, B, n)
     tendon = ix.t_achilles
     slack = np.array([m.tendon_lengthspring[tendon, 1] for m in models])[:, None]
@@ -314,7 +315,7 @@ def _free_group(runner, params_list, step, times, limits, want_states=False):
     models = runner.models("free", count)
     state = runner.initial_states(models, params_list, "free", step)
     ctrl = controls(params_list, times)
-    ix = model_index("free")
+    ix = model_index(default_structure("free"))
     toe_z, angle = ix.sensor["toe_force"] + 2, ix.sensor["foot_angle"]
     flex_limit = np.array([p.plantarflexion_limit_rad for p in params_list])[:, None]
     # Every variant's sensor rows in one array (a chunk is one assignment), cut at its end.
@@ -439,9 +440,9 @@ def _prepared_paper(params: Parameters, step: float, nsample: int):
     """A paper run's own model (not a pool's), start state and controls, kept for reruns of the
     same parameters (as the compiled model used to be): what `BatchRunner.initial_states` and
     `controls` give for a batch of one."""
-    model = copy.copy(template("paper"))
+    model = copy.copy(template(default_structure("paper")))
     data = mujoco.MjData(model)
-    key = model_index("paper").key
+    key = model_index(default_structure("paper")).key
     apply_parameters(model, data, params, "paper", step)
     mujoco.mj_resetDataKeyframe(model, data, key)
     initial = np.empty((1, mujoco.mj_stateSize(model, STATE_SPEC)))

@@ -26,10 +26,8 @@ from mtc_mujoco.core.tendon_law import tendon_law
 from mtc_mujoco.core.validation import ArgumentError, RunFailure
 from mtc_mujoco.engines.mujoco.controller import control_sequence
 from mtc_mujoco.engines.mujoco.model import (
-    build_spec,
     default_timestep_s,
     junction_mass_kg,
-    needs_own_model,
     variant_model,
 )
 
@@ -197,11 +195,8 @@ class RunSetup:
 
 @functools.lru_cache(maxsize=32)
 def _compiled(params: Parameters, scenario: str, timestep_s: float) -> mujoco.MjModel:
-    # A copy of the scenario's compiled template with the numbers written in (bit-identical to a
-    # spec compile, a third of its cost); a model is never mutated here. What the template
-    # cannot express by numbers (the Hill actuator, the Thelen spline) is compiled from its spec.
-    if needs_own_model(params):
-        return build_spec(params, scenario, timestep_s=timestep_s).compile()
+    # A copy of the structure's compiled template with the numbers written in (bit-identical to
+    # a spec compile, a third of its cost); a model is never mutated here.
     return variant_model(params, scenario, timestep_s)
 
 
@@ -255,10 +250,10 @@ def simulate_compiled(
     duration_s: float | None = None,
     timestep_s: float | None = None,
 ) -> tuple[dict[str, np.ndarray], dict, dict]:
-    """One run on a model compiled from its own spec: time series, engine-specific summary
-    entries, and arrays for rendering (qpos at t_k). For what the batch path's template model
-    cannot express by numbers alone (`mujoco_batch.needs_own_model`: the Hill actuator, the
-    Thelen tendon's spline pieces)."""
+    """One run on its own model (a copy of its structure's template): time series,
+    engine-specific summary entries, and arrays for rendering (qpos at t_k). For what the batch
+    path's default template cannot express by numbers alone (`mujoco_model.needs_own_model`: the
+    Hill actuator, the Thelen tendon's spline pieces)."""
     setup = prepare_run(params, scenario, duration_s, timestep_s)
     model, data, state, times = setup.model, setup.data, setup.state, setup.times
     if scenario == "paper":

@@ -18,7 +18,20 @@ import numpy as np
 from mtc_mujoco.core.parameters import MAX_INITIAL_DORSIFLEXION_RAD, Parameters, junction_field
 from mtc_mujoco.core.run_options import SCENARIOS, check_choice
 from mtc_mujoco.core.validation import ArgumentError, positive_seconds
+from mtc_mujoco.engines.mujoco.hill import HILL_DYNAMICS_FIELDS, HILL_FIELDS, write_hill_fields
 from mtc_mujoco.engines.mujoco.mjcf_files import model_xml, scene_xml
+from mtc_mujoco.engines.mujoco.structure import (
+    Structure,
+    batch_structure,
+    representative,
+    structure,
+)
+from mtc_mujoco.engines.mujoco.thelen_spline import write_thelen_fields
+from mtc_mujoco.engines.mujoco.variant_fields import (
+    BODY_MASS_ABOVE_KNEE_M,
+    ModelIndex,
+    write_body_fields,
+)
 
 # Default MuJoCo step and integrator, chosen by the timestep study in the README
 # (`mtc-mujoco timestep-study`): the largest step that keeps the MuJoCo-vs-bond-graph tolerances.
@@ -47,16 +60,18 @@ def default_timestep_s(scenario: str, params: Parameters | None = None) -> float
 
 
 def needs_own_model(params: Parameters) -> bool:
-    """True when a variant differs from the template in structure, not only in numbers (the
-    Hill muscle's actuator types, the Thelen tendon's spline pieces): it runs on a model
-    compiled from its own spec, not on a copy of the template (`variant_model`)."""
+    """True when a variant's model is not of the default structure (`structure`: the Hill
+    muscle's actuator, the Thelen tendon's spline pieces). The sweep's pools
+    (mtc_mujoco.engines.mujoco.batch) hold copies of the default template only, so such a
+    variant runs alone, on a copy of its own structure's template (`variant_model`)."""
     return params.muscle_model != "eq1" or params.tendon_law == "thelen"
 
 
 def junction_mass_kg(params: Parameters, scenario: str) -> float:
     """The junction bead's mass [kg] in this scenario's model (`junction_field`)."""
     return getattr(params, junction_field(scenario, params.muscle_model))
-BODY_MASS_ABOVE_KNEE_M = 0.08  # where the body's sphere is drawn above the knee
+
+
 # The toe hinge's range ends this far past the plantar-flexion limit: a free run stops at the
 # first sample past the limit (take-off), about one step's rotation (< 0.01 rad) beyond it, so
 # the joint limit never acts on a run and the results are those of an unlimited hinge; the
@@ -231,72 +246,46 @@ def build_model(
 # --------------------------------------------------------------------------------------------
 # Variants without a compile: the numbers of `build_spec` written into a copy of one model
 # --------------------------------------------------------------------------------------------
-# No Parameters field changes the model's structure (bodies, joints, tendons, sensors and their
-# addresses are fixed by the MJCF), so a variant is the template with its numbers rewritten and
-# the position-dependent constants recomputed by `mj_setConst`. Every model field then equals the
-# spec compile's bit for bit (`tests/test_mujoco_batch.py` holds `diff_models` to it) except
-# stat.center / extent / meansize, which only place the renderer's camera. A copy and this write
-# cost ~0.3 ms against ~0.7 ms for a compile; a pool of copies rewritten in place costs 0.05 ms.
-SHAFT_BOTTOM_M = 0.02  # the tibia_shaft capsule starts this far above the ankle (MJCF fromto)
+# A few choices change the model's structure (`structure`: the Hill muscle's actuator types and
+# activation state, the Thelen tendon's spline pieces); the other fields are numbers only. A
+# variant is its structure's template with its numbers rewritten and the position-dependent
+# constants recomputed by `mj_setConst`. Every model field then equals the spec compile's bit
+# for bit (`tests/test_mujoco_batch.py` holds `diff_models` to it) except stat.center / extent /
+# meansize, which only place the renderer's camera. A copy and this write cost ~0.3-0.5 ms
+# against ~0.8-1 ms for a compile; a pool of copies rewritten in place costs ~0.05 ms a variant
+# for Eq. 1, ~0.1 ms for the Thelen tendon (+0.3 ms a new strain's fit), ~0.19 ms for the Hill
+# muscle (its curves, evaluated for the activation at t = 0).
 
 
-@functools.lru_cache(maxsize=4)
-def template(scenario: str = "paper", scene: bool = False) -> mujoco.MjModel:
-    """The scenario's structure compiled once at the defaults; never mutated (copy it)."""
-    return build_model(scenario, scene=scene)
+@functools.lru_cache(maxsize=16)
+def template(key: Structure, scene: bool = False) -> mujoco.MjModel:
+    """The structure compiled once at its representative parameters; never mutated (copy it)."""
+    if not isinstance(key, tuple):
+        raise ArgumentError(f"<key> must be a Structure (structure(params, scenario)), got {key!r}")
+    key = Structure(*key)
+    return build_model(key.scenario, representative(key), scene=scene)
 
 
-class ModelIndex:
-    """Ids of everything `apply_parameters` writes, looked up once per template."""
-
-    def __init__(self, model: mujoco.MjModel):
-        for name in ("foot_plate", "tibia_shaft", "knee_arm", "body_mass", "ankle_slot_pin",
-                     "junction_bead"):
-            setattr(self, "g_" + name, model.geom(name).id)
-        for name in ("foot", "tibia", "ankle_slot", "junction"):
-            setattr(self, "b_" + name, model.body(name).id)
-        for name in ("ankle", "heel", "knee"):
-            setattr(self, "s_" + name, model.site(name).id)
-        self.dof_toe = int(model.jnt_dofadr[model.joint("toe_hinge").id])
-        self.t_achilles = model.tendon("achilles").id
-        self.t_muscle = model.tendon("muscle").id
-        self.key = model.key("start").id
-        self._geom_size = model.geom_size.copy()  # sphere radii: no variant changes them
-        self.sensor = {
-            model.sensor(i).name: int(model.sensor_adr[i]) for i in range(model.nsensor)
-        }
-
-    def radius(self, geom: int) -> float:
-        """A geom's first size [m] (a sphere's radius), as every variant has it."""
-        return self._geom_size[geom, 0]
-
-
-@functools.lru_cache(maxsize=4)
-def model_index(scenario: str = "paper", scene: bool = False) -> ModelIndex:
-    """Ids of the named geoms, bodies, sites, joints, tendons and sensors of a scenario's model."""
-    return ModelIndex(template(scenario, scene))
-
-
-def _box_inertia(mass: np.ndarray, half: np.ndarray) -> np.ndarray:
-    # The compiler's box: I_x = m (b^2 + c^2) / 3 with half-sizes (a, b, c); (B,) masses and
-    # (B, 3) half-sizes give (B, 3).
-    a, b, c = half[:, 0], half[:, 1], half[:, 2]
-    return np.stack([mass * (b * b + c * c) / 3, mass * (a * a + c * c) / 3,
-                     mass * (a * a + b * b) / 3], axis=1)
-
-
-def _sphere_inertia(mass: np.ndarray, radius: float) -> np.ndarray:
-    i = 2 * mass * radius * radius / 5
-    return np.stack([i, i, i], axis=1)
+@functools.lru_cache(maxsize=16)
+def model_index(key: Structure, scene: bool = False) -> ModelIndex:
+    """Ids of the named geoms, bodies, sites, joints, tendons and sensors of a structure's model."""
+    return ModelIndex(template(key, scene))
 
 
 # The model arrays `apply_batch` writes, whole rows (a field's other entries keep the template's
-# values, which no variant changes).
+# values, which no variant of the structure changes); the Hill muscle's beyond these.
 WRITTEN_FIELDS = (
     "geom_size", "geom_pos", "body_mass", "body_ipos", "body_inertia", "body_pos", "site_pos",
     "dof_armature", "tendon_stiffness", "tendon_stiffnesspoly", "tendon_lengthspring",
     "key_qpos", "key_qvel", "key_ctrl", "actuator_ctrlrange",
 )
+
+
+def written_fields(key: Structure) -> tuple[str, ...]:
+    """The model arrays `apply_batch` writes into a copy of this structure's template."""
+    if key.muscle_model != "hill":
+        return WRITTEN_FIELDS
+    return WRITTEN_FIELDS + HILL_FIELDS + (HILL_DYNAMICS_FIELDS if key.activation_dynamics else ())
 
 
 def apply_parameters(
@@ -308,8 +297,8 @@ def apply_parameters(
 ) -> None:
     """Write what `build_spec(params, scenario, timestep_s).compile()` would hold into `model`.
 
-    `model` is a copy of `template(scenario)` (any earlier variant's numbers are overwritten);
-    `data` any MjData of the same structure, used as scratch by `mj_setConst`.
+    `model` is a copy of `template(structure(params, scenario))` (any earlier variant's numbers
+    are overwritten); `data` any MjData of that structure, used as scratch by `mj_setConst`.
     """
     apply_batch([model], data, [params], scenario, timestep_s)
 
@@ -318,14 +307,21 @@ def apply_batch(models, data: mujoco.MjData, params_list, scenario: str = "paper
                 timestep_s: float | None = None) -> None:
     """`apply_parameters` for each (model, params) pair: every written field's values for all
     the variants computed at once in numpy (the operations of a one-by-one write, so the same
-    bits), then one whole-row write per field and model, `mj_setConst`, and the statistics."""
-    ix, base = model_index(scenario), template(scenario)
-    fields = {name: np.array([getattr(base, name)] * len(models)) for name in WRITTEN_FIELDS}
-    scalars = _variant_scalars(params_list, scenario)
-    _write_foot(fields, ix, scalars, scenario)
-    _write_tibia(fields, ix, scalars)
-    _write_junction_and_tendons(fields, ix, scalars)
-    _write_keyframe(fields, ix, params_list, scalars, scenario)
+    bits), then one whole-row write per field and model, `mj_setConst`, and the statistics.
+    The variants share one `structure` (ValueError if not), the models its template's copies."""
+    if not params_list:
+        return
+    key = batch_structure(params_list, scenario)
+    ix, base = model_index(key), template(key)
+    fields = {name: np.array([getattr(base, name)] * len(models)) for name in written_fields(key)}
+    scalars = _variant_scalars(params_list, scenario, key)
+    write_body_fields(fields, ix, scalars, scenario)
+    _write_keyframe(fields, ix, params_list, scalars, key)
+    if key.thelen_tendon:
+        write_thelen_fields(fields, ix, scalars["laws"])
+    if key.muscle_model == "hill":
+        write_hill_fields(fields, ix, params_list, scenario)
+    _check_copies(models, data, base)
     for i, (m, params) in enumerate(zip(models, params_list, strict=True)):
         m.opt.gravity[:] = (0.0, 0.0, -params.gravity_m_per_s2)
         m.opt.timestep = default_timestep_s(scenario, params) if timestep_s is None else timestep_s
@@ -338,9 +334,25 @@ def apply_batch(models, data: mujoco.MjData, params_list, scenario: str = "paper
         m.stat.meanmass = float(np.sum(m.body_mass[1:])) / (m.nbody - 1)
 
 
-def _variant_scalars(params_list, scenario: str) -> dict[str, np.ndarray]:
+def _check_copies(models, data: mujoco.MjData, base: mujoco.MjModel) -> None:
+    # Every model a copy of the structure's template (a Hill variant written into an Eq. 1 copy
+    # would keep the force actuator's gain type) and the scratch data of its sizes (mj_setConst
+    # does not check them): refused before any write, not silently rewritten.
+    signature = _signature(base)
+    if any(_signature(m) != signature for m in models) or (
+            data.ten_length.shape[0], data.act.shape[0]) != (base.ntendon, base.na):
+        raise ValueError("apply_batch: the models must be copies of the variants' structure's "
+                         "template (`template(structure(params, scenario))`), data of its size")
+
+
+def _signature(model: mujoco.MjModel) -> tuple:
+    return model.na, model.ntendon, model.actuator_gaintype.tobytes()
+
+
+def _variant_scalars(params_list, scenario: str, key: Structure) -> dict[str, np.ndarray]:
     """(B,) arrays of the numbers the writes use: lengths [m], masses [kg], the tendon law's
-    polynomial and the stretch x0 [m] carrying F(0)."""
+    polynomial (not the Thelen law's: its spline is written apart) and the stretch x0 [m]
+    carrying F(0)."""
     from mtc_mujoco.core.tendon_law import tendon_law
 
     laws = [tendon_law(p) for p in params_list]
@@ -353,116 +365,48 @@ def _variant_scalars(params_list, scenario: str) -> dict[str, np.ndarray]:
     }
     column["bead_kg"] = np.array([junction_mass_kg(p, scenario) for p in params_list], dtype=float)
     column["x0"] = np.array(x0, dtype=float)  # Parameters.initial_elongation_m, once
-    column["polynomial"] = np.array([law.polynomial() for law in laws], dtype=float)  # (B, 3)
+    if not key.thelen_tendon:
+        column["polynomial"] = np.array([law.polynomial() for law in laws], dtype=float)  # (B, 3)
     column["laws"] = laws
     return column
 
 
-def _write_foot(f: dict, ix: ModelIndex, v: dict, scenario: str) -> None:
-    """Foot plate size [m], mass [kg] and inertia [kg m^2], its sites and the hinge armature."""
-    l1, l2 = v["toe_to_ankle_m"], v["toe_to_heel_m"]
-    # The foot plate, a box from the heel to the toe and the foot's only massive geom.
-    g, b = ix.g_foot_plate, ix.b_foot
-    f["geom_size"][:, g, 0] = l2 / 2.0
-    f["geom_pos"][:, g] = 0.0
-    f["geom_pos"][:, g, 0] = -l2 / 2.0
-    f["body_mass"][:, b] = v["foot_mass_kg"]
-    f["body_ipos"][:, b] = f["geom_pos"][:, g]
-    f["body_inertia"][:, b] = _box_inertia(v["foot_mass_kg"], f["geom_size"][:, g])
-    for site, x in ((ix.s_ankle, -l1), (ix.s_heel, -l2)):
-        f["site_pos"][:, site] = 0.0
-        f["site_pos"][:, site, 0] = x
-    paper = scenario == "paper"
-    f["dof_armature"][:, ix.dof_toe] = v["force_plate_inertia_kg_m2"] if paper else 0.0
-
-
-def _write_tibia(f: dict, ix: ModelIndex, v: dict) -> None:
-    """Tibia, knee arm and body mass geometry [m], masses [kg] and inertias [kg m^2]."""
-    l1, l2, shank = v["toe_to_ankle_m"], v["toe_to_heel_m"], v["shank_length_m"]
-    arm = l2 - l1
-    # The tibia: fromto capsules become a centre and a half-length (their axes do not turn).
-    for array, index, xyz in (
-        ("body_pos", ix.b_tibia, (-l1, 0.0, 0.0)),
-        ("geom_pos", ix.g_tibia_shaft, (0.0, 0.0, (SHAFT_BOTTOM_M + shank) / 2.0)),
-        ("geom_pos", ix.g_knee_arm, (-arm / 2.0, 0.0, shank)),
-        ("geom_pos", ix.g_body_mass, (0.0, 0.0, shank + BODY_MASS_ABOVE_KNEE_M)),
-        ("site_pos", ix.s_knee, (-arm, 0.0, shank)),
-    ):
-        for axis, value in enumerate(xyz):
-            f[array][:, index, axis] = value
-    f["geom_size"][:, ix.g_tibia_shaft, 1] = (shank - SHAFT_BOTTOM_M) / 2.0
-    f["geom_size"][:, ix.g_knee_arm, 1] = arm / 2.0
-    g, b = ix.g_body_mass, ix.b_tibia
-    f["body_mass"][:, b] = v["body_mass_kg"]
-    f["body_ipos"][:, b] = f["geom_pos"][:, g]
-    radius = ix.radius(g)
-    f["body_inertia"][:, b] = _sphere_inertia(v["body_mass_kg"], radius)
-    b = ix.b_ankle_slot
-    f["body_mass"][:, b] = v["ankle_slot_mass_kg"]
-    pin = ix.radius(ix.g_ankle_slot_pin)
-    f["body_inertia"][:, b] = _sphere_inertia(v["ankle_slot_mass_kg"], pin)
-
-
-def _write_junction_and_tendons(f: dict, ix: ModelIndex, v: dict) -> None:
-    """Junction bead position [m], mass [kg] and inertia; the Achilles polynomial [N/m, N/m^2,
-    N/m^3] and dead band [m], the muscle's spring [N/m] and rest length [m]."""
-    l2, slack, x0 = v["toe_to_heel_m"], v["tendon_slack_length_m"], v["x0"]
-    # The junction bead on the line, the tendon stretched to carry F(0).
-    b = ix.b_junction
-    f["body_pos"][:, b, 0] = -l2
-    f["body_pos"][:, b, 1] = 0.0
-    f["body_pos"][:, b, 2] = slack + x0
-    f["body_mass"][:, b] = v["bead_kg"]
-    bead = ix.radius(ix.g_junction_bead)
-    f["body_inertia"][:, b] = _sphere_inertia(v["bead_kg"], bead)
-    # Tendons: MuJoCo 4 keeps the linear coefficient in tendon_stiffness and (x^2, x^3) in
-    # tendon_stiffnesspoly.
-    t = ix.t_achilles
-    f["tendon_stiffness"][:, t] = v["polynomial"][:, 0]
-    f["tendon_stiffnesspoly"][:, t] = v["polynomial"][:, 1:]
-    f["tendon_lengthspring"][:, t, 0] = 0.0
-    f["tendon_lengthspring"][:, t, 1] = slack
-    t = ix.t_muscle
-    f["tendon_stiffness"][:, t] = v["muscle_stiffness_N_per_m"]
-    f["tendon_stiffnesspoly"][:, t] = 0.0
-    rest = v["shank_length_m"] - slack - x0  # Parameters.muscle_rest_length_m
-    f["tendon_lengthspring"][:, t, 0] = rest
-    f["tendon_lengthspring"][:, t, 1] = rest
-
-
-def _write_keyframe(f: dict, ix: ModelIndex, params_list, v: dict, scenario: str) -> None:
-    """The keyframe ``start`` (state and control at t = 0) and the control range [N]."""
-    k = ix.key
+def _write_keyframe(f: dict, ix: ModelIndex, params_list, v: dict, key: Structure) -> None:
+    """The keyframe ``start`` (state and control at t = 0) and the control range [N] (Eq. 1's;
+    the Hill muscle's are written over them by `write_hill_fields`)."""
+    k, hill = ix.key, key.muscle_model == "hill"
     for i, (params, law) in enumerate(zip(params_list, v["laws"], strict=True)):
-        if scenario == "free":
+        if key.scenario == "free":
             f["key_qpos"][i, k], f["key_qvel"][i, k] = free_keyframe(params)
         else:
             f["key_qpos"][i, k] = 0.0
             f["key_qvel"][i, k] = 0.0
-            # junction_z: initial_tendon_velocity_m_per_s, with the law and x0 above
-            f["key_qvel"][i, k, 4] = float(params.muscle_force_rate_N_per_s(0.0)) / (
-                float(law.stiffness(v["x0"][i])) + params.muscle_stiffness_N_per_m
-            )
-        f["key_ctrl"][i, k, 0] = float(params.muscle_force_N(0.0))
-        offset, amplitude = params.force_offset_N, abs(params.force_amplitude_N)
-        f["actuator_ctrlrange"][i, 0] = (offset - amplitude, offset + amplitude)
+            if not hill:  # junction_z: initial_tendon_velocity_m_per_s (law and x0 above)
+                f["key_qvel"][i, k, 4] = float(params.muscle_force_rate_N_per_s(0.0)) / (
+                    float(law.stiffness(v["x0"][i])) + params.muscle_stiffness_N_per_m
+                )
+        if not hill:
+            f["key_ctrl"][i, k, 0] = float(params.muscle_force_N(0.0))
+            offset, amplitude = params.force_offset_N, abs(params.force_amplitude_N)
+            f["actuator_ctrlrange"][i, ix.actuator] = (offset - amplitude, offset + amplitude)
 
 
 def variant_model(
     params: Parameters, scenario: str = "paper", timestep_s: float | None = None
 ) -> mujoco.MjModel:
-    """A new model for one variant: a copy of the template with its numbers written in."""
-    check_choice("scenario", scenario, SCENARIOS)
-    model = copy.copy(template(scenario))
-    apply_parameters(model, _scratch_data(scenario), params, scenario, timestep_s)
+    """A new model for one variant: a copy of its structure's template with its numbers
+    written in."""
+    key = structure(params, scenario)
+    model = copy.copy(template(key))
+    apply_parameters(model, _scratch_data(key), params, scenario, timestep_s)
     return model
 
 
-@functools.lru_cache(maxsize=4)
-def _scratch_data(scenario: str) -> mujoco.MjData:
-    # mj_setConst's workspace; its contents are never read. One per scenario (not thread-safe:
+@functools.lru_cache(maxsize=16)
+def _scratch_data(key: Structure) -> mujoco.MjData:
+    # mj_setConst's workspace; its contents are never read. One per structure (not thread-safe:
     # the sweep's threads each keep their own, see mtc_mujoco.engines.mujoco.batch).
-    return mujoco.MjData(template(scenario))
+    return mujoco.MjData(template(key))
 
 
 def model_arrays(model: mujoco.MjModel) -> dict[str, np.ndarray]:
