@@ -2,15 +2,26 @@
 
 from __future__ import annotations
 
+import copy
+
 import mujoco
 import numpy as np
 import pytest
 
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.results import summarize
+from mtc_mujoco.core.validation import ArgumentError
 from mtc_mujoco.engines.mujoco import engine as me
 from mtc_mujoco.engines.mujoco.batch import run_variants
-from mtc_mujoco.engines.mujoco.model import build_model, diff_models, variant_model
+from mtc_mujoco.engines.mujoco.model import (
+    apply_batch,
+    apply_parameters,
+    build_model,
+    diff_models,
+    structure,
+    template,
+    variant_model,
+)
 from mtc_mujoco.engines.simulate import simulate
 
 # Written from the template, these place only the renderer's camera and stay the defaults'.
@@ -34,16 +45,105 @@ def _random_variants(count: int, seed: int) -> list[Parameters]:
     ]
 
 
+def _hill_variants(count: int, seed: int, activation: str) -> list[Parameters]:
+    """Hill muscles with their fields and the geometry varied (the structure's numbers)."""
+    rng = np.random.default_rng(seed)
+    return [
+        Parameters(
+            muscle_model="hill",
+            hill_activation=activation,
+            hill_max_isometric_force_N=rng.uniform(9000.0, 13000.0),
+            hill_optimal_fibre_length_m=rng.uniform(0.044, 0.054),
+            hill_pennation_rad=rng.uniform(0.1, 0.45),
+            hill_activation_time_constant_s=rng.uniform(0.005, 0.03),
+            hill_deactivation_time_constant_s=rng.uniform(0.03, 0.06),
+            hill_start_fibre_length_per_optimal=rng.uniform(0.92, 1.0),
+            body_mass_kg=rng.uniform(30, 60),
+            toe_to_heel_m=rng.uniform(0.18, 0.24),
+            shank_length_m=rng.uniform(0.35, 0.5),
+            junction_mass_kg=rng.uniform(0.05, 0.5),
+            foot_mass_kg=rng.uniform(0.05, 0.3),
+            initial_foot_angle_rad=rng.uniform(-0.15, 0.0),  # moves the free start's muscle line
+        )
+        for _ in range(count)
+    ]
+
+
+def _thelen_variants(count: int, seed: int) -> list[Parameters]:
+    """Thelen tendons (the spline's pieces rewritten) with the geometry varied."""
+    rng = np.random.default_rng(seed)
+    return [
+        Parameters(
+            tendon_law="thelen",
+            thelen_strain_at_max_force=rng.uniform(0.035, 0.07),
+            thelen_max_force_N=rng.uniform(8000.0, 13000.0),
+            tendon_slack_length_m=rng.uniform(0.22, 0.28),
+            body_mass_kg=rng.uniform(30, 60),
+            toe_to_heel_m=rng.uniform(0.18, 0.24),
+            paper_junction_mass_kg=rng.uniform(0.05, 2.0),
+            force_amplitude_N=rng.uniform(800, 1300),
+        )
+        for _ in range(count)
+    ]
+
+
+VARIANTS = {
+    "eq1": lambda seed: _random_variants(8, seed),
+    "hill_derived": lambda seed: _hill_variants(4, seed, "derived"),
+    "hill_dynamics": lambda seed: _hill_variants(4, seed, "dynamics"),
+    "thelen": lambda seed: _thelen_variants(4, seed),
+    "hill_thelen": lambda seed: [p.replace(tendon_law="thelen") for p in _hill_variants(2, seed,
+                                                                                       "derived")],
+}
+
+
+@pytest.mark.parametrize("kind", sorted(VARIANTS))
 @pytest.mark.parametrize("scenario", ["paper", "free"])
-def test_written_variant_is_the_spec_compile(scenario):
+def test_written_variant_is_the_spec_compile(scenario, kind):
     """Every numeric field of the model (arrays, opt, stat) equals the compiler's, exactly:
-    a numbers-only write plus mj_setConst reproduces what MjSpec.compile derives."""
-    for i, params in enumerate(_random_variants(8, seed=1 if scenario == "paper" else 2)):
+    a numbers-only write into a copy of the structure's template plus mj_setConst reproduces
+    what MjSpec.compile derives, for every structure (Eq. 1, the Hill muscle with and without
+    activation dynamics, the Thelen tendon's spline)."""
+    variants = VARIANTS[kind](1 if scenario == "paper" else 2)
+    assert len({structure(p, scenario) for p in variants}) == 1
+    for i, params in enumerate(variants):
         step = 2e-4 + 1e-4 * i
         written = variant_model(params, scenario, step)
         compiled = build_model(scenario, params=params, timestep_s=step)
         differ = set(diff_models(written, compiled)) - RENDER_ONLY
         assert not differ, (i, {k: diff_models(written, compiled)[k] for k in differ})
+
+
+def test_structure_names_only_what_the_compile_depends_on():
+    paper = structure(Parameters(), "paper")
+    assert structure(Parameters(tendon_law="linear", hill_activation="dynamics"), "paper") == paper
+    assert structure(Parameters(), "free") != paper
+    hill = structure(Parameters(muscle_model="hill"), "paper")
+    dynamics = structure(Parameters(muscle_model="hill", hill_activation="dynamics"), "paper")
+    assert len({paper, hill, dynamics, structure(Parameters(tendon_law="thelen"), "paper")}) == 4
+    assert template(dynamics).na == 1 and template(hill).na == 0
+    with pytest.raises(ArgumentError, match="Structure"):
+        template("paper")
+
+
+def test_a_mixed_structure_batch_is_refused():
+    """apply_batch writes one structure's variants; a mixed list is refused before any write."""
+    params_list = [Parameters(), Parameters(muscle_model="hill")]
+    base = template(structure(params_list[0], "paper"))
+    models = [copy.copy(base) for _ in params_list]
+    with pytest.raises(ValueError, match="one model structure; variant 1"):
+        apply_batch(models, mujoco.MjData(base), params_list, "paper")
+    assert not diff_models(models[0], base)
+
+
+def test_a_copy_of_another_structure_is_refused():
+    """A Hill variant written into an Eq. 1 copy would keep the force actuator's gain type."""
+    model = copy.copy(template(structure(Parameters(), "paper")))
+    with pytest.raises(ValueError, match="must be copies"):
+        apply_parameters(model, mujoco.MjData(model), Parameters(muscle_model="hill"), "paper")
+    thelen = copy.copy(template(structure(Parameters(tendon_law="thelen"), "paper")))
+    with pytest.raises(ValueError, match="data of its size"):  # mj_setConst would overrun it
+        apply_parameters(thelen, mujoco.MjData(model), Parameters(tendon_law="thelen"), "paper")
 
 
 def test_diff_models_sees_a_difference():
