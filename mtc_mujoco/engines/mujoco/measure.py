@@ -253,12 +253,12 @@ def columns(models, sensordata: np.ndarray) -> dict[str, np.ndarray]:
     length = one("achilles_length")
     velocity = one("achilles_velocity")
     pieces = np.array([_achilles_pieces(m) for m in models])  # (B, pieces, 4)
-    force = None
+    force = np.zeros(())
     for k in range(pieces.shape[1]):
         dead, a, b, c = (pieces[:, k, j][:, None] for j in range(4))
         x = np.maximum(length - dead, 0.0)
-        term = a * x + b * x**2 + c * x**3
-        force = term if force is None else force + term
+        # each piece added term by term, as `_tendon_force` (0 + a x is a x exactly)
+        force = a * x + b * x**2 + c * x**3 if k == 0 else force + a * x + b * x**2 + c * x**3
     gap = _sensor_rows(model, by_sensor, "ankle_tibia_pos") - _sensor_rows(
         model, by_sensor, "ankle_foot_pos"
     )  # (3, B, n)
