@@ -4,54 +4,105 @@ The public API, each callable any number of times:
 
 - `Parameters`: Table 1, Eq. 1 and the MuJoCo-only choices (a frozen dataclass);
 - `simulate(scenario, engine, ...)`: one run of any engine, a `Result` (summary, time series,
-  `Result.to_dataframe()`);
-- `build_model(scenario, ...)`, `build_spec(params, scenario, ...)`: the MuJoCo model;
+  `Result.to_dataframe()`, `Result.summary_frame()`, the `RunPlan` that made it);
+- `make_plan(scenario, engine, ...)` and `run_plan(plan)`: the same in two steps;
+- `load(run_dir)`: a run folder written by `Result.write` (or ``simulate --out``), back as a
+  `Result`;
 - `compare(scenario, ...)`: the engines side by side with stated tolerances;
-- `sweep(engine, scenario, specs, out, ...)`: a resumable parameter sweep (sweep.csv);
-- `render_clip(result=None, **options)`: an offscreen clip of a MuJoCo run;
+- `sweep(scenario, engine, specs, out, ...)`: a resumable parameter sweep (sweep.csv);
+- `sensitivity(scenario, engine, method, ranges, samples, outputs, out, ...)`: Sobol' or
+  Morris indices;
+- `build_model(scenario, params)`, `build_spec(scenario, params)`: the MuJoCo model;
+- `render_clip(result=None, ...)`: an offscreen clip of a MuJoCo run; `view(...)`: the live
+  viewer;
+- `SUMMARY_SCHEMA`: every summary key with its unit and meaning;
+- the errors: `MtcError` and its subclasses (`ArgumentError`, `UnsupportedRun`, `RunFailure`,
+  `MissingDependency`, `SimulationDiverged`, `ResultRefused`);
 - `__version__`.
 
-They are loaded on first use so that importing the package does not import mujoco
-(MUJOCO_GL is read at that import).
+Importing the package does not import mujoco (MUJOCO_GL is read at that import): the names that
+need it (`build_model`, `build_spec`, `render_clip`, `view`) are loaded on first use.
 """
 
 from __future__ import annotations
 
 import importlib
+from typing import TYPE_CHECKING
 
+from mtc_mujoco.core.errors import (
+    ArgumentError,
+    MissingDependency,
+    MtcError,
+    ResultRefused,
+    RunFailure,
+    SimulationDiverged,
+    UnsupportedRun,
+)
+from mtc_mujoco.core.parameters import Parameters
+from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.provenance import package_version
+from mtc_mujoco.core.results import BatchRow, Result, load
+from mtc_mujoco.core.schema import SUMMARY_SCHEMA, SummaryKey
+from mtc_mujoco.engines.registry import make_plan
+from mtc_mujoco.engines.simulate import run_plan, simulate
+from mtc_mujoco.studies.compare import Comparison, compare
+from mtc_mujoco.studies.sensitivity import run_sensitivity as sensitivity
+from mtc_mujoco.studies.sweep import run_sweep as sweep
+
+if TYPE_CHECKING:  # the names loaded on first use, for type checkers and IDEs
+    from mtc_mujoco.engines.mujoco.model import build_model, build_spec
+    from mtc_mujoco.outputs.rendering import render_clip
+    from mtc_mujoco.outputs.viewer import view
 
 __version__ = package_version()
 
-# public name -> (module, attribute)
-_PUBLIC = {
-    "Parameters": ("mtc_mujoco.core.parameters", "Parameters"),
-    "simulate": ("mtc_mujoco.engines.simulate", "simulate"),
+# public names that import mujoco -> (module, attribute), loaded on first use
+_LAZY = {
     "build_model": ("mtc_mujoco.engines.mujoco.model", "build_model"),
     "build_spec": ("mtc_mujoco.engines.mujoco.model", "build_spec"),
-    "compare": ("mtc_mujoco.studies.compare", "compare"),
-    "sweep": ("mtc_mujoco.studies.sweep", "run_sweep"),
     "render_clip": ("mtc_mujoco.outputs.rendering", "render_clip"),
+    "view": ("mtc_mujoco.outputs.viewer", "view"),
 }
-__all__ = [*_PUBLIC, "__version__"]
+
+__all__ = [
+    "ArgumentError",
+    "BatchRow",
+    "Comparison",
+    "MissingDependency",
+    "MtcError",
+    "Parameters",
+    "Result",
+    "ResultRefused",
+    "RunFailure",
+    "RunPlan",
+    "SUMMARY_SCHEMA",
+    "SimulationDiverged",
+    "SummaryKey",
+    "UnsupportedRun",
+    "__version__",
+    "build_model",
+    "build_spec",
+    "compare",
+    "load",
+    "make_plan",
+    "render_clip",
+    "run_plan",
+    "sensitivity",
+    "simulate",
+    "sweep",
+    "view",
+]
 
 
 def __getattr__(name: str):
-    """Load a public name on first use and keep it in the package's namespace.
-
-    The module is imported with importlib and the function is written into globals() after
-    the import: importing `mtc_mujoco.engines.simulate` would otherwise leave nothing to
-    shadow, but a submodule named like its function (e.g. a future `mtc_mujoco.simulate`)
-    is bound on the package by the import system, and the second look-up would find the
-    module instead of the function.
-    """
-    if name not in _PUBLIC:
+    """Load a name that imports mujoco on first use and keep it in the package's namespace."""
+    if name not in _LAZY:
         raise AttributeError(f"module 'mtc_mujoco' has no attribute {name!r}")
-    module_name, attribute = _PUBLIC[name]
+    module_name, attribute = _LAZY[name]
     value = getattr(importlib.import_module(module_name), attribute)
     globals()[name] = value
     return value
 
 
 def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(__all__))
+    return sorted(__all__)

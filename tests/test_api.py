@@ -40,8 +40,8 @@ def test_simulate_called_twice_gives_the_same_run():
 def test_build_model_and_spec_twice():
     first = mtc_mujoco.build_model(scenario="free", toe_to_heel_m=0.22)
     second = mtc_mujoco.build_model(scenario="free", toe_to_heel_m=0.22)
-    spec = mtc_mujoco.build_spec(mtc_mujoco.Parameters(), "paper")
-    spec = mtc_mujoco.build_spec(mtc_mujoco.Parameters(), "paper")
+    spec = mtc_mujoco.build_spec("paper", mtc_mujoco.Parameters())
+    spec = mtc_mujoco.build_spec("paper", mtc_mujoco.Parameters())
     assert first.nq == second.nq == spec.compile().nq == 5
 
 

@@ -8,9 +8,8 @@ import os
 import time
 from pathlib import Path
 
+from mtc_mujoco.cli.run_args import add_run_options, plan_from_args
 from mtc_mujoco.core.files import check_output_dir
-from mtc_mujoco.core.parameters import COUNTER_MOVEMENT_START, parse_assignment
-from mtc_mujoco.core.run_options import SCENARIOS
 from mtc_mujoco.outputs.rendering import BACKENDS, DEFAULT_FPS, MIN_CLIP_S
 from mtc_mujoco.outputs.report import DEFAULT_CLIP
 from mtc_mujoco.outputs.viewer import DEFAULT_SLOWDOWN
@@ -67,7 +66,7 @@ def cmd_report(args) -> int:
 def add_render_parsers(subparsers) -> argparse.ArgumentParser:
     """Add the ``render`` and ``render-bench`` subcommands; returns the ``render`` parser."""
     p = subparsers.add_parser("render", help="render a MuJoCo clip (tendon coloured by force)")
-    p.add_argument("--scenario", choices=SCENARIOS, default="paper")
+    add_run_options(p)
     p.add_argument("--camera", default="side", help="camera in mjcf/scene.xml (default side)")
     p.add_argument("--fps", type=float, default=DEFAULT_FPS, help="frames per second of the clip")
     p.add_argument("--size", default="640x360", help="WIDTHxHEIGHT (default 640x360)")
@@ -123,6 +122,7 @@ def cmd_render(args) -> int:
     """``render``: write a MuJoCo clip with the tendon coloured by its force [N]; returns 0."""
     from mtc_mujoco.outputs.rendering import check_options, render_clip
 
+    plan = plan_from_args(args, engine="mujoco")
     options = dict(
         scenario=args.scenario,
         camera=args.camera,
@@ -135,7 +135,7 @@ def cmd_render(args) -> int:
     opts = check_options(**options)
     check_output_dir(opts.out.parent, [opts.out.name], getattr(args, "force", False))
     start = time.perf_counter()
-    path = render_clip(**options)
+    path = render_clip(plan=plan, **options)
     print(
         f"wrote {path} ({path.stat().st_size / 1e3:.0f} kB) in {time.perf_counter() - start:.1f} s"
     )
@@ -173,19 +173,7 @@ def add_view_parser(subparsers) -> argparse.ArgumentParser:
         description="Run the scenario live in mujoco.viewer under Eq. 1, slowed down, the "
         "Achilles tendon coloured by its force; the free scenario stops at take-off.",
     )
-    p.add_argument("--scenario", choices=SCENARIOS, default="paper")
-    p.add_argument(
-        "--counter-movement",
-        action="store_true",
-        help="free scenario: start dorsiflexed, body moving down (illustrative)",
-    )
-    p.add_argument(
-        "--param",
-        action="append",
-        default=[],
-        metavar="NAME=VALUE",
-        help="override a Parameters field, e.g. --param body_mass_kg=60",
-    )
+    add_run_options(p)
     p.add_argument(
         "--speed",
         type=float,
@@ -201,15 +189,11 @@ def add_view_parser(subparsers) -> argparse.ArgumentParser:
 
 def cmd_view(args) -> int:
     """``view``: run a scenario live in mujoco.viewer, slowed down; returns 1 if it diverged."""
-    from mtc_mujoco.outputs.viewer import check_slowdown, view
+    from mtc_mujoco.outputs.viewer import check_slowdown, view_plan
 
-    overrides = dict(parse_assignment(text) for text in args.param)
-    if args.counter_movement:
-        if args.scenario != "free":
-            raise ValueError("--counter-movement applies to --scenario free")
-        overrides = {**COUNTER_MOVEMENT_START, **overrides}
+    plan = plan_from_args(args, engine="mujoco")
     check_slowdown(args.speed)
-    ended = view(args.scenario, slowdown=args.speed, close_at_end=args.close_at_end, **overrides)
+    ended = view_plan(plan, slowdown=args.speed, close_at_end=args.close_at_end)
     print(
         f"{ended['scenario']} scenario: {ended['reason']} at t = {ended['end_time_s']:.4f} s "
         f"({ended['steps']} steps, {ended['slowdown']:g}x slower than real time)"

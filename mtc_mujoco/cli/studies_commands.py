@@ -10,6 +10,10 @@ import logging
 import sys
 from pathlib import Path
 
+from mtc_mujoco.cli.run_args import add_run_options, run_choices
+from mtc_mujoco.core.errors import ArgumentError
+from mtc_mujoco.core.run_options import BACKENDS
+
 # The sweep's default plots (also the sweep module's default), named here so the parser needs no
 # import of the sweep module.
 SWEEP_DEFAULT_PLOTS = ("tendon_force_peak_N", "tendon_elongation_peak_mm")
@@ -24,10 +28,7 @@ def add_sweep_parser(subparsers) -> None:
         "DIR/sweep.csv (one row per variant) and DIR/sweep_<output>.png. Rows already in the "
         "CSV are not rerun.",
     )
-    p.add_argument(
-        "--engine", default="mujoco", help="mujoco (default), bondgraph, analytic or opensim"
-    )
-    p.add_argument("--scenario", default="paper", help="paper (default) or free")
+    add_run_options(p, engine="mujoco", fixed_flag="--set")
     p.add_argument(
         "--param",
         action="append",
@@ -46,8 +47,6 @@ def add_sweep_parser(subparsers) -> None:
         "the bond graph and OpenSim, fewer when needed to give each worker about 4 batches); "
         "each finished batch is appended to the CSV",
     )
-    p.add_argument("--timestep", type=float, default=None, help="seconds (engine default)")
-    p.add_argument("--duration", type=float, default=None, help="seconds (default pi/omega)")
     p.add_argument(
         "--plot",
         nargs="+",
@@ -64,6 +63,7 @@ def add_sweep_parser(subparsers) -> None:
     _add_dask_option(p)
     p.add_argument(
         "--backend",
+        choices=BACKENDS,
         default="cpu",
         help="cpu (C MuJoCo, default) or warp (MuJoCo Warp: the batch as one launch on a GPU, or "
         "on the CPU; float32; pip install 'mtc_mujoco[warp]')",
@@ -88,20 +88,19 @@ def cmd_sweep(args) -> int:
     from mtc_mujoco.studies import sweep
 
     specs = [sweep.parse_param_spec(text) for text in args.param]
+    choices = run_choices(args)
     if specs:
-        print(_sweep_time_line(args, specs), file=sys.stderr)
+        print(_sweep_time_line(args, specs, choices), file=sys.stderr)
+    choices.pop("pivot")  # a sweep turns the plate about the toe
     report = sweep.run_sweep(
-        args.engine,
-        args.scenario,
-        specs,
-        args.out,
+        specs=specs,
+        out=args.out,
         threads=args.threads,
         batch=args.batch,
-        timestep_s=args.timestep,
-        duration_s=args.duration,
         plots=args.plot,
         dask=args.dask,
         backend=args.backend,
+        **choices,
     )
     print(
         f"{report.total} variants: {report.ran} run, {report.skipped} already in "
@@ -114,20 +113,20 @@ def cmd_sweep(args) -> int:
     return 1 if report.failed else 0
 
 
-def _sweep_time_line(args, specs) -> str:
+def _sweep_time_line(args, specs, choices: dict) -> str:
     """The sweep's estimated time, stated before it starts; above an hour --allow-long is needed.
     (Checked here, before the sweep module runs anything.)"""
     import os
 
     from mtc_mujoco.core.run_options import check_sweep_time
-    from mtc_mujoco.engines.simulate import estimate_variants_s
+    from mtc_mujoco.engines.registry import estimate_plans_s, make_plan
     from mtc_mujoco.studies import sweep
 
-    variants = sweep.variant_parameters(sweep.expand_grid(specs))
+    base = make_plan(**choices, backend=args.backend)
+    variants = sweep.variant_parameters(sweep.expand_grid(specs), base.params)
+    plans = [p for p in sweep.variant_plans(base, variants) if not hasattr(p, "error")]
     threads = args.threads or os.cpu_count() or 1
-    estimate = estimate_variants_s(
-        args.engine, args.scenario, variants, args.duration, args.timestep, max(1, threads)
-    )
+    estimate = estimate_plans_s(plans, max(1, threads))
     return "sweep: " + check_sweep_time(estimate, len(variants), args.allow_long)
 
 
@@ -210,8 +209,7 @@ def add_sensitivity_parser(subparsers) -> None:
         "machinery (DIR/sweep.csv, resumable, all cores) and write DIR/sensitivity.csv and "
         "DIR/sensitivity.png.",
     )
-    p.add_argument("--engine", default="mujoco", help="mujoco (default), bondgraph or analytic")
-    p.add_argument("--scenario", default="paper", help="paper (default) or free")
+    add_run_options(p, engine="mujoco", fixed_flag="--set")
     p.add_argument("--method", default="sobol", help="sobol (default) or morris")
     p.add_argument(
         "--param",
@@ -251,18 +249,23 @@ def cmd_sensitivity(args) -> int:
     outputs = None
     if args.outputs is not None:
         outputs = [key.strip() for key in args.outputs.split(",") if key.strip()]
+    choices = run_choices(args)
+    if choices.pop("duration_s") is not None:
+        raise ArgumentError(
+            "--duration does not apply to sensitivity (each point runs its own pi/omega)"
+        )
+    choices.pop("pivot")
     report = sensitivity.run_sensitivity(
-        args.engine,
-        args.scenario,
-        args.method,
-        ranges,
-        args.samples,
-        outputs,
-        args.out,
+        method=args.method,
+        ranges=ranges,
+        samples=args.samples,
+        outputs=outputs,
+        out=args.out,
         threads=args.threads,
         batch=args.batch,
         seed=args.seed,
         dask=args.dask,
+        **choices,
     )
     print(sensitivity.format_rows(report.rows))
     print(

@@ -21,6 +21,8 @@ import platform
 import subprocess
 import sys
 
+from mtc_mujoco.core.errors import RunFailure
+
 log = logging.getLogger(__name__)
 
 BACKENDS = ("egl", "osmesa")  # the headless backends the renderers use
@@ -51,7 +53,7 @@ with mujoco.Renderer(model, 32, 32) as renderer:
 """
 
 
-class GLUnavailable(RuntimeError):
+class GLUnavailable(RunFailure):
     """No OpenGL context can be created (exit 1: the machine, not the options)."""
 
 

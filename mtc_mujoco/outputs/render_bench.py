@@ -76,7 +76,7 @@ def measure(
         plan = plan_clip(result, options)
         count = len(plan.times_s)
         start = time.perf_counter()
-        with ClipScene("paper", options.size) as scene:
+        with ClipScene(result.plan, options.size) as scene:
             setup_s = time.perf_counter() - start
             scene.render_raw(plan, 0, camera)  # warm-up: the first frame compiles shaders
 

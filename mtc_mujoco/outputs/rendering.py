@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from mtc_mujoco.core.files import replacing
+from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.reference import PAPER_PEAK_TENDON_FORCE_N
 from mtc_mujoco.core.run_options import SCENARIOS, check_choice
 from mtc_mujoco.core.validation import ArgumentError, real_number
@@ -349,16 +350,17 @@ def plan_clip(result, options: ClipOptions) -> ClipPlan:
 
 
 class ClipScene:
-    """The scene's model (`build_model(scenario, scene=True)`), posed frame by frame, and its
-    anti-aliased renderer (`SupersampledRenderer`, `factor` x the size [px])."""
+    """The scene's model of a run plan (its scenario and parameters, `spec_for(...,
+    scene=True)`), posed frame by frame, and its anti-aliased renderer
+    (`SupersampledRenderer`, `factor` x the size [px])."""
 
-    def __init__(self, scenario: str, size: tuple[int, int], factor: float = SUPERSAMPLE):
+    def __init__(self, plan: RunPlan, size: tuple[int, int], factor: float = SUPERSAMPLE):
         import mujoco
 
-        from mtc_mujoco.engines.mujoco.model import build_model
+        from mtc_mujoco.engines.mujoco.model import spec_for
 
         self._mujoco = mujoco
-        self.model = build_model(scenario, scene=True)
+        self.model = spec_for(plan.params, plan.scenario, scene=True).compile()
         self.data = mujoco.MjData(self.model)
         self.tendon = self.model.tendon("achilles").id
         self.base_width_m = float(self.model.tendon_width[self.tendon])
@@ -401,7 +403,7 @@ def render_frames(result, options: ClipOptions, progress: bool = True):
 
     progress: a tqdm bar (shown in a terminal or a notebook, not in a log file)."""
     plan = plan_clip(result, options)
-    with ClipScene(options.scenario, options.size) as scene:
+    with ClipScene(result.plan, options.size) as scene:
         frames = [
             plan.finish(k, scene.renderer.downsample(scene.render_raw(plan, k, options.camera)))
             for k in _bar(options, len(plan.times_s), progress)
@@ -439,24 +441,44 @@ def write_clip(frames, path: Path, fps: float) -> Path:
     return path
 
 
-def render_clip(result=None, progress: bool = True, **options) -> Path:
+CLIP_OPTIONS = ("scenario", "camera", "fps", "size", "slowmo", "out", "overlay")
+
+
+def render_clip(result=None, progress: bool = True, *, plan: RunPlan | None = None,
+                **options) -> Path:
     """Check the options, run the MuJoCo engine (unless given its result), render, write.
 
-    Options (see `check_options`): scenario ("paper" or "free"), camera, fps, size ("WxH" or a
-    pair), slowmo (None: slow enough for the clip to last at least MIN_CLIP_S = 3 s), out
-    (.mp4 or .gif; default renders/clip_<scenario>.mp4), overlay. Returns the clip's path.
-    An unusable MUJOCO_GL is refused in one line (GLUnavailable) before any run. Frames are
-    encoded while the next ones render (`stream_clip`); the clip appears only when complete.
+    result: a MuJoCo Result to draw (its own plan's model and scenario); plan: a MuJoCo run
+    plan to run and draw; else the run is made from ``scenario`` and the run options among
+    ``options`` (params, counter_movement, duration_s, timestep_s and Parameters fields, as for
+    `simulate`). Clip options (see `check_options`): scenario ("paper" or "free"), camera, fps,
+    size ("WxH" or a pair), slowmo (None: slow enough for the clip to last at least
+    MIN_CLIP_S = 3 s), out (.mp4 or .gif; default renders/clip_<scenario>.mp4), overlay.
+    Returns the clip's path. An unusable MUJOCO_GL is refused in one line (GLUnavailable)
+    before any run. Frames are encoded while the next ones render (`stream_clip`); the clip
+    appears only when complete.
     """
+    run = {k: options.pop(k) for k in list(options) if k not in CLIP_OPTIONS}
+    if result is not None:
+        if result.plan is None or result.plan.engine != "mujoco" or "qpos" not in result.extras:
+            raise ArgumentError("<result> must be a MuJoCo run (simulate(..., \"mujoco\"))")
+        if run or plan is not None:
+            raise ArgumentError("give <result> or the run's options (or <plan>), not both")
+        plan = result.plan
+    if plan is None:
+        from mtc_mujoco.engines.registry import make_plan
+
+        plan = make_plan(options.get("scenario", "paper"), "mujoco", **run)
+    options["scenario"] = plan.scenario
     opts = check_options(**options)
     choose_gl_backend()
     if result is None:
-        from mtc_mujoco.engines.simulate import simulate
+        from mtc_mujoco.engines.simulate import run_plan
 
-        result = simulate(opts.scenario, "mujoco")
-    plan = plan_clip(result, opts)
+        result = run_plan(plan)
+    frames = plan_clip(result, opts)
     opts.out.parent.mkdir(parents=True, exist_ok=True)
-    with ClipScene(opts.scenario, opts.size) as scene, replacing(opts.out) as (tmp,):
-        stream_clip(scene, plan, opts, tmp, progress)
+    with ClipScene(plan, opts.size) as scene, replacing(opts.out) as (tmp,):
+        stream_clip(scene, frames, opts, tmp, progress)
     return opts.out
 

@@ -84,10 +84,10 @@ class LiveRun:
     def __init__(self, plan: RunPlan):
         import mujoco
 
-        from mtc_mujoco.engines.mujoco.model import build_spec
+        from mtc_mujoco.engines.mujoco.model import spec_for
 
         self.plan, self.params, self.scenario = plan, plan.params, plan.scenario
-        spec = build_spec(plan.params, plan.scenario, scene=True, timestep_s=plan.timestep_s)
+        spec = spec_for(plan.params, plan.scenario, scene=True, timestep_s=plan.timestep_s)
         self.model = spec.compile()
         self.data = mujoco.MjData(self.model)
         mujoco.mj_resetDataKeyframe(self.model, self.data, self.model.key("start").id)

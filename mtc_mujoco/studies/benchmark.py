@@ -92,7 +92,7 @@ def _sweep(scenario: str, specs_text, threads: int, folder: Path) -> dict:
     specs = [parse_param_spec(t) for t in specs_text]
     out = folder / f"{scenario}_{len(expand_grid(specs))}"
     start = time.perf_counter()
-    report = run_sweep("mujoco", scenario, specs, out, threads=threads, plots=None)
+    report = run_sweep(scenario, "mujoco", specs, out, threads=threads, plots=None)
     wall = time.perf_counter() - start
     rows = read_sweep_csv(out / CSV_NAME)
     # Steps each variant took: the sensors are read before each step, one sample per step, and

@@ -23,6 +23,8 @@ import uuid
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 
+from mtc_mujoco.core.errors import RunFailure
+
 DASK_EXTRA = "pip install 'mtc_mujoco[dask]'"
 _ADDRESS = re.compile(r"^(?:(tcp|tls|ucx|inproc|ws|wss)://)?([A-Za-z0-9_.\-\[\]:]+):(\d{1,5})$")
 
@@ -112,7 +114,7 @@ def dask_client(spec: DaskSpec | str, timeout_s: float = 30.0) -> Iterator:
         yield client
 
 
-class BatchLost(RuntimeError):
+class BatchLost(RunFailure):
     """A batch's task failed on every worker the scheduler tried (workers killed repeatedly)."""
 
 

@@ -26,7 +26,7 @@ from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.run_options import check_steps
 from mtc_mujoco.engines.mujoco.batch import run_on_models
 from mtc_mujoco.engines.mujoco.measure import MAX_CONSTRAINT_VIOLATION_M
-from mtc_mujoco.engines.mujoco.model import build_spec
+from mtc_mujoco.engines.mujoco.model import spec_for
 from mtc_mujoco.engines.mujoco.steps import stability_limit_s
 from mtc_mujoco.studies.compare import MUJOCO_TOLERANCES
 from mtc_mujoco.studies.timestep_study import (
@@ -70,7 +70,7 @@ def compiled_model(params: Parameters, timestep_s: float, integrator: str) -> mu
     """The paper-scenario model with the given step and integrator (no stability check)."""
     if integrator not in INTEGRATORS:
         raise ValueError(f"unknown integrator {integrator!r}; choose from {', '.join(INTEGRATORS)}")
-    spec = build_spec(params, "paper", timestep_s=timestep_s)
+    spec = spec_for(params, "paper", timestep_s=timestep_s)
     spec.option.integrator = INTEGRATORS[integrator]
     return spec.compile()
 

@@ -15,6 +15,7 @@ import json
 import os
 from pathlib import Path
 
+from mtc_mujoco.core.errors import RunFailure
 from mtc_mujoco.core.files import check_output_dir
 from mtc_mujoco.core.geometry import FREE_SUMMARY_KEYS
 from mtc_mujoco.core.parameters import CHOICE_FIELDS
@@ -77,7 +78,7 @@ def _parse_cell(column: str, text: str):
         return text
 
 
-class DamagedSweepFile(RuntimeError):
+class DamagedSweepFile(RunFailure):
     """A sweep CSV that cannot be read as one (a run-time fault: exit 1)."""
 
 

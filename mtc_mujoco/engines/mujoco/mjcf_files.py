@@ -11,12 +11,14 @@ import importlib.resources
 import os
 from pathlib import Path
 
+from mtc_mujoco.core.errors import RunFailure
+
 MODEL_FILE = "mtc_leg.xml"
 SCENE_FILE = "scene.xml"
 _SOURCE_TREE = Path(__file__).resolve().parents[3] / "mjcf"  # a checkout run without installing
 
 
-class ModelFileMissing(RuntimeError):
+class ModelFileMissing(RunFailure):
     """An MJCF file of the package is not where the install put it (an install fault)."""
 
 

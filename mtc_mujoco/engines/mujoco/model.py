@@ -61,16 +61,30 @@ def _parsed(path: Path) -> mujoco.MjSpec:
 
 
 def build_spec(
-    params: Parameters,
     scenario: str = "paper",
+    params: Parameters | None = None,
     scene: bool = False,
     timestep_s: float | None = None,
+    **overrides,
 ) -> mujoco.MjSpec:
-    """Load the MJCF and write every parameter-dependent value into it."""
+    """The MJCF with every parameter-dependent value written in, as a `mujoco.MjSpec`.
+
+    scenario: "paper" or "free"; params: a `Parameters` (default Table 1) changed by
+    ``overrides`` (field=value); scene: the scene (floor, lights, cameras) around the
+    mechanism; timestep_s: the step [s] (default the scenario's for this muscle model).
+    """
     check_choice("scenario", scenario, SCENARIOS)
     timestep_s = positive_seconds("timestep_s", timestep_s)  # None, or a finite step > 0
-    if not isinstance(params, Parameters):
+    if params is not None and not isinstance(params, Parameters):
         raise ArgumentError(f"<params> must be a Parameters, got {type(params).__name__}")
+    params = (params or Parameters()).replace(**overrides)
+    return spec_for(params, scenario, scene, timestep_s)
+
+
+def spec_for(
+    params: Parameters, scenario: str, scene: bool = False, timestep_s: float | None = None
+) -> mujoco.MjSpec:
+    """`build_spec` for checked choices (a plan's): the MJCF with these numbers written in."""
     spec = _parsed(scene_xml() if scene else model_xml()).copy()
     spec.option.gravity = [0.0, 0.0, -params.gravity_m_per_s2]
     if timestep_s is not None:
@@ -198,11 +212,8 @@ def build_model(
     timestep_s: float | None = None,
     **overrides,
 ) -> mujoco.MjModel:
-    """The compiled model for a scenario; keyword overrides are Parameters fields."""
-    if params is not None and not isinstance(params, Parameters):
-        raise ArgumentError(f"<params> must be a Parameters, got {type(params).__name__}")
-    params = (params or Parameters()).replace(**overrides)
-    return build_spec(params, scenario, scene=scene, timestep_s=timestep_s).compile()
+    """The compiled model of `build_spec` (the same arguments), a `mujoco.MjModel`."""
+    return build_spec(scenario, params, scene, timestep_s, **overrides).compile()
 
 
 # --------------------------------------------------------------------------------------------
@@ -257,7 +268,8 @@ def apply_parameters(
     scenario: str = "paper",
     timestep_s: float | None = None,
 ) -> None:
-    """Write what `build_spec(params, scenario, timestep_s).compile()` would hold into `model`.
+    """Write what `spec_for(params, scenario, timestep_s=timestep_s).compile()` would hold into
+    `model`.
 
     `model` is a copy of `template(structure(params, scenario))` (any earlier variant's numbers
     are overwritten); `data` any MjData of that structure, used as scratch by `mj_setConst`.

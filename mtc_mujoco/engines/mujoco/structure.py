@@ -26,7 +26,7 @@ class Structure(NamedTuple):
 
 
 def structure(params: Parameters, scenario: str = "paper") -> Structure:
-    """The structure of `build_spec(params, scenario)`'s model."""
+    """The structure of `spec_for(params, scenario)`'s model."""
     hill = params.muscle_model == "hill"
     return Structure(scenario, params.muscle_model, hill and params.hill_activation == "dynamics",
                      params.tendon_law == "thelen")
