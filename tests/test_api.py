@@ -18,7 +18,10 @@ from mtc_mujoco.core.results import TIMESERIES_COLUMNS
 PROVENANCE_KEYS = {*DISTRIBUTIONS, "python", "platform"}
 
 
-@pytest.mark.parametrize("name", [n for n in mtc_mujoco.__all__ if n != "__version__"])
+DATA_NAMES = ("__version__", "SUMMARY_SCHEMA")
+
+
+@pytest.mark.parametrize("name", [n for n in mtc_mujoco.__all__ if n not in DATA_NAMES])
 def test_public_name_is_the_same_callable_on_every_access(name):
     first = getattr(mtc_mujoco, name)
     second = getattr(mtc_mujoco, name)
@@ -135,3 +138,25 @@ def test_license_matches_pyproject_and_citation_cites_the_paper():
         return " ".join(text.replace("–", "-").split()).lower()
 
     assert words(title) == words(readme_title.group(1))
+
+
+def test_the_namespace_is_the_public_api():
+    """dir() lists exactly __all__ (no helper modules such as importlib); every name resolves,
+    and the lazy ones only on use."""
+    assert dir(mtc_mujoco) == sorted(mtc_mujoco.__all__)
+    for name in mtc_mujoco.__all__:
+        assert getattr(mtc_mujoco, name) is not None
+
+
+def test_help_is_enough():
+    """simulate's docstring names every choice, the units and what it returns."""
+    doc = mtc_mujoco.simulate.__doc__
+    for word in ("paper", "free", "analytic", "bondgraph", "mujoco", "opensim", "toe", "ankle",
+                 "counter_movement", "duration_s", "[s]", "Returns", "tendon_force_peak_N"):
+        assert word in doc, word
+
+
+def test_the_weight_follows_the_mass():
+    result = mtc_mujoco.simulate("free", "mujoco", body_mass_kg=60)
+    assert result.summary["parameters"]["body_weight_N"] == 600.0
+    assert result.summary["parameters"]["gravity_m_per_s2"] == 10.0

@@ -1,5 +1,5 @@
-"""The speed paths give the bits of what they replace: numpy's own routines, the one-by-one
-runs, the checks' detailed walks."""
+"""Cross-cutting: every fast path against its reference, bit for bit (numpy's own routines, the
+one-by-one runs and `summarize`, the checks' detailed walks), whichever module holds it."""
 
 from __future__ import annotations
 
@@ -7,10 +7,12 @@ import numpy as np
 import pytest
 
 from mtc_mujoco.core import results, takeoff
-from mtc_mujoco.core.invariants import ResultRefused, check_result
+from mtc_mujoco.core.errors import ResultRefused
+from mtc_mujoco.core.invariants import check_result
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.engines.mujoco import batch as mb
-from mtc_mujoco.engines.mujoco import engine as me
+from mtc_mujoco.engines.mujoco import measure as me
+from mtc_mujoco.engines.registry import make_plan, plan_variant
 from mtc_mujoco.engines.simulate import simulate
 
 
@@ -45,21 +47,29 @@ def test_trapezoids_are_numpys(n):
         assert takeoff._trapezoid(y, t) == float(np.sum(0.5 * (y[1:] + y[:-1]) * np.diff(t)))
 
 
-def test_paper_columns_are_the_measurements():
-    """The single paper run's time series (row 0 of the batch's columns) is exactly what
-    `mujoco_engine.measurements` makes of the same sensor data, column for column."""
-    params = Parameters(body_mass_kg=47.0, force_amplitude_N=1100.0)
-    step, times, _ = mb.plan_run(params, "paper")
-    model, initial, ctrl = mb._prepared_paper(params, step, len(times))
-    sensordata, _ = mb.thread_runner().roll([model], initial, ctrl, "paper")
-    columns = mb.paper_columns([model], sensordata)
-    expected = me.measurements(model, sensordata[0])
-    assert list(columns) == list(expected)
-    for name, column in columns.items():
-        assert np.array_equal(column[0], expected[name]), name
-    ts = simulate("paper", "mujoco", params=params).timeseries
-    for name, column in expected.items():
-        assert np.array_equal(ts[name], column), name
+def test_vectorised_paper_summary_is_summarize():
+    """The paper batch's vectorised summaries (`paper_summaries`) are exactly `summarize` of
+    each variant's columns with the engine's entries (`measure.finish`, `mujoco_summary`), for
+    several variants at once; and the single run's series are the batch's columns."""
+    base = make_plan("paper", "mujoco")
+    plans = [plan_variant(base, Parameters(body_mass_kg=m, force_amplitude_N=a))
+             for m, a in ((47.0, 1100.0), (33.0, 1300.0), (58.0, 900.0))]
+    runner = mb.thread_runner()
+    key = mb.structure(plans[0].params, "paper")
+    models = runner.models(key, len(plans))
+    initial = runner.initial_states(models, plans, key)
+    rolled = mb.roll_group(runner, models, initial, plans, key)
+    columns = me.columns(models, rolled.sensordata)
+    fast = mb.paper_summaries(models, plans, columns)
+    for i, plan in enumerate(plans):
+        ts = {name: column[i] for name, column in columns.items()}
+        ts, entries = me.finish(plan, models[i], rolled.sensordata[i], rolled.takeoffs[i], ts=ts)
+        reference = mb.mujoco_summary(plan, ts, entries)
+        assert list(fast[i]) == list(reference)
+        assert fast[i] == reference
+        single = simulate("paper", "mujoco", params=plan.params).timeseries
+        for name, column in ts.items():
+            assert np.array_equal(single[name], column), name
 
 
 @pytest.mark.parametrize("scenario", ["paper", "free"])
@@ -68,14 +78,16 @@ def test_rows_do_not_depend_on_the_pool(scenario):
     on its own, so splitting a batch changes nothing."""
     rng = np.random.default_rng(7)
     count = mb.POOL_SIZE + 5
-    variants = [
-        Parameters(body_mass_kg=rng.uniform(30, 60), force_amplitude_N=rng.uniform(800, 1300))
+    base = make_plan(scenario, "mujoco")
+    plans = [
+        plan_variant(base, Parameters(body_mass_kg=rng.uniform(30, 60),
+                                      force_amplitude_N=rng.uniform(800, 1300)))
         for _ in range(count)
     ]
-    together = mb.run_variants(variants, scenario)
-    assert sum(isinstance(row, dict) for row in together) == count
-    for params, row in zip(variants, together, strict=True):
-        assert mb.run_variants([params], scenario)[0] == row
+    together = mb.run_plans(plans)
+    assert sum(row.ok for row in together) == count
+    for plan, row in zip(plans, together, strict=True):
+        assert mb.run_plans([plan])[0].summary == row.summary
 
 
 def test_quick_checks_still_name_the_bad_entry():

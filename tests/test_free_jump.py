@@ -19,7 +19,7 @@ from mtc_mujoco.core.energy import energy_balance
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.reference import PAPER_PEAK_TENDON_FORCE_N
 from mtc_mujoco.engines.graphs import free_graph
-from mtc_mujoco.engines.mujoco.engine import _mass_matrix, takeoff_index
+from mtc_mujoco.engines.mujoco.measure import _mass_matrix, takeoff_index
 from mtc_mujoco.engines.mujoco.model import build_model
 from mtc_mujoco.engines.simulate import simulate
 from mtc_mujoco.studies import load_finding

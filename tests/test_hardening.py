@@ -23,7 +23,8 @@ from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.results import Result
 from mtc_mujoco.core.run_options import MAX_SWEEP_ESTIMATE_S, check_sweep_time
 from mtc_mujoco.core.takeoff import TAKEOFF_ONLY_KEYS
-from mtc_mujoco.engines.simulate import estimate_variants_s, simulate
+from mtc_mujoco.engines.registry import estimate_plans_s, make_plan
+from mtc_mujoco.engines.simulate import simulate
 
 
 def _strict_json(path):
@@ -110,13 +111,13 @@ def test_the_default_runs_hold_their_invariants(analytic_run, bondgraph_run, muj
 def test_a_sweep_is_estimated_before_it_starts():
     # 100,000 free bond-graph variants of the default window (2,241 samples at ~0.3 ms): far
     # above an hour. (The paper graph's generated code makes 100,000 paper runs ~10 min.)
-    variants = [Parameters()] * 100_000
-    estimate = estimate_variants_s("bondgraph", "free", variants)
+    variants = [make_plan("free", "bondgraph")] * 100_000
+    estimate = estimate_plans_s(variants)
     assert estimate > MAX_SWEEP_ESTIMATE_S
     with pytest.raises(ValueError, match="pass allow_long"):
         check_sweep_time(estimate, len(variants), allow_long=False)
     assert "100000 variants, estimated" in check_sweep_time(estimate, 100_000, allow_long=True)
-    small = estimate_variants_s("mujoco", "paper", [Parameters()] * 2)
+    small = estimate_plans_s([make_plan("paper", "mujoco")] * 2)
     assert small < 1.0
 
 

@@ -199,25 +199,22 @@ def test_existing_results_are_kept_without_force(tmp_path, capsys):
     assert '"tendon_law": "linear"' in (out / "summary.json").read_text()
 
 
-def test_a_diverging_run_is_caught(params):
+def test_a_diverging_run_is_caught():
     # Bypass the up-front bound: a 2 ms step is twice the explicit limit 2/omega (1 ms) and
     # MuJoCo's state blows up; the run must stop with the fix, not hand out numbers.
-    import mujoco
-    import numpy as np
-
-    from mtc_mujoco.engines.mujoco import engine as mujoco_engine
+    from mtc_mujoco.core.parameters import Parameters
+    from mtc_mujoco.core.plan import RunPlan
+    from mtc_mujoco.engines.mujoco.batch import run_on_models
     from mtc_mujoco.engines.mujoco.model import build_model
 
     # (the 0.05 kg bead of the free scenario, set explicitly: the paper default is 0.5 kg)
-    model = build_model("paper", timestep_s=2e-3, paper_junction_mass_kg=0.05)
-    data = mujoco.MjData(model)
-    mujoco.mj_resetDataKeyframe(model, data, 0)
-    state = np.empty(mujoco.mj_stateSize(model, mujoco_engine.STATE_SPEC))
-    mujoco.mj_getState(model, data, state, mujoco_engine.STATE_SPEC)
-    times = np.arange(300) * 2e-3
-    _, sensordata = mujoco_engine._rollout(params, model, data, state, times)
-    with pytest.raises(mujoco_engine.SimulationDiverged, match="use a smaller timestep_s"):
-        mujoco_engine._check_run(model, data, times, sensordata)
+    params = Parameters(paper_junction_mass_kg=0.05)
+    model = build_model("paper", params, timestep_s=2e-3)
+    plan = RunPlan("paper", "mujoco", params, 0.6, 2e-3, timestep_given=True)  # bound bypassed
+    row = run_on_models([plan], [model])[0]
+    assert row.summary is None
+    assert row.error.startswith("MuJoCo diverged near t = ")
+    assert "use a smaller timestep_s" in row.error
 
 
 def test_a_failed_comparison_exits_1(capsys):

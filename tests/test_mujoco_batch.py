@@ -9,10 +9,9 @@ import numpy as np
 import pytest
 
 from mtc_mujoco.core.parameters import Parameters
-from mtc_mujoco.core.results import summarize
 from mtc_mujoco.core.validation import ArgumentError
-from mtc_mujoco.engines.mujoco import engine as me
-from mtc_mujoco.engines.mujoco.batch import run_variants
+from mtc_mujoco.engines.mujoco.batch import run_on_models, run_plans
+from mtc_mujoco.engines.registry import make_plan, plan_variant
 from mtc_mujoco.engines.mujoco.model import (
     apply_batch,
     apply_parameters,
@@ -152,29 +151,13 @@ def test_diff_models_sees_a_difference():
     assert {"body_mass", "body_inertia"} <= set(diff_models(a, b))
 
 
-def _spec_compiled_run(params: Parameters, scenario: str) -> dict:
-    """The run as it was before batching: a spec-compiled model, mujoco.rollout, the single
-    run's own measurements and `summarize`."""
-    setup = me.prepare_run(params, scenario)
-    model = build_model(scenario, params=params, timestep_s=setup.model.opt.timestep)
-    data = mujoco.MjData(model)
-    mujoco.mj_resetDataKeyframe(model, data, 0)
-    state = np.empty(mujoco.mj_stateSize(model, me.STATE_SPEC))
-    mujoco.mj_getState(model, data, state, me.STATE_SPEC)
-    setup.model, setup.data, setup.state = model, data, state
-    if scenario == "paper":
-        _, sensordata = me._rollout(params, model, data, state, setup.times)
-        takeoff = me.Takeoff(float("nan"), "none")
-    else:
-        sensordata, _, takeoff = me._rollout_to_takeoff(params, model, data, state, setup.times)
-    ts, extras, _ = me.finish_run(setup, sensordata, None, takeoff)
-    step = float(ts["time_s"][1] - ts["time_s"][0])
-    summary = summarize(
-        ts, scenario=scenario, engine="mujoco", pivot="toe", tendon_law=params.tendon_law,
-        timestep_s=step,
-    )
-    summary.update(extras)
-    return summary
+def _spec_compiled_run(plan) -> dict:
+    """The plan's run on a model compiled from its own spec (not a written template copy),
+    through the engine's roll-out and measurement (`batch.run_on_models`)."""
+    model = build_model(plan.scenario, params=plan.params, timestep_s=plan.timestep_s)
+    row = run_on_models([plan], [model], want_series=False)[0]
+    assert row.ok, row.error
+    return row.summary
 
 
 @pytest.mark.parametrize("scenario", ["paper", "free"])
@@ -187,9 +170,11 @@ def test_batch_rows_are_the_spec_compiled_runs(scenario):
                    tendon_law="linear" if i == 1 else "quadratic")
         for i in range(3)
     ]
-    rows = run_variants(variants, scenario)
-    for params, row in zip(variants, rows, strict=True):
-        reference = _spec_compiled_run(params, scenario)
+    base = make_plan(scenario, "mujoco")
+    plans = [plan_variant(base, params) for params in variants]
+    rows = [row.summary for row in run_plans(plans)]
+    for params, plan, row in zip(variants, plans, rows, strict=True):
+        reference = _spec_compiled_run(plan)
         assert list(row) == list(reference)
         assert row == reference
         single = simulate(scenario, "mujoco", params=params).summary
@@ -201,7 +186,8 @@ def test_mixed_steps_in_one_batch():
     """Variants needing different steps (a stiffer tendon lowers the bound) are grouped, and each
     row still is its single run."""
     variants = [Parameters(), Parameters(tendon_quadratic_stiffness_N_per_m2=4e7), Parameters()]
-    rows = run_variants(variants, "paper")
+    base = make_plan("paper", "mujoco")
+    rows = [row.summary for row in run_plans([plan_variant(base, p) for p in variants])]
     assert rows[0]["timestep_s"] != rows[1]["timestep_s"]
     for params, row in zip(variants, rows, strict=True):
         single = simulate("paper", "mujoco", params=params).summary
