@@ -29,11 +29,11 @@ def replacing(*targets: str | os.PathLike) -> Iterator[list[Path]]:
     an exception rename them all into place, else remove them. Returns nothing; the targets are
     either all new or all untouched (up to the renames themselves, which are atomic one by one).
     """
-    targets = [Path(t) for t in targets]
+    paths = [Path(t) for t in targets]
     temporaries: list[Path] = []
     try:
         mode = 0o666 & ~_umask()
-        for target in targets:
+        for target in paths:
             fd, tmp = tempfile.mkstemp(
                 prefix=f".{target.stem}.", suffix=target.suffix, dir=target.parent
             )
@@ -41,11 +41,11 @@ def replacing(*targets: str | os.PathLike) -> Iterator[list[Path]]:
             os.chmod(tmp, mode)  # mkstemp makes 0600; results are ordinary files
             temporaries.append(Path(tmp))
         yield list(temporaries)
-        for tmp, target in zip(temporaries, targets, strict=True):
-            os.replace(tmp, target)
+        for temporary, target in zip(temporaries, paths, strict=True):
+            os.replace(temporary, target)
     finally:
-        for tmp in temporaries:
-            tmp.unlink(missing_ok=True)
+        for temporary in temporaries:
+            temporary.unlink(missing_ok=True)
 
 
 def write_files(out: str | os.PathLike, texts: dict[str, str]) -> None:
