@@ -6,15 +6,16 @@ The procedure is described in the package docstring (:mod:`mtc_mujoco.bondgraph`
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Protocol
 
 from mtc_mujoco.bondgraph.elements import (
     _JUNCTIONS,
     _SOURCES,
     _STORAGE,
     _TWO_PORTS,
+    Bond,
     CausalityError,
     Element,
-    GraphLike,
     _has_method,
 )
 
@@ -50,6 +51,33 @@ class CausalityReport:
         return "\n".join(lines)
 
 
+class GraphLike(Protocol):
+    """What the causality, equation and simulation modules read of a graph (a `BondGraph`):
+    typed here, below the latter two and beside the report it returns, so that none of them
+    imports the graph module back."""
+
+    name: str
+
+    @property
+    def elements(self) -> dict[str, Element]:
+        """The graph's elements by name."""
+
+    @property
+    def bonds(self) -> dict[str, Bond]:
+        """The graph's bonds by name."""
+
+    @property
+    def displacements(self) -> dict[str, Bond]:
+        """The graph's auxiliary displacement states: name -> the bond whose flow they integrate."""
+
+    @property
+    def causality(self) -> CausalityReport:
+        """The graph's causal assignment."""
+
+    def validate(self) -> None:
+        """Check every element's port count (raises ValueError)."""
+
+
 # --------------------------------------------------------------------------
 def assign(graph: GraphLike, preferred_order: list[str] | None = None) -> CausalityReport:
     """Run SCAP (see the package docstring) on ``graph`` and return the :class:`CausalityReport`."""
@@ -66,14 +94,16 @@ def assign(graph: GraphLike, preferred_order: list[str] | None = None) -> Causal
         if setter[bond.name] is None:
             setter[bond.name] = el if el.kind == "C" else bond.other(el)
             _propagate(elements, setter)
-    arbitrary = []
+    arbitrary: list[str] = []
     for el in elements.values():  # 3. remaining resistors
-        bond = el.bonds[0] if el.kind == "R" else None
-        if bond is not None and setter[bond.name] is None:
+        if el.kind != "R":
+            continue
+        bond = el.bonds[0]
+        if setter[bond.name] is None:
             setter[bond.name] = el if _has_method(el.law, "effort") else bond.other(el)
             arbitrary.append(el.name)
             _propagate(elements, setter)
-    arbitrary_bonds = []
+    arbitrary_bonds: list[str] = []
     for bond in bonds.values():  # 4. anything left
         if setter[bond.name] is None:
             setter[bond.name] = bond.tail
@@ -83,7 +113,9 @@ def assign(graph: GraphLike, preferred_order: list[str] | None = None) -> Causal
     return _make_report(elements, bonds, setter, arbitrary, arbitrary_bonds)
 
 
-def _storage_order(elements, preferred_order: list[str] | None) -> list[Element]:
+def _storage_order(
+    elements: dict[str, Element], preferred_order: list[str] | None
+) -> list[Element]:
     storage = [el for el in elements.values() if el.kind in _STORAGE]
     if preferred_order is None:
         return storage
@@ -95,7 +127,7 @@ def _storage_order(elements, preferred_order: list[str] | None) -> list[Element]
     return ordered + [el for el in storage if el.name not in preferred_order]
 
 
-def _propagate(elements, setter: dict[str, Element | None]) -> None:
+def _propagate(elements: dict[str, Element], setter: dict[str, Element | None]) -> None:
     changed = True
     while changed:
         changed = False
@@ -162,7 +194,7 @@ def _transformer_rule(tf: Element, setter: dict[str, Element | None]) -> bool:
     return changed
 
 
-def _check_complete(elements, setter: dict[str, Element | None]) -> None:
+def _check_complete(elements: dict[str, Element], setter: dict[str, Element | None]) -> None:
     for el in elements.values():
         if el.kind in _JUNCTIONS:
             _junction_rule(el, setter)
@@ -176,8 +208,15 @@ def _check_complete(elements, setter: dict[str, Element | None]) -> None:
             _transformer_rule(el, setter)
 
 
-def _make_report(elements, bonds, setter, arbitrary, arbitrary_bonds) -> CausalityReport:
-    integral, derivative = [], []
+def _make_report(
+    elements: dict[str, Element],
+    bonds: dict[str, Bond],
+    setter: dict[str, Element | None],
+    arbitrary: list[str],
+    arbitrary_bonds: list[str],
+) -> CausalityReport:
+    integral: list[str] = []
+    derivative: list[str] = []
     for el in elements.values():
         if el.kind in _STORAGE:
             sets_effort = setter[el.bonds[0].name] is el
@@ -187,12 +226,17 @@ def _make_report(elements, bonds, setter, arbitrary, arbitrary_bonds) -> Causali
     for bond in bonds.values():
         # the stroke sits next to the element that *receives* the effort
         strokes[bond.name] = "head" if setter[bond.name] is bond.tail else "tail"
+    effort_setters = {}
+    for name, imposer in setter.items():
+        # Step 4 of `assign` gave every bond still open a setter, so none is left None here.
+        assert imposer is not None, f"bond {name} has no causality"
+        effort_setters[name] = imposer.name
     return CausalityReport(
         integral=integral,
         derivative=derivative,
         arbitrary=arbitrary,
         algebraic_loops=bool(arbitrary or arbitrary_bonds),
         strokes=strokes,
-        effort_setters={b: el.name for b, el in setter.items()},
+        effort_setters=effort_setters,
         arbitrary_bonds=arbitrary_bonds,
     )

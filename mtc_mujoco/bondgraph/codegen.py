@@ -19,13 +19,16 @@ from __future__ import annotations
 import math
 import time
 from collections import OrderedDict
-from collections.abc import Callable
+from collections.abc import Callable, Iterable, Sequence
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 import sympy as sp
 from sympy.printing.numpy import NumPyPrinter
 from sympy.printing.pycode import PythonCodePrinter
 
+from mtc_mujoco.bondgraph.causality import GraphLike
 from mtc_mujoco.bondgraph.equations import Model
 from mtc_mujoco.bondgraph.symbolic import (
     Converter,
@@ -42,7 +45,7 @@ _STATS = {"hits": 0, "misses": 0}
 _NEWTON_TOL, _MAX_NEWTON = 1e-12, 50
 
 
-def cache_info() -> dict:
+def cache_info() -> dict[str, int]:
     """``{"structures": n, "hits": h, "misses": m}`` of the derivation cache."""
     return {"structures": len(_CACHE), **_STATS}
 
@@ -57,25 +60,26 @@ def clear_cache() -> None:
 # Printers
 # --------------------------------------------------------------------------------------------
 class _ScalarPrinter(PythonCodePrinter):
-    def _print_Heaviside(self, expr):
+    def _print_Heaviside(self, expr: sp.Heaviside) -> str:
         x = self._print(expr.args[0])
         return f"(1.0 if {x} > 0 else (0.0 if {x} < 0 else 0.5))"
 
 
 class _ArrayPrinter(NumPyPrinter):
-    def _print_Max(self, expr):
+    def _print_Max(self, expr: sp.Max) -> str:
         out = self._print(expr.args[0])
         for a in expr.args[1:]:
             out = f"numpy.maximum({out}, {self._print(a)})"
         return out
 
-    def _print_Min(self, expr):
+    def _print_Min(self, expr: sp.Min) -> str:
         out = self._print(expr.args[0])
         for a in expr.args[1:]:
             out = f"numpy.minimum({out}, {self._print(a)})"
         return out
 
-    def _print_Piecewise(self, expr):  # nested numpy.where: fine on scalars and arrays
+    def _print_Piecewise(self, expr: sp.Piecewise) -> str:
+        # nested numpy.where: fine on scalars and arrays
         pieces = list(expr.args)
         out = "numpy.nan"
         if pieces[-1].cond == True:  # noqa: E712 - sympy's true, not Python's
@@ -85,7 +89,7 @@ class _ArrayPrinter(NumPyPrinter):
         return out
 
 
-def _printer(scalar: bool):
+def _printer(scalar: bool) -> _ScalarPrinter | _ArrayPrinter:
     settings = {"allow_unknown_functions": True, "fully_qualified_modules": True}
     return _ScalarPrinter(settings) if scalar else _ArrayPrinter(settings)
 
@@ -125,8 +129,10 @@ def _codegen(d: Derivation, names: list[str] | None, scalar: bool) -> str:
     return _newton_source(d, printer) + source if d.implicit else source
 
 
-def _newton_source(d: Derivation, printer) -> str:
+def _newton_source(d: Derivation, printer: _ScalarPrinter | _ArrayPrinter) -> str:
     """``_residual(t, x, u)`` and ``_jac(t, x, u)`` (row-major) of the implicit unknowns."""
+    # Called only for implicit unknowns, and `derive` sets their Jacobian with them.
+    assert d.jacobian is not None, "implicit unknowns without their Jacobian"
     src = []
     for fname, exprs in (("_residual", d.residuals), ("_jac", list(d.jacobian))):
         src.append(f"def {fname}(t, x, u):")
@@ -137,11 +143,11 @@ def _newton_source(d: Derivation, printer) -> str:
     return "\n".join(src) + "\n"
 
 
-def _vectorised(impl: Callable) -> Callable:
+def _vectorised(impl: Callable[..., Any]) -> Callable[..., Any]:
     """``impl`` on arrays if it works elementwise, else a loop over the elements."""
     loop = np.vectorize(impl, otypes=[float])
 
-    def call(*args):
+    def call(*args: Any) -> Any:  # floats or arrays, as the generated code passes them
         if all(np.ndim(a) == 0 for a in args):
             return impl(*args)
         try:
@@ -159,11 +165,13 @@ class _Newton:
     """Newton on the implicit unknowns with their symbolic Jacobian, on scalars (warm-started
     from the previous call) or on arrays of samples."""
 
-    def __init__(self, ns: dict, n: int):
+    def __init__(self, ns: dict[str, Any], n: int) -> None:
         self.ns, self.n = ns, n
         self.guess = np.zeros(n)
 
-    def __call__(self, t, x):
+    def __call__(
+        self, t: float | np.ndarray, x: Sequence[float | np.ndarray]
+    ) -> tuple[np.ndarray, ...]:
         residual, jacobian = self.ns["_residual"], self.ns["_jac"]
         shape = np.broadcast(t, *x).shape
         u = np.broadcast_to(self.guess.reshape((self.n,) + (1,) * len(shape)),
@@ -198,7 +206,9 @@ class CompiledGraph:
 
     compile_s = 0.0
 
-    def __init__(self, graph, derivation: Derivation, leaves: Leaves, cached: bool):
+    def __init__(
+        self, graph: GraphLike, derivation: Derivation, leaves: Leaves, cached: bool
+    ) -> None:
         self.name = graph.name
         self.derivation = derivation
         self.state_names = list(derivation.state_names)
@@ -210,17 +220,19 @@ class CompiledGraph:
             self.fallbacks.append(
                 f"unknowns {', '.join(str(u) for u in derivation.implicit)}: nonlinear in "
                 "themselves, solved by Newton (symbolic Jacobian) at each call")
-        self._evaluators: dict = {}
+        self._evaluators: dict[tuple[tuple[str, ...], bool], Callable[..., Any]] = {}
         self.rhs = self._function("rhs", None, scalar=True)
         self._outputs = self._function("outputs", list(derivation.variables), scalar=False)
 
-    def _function(self, purpose: str, names: list[str] | None, scalar: bool):
+    def _function(
+        self, purpose: str, names: list[str] | None, scalar: bool
+    ) -> Callable[..., Any]:
         d = self.derivation
         key = (purpose, None if names is None else tuple(names), scalar)
         if key not in d.sources:  # generated once per structure, exec'd once per graph
             src = _codegen(d, names, scalar)
             d.sources[key] = (src, compile(src, f"<bond graph {purpose}>", "exec"))
-        ns = {"math": math, "numpy": np, "_ndarray": np.ndarray, **self.params}
+        ns: dict[str, Any] = {"math": math, "numpy": np, "_ndarray": np.ndarray, **self.params}
         for name, impl in self._functions.items():
             ns[name] = impl if scalar else _vectorised(impl)
         if d.implicit:
@@ -235,7 +247,7 @@ class CompiledGraph:
                 return value[0]
         raise KeyError(f"no generated source for '{purpose}'")
 
-    def evaluator(self, names: list[str], scalar: bool = True) -> Callable:
+    def evaluator(self, names: list[str], scalar: bool = True) -> Callable[..., Any]:
         """A generated ``(t, x) -> {name: value}`` for a few variables (e.g. solver events)."""
         unknown = [n for n in names if n not in self.derivation.variables]
         if unknown:
@@ -245,14 +257,14 @@ class CompiledGraph:
             self._evaluators[key] = self._function("evaluator", list(names), scalar)
         return self._evaluators[key]
 
-    def outputs(self, t, states) -> dict[str, np.ndarray]:
+    def outputs(self, t: npt.ArrayLike, states: npt.ArrayLike) -> dict[str, np.ndarray]:
         """Every variable over all samples at once; ``states`` is n_states x n_samples."""
         t = np.asarray(t, dtype=float)
         values = self._outputs(t, tuple(np.asarray(states, dtype=float)))
         return {k: np.broadcast_to(np.asarray(v, dtype=float), t.shape).copy()
                 for k, v in values.items()}
 
-    def variables(self, t: float, x) -> dict[str, float]:
+    def variables(self, t: float, x: Iterable[float]) -> dict[str, float]:
         """Every variable at one instant (as :meth:`CompiledSystem.variables`)."""
         values = self._outputs(float(t), tuple(float(v) for v in x))
         return {k: float(v) for k, v in values.items()}
@@ -302,7 +314,7 @@ def _used_fallbacks(d: Derivation, leaves: Leaves) -> list[str]:
     return out
 
 
-def compile_graph(graph, scales: dict[str, float] | None = None) -> CompiledGraph:
+def compile_graph(graph: GraphLike, scales: dict[str, float] | None = None) -> CompiledGraph:
     """Symbolic state equations of ``graph``'s causal assignment and their generated code.
 
     ``scales``: typical magnitudes of states (default 1), the relative steps of the central

@@ -8,7 +8,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import Any, TypeAlias
 
 import numpy as np
 
@@ -18,6 +18,11 @@ _STORAGE = ("C", "I")
 _TWO_PORTS = ("TF", "MTF")
 _JUNCTIONS = ("0", "1")
 _FD_STEP = np.finfo(float).eps ** (1.0 / 3.0)  # optimal relative step of a central difference
+
+
+# What a law's optional ``sympy_law(element)`` returns (see :class:`Law`): parameter values by
+# name, and per method name ``f(x, p)`` giving a sympy expression (sympy has no type information).
+SympyLaw: TypeAlias = tuple[dict[str, float], dict[str, Callable[[Any, dict[str, Any]], Any]]]
 
 
 class CausalityError(Exception):
@@ -110,7 +115,7 @@ class LinearC(Law):
         """Stored energy [J] at displacement q: q^2 / (2 C)."""
         return 0.5 * q * q / self.compliance
 
-    def sympy_law(self, element: str):
+    def sympy_law(self, element: str) -> SympyLaw:
         """Symbolic form (see :class:`Law`): parameter ``C_<element>``."""
         key = f"C_{element}"
         return {key: self.compliance}, {
@@ -141,7 +146,7 @@ class LinearI(Law):
         """Kinetic energy [J] at momentum p: p^2 / (2 m)."""
         return 0.5 * p * p / self.inertia
 
-    def sympy_law(self, element: str):
+    def sympy_law(self, element: str) -> SympyLaw:
         """Symbolic form (see :class:`Law`): parameter ``m_<element>``."""
         key = f"m_{element}"
         return {key: self.inertia}, {
@@ -168,7 +173,7 @@ class LinearR(Law):
         """Flow (m/s or rad/s) for effort e: e / R."""
         return e / self.resistance
 
-    def sympy_law(self, element: str):
+    def sympy_law(self, element: str) -> SympyLaw:
         """Symbolic form (see :class:`Law`): parameter ``R_<element>``."""
         key = f"R_{element}"
         return {key: self.resistance}, {
@@ -223,11 +228,19 @@ class Element:
 
     def source_value(self, t: float) -> float:
         """The source's effort or flow at time ``t`` [s] (a constant or a callable of t)."""
-        return float(self.source(t)) if callable(self.source) else float(self.source)
+        if callable(self.source):
+            return float(self.source(t))
+        # Only called on an Se/Sf, and BondGraph.Se/Sf always give one its value.
+        assert self.source is not None, f"source {self.name} has no value"
+        return float(self.source)
 
     def modulus_value(self, t: float, states: dict[str, float]) -> float:
         """The TF/MTF modulus at time ``t`` [s] given the ``states`` (a constant or a callable)."""
-        return float(self.modulus(t, states)) if callable(self.modulus) else float(self.modulus)
+        if callable(self.modulus):
+            return float(self.modulus(t, states))
+        # Only called on a TF/MTF, and BondGraph.TF/MTF always give one its modulus.
+        assert self.modulus is not None, f"transformer {self.name} has no modulus"
+        return float(self.modulus)
 
     @property
     def port_in(self) -> Bond:
@@ -266,24 +279,3 @@ def _port_sign(element: Element, bond: Bond) -> float:
         return -bond.sign_into(element)  # power delivered: positive when the bond points out
     return bond.sign_into(element)  # power in
 
-
-class GraphLike(Protocol):
-    """What the causality, equation and simulation modules read of a graph (a `BondGraph`):
-    typed here, below them, so that none of them imports the graph module back."""
-
-    name: str
-
-    @property
-    def elements(self) -> dict[str, Element]:
-        """The graph's elements by name."""
-
-    @property
-    def bonds(self) -> dict[str, Bond]:
-        """The graph's bonds by name."""
-
-    @property
-    def causality(self):
-        """The graph's causal assignment (a CausalityReport)."""
-
-    def validate(self) -> None:
-        """Check every element's port count (raises ValueError)."""

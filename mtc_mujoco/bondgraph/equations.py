@@ -6,14 +6,13 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 
-from mtc_mujoco.bondgraph.causality import CausalityReport
+from mtc_mujoco.bondgraph.causality import CausalityReport, GraphLike
 from mtc_mujoco.bondgraph.elements import (
     _ONE_PORTS,
     _TWO_PORTS,
     Bond,
     CausalityError,
     Element,
-    GraphLike,
     _has_method,
     _port_sign,
 )
@@ -158,8 +157,8 @@ class _Modulated(_Node):
         arg = _render_operand(self.children[0])
         if callable(self.element.modulus):
             n = f"{self.element.name}.n(t, x)"
-        else:
-            n = f"{float(self.element.modulus):g}"
+        else:  # a constant modulus (the same at any time and state)
+            n = f"{self.element.modulus_value(0.0, {}):g}"
         return f"{arg}/{n}" if self.divide else f"{n}*{arg}"
 
 
@@ -207,7 +206,11 @@ class Model:
     def __init__(self, graph: GraphLike, report: CausalityReport):
         self.graph = graph
         self.report = report
-        self.setter = {b: graph._elements[report.effort_setters[b]] for b in graph._bonds}
+        # The graph's tables, read once (its properties are copies).
+        self._elements = graph.elements
+        self._bonds = graph.bonds
+        self._displacements = graph.displacements
+        self.setter = {b: self._elements[report.effort_setters[b]] for b in self._bonds}
         self._memo: dict[tuple[str, str], _Node] = {}
         self._building: set[tuple[str, str]] = set()
         self.tears: dict[tuple[str, str], str] = self._tear_variables()
@@ -218,7 +221,7 @@ class Model:
     def _tear_variables(self) -> dict[tuple[str, str], str]:
         tears = {}
         for name in self.report.arbitrary:
-            element = self.graph._elements[name]
+            element = self._elements[name]
             bond = element.bonds[0]
             # the tear is the R's *input*: flow if the R sets the effort, effort otherwise
             kind = "f" if self.setter[bond.name] is element else "e"
@@ -229,7 +232,7 @@ class Model:
 
     def _states(self) -> tuple[list[str], list[_Node]]:
         names, exprs = [], []
-        for element in self.graph._elements.values():
+        for element in self._elements.values():
             if element.name not in self.report.integral:
                 continue
             bond = element.bonds[0]
@@ -239,7 +242,7 @@ class Model:
             else:
                 names.append(f"p_{element.name}")
                 exprs.append(self.effort(bond))
-        for name, bond in self.graph._displacements.items():
+        for name, bond in self._displacements.items():
             names.append(name)
             exprs.append(self.flow(bond))
         if len(set(names)) != len(names):
@@ -249,7 +252,7 @@ class Model:
     def _unknowns(self) -> list[_Unknown]:
         unknowns = []
         for (kind, bond_name), name in self.tears.items():
-            bond = self.graph._bonds[bond_name]
+            bond = self._bonds[bond_name]
             expr = self._build(kind, bond)
             owner = next(
                 (e.name for e in (bond.head, bond.tail) if e.name in self.report.arbitrary),
@@ -258,7 +261,7 @@ class Model:
             desc = f"algebraic loop broken at the input of {owner}"
             unknowns.append(_Unknown(name, "tear", expr, owner, desc))
         for element_name in self.report.derivative:
-            element = self.graph._elements[element_name]
+            element = self._elements[element_name]
             bond = element.bonds[0]
             if element.kind == "I":
                 h = _LawCall(
@@ -360,23 +363,23 @@ class Model:
         """Expression nodes of every reported variable: e_/f_ of each bond and one-port, and the
         q_/p_ of storage elements in derivative causality, keyed by variable name."""
         nodes: dict[str, _Node] = {}
-        for bond in self.graph._bonds.values():
+        for bond in self._bonds.values():
             nodes[f"e_{bond.name}"] = self.effort(bond)
             nodes[f"f_{bond.name}"] = self.flow(bond)
-        for el in self.graph._elements.values():
+        for el in self._elements.values():
             if el.kind in _ONE_PORTS:
                 bond = el.bonds[0]
                 nodes[f"e_{el.name}"] = self.effort(bond)
                 nodes[f"f_{el.name}"] = _signed(_port_sign(el, bond), self.flow(bond))
         for unknown in self.unknowns:
             if unknown.kind == "derivative":
-                el = self.graph._elements[unknown.element]
+                el = self._elements[unknown.element]
                 nodes[f"{'p' if el.kind == 'I' else 'q'}_{el.name}"] = unknown.expr
         return nodes
 
     def check_laws(self) -> None:
         """Each law must provide the methods its causality needs."""
-        for el in self.graph._elements.values():
+        for el in self._elements.values():
             if el.kind not in ("C", "I", "R"):
                 continue
             sets_effort = self.setter[el.bonds[0].name] is el

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
 
 from mtc_mujoco.bondgraph import causality, simulation
 from mtc_mujoco.bondgraph.causality import CausalityReport
@@ -19,8 +20,11 @@ from mtc_mujoco.bondgraph.elements import (
 from mtc_mujoco.bondgraph.equations import Model
 from mtc_mujoco.bondgraph.simulation import CompiledSystem, SimulationResult
 
+if TYPE_CHECKING:  # imported where used: the compiled path imports sympy
+    from mtc_mujoco.bondgraph.codegen import CompiledGraph
 
-def _check_symbolic(name: str, value, symbolic) -> None:
+
+def _check_symbolic(name: str, value: object, symbolic: object) -> None:
     if symbolic is None:
         return
     if not isinstance(symbolic, Symbolic):
@@ -35,7 +39,7 @@ def _check_symbolic(name: str, value, symbolic) -> None:
 class BondGraph:
     """A bond graph; build it with the element factories and :meth:`bond`."""
 
-    def __init__(self, name: str = "bondgraph"):
+    def __init__(self, name: str = "bondgraph") -> None:
         self.name = name
         self._elements: dict[str, Element] = {}
         self._bonds: dict[str, Bond] = {}
@@ -55,7 +59,13 @@ class BondGraph:
         self._report = None
         return element
 
-    def _source(self, name: str, kind: str, value, symbolic: Symbolic | None) -> Element:
+    def _source(
+        self,
+        name: str,
+        kind: str,
+        value: float | Callable[[float], float],
+        symbolic: Symbolic | None,
+    ) -> Element:
         if not callable(value):
             try:
                 ok = math.isfinite(float(value))
@@ -86,30 +96,31 @@ class BondGraph:
         :class:`Symbolic` form ``expr(t, p)``)."""
         return self._source(name, "Sf", flow, symbolic)
 
-    def _storage(self, name: str, kind: str, law, required: str) -> Element:
+    def _storage(self, name: str, kind: str, law: object, required: str) -> Element:
         if not _has_method(law, required):
             raise ValueError(f"element '{name}': a {kind} law must define {required}()")
         try:
-            if callable(getattr(law, "check", None)):
-                law.check()
+            check = getattr(law, "check", None)  # optional (a law is any object; see Law)
+            if callable(check):
+                check()
         except ValueError as exc:
             raise ValueError(f"element '{name}': {exc}") from exc
         return self._add(Element(name, kind, law=law))
 
-    def C(self, name: str, law) -> Element:
+    def C(self, name: str, law: object) -> Element:
         """Capacitive (spring) element with a law providing ``effort(q)``."""
         return self._storage(name, "C", law, "effort")
 
-    def I(self, name: str, law) -> Element:  # noqa: E743 - bond-graph element name
+    def I(self, name: str, law: object) -> Element:  # noqa: E743 - bond-graph element name
         """Inertial element with a law providing ``flow(p)``."""
         return self._storage(name, "I", law, "flow")
 
-    def R(self, name: str, law) -> Element:
+    def R(self, name: str, law: object) -> Element:
         """Resistive element with a law providing ``effort(f)`` and/or ``flow(e)``."""
         required = "effort" if _has_method(law, "effort") else "flow"
         return self._storage(name, "R", law, required)
 
-    def MR(self, name: str, law) -> Element:
+    def MR(self, name: str, law: object) -> Element:
         """Modulated resistive element: a law with ``effort(f, t, s)`` and/or ``flow(e, t, s)``.
 
         ``t`` is the time and ``s`` the dict of state values (states and auxiliary
@@ -154,7 +165,7 @@ class BondGraph:
         """1-junction: common flow, efforts sum to zero."""
         return self._add(Element(name, "1"))
 
-    def _element(self, ref) -> Element:
+    def _element(self, ref: Element | str) -> Element:
         name = ref.name if isinstance(ref, Element) else ref
         if name not in self._elements or (
             isinstance(ref, Element) and self._elements[name] is not ref
@@ -162,7 +173,9 @@ class BondGraph:
             raise ValueError(f"element {ref!r} is not part of bond graph '{self.name}'")
         return self._elements[name]
 
-    def bond(self, from_element, to_element, name: str | None = None) -> Bond:
+    def bond(
+        self, from_element: Element | str, to_element: Element | str, name: str | None = None
+    ) -> Bond:
         """Bond with power direction ``from_element -> to_element`` (auto name b1, b2, ...)."""
         tail, head = self._element(from_element), self._element(to_element)
         if tail is head:
@@ -187,7 +200,7 @@ class BondGraph:
         self._report = None
         return bond
 
-    def displacement(self, name: str, bond) -> str:
+    def displacement(self, name: str, bond: Bond | str) -> str:
         """Auxiliary state ``name`` = time integral of ``bond``'s flow (e.g. an angle)."""
         bond_name = bond.name if isinstance(bond, Bond) else bond
         if bond_name not in self._bonds:
@@ -206,6 +219,12 @@ class BondGraph:
     def bonds(self) -> dict[str, Bond]:
         """A copy of the bonds, keyed by name."""
         return dict(self._bonds)
+
+    @property
+    def displacements(self) -> dict[str, Bond]:
+        """A copy of the auxiliary displacement states: name -> the bond whose flow they
+        integrate (see :meth:`displacement`)."""
+        return dict(self._displacements)
 
     def validate(self) -> None:
         """Check port counts of every element (raises ValueError)."""
@@ -234,7 +253,7 @@ class BondGraph:
     def causality(self) -> CausalityReport:
         """The current causal assignment (runs SCAP with defaults if needed)."""
         if self._report is None:
-            self.assign_causality()
+            return self.assign_causality()
         return self._report
 
     def describe_bonds(self) -> str:
@@ -280,7 +299,7 @@ class BondGraph:
         typical magnitude (default 1) for the finite differences."""
         return CompiledSystem(self._model(), scales)
 
-    def compile_symbolic(self, scales: dict[str, float] | None = None):
+    def compile_symbolic(self, scales: dict[str, float] | None = None) -> CompiledGraph:
         """The state equations derived symbolically and generated as code
         (:class:`mtc_mujoco.bondgraph.codegen.CompiledGraph`: ``rhs``, ``outputs``,
         ``equations()``, ``latex()``); `scales` as for :meth:`compile`."""
@@ -288,7 +307,7 @@ class BondGraph:
 
         return compile_graph(self, scales)
 
-    def simulate(self, t_final: float, **options) -> SimulationResult:
+    def simulate(self, t_final: float, **options: Any) -> SimulationResult:
         """Integrate from t = 0 to ``t_final`` s; the options (x0, t_eval, rtol, atol, method,
         max_step, scales, compiled) are those of
         :func:`mtc_mujoco.bondgraph.simulation.simulate` (``compiled=False``: the numeric

@@ -4,12 +4,18 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+import numpy.typing as npt
 from scipy.integrate import solve_ivp
 
-from mtc_mujoco.bondgraph.elements import _FD_STEP, CausalityError, GraphLike
-from mtc_mujoco.bondgraph.equations import Model, _Ctx, _dependencies, _evaluate
+from mtc_mujoco.bondgraph.causality import GraphLike
+from mtc_mujoco.bondgraph.elements import _FD_STEP, CausalityError
+from mtc_mujoco.bondgraph.equations import Model, _Ctx, _dependencies, _evaluate, _Node
+
+if TYPE_CHECKING:  # imported where used: the compiled path imports sympy
+    from mtc_mujoco.bondgraph.codegen import CompiledGraph
 
 
 # --------------------------------------------------------------------------------------------
@@ -21,7 +27,7 @@ class CompiledSystem:
     _MAX_NEWTON = 30
     _NEWTON_TOL = 1e-12
 
-    def __init__(self, model: Model, scales: dict[str, float] | None = None):
+    def __init__(self, model: Model, scales: dict[str, float] | None = None) -> None:
         model.check_laws()
         model.check_index()
         self.state_names: list[str] = list(model.state_names)
@@ -40,7 +46,8 @@ class CompiledSystem:
         self.unknown_names: list[str] = [u.name for u in model.unknowns]
         self._u = np.zeros(len(self._unknowns))
         self._variable_nodes = model.variable_nodes()
-        self._h_info = []
+        # (H, the indices of the states it reads, whether it reads the time) per derivative unknown
+        self._h_info: list[tuple[_Node, list[int], bool]] = []
         index = {name: i for i, name in enumerate(self.state_names)}
         for unknown in self._unknowns:
             if unknown.kind == "derivative":
@@ -78,7 +85,9 @@ class CompiledSystem:
             slopes.append((grad, dh_dt))
         return slopes
 
-    def _residual(self, t, x, u, slopes) -> np.ndarray:
+    def _residual(
+        self, t: float, x: np.ndarray, u: np.ndarray, slopes: list[tuple[np.ndarray, float]]
+    ) -> np.ndarray:
         ctx = self._ctx(t, x, u)
         xdot = self._rates(ctx)
         r = np.empty(len(u))
@@ -92,7 +101,9 @@ class CompiledSystem:
                 k += 1
         return r
 
-    def _jacobian(self, t, x, u, slopes) -> np.ndarray:
+    def _jacobian(
+        self, t: float, x: np.ndarray, u: np.ndarray, slopes: list[tuple[np.ndarray, float]]
+    ) -> np.ndarray:
         jac = np.empty((len(u), len(u)))
         for j in range(len(u)):
             step = _FD_STEP * max(1.0, abs(u[j]))
@@ -128,13 +139,13 @@ class CompiledSystem:
                 return u
         raise RuntimeError(f"Newton iteration for {self.unknown_names} did not converge at t={t}")
 
-    def rhs(self, t: float, x) -> np.ndarray:
+    def rhs(self, t: float, x: npt.ArrayLike) -> np.ndarray:
         """dx/dt at time ``t`` [s] and state ``x``, the algebraic unknowns solved first."""
         x = np.asarray(x, dtype=float)
         u = self.solve_unknowns(t, x)
         return self._rates(self._ctx(t, x, u))
 
-    def variables(self, t: float, x) -> dict[str, float]:
+    def variables(self, t: float, x: npt.ArrayLike) -> dict[str, float]:
         """Every bond's ``e_<bond>``/``f_<bond>`` and every 1-port's ``e_<el>``/``f_<el>``."""
         x = np.asarray(x, dtype=float)
         ctx = self._ctx(t, x, self.solve_unknowns(t, x))
@@ -162,7 +173,7 @@ def simulate(
     graph: GraphLike,
     t_final: float,
     x0: dict[str, float] | None = None,
-    t_eval=None,
+    t_eval: npt.ArrayLike | None = None,
     rtol: float = 1e-10,
     atol: float | dict[str, float] = 1e-12,
     method: str = "DOP853",
@@ -186,6 +197,7 @@ def simulate(
         # A modulated R's law reads time and every state through Python (no symbolic form):
         # the numeric engine solves such a graph (the fallback `mtc-mujoco graph` names).
         compiled = False
+    system: CompiledGraph | CompiledSystem
     if compiled:
         from mtc_mujoco.bondgraph.codegen import compile_graph
 
@@ -193,8 +205,7 @@ def simulate(
     else:
         system = CompiledSystem(Model(graph, graph.causality), scales)
     x_start = _state_vector(system, x0 or {}, "x0", 0.0)
-    if isinstance(atol, dict):
-        atol = _state_vector(system, atol, "atol", 1e-12)
+    tolerance = _state_vector(system, atol, "atol", 1e-12) if isinstance(atol, dict) else atol
     sol = solve_ivp(
         system.rhs,
         (0.0, float(t_final)),
@@ -202,7 +213,7 @@ def simulate(
         method=method,
         t_eval=t_eval,
         rtol=rtol,
-        atol=atol,
+        atol=tolerance,
         max_step=max_step,
     )
     if not sol.success:
@@ -218,7 +229,9 @@ def simulate(
     return SimulationResult(t=sol.t, values=arrays, state_names=system.state_names)
 
 
-def outputs_over_samples(system, t: np.ndarray, y: np.ndarray) -> dict[str, np.ndarray]:
+def outputs_over_samples(
+    system: CompiledGraph | CompiledSystem, t: np.ndarray, y: np.ndarray
+) -> dict[str, np.ndarray]:
     """Every variable over the samples t (s) with states y (one column per sample): at once
     (generated code) or sample by sample (the numeric engine's CompiledSystem)."""
     if not isinstance(system, CompiledSystem):
@@ -228,7 +241,9 @@ def outputs_over_samples(system, t: np.ndarray, y: np.ndarray) -> dict[str, np.n
         samples) else {}
 
 
-def _state_vector(system, values: dict[str, float], what: str, default: float) -> np.ndarray:
+def _state_vector(
+    system: CompiledGraph | CompiledSystem, values: dict[str, float], what: str, default: float
+) -> np.ndarray:
     vector = np.full(len(system.state_names), default)
     for name, value in values.items():
         if name not in system.state_names:

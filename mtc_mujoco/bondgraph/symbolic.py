@@ -38,10 +38,12 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any, TypeAlias
 
 import numpy as np
 import sympy as sp
 
+from mtc_mujoco.bondgraph.causality import CausalityReport, GraphLike
 from mtc_mujoco.bondgraph.elements import _FD_STEP, _STORAGE, Element, _has_method
 from mtc_mujoco.bondgraph.equations import (
     Model,
@@ -49,15 +51,21 @@ from mtc_mujoco.bondgraph.equations import (
     _evaluate,
     _LawCall,
     _Modulated,
+    _Node,
     _SourceValue,
     _StateRef,
     _Sum,
     _UnknownRef,
 )
 
+# A law's symbolic methods, ((method, expression of _ARG), ...), and an element's leaf form:
+# that, or one expression (a source's value, a transformer's modulus).
+LawForm: TypeAlias = "tuple[tuple[str, sp.Expr], ...]"
+Form: TypeAlias = "sp.Expr | LawForm"
+
 T = sp.Symbol("t", real=True)
 _ARG = sp.Symbol("_arg", real=True)  # placeholder argument of a law's symbolic method
-_HOOK_FORMS: dict[tuple, tuple] = {}  # (law type, element, parameter names) -> method forms
+_HOOK_FORMS: dict[tuple[type, str, tuple[str, ...]], LawForm] = {}  # -> method forms
 
 
 # --------------------------------------------------------------------------------------------
@@ -72,7 +80,7 @@ def _opaque_class(name: str, nargs: int) -> type:
     key = (name, nargs)
     if key not in _OPAQUE:
 
-        def fdiff(self, argindex=1):
+        def fdiff(self: sp.Function, argindex: int = 1) -> sp.Expr:
             if "__" in self.func.__name__:
                 raise NotImplementedError(f"second derivative of opaque {self.func.__name__}")
             return _opaque_class(f"d{argindex - 1}__{name}", nargs)(*self.args)
@@ -81,10 +89,10 @@ def _opaque_class(name: str, nargs: int) -> type:
     return _OPAQUE[key]
 
 
-def _fd_partial(impl: Callable, index: int, scale: float) -> Callable:
+def _fd_partial(impl: Callable[..., Any], index: int, scale: float) -> Callable[..., Any]:
     """Central difference of ``impl`` in argument ``index``, step relative to ``scale``."""
 
-    def partial(*args):
+    def partial(*args: Any) -> Any:  # floats or arrays, as the generated code passes them
         a = args[index]
         step = _FD_STEP * np.maximum(scale, np.abs(a))
         up, down = list(args), list(args)
@@ -94,7 +102,7 @@ def _fd_partial(impl: Callable, index: int, scale: float) -> Callable:
     return partial
 
 
-def _trace(function: Callable, *args):
+def _trace(function: Callable[..., Any], *args: Any) -> sp.Expr | None:
     """The sympy expression of ``function(*args)`` when it computes symbolically, else None."""
     try:
         out = function(*args)
@@ -116,14 +124,16 @@ class Leaves:
     of the structural cache key that the leaves contribute.
     """
 
-    def __init__(self, graph, state_names: list[str], scales: dict[str, float] | None):
+    def __init__(
+        self, graph: GraphLike, state_names: list[str], scales: dict[str, float] | None
+    ) -> None:
         self.state_syms = {n: sp.Symbol(n, real=True) for n in state_names}
         self.scales = scales or {}
         self.params: dict[str, float] = {}
-        self.functions: dict[str, Callable] = {}
+        self.functions: dict[str, Callable[..., Any]] = {}
         self.fallbacks: dict[str, str] = {}  # opaque function name -> why it is numeric
-        self.forms: dict[str, object] = {}  # element name -> its leaf expression(s)
-        for el in graph._elements.values():
+        self.forms: dict[str, Form] = {}  # element name -> its leaf expression(s)
+        for el in graph.elements.values():
             form = self._form(el)
             if form is not None:
                 self.forms[el.name] = form
@@ -140,7 +150,14 @@ class Leaves:
         """Bind every name -> value of ``values``; returns name -> symbol."""
         return {k: self.param(k, v) for k, v in values.items()}
 
-    def opaque(self, name: str, impl: Callable, args: list, why: str, scales=None) -> sp.Expr:
+    def opaque(
+        self,
+        name: str,
+        impl: Callable[..., Any],
+        args: list[sp.Expr],
+        why: str,
+        scales: dict[int, float] | None = None,
+    ) -> sp.Expr:
         """An opaque sympy function ``name`` of ``args``, evaluated by ``impl`` with
         central-difference partials (steps scaled by ``scales``); ``why`` records why it stays
         numeric."""
@@ -155,7 +172,7 @@ class Leaves:
         return tuple(sorted(self.forms.items()))
 
     # -- per element ------------------------------------------------------------------------
-    def _form(self, el: Element):
+    def _form(self, el: Element) -> Form | None:
         if el.kind in ("Se", "Sf"):
             return self._source(el)
         if el.kind in ("TF", "MTF"):
@@ -167,8 +184,8 @@ class Leaves:
     def _source(self, el: Element) -> sp.Expr:
         if el.symbolic is not None:
             return sp.sympify(el.symbolic.expr(T, self.bind(el.symbolic.params)))
-        if not callable(el.source):
-            return self.param(el.name, el.source)
+        if not callable(el.source):  # a constant: its value at any time
+            return self.param(el.name, el.source_value(0.0))
         traced = _trace(el.source, T)
         if traced is not None:
             return traced
@@ -176,8 +193,8 @@ class Leaves:
                            " (its time derivative, where needed, by central differences)")
 
     def _modulus(self, el: Element) -> sp.Expr:
-        if not callable(el.modulus):
-            return self.param(f"n_{el.name}", el.modulus)
+        if not callable(el.modulus):  # a constant: its value at any time and state
+            return self.param(f"n_{el.name}", el.modulus_value(0.0, {}))
         states = dict(self.state_syms)
         if el.symbolic is not None:
             return sp.sympify(el.symbolic.expr(T, states, self.bind(el.symbolic.params)))
@@ -186,7 +203,7 @@ class Leaves:
             return traced
         names, modulus = list(states), el.modulus
 
-        def impl(t, *x):
+        def impl(t: Any, *x: Any) -> Any:  # floats or arrays, as the generated code passes them
             return modulus(t, dict(zip(names, x, strict=True)))
 
         scales = {i + 1: self.scales.get(n, 1.0) for i, n in enumerate(names)}
@@ -194,11 +211,11 @@ class Leaves:
                            f"{el.name}.n(t, x): opaque Python callable (its partial derivatives,"
                            " where needed, by central differences)", scales)
 
-    def _law(self, el: Element) -> tuple:
+    def _law(self, el: Element) -> LawForm:
         """((method, expression of _ARG), ...) for every law method the element may call."""
         law = el.law
         hook = getattr(law, "sympy_law", None)
-        out = []
+        out: list[tuple[str, sp.Expr]] = []
         if callable(hook):
             values, methods = hook(el.name)
             p = self.bind(values)
@@ -240,14 +257,14 @@ class Converter:
         self._memo: dict[int, sp.Expr] = {}
         self._generic = 0
 
-    def __call__(self, node) -> sp.Expr:
+    def __call__(self, node: _Node) -> sp.Expr:
         """The sympy expression of the expression-tree ``node`` (memoised by identity)."""
         key = id(node)
         if key not in self._memo:
             self._memo[key] = self._convert(node)
         return self._memo[key]
 
-    def _convert(self, node) -> sp.Expr:
+    def _convert(self, node: _Node) -> sp.Expr:
         if isinstance(node, _StateRef):
             return self.leaves.state_syms[node.name]
         if isinstance(node, _UnknownRef):
@@ -269,7 +286,7 @@ class Converter:
         the same walk, in the same order, as the conversion, so the names match."""
         seen: set[int] = set()
 
-        def visit(node):
+        def visit(node: _Node) -> None:
             if id(node) in seen:
                 return
             seen.add(id(node))
@@ -282,12 +299,12 @@ class Converter:
         for node in _walk_order(self.model):
             visit(node)
 
-    def _generic_node(self, node) -> sp.Expr:
+    def _generic_node(self, node: _Node) -> sp.Expr:
         """A node kind unknown here: an opaque function evaluated by its own ``compute``."""
         states = list(self.leaves.state_syms)
         unknowns = [u.name for u in self.model.unknowns]
 
-        def impl(t, *values):
+        def impl(t: float, *values: float) -> float:
             ctx = _Ctx(float(t), dict(zip(states, map(float, values[: len(states)]),
                                           strict=True)),
                        dict(zip(unknowns, map(float, values[len(states):]), strict=True)))
@@ -301,7 +318,7 @@ class Converter:
                                   " by the numeric engine's tree walk", scales)
 
 
-def _walk_order(model: Model) -> list:
+def _walk_order(model: Model) -> list[_Node]:
     """The roots in the order :func:`derive` converts them."""
     return [*model.state_exprs, *(u.expr for u in model.unknowns),
             *model.variable_nodes().values()]
@@ -311,15 +328,15 @@ def _number(c: float) -> sp.Expr:
     return sp.Integer(int(c)) if float(c).is_integer() else sp.Float(c)
 
 
-def structure_key(graph, report) -> tuple:
+def structure_key(graph: GraphLike, report: CausalityReport) -> tuple:
     """Topology, causal assignment and element kinds/law types: with the leaves' signature,
     everything the symbolic problem depends on (numbers excluded)."""
     elements = tuple(
         (el.name, el.kind, type(el.law).__qualname__ if el.law is not None else None)
-        for el in graph._elements.values()
+        for el in graph.elements.values()
     )
-    bonds = tuple((b.name, b.tail.name, b.head.name) for b in graph._bonds.values())
-    displacements = tuple((n, b.name) for n, b in graph._displacements.items())
+    bonds = tuple((b.name, b.tail.name, b.head.name) for b in graph.bonds.values())
+    displacements = tuple((n, b.name) for n, b in graph.displacements.items())
     causality = (
         tuple(sorted(report.effort_setters.items())),
         tuple(report.integral),
