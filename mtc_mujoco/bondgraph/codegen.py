@@ -20,7 +20,7 @@ import math
 import time
 from collections import OrderedDict
 from collections.abc import Callable, Iterable, Sequence
-from typing import Any
+from typing import Any, TypedDict
 
 import numpy as np
 import numpy.typing as npt
@@ -45,9 +45,17 @@ _STATS = {"hits": 0, "misses": 0}
 _NEWTON_TOL, _MAX_NEWTON = 1e-12, 50
 
 
-def cache_info() -> dict[str, int]:
+class CacheInfo(TypedDict):
+    """The derivation cache's size and counts (`cache_info`)."""
+
+    structures: int
+    hits: int
+    misses: int
+
+
+def cache_info() -> CacheInfo:
     """``{"structures": n, "hits": h, "misses": m}`` of the derivation cache."""
-    return {"structures": len(_CACHE), **_STATS}
+    return {"structures": len(_CACHE), "hits": _STATS["hits"], "misses": _STATS["misses"]}
 
 
 def clear_cache() -> None:
