@@ -13,7 +13,7 @@ def cumulative_trapezoid(y: np.ndarray, t: np.ndarray) -> np.ndarray:
     return out
 
 
-def energy_balance(ts: dict[str, np.ndarray]) -> dict:
+def energy_balance(ts: dict[str, np.ndarray]) -> dict[str, float | None]:
     """Muscle work against the energy it went into, from t = 0 to the run's last sample.
 
     Needs the columns muscle_work_J (cumulative int F v_shortening dt), kinetic_energy_J,

@@ -18,12 +18,15 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass
+from typing import TypedDict
 
 import numpy as np
+import numpy.typing as npt
 
+from mtc_mujoco.core.arrays import Real
 from mtc_mujoco.core.energy import energy_balance
 from mtc_mujoco.core.parameters import Parameters
-from mtc_mujoco.core.takeoff import takeoff_summary
+from mtc_mujoco.core.takeoff import Takeoff, takeoff_summary
 from mtc_mujoco.core.tendon_law import tendon_law
 
 # Half-thickness of the foot-plate box in mjcf/mtc_leg.xml (size="0.1 0.04 0.006"; the length
@@ -42,13 +45,13 @@ def plate_inertia_about_toe_kg_m2(params: Parameters) -> float:
     return m * (l2**2 + thickness**2) / 12.0 + m * (l2 / 2.0) ** 2
 
 
-def heel(params: Parameters, theta):
+def heel(params: Parameters, theta: npt.ArrayLike) -> tuple[Real, Real]:
     """Heel position (x, z) [m] relative to the toe at foot angle ``theta`` [rad]."""
     l2 = params.toe_to_heel_m
     return -l2 * np.cos(theta), l2 * np.sin(theta)
 
 
-def knee(params: Parameters, theta):
+def knee(params: Parameters, theta: npt.ArrayLike) -> tuple[Real, Real]:
     """Knee (x, z) [m] relative to the toe at foot angle ``theta`` [rad]; x stays at -l2."""
     return -params.toe_to_heel_m + 0.0 * np.asarray(theta), params.shank_length_m + (
         params.toe_to_ankle_m * np.sin(theta)
@@ -73,7 +76,7 @@ class FreeStart:
     muscle_length_m: float
     muscle_tension_N: float  # F(0) plus the muscle spring's share
 
-    def as_dict(self) -> dict:
+    def as_dict(self) -> dict[str, float]:
         """The start state as the initial_* keys of a run summary (SI units in the names)."""
         return {
             "initial_foot_angle_rad": self.foot_angle_rad,
@@ -123,7 +126,7 @@ def free_start(params: Parameters) -> FreeStart:
         # import in each of a sweep's worker processes
         from scipy.optimize import brentq
 
-        def imbalance(x):
+        def imbalance(x: float) -> float:
             return float(law.force(x)) - (f0 + km * (distance - slack - x - rest))
 
         x0 = brentq(imbalance, 0.0, distance - slack, xtol=1e-15, rtol=1e-15)
@@ -158,7 +161,16 @@ def free_start(params: Parameters) -> FreeStart:
     )
 
 
-def start_consistency(params: Parameters, start: FreeStart | None = None) -> dict:
+class StartGaps(TypedDict):
+    """How far a start is from consistent (`start_consistency`), SI units."""
+
+    loop_gap_m: float
+    junction_off_line_m: float
+    tendon_length_error_m: float
+    junction_imbalance_N: float
+
+
+def start_consistency(params: Parameters, start: FreeStart | None = None) -> StartGaps:
     """How far the start is from closed loop, junction on the line and junction in balance."""
     start = start or free_start(params)
     theta = start.foot_angle_rad
@@ -206,7 +218,9 @@ FREE_SUMMARY_KEYS = (
 )
 
 
-def jump_summary(params: Parameters, ts: dict[str, np.ndarray], takeoff) -> dict:
+def jump_summary(
+    params: Parameters, ts: dict[str, np.ndarray], takeoff: Takeoff
+) -> dict[str, float | str | None]:
     """The free scenario's summary entries, the same function for both engines."""
     out = takeoff_summary(params, ts, takeoff)
     balance = energy_balance(ts)

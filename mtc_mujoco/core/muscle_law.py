@@ -24,8 +24,16 @@ with weights w_i = F_i / sum F (`lumped_triceps_surae`).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from typing import Protocol, TypeAlias, TypedDict
 
 import numpy as np
+import numpy.typing as npt
+
+from mtc_mujoco.core.arrays import Real
+
+# a(t), an activation or excitation as a function of time [s]
+TimeFunction: TypeAlias = Callable[[npt.ArrayLike], Real]
 
 # name: (max isometric force N, optimal fibre length m, tendon slack length m, pennation at
 # optimal fibre length rad), from Rajagopal2016.osim.
@@ -50,7 +58,18 @@ MUJOCO_TAU_ACTIVATION_S, MUJOCO_TAU_DEACTIVATION_S = 0.01, 0.04
 MUJOCO_RANGE = (0.75, 1.05)
 
 
-def lumped_triceps_surae(muscles=None) -> dict[str, float]:
+class LumpedMuscle(TypedDict):
+    """One muscle lumped from several (`lumped_triceps_surae`), SI units."""
+
+    F_max_N: float
+    optimal_fibre_length_m: float
+    tendon_slack_length_m: float
+    pennation_rad: float
+
+
+def lumped_triceps_surae(
+    muscles: dict[str, tuple[float, float, float, float]] | None = None,
+) -> LumpedMuscle:
     """One muscle from several: F_max = sum F_i; l_opt, slack and cos(alpha) force-weighted.
 
     The force weighting keeps sum F_i cos(alpha_i) (the force along the tendon at l_opt, full
@@ -60,7 +79,7 @@ def lumped_triceps_surae(muscles=None) -> dict[str, float]:
     forces = np.array([m[0] for m in muscles.values()])
     weights = forces / forces.sum()
 
-    def weighted(i):
+    def weighted(i: int) -> float:
         return float(np.sum(weights * np.array([m[i] for m in muscles.values()])))
 
     cos_alpha = float(np.sum(weights * np.cos([m[3] for m in muscles.values()])))
@@ -76,7 +95,7 @@ LUMPED = lumped_triceps_surae()
 
 
 # --- MuJoCo's curves ---------------------------------------------------------------------------
-def force_length(L, lmin=MUJOCO_LMIN, lmax=MUJOCO_LMAX):
+def force_length(L: npt.ArrayLike, lmin: float = MUJOCO_LMIN, lmax: float = MUJOCO_LMAX) -> Real:
     """Active force-length FL(L), 1 at L = 1, zero outside [lmin, lmax] (dimensionless)."""
     L = np.asarray(L, dtype=float)
     a, b = 0.5 * (lmin + 1.0), 0.5 * (1.0 + lmax)
@@ -92,7 +111,7 @@ def force_length(L, lmin=MUJOCO_LMIN, lmax=MUJOCO_LMAX):
     return out[()] if out.ndim == 0 else out
 
 
-def force_velocity(V, fvmax=MILLARD_2012_ECCENTRIC_MULTIPLIER):
+def force_velocity(V: npt.ArrayLike, fvmax: float = MILLARD_2012_ECCENTRIC_MULTIPLIER) -> Real:
     """Force-velocity FV(V): 0 at V <= -1, 1 at V = 0, fvmax for lengthening V >= fvmax - 1."""
     V = np.asarray(V, dtype=float)
     y = fvmax - 1.0
@@ -104,7 +123,7 @@ def force_velocity(V, fvmax=MILLARD_2012_ECCENTRIC_MULTIPLIER):
     return out[()] if out.ndim == 0 else out
 
 
-def inverse_force_velocity(f, fvmax=MILLARD_2012_ECCENTRIC_MULTIPLIER):
+def inverse_force_velocity(f: float, fvmax: float = MILLARD_2012_ECCENTRIC_MULTIPLIER) -> float:
     """V with FV(V) = f, for 0 <= f < fvmax (closed form of the two quadratic branches).
 
     Outside that range there is no finite velocity: f < 0 maps to -1 (the fastest shortening)
@@ -122,7 +141,7 @@ def inverse_force_velocity(f, fvmax=MILLARD_2012_ECCENTRIC_MULTIPLIER):
     return y - math.sqrt((fvmax - f) * y)
 
 
-def passive_force(L, lmax=MUJOCO_LMAX, fpmax=1.0):
+def passive_force(L: npt.ArrayLike, lmax: float = MUJOCO_LMAX, fpmax: float = 1.0) -> Real:
     """Passive force-length FP(L), 0 for L <= 1, quadratic to L = b = (1 + lmax)/2, then linear."""
     L = np.asarray(L, dtype=float)
     b = 0.5 * (1.0 + lmax)
@@ -137,6 +156,62 @@ def fpmax_for_passive_strain(strain: float, lmax: float = MUJOCO_LMAX) -> float:
 
 
 # --- the muscle of one Parameters object ------------------------------------------------------
+class HillFields(Protocol):
+    """The fields of a `Parameters` that the Hill muscle reads (a protocol: `Parameters` builds a
+    `HillMuscle` itself, so this module does not import it)."""
+
+    @property
+    def hill_max_isometric_force_N(self) -> float:
+        """F_max [N]."""
+
+    @property
+    def hill_optimal_fibre_length_m(self) -> float:
+        """l_opt [m]."""
+
+    @property
+    def hill_max_contraction_velocity_per_s(self) -> float:
+        """v_max in optimal fibre lengths per second."""
+
+    @property
+    def hill_pennation_rad(self) -> float:
+        """The (rigid) pennation angle alpha [rad]."""
+
+    @property
+    def hill_lmin(self) -> float:
+        """The active force-length range's lower end (normalised length)."""
+
+    @property
+    def hill_lmax(self) -> float:
+        """The active force-length range's upper end (normalised length)."""
+
+    @property
+    def hill_fvmax(self) -> float:
+        """The eccentric force-velocity multiplier."""
+
+    @property
+    def hill_passive_strain(self) -> float:
+        """The fibre strain at one normalised passive force."""
+
+    @property
+    def hill_start_fibre_length_per_optimal(self) -> float:
+        """The fibre length at t = 0 over l_opt."""
+
+    @property
+    def hill_activation(self) -> str:
+        """derived or dynamics (see `HillMuscle.activation_function`)."""
+
+    @property
+    def hill_activation_time_constant_s(self) -> float:
+        """tau_act [s] of the activation dynamics."""
+
+    @property
+    def hill_deactivation_time_constant_s(self) -> float:
+        """tau_deact [s] of the activation dynamics."""
+
+    def muscle_force_N(self, t: npt.ArrayLike) -> Real:
+        """Eq. 1, the tension F(t) [N] at times ``t`` [s]."""
+
+
 class HillMuscle:
     """The lumped muscle of a `Parameters` (fields `hill_*`), in SI units.
 
@@ -144,7 +219,7 @@ class HillMuscle:
     contractile and passive fibre forces in N, and the activation a(t) derived from Eq. 1.
     """
 
-    def __init__(self, params):
+    def __init__(self, params: HillFields) -> None:
         p = params
         self.F_max_N = p.hill_max_isometric_force_N
         self.l_opt_m = p.hill_optimal_fibre_length_m
@@ -158,28 +233,35 @@ class HillMuscle:
         self.params = p
 
     # curves at SI arguments
-    def fl(self, fibre_length_m):
+    def fl(self, fibre_length_m: npt.ArrayLike) -> Real:
         """Active force-length factor (0..1) at fibre length [m]."""
         return force_length(np.asarray(fibre_length_m) / self.l_opt_m, self.lmin, self.lmax)
 
-    def fp(self, fibre_length_m):
+    def fp(self, fibre_length_m: npt.ArrayLike) -> Real:
         """Passive force factor (of F_max) at fibre length [m]."""
         return passive_force(np.asarray(fibre_length_m) / self.l_opt_m, self.lmax, self.fpmax)
 
-    def fv(self, fibre_velocity_m_per_s):
+    def fv(self, fibre_velocity_m_per_s: npt.ArrayLike) -> Real:
         """Force-velocity factor at fibre velocity [m/s] (negative: shortening)."""
         return force_velocity(np.asarray(fibre_velocity_m_per_s) / self.v_max_m_per_s, self.fvmax)
 
-    def passive_force_N(self, fibre_length_m):
+    def passive_force_N(self, fibre_length_m: npt.ArrayLike) -> Real:
         """The parallel passive element's fibre-direction force [N]."""
         return self.F_max_N * self.fp(fibre_length_m)
 
-    def contractile_force_N(self, activation, fibre_length_m, fibre_velocity_m_per_s):
+    def contractile_force_N(
+        self,
+        activation: npt.ArrayLike,
+        fibre_length_m: npt.ArrayLike,
+        fibre_velocity_m_per_s: npt.ArrayLike,
+    ) -> Real:
         """a F_max FL FV [N], along the fibres."""
         fl, fv = self.fl(fibre_length_m), self.fv(fibre_velocity_m_per_s)
         return np.asarray(activation) * self.F_max_N * fl * fv
 
-    def fibre_velocity_m_per_s(self, contractile_force_N, activation, fibre_length_m) -> float:
+    def fibre_velocity_m_per_s(
+        self, contractile_force_N: float, activation: float, fibre_length_m: float
+    ) -> float:
         """The inverse force-velocity form: v_f with a F_max FL FV(v_f) = the given force."""
         isometric = float(activation) * self.F_max_N * float(self.fl(fibre_length_m))
         if isometric <= 0.0:
@@ -190,13 +272,18 @@ class HillMuscle:
         ratio = float(contractile_force_N) / isometric
         return self.v_max_m_per_s * inverse_force_velocity(ratio, self.fvmax)
 
-    def line_force_N(self, activation, fibre_length_m, fibre_velocity_m_per_s):
+    def line_force_N(
+        self,
+        activation: npt.ArrayLike,
+        fibre_length_m: npt.ArrayLike,
+        fibre_velocity_m_per_s: npt.ArrayLike,
+    ) -> Real:
         """The muscle's force along the muscle-tendon line, cos(alpha) (CE + PE) [N]."""
         ce = self.contractile_force_N(activation, fibre_length_m, fibre_velocity_m_per_s)
         return self.cos_alpha * (ce + self.passive_force_N(fibre_length_m))
 
     # activation
-    def derived_activation(self, t):
+    def derived_activation(self, t: npt.ArrayLike) -> Real:
         """Eq. 1 as activation: a(t) with the isometric line force at the start length = F(t).
 
         a = (F(t) / cos(alpha) - F_max FP(l_start)) / (F_max FL(l_start)); so at zero fibre
@@ -207,7 +294,7 @@ class HillMuscle:
         fibre_force = np.asarray(self.params.muscle_force_N(t)) / self.cos_alpha
         return (fibre_force - self.passive_force_N(lf)) / (self.F_max_N * float(self.fl(lf)))
 
-    def activation_function(self, t_final_s: float):
+    def activation_function(self, t_final_s: float) -> TimeFunction:
         """a(t) used by the contractile element on [0, t_final_s]: derived from Eq. 1, or that
         as the excitation of first-order activation dynamics (`activation_dynamics`)."""
         if self.params.hill_activation == "derived":
@@ -215,7 +302,9 @@ class HillMuscle:
         return activation_dynamics(self.params, self.derived_activation, t_final_s)
 
 
-def activation_rate(excitation, activation, tau_act_s, tau_deact_s):
+def activation_rate(
+    excitation: float, activation: float, tau_act_s: float, tau_deact_s: float
+) -> float:
     """MuJoCo's dyntype "muscle" (mju_muscleDynamics): da/dt = (u - a) / tau [1/s].
 
     u is clipped to [0, 1]; tau = tau_act (0.5 + 1.5 a) when u > a, else tau_deact / (0.5 + 1.5 a)
@@ -230,7 +319,9 @@ def activation_rate(excitation, activation, tau_act_s, tau_deact_s):
     return (u - float(activation)) / tau
 
 
-def activation_dynamics(params, excitation, t_final_s: float):
+def activation_dynamics(
+    params: HillFields, excitation: Callable[[float], Real], t_final_s: float
+) -> TimeFunction:
     """a(t) from an excitation u(t), integrated from a(0) = u(0); returns a callable of t.
 
     The activation depends on time only, so it is solved once (dense output, rtol 1e-10) and
@@ -241,7 +332,7 @@ def activation_dynamics(params, excitation, t_final_s: float):
     tau_a = params.hill_activation_time_constant_s
     tau_d = params.hill_deactivation_time_constant_s
 
-    def rhs(t, y):
+    def rhs(t: float, y: np.ndarray) -> list[float]:
         return [activation_rate(float(excitation(t)), y[0], tau_a, tau_d)]
 
     sol = solve_ivp(
@@ -256,14 +347,14 @@ def activation_dynamics(params, excitation, t_final_s: float):
     if not sol.success:
         raise RuntimeError(f"activation dynamics failed: {sol.message}")
 
-    def activation(t):
+    def activation(t: npt.ArrayLike) -> Real:
         value = sol.sol(np.asarray(t, dtype=float))[0]
         return value[()] if np.ndim(value) == 0 else value
 
     return activation
 
 
-def lengthrange(params, actuator_length_at_start_m: float) -> tuple[float, float]:
+def lengthrange(params: HillFields, actuator_length_at_start_m: float) -> tuple[float, float]:
     """MuJoCo's lengthrange for which its normalised length L equals l_fibre / l_opt.
 
     MuJoCo maps an actuator length len to L = r0 + (len - lr0) / L0 with L0 = (lr1 - lr0) /
@@ -276,7 +367,7 @@ def lengthrange(params, actuator_length_at_start_m: float) -> tuple[float, float
     return lr0, lr0 + (r1 - r0) * l_opt
 
 
-def mujoco_muscle_prm(params) -> list[float]:
+def mujoco_muscle_prm(params: HillFields) -> list[float]:
     """gainprm = biasprm for MuJoCo's muscle gain and bias: (r0, r1, F_max, scale, lmin, lmax,
     vmax, fpmax, fvmax); the force is given explicitly, so scale is unused."""
     muscle = HillMuscle(params)
@@ -294,7 +385,7 @@ def mujoco_muscle_prm(params) -> list[float]:
     ]
 
 
-def passive_energy(L, lmax=MUJOCO_LMAX, fpmax=1.0):
+def passive_energy(L: npt.ArrayLike, lmax: float = MUJOCO_LMAX, fpmax: float = 1.0) -> Real:
     """The integral of FP from L = 1 to L (in units of F_max l_opt)."""
     L = np.asarray(L, dtype=float)
     b = 0.5 * (1.0 + lmax)

@@ -14,6 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from mtc_mujoco.core.parameters import Parameters
 
@@ -30,7 +31,9 @@ class Takeoff:
     event_time_s: float | None = None  # the margin's exact zero, where the engine finds it
 
 
-def takeoff_margins(params: Parameters, toe_reaction_N, foot_angle_rad):
+def takeoff_margins(
+    params: Parameters, toe_reaction_N: npt.ArrayLike, foot_angle_rad: npt.ArrayLike
+) -> tuple[np.ndarray, np.ndarray]:
     """(toe reaction, limit - angle): both > 0 in contact, the first to reach 0 is take-off."""
     return (
         np.asarray(toe_reaction_N, dtype=float),
@@ -38,7 +41,12 @@ def takeoff_margins(params: Parameters, toe_reaction_N, foot_angle_rad):
     )
 
 
-def find_takeoff(params: Parameters, times, toe_reaction_N, foot_angle_rad) -> Takeoff:
+def find_takeoff(
+    params: Parameters,
+    times: npt.ArrayLike,
+    toe_reaction_N: npt.ArrayLike,
+    foot_angle_rad: npt.ArrayLike,
+) -> Takeoff:
     """The first sample at which a margin is <= 0 (ties go to the toe reaction)."""
     first = []
     for margin, reason in zip(
@@ -72,7 +80,7 @@ def jump_height_m(params: Parameters, takeoff_velocity_m_per_s: float) -> float:
     return max(takeoff_velocity_m_per_s, 0.0) ** 2 / (2.0 * params.gravity_m_per_s2)
 
 
-def _trapezoid(y, t) -> float:
+def _trapezoid(y: npt.ArrayLike, t: npt.ArrayLike) -> float:
     y, t = np.asarray(y, dtype=float), np.asarray(t, dtype=float)
     # np.sum and np.diff's own operations, called directly (a sweep calls this per variant)
     return float(np.add.reduce(0.5 * (y[1:] + y[:-1]) * (t[1:] - t[:-1]))) if len(t) > 1 else 0.0
@@ -85,7 +93,9 @@ def _energy_rises_falls(energy: np.ndarray) -> tuple[float, float]:
     return rises, float(np.add.reduce(np.maximum(-steps, 0.0)))
 
 
-def takeoff_summary(params: Parameters, ts: dict[str, np.ndarray], takeoff: Takeoff) -> dict:
+def takeoff_summary(
+    params: Parameters, ts: dict[str, np.ndarray], takeoff: Takeoff
+) -> dict[str, float | str | None]:
     """The jump's summary entries from a time series that ends at the take-off sample.
 
     muscle_work_J: int F(t) * shortening speed dt over contact (the contractile element's work,

@@ -8,19 +8,57 @@ measurements, so all engines agree on what "the tendon law" means.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any, Protocol, TypeAlias, TypedDict
 
 import numpy as np
+import numpy.typing as npt
+
+from mtc_mujoco.core.arrays import Real
+
+# `sympy_law`'s result (the bond-graph library's Law hook): parameter values, and per method
+# f(x, p) -> a sympy expression (sympy has no type information).
+_SympyLaw: TypeAlias = tuple[dict[str, float], dict[str, Callable[[Any, dict[str, Any]], Any]]]
 
 
-def _tension_only(x, value):
+class TendonFields(Protocol):
+    """The fields of a `Parameters` that the tendon laws read (a protocol: `Parameters` calls
+    `tendon_law` itself, so this module does not import it)."""
+
+    @property
+    def tendon_law(self) -> str:
+        """The law's name: quadratic, linear or thelen."""
+
+    @property
+    def tendon_quadratic_stiffness_N_per_m2(self) -> float:
+        """k2 of the quadratic law [N/m^2]."""
+
+    @property
+    def tendon_compliance_m_per_N(self) -> float:
+        """C of the linear law [m/N]."""
+
+    @property
+    def tendon_slack_length_m(self) -> float:
+        """The tendon's rest length [m]."""
+
+    @property
+    def thelen_strain_at_max_force(self) -> float:
+        """Thelen's e0, the strain at thelen_max_force_N."""
+
+    @property
+    def thelen_max_force_N(self) -> float:
+        """Thelen's normalising force F0 [N]."""
+
+
+def _tension_only(x: Any, value: Any) -> Any:
     """sympy: ``value`` where the argument is positive (taut), else 0 (slack)."""
     import sympy as sp  # only the bond graph's compiled path needs it
 
     return sp.Piecewise((value, x > 0), (0, True))
 
 
-def _sqrt(x):
+def _sqrt(x: Any) -> Any:
     import sympy as sp
 
     return sp.sqrt(x)
@@ -32,30 +70,30 @@ class QuadraticTendon:
 
     k2_N_per_m2: float
 
-    def force(self, x):
+    def force(self, x: npt.ArrayLike) -> Real:
         """Tendon force [N] at elongation ``x`` [m]: k2 x^2 in tension, 0 when slack."""
         x = np.maximum(x, 0.0)
         return self.k2_N_per_m2 * x * x
 
-    def stiffness(self, x):
+    def stiffness(self, x: npt.ArrayLike) -> Real:
         """dF/dx [N/m] at elongation ``x`` [m]: 2 k2 x in tension, 0 when slack."""
         return 2.0 * self.k2_N_per_m2 * np.maximum(x, 0.0)
 
-    def elongation(self, force):
+    def elongation(self, force: npt.ArrayLike) -> Real:
         """Elongation [m] that carries tendon force ``force`` [N] (0 for no tension)."""
         return np.sqrt(np.maximum(force, 0.0) / self.k2_N_per_m2)
 
-    def energy(self, x):
+    def energy(self, x: npt.ArrayLike) -> Real:
         """Strain energy [J] at elongation ``x`` [m]: k2 x^3 / 3."""
         x = np.maximum(x, 0.0)
         return self.k2_N_per_m2 * x**3 / 3.0
 
     # The Law interface of the bond-graph library (C element): effort(q), displacement(e).
-    def effort(self, q):
+    def effort(self, q: npt.ArrayLike) -> Real:
         """Bond-graph C law: the tendon force [N] at elongation ``q`` [m]."""
         return self.force(q)
 
-    def displacement(self, e):
+    def displacement(self, e: npt.ArrayLike) -> Real:
         """Bond-graph C law: the elongation [m] that carries effort ``e`` [N]."""
         return self.elongation(e)
 
@@ -63,7 +101,7 @@ class QuadraticTendon:
         """Coefficients (a, b, c) of MuJoCo's f = -(a x + b x^2 + c x^3)."""
         return 0.0, self.k2_N_per_m2, 0.0
 
-    def sympy_law(self, element: str):
+    def sympy_law(self, element: str) -> _SympyLaw:
         """Symbolic form for the bond graph's compiled path: parameter ``k2_<element>``."""
         key = f"k2_{element}"
         return {key: self.k2_N_per_m2}, {
@@ -78,28 +116,28 @@ class LinearTendon:
 
     compliance_m_per_N: float
 
-    def force(self, x):
+    def force(self, x: npt.ArrayLike) -> Real:
         """Tendon force [N] at elongation ``x`` [m]: x / C in tension, 0 when slack."""
         return np.maximum(x, 0.0) / self.compliance_m_per_N
 
-    def stiffness(self, x):
+    def stiffness(self, x: npt.ArrayLike) -> Real:
         """dF/dx [N/m] at elongation ``x`` [m]: 1 / C in tension, 0 when slack."""
         return np.where(np.asarray(x) > 0.0, 1.0 / self.compliance_m_per_N, 0.0)
 
-    def elongation(self, force):
+    def elongation(self, force: npt.ArrayLike) -> Real:
         """Elongation [m] that carries tendon force ``force`` [N] (0 for no tension)."""
         return np.maximum(force, 0.0) * self.compliance_m_per_N
 
-    def energy(self, x):
+    def energy(self, x: npt.ArrayLike) -> Real:
         """Strain energy [J] at elongation ``x`` [m]: x^2 / (2 C)."""
         x = np.maximum(x, 0.0)
         return 0.5 * x * x / self.compliance_m_per_N
 
-    def effort(self, q):
+    def effort(self, q: npt.ArrayLike) -> Real:
         """Bond-graph C law: the tendon force [N] at elongation ``q`` [m]."""
         return self.force(q)
 
-    def displacement(self, e):
+    def displacement(self, e: npt.ArrayLike) -> Real:
         """Bond-graph C law: the elongation [m] that carries effort ``e`` [N]."""
         return self.elongation(e)
 
@@ -107,7 +145,7 @@ class LinearTendon:
         """Coefficients (a, b, c) of MuJoCo's f = -(a x + b x^2 + c x^3): (1 / C, 0, 0)."""
         return 1.0 / self.compliance_m_per_N, 0.0, 0.0
 
-    def sympy_law(self, element: str):
+    def sympy_law(self, element: str) -> _SympyLaw:
         """Symbolic form for the bond graph's compiled path: parameter ``C_<element>``."""
         key = f"C_{element}"
         return {key: self.compliance_m_per_N}, {
@@ -146,18 +184,18 @@ class ThelenTendon:
         """Normalised slope k_lin of the linear region (per unit strain)."""
         return THELEN_LINEAR_SLOPE_TIMES_E0 / self.strain_at_max_force
 
-    def _normalised(self, e):
+    def _normalised(self, e: npt.ArrayLike) -> np.ndarray:
         e = np.asarray(e, dtype=float)
         k, et = THELEN_TOE_CURVATURE, self.toe_strain
         toe = THELEN_TOE_FORCE / np.expm1(k) * np.expm1(k * np.clip(e, 0.0, et) / et)
         line = self.linear_slope * (e - et) + THELEN_TOE_FORCE
         return np.where(e <= 0.0, 0.0, np.where(e <= et, toe, line))
 
-    def force(self, x):
+    def force(self, x: npt.ArrayLike) -> Real:
         """Tendon force [N] at elongation ``x`` [m] (0 when slack)."""
         return self.max_force_N * self._normalised(np.asarray(x) / self.slack_length_m)
 
-    def stiffness(self, x):
+    def stiffness(self, x: npt.ArrayLike) -> Real:
         """dF/dx [N/m] at elongation ``x`` [m] (0 when slack)."""
         e = np.asarray(x, dtype=float) / self.slack_length_m
         k, et = THELEN_TOE_CURVATURE, self.toe_strain
@@ -165,7 +203,7 @@ class ThelenTendon:
         slope = np.where(e <= 0.0, 0.0, np.where(e <= et, toe, self.linear_slope))
         return self.max_force_N * slope / self.slack_length_m
 
-    def elongation(self, force):
+    def elongation(self, force: npt.ArrayLike) -> Real:
         """Elongation [m] that carries tendon force ``force`` [N]: the law inverted piecewise."""
         f = np.maximum(np.asarray(force, dtype=float), 0.0) / self.max_force_N
         k, et = THELEN_TOE_CURVATURE, self.toe_strain
@@ -173,7 +211,7 @@ class ThelenTendon:
         line = et + (f - THELEN_TOE_FORCE) / self.linear_slope
         return self.slack_length_m * np.where(f <= THELEN_TOE_FORCE, toe, line)
 
-    def energy(self, x):
+    def energy(self, x: npt.ArrayLike) -> Real:
         """The integral of the force over the elongation [J]."""
         e = np.maximum(np.asarray(x, dtype=float) / self.slack_length_m, 0.0)
         k, et, ft = THELEN_TOE_CURVATURE, self.toe_strain, THELEN_TOE_FORCE
@@ -183,11 +221,11 @@ class ThelenTendon:
         line = ft * over + 0.5 * self.linear_slope * over**2
         return self.max_force_N * self.slack_length_m * (toe + line)
 
-    def effort(self, q):
+    def effort(self, q: npt.ArrayLike) -> Real:
         """Bond-graph C law: the tendon force [N] at elongation ``q`` [m]."""
         return self.force(q)
 
-    def displacement(self, e):
+    def displacement(self, e: npt.ArrayLike) -> Real:
         """Bond-graph C law: the elongation [m] that carries effort ``e`` [N]."""
         return self.elongation(e)
 
@@ -199,7 +237,7 @@ class ThelenTendon:
         )
 
 
-def tendon_law(params) -> QuadraticTendon | LinearTendon | ThelenTendon:
+def tendon_law(params: TendonFields) -> QuadraticTendon | LinearTendon | ThelenTendon:
     """The tendon law a `Parameters` names (tendon_law = quadratic | linear | thelen)."""
     if params.tendon_law == "quadratic":
         return QuadraticTendon(params.tendon_quadratic_stiffness_N_per_m2)
@@ -212,7 +250,16 @@ def tendon_law(params) -> QuadraticTendon | LinearTendon | ThelenTendon:
     return LinearTendon(params.tendon_compliance_m_per_N)
 
 
-def paper_law_strain(params) -> dict[str, float]:
+class PaperLawStrain(TypedDict):
+    """The strain the paper's tendon law implies (`paper_law_strain`)."""
+
+    paper_peak_elongation_m: float
+    strain_over_model_slack: float
+    strain_over_lumped_slack: float
+    lumped_slack_length_m: float
+
+
+def paper_law_strain(params: TendonFields) -> PaperLawStrain:
     """The strain the paper's (calibrated quadratic) law implies: its 25.8 mm peak elongation at
     2600 N over a slack length, for the MJCF's slack length and the lumped triceps surae's."""
     from mtc_mujoco.core import muscle_law
