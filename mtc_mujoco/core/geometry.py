@@ -127,7 +127,7 @@ def free_start(params: Parameters) -> FreeStart:
         from scipy.optimize import brentq
 
         def imbalance(x: float) -> float:
-            return float(law.force(x)) - (f0 + km * (distance - slack - x - rest))
+            return float(law.force(x) - (f0 + km * (distance - slack - x - rest)))
 
         x0 = brentq(imbalance, 0.0, distance - slack, xtol=1e-15, rtol=1e-15)
     force = float(law.force(x0))

@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import math
 import numbers
+from collections.abc import Iterator
 
 import numpy as np
 
@@ -106,7 +107,7 @@ def check_result(summary: dict, timeseries: dict, params: Parameters | None = No
         _check_free(engine, params, summary, timeseries)
 
 
-def _walk(value, path: str):
+def _walk(value: object, path: str) -> Iterator[tuple[str, object]]:
     if isinstance(value, dict):
         for key, item in value.items():
             yield from _walk(item, f"{path}.{key}" if path else str(key))

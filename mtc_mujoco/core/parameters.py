@@ -10,9 +10,13 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
 
+from numpy.typing import ArrayLike
+
 from mtc_mujoco.core import muscle_law
+from mtc_mujoco.core.arrays import Real
 from mtc_mujoco.core.reference import PAPER_PEAK_TENDON_ELONGATION_M, PAPER_PEAK_TENDON_FORCE_N
 from mtc_mujoco.core.validation import ArgumentError, real_number
 
@@ -67,7 +71,8 @@ def junction_field(scenario: str, muscle_model: str = "eq1") -> str:
     return JUNCTION_MASS_FIELD["free"]
 
 
-def check_scenario_fields(scenario: str, names, muscle_model: str | None = "eq1") -> None:
+def check_scenario_fields(scenario: str, names: Iterable[str],
+                          muscle_model: str | None = "eq1") -> None:
     """Refuse a junction-bead field that this scenario (and muscle model) does not use;
     muscle_model None (swept) checks nothing."""
     if muscle_model is None or scenario not in JUNCTION_MASS_FIELD:
@@ -132,10 +137,12 @@ class Parameters:
     # --- Table 1 -----------------------------------------------------------------------------
     toe_to_ankle_m: float = 0.15  # l1, TF = 1/l1 = 6.7
     toe_to_heel_m: float = 0.20  # l2, TF = 1/l2 = 5.0
-    body_weight_N: float | None = None  # Se acting at the knee; None: m g (400 N)
+    # Se acting at the knee; None: m g (400 N). Both of these are floats on every instance
+    # (`__post_init__` resolves W = m g); None is only the "not given" of the constructor.
+    body_weight_N: float = None  # type: ignore[assignment]
     body_mass_kg: float = 40.0  # I (weight)
     # None: W / m if the weight is given, else TABLE_1_GRAVITY_M_PER_S2 (10 m/s^2)
-    gravity_m_per_s2: float | None = None
+    gravity_m_per_s2: float = None  # type: ignore[assignment]
     force_plate_inertia_kg_m2: float = 1.0e8  # I (force plate), "the earth mass", on the rotation
     muscle_compliance_m_per_N: float = 0.1  # C (muscle), parallel elastic element
     tendon_compliance_m_per_N: float = 3.0e-6  # C (tendon), used by the linear law
@@ -336,25 +343,27 @@ class Parameters:
         return math.pi / (2.0 * self.force_frequency_rad_per_s)
 
     @property
-    def initial_elongation_m(self) -> float:
-        """Tendon stretch that carries F(0) (muscle's parallel spring at rest at t = 0)."""
+    def initial_elongation_m(self) -> Real:
+        """Tendon stretch [m] that carries F(0) (muscle's parallel spring at rest at t = 0); a
+        float, typed as the tendon laws' float-or-array result (kept as they return it, so the
+        numbers keep their bits)."""
         from mtc_mujoco.core.tendon_law import tendon_law
 
         return tendon_law(self).elongation(self.force_offset_N)
 
     @property
-    def muscle_rest_length_m(self) -> float:
+    def muscle_rest_length_m(self) -> Real:
         """Muscle length at t = 0 in the MuJoCo geometry (knee above the heel, plate flat)."""
         return self.shank_length_m - self.tendon_slack_length_m - self.initial_elongation_m
 
-    def muscle_force_N(self, t):
-        """Eq. 1 as a tension."""
+    def muscle_force_N(self, t: ArrayLike) -> Real:
+        """Eq. 1 as a tension [N] at times ``t`` [s]."""
         import numpy as np
 
         omega = self.force_frequency_rad_per_s
         return self.force_offset_N + self.force_amplitude_N * np.sin(omega * np.asarray(t))
 
-    def muscle_force_rate_N_per_s(self, t):
+    def muscle_force_rate_N_per_s(self, t: ArrayLike) -> Real:
         """dF/dt of Eq. 1 [N/s] at times ``t`` [s]."""
         import numpy as np
 
@@ -367,7 +376,7 @@ class Parameters:
         values = self.__dict__
         return {name: values[name] for name in _field_names()}
 
-    def replace(self, **overrides) -> Parameters:
+    def replace(self, **overrides: object) -> Parameters:
         """A copy with some fields changed; unknown names are refused with the valid list.
 
         Of body_weight_N and gravity_m_per_s2, one that was not given follows W = m g again

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
@@ -35,6 +35,9 @@ from mtc_mujoco.core.run_options import (  # the choices, defined once there
     Scenario,
     time_grid,
 )
+
+if TYPE_CHECKING:  # results imports this module
+    from mtc_mujoco.core.results import Result
 
 __all__ = ["BACKENDS", "ENGINES", "PIVOTS", "SCENARIOS", "Backend", "Capabilities", "Engine",
            "EngineName", "Pivot", "RunPlan", "Scenario"]
@@ -58,7 +61,7 @@ class Capabilities:
 
     def refusal(self, scenario: str, pivot: str, params: Parameters, backend: str) -> str | None:
         """The one-line reason this engine cannot run the choices, or None if it can."""
-        asks = (
+        asks: tuple[tuple[str, str, tuple[str, ...]], ...] = (
             ("scenario", scenario, self.scenarios),
             ("pivot", pivot, self.pivots),
             ("muscle_model", params.muscle_model, self.muscle_models),
@@ -154,7 +157,7 @@ class Engine(Protocol):
         """The largest step [s] the engine accepts for these parameters (inf: no bound)."""
         ...
 
-    def run(self, plan: RunPlan):  # -> mtc_mujoco.core.results.Result
+    def run(self, plan: RunPlan) -> Result:
         """Run the plan; returns a Result (summary, time series, extras)."""
         ...
 

@@ -14,15 +14,20 @@ import math
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from mtc_mujoco.core.errors import ArgumentError
 from mtc_mujoco.core.files import write_files
+from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.provenance import provenance
 from mtc_mujoco.core.schema import SCHEMA
 from mtc_mujoco.core.storage_files import mot_text, sto_text
+
+if TYPE_CHECKING:  # pandas is imported on use
+    import pandas as pd
 
 # The output schema shared by every engine (timeseries.csv columns, in order).
 TIMESERIES_COLUMNS = (
@@ -51,7 +56,7 @@ class Result:
     extras: dict = field(default_factory=dict)
     plan: RunPlan | None = None
 
-    def summary_frame(self):
+    def summary_frame(self) -> pd.DataFrame:
         """The summary as a pandas DataFrame: one row per key (parameters excluded) with its
         value, unit and meaning from the schema."""
         import pandas as pd
@@ -65,7 +70,7 @@ class Result:
                          "meaning": entry.meaning if entry else ""})
         return pd.DataFrame(rows).set_index("key")
 
-    def to_dataframe(self):
+    def to_dataframe(self) -> pd.DataFrame:
         """The time series as a pandas DataFrame, one column per quantity, named with its SI
         unit (time_s, tendon_force_N, tendon_elongation_m, ...), in timeseries.csv's order."""
         import pandas as pd
@@ -172,7 +177,7 @@ def _trapezoid(y: np.ndarray, t: np.ndarray) -> float:
     return float(np.add.reduce((t[1:] - t[:-1]) * (y[1:] + y[:-1]) / 2.0))
 
 
-def summarize(ts: dict[str, np.ndarray], **header) -> dict:
+def summarize(ts: dict[str, np.ndarray], **header: object) -> dict:
     """The summary keys of the schema, computed from a time series."""
     t = ts["time_s"]
     force = ts["tendon_force_N"]
@@ -234,7 +239,7 @@ def read_timeseries(path: str | os.PathLike) -> dict[str, np.ndarray]:
     return {name: data[:, i] for i, name in enumerate(header)}
 
 
-def ankle_pivot_estimates(params, ts: dict[str, np.ndarray]) -> dict:
+def ankle_pivot_estimates(params: Parameters, ts: dict[str, np.ndarray]) -> dict:
     """The tendon force read off the toe force at its peak, as the paper's section 2.4 does.
 
     A rigid plate balanced about the ankle gives T = R l1 / (l2 - l1) = 3 R. Reading the lever the

@@ -10,11 +10,15 @@ from __future__ import annotations
 
 import importlib.util
 import math
-from typing import Literal, get_args
+from collections.abc import Iterable
+from typing import TYPE_CHECKING, Literal, get_args
 
 import numpy as np
 
 from mtc_mujoco.core.errors import ArgumentError, MissingDependency
+
+if TYPE_CHECKING:
+    from mtc_mujoco.core.parameters import Parameters
 
 Scenario = Literal["paper", "free"]
 EngineName = Literal["analytic", "bondgraph", "mujoco", "opensim"]
@@ -52,7 +56,7 @@ SECONDS_PER_SAMPLE = {
 }
 
 
-def cost_key(engine: str, params) -> str:
+def cost_key(engine: str, params: Parameters) -> str:
     """The SECONDS_PER_SAMPLE engine key of a run: the bond graph of the Hill muscle runs on the
     numeric engine (its contractile element is a modulated R, solved numerically)."""
     if engine == "bondgraph" and getattr(params, "muscle_model", "eq1") == "hill":
@@ -69,7 +73,7 @@ def time_grid(duration_s: float, timestep_s: float) -> np.ndarray:
     return np.arange(nstep + 1) * timestep_s
 
 
-def check_choice(name: str, value, choices: tuple[str, ...]) -> None:
+def check_choice(name: str, value: object, choices: tuple[str, ...]) -> None:
     """Refuse ``value`` for ``<name>`` unless it is in ``choices`` (ArgumentError listing them)."""
     if not isinstance(value, str) or value not in choices:
         raise ArgumentError(f"unknown <{name}> {value!r}; choose one of {', '.join(choices)}")
@@ -128,7 +132,8 @@ def check_resolved_run(engine: str, scenario: str, duration_s: float, timestep_s
     return estimate
 
 
-def estimate_sweep_s(engine: str, scenario: str, runs, threads: int = 1) -> float:
+def estimate_sweep_s(engine: str, scenario: str, runs: Iterable[tuple[float, float]],
+                     threads: int = 1) -> float:
     """Estimated wall time of a sweep: the sum of its variants' run estimates.
 
     `runs` is an iterable of (duration_s, timestep_s) per variant, defaults resolved. MuJoCo

@@ -33,7 +33,8 @@ class SummaryKey:
     fmt: str = "{:.6g}"
 
 
-def _k(name, unit, meaning, group, label="", fmt="{:.6g}") -> SummaryKey:
+def _k(name: str, unit: str, meaning: str, group: str, label: str = "",
+       fmt: str = "{:.6g}") -> SummaryKey:
     return SummaryKey(name, unit, meaning, group, label, fmt)
 
 

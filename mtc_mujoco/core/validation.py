@@ -21,7 +21,7 @@ __all__ = ["ArgumentError", "RunFailure", "failures_at_run_time", "positive_seco
            "real_number"]
 
 
-def real_number(name: str, value) -> float:
+def real_number(name: str, value: object) -> float:
     """`value` as a float if it is a real number (int, float, numpy scalar, Fraction, ...).
 
     Refused with a ValueError naming `name`: booleans (True is not a length), strings, complex
@@ -44,7 +44,7 @@ def real_number(name: str, value) -> float:
     return number
 
 
-def positive_seconds(name: str, value) -> float | None:
+def positive_seconds(name: str, value: object) -> float | None:
     """An optional duration or step in seconds: None, or a finite number > 0."""
     if value is None:
         return None
