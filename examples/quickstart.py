@@ -75,7 +75,7 @@ frames["MuJoCo"].head()
 import pandas as pd  # noqa: E402
 
 report = mtc_mujoco.sweep(
-    "mujoco", "free", [("body_mass_kg", [30.0, 40.0, 50.0])], work / "sweep", plots=None
+    "free", "mujoco", [("body_mass_kg", [30.0, 40.0, 50.0])], work / "sweep", plots=None
 )
 table = pd.read_csv(report.csv_path)
 table[["body_mass_kg", "takeoff_time_s", "jump_height_m", "tendon_force_peak_N"]]

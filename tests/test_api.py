@@ -95,12 +95,12 @@ def test_summary_json_records_the_versions(analytic_run, tmp_path):
 
 def test_sweep_sidecar_records_the_versions_and_resumes(tmp_path):
     specs = [("body_mass_kg", [40.0, 50.0])]
-    report = mtc_mujoco.sweep("analytic", "paper", specs, tmp_path, plots=None)
+    report = mtc_mujoco.sweep("paper", "analytic", specs, tmp_path, plots=None)
     assert report.ran == 2
     record = json.loads((tmp_path / "sweep.json").read_text())
     assert set(record["provenance"]) == PROVENANCE_KEYS
     # Resuming compares the settings, not the versions: nothing is rerun.
-    again = mtc_mujoco.sweep("analytic", "paper", specs, tmp_path, plots=None)
+    again = mtc_mujoco.sweep("paper", "analytic", specs, tmp_path, plots=None)
     assert (again.ran, again.skipped) == (0, 2)
 
 

@@ -233,7 +233,7 @@ def test_sweep_takes_the_opensim_engine(tmp_path):
     from mtc_mujoco.studies.sweep import read_sweep_csv, run_sweep
 
     specs = [("body_mass_kg", [30.0, 40.0])]
-    run_sweep("opensim", "free", specs, tmp_path, threads=1, timestep_s=GRID_S, plots=None)
+    run_sweep("free", "opensim", specs, tmp_path, threads=1, timestep_s=GRID_S, plots=None)
     rows = read_sweep_csv(tmp_path / "sweep.csv")
     assert [r["body_mass_kg"] for r in rows] == [30.0, 40.0]
     for row in rows:

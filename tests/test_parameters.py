@@ -188,10 +188,10 @@ def test_sweep_and_sensitivity_variants_of_the_mass_carry_its_weight(tmp_path):
 
     variants = sweep.variant_parameters(sweep.expand_grid([("body_mass_kg", [30.0, 60.0])]))
     assert [p.body_weight_N for p in variants] == [300.0, 600.0]
-    sweep.run_sweep("analytic", "paper", [("body_mass_kg", [30.0, 60.0])], tmp_path / "grid",
+    sweep.run_sweep("paper", "analytic", [("body_mass_kg", [30.0, 60.0])], tmp_path / "grid",
                     plots=None)
     run_sensitivity(
-        "analytic", "paper", "sobol",
+        "paper", "analytic", "sobol",
         [("body_mass_kg", 30.0, 60.0), ("force_amplitude_N", 800.0, 1300.0)],
         4, ["toe_reaction_force_peak_N"], tmp_path / "sobol", progress=False,
     )

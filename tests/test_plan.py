@@ -22,7 +22,7 @@ def test_every_engine_is_registered_by_name():
     assert set(REGISTRY) == {"analytic", "bondgraph", "mujoco", "opensim"}
     for name, engine in REGISTRY.items():
         assert engine.name == name and get_engine(name) is engine
-    with pytest.raises(ArgumentError, match="unknown <engine> 'muj'"):
+    with pytest.raises(ArgumentError, match="unknown engine 'muj'"):
         get_engine("muj")
 
 

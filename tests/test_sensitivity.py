@@ -22,7 +22,7 @@ def test_paper_peak_force_is_set_by_eq1_not_by_the_body(tmp_path):
     force is F0 + A at the peak, so A is the only other source of variance here)."""
     out = tmp_path / "sobol"
     report = run_sensitivity(
-        "mujoco", "paper", "sobol",
+        "paper", "mujoco", "sobol",
         [("body_mass_kg", 30.0, 60.0), ("force_amplitude_N", 800.0, 1300.0)],
         32, ["tendon_force_peak_N"], out, progress=False,
     )
@@ -39,7 +39,7 @@ def test_paper_peak_force_is_set_by_eq1_not_by_the_body(tmp_path):
     assert report.distinct == report.ran == len(swept) < report.runs
     # Resumable: every point is in the sweep CSV, so a rerun runs nothing.
     again = run_sensitivity(
-        "mujoco", "paper", "sobol",
+        "paper", "mujoco", "sobol",
         [("body_mass_kg", 30.0, 60.0), ("force_amplitude_N", 800.0, 1300.0)],
         32, ["tendon_force_peak_N"], out, progress=False,
     )
@@ -54,7 +54,7 @@ def test_free_jump_height_depends_on_body_mass(tmp_path):
     at 800 N and 60 kg at 1000 N stay on the plate through the window.)"""
     out = tmp_path / "morris"
     run_sensitivity(
-        "mujoco", "free", "morris",
+        "free", "mujoco", "morris",
         [("body_mass_kg", 30.0, 50.0), ("force_amplitude_N", 800.0, 1300.0)],
         4, ["jump_height_m"], out, progress=False,
     )

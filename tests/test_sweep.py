@@ -50,7 +50,7 @@ def test_columns_are_the_single_runs_summary_keys(mujoco_run, mujoco_free_run):
 
 def test_mujoco_sweep_rows_are_the_single_runs_and_resume(tmp_path):
     out = tmp_path / "sweep"
-    report = run_sweep("mujoco", "paper", _specs(MASSES, JUNCTIONS), out, threads=2, batch=3)
+    report = run_sweep("paper", "mujoco", _specs(MASSES, JUNCTIONS), out, threads=2, batch=3)
     assert (report.total, report.ran, report.skipped, report.failed) == (4, 4, 0, 0)
     rows = read_sweep_csv(out / CSV_NAME)
     assert len(rows) == 4
@@ -68,14 +68,14 @@ def test_mujoco_sweep_rows_are_the_single_runs_and_resume(tmp_path):
     }
 
     # A second run finds every row and runs nothing.
-    again = run_sweep("mujoco", "paper", _specs(MASSES, JUNCTIONS), out, threads=2, plots=None)
+    again = run_sweep("paper", "mujoco", _specs(MASSES, JUNCTIONS), out, threads=2, plots=None)
     assert (again.ran, again.skipped) == (0, 4)
 
     # Delete one row: only that variant runs again, and it comes back the same.
     lines = (out / CSV_NAME).read_text().splitlines(keepends=True)
     removed = lines.pop(2)
     (out / CSV_NAME).write_text("".join(lines))
-    third = run_sweep("mujoco", "paper", _specs(MASSES, JUNCTIONS), out, threads=2, plots=None)
+    third = run_sweep("paper", "mujoco", _specs(MASSES, JUNCTIONS), out, threads=2, plots=None)
     assert (third.ran, third.skipped) == (1, 3)
     assert (out / CSV_NAME).read_text().splitlines(keepends=True)[-1] == removed
 
@@ -84,20 +84,25 @@ def test_free_sweep_is_the_chunked_single_run(tmp_path):
     """The single free run rolls out in 10 ms chunks, each from a zero solver warm start; one long
     rollout cut at take-off differs (by ~1e-10 of the force, from the first chunk boundary on), so
     the sweep rolls out chunk by chunk as well and matches bit for bit."""
-    from mtc_mujoco.core.parameters import Parameters
-    from mtc_mujoco.engines.mujoco import engine as me
-    params = Parameters()
-    setup = me.prepare_run(params, "free")
-    _, long_run = me._rollout(params, setup.model, setup.data, setup.state, setup.times)
-    index, _ = me.takeoff_index(params, setup.model, long_run)
-    chunked, _, _ = me._rollout_to_takeoff(
-        params, setup.model, setup.data, setup.state, setup.times
-    )
-    assert long_run[: index + 1].shape == chunked.shape
-    assert not np.array_equal(long_run[: index + 1], chunked)
+    from mujoco import rollout
+
+    from mtc_mujoco.engines.mujoco import batch as mb
+    from mtc_mujoco.engines.registry import make_plan
+
+    plan = make_plan("free", "mujoco")
+    runner = mb.thread_runner()
+    key = mb.structure(plan.params, "free")
+    models = runner.models(key, 1)
+    initial = runner.initial_states(models, [plan], key)
+    rolled = mb.roll_group(runner, models, initial, [plan], key)
+    chunked = rolled.sensordata[0, : rolled.ends[0]]
+    _, long_run = rollout.rollout(models[0], runner.data(key), initial,
+                                  mb.controls([plan], plan.times))
+    assert long_run[0, : len(chunked)].shape == chunked.shape
+    assert not np.array_equal(long_run[0, : len(chunked)], chunked)
 
     out = tmp_path / "free"
-    report = run_sweep("mujoco", "free", _specs(MASSES), out, threads=2, plots=None)
+    report = run_sweep("free", "mujoco", _specs(MASSES), out, threads=2, plots=None)
     assert report.ran == 2
     for row in read_sweep_csv(out / CSV_NAME):
         single = simulate("free", "mujoco", body_mass_kg=row["body_mass_kg"])
@@ -107,7 +112,7 @@ def test_free_sweep_is_the_chunked_single_run(tmp_path):
 def test_bondgraph_sweep_rows_are_the_single_runs(tmp_path):
     out = tmp_path / "bg"
     report = run_sweep(
-        "bondgraph", "paper", _specs("force_amplitude_N=1000,1300"), out, timestep_s=0.01
+        "paper", "bondgraph", _specs("force_amplitude_N=1000,1300"), out, timestep_s=0.01
     )
     assert (report.ran, report.failed) == (2, 0)
     assert len(report.plots) == 2  # one swept parameter: line plots
@@ -138,23 +143,23 @@ def test_malformed_param_is_refused(spec, message):
 
 def test_bad_sweeps_are_refused(tmp_path):
     with pytest.raises(ValueError, match=r"variant 1 of 2 \(body_mass_kg=-1.0\)"):
-        run_sweep("mujoco", "paper", _specs("body_mass_kg=-1,40"), tmp_path / "a")
+        run_sweep("paper", "mujoco", _specs("body_mass_kg=-1,40"), tmp_path / "a")
     with pytest.raises(ValueError, match="unknown engine 'muj'"):
-        run_sweep("muj", "paper", _specs(MASSES), tmp_path / "b")
+        run_sweep("paper", "muj", _specs(MASSES), tmp_path / "b")
     with pytest.raises(ValueError, match="unknown scenario 'jump'"):
-        run_sweep("mujoco", "jump", _specs(MASSES), tmp_path / "c")
+        run_sweep("jump", "mujoco", _specs(MASSES), tmp_path / "c")
     blocker = tmp_path / "file"
     blocker.write_text("")
     with pytest.raises(ValueError, match="lies under the file"):
-        run_sweep("mujoco", "paper", _specs(MASSES), blocker / "out")
+        run_sweep("paper", "mujoco", _specs(MASSES), blocker / "out")
     with pytest.raises(ValueError, match="given twice"):
-        run_sweep("mujoco", "paper", _specs(MASSES, "body_mass_kg=20,25"), tmp_path / "d")
+        run_sweep("paper", "mujoco", _specs(MASSES, "body_mass_kg=20,25"), tmp_path / "d")
     with pytest.raises(ValueError, match="--plot 'nope'"):
-        run_sweep("mujoco", "paper", _specs(MASSES), tmp_path / "e", plots=["nope"])
+        run_sweep("paper", "mujoco", _specs(MASSES), tmp_path / "e", plots=["nope"])
     # A folder written by another sweep is not mixed in.
-    run_sweep("mujoco", "paper", _specs(MASSES), tmp_path / "f", plots=None)
+    run_sweep("paper", "mujoco", _specs(MASSES), tmp_path / "f", plots=None)
     with pytest.raises(ValueError, match="other settings"):
-        run_sweep("mujoco", "free", _specs(MASSES), tmp_path / "f", plots=None)
+        run_sweep("free", "mujoco", _specs(MASSES), tmp_path / "f", plots=None)
 
 
 def test_one_line_errors_and_exit_codes(tmp_path):
@@ -216,8 +221,7 @@ def test_killed_sweep_leaves_whole_rows_and_resumes(tmp_path):
     )
 
     resumed = run_sweep(
-        "mujoco",
-        "paper",
+        "paper", "mujoco",
         _specs("body_mass_kg=30:60:40"),
         out,
         threads=1,

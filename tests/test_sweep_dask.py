@@ -24,7 +24,7 @@ def _csv(folder) -> str:
 
 def _sweep(out, **options):
     return sweep.run_sweep(
-        "bondgraph", "free", SPECS, out, threads=1, batch=1, plots=None, **options
+        "free", "bondgraph", SPECS, out, threads=1, batch=1, plots=None, **options
     )
 
 
@@ -37,7 +37,7 @@ def test_sweep_on_a_local_cluster_writes_the_local_rows(tmp_path):
 
 def test_sensitivity_on_a_local_cluster_gives_the_local_table(tmp_path):
     ranges = [("force_amplitude_N", 800.0, 1300.0), ("body_mass_kg", 30.0, 60.0)]
-    args = ("analytic", "paper", "morris", ranges, 4, ["tendon_force_peak_N"])
+    args = ("paper", "analytic", "morris", ranges, 4, ["tendon_force_peak_N"])
     sensitivity.run_sensitivity(*args, tmp_path / "local", progress=False)
     sensitivity.run_sensitivity(*args, tmp_path / "dask", progress=False, dask="local:2")
     for name in (sweep.CSV_NAME, "sensitivity.csv"):

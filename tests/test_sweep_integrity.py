@@ -38,17 +38,18 @@ def test_a_damaged_csv_is_named_with_its_line(tmp_path, capsys):
     assert len(errors) == 1 and "line 3 has 19 cells where the header has 18" in errors[0]
 
 
-def test_a_refused_batch_names_its_own_variant_and_keeps_the_rows_before(tmp_path, capsys):
+def test_a_refused_variant_is_named_before_any_work(tmp_path, capsys):
     # The second variant's tendon is too stiff for the given step (its stability bound is far
-    # below 2 ms): the refusal must name variant 2, and variant 1's row stays in the CSV.
+    # below 2 ms): every variant's plan is made before any run, so the refusal names variant 2
+    # and nothing is written (no folder, no row).
     out = tmp_path / "sweep"
     args = ["sweep", "--engine", "mujoco", "--timestep", "0.002", "--batch", "1", "--threads", "1"]
     args += ["--param", "tendon_quadratic_stiffness_N_per_m2=3.9e6,1e9", "--out", str(out)]
     assert main(args) == 2
     err = capsys.readouterr().err
-    assert "variant 2 (tendon_quadratic_stiffness_N_per_m2=1000000000.0)" in err, err
+    assert "variant 2 of 2 (tendon_quadratic_stiffness_N_per_m2=1000000000.0)" in err, err
     assert "use a smaller --timestep" in err  # the command's own option
-    assert len(sweep.read_sweep_csv(out / sweep.CSV_NAME)) == 1
+    assert not out.exists()
 
 
 def test_a_sweep_failing_before_its_first_row_leaves_no_csv(tmp_path, capsys):

@@ -182,8 +182,8 @@ def test_sweep_backend_warp_agrees_with_c_mujoco(tmp_path):
 
     specs = [("body_mass_kg", [35.0, 45.0]), ("force_amplitude_N", [900.0, 1200.0])]
     options = dict(threads=1, plots=None)
-    sweep.run_sweep("mujoco", "paper", specs, tmp_path / "c", **options)
-    sweep.run_sweep("mujoco", "paper", specs, tmp_path / "warp", backend="warp", **options)
+    sweep.run_sweep("paper", "mujoco", specs, tmp_path / "c", **options)
+    sweep.run_sweep("paper", "mujoco", specs, tmp_path / "warp", backend="warp", **options)
     c_rows = sweep.read_sweep_csv(tmp_path / "c" / sweep.CSV_NAME)
     warp_rows = sweep.read_sweep_csv(tmp_path / "warp" / sweep.CSV_NAME)
     assert len(c_rows) == len(warp_rows) == 4
@@ -197,6 +197,6 @@ def test_sweep_backend_warp_is_refused_for_other_engines(tmp_path):
     from mtc_mujoco.studies import sweep
 
     with pytest.raises(ValueError, match="--backend warp runs the MuJoCo engine"):
-        sweep.run_sweep("bondgraph", "paper", [("body_mass_kg", [40.0])], tmp_path / "x",
+        sweep.run_sweep("paper", "bondgraph", [("body_mass_kg", [40.0])], tmp_path / "x",
                         backend="warp", plots=None)
     assert not (tmp_path / "x").exists()

@@ -123,8 +123,9 @@ def _sweep_time_line(args, specs, choices: dict) -> str:
     from mtc_mujoco.studies import sweep
 
     base = make_plan(**choices, backend=args.backend)
-    variants = sweep.variant_parameters(sweep.expand_grid(specs), base.params)
-    plans = [p for p in sweep.variant_plans(base, variants) if not hasattr(p, "error")]
+    grid = sweep.expand_grid(specs)
+    variants = sweep.variant_parameters(grid, base.params)
+    plans = sweep.variant_plans(base, variants, grid)  # a refused variant stops it here
     threads = args.threads or os.cpu_count() or 1
     estimate = estimate_plans_s(plans, max(1, threads))
     return "sweep: " + check_sweep_time(estimate, len(variants), args.allow_long)

@@ -161,25 +161,30 @@ def variant_parameters(grid: list[dict], base: Parameters | None = None) -> list
     return out
 
 
-def variant_plans(base: RunPlan, params_list: list[Parameters]) -> list[RunPlan | BatchRow]:
+def variant_plans(base: RunPlan, params_list: list[Parameters],
+                  grid: list[dict] | None = None) -> list[RunPlan]:
     """Each variant's plan (`registry.plan_variant`: its own window and step under the engine's
-    rule), or, where the plan is refused (a step above the variant's stability bound, a run
-    known to break an invariant, a choice the engine lacks), the variant's error row."""
-    out: list[RunPlan | BatchRow] = []
-    for params in params_list:
+    rule), made before any run: a refused variant (a step above its stability bound, a run
+    known to break an invariant, a choice the engine lacks) stops the sweep before any work,
+    named by its number and its values (``grid``)."""
+    out = []
+    for i, params in enumerate(params_list):
         try:
             check_engine(base.engine, base.scenario, base.pivot, params, base.backend)
             check_plan(base.engine, base.scenario, params)
             out.append(plan_variant(base, params))
         except ArgumentError as error:
-            out.append(BatchRow(None, error=str(error)))
+            which = f" ({describe_variant(grid[i])})" if grid is not None else ""
+            raise ArgumentError(
+                f"variant {i + 1} of {len(params_list)}{which}: {error.template}"
+            ) from None
     return out
 
 
 # --------------------------------------------------------------------------------------------
 # Running variants: make plans -> split into batches -> run a batch -> append its rows
 # --------------------------------------------------------------------------------------------
-def run_batch(items: list[RunPlan | BatchRow]) -> list[BatchRow]:
+def run_batch(plans: list[RunPlan]) -> list[BatchRow]:
     """Each variant's row: its summary (the CSV's output columns) or its error text.
 
     A pure function of its plans, picklable in and out, so a batch can run on any worker (a
@@ -187,31 +192,26 @@ def run_batch(items: list[RunPlan | BatchRow]) -> list[BatchRow]:
     MuJoCo batches run through `mtc_mujoco.engines.mujoco.batch` (one rollout call per batch on
     this thread), or, with the plan's backend "warp", as one MuJoCo Warp launch
     (`mtc_mujoco.engines.warp.batch`, float32: peaks within 1e-4 of C MuJoCo, not
-    bit-identical); the other engines run one variant after another. Items that are already
-    rows (refused plans) are passed through.
+    bit-identical); the other engines run one variant after another.
     """
-    plans = [item for item in items if isinstance(item, RunPlan)]
     if not plans:
-        ran: list[BatchRow] = []
-    elif plans[0].backend == "warp":
+        return []
+    if plans[0].backend == "warp":
         from mtc_mujoco.engines.warp.batch import run_warp_batch
 
-        ran = run_warp_batch(plans)
-    elif plans[0].engine == "mujoco":
+        return run_warp_batch(plans)
+    if plans[0].engine == "mujoco":
         from mtc_mujoco.engines.mujoco.batch import run_plans
 
-        ran = run_plans(plans)
-    else:
-        ran = [_run_other(plan) for plan in plans]
-    rows = iter(ran)
-    return [next(rows) if isinstance(item, RunPlan) else item for item in items]
+        return run_plans(plans)
+    return [_run_other(plan) for plan in plans]
 
 
-def batch_rows(values_list, items, columns) -> tuple[list[list[str]], int]:
+def batch_rows(values_list, plans, columns) -> tuple[list[list[str]], int]:
     """A batch's CSV rows (cells as text) and how many of them are failures: `run_batch` and
     the formatting together, so that a worker process does both and the one writer only
     appends. `values_list` holds each variant's swept values (its row's first cells)."""
-    results = run_batch(items)
+    results = run_batch(plans)
     rows = _rows(values_list, range(len(values_list)), results, columns)
     return rows, sum(not result.ok for result in results)
 
@@ -259,10 +259,10 @@ def _ordered_results(submit, batches: list, workers: int):
 
 
 def run_batches(
-    base: RunPlan, grid, items, todo, csv_path, columns, threads, batch, advance=None,
+    base: RunPlan, grid, plans, todo, csv_path, columns, threads, batch, advance=None,
     dask=None,
 ) -> int:
-    """Run the variants `todo` (indices into grid / items, the variants' plans or refused rows)
+    """Run the variants `todo` (indices into grid / plans)
     in batches on `threads` workers, or as tasks on a Dask cluster (`dask`: an address or
     "local[:N]"), and append each finished batch's rows to `csv_path`, in batch order
     (`advance(n)` after each); returns how many of the rows are failures."""
@@ -272,10 +272,10 @@ def run_batches(
         )
     batches = split_batches(todo, batch)
     if dask is not None and batches:
-        return _run_on_dask(dask, grid, items, batches, csv_path, columns, advance)
+        return _run_on_dask(dask, grid, plans, batches, csv_path, columns, advance)
 
     def arguments(ix):
-        return ([grid[i] for i in ix], [items[i] for i in ix], columns)
+        return ([grid[i] for i in ix], [plans[i] for i in ix], columns)
 
     pool = None
     if base.backend != "cpu" or threads == 1 or len(batches) <= 1:
@@ -305,7 +305,7 @@ def run_batches(
     return failed
 
 
-def _run_on_dask(dask, grid, items, batches, csv_path, columns, advance) -> int:
+def _run_on_dask(dask, grid, plans, batches, csv_path, columns, advance) -> int:
     """The batches as tasks on a Dask cluster, the same `run_batch` on the workers; only this
     client appends rows, in batch order, so the CSV is a local sweep's and resumes like one (a
     worker lost mid-batch has its batch rerun elsewhere by Dask's scheduler). Returns how many
@@ -321,9 +321,9 @@ def _run_on_dask(dask, grid, items, batches, csv_path, columns, advance) -> int:
         if advance is not None:
             advance(len(batches[k]))
 
-    item_lists = [[items[i] for i in ix] for ix in batches]
+    plan_lists = [[plans[i] for i in ix] for ix in batches]
     with dask_client(dask) as client:
-        map_batches(client, run_batch, item_lists, on_result, args=(), ordered=True)
+        map_batches(client, run_batch, plan_lists, on_result, args=(), ordered=True)
     return failed
 
 
@@ -395,12 +395,13 @@ def run_grid(
     check_scenario_fields(base.scenario, names, None if "muscle_model" in names else "eq1")
     if params_list is None:
         params_list = variant_parameters(grid, base.params)
+    plans = variant_plans(base, params_list, grid)  # every refusal before any folder is made
     columns = columns_for(names, base.engine, base.scenario)
     _prepare_out(out)
     with _one_writer(out):
         return _run_grid_locked(
-            base, names, grid, out, config, threads, batch, progress_stream, advance,
-            params_list, dask, columns,
+            base, names, grid, out, config, threads, batch, progress_stream, advance, plans,
+            dask, columns,
         )
 
 
@@ -426,7 +427,7 @@ def _one_writer(out: Path):
 
 
 def _run_grid_locked(
-    base, names, grid, out, config, threads, batch, progress_stream, advance, params_list, dask,
+    base, names, grid, out, config, threads, batch, progress_stream, advance, plans, dask,
     columns,
 ):
     """`run_grid`'s work, with the folder's writer lock held."""
@@ -434,9 +435,6 @@ def _run_grid_locked(
     csv_path = out / CSV_NAME
     notes = open_csv(csv_path, columns)
     todo = todo_indices(csv_path, grid, names)
-    items: list = [None] * len(grid)
-    for i, item in zip(todo, variant_plans(base, [params_list[i] for i in todo]), strict=True):
-        items[i] = item
     bar = None
     if advance is None:
         # tqdm.auto: a bar in a terminal or a Jupyter notebook, nothing in a log file.
@@ -446,7 +444,7 @@ def _run_grid_locked(
         advance = bar.update
     try:
         failed = run_batches(
-            base, grid, items, todo, csv_path, columns, threads, batch, advance, dask
+            base, grid, plans, todo, csv_path, columns, threads, batch, advance, dask
         )
     finally:
         if bar is not None:

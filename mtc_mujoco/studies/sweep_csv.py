@@ -177,17 +177,18 @@ def todo_indices(csv_path: Path, grid: list[dict], names: list[str]) -> list[int
 
 
 def _rows(grid, indices, results, columns) -> list[list[str]]:
+    """CSV rows (cells as text) of the variants ``indices`` of ``grid`` from their BatchRows."""
     known = set(columns)
     rows = []
     for i, result in zip(indices, results, strict=True):
         row = dict(grid[i])
-        if isinstance(result, str):
-            row["error"] = result
+        if result.error is not None:
+            row["error"] = result.error
         else:
-            if not known.issuperset(result):
-                unknown = set(result) - known
+            if not known.issuperset(result.summary):
+                unknown = set(result.summary) - known
                 raise RuntimeError(f"sweep columns lack the summary keys {unknown}")
-            row.update(result)
+            row.update(result.summary)
         get = row.get
         rows.append([_cell(get(c)) for c in columns])
     return rows
