@@ -198,7 +198,7 @@ def test_takeoff_rule_is_shared(rest_pair, params):
         params, ts["time_s"], ts["toe_reaction_force_N"], ts["foot_angle_rad"]
     )
     assert again.index == len(ts["time_s"]) - 1
-    assert takeoff_index.__module__ == "mtc_mujoco.engines.mujoco.engine"
+    assert takeoff_index.__module__ == "mtc_mujoco.engines.mujoco.measure"
 
 
 def test_counter_movement_parameters_are_validated():

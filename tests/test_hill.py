@@ -95,7 +95,7 @@ def test_thelen_law_is_thelen_2003():
 def test_thelen_spline_in_mujoco():
     # The dead-band spline of spatial tendons against the law: within 1e-4 of F0 (the fit's
     # error is 4e-5 F0), read from the compiled model's own stiffness polynomials.
-    from mtc_mujoco.engines.mujoco.engine import _tendon_force
+    from mtc_mujoco.engines.mujoco.measure import _tendon_force
     from mtc_mujoco.engines.mujoco.model import build_model
 
     params = Parameters(tendon_law="thelen")
@@ -215,7 +215,7 @@ def test_cli_simulate_hill_writes_the_hill_columns(tmp_path):
         text=True,
         timeout=300,
     )
-    assert bad.returncode == 2 and "no Hill muscle" in bad.stderr
+    assert bad.returncode == 2 and "no muscle_model 'hill'" in bad.stderr
 
 
 def test_thelen_tendon_in_every_engine():

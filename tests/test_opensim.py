@@ -106,7 +106,7 @@ def test_counter_movement_jump_matches_mujoco():
 
 
 def test_same_schema_as_mujoco(compared_free):
-    ours, mujoco = compared_free[1]["opensim"], compared_free[1]["mujoco"]
+    ours, mujoco = compared_free.results["opensim"], compared_free.results["mujoco"]
     assert list(ours.timeseries)[: len(TIMESERIES_COLUMNS)] == list(TIMESERIES_COLUMNS)
     # MuJoCo's raw tendon-velocity sensor is a MuJoCo-only diagnostic (its speed column is the
     # rate of its measured length, see compare's free tolerances); every other column is shared.

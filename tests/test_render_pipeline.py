@@ -62,7 +62,7 @@ def test_scene_keeps_its_software_rendering_settings(gl_backend):
 def test_supersampled_renderer_draws_the_clip_size(gl_backend, mujoco_run):
     options = rendering.check_options("paper", size=SMALL, overlay=False)
     plan = rendering.plan_clip(mujoco_run, options)
-    with rendering.ClipScene("paper", SMALL) as scene:
+    with rendering.ClipScene(mujoco_run.plan, SMALL) as scene:
         raw = scene.render_raw(plan, 0, "side")
         frame = scene.renderer.downsample(raw)
         again = scene.renderer.render()  # the same pose, filtered inside the renderer

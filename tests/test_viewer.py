@@ -16,6 +16,7 @@ import pytest
 from mtc_mujoco.core.parameters import COUNTER_MOVEMENT_START, Parameters
 from mtc_mujoco.engines.mujoco.mjcf_files import scene_xml
 from mtc_mujoco.engines.mujoco.model import build_model
+from mtc_mujoco.engines.registry import make_plan
 from mtc_mujoco.engines.simulate import simulate
 from mtc_mujoco.outputs.viewer import LiveRun, check_slowdown
 
@@ -60,7 +61,7 @@ def test_hinge_limit_never_acts_on_a_free_run(overrides):
 @pytest.mark.parametrize("scenario", ["free", "paper"])
 def test_live_run_follows_the_batch_run(scenario, mujoco_run, mujoco_free_run):
     batch = mujoco_free_run if scenario == "free" else mujoco_run
-    run = LiveRun(Parameters(), scenario)
+    run = LiveRun(make_plan(scenario, "mujoco"))
     while run.step():
         pass
     if scenario == "free":

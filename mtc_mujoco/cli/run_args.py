@@ -11,7 +11,12 @@ from __future__ import annotations
 import argparse
 
 from mtc_mujoco.core.errors import ArgumentError
-from mtc_mujoco.core.parameters import MUSCLE_MODELS, TENDON_LAWS, parse_assignment
+from mtc_mujoco.core.parameters import (
+    COUNTER_MOVEMENT_START,
+    MUSCLE_MODELS,
+    TENDON_LAWS,
+    parse_assignment,
+)
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.run_options import ENGINES, PIVOTS, SCENARIOS
 
@@ -73,6 +78,7 @@ def add_run_options(
         fixed_flag, action="append", default=[], metavar="NAME=VALUE", dest="fixed",
         help="set a Parameters field, e.g. body_mass_kg=60 (repeatable)",
     )
+    parser.set_defaults(fixed_option=fixed_flag)
     if window:
         parser.add_argument("--duration", type=float, default=None,
                             help="seconds (default pi/omega)")
@@ -87,7 +93,7 @@ def run_overrides(args) -> dict:
     for text in args.fixed:
         name, value = parse_assignment(text)
         if name in overrides:
-            raise ArgumentError(f"{name} is set twice; set each parameter once")
+            raise ArgumentError(f"{name} is given twice; give each parameter once")
         overrides[name] = value
     for option, field in (("tendon", "tendon_law"), ("muscle", "muscle_model")):
         value = getattr(args, option, None)
@@ -104,6 +110,13 @@ def run_choices(args, engine: str | None = None) -> dict:
     """`make_plan`'s keyword arguments from the options (``engine`` for a command without
     --engine): scenario, engine, pivot, duration_s, timestep_s, counter_movement and the
     Parameters overrides."""
+    overrides = run_overrides(args)
+    explicit = sorted(set(COUNTER_MOVEMENT_START) & set(overrides))
+    if args.counter_movement and explicit:
+        raise ArgumentError(
+            f"--counter-movement sets {', '.join(COUNTER_MOVEMENT_START)}; drop it or "
+            f"{getattr(args, 'fixed_option', '--param')} {explicit[0]}"
+        )
     return {
         "scenario": args.scenario,
         "engine": engine or args.engine,
@@ -111,7 +124,7 @@ def run_choices(args, engine: str | None = None) -> dict:
         "duration_s": getattr(args, "duration", None),
         "timestep_s": getattr(args, "timestep", None),
         "counter_movement": args.counter_movement,
-        **run_overrides(args),
+        **overrides,
     }
 
 

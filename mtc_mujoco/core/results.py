@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from mtc_mujoco.core.errors import ArgumentError
+from mtc_mujoco.core.errors import ArgumentError, MtcError
 from mtc_mujoco.core.files import write_files
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.plan import RunPlan
@@ -116,6 +116,14 @@ class BatchRow:
     error: str | None = None
     timeseries: dict | None = None
     arrays: dict | None = None
+    # the error's message with its <argument> marks, for a caller that names them its own way
+    error_template: str | None = None
+
+    @classmethod
+    def failed(cls, plan: RunPlan, template: str) -> BatchRow:
+        """The row of a run that failed with the message ``template`` (<argument> marks are
+        rendered as the API's names in ``error``, kept in ``error_template``)."""
+        return cls(plan, error=MtcError(template).render(), error_template=template)
 
     @property
     def ok(self) -> bool:

@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 from tqdm.auto import tqdm
 
-from mtc_mujoco.core.errors import ArgumentError
+from mtc_mujoco.core.errors import ArgumentError, RunFailure
 from mtc_mujoco.core.invariants import check_plan
 from mtc_mujoco.core.parameters import CHOICE_FIELDS, Parameters, check_scenario_fields, field_names
 from mtc_mujoco.core.plan import RunPlan
@@ -221,7 +221,9 @@ def _run_other(plan: RunPlan) -> BatchRow:
 
     try:
         summary = run_plan(plan).summary
-    except (FloatingPointError, RuntimeError) as error:  # a run's failure, not the sweep's
+    except RunFailure as error:  # a run's failure, not the sweep's
+        return BatchRow.failed(plan, error.template)
+    except (FloatingPointError, RuntimeError) as error:
         return BatchRow(plan, error=str(error))
     summary.pop("parameters", None)
     return BatchRow(plan, summary=summary)

@@ -294,7 +294,7 @@ def measure_group(models, plans: list[RunPlan], rolled: Rolled, data, want_serie
     rows = []
     for i, plan in enumerate(plans):
         if rolled.errors[i] is not None:
-            rows.append(BatchRow(plan, error=rolled.errors[i]))
+            rows.append(BatchRow.failed(plan, rolled.errors[i]))
             continue
         end = rolled.ends[i]
         ts = {name: column[i, :end] for name, column in cols.items()}
@@ -310,8 +310,11 @@ def measure_group(models, plans: list[RunPlan], rolled: Rolled, data, want_serie
                     plan, models[i], rolled.sensordata[i, :end], rolled.takeoffs[i], data, ts
                 )
                 summary = mujoco_summary(plan, ts, entries)
-        except (SimulationDiverged, FloatingPointError) as error:
-            rows.append(BatchRow(plan, error=str(error)))
+        except SimulationDiverged as error:
+            rows.append(BatchRow.failed(plan, error.template))
+            continue
+        except FloatingPointError as error:
+            rows.append(BatchRow.failed(plan, str(error)))
             continue
         rows.append(BatchRow(plan, summary=summary, timeseries=ts if want_series else None,
                              arrays={"qpos": qpos} if want_series else None))
@@ -357,7 +360,7 @@ def run_one(plan: RunPlan) -> BatchRow:
     """The single run: a batch of one with its time series; SimulationDiverged if it failed."""
     row = run_plans([plan], want_series=True)[0]
     if row.error is not None:
-        raise SimulationDiverged(row.error)
+        raise SimulationDiverged(row.error_template or row.error)
     return row
 
 

@@ -432,7 +432,9 @@ def measured(world: WarpWorld, sensordata: np.ndarray, takeoff: Takeoff):
     warp batch and the C rollout in `studies.backend_bench`."""
     try:
         ts, entries = finish(world.plan, world.model, sensordata, takeoff)
-    except (SimulationDiverged, FloatingPointError) as error:
+    except SimulationDiverged as error:
+        return error.template
+    except FloatingPointError as error:
         return str(error)
     return ts, mujoco_summary(world.plan, ts, entries)
 
@@ -441,7 +443,7 @@ def summary_row(world: WarpWorld, sensordata: np.ndarray, takeoff: Takeoff) -> B
     """The row `simulate(...)` reports (less "parameters") for a finished rollout."""
     out = measured(world, sensordata, takeoff)
     if isinstance(out, str):
-        return BatchRow(world.plan, error=out)
+        return BatchRow.failed(world.plan, out)
     return BatchRow(world.plan, summary=out[1])
 
 
@@ -463,7 +465,7 @@ def run_warp_batch(
     plans (picklable in and out): a sweep's batch function."""
     rolled = rollout_warp_batch(plans, device, timings)
     return [
-        BatchRow(r.setup.plan, error=r.error) if r.error is not None
+        BatchRow.failed(r.setup.plan, r.error) if r.error is not None
         else summary_row(r.setup, r.sensordata, r.takeoff)
         for r in rolled
     ]
