@@ -109,3 +109,59 @@ def test_bad_input_is_refused_in_one_line(tmp_path, args, message):
     assert message in proc.stderr
     assert "Traceback" not in proc.stderr
     assert not (tmp_path / "x").exists()
+
+
+# ------------------------------------------------------------ the run options every command shares
+def test_help_shows_the_defaults():
+    proc = cli("simulate", "--help")
+    assert proc.returncode == 0
+    assert "(default: bondgraph)" in proc.stdout and "(default: paper)" in proc.stdout
+    for command in ("render", "view", "sweep", "sensitivity", "export-osim", "compare"):
+        text = cli(command, "--help").stdout
+        for option in ("--scenario", "--muscle", "--tendon", "--counter-movement"):
+            assert option in text, (command, option)
+
+
+def test_graph_prints_the_free_graph():
+    proc = cli("graph", "--scenario", "free")
+    assert proc.returncode == 0, proc.stderr
+    assert "== free_reading: bonds" in proc.stdout and "MTF_ankle_z" in proc.stdout
+    hill = cli("graph", "--scenario", "free", "--muscle", "hill")
+    assert hill.returncode == 0 and "== free_reading_hill: bonds" in hill.stdout
+
+
+def test_a_closed_pipe_ends_quietly():
+    # `graph | head -1`: the reader leaves early; no "Broken pipe" message, exit 0.
+    proc = subprocess.run(
+        f"{sys.executable} -m mtc_mujoco graph --scenario free | head -1",
+        shell=True, capture_output=True, text=True, timeout=300,
+    )
+    assert proc.stdout.startswith("== free_reading: bonds")
+    assert "Broken pipe" not in proc.stderr, proc.stderr
+
+
+def test_sweep_takes_the_hill_muscle(tmp_path):
+    out = tmp_path / "hill"
+    proc = cli("sweep", "--engine", "mujoco", "--scenario", "paper", "--muscle", "hill",
+               "--param", "hill_max_isometric_force_N=9000,11000", "--threads", "1",
+               "--out", str(out))
+    assert proc.returncode == 0, proc.stderr
+    rows = __import__("mtc_mujoco.studies.sweep_csv", fromlist=["x"]).read_sweep_csv(
+        out / "sweep.csv")
+    assert [row["error"] for row in rows] == [None, None]
+    record = json.loads((out / "sweep.json").read_text())
+    assert record["base"] == {"muscle_model": "hill"}
+    from mtc_mujoco.engines.simulate import simulate
+
+    for row in rows:  # each row is the Hill run of its own F_max (bit for bit: one path)
+        single = simulate("paper", "mujoco", muscle_model="hill",
+                          hill_max_isometric_force_N=row["hill_max_isometric_force_N"])
+        assert row["tendon_force_peak_N"] == single.summary["tendon_force_peak_N"]
+
+
+def test_render_runs_the_counter_movement_with_the_hill_muscle(tmp_path):
+    out = tmp_path / "cm.gif"
+    proc = cli("render", "--scenario", "free", "--counter-movement", "--muscle", "hill",
+               "--size", "160x90", "--fps", "5", "--slowmo", "4", "--out", str(out))
+    assert proc.returncode == 0, proc.stderr
+    assert out.stat().st_size > 0

@@ -11,7 +11,6 @@ import pytest
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.validation import ArgumentError
 from mtc_mujoco.engines.mujoco.batch import run_on_models, run_plans
-from mtc_mujoco.engines.registry import make_plan, plan_variant
 from mtc_mujoco.engines.mujoco.model import (
     apply_batch,
     apply_parameters,
@@ -21,6 +20,7 @@ from mtc_mujoco.engines.mujoco.model import (
     template,
     variant_model,
 )
+from mtc_mujoco.engines.registry import make_plan, plan_variant
 from mtc_mujoco.engines.simulate import simulate
 
 # Written from the template, these place only the renderer's camera and stay the defaults'.

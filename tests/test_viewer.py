@@ -13,7 +13,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from mtc_mujoco.core.parameters import COUNTER_MOVEMENT_START, Parameters
+from mtc_mujoco.core.parameters import COUNTER_MOVEMENT_START
 from mtc_mujoco.engines.mujoco.mjcf_files import scene_xml
 from mtc_mujoco.engines.mujoco.model import build_model
 from mtc_mujoco.engines.registry import make_plan

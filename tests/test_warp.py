@@ -31,6 +31,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 from mtc_mujoco.core.parameters import COUNTER_MOVEMENT_START, Parameters
+from mtc_mujoco.engines.registry import make_plan, plan_variant
 from mtc_mujoco.engines.simulate import simulate
 from mtc_mujoco.engines.warp import batch as wb
 
@@ -53,6 +54,16 @@ NOISY = ("tendon_energy_stored_J", "toe_reaction_force_peak_N", "toe_moment_peak
 TEXT_KEYS = ("scenario", "engine", "pivot", "tendon_law", "integrator")
 
 
+def _plans(scenario, variants):
+    base = make_plan(scenario, "mujoco")
+    return [plan_variant(base, params) for params in variants]
+
+
+def _summaries(rows):
+    assert all(row.ok for row in rows), [row.error for row in rows]
+    return [row.summary for row in rows]
+
+
 def _c_summary(scenario, params):
     summary = simulate(scenario, "mujoco", params=params).summary
     summary.pop("parameters")
@@ -61,7 +72,7 @@ def _c_summary(scenario, params):
 
 @pytest.fixture(scope="module")
 def paper_rows():
-    return wb.run_warp_batch(PAPER_VARIANTS, "paper", device="cpu")
+    return _summaries(wb.run_warp_batch(_plans("paper", PAPER_VARIANTS), device="cpu"))
 
 
 @pytest.mark.parametrize("i", range(len(PAPER_VARIANTS)))
@@ -86,7 +97,7 @@ def test_free_batch_stops_each_world_at_its_takeoff():
         BASE.replace(**COUNTER_MOVEMENT_START),
         BASE.replace(body_mass_kg=50.0, force_amplitude_N=1200.0),
     ]
-    rows = wb.run_warp_batch(variants, "free", device="cpu")
+    rows = _summaries(wb.run_warp_batch(_plans("free", variants), device="cpu"))
     for row, params in zip(rows, variants, strict=True):
         c = _c_summary("free", params)
         assert isinstance(row, dict), row
@@ -101,7 +112,7 @@ def test_free_batch_stops_each_world_at_its_takeoff():
 
 
 def test_time_series_come_from_the_c_measurements():
-    ((ts, extras),) = wb.simulate_warp_batch([BASE], "paper", device="cpu")
+    ((ts, extras),) = wb.simulate_warp_batch(_plans("paper", [BASE]), device="cpu")
     c = simulate("paper", "mujoco")
     assert set(ts) == set(c.timeseries)
     # The time column is the grid t_k (float32's accumulated clock is only checked against it).
@@ -114,7 +125,8 @@ def test_time_series_come_from_the_c_measurements():
 
 
 def test_repeated_variants_share_worlds_and_give_the_same_rows(paper_rows):
-    rows = wb.run_warp_batch([PAPER_VARIANTS[1], PAPER_VARIANTS[0], PAPER_VARIANTS[1]], "paper")
+    variants = [PAPER_VARIANTS[1], PAPER_VARIANTS[0], PAPER_VARIANTS[1]]
+    rows = _summaries(wb.run_warp_batch(_plans("paper", variants)))
     # The same worlds in another batch: float32 kernels are deterministic per world on the CPU.
     assert rows[0] == rows[2]
     assert_allclose(rows[1]["tendon_force_peak_N"], paper_rows[0]["tendon_force_peak_N"], rtol=0)
@@ -132,12 +144,13 @@ def test_unsupported_model_feature_is_refused_in_one_line():
 
 def test_the_package_models_pass_the_feature_check():
     for scenario in ("paper", "free"):
-        wb.check_warp_model(scenario)  # raises WarpUnsupported if put_model refuses a feature
+        # raises WarpUnsupported if put_model refuses a feature
+        wb.check_warp_model(make_plan(scenario, "mujoco"))
 
 
 def test_unknown_device_is_refused_in_one_line():
     with pytest.raises(ValueError, match="warp device 'cuda:7' is not available here; choose"):
-        wb.run_warp_batch([BASE], "paper", device="cuda:7")
+        wb.run_warp_batch(_plans("paper", [BASE]), device="cuda:7")
 
 
 def test_without_the_extra_the_message_names_it():
@@ -148,13 +161,13 @@ def test_without_the_extra_the_message_names_it():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == (
-        "--backend warp needs MuJoCo Warp, which is not installed; pip install 'mtc_mujoco[warp]'"
+        "backend warp needs MuJoCo Warp, which is not installed; pip install 'mtc_mujoco[warp]'"
     )
 
 
 def test_backend_bench_runs_the_same_sweep_on_each_backend():
     from mtc_mujoco.core.run_options import time_grid
-    from mtc_mujoco.engines.mujoco.model import default_timestep_s
+    from mtc_mujoco.engines.mujoco.steps import default_timestep_s
     from mtc_mujoco.studies import backend_bench as bb
 
     variants = bb.bench_variants(4)
@@ -162,8 +175,9 @@ def test_backend_bench_runs_the_same_sweep_on_each_backend():
     c_rows, warp_rows = results[0].rows, results[1].rows
     for params, c_row, warp_row in zip(variants, c_rows, warp_rows, strict=True):
         # The C rows are the single run's summary, bit for bit (same rollout, same measurement).
-        assert c_row == _c_summary("paper", params)
-        assert_allclose(warp_row["tendon_force_peak_N"], c_row["tendon_force_peak_N"], rtol=1e-4)
+        assert c_row.summary == _c_summary("paper", params)
+        assert_allclose(warp_row.summary["tendon_force_peak_N"],
+                        c_row.summary["tendon_force_peak_N"], rtol=1e-4)
     for r in results:
         # every variant steps its whole window, one step per sample of the paper grid
         steps = len(time_grid(variants[0].half_period_s, default_timestep_s("paper")))
@@ -196,7 +210,7 @@ def test_sweep_backend_warp_agrees_with_c_mujoco(tmp_path):
 def test_sweep_backend_warp_is_refused_for_other_engines(tmp_path):
     from mtc_mujoco.studies import sweep
 
-    with pytest.raises(ValueError, match="--backend warp runs the MuJoCo engine"):
+    with pytest.raises(ValueError, match="bond-graph engine has no backend 'warp'"):
         sweep.run_sweep("paper", "bondgraph", [("body_mass_kg", [40.0])], tmp_path / "x",
                         backend="warp", plots=None)
     assert not (tmp_path / "x").exists()

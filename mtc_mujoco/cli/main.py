@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import os
 import sys
 from pathlib import Path
 
@@ -323,6 +324,12 @@ def main(argv: list[str] | None = None) -> int:
         _quiet_mujoco_warnings()
         with logging_redirect_tqdm(loggers=[logger]):  # log lines above the bars, not through
             return handler(args)
+    except BrokenPipeError:
+        # The reader of stdout left (`mtc-mujoco graph | head`): end quietly, and keep Python
+        # from reporting the failed flush of stdout at exit.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 0
     except KeyboardInterrupt:
         # Every output is written to temporary names and renamed into place when complete
         # (reproduce swaps its whole set at once; a sweep keeps whole rows), so say exactly that.
