@@ -1,4 +1,5 @@
-"""Hardening against a hostile user: what runs and what is written is checked, not what was typed.
+"""Cross-cutting (it follows the run from entry to file across every layer): hardening against a
+hostile user, what runs and what is written is checked, not what was typed.
 
 Each class of the misuse probe: results (finite everywhere, the model's invariants, keys that do
 not apply absent), limits on the resolved run, output paths, options, API types and the main

@@ -1,4 +1,5 @@
-"""Misuse, as an unkind user would try it: exit code, one-line message, no partial output.
+"""Cross-cutting (one table over every command): misuse, as an unkind user would try it: exit
+code, one-line message, no partial output.
 
 Exit codes: 2 for usage errors, 1 for failures at run time. Each case runs the real CLI in-process
 (`mtc_mujoco.cli.main`) with --out pointing into a fresh folder, then checks that nothing was

@@ -6,7 +6,7 @@ from mtc_mujoco.core.invariants import check_result
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.results import Result
-from mtc_mujoco.engines.registry import get_engine, make_plan
+from mtc_mujoco.engines.registry import REGISTRY, make_plan
 
 
 def simulate(
@@ -58,6 +58,6 @@ def simulate(
 def run_plan(plan: RunPlan) -> Result:
     """Run a plan made by `make_plan` on its engine; the Result is checked (`check_result`:
     every number finite and the scenario's invariants held) before it is handed out."""
-    result = get_engine(plan.engine).run(plan)
+    result = REGISTRY[plan.engine].run(plan)  # a plan's engine was checked when it was made
     check_result(result.summary, result.timeseries, plan.params)
     return result

@@ -35,7 +35,6 @@ from mtc_mujoco.core import muscle_law
 from mtc_mujoco.core.energy import cumulative_trapezoid
 from mtc_mujoco.core.geometry import free_start, jump_summary, plate_inertia_about_toe_kg_m2
 from mtc_mujoco.core.parameters import Parameters
-from mtc_mujoco.core.run_options import PIVOTS, check_choice
 from mtc_mujoco.core.takeoff import find_takeoff
 from mtc_mujoco.core.tendon_law import tendon_law
 
@@ -99,7 +98,6 @@ def attach_muscle(g: BondGraph, params: Parameters, j0, duration_s: float, sign:
 def build_paper(params: Parameters, pivot: str, duration_s: float) -> tuple[BondGraph, tuple]:
     """The toe- or ankle-pivot graph of `paper_graphs` with the Hill muscle."""
     from mtc_mujoco.engines.graphs import paper_graphs
-    check_choice("pivot", pivot, PIVOTS)
     g = BondGraph(f"{pivot}_pivot_hill")
     j0 = g.zero("J0_mtc")  # common effort: the muscle-tendon force T
     g.bond(j0, g.C("C_tendon", law=tendon_law(params)), name="b_tendon")

@@ -33,7 +33,6 @@ import numpy as np
 
 from mtc_mujoco.bondgraph import BondGraph, LinearC, LinearI, Symbolic
 from mtc_mujoco.core.parameters import Parameters
-from mtc_mujoco.core.run_options import PIVOTS, check_choice
 from mtc_mujoco.core.tendon_law import tendon_law
 
 
@@ -136,7 +135,6 @@ def build_ankle_pivot(params: Parameters) -> BondGraph:
 
 def build(params: Parameters, pivot: str = "toe") -> BondGraph:
     """The paper bond graph for ``pivot`` ("toe" or "ankle"), causality assigned."""
-    check_choice("pivot", pivot, PIVOTS)
     return build_toe_pivot(params) if pivot == "toe" else build_ankle_pivot(params)
 
 
