@@ -169,7 +169,7 @@ def _sobol(threads: int, folder: Path, samples: int = 512) -> dict:
 
     start = time.perf_counter()
     report = run_sensitivity(
-        "mujoco", "paper", "sobol", list(SOBOL_RANGES), samples, ["tendon_force_peak_N"],
+        "paper", "mujoco", "sobol", list(SOBOL_RANGES), samples, ["tendon_force_peak_N"],
         folder / "sobol", threads=threads, progress=False,
     )
     return {"runs": report.runs, "wall_s": time.perf_counter() - start}

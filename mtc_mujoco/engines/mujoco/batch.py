@@ -119,12 +119,14 @@ def thread_runner() -> BatchRunner:
 
 @functools.lru_cache(maxsize=32)
 def _prepared(plan: RunPlan, key: tuple):
-    """A single run's own model (not a pool's) and start state, kept for reruns of the same plan
-    (what `BatchRunner.initial_states` gives for a batch of one)."""
+    """A single run's own model (not a pool's), start state and controls, kept for reruns of
+    the same plan (what `BatchRunner.initial_states` and `controls` give for a batch of one)."""
     model = copy.copy(template(key))
     initial = thread_runner().initial_states([model], [plan], key)
-    initial.flags.writeable = False  # shared between calls
-    return model, initial
+    ctrl = controls([plan], plan.times)
+    for array in (initial, ctrl):
+        array.flags.writeable = False  # shared between calls
+    return model, initial, ctrl
 
 
 # --------------------------------------------------------------------------------------------
@@ -134,54 +136,54 @@ class Rolled:
     """A group's roll-out: every variant's sensor rows (B, n, ns) cut at `ends`, its take-off,
     its error text (None if it ran), and its positions at t_k (when asked for)."""
 
-    def __init__(self, count: int, nsample: int, nsensor: int):
-        self.sensordata = np.zeros((count, nsample, nsensor))
+    def __init__(self, count: int, nsample: int, sensordata: np.ndarray | None = None):
+        self.sensordata = sensordata  # (B, n, ns); set by the roll-out
         self.ends = np.full(count, nsample)
         self.takeoffs: list[Takeoff] = [Takeoff(float("nan"), "none")] * count
         self.errors: list[str | None] = [None] * count
         self.qpos: list[list[np.ndarray]] = [[] for _ in range(count)]
 
 
-def roll_group(runner, models, initial, plans: list[RunPlan], key, want_states=False) -> Rolled:
+def roll_group(runner, models, initial, plans: list[RunPlan], key, want_states=False,
+               ctrl: np.ndarray | None = None) -> Rolled:
     """Roll a group (one structure, sample count and step) out: the paper scenario in one chunk
     over the window, the free scenario in CHUNK_S chunks, each variant dropped at its take-off
-    (`measure.takeoff_index`) or when it diverged."""
+    (`measure.takeoff_index`) or when it diverged. ``ctrl``: the group's `controls`, if made."""
     times = plans[0].times
     count, nq = len(plans), models[0].nq
     free = plans[0].scenario == "free"
-    ctrl = controls(plans, times)
-    state = np.array(initial)
-    out = Rolled(count, len(times), models[0].nsensordata)
+    ctrl = controls(plans, times) if ctrl is None else ctrl
+    out = Rolled(count, len(times))
     ix = model_index(key)
+    if not free:  # the whole window in one chunk: its sensor data is the record
+        sd, st = runner.roll(models, initial, ctrl, key, want_states)
+        out.sensordata = sd
+        _check_chunk(out, models, sd, times, ix, np.arange(count))
+        if want_states:
+            for i in range(count):  # positions at t_k: the state before each step
+                out.qpos[i].append(np.concatenate([initial[i][None], st[i, :-1]])[:, 1 : 1 + nq])
+        return out
+    state = np.array(initial)
+    out.sensordata = np.zeros((count, len(times), models[0].nsensordata))
     toe_z, angle = ix.sensor["toe_force"] + 2, ix.sensor["foot_angle"]
     flex_limit = np.array([p.params.plantarflexion_limit_rad for p in plans])[:, None]
     live = np.arange(count)
-    chunk = max(1, int(round(CHUNK_S / plans[0].timestep_s))) if free else len(times)
+    chunk = max(1, int(round(CHUNK_S / plans[0].timestep_s)))
     for start in range(0, len(times), chunk):
         if not live.size:
             break
         span = times[start : start + chunk]
         sub = [models[i] for i in live]
-        sd, st = runner.roll(sub, state[live], ctrl[live, start : start + len(span)], key,
-                             want_states or free)
-        clock = sd[:, :, ix.sensor["clock"]]
-        # A run is good if every sensor value is finite (a sum of finite values is finite,
-        # barring overflow) and its clock is on the grid (MuJoCo resets a diverged state, so
-        # its clock jumps back).
-        good = np.isfinite(sd.sum(axis=(1, 2))) & np.all(np.abs(clock - span) <= 1e-9, axis=1)
-        hit = np.zeros(len(live), dtype=bool)
-        if free:
-            hit = np.any((sd[:, :, toe_z] <= 0.0) | (flex_limit[live] - sd[:, :, angle] <= 0.0),
-                         axis=1)
+        sd, st = runner.roll(sub, state[live], ctrl[live, start : start + len(span)], key, True)
+        good = _check_chunk(out, models, sd, span, ix, live)
+        hit = np.any((sd[:, :, toe_z] <= 0.0) | (flex_limit[live] - sd[:, :, angle] <= 0.0),
+                     axis=1)
         if want_states:
             for j, i in enumerate(live):  # positions at t_k: the state before each step
                 full = np.concatenate([state[i][None], st[j, :-1]])
                 out.qpos[i].append(full[:, 1 : 1 + nq])
-        if free:
-            state[live] = st[:, -1]
+        state[live] = st[:, -1]
         out.sensordata[live, start : start + len(span)] = sd
-        for j in np.flatnonzero(~good):
-            out.errors[live[j]] = _diverged_text(models[live[j]], span, clock[j])
         for j in np.flatnonzero(good & hit):  # cut at take-off
             i = live[j]
             index, reason = measure.takeoff_index(plans[i].params, models[i], sd[j])
@@ -191,6 +193,20 @@ def roll_group(runner, models, initial, plans: list[RunPlan], key, want_states=F
                 out.qpos[i][-1] = out.qpos[i][-1][: index + 1]
         live = live[np.flatnonzero(good & ~hit)]
     return out
+
+
+def _check_chunk(out: Rolled, models, sd: np.ndarray, span: np.ndarray, ix, live) -> np.ndarray:
+    """Which rows of a chunk ran: every sensor value finite (a sum of finite values is finite,
+    barring overflow) and the clock on the grid (MuJoCo resets a diverged state, so its clock
+    jumps back); the others get their error text in ``out``. Returns the (len(live),) mask."""
+    clock = sd[:, :, ix.sensor["clock"]]
+    # (ufunc reductions: np.sum's and np.max's own, without their wrappers)
+    good = np.isfinite(np.add.reduce(sd.reshape(len(sd), -1), axis=1))
+    good &= np.maximum.reduce(np.abs(clock - span), axis=1) <= 1e-9
+    if not good.all():
+        for j in np.flatnonzero(~good):
+            out.errors[live[j]] = _diverged_text(models[live[j]], span, clock[j])
+    return good
 
 
 def _diverged_text(model, times, clock) -> str:
@@ -297,7 +313,9 @@ def measure_group(models, plans: list[RunPlan], rolled: Rolled, data, want_serie
             rows.append(BatchRow.failed(plan, rolled.errors[i]))
             continue
         end = rolled.ends[i]
-        ts = {name: column[i, :end] for name, column in cols.items()}
+        ts = None
+        if summaries is None or want_series:
+            ts = {name: column[i, :end] for name, column in cols.items()}
         qpos = np.concatenate(rolled.qpos[i]) if want_series else None
         try:
             if summaries is not None:
@@ -343,13 +361,14 @@ def run_plans(plans: list[RunPlan], want_series: bool = False) -> list[BatchRow]
         for start in range(0, len(members), POOL_SIZE):
             part = members[start : start + POOL_SIZE]
             group = [plans[i] for i in part]
+            ctrl = None
             if len(group) == 1 and want_series:
-                model, initial = _prepared(group[0], key)
+                model, initial, ctrl = _prepared(group[0], key)
                 models = [model]
             else:
                 models = runner.models(key, len(group))
                 initial = runner.initial_states(models, group, key)
-            rolled = roll_group(runner, models, initial, group, key, want_series)
+            rolled = roll_group(runner, models, initial, group, key, want_series, ctrl)
             out = measure_group(models, group, rolled, runner.data(key), want_series)
             for i, row in zip(part, out, strict=True):
                 rows[i] = row

@@ -232,9 +232,9 @@ def free_measurements(
     }
 
 
-def _sensor_rows(model: mujoco.MjModel, by_sensor: np.ndarray, name: str) -> np.ndarray:
+def _sensor_rows(table: dict, by_sensor: np.ndarray, name: str) -> np.ndarray:
     """Rows of a (ns, B, n) transposed sensor array for one sensor: (dim, B, n)."""
-    adr, dim = _address(model, name)
+    adr, dim = table[name]
     return by_sensor[adr : adr + dim]
 
 
@@ -244,23 +244,23 @@ def columns(models, sensordata: np.ndarray) -> dict[str, np.ndarray]:
 
     The sensor data is transposed once so that every column is contiguous; the tendon force is
     each model's own dead-band polynomial (summed over the Thelen spline's pieces)."""
-    model = models[0]
+    table = _sensor_table(models[0])
     by_sensor = np.ascontiguousarray(sensordata.transpose(2, 0, 1))  # (ns, B, n)
 
     def one(name: str) -> np.ndarray:
-        return _sensor_rows(model, by_sensor, name)[0]
+        return _sensor_rows(table, by_sensor, name)[0]
 
     length = one("achilles_length")
     velocity = one("achilles_velocity")
     pieces = np.array([_achilles_pieces(m) for m in models])  # (B, pieces, 4)
-    force = np.zeros(())
+    force = np.zeros_like(length)
     for k in range(pieces.shape[1]):
         dead, a, b, c = (pieces[:, k, j][:, None] for j in range(4))
         x = np.maximum(length - dead, 0.0)
-        # each piece added term by term, as `_tendon_force` (0 + a x is a x exactly)
-        force = a * x + b * x**2 + c * x**3 if k == 0 else force + a * x + b * x**2 + c * x**3
-    gap = _sensor_rows(model, by_sensor, "ankle_tibia_pos") - _sensor_rows(
-        model, by_sensor, "ankle_foot_pos"
+        # each piece added term by term, as `_tendon_force` does (0 + a x is a x exactly)
+        force = force + a * x + b * x**2 + c * x**3
+    gap = _sensor_rows(table, by_sensor, "ankle_tibia_pos") - _sensor_rows(
+        table, by_sensor, "ankle_foot_pos"
     )  # (3, B, n)
     return {
         "time_s": one("clock"),
@@ -270,10 +270,10 @@ def columns(models, sensordata: np.ndarray) -> dict[str, np.ndarray]:
         "tendon_velocity_m_per_s": velocity,
         "tendon_power_W": force * velocity,
         # The force plate is the sensor's body: positive z is the ground pushing the toe up.
-        "toe_reaction_force_N": _sensor_rows(model, by_sensor, "toe_force")[2],
+        "toe_reaction_force_N": _sensor_rows(table, by_sensor, "toe_force")[2],
         # The torque sensor reports what the ground must supply; the moment the forces on the
         # plate exert about the toe (plantar-flexing positive, +y) is its negative.
-        "toe_moment_Nm": -_sensor_rows(model, by_sensor, "toe_torque")[1],
+        "toe_moment_Nm": -_sensor_rows(table, by_sensor, "toe_torque")[1],
         "body_height_m": one("body_height"),
         "foot_angle_rad": one("foot_angle"),
         "body_velocity_m_per_s": one("body_velocity"),
