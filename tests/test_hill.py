@@ -215,7 +215,7 @@ def test_cli_simulate_hill_writes_the_hill_columns(tmp_path):
         text=True,
         timeout=300,
     )
-    assert bad.returncode == 2 and "no muscle_model 'hill'" in bad.stderr
+    assert bad.returncode == 2 and "no --muscle 'hill'" in bad.stderr
 
 
 def test_thelen_tendon_in_every_engine():

@@ -112,3 +112,28 @@ def test_a_variant_keeps_the_given_settings_and_resolves_its_own():
     free_window = plan_variant(make_plan("paper", "bondgraph"),
                                Parameters(force_frequency_rad_per_s=11.0))
     assert free_window.duration_s == math.pi / 11.0
+
+
+def test_a_loaded_plan_keeps_the_weight_following_the_mass(tmp_path):
+    mtc_mujoco.simulate("paper", "analytic").write(tmp_path / "run")
+    params = mtc_mujoco.load(tmp_path / "run").plan.params
+    assert params.replace(body_mass_kg=60.0).body_weight_N == 600.0
+    explicit = mtc_mujoco.simulate("paper", "analytic", body_weight_N=500.0)
+    explicit.write(tmp_path / "explicit")
+    again = mtc_mujoco.load(tmp_path / "explicit").plan.params
+    assert again.replace(body_mass_kg=60.0).body_weight_N == 500.0
+
+
+def test_a_sweep_folder_records_its_base_run_however_given(tmp_path):
+    specs = [("body_mass_kg", [40.0, 50.0])]
+    base = Parameters(force_offset_N=1500.0)
+    mtc_mujoco.sweep("paper", "analytic", specs, tmp_path, params=base, plots=None)
+    record = json.loads((tmp_path / "sweep.json").read_text())
+    assert record["base"] == {"force_offset_N": 1500.0}
+    again = mtc_mujoco.sweep("paper", "analytic", specs, tmp_path, force_offset_N=1500.0,
+                             plots=None)
+    assert (again.ran, again.skipped) == (0, 2)  # the same base run, given another way
+    with pytest.raises(ArgumentError, match="other settings"):
+        mtc_mujoco.sweep("paper", "analytic", specs, tmp_path, plots=None)
+    with pytest.raises(ArgumentError, match="both swept and set"):
+        mtc_mujoco.sweep("paper", "analytic", specs, tmp_path / "b", body_mass_kg=45.0)

@@ -170,8 +170,9 @@ def add_view_parser(subparsers) -> argparse.ArgumentParser:
     p = subparsers.add_parser(
         "view",
         help="watch a scenario live in MuJoCo's viewer (needs a display)",
-        description="Run the scenario live in mujoco.viewer under Eq. 1, slowed down, the "
-        "Achilles tendon coloured by its force; the free scenario stops at take-off.",
+        description="Run the scenario live in mujoco.viewer under its muscle's drive (Eq. 1's "
+        "force or the Hill muscle's activation), slowed down, the Achilles tendon coloured by "
+        "its force; the free scenario stops at take-off.",
     )
     add_run_options(p)
     p.add_argument(

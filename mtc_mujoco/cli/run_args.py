@@ -26,7 +26,8 @@ class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
 
     def _get_help_string(self, action: argparse.Action) -> str | None:
         text = action.help or ""
-        if "default" in text or action.default in (None, False, [], argparse.SUPPRESS):
+        flag = isinstance(action, argparse._StoreTrueAction | argparse._StoreFalseAction)
+        if flag or "default" in text or action.default in (None, [], argparse.SUPPRESS):
             return text
         return super()._get_help_string(action)
 
@@ -78,7 +79,11 @@ def add_run_options(
         fixed_flag, action="append", default=[], metavar="NAME=VALUE", dest="fixed",
         help="set a Parameters field, e.g. body_mass_kg=60 (repeatable)",
     )
-    parser.set_defaults(fixed_option=fixed_flag)
+    # the API's names in refusals -> this command's options (`cli.main.option_names`)
+    parser.set_defaults(fixed_option=fixed_flag, option_names={
+        "muscle_model": "--muscle", "tendon_law": "--tendon", "fixed": fixed_flag,
+        "counter_movement": "--counter-movement",
+    })
     if window:
         parser.add_argument("--duration", type=float, default=None,
                             help="seconds (default pi/omega)")

@@ -11,7 +11,6 @@ import sys
 from pathlib import Path
 
 from mtc_mujoco.cli.run_args import add_run_options, run_choices
-from mtc_mujoco.core.errors import ArgumentError
 from mtc_mujoco.core.run_options import BACKENDS
 
 # The sweep's default plots (also the sweep module's default), named here so the parser needs no
@@ -210,7 +209,9 @@ def add_sensitivity_parser(subparsers) -> None:
         "machinery (DIR/sweep.csv, resumable, all cores) and write DIR/sensitivity.csv and "
         "DIR/sensitivity.png.",
     )
-    add_run_options(p, engine="mujoco", fixed_flag="--set")
+    add_run_options(p, engine="mujoco", fixed_flag="--set", window=False)
+    p.add_argument("--timestep", type=float, default=None,
+                   help="seconds (default the engine's step; each point runs its own pi/omega)")
     p.add_argument("--method", default="sobol", help="sobol (default) or morris")
     p.add_argument(
         "--param",
@@ -251,11 +252,8 @@ def cmd_sensitivity(args) -> int:
     if args.outputs is not None:
         outputs = [key.strip() for key in args.outputs.split(",") if key.strip()]
     choices = run_choices(args)
-    if choices.pop("duration_s") is not None:
-        raise ArgumentError(
-            "--duration does not apply to sensitivity (each point runs its own pi/omega)"
-        )
-    choices.pop("pivot")
+    for name in ("duration_s", "pivot"):  # each point runs its own pi/omega, about the toe
+        choices.pop(name)
     report = sensitivity.run_sensitivity(
         method=args.method,
         ranges=ranges,

@@ -80,7 +80,7 @@ def check_scenario_fields(scenario: str, names: Iterable[str],
     mine = junction_field(scenario, muscle_model)
     for field_name in JUNCTION_MASS_FIELD.values():
         if field_name in names and field_name != mine:
-            raise ValueError(
+            raise ArgumentError(
                 f"{field_name} is not read by the {scenario} scenario with muscle_model "
                 f"{muscle_model!r}; its junction bead is {mine}"
             )
@@ -208,7 +208,7 @@ class Parameters:
             value = values[name]
             if name in CHOICE_FIELDS:
                 if value not in CHOICE_FIELDS[name]:
-                    raise ValueError(
+                    raise ArgumentError(
                         f"{name} must be one of {', '.join(CHOICE_FIELDS[name])}, got {value!r}"
                     )
                 continue
@@ -221,21 +221,21 @@ class Parameters:
                 value = real_number(name, value)
                 object.__setattr__(self, name, value)
             if name in POSITIVE_FIELDS and value <= 0:
-                raise ValueError(f"{name} must be > 0, got {value!r}")
+                raise ArgumentError(f"{name} must be > 0, got {value!r}")
         self._resolve_weight()
         self._check_hill()
         if self.toe_to_heel_m <= self.toe_to_ankle_m:
-            raise ValueError(
+            raise ArgumentError(
                 "toe_to_heel_m must be greater than toe_to_ankle_m (the heel lies beyond the "
                 f"ankle), got {self.toe_to_heel_m} <= {self.toe_to_ankle_m}"
             )
         if not 0.0 <= self.force_amplitude_N <= self.force_offset_N:
-            raise ValueError(
+            raise ArgumentError(
                 "force_amplitude_N must lie in [0, force_offset_N] so that the muscle force "
                 f"never turns compressive (a muscle cannot push), got {self.force_amplitude_N}"
             )
         if self.plantarflexion_limit_rad >= math.pi / 2:
-            raise ValueError(
+            raise ArgumentError(
                 f"plantarflexion_limit_rad must be < pi/2, got {self.plantarflexion_limit_rad}"
             )
         if (
@@ -243,12 +243,12 @@ class Parameters:
             <= self.initial_foot_angle_rad
             < (self.plantarflexion_limit_rad)
         ):
-            raise ValueError(
+            raise ArgumentError(
                 "initial_foot_angle_rad must lie in [-pi/4, plantarflexion_limit_rad), got "
                 f"{self.initial_foot_angle_rad}"
             )
         if self.muscle_rest_length_m <= 0:
-            raise ValueError(
+            raise ArgumentError(
                 "shank_length_m must exceed tendon_slack_length_m plus the tendon's initial "
                 f"stretch ({self.tendon_slack_length_m + self.initial_elongation_m:.4f} m), "
                 f"got {self.shank_length_m}"
@@ -282,28 +282,28 @@ class Parameters:
             raise ArgumentError(
                 f"body_weight_N = {weight:.15g} N is not body_mass_kg * gravity_m_per_s2 = "
                 f"{mass:.15g} kg * {gravity:.15g} m/s^2 = {mass * gravity:.15g} N; give the "
-                "weight or the gravity, not both (None lets one follow W = m g), or make them agree"
+                "weight or the gravity, not both, or make them agree"
             )
         values["body_weight_N"], values["gravity_m_per_s2"] = weight, gravity
         values["_weight_given"] = given
 
     def _check_hill(self) -> None:
         if not 0.0 <= self.hill_pennation_rad < math.pi / 2:
-            raise ValueError(
+            raise ArgumentError(
                 f"hill_pennation_rad must lie in [0, pi/2), got {self.hill_pennation_rad}"
             )
         if not 0.0 < self.hill_lmin < 1.0 < self.hill_lmax:
-            raise ValueError(
+            raise ArgumentError(
                 f"hill_lmin and hill_lmax must satisfy 0 < lmin < 1 < lmax, got "
                 f"{self.hill_lmin}, {self.hill_lmax}"
             )
         if self.hill_fvmax <= 1.0:
-            raise ValueError(f"hill_fvmax must be > 1, got {self.hill_fvmax}")
+            raise ArgumentError(f"hill_fvmax must be > 1, got {self.hill_fvmax}")
         if self.muscle_model != "hill":
             return
         muscle = muscle_law.HillMuscle(self)
         if float(muscle.fl(muscle.start_fibre_length_m)) <= 0.0:
-            raise ValueError(
+            raise ArgumentError(
                 "hill_start_fibre_length_per_optimal must lie inside (hill_lmin, hill_lmax), got "
                 f"{self.hill_start_fibre_length_per_optimal}"
             )
@@ -311,12 +311,12 @@ class Parameters:
         a_peak = float(muscle.derived_activation(self.force_peak_time_s))
         a_low = float(muscle.derived_activation(3.0 * self.force_peak_time_s))
         if a_peak > 1.0:
-            raise ValueError(
+            raise ArgumentError(
                 f"Eq. 1's peak {peak:g} N needs activation {a_peak:.3g} > 1 of this Hill muscle; "
                 "raise hill_max_isometric_force_N or start nearer l_opt"
             )
         if a_low < 0.0:
-            raise ValueError(
+            raise ArgumentError(
                 "the passive force at the start fibre length exceeds Eq. 1's smallest force; "
                 "lower hill_start_fibre_length_per_optimal"
             )
@@ -370,6 +370,15 @@ class Parameters:
         omega = self.force_frequency_rad_per_s
         return self.force_amplitude_N * omega * np.cos(omega * np.asarray(t))
 
+    def changed_fields(self) -> dict:
+        """The fields whose values differ from the defaults' (Table 1), in declaration order."""
+        default, values = _default_values(), self.__dict__
+        return {name: values[name] for name in _field_names() if values[name] != default[name]}
+
+    def given_weight(self) -> tuple[bool, bool]:
+        """Whether body_weight_N and gravity_m_per_s2 were given (not followed from W = m g)."""
+        return self.__dict__["_weight_given"]
+
     def as_dict(self) -> dict:
         """Every field and its value, in declaration order (the resolved weight and gravity):
         ``Parameters(**p.as_dict()) == p``, with both weight and gravity then given."""
@@ -383,7 +392,7 @@ class Parameters:
         (a new mass moves the weight unless the weight was given, then gravity follows)."""
         unknown = sorted(set(overrides) - _field_set())
         if unknown:
-            raise ValueError(
+            raise ArgumentError(
                 f"unknown parameter {unknown[0]!r}; valid names: {', '.join(field_names())}"
             )
         # dataclasses.replace without its per-field bookkeeping (every field is an init field):
@@ -412,6 +421,11 @@ def _field_names() -> tuple[str, ...]:
 
 
 @functools.cache
+def _default_values() -> dict:
+    return Parameters().as_dict()
+
+
+@functools.cache
 def _field_set() -> frozenset[str]:
     return frozenset(_field_names())
 
@@ -421,12 +435,14 @@ def parse_assignment(text: str) -> tuple[str, object]:
     name, sep, raw = text.partition("=")
     name, raw = name.strip(), raw.strip()
     if not sep or not name or not raw:
-        raise ValueError(f"--param {text!r} is malformed; write NAME=VALUE, e.g. body_mass_kg=60")
+        raise ArgumentError(
+            f"<fixed> {text!r} is malformed; write NAME=VALUE, e.g. body_mass_kg=60"
+        )
     if name not in field_names():
-        raise ValueError(f"unknown parameter {name!r}; valid names: {', '.join(field_names())}")
+        raise ArgumentError(f"unknown parameter {name!r}; valid names: {', '.join(field_names())}")
     if name in CHOICE_FIELDS:
         return name, raw
     try:
         return name, float(raw)
     except ValueError:
-        raise ValueError(f"--param {name} needs a number, got {raw!r}") from None
+        raise ArgumentError(f"<fixed> {name} needs a number, got {raw!r}") from None

@@ -11,9 +11,7 @@ A plan is frozen, hashable and picklable; `to_dict` is what `summary.json` holds
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
@@ -36,10 +34,7 @@ from mtc_mujoco.core.run_options import (  # the choices, defined once there
     time_grid,
 )
 
-if TYPE_CHECKING:  # results imports this module
-    from mtc_mujoco.core.results import Result
-
-__all__ = ["BACKENDS", "ENGINES", "PIVOTS", "SCENARIOS", "Backend", "Capabilities", "Engine",
+__all__ = ["BACKENDS", "ENGINES", "PIVOTS", "SCENARIOS", "Backend", "Capabilities",
            "EngineName", "Pivot", "RunPlan", "Scenario"]
 
 
@@ -73,7 +68,7 @@ class Capabilities:
         for what, value, offered in asks:
             if value not in offered:
                 line = (
-                    f"the {self.label} has no {what} {value!r} (it offers "
+                    f"the {self.label} has no <{what}> {value!r} (it offers "
                     f"{', '.join(offered)})"
                 )
                 hint = self.advice.get(f"{what}={value}") or self.advice.get(what)
@@ -133,6 +128,8 @@ class RunPlan:
             "duration_given": self.duration_given,
             "timestep_given": self.timestep_given,
             "stability_limit_s": self.stability_limit_s,
+            # which of the parameters' weight and gravity were given (else W = m g follows)
+            "weight_given": list(self.params.given_weight()),
         }
 
     @classmethod
@@ -140,28 +137,10 @@ class RunPlan:
         """The plan that `to_dict` wrote, with its parameters (a summary.json's "parameters")."""
         names = ("scenario", "engine", "pivot", "backend", "duration_s", "timestep_s",
                  "duration_given", "timestep_given", "stability_limit_s")
-        return cls(params=Parameters(**parameters), **{name: plan[name] for name in names})
-
-
-class Engine(Protocol):
-    """An engine: its name, what it can run, its default step, and `run(plan) -> Result`."""
-
-    name: str
-    capabilities: Capabilities
-
-    def default_timestep_s(self, scenario: str, params: Parameters) -> float:
-        """The step [s] a plan gets when none is given (before any stability bound)."""
-        ...
-
-    def stability_limit_s(self, scenario: str, params: Parameters) -> float:
-        """The largest step [s] the engine accepts for these parameters (inf: no bound)."""
-        ...
-
-    def run(self, plan: RunPlan) -> Result:
-        """Run the plan; returns a Result (summary, time series, extras)."""
-        ...
-
-
-def finite_or_none(value: float) -> float | None:
-    """A bound for a plan: the number, or None where there is none (inf)."""
-    return None if math.isinf(value) else value
+        values = dict(parameters)
+        weight_given, gravity_given = plan.get("weight_given", (True, True))
+        if not weight_given:
+            values["body_weight_N"] = None
+        if not gravity_given:
+            values["gravity_m_per_s2"] = None
+        return cls(params=Parameters(**values), **{name: plan[name] for name in names})

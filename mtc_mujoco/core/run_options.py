@@ -163,9 +163,14 @@ def format_seconds(seconds: float) -> str:
     return f"{seconds / 3600:.1f} h"
 
 
+def module_available(name: str) -> bool:
+    """Whether the package ``name`` is installed (found without importing it)."""
+    return importlib.util.find_spec(name) is not None
+
+
 def opensim_available() -> bool:
     """Whether the optional `opensim` package is installed (found without importing it)."""
-    return importlib.util.find_spec("opensim") is not None
+    return module_available("opensim")
 
 
 def require_opensim(what: str = "--engine opensim") -> None:

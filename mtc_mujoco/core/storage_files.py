@@ -8,7 +8,7 @@ and its plotter):
 
   timeseries.sto: every time-series column in SI units, labelled with its SI name
                   (`tendon_force_N`, ...); `inDegrees=no`.
-  coordinates.mot: the OpenSim model's coordinates (`engines.opensim_model`, the same names), the
+  coordinates.mot: the OpenSim model's coordinates (`engines.opensim.model`, the same names), the
                   toe angle in degrees, the translations in metres; `inDegrees=yes`, so the GUI
                   plays it on the exported model (`mtc-mujoco export-osim`).
 """
@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 
-# The OpenSim model's coordinates (engines.opensim_model names its joints' coordinates so), in
+# The OpenSim model's coordinates (engines.opensim.model names its joints' coordinates so), in
 # .mot order: (coordinate, time-series column, factor from the column's SI unit to the .mot's).
 MOT_COORDINATES = (
     ("toe_angle", "foot_angle_rad", 180.0 / math.pi),

@@ -108,7 +108,7 @@ def solve(params: Parameters, t: np.ndarray, pivot: str = "toe") -> dict[str, np
 
 
 class ClosedFormEngine:
-    """The closed form of the paper reading as an engine (`core.plan.Engine`)."""
+    """The closed form of the paper reading as an engine (`core.engine.Engine`)."""
 
     name = "analytic"
     capabilities = Capabilities(
@@ -117,6 +117,7 @@ class ClosedFormEngine:
         pivots=PIVOTS,
         muscle_models=("eq1",),
         advice={
+            "backend": "<backend> warp runs the MuJoCo engine; use <engine> mujoco with it",
             "scenario": "the free scenario runs on <engine> mujoco, opensim or bondgraph (the "
             "free graph with the real geometry); the closed form is the paper reading "
             "(<scenario> paper)",

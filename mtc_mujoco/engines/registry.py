@@ -15,10 +15,11 @@ from __future__ import annotations
 
 import math
 
-from mtc_mujoco.core.errors import ArgumentError, UnsupportedRun
+from mtc_mujoco.core.engine import Engine
+from mtc_mujoco.core.errors import ArgumentError, MissingDependency, UnsupportedRun
 from mtc_mujoco.core.invariants import check_plan
 from mtc_mujoco.core.parameters import COUNTER_MOVEMENT_START, Parameters, check_scenario_fields
-from mtc_mujoco.core.plan import Engine, RunPlan
+from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.run_options import (
     BACKENDS,
     ENGINES,
@@ -30,7 +31,7 @@ from mtc_mujoco.core.run_options import (
     check_steps,
     cost_key,
     estimate_run_s,
-    estimate_sweep_s,
+    module_available,
     require_opensim,
 )
 from mtc_mujoco.core.validation import positive_seconds
@@ -131,6 +132,11 @@ def check_engine(engine: str, scenario: str, pivot: str, params: Parameters,
         raise UnsupportedRun(refusal)
     if capabilities.requires == "opensim":
         require_opensim("<engine> opensim")
+    if backend == "warp" and not all(map(module_available, ("warp", "mujoco_warp"))):
+        raise MissingDependency(
+            "<backend> warp needs MuJoCo Warp, which is not installed; "
+            "pip install 'mtc_mujoco[warp]'"
+        )
 
 
 def plan_variant(base: RunPlan, params: Parameters) -> RunPlan:
@@ -177,11 +183,12 @@ def plan_variant(base: RunPlan, params: Parameters) -> RunPlan:
 def estimate_plans_s(plans: list[RunPlan], threads: int = 1) -> float:
     """Estimated wall time [s] of running every plan (a sweep), before any run: each plan's
     samples times its engine's cost per sample; MuJoCo plans run `threads` at a time."""
-    if not plans:
-        return 0.0
-    first = plans[0]
-    runs = [(p.duration_s, p.timestep_s) for p in plans]
-    return estimate_sweep_s(cost_key(first.engine, first.params), first.scenario, runs, threads)
+    total = sum(
+        estimate_run_s(cost_key(p.engine, p.params), p.scenario, p.duration_s, p.timestep_s)
+        for p in plans
+    )  # each plan at its own cost (a Hill variant's bond graph runs 100x an Eq. 1 one)
+    mujoco = bool(plans) and plans[0].engine == "mujoco"
+    return total / max(1, threads) if mujoco else total
 
 
 _DEFAULT = Parameters()  # frozen, so one instance serves every call

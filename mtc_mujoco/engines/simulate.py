@@ -56,8 +56,10 @@ def simulate(
 
 
 def run_plan(plan: RunPlan) -> Result:
-    """Run a plan made by `make_plan` on its engine; the Result is checked (`check_result`:
-    every number finite and the scenario's invariants held) before it is handed out."""
+    """Run a plan made by `make_plan` on its engine; returns its Result, checked
+    (`check_result`: every number finite and the scenario's invariants held) before it is
+    handed out. Raises SimulationDiverged when the run went unstable, ResultRefused when it
+    broke an invariant (both RunFailure)."""
     result = REGISTRY[plan.engine].run(plan)  # a plan's engine was checked when it was made
     check_result(result.summary, result.timeseries, plan.params)
     return result

@@ -27,7 +27,7 @@ from mtc_mujoco.core.reference import PAPER_PEAK_TENDON_FORCE_N
 from mtc_mujoco.core.run_options import SCENARIOS, check_choice
 from mtc_mujoco.core.validation import ArgumentError, real_number
 
-# mjcf_files, not mujoco_model: that imports mujoco, which fixes the GL backend.
+# mjcf_files, not engines.mujoco.model: that imports mujoco, which fixes the GL backend.
 from mtc_mujoco.engines.mujoco.mjcf_files import scene_xml
 from mtc_mujoco.outputs.gl import (  # noqa: F401  (re-exported: the renderers' GL names)
     BACKENDS,
@@ -459,17 +459,24 @@ def render_clip(result=None, progress: bool = True, *, plan: RunPlan | None = No
     appears only when complete.
     """
     run = {k: options.pop(k) for k in list(options) if k not in CLIP_OPTIONS}
+    if "engine" in run:
+        raise ArgumentError("a clip draws a MuJoCo run; drop <engine>")
     if result is not None:
         if result.plan is None or result.plan.engine != "mujoco" or "qpos" not in result.extras:
             raise ArgumentError("<result> must be a MuJoCo run (simulate(..., \"mujoco\"))")
         if run or plan is not None:
             raise ArgumentError("give <result> or the run's options (or <plan>), not both")
         plan = result.plan
+    elif plan is not None and plan.engine != "mujoco":
+        raise ArgumentError(f"<plan> is a {plan.engine} plan; a clip draws a MuJoCo run")
     if plan is None:
         from mtc_mujoco.engines.registry import make_plan
 
         plan = make_plan(options.get("scenario", "paper"), "mujoco", **run)
-    options["scenario"] = plan.scenario
+    if options.setdefault("scenario", plan.scenario) != plan.scenario:
+        raise ArgumentError(
+            f"<scenario> {options['scenario']!r} is not the run's ({plan.scenario!r}); drop one"
+        )
     opts = check_options(**options)
     choose_gl_backend()
     if result is None:

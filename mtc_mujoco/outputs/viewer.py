@@ -1,9 +1,11 @@
 """Watch a scenario live in MuJoCo's interactive viewer (`mujoco.viewer.launch_passive`).
 
-The model is the scene of `build_model` (the same physics as every MuJoCo run, plus floor,
-lights and cameras), started from its keyframe `start`. Each step sets the actuator to Eq. 1's
-F(t) before `mj_step`, which is what `mujoco.rollout` is handed in a batch run (the control held
-over each step), so the live run follows the batch run step for step. The simulation clock is
+The model is the scene of the run plan's model (the same numbers and step as its MuJoCo run,
+plus floor, lights and cameras), started from its keyframe `start`. Each step sets the actuator
+to the run's control at t (Eq. 1's F(t), or the Hill muscle's activation:
+`controller.control_sequence`) before `mj_step`, which is what `mujoco.rollout` is handed in a
+batch run (the control held over each step), so the live run follows the batch run step for
+step. The simulation clock is
 slowed by `slowdown` against the wall clock; the Achilles tendon's colour and width follow its
 force, as in the clips. The free scenario stops at take-off (`mtc_mujoco.core.takeoff`), the
 paper scenario at the end of the run (pi/omega by default). The window then stays open until the
@@ -25,6 +27,7 @@ import time
 
 import numpy as np
 
+from mtc_mujoco.core.errors import ArgumentError
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.takeoff import REASONS, takeoff_margins
@@ -101,7 +104,8 @@ class LiveRun:
         self.steps = 0
 
     def step(self) -> bool:
-        """One step under Eq. 1; False once the run has ended (take-off or its last sample)."""
+        """One step under the run's controls; False once the run has ended (take-off or its last
+        sample)."""
         import mujoco
 
         if self.reason is not None:
@@ -172,6 +176,8 @@ def view(
 def view_plan(plan: RunPlan, slowdown: float = DEFAULT_SLOWDOWN,
               close_at_end: bool = False) -> dict:
     """`view` of a plan made by `make_plan` (its engine MuJoCo)."""
+    if plan.engine != "mujoco":
+        raise ArgumentError(f"<plan> is a {plan.engine} plan; the viewer runs MuJoCo")
     scenario = plan.scenario
     slowdown = check_slowdown(slowdown)
     check_view_gl()

@@ -3,7 +3,7 @@
 Backends: C MuJoCo (`mujoco.rollout` on all CPU cores, one compiled model per variant) and MuJoCo
 Warp on each warp device ("cpu", "cuda:N"; with the `warp` extra installed). Every backend runs
 the same variants of the paper scenario and produces the same rows (summaries by the same
-`warp_batch.summary_row`); the figures are
+`engines.warp.batch.summary_row`); the figures are
 
 * variants/s and steps/s end to end: compile the variants, step them, measure them;
 * steps/s of the stepping alone (C: the rollout call; warp: the captured-graph replays).

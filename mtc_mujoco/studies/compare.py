@@ -3,7 +3,7 @@
 The paper scenario holds the closed form, MuJoCo and OpenSim against the paper's graph (and
 OpenSim's peaks against the closed form); the free scenario holds MuJoCo and OpenSim against the
 free graph with the real geometry (`mtc_mujoco.engines.graphs.free_graph`). OpenSim is an
-optional extra: without it installed its rows are left out (`opensim_skipped` in the results
+optional extra: without it installed its rows are left out (`Comparison.skipped`
 says so).
 
 Tolerances, and why each is right:
@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mtc_mujoco.core.errors import ArgumentError
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.results import Result
@@ -72,7 +73,8 @@ ANALYTIC_TOLERANCES = {
 #   is the rate of its measured tendon length (central differences), not its velocity sensor:
 #   the 0.05 kg junction bead's mode sits at omega dt ~ 1.6 at 0.8 ms, where the integrator's
 #   velocity state reads up to 24 % of the peak speed off while the length stays within 1.2 um
-#   (see mujoco_engine.tendon_rate_from_length); the sensor is kept as a column and reported.
+#   (see engines.mujoco.measure.tendon_rate_from_length); the sensor is kept as a column and
+#   reported.
 
 
 FREE_TOLERANCES = {
@@ -94,7 +96,7 @@ FREE_SUMMARY_TOLERANCES = {
 }
 
 
-# OpenSim (`engines.opensim_engine`), the same mechanism with a rigid loop closure and an
+# OpenSim (`engines.opensim.engine`), the same mechanism with a rigid loop closure and an
 # error-controlled integrator (Runge-Kutta-Merson, accuracy 1e-7):
 #   paper, against the bond graph: MuJoCo's tolerances above (the issue's 0.5 % for the tendon
 #   force and elongation, 5 % for speed and power; 2 % toe reaction and moment). OpenSim keeps
@@ -372,6 +374,9 @@ def compare(
     Returns a Comparison (rows, results by engine, why OpenSim was skipped); it unpacks as
     ``rows, results``.
     """
+    if "engine" in overrides or "pivot" in overrides:
+        raise ArgumentError("compare runs every engine on the toe-pivot model; drop "
+                            f"<{'engine' if 'engine' in overrides else 'pivot'}>")
     base = make_plan(scenario, "mujoco", "toe", None, timestep_s, params,
                      counter_movement=counter_movement, **overrides)
     if scenario == "free":

@@ -3,9 +3,9 @@
 Every combination runs the paper scenario with the model's `opt.integrator` set through MjSpec
 (`spec.option.integrator`); its tendon outputs are held against one fine bond-graph run
 (0.1 ms sampling, interpolated onto the MuJoCo grid, as `timestep_study` does) with the
-tolerances of `compare.MUJOCO_TOLERANCES` and the loop-closure limit. The stability bound of
-`prepare_run` (1.8 / omega_max) is bypassed here, so that steps above it show what happens: a
-run that blows up is reported as "diverged".
+tolerances of `compare.MUJOCO_TOLERANCES` and the loop-closure limit. The plan's stability
+bound (1.8 / omega_max) is bypassed here, so that steps above it show what happens: a run that
+blows up is reported as "diverged".
 """
 
 from __future__ import annotations

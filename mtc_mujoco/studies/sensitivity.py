@@ -203,9 +203,8 @@ def run_sensitivity(
     for values in ({n: lo for n, lo, _ in ranges}, {n: hi for n, _, hi in ranges}):
         base.replace(**values)  # a refused bound stops here, before any folder is made
     config = _config(base_plan, method, ranges, samples, seed)
-    config.update({k: v for k, v in sweep.sweep_config(base_plan, names, overrides,
-                                                        counter_movement).items()
-                   if k == "base"})
+    if base_plan.params.changed_fields():
+        config["base"] = base_plan.params.changed_fields()
     out = Path(out)
     bar = _progress_bar(len(unique), progress)
     try:

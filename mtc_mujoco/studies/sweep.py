@@ -10,7 +10,7 @@
 Batches run side by side on `--threads` worker processes (each keeps its own pool of MuJoCo
 models and one MjData, `mtc_mujoco.engines.mujoco.batch`). Each variant's row is what
 `simulate(...)` gives for it, bit for bit: the single MuJoCo run is a batch of one through the
-same functions (the free scenario's chunked rollouts included, see `mujoco_batch`).
+same functions (the free scenario's chunked rollouts included, see `engines.mujoco.batch`).
 
 The CSV is resumable (`mtc_mujoco.studies.sweep_csv`): rows already there (same parameter
 values) are not rerun, and every batch is appended with one `os.write` and an `fsync`, so a killed
@@ -21,18 +21,16 @@ the sweep resumes).
 from __future__ import annotations
 
 import contextlib
-import itertools
 import math
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
 from tqdm.auto import tqdm
 
 from mtc_mujoco.core.errors import ArgumentError, RunFailure
 from mtc_mujoco.core.invariants import check_plan
-from mtc_mujoco.core.parameters import CHOICE_FIELDS, Parameters, check_scenario_fields, field_names
+from mtc_mujoco.core.parameters import Parameters, check_scenario_fields
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.results import BatchRow
 from mtc_mujoco.engines.registry import check_engine, make_plan, plan_variant
@@ -50,6 +48,13 @@ from mtc_mujoco.studies.sweep_csv import (
     read_sweep_csv,
     todo_indices,
 )
+from mtc_mujoco.studies.sweep_grid import (  # noqa: F401  (re-exported: part of this API)
+    MAX_VARIANTS,
+    describe_variant,
+    expand_grid,
+    parse_param_spec,
+    variant_parameters,
+)
 from mtc_mujoco.studies.sweep_plots import write_plots
 
 # Re-exported: the CSV's names are part of this module's API (defined in `sweep_csv`).
@@ -62,103 +67,10 @@ FREE_KEYS = sweep_csv.FREE_KEYS
 
 LOCK_NAME = ".sweep.lock"  # held by the sweep writing into the folder
 DEFAULT_PLOTS = ("tendon_force_peak_N", "tendon_elongation_peak_mm")
-MAX_VARIANTS = 100_000
 # Variants per batch: MuJoCo batches share one rollout call (256 paper variants are ~0.3 s of
 # stepping, so a killed sweep loses little, and each batch costs one fsync); the bond graph
 # appends every run (~1.5 s each).
 DEFAULT_BATCH = {"mujoco": 256, "bondgraph": 1, "analytic": 16, "opensim": 1}
-
-
-# --------------------------------------------------------------------------------------------
-# The grid
-# --------------------------------------------------------------------------------------------
-def parse_param_spec(text: str) -> tuple[str, list]:
-    """``NAME=START:STOP:N`` (N values, ends included) or ``NAME=v1,v2,...`` or ``NAME=v``."""
-    name, sep, raw = text.partition("=")
-    name, raw = name.strip(), raw.strip()
-    if not sep or not name or not raw:
-        raise ValueError(
-            f"--param {text!r} is malformed; write NAME=START:STOP:N or NAME=v1,v2,... "
-            "e.g. body_mass_kg=30:60:4"
-        )
-    if name not in field_names():
-        raise ValueError(f"unknown parameter {name!r}; valid names: {', '.join(field_names())}")
-    if name in CHOICE_FIELDS:
-        if ":" in raw:
-            raise ValueError(
-                f"--param {text!r}: {name} takes names, e.g. {','.join(CHOICE_FIELDS[name])}"
-            )
-        values = [v.strip() for v in raw.split(",")]
-    elif ":" in raw:
-        values = _parse_range(text, name, raw)
-    else:
-        values = [_number(text, v) for v in raw.split(",")]
-    if len(set(values)) != len(values):
-        raise ValueError(f"--param {text!r} repeats a value; give each value once")
-    return name, values
-
-
-def _number(text: str, raw: str) -> float:
-    try:
-        value = float(raw.strip())
-    except ValueError:
-        raise ValueError(f"--param {text!r}: {raw.strip()!r} is not a number") from None
-    if not math.isfinite(value):
-        raise ValueError(f"--param {text!r}: {raw.strip()!r} is not a finite number")
-    return value
-
-
-def _parse_range(text: str, name: str, raw: str) -> list[float]:
-    parts = raw.split(":")
-    if len(parts) != 3:
-        raise ValueError(
-            f"--param {text!r}: a range is START:STOP:N with N values, e.g. {name}=30:60:4"
-        )
-    start, stop = _number(text, parts[0]), _number(text, parts[1])
-    try:
-        count = int(parts[2])
-    except ValueError:
-        raise ValueError(
-            f"--param {text!r}: N = {parts[2]!r} must be a whole number >= 1"
-        ) from None
-    if count < 1:
-        raise ValueError(f"--param {text!r}: N = {count} must be at least 1")
-    if count > 1 and start == stop:
-        raise ValueError(f"--param {text!r}: START equals STOP; give one value or N = 1")
-    return [float(v) for v in np.linspace(start, stop, count)]
-
-
-def expand_grid(specs: list[tuple[str, list]]) -> list[dict]:
-    """The Cartesian product, the last parameter varying fastest."""
-    names = [name for name, _ in specs]
-    if len(set(names)) != len(names):
-        repeated = next(n for n in names if names.count(n) > 1)
-        raise ValueError(f"--param {repeated} is given twice; give each parameter once")
-    total = math.prod(len(values) for _, values in specs)
-    if total > MAX_VARIANTS:
-        raise ValueError(f"the grid has {total} variants, more than {MAX_VARIANTS}; use fewer")
-    return [
-        dict(zip(names, combo, strict=True)) for combo in itertools.product(*(v for _, v in specs))
-    ]
-
-
-def describe_variant(values: dict) -> str:
-    """A variant's values as "name=value, ..." for messages."""
-    return ", ".join(f"{k}={v}" for k, v in values.items())
-
-
-def variant_parameters(grid: list[dict], base: Parameters | None = None) -> list[Parameters]:
-    """Every variant's Parameters; a refused value names its variant."""
-    base = base or Parameters()
-    out = []
-    for i, values in enumerate(grid):
-        try:
-            out.append(base.replace(**values))
-        except ValueError as error:
-            raise ValueError(
-                f"variant {i + 1} of {len(grid)} ({describe_variant(values)}): {error}"
-            ) from None
-    return out
 
 
 def variant_plans(base: RunPlan, params_list: list[Parameters],
@@ -346,12 +258,7 @@ class SweepReport:
 
 
 def check_backend(base: RunPlan, dask: str | None) -> None:
-    """Refuse a backend that does not apply to the plan's engine, and a bad --dask, before
-    work."""
-    if base.backend == "warp" and base.engine != "mujoco":
-        raise ArgumentError(
-            "<backend> warp runs the MuJoCo engine; use <engine> mujoco with it"
-        )
+    """Refuse a bad --dask before work (the plan's backend was checked when it was made)."""
     if dask is not None:
         from mtc_mujoco.studies.distributed import parse_dask_address
 
@@ -499,14 +406,18 @@ def run_sweep(
     if not specs:
         raise ArgumentError("give at least one --param NAME=START:STOP:N or NAME=v1,v2")
     names = [name for name, _ in specs]
-    check_scenario_fields(scenario, names, None if "muscle_model" in names else "eq1")
+    fixed = sorted(set(names) & set(overrides))
+    if fixed:
+        raise ArgumentError(
+            f"{fixed[0]} is both swept and set; sweep it or set it (<fixed>), not both"
+        )
     grid = expand_grid(specs)
     params_list = variant_parameters(grid, base.params)  # a refused value stops it before work
     columns = columns_for(names, engine, scenario)
     check_plot_columns(plots, columns, names)
     out = Path(out)
     csv_path, ran, failed, notes = run_grid(
-        base, names, grid, out, sweep_config(base, names, overrides, counter_movement),
+        base, names, grid, out, sweep_config(base, names),
         threads, batch, progress_stream, params_list=params_list, dask=dask,
     )
     written = []
@@ -534,8 +445,7 @@ def check_plot_columns(plots, columns: list[str], names: list[str]) -> None:
             )
 
 
-def sweep_config(base: RunPlan, names: list[str], overrides: dict,
-                 counter_movement: bool = False) -> dict:
+def sweep_config(base: RunPlan, names: list[str]) -> dict:
     """sweep.json's settings: what must match for a folder's sweep to be resumed (the engine,
     scenario, given step and window, swept fields; the backend and the base run's changes
     when they are not the defaults)."""
@@ -548,8 +458,9 @@ def sweep_config(base: RunPlan, names: list[str], overrides: dict,
     }
     if base.backend != "cpu":  # its rows are not C MuJoCo's: a CSV holds one backend's
         config["backend"] = base.backend
-    if overrides or counter_movement:
-        config["base"] = {**overrides, **({"counter_movement": True} if counter_movement else {})}
+    changed = base.params.changed_fields()
+    if changed:  # the base run's own values, however they were given (params or keywords)
+        config["base"] = changed
     return config
 
 

@@ -15,7 +15,7 @@ import json
 import os
 from pathlib import Path
 
-from mtc_mujoco.core.errors import RunFailure
+from mtc_mujoco.core.errors import ArgumentError, RunFailure
 from mtc_mujoco.core.files import check_output_dir
 from mtc_mujoco.core.geometry import FREE_SUMMARY_KEYS
 from mtc_mujoco.core.parameters import CHOICE_FIELDS
@@ -160,7 +160,7 @@ def open_csv(csv_path: Path, columns: list[str]) -> list[str]:
                 "another --out"
             ) from None
         if header != columns:
-            raise ValueError(
+            raise ArgumentError(
                 f"{csv_path} has other columns than this sweep; use another --out or delete it"
             )
     # A new CSV gets its header with the first batch's rows (`_append(..., header=)`), so a
@@ -211,7 +211,7 @@ def _check_config(out: Path, config: dict) -> None:
         except (OSError, json.JSONDecodeError, AttributeError):
             old = None
         if old != config:
-            raise ValueError(
+            raise ArgumentError(
                 f"{out} holds a sweep with other settings ({path.name}: {old}); use another "
                 "--out or delete that folder to start afresh"
             )

@@ -12,11 +12,16 @@ from mtc_mujoco.core.run_options import DEFAULT_SAMPLE_S, PIVOTS, SCENARIOS
 
 
 class BondGraphEngine:
-    """The bond graphs as an engine (`core.plan.Engine`): the paper's graphs in the paper
+    """The bond graphs as an engine (`core.engine.Engine`): the paper's graphs in the paper
     scenario, the free graph in the free one, their Hill-muscle versions for muscle "hill"."""
 
     name = "bondgraph"
-    capabilities = Capabilities(label="bond-graph engine", scenarios=SCENARIOS, pivots=PIVOTS)
+    capabilities = Capabilities(
+        label="bond-graph engine",
+        scenarios=SCENARIOS,
+        pivots=PIVOTS,
+        advice={"backend": "<backend> warp runs the MuJoCo engine; use <engine> mujoco with it"},
+    )
 
     def default_timestep_s(self, scenario: str, params: Parameters) -> float:
         """The output sampling [s] (DEFAULT_SAMPLE_S); the solver chooses its own steps."""

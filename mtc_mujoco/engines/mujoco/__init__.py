@@ -7,6 +7,7 @@ read at that import)."""
 
 from __future__ import annotations
 
+from mtc_mujoco.core.errors import UnsupportedRun
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.plan import Capabilities, RunPlan
 from mtc_mujoco.core.results import Result, build_result
@@ -15,7 +16,7 @@ from mtc_mujoco.engines.mujoco import steps
 
 
 class MujocoEngine:
-    """MuJoCo as an engine (`core.plan.Engine`): the toe-pivot mechanism in both scenarios,
+    """MuJoCo as an engine (`core.engine.Engine`): the toe-pivot mechanism in both scenarios,
     either muscle and every tendon law; stepped on the CPU or by MuJoCo Warp."""
 
     name = "mujoco"
@@ -41,6 +42,11 @@ class MujocoEngine:
         """A batch of one (`batch.run_one`): the same function as a sweep row."""
         from mtc_mujoco.engines.mujoco.batch import run_one
 
+        if plan.backend != "cpu":
+            raise UnsupportedRun(
+                f"<backend> {plan.backend} steps sweeps of many variants (run_sweep, sweep "
+                "--backend); a single run steps on the CPU: use <backend> cpu"
+            )
         row = run_one(plan)
         assert row.summary is not None and row.timeseries is not None  # run_one raised if not
         return build_result(plan, row.timeseries, {}, row.arrays, summary=row.summary)

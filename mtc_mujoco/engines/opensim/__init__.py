@@ -12,7 +12,7 @@ from mtc_mujoco.core.run_options import DEFAULT_SAMPLE_S, SCENARIOS
 
 
 class OpenSimEngine:
-    """OpenSim as an engine (`core.plan.Engine`): the Eq. 1 muscle with the quadratic or linear
+    """OpenSim as an engine (`core.engine.Engine`): the Eq. 1 muscle with the quadratic or linear
     tendon, both scenarios; needs the optional `opensim` package."""
 
     name = "opensim"
@@ -23,6 +23,7 @@ class OpenSimEngine:
         tendon_laws=("quadratic", "linear"),
         requires="opensim",
         advice={
+            "backend": "<backend> warp runs the MuJoCo engine; use <engine> mujoco with it",
             "pivot": "the OpenSim model is the toe-pivot mechanism; <pivot> ankle is a reading "
             "of the paper's graph, available with <engine> bondgraph or analytic",
             "muscle_model": "use <engine> bondgraph or mujoco for it",

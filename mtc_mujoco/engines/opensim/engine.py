@@ -1,4 +1,4 @@
-"""Run the OpenSim model (`engines.opensim_model`) under Eq. 1 and measure it through OpenSim.
+"""Run the OpenSim model (`engines.opensim.model`) under Eq. 1 and measure it through OpenSim.
 
 Runs step OpenSim's error-controlled Runge-Kutta-Merson integrator (`opensim.Manager`) from sample
 to sample of the shared time grid (`core.run_options.time_grid`); after each sample the state is

@@ -25,7 +25,7 @@ The same mechanism as `mjcf/mtc_leg.xml` and the free bond graph, in the package
 
 Scenario `paper` adds the force plate's inertia (Table 1, 1e8 kg m^2) to the plate's inertia about
 y (and z, so the inertia stays physically valid), the analogue of MuJoCo's armature: the lever is
-held. `free` leaves the 0.1 kg box's own. The start (`free_geometry.free_start`, MuJoCo's keyframe)
+held. `free` leaves the 0.1 kg box's own. The start (`core.geometry.free_start`, MuJoCo's keyframe)
 is stored as the coordinates' default values and speeds, so a printed .osim starts there too.
 
 The muscle is Eq. 1 with a parallel spring; a Hill-type muscle (OpenSim's Millard or Thelen

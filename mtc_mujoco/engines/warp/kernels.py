@@ -1,8 +1,8 @@
-"""The per-step warp kernels of `warp_batch` (importing this module imports warp).
+"""The per-step warp kernels of `engines.warp.batch` (importing this module imports warp).
 
 Kept apart because warp reads a kernel's annotations at definition, with `warp` a module global
 (no ``from __future__ import annotations`` here), and warp is an optional extra that
-`warp_batch` imports only when a batch runs.
+`engines.warp.batch` imports only when a batch runs.
 """
 
 import warp as wp

@@ -1,0 +1,105 @@
+"""A sweep's grid: ``NAME=START:STOP:N`` and ``NAME=v1,v2`` specs, their Cartesian product, and
+each variant's Parameters (used by `mtc_mujoco.studies.sweep`, which re-exports these names)."""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+
+from mtc_mujoco.core.errors import ArgumentError
+from mtc_mujoco.core.parameters import CHOICE_FIELDS, Parameters, field_names
+
+MAX_VARIANTS = 100_000
+
+
+def parse_param_spec(text: str) -> tuple[str, list]:
+    """``NAME=START:STOP:N`` (N values, ends included) or ``NAME=v1,v2,...`` or ``NAME=v``."""
+    name, sep, raw = text.partition("=")
+    name, raw = name.strip(), raw.strip()
+    if not sep or not name or not raw:
+        raise ArgumentError(
+            f"--param {text!r} is malformed; write NAME=START:STOP:N or NAME=v1,v2,... "
+            "e.g. body_mass_kg=30:60:4"
+        )
+    if name not in field_names():
+        raise ArgumentError(f"unknown parameter {name!r}; valid names: {', '.join(field_names())}")
+    if name in CHOICE_FIELDS:
+        if ":" in raw:
+            raise ArgumentError(
+                f"--param {text!r}: {name} takes names, e.g. {','.join(CHOICE_FIELDS[name])}"
+            )
+        values = [v.strip() for v in raw.split(",")]
+    elif ":" in raw:
+        values = _parse_range(text, name, raw)
+    else:
+        values = [_number(text, v) for v in raw.split(",")]
+    if len(set(values)) != len(values):
+        raise ArgumentError(f"--param {text!r} repeats a value; give each value once")
+    return name, values
+
+
+def _number(text: str, raw: str) -> float:
+    try:
+        value = float(raw.strip())
+    except ValueError:
+        raise ArgumentError(f"--param {text!r}: {raw.strip()!r} is not a number") from None
+    if not math.isfinite(value):
+        raise ArgumentError(f"--param {text!r}: {raw.strip()!r} is not a finite number")
+    return value
+
+
+def _parse_range(text: str, name: str, raw: str) -> list[float]:
+    parts = raw.split(":")
+    if len(parts) != 3:
+        raise ArgumentError(
+            f"--param {text!r}: a range is START:STOP:N with N values, e.g. {name}=30:60:4"
+        )
+    start, stop = _number(text, parts[0]), _number(text, parts[1])
+    try:
+        count = int(parts[2])
+    except ValueError:
+        raise ArgumentError(
+            f"--param {text!r}: N = {parts[2]!r} must be a whole number >= 1"
+        ) from None
+    if count < 1:
+        raise ArgumentError(f"--param {text!r}: N = {count} must be at least 1")
+    if count > 1 and start == stop:
+        raise ArgumentError(f"--param {text!r}: START equals STOP; give one value or N = 1")
+    return [float(v) for v in np.linspace(start, stop, count)]
+
+
+def expand_grid(specs: list[tuple[str, list]]) -> list[dict]:
+    """The Cartesian product, the last parameter varying fastest."""
+    names = [name for name, _ in specs]
+    if len(set(names)) != len(names):
+        repeated = next(n for n in names if names.count(n) > 1)
+        raise ArgumentError(f"--param {repeated} is given twice; give each parameter once")
+    total = math.prod(len(values) for _, values in specs)
+    if total > MAX_VARIANTS:
+        raise ArgumentError(f"the grid has {total} variants, more than {MAX_VARIANTS}; use fewer")
+    return [
+        dict(zip(names, combo, strict=True)) for combo in itertools.product(*(v for _, v in specs))
+    ]
+
+
+def describe_variant(values: dict) -> str:
+    """A variant's values as "name=value, ..." for messages."""
+    return ", ".join(f"{k}={v}" for k, v in values.items())
+
+
+def variant_parameters(grid: list[dict], base: Parameters | None = None) -> list[Parameters]:
+    """Every variant's Parameters; a refused value names its variant."""
+    base = base or Parameters()
+    out = []
+    for i, values in enumerate(grid):
+        try:
+            out.append(base.replace(**values))
+        except ValueError as error:
+            raise ArgumentError(
+                f"variant {i + 1} of {len(grid)} ({describe_variant(values)}): {error}"
+            ) from None
+    return out
+
+
