@@ -426,13 +426,15 @@ def run_sweep(
         if note:
             notes.append(note)
     if ran < len(grid):  # resumed: the failures among the rows already there count too
-        wanted = {_variant_key(values, names) for values in grid}
-        failed = sum(
-            1
-            for row in read_sweep_csv(csv_path)
-            if row.get("error") and _variant_key(row, names) in wanted
-        )
+        failed = _failures(csv_path, grid, names)
     return SweepReport(csv_path, len(grid), len(grid) - ran, ran, failed, written, notes)
+
+
+def _failures(csv_path: Path, grid: list[dict], names: list[str]) -> int:
+    """How many of the grid's variants have an error row in the CSV."""
+    wanted = {_variant_key(values, names) for values in grid}
+    rows = read_sweep_csv(csv_path)
+    return sum(1 for row in rows if row.get("error") and _variant_key(row, names) in wanted)
 
 
 def check_plot_columns(plots, columns: list[str], names: list[str]) -> None:
