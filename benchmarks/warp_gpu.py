@@ -29,7 +29,6 @@ os.environ.setdefault("MUJOCO_GL", "disable")  # nothing is drawn
 
 import numpy as np  # noqa: E402
 
-from mtc_mujoco.engines import mujoco_engine  # noqa: E402
 from mtc_mujoco.engines.warp import batch as wb  # noqa: E402
 from mtc_mujoco.studies import backend_bench as bb  # noqa: E402
 
@@ -39,7 +38,7 @@ def c_rollout_steps_per_s(count: int, nstep: int) -> float:
     import mujoco
     from mujoco import rollout
 
-    setups = [mujoco_engine.prepare_run(p) for p in bb.bench_variants(count, seed=1)]
+    setups = [wb.WarpWorld.of(p) for p in bb.bench_plans(bb.bench_variants(count, seed=1))]
     threads = os.cpu_count() or 1
     datas = [mujoco.MjData(setups[0].model) for _ in range(threads)]
     initial = np.stack([s.state for s in setups])
@@ -58,19 +57,19 @@ def agreement(device: str) -> tuple[float, float]:
 
     variants = bb.bench_variants(64, seed=2)
     start = time.perf_counter()
-    rows = wb.run_warp_batch(variants, "paper", device=device)
+    rows = wb.run_warp_batch(bb.bench_plans(variants), device=device)
     first_s = time.perf_counter() - start
     worst = 0.0
     for params, row in zip(variants, rows, strict=True):
         c = simulate("paper", "mujoco", params=params).summary["tendon_force_peak_N"]
-        worst = max(worst, abs(row["tendon_force_peak_N"] - c) / c)
+        worst = max(worst, abs(row.summary["tendon_force_peak_N"] - c) / c)
     return worst, first_s
 
 
 def throughput(device: str, nworld: int, nstep: int) -> dict:
     """Steps/s of `nworld` worlds for `nstep` steps (one warm-up step first)."""
     distinct = bb.bench_variants(256, seed=3)
-    setups = [mujoco_engine.prepare_run(p) for p in distinct]
+    setups = [wb.WarpWorld.of(p) for p in bb.bench_plans(distinct)]
     start = time.perf_counter()
     launch = wb.WarpLaunch(setups, np.arange(nworld) % len(setups), device)
     setup_s = time.perf_counter() - start
