@@ -92,7 +92,7 @@ def add_render_parsers(subparsers) -> argparse.ArgumentParser:
         help="offscreen frames/s per GL backend, bare and for the whole clip pipeline",
         description="Time the scene's anti-aliased renderer and the whole clip pipeline (tendon "
         "colour, render, overlay, h264 encode) on the same frames of the paper run, per GL "
-        "backend in its own process, and print each of issue 12's targets (bare >= 15 frames/s "
+        "backend in its own process, and print each of the targets (bare >= 15 frames/s "
         "at 640x480; pipeline >= 0.9 x bare) as met or missed, with the load average.",
     )
     b.add_argument(
@@ -144,7 +144,7 @@ def cmd_render(args) -> int:
 
 def cmd_render_bench(args) -> int:
     """``render-bench``: print frames per second of each backend, bare and for the clip
-    pipeline, against issue 12's targets; returns 1 if no backend could run."""
+    pipeline, against the targets; returns 1 if no backend could run."""
     from mtc_mujoco.outputs.render_bench import benchmark_fps, format_bench
     from mtc_mujoco.outputs.rendering import parse_size
 

@@ -1,5 +1,5 @@
 """`render-bench`: offscreen frames per second of the scene per GL backend, and of the whole clip
-pipeline on the same frames, against issue 12's targets.
+pipeline on the same frames, against the rendering targets.
 
 Each backend is measured in its own process (MuJoCo reads ``MUJOCO_GL`` once, at its import).
 In it, the paper run's frames are drawn from one renderer, alternately
@@ -11,7 +11,7 @@ In it, the paper run's frames are drawn from one renderer, alternately
 `repeats` times each; each rate is the best of its repeats, so that other work on the shared
 cores, which only ever slows a run down, weighs on both figures alike.
 
-Targets (issue 12, item 5): the bare renderer >= 15 frames/s at 640x480, and the pipeline >= 0.9
+Targets: the bare renderer >= 15 frames/s at 640x480, and the pipeline >= 0.9
 x the bare rate. The machine's load average is printed beside them: other work on the cores
 slows the figures.
 """
