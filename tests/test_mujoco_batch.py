@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from mtc_mujoco.core.parameters import Parameters
+from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.validation import ArgumentError
 from mtc_mujoco.engines.mujoco.batch import run_on_models, run_plans
 from mtc_mujoco.engines.mujoco.model import (
@@ -96,6 +97,12 @@ VARIANTS = {
 }
 
 
+def _plan(scenario: str, params: Parameters, step: float = 8e-4) -> RunPlan:
+    """A MuJoCo plan of these parameters at this step [s] (made directly: the writes are held
+    to the compile at any step)."""
+    return RunPlan(scenario, "mujoco", params, params.half_period_s, step, timestep_given=True)
+
+
 @pytest.mark.parametrize("kind", sorted(VARIANTS))
 @pytest.mark.parametrize("scenario", ["paper", "free"])
 def test_written_variant_is_the_spec_compile(scenario, kind):
@@ -107,7 +114,7 @@ def test_written_variant_is_the_spec_compile(scenario, kind):
     assert len({structure(p, scenario) for p in variants}) == 1
     for i, params in enumerate(variants):
         step = 2e-4 + 1e-4 * i
-        written = variant_model(params, scenario, step)
+        written = variant_model(_plan(scenario, params, step))
         compiled = build_model(scenario, params=params, timestep_s=step)
         differ = set(diff_models(written, compiled)) - RENDER_ONLY
         assert not differ, (i, {k: diff_models(written, compiled)[k] for k in differ})
@@ -131,7 +138,7 @@ def test_a_mixed_structure_batch_is_refused():
     base = template(structure(params_list[0], "paper"))
     models = [copy.copy(base) for _ in params_list]
     with pytest.raises(ValueError, match="one model structure; variant 1"):
-        apply_batch(models, mujoco.MjData(base), params_list, "paper")
+        apply_batch(models, mujoco.MjData(base), [_plan("paper", p) for p in params_list])
     assert not diff_models(models[0], base)
 
 
@@ -139,10 +146,12 @@ def test_a_copy_of_another_structure_is_refused():
     """A Hill variant written into an Eq. 1 copy would keep the force actuator's gain type."""
     model = copy.copy(template(structure(Parameters(), "paper")))
     with pytest.raises(ValueError, match="must be copies"):
-        apply_parameters(model, mujoco.MjData(model), Parameters(muscle_model="hill"), "paper")
+        hill = _plan("paper", Parameters(muscle_model="hill"))
+        apply_parameters(model, mujoco.MjData(model), hill)
     thelen = copy.copy(template(structure(Parameters(tendon_law="thelen"), "paper")))
     with pytest.raises(ValueError, match="data of its size"):  # mj_setConst would overrun it
-        apply_parameters(thelen, mujoco.MjData(model), Parameters(tendon_law="thelen"), "paper")
+        spline = _plan("paper", Parameters(tendon_law="thelen"))
+        apply_parameters(thelen, mujoco.MjData(model), spline)
 
 
 def test_diff_models_sees_a_difference():

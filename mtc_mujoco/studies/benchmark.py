@@ -56,7 +56,7 @@ def _single_run(repeats: int) -> dict:
 
     result = simulate("paper", "mujoco")
     steps = len(result.timeseries["time_s"])
-    model = variant_model(Parameters(), "paper", result.summary["timestep_s"])
+    model = variant_model(result.plan)
     data = mujoco.MjData(model)
 
     def bare():
@@ -80,6 +80,7 @@ def _single_run(repeats: int) -> dict:
 # --------------------------------------------------------------------------------------------
 def _sweep(scenario: str, specs_text, threads: int, folder: Path) -> dict:
     from mtc_mujoco.engines.mujoco.model import variant_model
+    from mtc_mujoco.engines.registry import make_plan, plan_variant
     from mtc_mujoco.studies.sweep import (
         CSV_NAME,
         expand_grid,
@@ -102,7 +103,8 @@ def _sweep(scenario: str, specs_text, threads: int, folder: Path) -> dict:
     grid = expand_grid(specs)
     params = variant_parameters(grid)
     pick = list(range(0, len(rows), max(1, len(rows) // 64)))
-    models = [variant_model(params[i], scenario, rows[i]["timestep_s"]) for i in pick]
+    base = make_plan(scenario, "mujoco")
+    models = [variant_model(plan_variant(base, params[i])) for i in pick]
     picked_steps = [steps[i] for i in pick]
     return {
         "variants": report.total,

@@ -86,8 +86,7 @@ class BatchRunner:
         """Write each plan into its model; (B, nstate) FULLPHYSICS states at the keyframe."""
         data = self.data(key)
         out = np.empty((len(models), mujoco.mj_stateSize(models[0], STATE_SPEC)))
-        apply_batch(models, data, [p.params for p in plans], plans[0].scenario,
-                    plans[0].timestep_s)
+        apply_batch(models, data, plans)
         start = model_index(key).key
         for i, model in enumerate(models):
             mujoco.mj_resetDataKeyframe(model, data, start)

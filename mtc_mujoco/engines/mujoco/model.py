@@ -16,6 +16,7 @@ import mujoco
 import numpy as np
 
 from mtc_mujoco.core.parameters import MAX_INITIAL_DORSIFLEXION_RAD, Parameters
+from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.run_options import SCENARIOS, check_choice
 from mtc_mujoco.core.validation import ArgumentError, positive_seconds
 from mtc_mujoco.engines.mujoco.hill import HILL_DYNAMICS_FIELDS, HILL_FIELDS, write_hill_fields
@@ -261,30 +262,29 @@ def written_fields(key: Structure) -> tuple[str, ...]:
     return WRITTEN_FIELDS + HILL_FIELDS + (HILL_DYNAMICS_FIELDS if key.activation_dynamics else ())
 
 
-def apply_parameters(
-    model: mujoco.MjModel,
-    data: mujoco.MjData,
-    params: Parameters,
-    scenario: str = "paper",
-    timestep_s: float | None = None,
-) -> None:
-    """Write what `spec_for(params, scenario, timestep_s=timestep_s).compile()` would hold into
-    `model`.
+def apply_parameters(model: mujoco.MjModel, data: mujoco.MjData, plan: RunPlan) -> None:
+    """Write what `spec_for(plan.params, plan.scenario, timestep_s=plan.timestep_s).compile()`
+    would hold into `model`.
 
-    `model` is a copy of `template(structure(params, scenario))` (any earlier variant's numbers
-    are overwritten); `data` any MjData of that structure, used as scratch by `mj_setConst`.
+    `model` is a copy of `template(structure(plan.params, plan.scenario))` (any earlier
+    variant's numbers are overwritten); `data` any MjData of that structure, used as scratch by
+    `mj_setConst`.
     """
-    apply_batch([model], data, [params], scenario, timestep_s)
+    apply_batch([model], data, [plan])
 
 
-def apply_batch(models, data: mujoco.MjData, params_list, scenario: str = "paper",
-                timestep_s: float | None = None) -> None:
-    """`apply_parameters` for each (model, params) pair: every written field's values for all
+def apply_batch(models, data: mujoco.MjData, plans: list[RunPlan]) -> None:
+    """`apply_parameters` for each (model, plan) pair: every written field's values for all
     the variants computed at once in numpy (the operations of a one-by-one write, so the same
     bits), then one whole-row write per field and model, `mj_setConst`, and the statistics.
-    The variants share one `structure` (ValueError if not), the models its template's copies."""
-    if not params_list:
+    The plans share one scenario and `structure` (ValueError if not), the models its
+    template's copies."""
+    if not plans:
         return
+    scenario = plans[0].scenario
+    if any(plan.scenario != scenario for plan in plans):
+        raise ValueError("apply_batch writes variants of one scenario; batch them apart")
+    params_list = [plan.params for plan in plans]
     key = batch_structure(params_list, scenario)
     ix, base = model_index(key), template(key)
     fields = {name: np.array([getattr(base, name)] * len(models)) for name in written_fields(key)}
@@ -296,9 +296,9 @@ def apply_batch(models, data: mujoco.MjData, params_list, scenario: str = "paper
     if key.muscle_model == "hill":
         write_hill_fields(fields, ix, params_list, scenario)
     _check_copies(models, data, base)
-    for i, (m, params) in enumerate(zip(models, params_list, strict=True)):
-        m.opt.gravity[:] = (0.0, 0.0, -params.gravity_m_per_s2)
-        m.opt.timestep = default_timestep_s(scenario, params) if timestep_s is None else timestep_s
+    for i, (m, plan) in enumerate(zip(models, plans, strict=True)):
+        m.opt.gravity[:] = (0.0, 0.0, -plan.params.gravity_m_per_s2)
+        m.opt.timestep = plan.timestep_s
         for name, values in fields.items():
             getattr(m, name)[:] = values[i]
         mujoco.mj_setConst(m, data)
@@ -365,14 +365,12 @@ def _write_keyframe(f: dict, ix: ModelIndex, params_list, v: dict, key: Structur
             f["actuator_ctrlrange"][i, ix.actuator] = (offset - amplitude, offset + amplitude)
 
 
-def variant_model(
-    params: Parameters, scenario: str = "paper", timestep_s: float | None = None
-) -> mujoco.MjModel:
-    """A new model for one variant: a copy of its structure's template with its numbers
-    written in."""
-    key = structure(params, scenario)
+def variant_model(plan: RunPlan) -> mujoco.MjModel:
+    """A new model for one plan: a copy of its structure's template with its numbers written
+    in (its parameters and step)."""
+    key = structure(plan.params, plan.scenario)
     model = copy.copy(template(key))
-    apply_parameters(model, _scratch_data(key), params, scenario, timestep_s)
+    apply_parameters(model, _scratch_data(key), plan)
     return model
 
 

@@ -190,7 +190,7 @@ class WarpWorld:
     @classmethod
     def of(cls, plan: RunPlan) -> WarpWorld:
         """The world of a plan: `variant_model` and its keyframe state."""
-        model = variant_model(plan.params, plan.scenario, plan.timestep_s)
+        model = variant_model(plan)
         data = mujoco.MjData(model)
         mujoco.mj_resetDataKeyframe(model, data, model.key("start").id)
         state = np.empty(mujoco.mj_stateSize(model, STATE_SPEC))
