@@ -3,26 +3,55 @@ its own variant, and a sweep that fails before its first row leaves no CSV behin
 
 from __future__ import annotations
 
-import fcntl
+import subprocess
+import sys
+
+import pytest
 
 from mtc_mujoco.cli import main
 from mtc_mujoco.studies import sweep
+from mtc_mujoco.studies.sweep_workers import one_writer
 
+# Takes the lock the way a sweep does, says so, and holds it until killed.
+HOLD = (
+    "import fcntl, os, sys, time; fd = os.open(sys.argv[1], os.O_RDWR | os.O_CREAT);"
+    "fcntl.lockf(fd, fcntl.LOCK_EX | fcntl.LOCK_NB); print('held', flush=True); time.sleep(60)"
+)
 GRID = ["--engine", "analytic", "--param", "body_mass_kg=40,50,60"]
 
 
 def test_a_second_writer_is_refused_in_one_line(tmp_path, capsys):
     out = tmp_path / "sweep"
     out.mkdir()
-    # A real lock held by another writer (this test), as a running sweep holds it.
-    with open(out / sweep.LOCK_NAME, "a") as holder:
-        fcntl.flock(holder, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    # A real lock held by another process, as a running sweep holds it (a POSIX record lock).
+    holder = subprocess.Popen(
+        [sys.executable, "-c", HOLD, str(out / sweep.LOCK_NAME)], stdout=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert holder.stdout is not None and holder.stdout.readline().strip() == "held"
         assert main(["sweep", *GRID, "--out", str(out)]) == 1
+    finally:
+        holder.kill()
+        holder.wait()
+        if holder.stdout is not None:
+            holder.stdout.close()
     errors = [line for line in capsys.readouterr().err.splitlines() if "error:" in line]
     assert len(errors) == 1 and "another sweep is writing into" in errors[0]
     assert not (out / sweep.CSV_NAME).exists()  # nothing appended
     assert main(["sweep", *GRID, "--out", str(out)]) == 0  # the lock is gone with its holder
     assert len(sweep.read_sweep_csv(out / sweep.CSV_NAME)) == 3
+
+
+def test_a_second_writer_in_the_same_process_is_refused(tmp_path):
+    out = tmp_path / "sweep"
+    out.mkdir()
+    with one_writer(out):
+        with pytest.raises(RuntimeError, match="another sweep is writing into"):
+            with one_writer(out):
+                pass
+    with one_writer(out):  # released when the first writer is done
+        pass
 
 
 def test_a_damaged_csv_is_named_with_its_line(tmp_path, capsys):

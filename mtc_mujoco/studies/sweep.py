@@ -20,7 +20,6 @@ the sweep resumes).
 
 from __future__ import annotations
 
-import contextlib
 import math
 import os
 from dataclasses import dataclass, field
@@ -56,6 +55,11 @@ from mtc_mujoco.studies.sweep_grid import (  # noqa: F401  (re-exported: part of
     variant_parameters,
 )
 from mtc_mujoco.studies.sweep_plots import write_plots
+from mtc_mujoco.studies.sweep_workers import (  # noqa: F401  (LOCK_NAME: part of this API)
+    LOCK_NAME,
+    executor,
+    one_writer,
+)
 
 # Re-exported: the CSV's names are part of this module's API (defined in `sweep_csv`).
 CONFIG_NAME = sweep_csv.CONFIG_NAME
@@ -65,7 +69,6 @@ MUJOCO_KEYS = sweep_csv.MUJOCO_KEYS
 OPENSIM_KEYS = sweep_csv.OPENSIM_KEYS
 FREE_KEYS = sweep_csv.FREE_KEYS
 
-LOCK_NAME = ".sweep.lock"  # held by the sweep writing into the folder
 DEFAULT_PLOTS = ("tendon_force_peak_N", "tendon_elongation_peak_mm")
 # Variants per batch: MuJoCo batches share one rollout call (256 paper variants are ~0.3 s of
 # stepping, so a killed sweep loses little, and each batch costs one fsync); the bond graph
@@ -146,17 +149,6 @@ def split_batches(indices: list[int], batch: int) -> list[list[int]]:
     return [indices[start : start + batch] for start in range(0, len(indices), batch)]
 
 
-def _executor(workers: int):
-    """Worker processes, one per core. MuJoCo's rollout releases the GIL, but a batch's Python
-    side (Parameters, model writes, summaries) does not, and on threads it ran 12 % slower than
-    on processes; the bond graph and the closed form are Python throughout."""
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
-
-    method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
-    return ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context(method))
-
-
 def _ordered_results(submit, batches: list, workers: int):
     """(batch, results) in order, at most 2 x workers batches in flight."""
     from collections import deque
@@ -196,7 +188,7 @@ def run_batches(
         # here: a backend's one launch per batch on this process's device, or one worker
         stream = ((ix, batch_rows(*arguments(ix))) for ix in batches)
     else:
-        pool = _executor(threads)
+        pool = executor(threads)
         stream = _ordered_results(lambda ix: pool.submit(batch_rows, *arguments(ix)), batches,
                                   threads)
     done = failed = 0  # batches come back in order, so the one that fails is batches[done]
@@ -307,32 +299,11 @@ def run_grid(
     plans = variant_plans(base, params_list, grid)  # every refusal before any folder is made
     columns = columns_for(names, base.engine, base.scenario)
     _prepare_out(out)
-    with _one_writer(out):
+    with one_writer(out):
         return _run_grid_locked(
             base, names, grid, out, config, threads, batch, progress_stream, advance, plans,
             dask, columns,
         )
-
-
-@contextlib.contextmanager
-def _one_writer(out: Path):
-    """Hold an exclusive lock on `out` for the sweep: a second sweep into the same folder is
-    refused in one line instead of appending duplicate rows (POSIX advisory lock, released
-    when the process ends, so a killed sweep leaves no stale lock)."""
-    import fcntl
-
-    handle = open(out / LOCK_NAME, "a")  # noqa: SIM115 - held for the whole sweep
-    try:
-        try:
-            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            raise RuntimeError(
-                f"another sweep is writing into {out}; wait for it to finish or choose "
-                "another --out"
-            ) from None
-        yield
-    finally:
-        handle.close()
 
 
 def _run_grid_locked(

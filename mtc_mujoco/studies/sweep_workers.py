@@ -1,0 +1,96 @@
+"""A sweep's worker processes and its folder's writer lock, both bound to the sweep's process.
+
+Whatever ends the sweep's process (a return, an exception, SIGTERM, SIGKILL, the OOM killer)
+ends its workers and releases its lock, so a killed sweep can be resumed at once:
+
+- the lock is a POSIX record lock (``fcntl.lockf``), which belongs to the process that took it:
+  forked workers do not inherit it, and the kernel drops it when that process ends;
+- each worker asks the kernel to kill it when the process that forked it ends (Linux
+  ``prctl(PR_SET_PDEATHSIG, SIGKILL)``), and ends itself at once should that process have
+  ended before the request was made. Elsewhere (macOS, the BSDs) there is no such request: a
+  worker there ends when its next batch finds its parent gone (the pool's own check), not
+  before, but it holds no lock, so a resume is never refused because of it.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import signal
+import sys
+import threading
+from pathlib import Path
+
+LOCK_NAME = ".sweep.lock"  # held by the sweep writing into the folder
+PR_SET_PDEATHSIG = 1  # linux/prctl.h
+
+# POSIX record locks are per process: a second sweep of this process into a folder would not
+# be refused by the kernel, so this process's held folders are kept here as well.
+_held: set[tuple[int, int]] = set()
+_held_guard = threading.Lock()
+
+
+def _die_with_parent(parent_pid: int) -> None:
+    """A worker's initializer: end this worker when the sweep's process ends."""
+    if sys.platform.startswith("linux"):
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+    if os.getppid() != parent_pid:  # the parent ended before the request above was made
+        os._exit(1)
+
+
+def executor(workers: int):
+    """Worker processes, one per core, each ended with this process (see the module doc).
+
+    Processes, not threads: MuJoCo's rollout releases the GIL, but a batch's Python side
+    (Parameters, model writes, summaries) does not, and on threads it ran 12 % slower than on
+    processes; the bond graph and the closed form are Python throughout.
+
+    Forked where the platform can (the workers start with the parent's imports), spawned
+    elsewhere. The death signal follows the thread that forked the worker: the pool forks its
+    workers from the thread that submits the first batch, which stays in the sweep until the
+    pool is shut down."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
+    return ProcessPoolExecutor(
+        workers,
+        mp_context=multiprocessing.get_context(method),
+        initializer=_die_with_parent,
+        initargs=(os.getpid(),),
+    )
+
+
+@contextlib.contextmanager
+def one_writer(out: Path):
+    """Hold an exclusive lock on `out` for the sweep: a second sweep into the same folder, from
+    this process or another, is refused in one line instead of appending duplicate rows. The
+    lock is a POSIX record lock on `out`/.sweep.lock, released when this process ends however
+    it ends, and not inherited by the sweep's workers, so a killed sweep leaves no stale lock."""
+    import fcntl
+
+    fd = os.open(out / LOCK_NAME, os.O_RDWR | os.O_CREAT, 0o644)
+    status = os.fstat(fd)
+    key = (status.st_dev, status.st_ino)
+    busy = RuntimeError(
+        f"another sweep is writing into {out}; wait for it to finish or choose another --out"
+    )
+    with _held_guard:
+        if key in _held:
+            os.close(fd)
+            raise busy
+        try:
+            fcntl.lockf(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:  # EAGAIN or EACCES: held by another process
+            os.close(fd)
+            raise busy from None
+        _held.add(key)
+    try:
+        yield
+    finally:
+        with _held_guard:
+            _held.discard(key)
+            os.close(fd)  # closing any descriptor of the file releases this process's lock
