@@ -8,8 +8,8 @@ ends its workers and releases its lock, so a killed sweep can be resumed at once
 - each worker asks the kernel to kill it when the process that forked it ends (Linux
   ``prctl(PR_SET_PDEATHSIG, SIGKILL)``), and ends itself at once should that process have
   ended before the request was made. Elsewhere (macOS, the BSDs) there is no such request: a
-  worker there ends when its next batch finds its parent gone (the pool's own check), not
-  before, but it holds no lock, so a resume is never refused because of it.
+  worker there watches its parent and ends within about a second of its end, and holds no lock
+  meanwhile.
 """
 
 from __future__ import annotations
@@ -19,10 +19,12 @@ import os
 import signal
 import sys
 import threading
+import time
 from pathlib import Path
 
 LOCK_NAME = ".sweep.lock"  # held by the sweep writing into the folder
 PR_SET_PDEATHSIG = 1  # linux/prctl.h
+WATCH_S = 1.0  # where there is no death signal, how often a worker looks for its parent
 
 # POSIX record locks are per process: a second sweep of this process into a folder would not
 # be refused by the kernel, so this process's held folders are kept here as well.
@@ -37,8 +39,17 @@ def _die_with_parent(parent_pid: int) -> None:
 
         libc = ctypes.CDLL(None, use_errno=True)
         libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+    else:  # no death signal: watch the parent instead
+        threading.Thread(target=_watch_parent, args=(parent_pid,), daemon=True).start()
     if os.getppid() != parent_pid:  # the parent ended before the request above was made
         os._exit(1)
+
+
+def _watch_parent(parent_pid: int) -> None:
+    """End this worker within a second of its parent's end (an orphan is re-parented)."""
+    while os.getppid() == parent_pid:
+        time.sleep(WATCH_S)
+    os._exit(1)
 
 
 def executor(workers: int):
