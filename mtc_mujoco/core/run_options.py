@@ -64,7 +64,7 @@ def cost_key(engine: str, params: Parameters) -> str:
     return engine
 MAX_RUN_ESTIMATE_S = 600.0  # one run: refused above 10 minutes (use a larger step)
 NOTE_RUN_ESTIMATE_S = 10.0  # the command line says how long a run will take above this
-MAX_SWEEP_ESTIMATE_S = 3600.0  # a sweep above an hour needs an explicit --allow-long
+MAX_SWEEP_ESTIMATE_S = 3600.0  # a command (a sweep, a study) above an hour needs --allow-long
 
 
 def time_grid(duration_s: float, timestep_s: float) -> np.ndarray:
@@ -79,16 +79,31 @@ def check_choice(name: str, value: object, choices: tuple[str, ...]) -> None:
         raise ArgumentError(f"unknown <{name}> {value!r}; choose one of {', '.join(choices)}")
 
 
+def exact_text(value: float) -> str:
+    """``value`` as short as :g writes it where that reads back as the same number, else with
+    every digit it needs (10.000001, not 10): a message comparing it with a limit stays true."""
+    short = f"{value:g}"
+    return short if float(short) == value else repr(float(value))
+
+
+def above_text(value: float, limit: float) -> str:
+    """``value``, above ``limit``, in four digits where they show it above, else in full."""
+    short = f"{value:.4g}"
+    return short if float(short) > limit else exact_text(value)
+
+
 def check_steps(duration_s: float, timestep_s: float) -> None:
     """The step actually used against the duration actually used (also for defaults)."""
     if timestep_s > duration_s:
         raise ArgumentError(
-            f"the step {timestep_s:g} s is longer than the duration {duration_s:g} s; "
-            "use a smaller <timestep_s> or a longer <duration_s>"
+            f"the step {exact_text(timestep_s)} s is longer than the duration "
+            f"{exact_text(duration_s)} s; use a smaller <timestep_s> or a longer <duration_s>"
         )
-    if duration_s / timestep_s > MAX_SAMPLES:
+    steps = duration_s / timestep_s
+    if steps > MAX_SAMPLES:
+        count = f"{steps:.0f}" if round(steps) > MAX_SAMPLES else exact_text(steps)
         raise ArgumentError(
-            f"{duration_s:g} s at a {timestep_s:g} s step is {duration_s / timestep_s:.0f} steps, "
+            f"{exact_text(duration_s)} s at a {exact_text(timestep_s)} s step is {count} steps, "
             f"more than {MAX_SAMPLES}; use a larger <timestep_s> or a shorter <duration_s> (a "
             "stiff tendon or a light junction lowers MuJoCo's default step)"
         )
@@ -100,10 +115,11 @@ def check_duration(duration_s: float, explicit: bool, frequency_rad_per_s: float
         return
     if explicit:
         raise ArgumentError(
-            f"<duration_s> {duration_s:g} s exceeds the limit of {MAX_DURATION_S:g} s"
+            f"<duration_s> {exact_text(duration_s)} s exceeds the limit of {MAX_DURATION_S:g} s"
         )
     raise ArgumentError(
-        f"the default window pi/omega is {duration_s:.4g} s (force_frequency_rad_per_s = "
+        f"the default window pi/omega is {above_text(duration_s, MAX_DURATION_S)} s "
+        "(force_frequency_rad_per_s = "
         f"{frequency_rad_per_s:g}), beyond the limit of {MAX_DURATION_S:g} s; give "
         f"<duration_s> of at most {MAX_DURATION_S:g} s or force_frequency_rad_per_s >= "
         f"{math.pi / MAX_DURATION_S:.4g}"
@@ -145,11 +161,20 @@ def estimate_sweep_s(engine: str, scenario: str, runs: Iterable[tuple[float, flo
 
 def check_sweep_time(estimate_s: float, variants: int, allow_long: bool) -> str:
     """A line stating a sweep's estimated time; refused above an hour unless allow_long."""
-    line = f"{variants} variants, estimated {format_seconds(estimate_s)}"
+    return check_command_time(
+        estimate_s, f"{variants} variants", allow_long, "sweep fewer values"
+    )
+
+
+def check_command_time(estimate_s: float, what: str, allow_long: bool, fewer: str) -> str:
+    """A line stating a whole command's estimated time (``what``: its runs, e.g. "12 runs"),
+    made from its plans before any work; refused above MAX_SWEEP_ESTIMATE_S unless allow_long,
+    the message ending with ``fewer`` (how to ask for less)."""
+    line = f"{what}, estimated {format_seconds(estimate_s)}"
     if estimate_s > MAX_SWEEP_ESTIMATE_S and not allow_long:
         raise ArgumentError(
             f"{line}, more than {format_seconds(MAX_SWEEP_ESTIMATE_S)}; pass <allow_long> to "
-            "run it anyway, or sweep fewer values"
+            f"run it anyway, or {fewer}"
         )
     return line
 

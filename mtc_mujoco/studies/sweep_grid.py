@@ -65,6 +65,11 @@ def _parse_range(text: str, name: str, raw: str) -> list[float]:
         ) from None
     if count < 1:
         raise ArgumentError(f"--param {text!r}: N = {count} must be at least 1")
+    if count > MAX_VARIANTS:  # refused before any value is made
+        raise ArgumentError(
+            f"--param {text!r}: N = {count} is more than a sweep's {MAX_VARIANTS} variants; "
+            "use fewer"
+        )
     if count > 1 and start == stop:
         raise ArgumentError(f"--param {text!r}: START equals STOP; give one value or N = 1")
     return [float(v) for v in np.linspace(start, stop, count)]
