@@ -14,7 +14,13 @@ import sys
 from pathlib import Path
 
 from mtc_mujoco.cli import outputs_commands, studies_commands
-from mtc_mujoco.cli.run_args import Parser, add_run_options, plan_from_args, run_choices
+from mtc_mujoco.cli.run_args import (
+    Parser,
+    add_allow_long,
+    add_run_options,
+    plan_from_args,
+    run_choices,
+)
 from mtc_mujoco.core.errors import ArgumentError, MtcError
 from mtc_mujoco.core.files import check_output_dir, check_output_file
 from mtc_mujoco.core.parameters import MUSCLE_MODELS, TENDON_LAWS
@@ -98,6 +104,7 @@ def build_parser() -> argparse.ArgumentParser:
         default="0.001,0.0009,0.0008,0.0005,0.0002,0.0001",
         help="comma-separated steps in seconds",
     )
+    add_allow_long(p, "a study")
 
     p = sub.add_parser("reproduce", help="the main job: every engine and reading, with a table")
     p.add_argument("--out", type=Path, default=Path("renders"))
@@ -200,9 +207,14 @@ def cmd_graph(args) -> int:
 
 def cmd_timestep_study(args) -> int:
     """``timestep-study``: MuJoCo's deviation from the bond graph per step [s]; 1 if none passes."""
+    from mtc_mujoco.studies.estimates import check_study_time, timestep_study_s
     from mtc_mujoco.studies.timestep_study import format_study, parse_timesteps, run_study
 
-    rows, chosen = run_study(parse_timesteps(args.timesteps))
+    steps = parse_timesteps(args.timesteps)
+    estimate, runs = timestep_study_s(steps)
+    line = check_study_time(estimate, runs, args.allow_long, "give fewer or larger --timesteps")
+    print(f"timestep-study: {line}", file=sys.stderr)
+    rows, chosen = run_study(steps)
     print(format_study(rows, chosen))
     return 0 if chosen is not None else 1
 

@@ -5,10 +5,11 @@ from __future__ import annotations
 
 import argparse
 import os
+import sys
 import time
 from pathlib import Path
 
-from mtc_mujoco.cli.run_args import add_run_options, plan_from_args
+from mtc_mujoco.cli.run_args import add_allow_long, add_run_options, plan_from_args
 from mtc_mujoco.core.files import check_output_dir
 from mtc_mujoco.outputs.rendering import BACKENDS, DEFAULT_FPS, MIN_CLIP_S
 from mtc_mujoco.outputs.report import DEFAULT_CLIP
@@ -114,6 +115,7 @@ def add_render_parsers(subparsers) -> argparse.ArgumentParser:
         default=",".join(BACKENDS),
         help=f"comma-separated GL backends (default {','.join(BACKENDS)})",
     )
+    add_allow_long(b, "a benchmark")
     b.set_defaults(handler=cmd_render_bench)
     return p
 
@@ -159,6 +161,13 @@ def cmd_render_bench(args) -> int:
         raise ValueError(f"--frames {args.frames} must be at least 2")
     if args.repeats < 1:
         raise ValueError(f"--repeats {args.repeats} must be at least 1")
+    from mtc_mujoco.core.run_options import check_command_time
+    from mtc_mujoco.studies.estimates import render_bench_s
+
+    estimate = render_bench_s(args.frames, args.repeats, len(backends))
+    what = f"{len(backends)} backends x {args.repeats} x {args.frames} frames"
+    line = check_command_time(estimate, what, args.allow_long, "give fewer --frames")
+    print(f"render-bench: {line}", file=sys.stderr)
     load_before = os.getloadavg()
     rows = [benchmark_fps(backend, args.frames, size, args.repeats) for backend in backends]
     print(format_bench(rows, load_before, os.getloadavg()))

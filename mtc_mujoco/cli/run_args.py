@@ -138,3 +138,13 @@ def plan_from_args(args, engine: str | None = None) -> RunPlan:
     from mtc_mujoco.engines.registry import make_plan
 
     return make_plan(**run_choices(args, engine))
+
+
+def add_allow_long(parser: argparse.ArgumentParser, what: str = "a run") -> None:
+    """Add ``--allow-long``: the command's whole estimate, stated before it starts, may exceed
+    an hour (refused without it)."""
+    parser.add_argument(
+        "--allow-long",
+        action="store_true",
+        help=f"run {what} estimated at more than an hour in all (refused without it)",
+    )

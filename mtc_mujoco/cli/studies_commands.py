@@ -10,7 +10,7 @@ import logging
 import sys
 from pathlib import Path
 
-from mtc_mujoco.cli.run_args import add_run_options, run_choices
+from mtc_mujoco.cli.run_args import add_allow_long, add_run_options, run_choices
 from mtc_mujoco.core.run_options import BACKENDS
 
 # The sweep's default plots (also the sweep module's default), named here so the parser needs no
@@ -54,11 +54,7 @@ def add_sweep_parser(subparsers) -> None:
         help=f"outputs to plot (default {' '.join(SWEEP_DEFAULT_PLOTS)})",
     )
     p.add_argument("--out", type=Path, required=True, help="folder for sweep.csv and plots")
-    p.add_argument(
-        "--allow-long",
-        action="store_true",
-        help="run a sweep estimated at more than an hour (refused without it)",
-    )
+    add_allow_long(p, "a sweep")
     _add_dask_option(p)
     p.add_argument(
         "--backend",
@@ -181,6 +177,7 @@ def add_integrator_study_parser(subparsers) -> None:
     )
     p.add_argument("--repeats", type=int, default=3, help="best of this many timed runs")
     p.add_argument("--out", type=Path, default=Path("renders"), help="folder for the plot")
+    add_allow_long(p, "a study")
     p.set_defaults(handler=cmd_integrator_study)
 
 
@@ -193,7 +190,15 @@ def cmd_integrator_study(args) -> int:
     integrators = [s.strip() for s in args.integrators.split(",") if s.strip()]
     if not integrators:
         raise ValueError("--integrators is empty; give e.g. --integrators euler,rk4")
+    if args.repeats < 1:
+        raise ValueError(f"--repeats {args.repeats} must be at least 1")
     study.check_plot_folder(args.out)
+    from mtc_mujoco.studies.estimates import check_study_time, integrator_study_s
+
+    estimate, runs = integrator_study_s(steps, integrators, args.repeats)
+    fewer = "give fewer --timesteps, --integrators or --repeats"
+    line = check_study_time(estimate, runs, args.allow_long, fewer)
+    print(f"integrator-study: {line}", file=sys.stderr)
     rows = study.run_integrator_study(steps, integrators, args.repeats)
     print(study.format_table(rows))
     print(f"wrote {study.write_plot(rows, args.out)}")
@@ -239,6 +244,7 @@ def add_sensitivity_parser(subparsers) -> None:
     p.add_argument("--threads", type=int, default=None, help="workers (default: cores)")
     p.add_argument("--batch", type=int, default=None, help="variants per batch")
     p.add_argument("--out", type=Path, required=True, help="folder for the tables and chart")
+    add_allow_long(p, "a study")
     _add_dask_option(p)
     p.set_defaults(handler=cmd_sensitivity)
 
@@ -264,6 +270,8 @@ def cmd_sensitivity(args) -> int:
         batch=args.batch,
         seed=args.seed,
         dask=args.dask,
+        allow_long=args.allow_long,
+        on_estimate=lambda line: print(f"sensitivity: {line}", file=sys.stderr),
         **choices,
     )
     print(sensitivity.format_rows(report.rows))

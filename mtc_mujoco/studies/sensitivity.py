@@ -24,6 +24,7 @@ import csv
 import io
 import math
 import os
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -31,8 +32,8 @@ import numpy as np
 
 from mtc_mujoco.core.files import replacing
 from mtc_mujoco.core.parameters import Parameters, check_scenario_fields, field_names
-from mtc_mujoco.core.run_options import check_choice
-from mtc_mujoco.engines.registry import make_plan
+from mtc_mujoco.core.run_options import check_choice, check_command_time
+from mtc_mujoco.engines.registry import estimate_plans_s, make_plan
 from mtc_mujoco.studies import sweep
 
 METHODS = ("sobol", "morris")
@@ -179,6 +180,8 @@ def run_sensitivity(
     *,
     params: Parameters | None = None,
     counter_movement: bool = False,
+    allow_long: bool = True,
+    on_estimate: Callable[[str], None] | None = None,
     **overrides,
 ) -> SensitivityReport:
     """Sample, run every point through the sweep machinery, analyse, write table and chart.
@@ -186,7 +189,10 @@ def run_sensitivity(
     scenario, engine, timestep_s, params, counter_movement and overrides define the base run
     as for `simulate`; method "sobol" or "morris"; ranges (field, low, high); samples N;
     outputs summary keys to analyse; `dask` runs the points' batches on a Dask cluster
-    ("local[:N]" or a scheduler address). Returns a SensitivityReport."""
+    ("local[:N]" or a scheduler address). The design's distinct points are planned before any
+    work and their total time estimated (`registry.estimate_plans_s`); above an hour it is
+    refused unless `allow_long`, and `on_estimate(line)` is told the estimate. Returns a
+    SensitivityReport."""
     base_plan = make_plan(scenario, engine, "toe", None, timestep_s, params,
                           counter_movement=counter_movement, **overrides)
     threads, batch = sweep.check_run_settings(threads, batch)
@@ -202,6 +208,7 @@ def run_sensitivity(
     base = base_plan.params
     for values in ({n: lo for n, lo, _ in ranges}, {n: hi for n, _, hi in ranges}):
         base.replace(**values)  # a refused bound stops here, before any folder is made
+    check_design_time(base_plan, names, unique, threads, allow_long, on_estimate)
     config = _config(base_plan, method, ranges, samples, seed)
     if base_plan.params.changed_fields():
         config["base"] = base_plan.params.changed_fields()
@@ -221,6 +228,18 @@ def run_sensitivity(
     _write_table(sens_path, method, rows)
     _write_chart(plot_path, method, rows, outputs, names, engine, scenario, len(grid))
     return SensitivityReport(sens_path, plot_path, len(grid), ran, rows, len(unique))
+
+
+def check_design_time(base_plan, names, unique, threads, allow_long, on_estimate) -> None:
+    """The distinct points' plans (each its own window and step), their total estimated time,
+    refused above an hour unless `allow_long`; a refused point stops it before any work."""
+    plans = sweep.variant_plans(base_plan, sweep.variant_parameters(unique, base_plan.params),
+                                unique)
+    estimate = estimate_plans_s(plans, threads)
+    line = check_command_time(estimate, f"{len(unique)} distinct points", allow_long,
+                              "use a smaller --samples")
+    if on_estimate is not None:
+        on_estimate(line)
 
 
 def _config(plan, method, ranges, samples, seed) -> dict:
