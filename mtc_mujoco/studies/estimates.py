@@ -11,9 +11,11 @@ from __future__ import annotations
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.run_options import check_command_time, estimate_run_s
 
-# MuJoCo's cost per step relative to Euler's: RK4 evaluates the dynamics four times a step,
-# implicitfast adds a factorisation (kept a little above what `integrator-study` measures).
-INTEGRATOR_COST = {"euler": 1.0, "implicitfast": 1.5, "rk4": 4.0}
+# MuJoCo's cost per step relative to Euler's, measured on the paper model with the 0.05 kg bead
+# (1,000 mj_step at 0.5 ms, best of 7, on a 2-core machine: euler 4.6 ms, implicitfast 1.09 x,
+# rk4 3.43 x: RK4 evaluates the dynamics four times a step), rounded up so the estimate stays
+# an upper bound.
+INTEGRATOR_COST = {"euler": 1.0, "implicitfast": 1.2, "rk4": 3.6}
 # One rendered frame, bare or through the clip pipeline, per backend: 0.12-0.17 s at 640x480 on a
 # shared 2-core machine without a GPU (EGL and OSMesa alike), kept a little above.
 RENDER_FRAME_S = 0.2
