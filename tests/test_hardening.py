@@ -18,12 +18,12 @@ import numpy as np
 import pytest
 
 from mtc_mujoco.cli import main
-from mtc_mujoco.core.files import staged_folder
 from mtc_mujoco.core.invariants import ResultRefused, check_result
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.results import Result
 from mtc_mujoco.core.run_options import MAX_SWEEP_ESTIMATE_S, check_sweep_time
 from mtc_mujoco.core.takeoff import TAKEOFF_ONLY_KEYS
+from mtc_mujoco.core.transactions import MANIFEST, OutputSet
 from mtc_mujoco.engines.registry import estimate_plans_s, make_plan
 from mtc_mujoco.engines.simulate import simulate
 
@@ -157,7 +157,7 @@ def test_figures_and_report_check_all_their_files(tmp_path, capsys):
     assert main(["report", "--no-clip", "--out", str(out)]) == 2  # report.md is not there yet
     assert "free_vs_paper.svg already exists" in capsys.readouterr().err
     assert (out / "free_vs_paper.svg").read_text() == "earlier figure"
-    assert sorted(os.listdir(out)) == ["free_vs_paper.svg"]
+    assert sorted(os.listdir(out)) == ["free_vs_paper.svg"]  # no staging, no manifest
 
 
 def test_an_os_error_is_one_line_without_errno():
@@ -230,31 +230,33 @@ def test_an_interrupted_set_leaves_the_folder_as_it_was(tmp_path):
     (out / "report.md").write_text("old report")
     (out / "run" / "summary.json").write_text("old run")
     (out / "notes.txt").write_text("not the job's")
-    with pytest.raises(KeyboardInterrupt), staged_folder(out) as staging:
+    names = ["run/summary.json", "report.md"]
+    with pytest.raises(KeyboardInterrupt), OutputSet(out, names, True, "job") as staging:
         (staging / "run").mkdir()
         (staging / "run" / "summary.json").write_text("new run")
         raise KeyboardInterrupt  # stopped part-way: nothing new may reach out
     assert (out / "report.md").read_text() == "old report"
     assert (out / "run" / "summary.json").read_text() == "old run"
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["renders"]  # no staging left
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["renders"]
+    assert sorted(p.name for p in out.iterdir()) == ["notes.txt", "report.md", "run"]  # no staging
 
-    with staged_folder(out) as staging:
+    with OutputSet(out, names, True, "job") as staging:
         (staging / "run").mkdir()
         (staging / "run" / "summary.json").write_text("new run")
         (staging / "report.md").write_text("new report")
     assert (out / "report.md").read_text() == "new report"
     assert (out / "run" / "summary.json").read_text() == "new run"
     assert (out / "notes.txt").read_text() == "not the job's"
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["renders"]
+    assert sorted(p.name for p in out.iterdir()) == [MANIFEST, "notes.txt", "report.md", "run"]
 
 
-def test_a_set_is_staged_beside_the_real_folder_of_a_link(tmp_path):
+def test_a_set_is_staged_inside_the_real_folder_of_a_link(tmp_path):
     real = tmp_path / "elsewhere" / "renders"
     real.mkdir(parents=True)
     link = tmp_path / "renders_link"
     link.symlink_to(real)
-    with staged_folder(link) as staging:
-        assert staging.parent == real.parent
+    with OutputSet(link, ["report.md"]) as staging:
+        assert staging.parent == real
         (staging / "report.md").write_text("new report")
     assert link.is_symlink() and (real / "report.md").read_text() == "new report"
 

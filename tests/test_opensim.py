@@ -190,6 +190,7 @@ def test_format_chooses_the_files_and_is_checked_before_work(tmp_path):
     args = ("simulate", "--engine", "analytic", "--timestep", "0.001", "--out", str(out))
     assert cli(*args, "--format", "sto").returncode == 0
     assert sorted(p.name for p in out.iterdir()) == [
+        ".mtc_mujoco-outputs.json",
         "coordinates.mot",
         "summary.json",
         "timeseries.sto",

@@ -6,6 +6,7 @@ import re
 
 import pytest
 
+from mtc_mujoco.core.transactions import MANIFEST
 from mtc_mujoco.engines.simulate import simulate
 from mtc_mujoco.outputs import rendering, report
 
@@ -47,7 +48,7 @@ def test_report_and_its_files_are_written(written):
         assert f"{name}.png" in names and f"{name}.svg" in names and f"({name}.png)" in text
     if make_clip:
         assert "clip_free.gif" in names and "(clip_free.gif)" in text
-    assert not any(n.startswith(".") for n in names)  # no temporary files left
+    assert not any(n.startswith(".") for n in names - {MANIFEST})  # no temporary files left
 
 
 def test_quantity_table_equals_the_engines_summaries(written, mujoco_run):

@@ -10,17 +10,19 @@ from __future__ import annotations
 import argparse
 import logging
 import os
+import signal
 import sys
 from pathlib import Path
 
 from mtc_mujoco.cli import outputs_commands, studies_commands
 from mtc_mujoco.cli.run_args import Parser, add_run_options, plan_from_args, run_choices
 from mtc_mujoco.core.errors import ArgumentError, MtcError
-from mtc_mujoco.core.files import check_output_dir, check_output_file
+from mtc_mujoco.core.files import check_output_file
 from mtc_mujoco.core.parameters import MUSCLE_MODELS, TENDON_LAWS
 from mtc_mujoco.core.reference import PAPER_VALUES
 from mtc_mujoco.core.run_options import PIVOTS, SCENARIOS
 from mtc_mujoco.core.schema import table_keys
+from mtc_mujoco.core.transactions import OutputSet, Terminated
 from mtc_mujoco.core.validation import failures_at_run_time
 
 # Subcommands of the studies and outputs layers, registered in this order after main's own.
@@ -115,8 +117,8 @@ def cmd_simulate(args) -> int:
     from mtc_mujoco.engines.simulate import run_plan
 
     formats = FORMATS[args.format or "both"]
-    if args.out is not None:
-        check_output_dir(args.out, result_files(formats), args.force)
+    if args.out is not None:  # checked before the run; replaces an earlier run's files only
+        outputs = OutputSet(args.out, result_files(formats), args.force, owner="simulate")
     elif args.force or args.format:
         option = "--force" if args.force else "--format"
         raise UsageError(f"{option} applies with --out (it names the files written there)")
@@ -127,8 +129,10 @@ def cmd_simulate(args) -> int:
     result = run_plan(plan)
     print(format_summary(result.summary))
     if args.out is not None:
-        with failures_at_run_time():  # a failure while writing is a run-time failure (exit 1)
-            out = result.write(args.out, formats)
+        with failures_at_run_time(), outputs as staging:  # a failure here: exit 1
+            for name, text in result.files(formats).items():
+                (staging / name).write_text(text, encoding="utf-8")
+        out = Path(args.out)
         print("wrote " + ", ".join(str(out / name) for name in result_files(formats)))
     return 0
 
@@ -136,10 +140,12 @@ def cmd_simulate(args) -> int:
 def cmd_export_osim(args) -> int:
     """``export-osim``: write the model as an OpenSim .osim file; returns 0."""
     path = check_output_file(args.out, (".osim",), args.force)
+    outputs = OutputSet(path.parent, [path.name], args.force)
     plan = plan_from_args(args, engine="opensim")
     from mtc_mujoco.engines.opensim.model import write_osim
 
-    write_osim(plan.params, plan.scenario, path)
+    with outputs as staging:
+        write_osim(plan.params, plan.scenario, staging / path.name)
     print(
         f"wrote {path} ({plan.scenario} scenario): open it in the OpenSim GUI with File > Open "
         "Model and run Tools > Forward Dynamics (the Eq. 1 controller and the start are inside)"
@@ -330,12 +336,19 @@ def main(argv: list[str] | None = None) -> int:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return 0
+    except Terminated:
+        print(
+            "mtc-mujoco: terminated (SIGTERM); no file was half-written: each output set is the "
+            "earlier one or the new one",
+            file=sys.stderr,
+        )
+        return 128 + signal.SIGTERM
     except KeyboardInterrupt:
-        # Every output is written to temporary names and renamed into place when complete
-        # (reproduce swaps its whole set at once; a sweep keeps whole rows), so say exactly that.
+        # Every command's outputs are one set, staged and swapped in whole (`OutputSet`); a
+        # sweep keeps whole rows. So say exactly that.
         print(
             "mtc-mujoco: interrupted; no file was half-written: each output set is the earlier "
-            "one or the new one (reproduce: the earlier set, untouched; sweep: its whole rows)",
+            "one or the new one (a sweep keeps its whole rows)",
             file=sys.stderr,
         )
         return 130

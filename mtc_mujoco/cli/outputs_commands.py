@@ -9,7 +9,7 @@ import time
 from pathlib import Path
 
 from mtc_mujoco.cli.run_args import add_run_options, plan_from_args
-from mtc_mujoco.core.files import check_output_dir
+from mtc_mujoco.core.transactions import OutputSet
 from mtc_mujoco.outputs.rendering import BACKENDS, DEFAULT_FPS, MIN_CLIP_S
 from mtc_mujoco.outputs.report import DEFAULT_CLIP
 from mtc_mujoco.outputs.viewer import DEFAULT_SLOWDOWN
@@ -26,12 +26,14 @@ def add_figures_parser(subparsers) -> argparse.ArgumentParser:
 
 def cmd_figures(args) -> int:
     """``figures``: write the paper's Fig. 8 and 15 rebuilt into ``--out``; returns 0."""
-    from mtc_mujoco.outputs.figures import FIGURE_FILES, make_figures
+    from mtc_mujoco.outputs.figures import FIGURE_FILES, collect_runs, make_figures
 
-    out = check_output_dir(args.out, FIGURE_FILES, args.force)
-    paths = make_figures(out)
-    for path in paths:
-        print(f"wrote {path} ({path.stat().st_size / 1e3:.0f} kB)")
+    outputs = OutputSet(args.out, FIGURE_FILES, args.force, owner="figures")
+    _, results = collect_runs()
+    with outputs as staging:
+        sizes = [(p.name, p.stat().st_size) for p in make_figures(staging, results)]
+    for name, size in sizes:
+        print(f"wrote {args.out / name} ({size / 1e3:.0f} kB)")
     return 0
 
 
@@ -49,7 +51,7 @@ def add_report_parser(subparsers) -> argparse.ArgumentParser:
 
 def cmd_report(args) -> int:
     """``report``: every run, the figures, a clip and report.md into ``--out``; returns 0."""
-    from mtc_mujoco.outputs.report import report_files, write_report
+    from mtc_mujoco.outputs.report import write_report
 
     if not args.clip and (args.clip_size or args.clip_format):
         raise ValueError("--clip-size and --clip-format describe the clip; drop them or --no-clip")
@@ -57,8 +59,7 @@ def cmd_report(args) -> int:
         "size": args.clip_size or DEFAULT_CLIP["size"],
         "extension": f".{args.clip_format or 'gif'}",
     }
-    check_output_dir(args.out, report_files(clip, args.clip), args.force)
-    report = write_report(args.out, clip=clip, make_clip=args.clip)
+    report = write_report(args.out, clip=clip, make_clip=args.clip, force=args.force)
     print(f"report: {os.fspath(report)}")
     return 0
 
@@ -133,9 +134,11 @@ def cmd_render(args) -> int:
         overlay=getattr(args, "overlay", True),
     )
     opts = check_options(**options)
-    check_output_dir(opts.out.parent, [opts.out.name], getattr(args, "force", False))
+    outputs = OutputSet(opts.out.parent, [opts.out.name], getattr(args, "force", False))
     start = time.perf_counter()
-    path = render_clip(plan=plan, **options)
+    with outputs as staging:
+        render_clip(plan=plan, **{**options, "out": staging / opts.out.name})
+    path = opts.out
     print(
         f"wrote {path} ({path.stat().st_size / 1e3:.0f} kB) in {time.perf_counter() - start:.1f} s"
     )

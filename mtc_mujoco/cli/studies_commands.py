@@ -239,6 +239,11 @@ def add_sensitivity_parser(subparsers) -> None:
     p.add_argument("--threads", type=int, default=None, help="workers (default: cores)")
     p.add_argument("--batch", type=int, default=None, help="variants per batch")
     p.add_argument("--out", type=Path, required=True, help="folder for the tables and chart")
+    p.add_argument(
+        "--force",
+        action="store_true",
+        help="overwrite an existing sensitivity.csv and sensitivity.png (the sweep CSV is resumed)",
+    )
     _add_dask_option(p)
     p.set_defaults(handler=cmd_sensitivity)
 
@@ -264,6 +269,7 @@ def cmd_sensitivity(args) -> int:
         batch=args.batch,
         seed=args.seed,
         dask=args.dask,
+        force=args.force,
         **choices,
     )
     print(sensitivity.format_rows(report.rows))

@@ -1,15 +1,14 @@
-"""Files: output folders checked before any work, and atomic writes (one helper for all).
+"""Files: output folders checked before any work, and atomic writes of single files.
 
-Every result, figure and clip is written to a temporary name beside its target and renamed into
-place only when all of a set is complete, so an interrupted or failed run leaves earlier files as
-they were and never a half-written one.
+A command's outputs are one set (`transactions.OutputSet`, which runs these checks when the set
+is declared); within it, and for a file written on its own, `replacing` writes through a
+temporary name beside the target and a rename, so no file is ever seen half-written.
 """
 
 from __future__ import annotations
 
 import contextlib
 import os
-import shutil
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
@@ -49,8 +48,10 @@ def replacing(*targets: str | os.PathLike) -> Iterator[list[Path]]:
 
 
 def write_files(out: str | os.PathLike, texts: dict[str, str]) -> None:
-    """Write each text to `out/name` (UTF-8), all renamed into place together."""
+    """Write each text to `out/name` (UTF-8), all renamed into place together (`out` is made
+    if it is missing)."""
     out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
     names = list(texts)
     with replacing(*(out / name for name in names)) as temporaries:
         for tmp, name in zip(temporaries, names, strict=True):
@@ -139,33 +140,3 @@ def check_output_file(path: str | os.PathLike, suffixes: tuple[str, ...], force:
         )
     check_output_dir(path.parent, [path.name], force)
     return path
-
-
-@contextlib.contextmanager
-def staged_folder(out: str | os.PathLike) -> Iterator[Path]:
-    """Yield an empty temporary folder beside `out`; when the block ends without an exception,
-    move each entry made in it into `out` (replacing the earlier one), else remove it.
-
-    So a set of outputs (the main job's run folders, table, figures, clip and report) replaces
-    the earlier set together: an interrupted or failed job leaves `out` exactly as it was. The
-    final moves are renames within one file system (milliseconds).
-    """
-    # Staged beside the real folder (a symbolic link to a folder elsewhere, perhaps on another
-    # file system, is followed), so that the final moves are renames.
-    out = Path(os.path.realpath(out))
-    out.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.staging-", dir=out.parent))
-    try:
-        yield staging
-        out.mkdir(exist_ok=True)
-        trash = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=out.parent))
-        try:
-            for entry in sorted(staging.iterdir()):
-                target = out / entry.name
-                if target.is_dir() and not target.is_symlink():
-                    os.replace(target, trash / entry.name)  # a folder cannot be renamed over
-                os.replace(entry, target)
-        finally:
-            shutil.rmtree(trash, ignore_errors=True)
-    finally:
-        shutil.rmtree(staging, ignore_errors=True)

@@ -19,7 +19,6 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from mtc_mujoco.core.errors import ArgumentError, MtcError
-from mtc_mujoco.core.files import write_files
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.provenance import provenance
@@ -80,17 +79,27 @@ class Result:
         ]
         return pd.DataFrame({c: np.asarray(self.timeseries[c], dtype=float) for c in columns})
 
-    def write(self, out_dir: str | os.PathLike, formats: tuple[str, ...] = ("csv",)) -> Path:
+    def write(
+        self, out_dir: str | os.PathLike, formats: tuple[str, ...] = ("csv",), force: bool = True
+    ) -> Path:
         """Write summary.json (with the versions that made it, under `provenance`) and the time
         series in `formats` (FORMATS: timeseries.csv; OpenSim's timeseries.sto and
-        coordinates.mot); all are complete before any is renamed.
+        coordinates.mot) into `out_dir` as one output set (`transactions.OutputSet`, owner
+        "simulate"): all are complete before any is renamed, and a result written there before
+        in other formats loses the files these formats do not have. `force=False` refuses a
+        folder that already holds one of the files.
 
         The result is checked again (`check_result`) on exactly what is written."""
+        from mtc_mujoco.core.transactions import write_set
+
+        texts = self.files(formats)
+        return write_set(out_dir, texts, force, owner="simulate")
+
+    def files(self, formats: tuple[str, ...] = ("csv",)) -> dict[str, str]:
+        """The texts `write` writes, by file name (the result checked first)."""
         from mtc_mujoco.core.invariants import check_result
 
         check_result(self.summary, self.timeseries)
-        out = Path(out_dir)
-        out.mkdir(parents=True, exist_ok=True)
         summary = dict(self.summary)
         if self.plan is not None:
             summary["plan"] = self.plan.to_dict()
@@ -102,8 +111,7 @@ class Result:
             l1 = self.summary["parameters"]["toe_to_ankle_m"]
             texts["timeseries.sto"] = sto_text(self.timeseries, _columns(self.timeseries))
             texts["coordinates.mot"] = mot_text(self.timeseries, l1)
-        write_files(out, texts)
-        return out
+        return texts
 
 
 @dataclass

@@ -13,6 +13,7 @@ from pathlib import Path
 from mtc_mujoco.core import reference as ref
 from mtc_mujoco.core.files import atomic_write
 from mtc_mujoco.core.provenance import provenance
+from mtc_mujoco.core.transactions import OutputSet
 from mtc_mujoco.core.validation import ArgumentError
 from mtc_mujoco.outputs import figures as fig
 from mtc_mujoco.outputs.hill_report import FIGURE_NAME as HILL_FIGURE
@@ -310,23 +311,48 @@ def report_files(clip: dict | None = None, make_clip: bool = True) -> list[str]:
 
 
 def write_report(
-    out_dir, clip: dict | None = None, make_clip: bool = True, progress: bool = True, runs=None
+    out_dir,
+    clip: dict | None = None,
+    make_clip: bool = True,
+    progress: bool = True,
+    runs=None,
+    force: bool = True,
 ) -> Path:
     """Run everything (or take `runs` from `figures.collect_runs`), write figures, a clip and
-    report.md under out_dir; return report.md. progress: bars and log lines."""
-    clip = {**DEFAULT_CLIP, **(clip or {})}
+    report.md under out_dir as one output set (`OutputSet`, owner "report": declared and
+    checked before the runs, swapped in when all is written; `force=False` refuses files that
+    exist); return report.md. progress: bars and log lines."""
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise ArgumentError(f"<out> {str(out)!r} is a file; give a folder, e.g. <out> renders")
-    clip_path = out / f"clip_{clip['scenario']}{clip.pop('extension', '.gif')}"
+    outputs = OutputSet(out, report_files(clip, make_clip), force, owner="report")
+    clip = check_clip(out, clip, make_clip)
+    rows, results = runs if runs is not None else fig.collect_runs(progress)
+    with outputs as staging:
+        write_report_into(staging, clip, make_clip, progress, (rows, results))
+    return out / "report.md"
+
+
+def check_clip(out: Path, clip: dict | None, make_clip: bool) -> dict:
+    """The clip's options with the defaults, checked (before any run); picks the GL backend."""
+    clip = {**DEFAULT_CLIP, **(clip or {})}
     if make_clip:
         from mtc_mujoco.outputs import rendering
 
-        rendering.check_options(out=clip_path, **clip)  # refuse bad options before any run
+        extension = clip.get("extension", ".gif")
+        options = {k: v for k, v in clip.items() if k != "extension"}
+        rendering.check_options(out=out / f"clip_{clip['scenario']}{extension}", **options)
         rendering.choose_gl_backend()  # before mujoco is first imported by the runs
+    return clip
+
+
+def write_report_into(staging: Path, clip: dict, make_clip: bool, progress: bool, runs) -> Path:
+    """Figures, the clip and report.md from `runs` into `staging` (an output set's folder)."""
+    clip = dict(clip)
     start = time.perf_counter()
-    rows, results = runs if runs is not None else fig.collect_runs(progress)
-    paths = fig.make_figures(out, results, progress)
+    rows, results = runs
+    clip_path = staging / f"clip_{clip['scenario']}{clip.pop('extension', '.gif')}"
+    paths = fig.make_figures(staging, results, progress)
     if make_clip:
         _render_clip(results, clip_path, clip, progress)
     pngs = [p for p in paths if p.suffix == ".png" and p.stem != HILL_FIGURE]
@@ -335,10 +361,10 @@ def write_report(
     if make_clip:
         parts += _clip_parts(clip_path, clip)
     parts += ["## Provenance", "", provenance_section(), ""]
-    report = out / "report.md"
+    report = staging / "report.md"
     atomic_write(report, "\n".join(parts))
     if progress:
-        log.info("wrote %s in %.1f s", report, time.perf_counter() - start)
+        log.info("wrote report.md in %.1f s", time.perf_counter() - start)
     return report
 
 

@@ -9,8 +9,9 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from mtc_mujoco.core.files import atomic_write, check_output_dir, staged_folder
+from mtc_mujoco.core.files import write_files
 from mtc_mujoco.core.results import RESULT_FILES
+from mtc_mujoco.core.transactions import OutputSet
 from mtc_mujoco.core.validation import failures_at_run_time
 
 # run folder -> key in figures.collect_runs' results
@@ -68,28 +69,31 @@ def output_files() -> list[str]:
 def reproduce(out: Path, force: bool = False) -> int:
     """Every run, the table, figures, clip and report into `out`, replaced as one set.
 
-    Everything is written into a temporary folder beside `out` and moved into it only when all
-    is done (`staged_folder`), so an interrupted or failed job leaves `out` as it was.
+    Every file is declared and checked before the runs, written into a staging folder inside
+    `out` and swapped in when all is done (`OutputSet`, owner "reproduce"), so an interrupted or
+    failed job leaves `out` as it was; files in `out` the job does not write are left alone.
     """
-    from mtc_mujoco.outputs import figures, rendering, report
+    from mtc_mujoco.outputs import figures, report
 
     out = Path(out)
-    check_output_dir(out, output_files(), force)
-    rendering.check_options(out=out / "clip_free.gif", **report.DEFAULT_CLIP)
-    rendering.choose_gl_backend()  # before the runs first import mujoco
+    outputs = OutputSet(out, output_files(), force, owner="reproduce")
+    clip = report.check_clip(out, None, True)  # and the GL backend, before mujoco is imported
     rows, results = figures.collect_runs()
-    with failures_at_run_time(), staged_folder(out) as staging:
+    with failures_at_run_time(), outputs as staging:
         summaries = {}
         for folder, key in RUNS.items():
             if key not in results:  # OpenSim, not installed
                 continue
-            results[key].write(staging / folder)
+            write_files(staging / folder, results[key].files())
             summaries[folder] = results[key].summary
         text = table(summaries)
         heading = "# Reproduction of the paper's values\n\n"
-        atomic_write(staging / "reproduction.md", heading + text + "\n")
-        atomic_write(staging / "reproduction.json", json.dumps(summaries, indent=2) + "\n")
+        texts = {
+            "reproduction.md": heading + text + "\n",
+            "reproduction.json": json.dumps(summaries, indent=2) + "\n",
+        }
+        write_files(staging, texts)
         print(text)
-        report.write_report(staging, runs=(rows, results))
+        report.write_report_into(staging, clip, True, True, (rows, results))
     print(f"wrote {out}/reproduction.md, report.md, figures, a clip and one folder per run")
     return 0

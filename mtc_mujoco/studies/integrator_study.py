@@ -20,10 +20,11 @@ import mujoco
 import numpy as np
 
 from mtc_mujoco.core.errors import SimulationDiverged
-from mtc_mujoco.core.files import check_output_dir, replacing
+from mtc_mujoco.core.files import check_output_dir
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.run_options import check_steps
+from mtc_mujoco.core.transactions import OutputSet
 from mtc_mujoco.engines.mujoco.batch import run_on_models
 from mtc_mujoco.engines.mujoco.measure import MAX_CONSTRAINT_VIOLATION_M
 from mtc_mujoco.engines.mujoco.model import spec_for
@@ -200,7 +201,6 @@ def write_plot(rows: list[IntegratorRow], out: str | os.PathLike) -> Path:
     from matplotlib.figure import Figure
 
     out = check_plot_folder(out)
-    out.mkdir(parents=True, exist_ok=True)
     fig = Figure(figsize=(10.0, 4.2), dpi=120)
     FigureCanvasAgg(fig)
     for k, column in enumerate(("tendon_force_N", "tendon_velocity_m_per_s")):
@@ -231,8 +231,8 @@ def write_plot(rows: list[IntegratorRow], out: str | os.PathLike) -> Path:
     fig.tight_layout()
     path = out / PLOT_NAME
     try:
-        with replacing(path) as (tmp,):
-            fig.savefig(tmp, format="png")
+        with OutputSet(out, [PLOT_NAME], force=True) as staging:
+            fig.savefig(staging / PLOT_NAME, format="png")
     except OSError as error:
         raise ValueError(
             f"--out {out} cannot be written ({error.strerror or error}); choose a writable folder"

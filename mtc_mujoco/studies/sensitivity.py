@@ -32,6 +32,7 @@ import numpy as np
 from mtc_mujoco.core.files import replacing
 from mtc_mujoco.core.parameters import Parameters, check_scenario_fields, field_names
 from mtc_mujoco.core.run_options import check_choice
+from mtc_mujoco.core.transactions import OutputSet
 from mtc_mujoco.engines.registry import make_plan
 from mtc_mujoco.studies import sweep
 
@@ -179,6 +180,7 @@ def run_sensitivity(
     *,
     params: Parameters | None = None,
     counter_movement: bool = False,
+    force: bool = True,
     **overrides,
 ) -> SensitivityReport:
     """Sample, run every point through the sweep machinery, analyse, write table and chart.
@@ -186,7 +188,9 @@ def run_sensitivity(
     scenario, engine, timestep_s, params, counter_movement and overrides define the base run
     as for `simulate`; method "sobol" or "morris"; ranges (field, low, high); samples N;
     outputs summary keys to analyse; `dask` runs the points' batches on a Dask cluster
-    ("local[:N]" or a scheduler address). Returns a SensitivityReport."""
+    ("local[:N]" or a scheduler address). sensitivity.csv and sensitivity.png are one output
+    set, checked before any run (`force=False` refuses them if they exist); the sweep CSV beside
+    them is resumed. Returns a SensitivityReport."""
     base_plan = make_plan(scenario, engine, "toe", None, timestep_s, params,
                           counter_movement=counter_movement, **overrides)
     threads, batch = sweep.check_run_settings(threads, batch)
@@ -206,6 +210,7 @@ def run_sensitivity(
     if base_plan.params.changed_fields():
         config["base"] = base_plan.params.changed_fields()
     out = Path(out)
+    written = OutputSet(out, [CSV_NAME, PLOT_NAME], force, owner="sensitivity")
     bar = _progress_bar(len(unique), progress)
     try:
         csv_path, ran, _, _ = sweep.run_grid(
@@ -217,10 +222,10 @@ def run_sensitivity(
             bar.close()
     rows_by_point = _rows_by_point(csv_path, grid, names)
     rows = _index_rows(method, problem, points, rows_by_point, outputs, names, seed)
-    sens_path, plot_path = out / CSV_NAME, out / PLOT_NAME
-    _write_table(sens_path, method, rows)
-    _write_chart(plot_path, method, rows, outputs, names, engine, scenario, len(grid))
-    return SensitivityReport(sens_path, plot_path, len(grid), ran, rows, len(unique))
+    with written as staging:
+        _write_table(staging / CSV_NAME, method, rows)
+        _write_chart(staging / PLOT_NAME, method, rows, outputs, names, engine, scenario, len(grid))
+    return SensitivityReport(out / CSV_NAME, out / PLOT_NAME, len(grid), ran, rows, len(unique))
 
 
 def _config(plan, method, ranges, samples, seed) -> dict:
