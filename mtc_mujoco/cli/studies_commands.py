@@ -245,6 +245,11 @@ def add_sensitivity_parser(subparsers) -> None:
     p.add_argument("--batch", type=int, default=None, help="variants per batch")
     p.add_argument("--out", type=Path, required=True, help="folder for the tables and chart")
     add_allow_long(p, "a study")
+    p.add_argument(
+        "--force",
+        action="store_true",
+        help="overwrite an existing sensitivity.csv and sensitivity.png (the sweep CSV is resumed)",
+    )
     _add_dask_option(p)
     p.set_defaults(handler=cmd_sensitivity)
 
@@ -272,6 +277,7 @@ def cmd_sensitivity(args) -> int:
         dask=args.dask,
         allow_long=args.allow_long,
         on_estimate=lambda line: print(f"sensitivity: {line}", file=sys.stderr),
+        force=args.force,
         **choices,
     )
     print(sensitivity.format_rows(report.rows))
