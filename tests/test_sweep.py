@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import sqlite3
 import subprocess
 import sys
 import time
@@ -13,6 +14,7 @@ import pytest
 from mtc_mujoco.engines.simulate import simulate
 from mtc_mujoco.studies.sweep import (
     CSV_NAME,
+    STORE_NAME,
     columns_for,
     parse_param_spec,
     read_sweep_csv,
@@ -71,13 +73,15 @@ def test_mujoco_sweep_rows_are_the_single_runs_and_resume(tmp_path):
     again = run_sweep("paper", "mujoco", _specs(MASSES, JUNCTIONS), out, threads=2, plots=None)
     assert (again.ran, again.skipped) == (0, 4)
 
-    # Delete one row: only that variant runs again, and it comes back the same.
+    # Delete one row of the database: only that variant runs again, and it comes back the same.
     lines = (out / CSV_NAME).read_text().splitlines(keepends=True)
-    removed = lines.pop(2)
-    (out / CSV_NAME).write_text("".join(lines))
+    with sqlite3.connect(out / STORE_NAME) as db:
+        db.execute("DELETE FROM rows WHERE rowid = 2")
+    db.close()
     third = run_sweep("paper", "mujoco", _specs(MASSES, JUNCTIONS), out, threads=2, plots=None)
     assert (third.ran, third.skipped) == (1, 3)
-    assert (out / CSV_NAME).read_text().splitlines(keepends=True)[-1] == removed
+    again_lines = (out / CSV_NAME).read_text().splitlines(keepends=True)
+    assert again_lines[-1] == lines[2] and sorted(again_lines) == sorted(lines)
 
 
 def test_free_sweep_is_the_chunked_single_run(tmp_path):
@@ -214,7 +218,10 @@ def test_killed_sweep_leaves_whole_rows_and_resumes(tmp_path):
     with open(path, newline="") as handle:
         table = list(csv.reader(handle))
     header, rows = table[0], table[1:]
-    assert 1 <= len(rows) < 40
+    with sqlite3.connect(out / STORE_NAME) as db:  # the store: the CSV is its (lagging) export
+        (stored,) = db.execute("SELECT count(*) FROM rows").fetchone()
+    db.close()
+    assert 1 <= len(rows) <= stored < 40
     assert all(len(r) == len(header) for r in rows)
     assert all(
         r[header.index("tendon_force_peak_N")] and not r[header.index("error")] for r in rows
@@ -229,7 +236,7 @@ def test_killed_sweep_leaves_whole_rows_and_resumes(tmp_path):
         duration_s=4.0,
         plots=None,
     )
-    assert resumed.skipped == len(rows) and resumed.ran == 40 - len(rows)
+    assert resumed.skipped == stored and resumed.ran == 40 - stored
     final = read_sweep_csv(path)
     masses = sorted(r["body_mass_kg"] for r in final)
     assert masses == [float(v) for v in np.linspace(30, 60, 40)]

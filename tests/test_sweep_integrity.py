@@ -1,5 +1,5 @@
-"""A sweep folder has one writer, a damaged CSV is named with its line, a refused batch names
-its own variant, and a sweep that fails before its first row leaves no CSV behind."""
+"""A sweep folder has one writer, a refused batch names its own variant, and a sweep that fails
+before its first row leaves no CSV behind (the store itself: test_sweep_store.py)."""
 
 from __future__ import annotations
 
@@ -23,19 +23,6 @@ def test_a_second_writer_is_refused_in_one_line(tmp_path, capsys):
     assert not (out / sweep.CSV_NAME).exists()  # nothing appended
     assert main(["sweep", *GRID, "--out", str(out)]) == 0  # the lock is gone with its holder
     assert len(sweep.read_sweep_csv(out / sweep.CSV_NAME)) == 3
-
-
-def test_a_damaged_csv_is_named_with_its_line(tmp_path, capsys):
-    out = tmp_path / "sweep"
-    assert main(["sweep", *GRID, "--out", str(out)]) == 0
-    path = out / sweep.CSV_NAME
-    lines = path.read_text().splitlines(keepends=True)
-    lines[2] = lines[2].rstrip("\n") + ",extra\n"  # one cell too many on line 3
-    path.write_text("".join(lines))
-    capsys.readouterr()
-    assert main(["sweep", *GRID, "--out", str(out)]) == 1
-    errors = [line for line in capsys.readouterr().err.splitlines() if "error:" in line]
-    assert len(errors) == 1 and "line 3 has 19 cells where the header has 18" in errors[0]
 
 
 def test_a_refused_variant_is_named_before_any_work(tmp_path, capsys):

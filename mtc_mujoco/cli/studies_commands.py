@@ -44,7 +44,7 @@ def add_sweep_parser(subparsers) -> None:
         default=None,
         help="variants per batch (default: up to 256 for MuJoCo, 16 for the closed form, 1 for "
         "the bond graph and OpenSim, fewer when needed to give each worker about 4 batches); "
-        "each finished batch is appended to the CSV",
+        "each finished batch is written to the sweep's database in one transaction",
     )
     p.add_argument(
         "--plot",
@@ -53,7 +53,12 @@ def add_sweep_parser(subparsers) -> None:
         metavar="COLUMN",
         help=f"outputs to plot (default {' '.join(SWEEP_DEFAULT_PLOTS)})",
     )
-    p.add_argument("--out", type=Path, required=True, help="folder for sweep.csv and plots")
+    p.add_argument(
+        "--out",
+        type=Path,
+        required=True,
+        help="folder for the sweep (sweep.sqlite, its export sweep.csv, sweep.json, plots)",
+    )
     p.add_argument(
         "--allow-long",
         action="store_true",

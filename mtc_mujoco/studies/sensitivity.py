@@ -208,14 +208,14 @@ def run_sensitivity(
     out = Path(out)
     bar = _progress_bar(len(unique), progress)
     try:
-        csv_path, ran, _, _ = sweep.run_grid(
+        _, ran, _, _ = sweep.run_grid(
             base_plan, names, unique, out, config, threads, batch,
             advance=bar.update if bar is not None else None, dask=dask,
         )
     finally:
         if bar is not None:
             bar.close()
-    rows_by_point = _rows_by_point(csv_path, grid, names)
+    rows_by_point = _rows_by_point(out, grid, names)
     rows = _index_rows(method, problem, points, rows_by_point, outputs, names, seed)
     sens_path, plot_path = out / CSV_NAME, out / PLOT_NAME
     _write_table(sens_path, method, rows)
@@ -238,9 +238,9 @@ def _config(plan, method, ranges, samples, seed) -> dict:
     }
 
 
-def _rows_by_point(csv_path: Path, grid: list[dict], names: list[str]) -> list[dict]:
-    """The sweep CSV's row of every sample point, in design order; a failed run is refused."""
-    table = {sweep._variant_key(r, names): r for r in sweep.read_sweep_csv(csv_path)}
+def _rows_by_point(out: Path, grid: list[dict], names: list[str]) -> list[dict]:
+    """The sweep store's row of every sample point, in design order; a failed run is refused."""
+    table = {sweep._variant_key(r, names): r for r in sweep.read_results(out)}
     rows_by_point = [table[sweep._variant_key(v, names)] for v in grid]
     failed = [r for r in rows_by_point if r.get("error")]
     if failed:

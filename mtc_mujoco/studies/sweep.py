@@ -1,21 +1,21 @@
-"""Parameter sweeps: the full grid of some `Parameters` fields, one CSV row per variant.
+"""Parameter sweeps: the full grid of some `Parameters` fields, one row per variant.
 
 `mtc-mujoco sweep --engine mujoco --param body_mass_kg=30:60:4 --param junction_mass_kg=0.05,0.1
 --out DIR` runs every combination. The pipeline is
 
   make variants (`expand_grid`, `variant_parameters`) -> split into batches (`split_batches`)
   -> run a batch (`run_batch`: a pure function of its variants, picklable in and out, so any
-  worker can run it) -> append the batch's rows to the CSV (`sweep_csv._append`), in order.
+  worker can run it) -> write the batch's rows to the sweep's database (`sweep_store`), in order.
 
 Batches run side by side on `--threads` worker processes (each keeps its own pool of MuJoCo
 models and one MjData, `mtc_mujoco.engines.mujoco.batch`). Each variant's row is what
 `simulate(...)` gives for it, bit for bit: the single MuJoCo run is a batch of one through the
 same functions (the free scenario's chunked rollouts included, see `engines.mujoco.batch`).
 
-The CSV is resumable (`mtc_mujoco.studies.sweep_csv`): rows already there (same parameter
-values) are not rerun, and every batch is appended with one `os.write` and an `fsync`, so a killed
-sweep leaves only whole rows (a torn last line, should a write ever be cut short, is dropped when
-the sweep resumes).
+A sweep resumes from its database (`mtc_mujoco.studies.sweep_store`, `DIR/sweep.sqlite`):
+variants already there (the same key: settings and normalised values) are not rerun, and every
+batch goes in with one transaction, so a killed sweep keeps each batch it finished. `sweep.csv`
+is exported from the database, never read back.
 """
 
 from __future__ import annotations
@@ -35,18 +35,14 @@ from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.results import BatchRow
 from mtc_mujoco.engines.registry import check_engine, make_plan, plan_variant
 from mtc_mujoco.studies import sweep_csv
-from mtc_mujoco.studies.sweep_csv import (
+from mtc_mujoco.studies.sweep_csv import (  # noqa: F401  (re-exported: part of this API)
     CSV_NAME,
     STRING_COLUMNS,
-    _append,
-    _check_config,
     _prepare_out,
     _rows,
     _variant_key,
     columns_for,
-    open_csv,
     read_sweep_csv,
-    todo_indices,
 )
 from mtc_mujoco.studies.sweep_grid import (  # noqa: F401  (re-exported: part of this API)
     MAX_VARIANTS,
@@ -55,7 +51,14 @@ from mtc_mujoco.studies.sweep_grid import (  # noqa: F401  (re-exported: part of
     parse_param_spec,
     variant_parameters,
 )
-from mtc_mujoco.studies.sweep_plots import write_plots
+from mtc_mujoco.studies.sweep_plots import check_plot_columns, write_plots
+from mtc_mujoco.studies.sweep_store import (  # noqa: F401  (re-exported: part of this API)
+    STORE_NAME,
+    check_unique,
+    open_store,
+    read_results,
+    sweep_config,
+)
 
 # Re-exported: the CSV's names are part of this module's API (defined in `sweep_csv`).
 CONFIG_NAME = sweep_csv.CONFIG_NAME
@@ -173,20 +176,21 @@ def _ordered_results(submit, batches: list, workers: int):
 
 
 def run_batches(
-    base: RunPlan, grid, plans, todo, csv_path, columns, threads, batch, advance=None,
+    base: RunPlan, grid, plans, todo, write, columns, threads, batch, advance=None,
     dask=None,
 ) -> int:
     """Run the variants `todo` (indices into grid / plans)
     in batches on `threads` workers, or as tasks on a Dask cluster (`dask`: an address or
-    "local[:N]"), and append each finished batch's rows to `csv_path`, in batch order
-    (`advance(n)` after each); returns how many of the rows are failures."""
+    "local[:N]"), and hand each finished batch to `write(indices, rows)` (the store's one
+    writer), in batch order (`advance(n)` after each); returns how many of the rows are
+    failures."""
     if batch is None:  # a GPU backend wants its launches large; the CPU's workers, several each
         batch = DEFAULT_BATCH[base.engine] if base.backend != "cpu" else default_batch(
             base.engine, len(todo), threads
         )
     batches = split_batches(todo, batch)
     if dask is not None and batches:
-        return _run_on_dask(dask, grid, plans, batches, csv_path, columns, advance)
+        return _run_on_dask(dask, grid, plans, batches, write, columns, advance)
 
     def arguments(ix):
         return ([grid[i] for i in ix], [plans[i] for i in ix], columns)
@@ -202,7 +206,7 @@ def run_batches(
     done = failed = 0  # batches come back in order, so the one that fails is batches[done]
     try:
         for current, (rows, errors) in stream:
-            _append(csv_path, rows, header=columns)
+            write(current, rows)
             done += 1
             failed += errors
             if advance is not None:
@@ -219,9 +223,9 @@ def run_batches(
     return failed
 
 
-def _run_on_dask(dask, grid, plans, batches, csv_path, columns, advance) -> int:
+def _run_on_dask(dask, grid, plans, batches, write, columns, advance) -> int:
     """The batches as tasks on a Dask cluster, the same `run_batch` on the workers; only this
-    client appends rows, in batch order, so the CSV is a local sweep's and resumes like one (a
+    client writes rows, in batch order, so the store is a local sweep's and resumes like one (a
     worker lost mid-batch has its batch rerun elsewhere by Dask's scheduler). Returns how many
     rows are failures."""
     from mtc_mujoco.studies.distributed import dask_client, map_batches
@@ -230,7 +234,7 @@ def _run_on_dask(dask, grid, plans, batches, csv_path, columns, advance) -> int:
 
     def on_result(k: int, results) -> None:
         nonlocal failed
-        _append(csv_path, _rows(grid, batches[k], results, columns), header=columns)
+        write(batches[k], _rows(grid, batches[k], results, columns))
         failed += sum(not result.ok for result in results)
         if advance is not None:
             advance(len(batches[k]))
@@ -305,12 +309,13 @@ def run_grid(
     if params_list is None:
         params_list = variant_parameters(grid, base.params)
     plans = variant_plans(base, params_list, grid)  # every refusal before any folder is made
+    keys = check_unique(config, grid, names)
     columns = columns_for(names, base.engine, base.scenario)
     _prepare_out(out)
     with _one_writer(out):
         return _run_grid_locked(
             base, names, grid, out, config, threads, batch, progress_stream, advance, plans,
-            dask, columns,
+            dask, columns, keys,
         )
 
 
@@ -337,13 +342,25 @@ def _one_writer(out: Path):
 
 def _run_grid_locked(
     base, names, grid, out, config, threads, batch, progress_stream, advance, plans, dask,
-    columns,
+    columns, keys,
 ):
     """`run_grid`'s work, with the folder's writer lock held."""
-    _check_config(out, config)
-    csv_path = out / CSV_NAME
-    notes = open_csv(csv_path, columns)
-    todo = todo_indices(csv_path, grid, names)
+    store = open_store(out, config, columns, names)
+    try:
+        done = store.done_keys()
+        todo = [i for i, key in enumerate(keys) if key not in done]
+        failed = _run_todo(base, grid, plans, todo, store, keys, columns, threads, batch,
+                           progress_stream, advance, dask)
+    finally:
+        store.close()
+    return store.csv_path, len(todo), failed, store.notes
+
+
+def _run_todo(base, grid, plans, todo, store, keys, columns, threads, batch, progress_stream,
+              advance, dask) -> int:
+    def write(indices, rows):
+        store.append([keys[i] for i in indices], rows)
+
     bar = None
     if advance is None:
         # tqdm.auto: a bar in a terminal or a Jupyter notebook, nothing in a log file.
@@ -352,13 +369,12 @@ def _run_grid_locked(
         )
         advance = bar.update
     try:
-        failed = run_batches(
-            base, grid, plans, todo, csv_path, columns, threads, batch, advance, dask
+        return run_batches(
+            base, grid, plans, todo, write, columns, threads, batch, advance, dask
         )
     finally:
         if bar is not None:
             bar.close()
-    return csv_path, len(todo), failed, notes
 
 
 def run_sweep(
@@ -421,49 +437,20 @@ def run_sweep(
         threads, batch, progress_stream, params_list=params_list, dask=dask,
     )
     written = []
+    rows = read_results(out) if plots or ran < len(grid) else []
     if plots:
-        written, note = write_plots(csv_path, specs, plots, out)
+        written, note = write_plots(rows, specs, plots, out)
         if note:
             notes.append(note)
     if ran < len(grid):  # resumed: the failures among the rows already there count too
-        failed = _failures(csv_path, grid, names)
+        failed = _failures(rows, grid, names)
     return SweepReport(csv_path, len(grid), len(grid) - ran, ran, failed, written, notes)
 
 
-def _failures(csv_path: Path, grid: list[dict], names: list[str]) -> int:
-    """How many of the grid's variants have an error row in the CSV."""
+def _failures(rows: list[dict], grid: list[dict], names: list[str]) -> int:
+    """How many of the grid's variants have an error row among the sweep's rows."""
     wanted = {_variant_key(values, names) for values in grid}
-    rows = read_sweep_csv(csv_path)
     return sum(1 for row in rows if row.get("error") and _variant_key(row, names) in wanted)
-
-
-def check_plot_columns(plots, columns: list[str], names: list[str]) -> None:
-    """Refuse a plot of something that is not a numeric output column."""
-    for column in plots or ():
-        if column not in columns or column in STRING_COLUMNS or column in names:
-            numeric = [c for c in columns[len(names) :] if c not in STRING_COLUMNS]
-            raise ArgumentError(
-                f"--plot {column!r} is not an output; choose from {', '.join(numeric)}"
-            )
-
-
-def sweep_config(base: RunPlan, names: list[str]) -> dict:
-    """sweep.json's settings: what must match for a folder's sweep to be resumed (the engine,
-    scenario, given step and window, swept fields; the backend and the base run's changes
-    when they are not the defaults)."""
-    config = {
-        "engine": base.engine,
-        "scenario": base.scenario,
-        "timestep_s": base.timestep_s if base.timestep_given else None,
-        "duration_s": base.duration_s if base.duration_given else None,
-        "parameters": names,
-    }
-    if base.backend != "cpu":  # its rows are not C MuJoCo's: a CSV holds one backend's
-        config["backend"] = base.backend
-    changed = base.params.changed_fields()
-    if changed:  # the base run's own values, however they were given (params or keywords)
-        config["base"] = changed
-    return config
 
 
 # --------------------------------------------------------------------------------------------

@@ -76,12 +76,30 @@ def expand_grid(specs: list[tuple[str, list]]) -> list[dict]:
     if len(set(names)) != len(names):
         repeated = next(n for n in names if names.count(n) > 1)
         raise ArgumentError(f"--param {repeated} is given twice; give each parameter once")
+    for name, values in specs:
+        _check_distinct(name, values)
     total = math.prod(len(values) for _, values in specs)
     if total > MAX_VARIANTS:
         raise ArgumentError(f"the grid has {total} variants, more than {MAX_VARIANTS}; use fewer")
     return [
         dict(zip(names, combo, strict=True)) for combo in itertools.product(*(v for _, v in specs))
     ]
+
+
+def _check_distinct(name: str, values) -> None:
+    """Refuse a value given twice, however it is written (``30`` and ``30.0`` are one run)."""
+    seen: dict = {}
+    for value in values:
+        try:
+            normal = str(value) if name in CHOICE_FIELDS else repr(float(value))
+        except (TypeError, ValueError):
+            continue  # not a number: `variant_parameters` refuses it, naming its variant
+        if normal in seen:
+            raise ArgumentError(
+                f"--param {name} gives {normal} twice (as {seen[normal]!r} and {value!r}); "
+                "a repeat is refused, not collapsed: give each value once"
+            )
+        seen[normal] = value
 
 
 def describe_variant(values: dict) -> str:

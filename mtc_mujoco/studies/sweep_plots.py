@@ -6,20 +6,22 @@ from pathlib import Path
 
 import numpy as np
 
+from mtc_mujoco.core.errors import ArgumentError
 from mtc_mujoco.core.files import replacing
 from mtc_mujoco.core.parameters import CHOICE_FIELDS
-from mtc_mujoco.studies.sweep_csv import _variant_key, read_sweep_csv
+from mtc_mujoco.studies.sweep_csv import STRING_COLUMNS, _variant_key
 
 
-def write_plots(csv_path, specs, outputs, out: Path) -> tuple[list[Path], str]:
-    """A line plot per output for one swept parameter, a heat map for two."""
+def write_plots(results: list[dict], specs, outputs, out: Path) -> tuple[list[Path], str]:
+    """A line plot per output for one swept parameter, a heat map for two, of the sweep's rows
+    (`results`, as `sweep_store.read_results` gives them)."""
     swept = [(n, v) for n, v in specs if len(v) > 1]
     if not 1 <= len(swept) <= 2:
         return [], f"plots need one or two swept parameters ({len(swept)} swept); none written"
     if any(n in CHOICE_FIELDS for n, _ in swept):
         return [], "plots need numeric parameters (a named choice is swept); none written"
     names = [n for n, _ in specs]
-    rows = {_variant_key(r, names): r for r in read_sweep_csv(csv_path)}
+    rows = {_variant_key(r, names): r for r in results}
     fixed = {n: v[0] for n, v in specs if len(v) == 1}
 
     from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -64,3 +66,13 @@ def _edges(values) -> np.ndarray:
         return np.array([v[0] - 0.5, v[0] + 0.5])
     mids = (v[1:] + v[:-1]) / 2.0
     return np.concatenate([[2 * v[0] - mids[0]], mids, [2 * v[-1] - mids[-1]]])
+
+
+def check_plot_columns(plots, columns: list[str], names: list[str]) -> None:
+    """Refuse a plot of something that is not a numeric output column."""
+    for column in plots or ():
+        if column not in columns or column in STRING_COLUMNS or column in names:
+            numeric = [c for c in columns[len(names) :] if c not in STRING_COLUMNS]
+            raise ArgumentError(
+                f"--plot {column!r} is not an output; choose from {', '.join(numeric)}"
+            )
