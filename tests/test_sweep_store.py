@@ -94,14 +94,16 @@ def test_a_missing_sweep_json_does_not_adopt_another_engines_rows(tmp_path):
 def test_an_empty_or_half_written_sweep_json_does_not_block(tmp_path, damage):
     out = tmp_path / "s"
     _run(out)
-    (out / sweep.CONFIG_NAME).write_text(damage)  # with the database there
-    assert (_run(out).ran, _run(out).skipped) == (0, 3)
-    assert json.loads((out / sweep.CONFIG_NAME).read_text())["engine"] == "analytic"
-    _old_layout_config = out / sweep.CONFIG_NAME  # and without it: rows not adopted, rerun
-    (out / sweep.STORE_NAME).unlink()
-    _old_layout_config.write_text(damage)
+    config = out / sweep.CONFIG_NAME
+    config.write_text(damage)  # with the database there: rewritten from it
+    report = _run(out)
+    assert (report.ran, report.skipped) == (0, 3)
+    assert json.loads(config.read_text())["engine"] == "analytic"
+    (out / sweep.STORE_NAME).unlink()  # without it: the CSV's rows are not adopted, but rerun
+    config.write_text(damage)
     report = _run(out)
     assert (report.ran, report.skipped) == (3, 0)
+    assert (out / "sweep.unimported.csv").exists()
 
 
 def test_an_excel_byte_order_mark_is_not_other_columns(tmp_path):
