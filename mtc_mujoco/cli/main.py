@@ -257,12 +257,10 @@ def settle_gl(args) -> None:
 
 
 def _quiet_mujoco_warnings() -> None:
-    """MuJoCo prints its warnings and appends them to MUJOCO_LOG.TXT in the working folder; the
-    engine reads the warning counters itself and reports one line, so keep MuJoCo quiet.
-    Called after `settle_gl`, so this first import of mujoco sees the settled MUJOCO_GL."""
-    import mujoco
-
-    mujoco.set_mju_user_warning(lambda message: None)
+    """MuJoCo's warnings go to the package's logger, not MUJOCO_LOG.TXT (`quiet`; every module
+    that uses mujoco imports it from there). Called after `settle_gl`, so this first import of
+    mujoco sees the settled MUJOCO_GL."""
+    from mtc_mujoco.engines.mujoco import quiet  # noqa: F401 - installs the handler
 
 
 class _StderrHandler(logging.StreamHandler):

@@ -195,8 +195,9 @@ def make_renderer(model, height: int, width: int):
     """A mujoco.Renderer, choosing a headless backend first where that is still possible."""
     already = "mujoco" in sys.modules
     backend = check_gl()
-    import mujoco
     from mujoco.rendering.classic import gl_context
+
+    from mtc_mujoco.engines.mujoco.quiet import mujoco
 
     if already and getattr(gl_context, "_MUJOCO_GL", None) == "" and backend in BACKENDS:
         # mujoco was imported before MUJOCO_GL was set and picked GLFW; use the headless class.

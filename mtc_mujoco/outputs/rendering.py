@@ -355,9 +355,8 @@ class ClipScene:
     (`SupersampledRenderer`, `factor` x the size [px])."""
 
     def __init__(self, plan: RunPlan, size: tuple[int, int], factor: float = SUPERSAMPLE):
-        import mujoco
-
         from mtc_mujoco.engines.mujoco.model import spec_for
+        from mtc_mujoco.engines.mujoco.quiet import mujoco
 
         self._mujoco = mujoco
         self.model = spec_for(plan.params, plan.scenario, scene=True).compile()

@@ -85,9 +85,8 @@ class LiveRun:
     take-off rule; the scene's model of the plan's parameters and step."""
 
     def __init__(self, plan: RunPlan):
-        import mujoco
-
         from mtc_mujoco.engines.mujoco.model import spec_for
+        from mtc_mujoco.engines.mujoco.quiet import mujoco
 
         self.plan, self.params, self.scenario = plan, plan.params, plan.scenario
         spec = spec_for(plan.params, plan.scenario, scene=True, timestep_s=plan.timestep_s)
@@ -106,7 +105,7 @@ class LiveRun:
     def step(self) -> bool:
         """One step under the run's controls; False once the run has ended (take-off or its last
         sample)."""
-        import mujoco
+        from mtc_mujoco.engines.mujoco.quiet import mujoco
 
         if self.reason is not None:
             return False

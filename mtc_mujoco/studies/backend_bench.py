@@ -93,9 +93,9 @@ def bench_plans(variants: list[Parameters]) -> list[RunPlan]:
 def _run_c(variants: list[Parameters], threads: int) -> BackendSpeed:
     """C MuJoCo: build each variant's model, one `mujoco.rollout` over all of them on
     `threads`, each measured by the engine's own functions."""
-    import mujoco
     from mujoco import rollout
 
+    from mtc_mujoco.engines.mujoco.quiet import mujoco
     from mtc_mujoco.engines.warp.batch import WarpWorld, summary_row
 
     start = time.perf_counter()

@@ -25,11 +25,11 @@ import tempfile
 import time
 from pathlib import Path
 
-import mujoco
 import numpy as np
 
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.run_options import DEFAULT_SAMPLE_S
+from mtc_mujoco.engines.mujoco.quiet import mujoco
 from mtc_mujoco.engines.simulate import simulate
 
 FULL_RUN_TARGET = 1.2  # (a) at most

@@ -16,7 +16,6 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-import mujoco
 import numpy as np
 
 from mtc_mujoco.core.errors import SimulationDiverged
@@ -27,6 +26,7 @@ from mtc_mujoco.core.run_options import check_steps
 from mtc_mujoco.engines.mujoco.batch import run_on_models
 from mtc_mujoco.engines.mujoco.measure import MAX_CONSTRAINT_VIOLATION_M
 from mtc_mujoco.engines.mujoco.model import spec_for
+from mtc_mujoco.engines.mujoco.quiet import mujoco
 from mtc_mujoco.engines.mujoco.steps import stability_limit_s
 from mtc_mujoco.studies.compare import MUJOCO_TOLERANCES
 from mtc_mujoco.studies.timestep_study import (

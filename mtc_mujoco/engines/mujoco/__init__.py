@@ -7,12 +7,20 @@ read at that import)."""
 
 from __future__ import annotations
 
+from mtc_mujoco.core import reads
 from mtc_mujoco.core.errors import UnsupportedRun
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.plan import Capabilities, RunPlan
 from mtc_mujoco.core.results import Result, build_result
 from mtc_mujoco.core.run_options import BACKENDS, SCENARIOS
 from mtc_mujoco.engines.mujoco import steps
+
+# the mechanism's bodies; the paper scenario holds the plate, the free one starts it
+_BODIES = reads.LEVERS | reads.WEIGHT | reads.GEOMETRY | {"muscle_compliance_m_per_N"}
+_READS = {
+    "paper": _BODIES | {"force_plate_inertia_kg_m2", "paper_junction_mass_kg"},
+    "free": _BODIES | reads.START | {"junction_mass_kg"},
+}
 
 
 class MujocoEngine:
@@ -24,6 +32,7 @@ class MujocoEngine:
         label="MuJoCo model",
         scenarios=SCENARIOS,
         backends=BACKENDS,
+        reads=_READS | {"paper/hill": _BODIES | {"force_plate_inertia_kg_m2", "junction_mass_kg"}},
         advice={
             "pivot": "the MuJoCo model is the toe-pivot mechanism; <pivot> ankle is a reading "
             "of the paper's graph, available with <engine> bondgraph or analytic",

@@ -24,7 +24,6 @@ import copy
 import functools
 import threading
 
-import mujoco
 import numpy as np
 from mujoco import rollout
 
@@ -36,6 +35,7 @@ from mtc_mujoco.core.takeoff import Takeoff
 from mtc_mujoco.engines.mujoco import measure
 from mtc_mujoco.engines.mujoco.controller import control_sequence
 from mtc_mujoco.engines.mujoco.model import apply_batch, model_index, structure, template
+from mtc_mujoco.engines.mujoco.quiet import mujoco
 
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
 CHUNK_S = 0.01  # the free scenario is rolled out in chunks of this length to stop at take-off

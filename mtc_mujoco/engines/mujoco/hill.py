@@ -17,11 +17,11 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-import mujoco
 import numpy as np
 
 from mtc_mujoco.core import muscle_law
 from mtc_mujoco.core.parameters import Parameters
+from mtc_mujoco.engines.mujoco.quiet import mujoco
 
 # The model arrays `write_hill_fields` writes, beyond the Eq. 1 model's (`model.WRITTEN_FIELDS`).
 HILL_FIELDS = ("actuator_gainprm", "actuator_biasprm", "actuator_gear", "actuator_lengthrange")

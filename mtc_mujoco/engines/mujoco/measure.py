@@ -15,7 +15,6 @@ import functools
 import math
 import weakref
 
-import mujoco
 import numpy as np
 
 from mtc_mujoco.core import takeoff as takeoff_rules
@@ -27,6 +26,7 @@ from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.takeoff import Takeoff
 from mtc_mujoco.core.tendon_law import tendon_law
+from mtc_mujoco.engines.mujoco.quiet import mujoco
 
 # The loop closure is a soft constraint; above this the "rigid" tibia-plate joint has come apart.
 MAX_CONSTRAINT_VIOLATION_M = MAX_LOOP_GAP_M["mujoco"]

@@ -12,7 +12,6 @@ import copy
 import functools
 from pathlib import Path
 
-import mujoco
 import numpy as np
 
 from mtc_mujoco.core.parameters import MAX_INITIAL_DORSIFLEXION_RAD, Parameters
@@ -21,6 +20,7 @@ from mtc_mujoco.core.run_options import SCENARIOS, check_choice
 from mtc_mujoco.core.validation import ArgumentError, positive_seconds
 from mtc_mujoco.engines.mujoco.hill import HILL_DYNAMICS_FIELDS, HILL_FIELDS, write_hill_fields
 from mtc_mujoco.engines.mujoco.mjcf_files import model_xml, scene_xml
+from mtc_mujoco.engines.mujoco.quiet import mujoco
 from mtc_mujoco.engines.mujoco.steps import default_timestep_s, junction_mass_kg
 from mtc_mujoco.engines.mujoco.structure import (
     Structure,

@@ -15,10 +15,10 @@ from __future__ import annotations
 
 import functools
 
-import mujoco
 import numpy as np
 
 from mtc_mujoco.core.tendon_law import THELEN_TOE_FORCE, ThelenTendon
+from mtc_mujoco.engines.mujoco.quiet import mujoco
 
 KNOTS_PER_TOE = (0.0, 0.25, 0.5, 0.75, 1.0)
 _POWERS = (1, 2, 3)

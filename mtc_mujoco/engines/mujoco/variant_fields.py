@@ -8,8 +8,9 @@ Each function fills (B, ...) arrays of a dict of model fields from (B,) columns 
 
 from __future__ import annotations
 
-import mujoco
 import numpy as np
+
+from mtc_mujoco.engines.mujoco.quiet import mujoco
 
 BODY_MASS_ABOVE_KNEE_M = 0.08  # where the body's sphere is drawn above the knee
 SHAFT_BOTTOM_M = 0.02  # the tibia_shaft capsule starts this far above the ankle (MJCF fromto)

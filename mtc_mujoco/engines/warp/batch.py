@@ -34,7 +34,6 @@ import os
 import time
 from pathlib import Path
 
-import mujoco
 import numpy as np
 
 from mtc_mujoco.core.errors import ArgumentError, MissingDependency, SimulationDiverged
@@ -45,6 +44,7 @@ from mtc_mujoco.engines.mujoco.batch import CHUNK_S, STATE_SPEC, mujoco_summary
 from mtc_mujoco.engines.mujoco.controller import control_sequence
 from mtc_mujoco.engines.mujoco.measure import finish, takeoff_index
 from mtc_mujoco.engines.mujoco.model import variant_model
+from mtc_mujoco.engines.mujoco.quiet import mujoco
 
 WARP_EXTRA = "pip install 'mtc_mujoco[warp]'"
 # Host memory for one launch's recorded sensors (float32, steps x worlds x sensors); a larger
