@@ -51,6 +51,10 @@ class Capabilities:
     tendon_laws: tuple[str, ...] = TENDON_LAWS
     backends: tuple[str, ...] = ("cpu",)
     requires: str | None = None
+    # scenario ("paper", "free", or "<scenario>/hill" where the Hill muscle's model differs) ->
+    # the Parameters fields the engine's model reads besides the muscle's and the tendon law's
+    # (`core.reads.fields_read` adds those); a field set that the run does not read is refused
+    reads: dict[str, frozenset[str]] = field(default_factory=dict, hash=False, compare=False)
     # choice -> what to use instead, appended to a refusal ("<engine> bondgraph or analytic")
     advice: dict[str, str] = field(default_factory=dict, hash=False, compare=False)
 

@@ -56,6 +56,26 @@ class Result:
     extras: dict = field(default_factory=dict)
     plan: RunPlan | None = None
 
+    def __getstate__(self) -> dict:
+        """The state that pickles and deep-copies: every extra that pickles (MuJoCo's qpos
+        arrays); an extra that does not (the bond graph, the OpenSim model, which hold compiled
+        functions and C++ objects) is left out, so a copy's `extras` lacks only those."""
+        import pickle
+
+        state = dict(self.__dict__)
+        extras = {}
+        for key, value in self.extras.items():
+            try:
+                pickle.dumps(value)
+            except Exception:  # noqa: BLE001 - whatever an object's pickling raises
+                continue
+            extras[key] = value
+        state["extras"] = extras
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+
     def summary_frame(self) -> pd.DataFrame:
         """The summary as a pandas DataFrame: one row per key (parameters excluded) with its
         value, unit and meaning from the schema."""
@@ -88,6 +108,14 @@ class Result:
         The result is checked again (`check_result`) on exactly what is written."""
         from mtc_mujoco.core.invariants import check_result
 
+        if isinstance(formats, str):
+            formats = (formats,)
+        unknown = [f for f in formats if f not in FORMATS["both"]]
+        if unknown or not formats:
+            raise ArgumentError(
+                f"<formats> {unknown[0] if unknown else '()'!r} is not a time-series format; "
+                f"use any of {', '.join(FORMATS['both'])}"
+            )
         check_result(self.summary, self.timeseries)
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)

@@ -41,6 +41,7 @@ import math
 
 import numpy as np
 
+from mtc_mujoco.core import reads
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.plan import Capabilities, RunPlan
 from mtc_mujoco.core.results import Result, build_result
@@ -116,6 +117,8 @@ class ClosedFormEngine:
         scenarios=("paper",),
         pivots=PIVOTS,
         muscle_models=("eq1",),
+        # the plate is held exactly: no plate inertia, no MuJoCo geometry, no start
+        reads={"paper": reads.LEVERS | reads.WEIGHT | {"muscle_compliance_m_per_N"}},
         advice={
             "backend": "<backend> warp runs the MuJoCo engine; use <engine> mujoco with it",
             "scenario": "the free scenario runs on <engine> mujoco, opensim or bondgraph (the "

@@ -20,6 +20,7 @@ from mtc_mujoco.core.errors import ArgumentError, MissingDependency, Unsupported
 from mtc_mujoco.core.invariants import check_plan
 from mtc_mujoco.core.parameters import COUNTER_MOVEMENT_START, Parameters, check_scenario_fields
 from mtc_mujoco.core.plan import RunPlan
+from mtc_mujoco.core.reads import check_fields_read
 from mtc_mujoco.core.run_options import (
     BACKENDS,
     ENGINES,
@@ -89,8 +90,11 @@ def make_plan(
         check_duration(duration_s, True, 0.0)
     if duration_s and timestep_s:
         check_steps(duration_s, timestep_s)
+    given = set(overrides) | set(params.changed_fields() if params is not None else ())
     params = run_parameters(scenario, params, overrides, counter_movement)
     check_engine(engine, scenario, pivot, params, backend)
+    capabilities = REGISTRY[engine].capabilities
+    check_fields_read(capabilities.reads, capabilities.label, scenario, params, given)
     check_plan(engine, scenario, params)
     base = RunPlan(scenario, engine, params, duration_s or 0.0, timestep_s or 0.0, pivot,
                    backend, None, duration_s is not None, timestep_s is not None)

@@ -374,9 +374,12 @@ def compare(
     Returns a Comparison (rows, results by engine, why OpenSim was skipped); it unpacks as
     ``rows, results``.
     """
-    if "engine" in overrides or "pivot" in overrides:
-        raise ArgumentError("compare runs every engine on the toe-pivot model; drop "
-                            f"<{'engine' if 'engine' in overrides else 'pivot'}>")
+    for name in ("engine", "pivot", "duration_s"):
+        if name in overrides:
+            raise ArgumentError(
+                f"compare runs every engine on the toe-pivot model over pi/omega, the window "
+                f"every tolerance was set on; drop <{name}>"
+            )
     base = make_plan(scenario, "mujoco", "toe", None, timestep_s, params,
                      counter_movement=counter_movement, **overrides)
     if scenario == "free":

@@ -29,6 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
+from mtc_mujoco.core.errors import ArgumentError
 from mtc_mujoco.core.files import replacing
 from mtc_mujoco.core.parameters import Parameters, check_scenario_fields, field_names
 from mtc_mujoco.core.run_options import check_choice
@@ -187,6 +188,14 @@ def run_sensitivity(
     as for `simulate`; method "sobol" or "morris"; ranges (field, low, high); samples N;
     outputs summary keys to analyse; `dask` runs the points' batches on a Dask cluster
     ("local[:N]" or a scheduler address). Returns a SensitivityReport."""
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+        # SALib seeds with seed + 1 (`_salib_seed`) and leaves a seed of 0 unseeded
+        raise ArgumentError(
+            f"<seed> must be a whole number >= 0 (a reproducible draw and bootstrap), got {seed!r}"
+        )
+    if outputs is not None and not outputs:
+        raise ArgumentError("<outputs> names no summary key; name one or more, or leave it out "
+                            "for the scenario's defaults")
     base_plan = make_plan(scenario, engine, "toe", None, timestep_s, params,
                           counter_movement=counter_movement, **overrides)
     threads, batch = sweep.check_run_settings(threads, batch)

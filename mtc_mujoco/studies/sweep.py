@@ -32,8 +32,9 @@ from mtc_mujoco.core.errors import ArgumentError, RunFailure
 from mtc_mujoco.core.invariants import check_plan
 from mtc_mujoco.core.parameters import Parameters, check_scenario_fields
 from mtc_mujoco.core.plan import RunPlan
+from mtc_mujoco.core.reads import unread_by
 from mtc_mujoco.core.results import BatchRow
-from mtc_mujoco.engines.registry import check_engine, make_plan, plan_variant
+from mtc_mujoco.engines.registry import REGISTRY, check_engine, make_plan, plan_variant
 from mtc_mujoco.studies import sweep_csv
 from mtc_mujoco.studies.sweep_csv import (
     CSV_NAME,
@@ -425,6 +426,9 @@ def run_sweep(
         written, note = write_plots(csv_path, specs, plots, out)
         if note:
             notes.append(note)
+    unread = unread_by(REGISTRY[engine].capabilities.reads, scenario, params_list, names)
+    if unread:  # varied, but some variants' runs do not read it: their rows repeat
+        notes.append(f"{', '.join(unread)} not read by some variants on the {engine} engine")
     if ran < len(grid):  # resumed: the failures among the rows already there count too
         failed = _failures(csv_path, grid, names)
     return SweepReport(csv_path, len(grid), len(grid) - ran, ran, failed, written, notes)

@@ -5,10 +5,14 @@ from __future__ import annotations
 
 import math
 
+from mtc_mujoco.core import reads
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.plan import Capabilities, RunPlan
 from mtc_mujoco.core.results import Result, build_result
 from mtc_mujoco.core.run_options import DEFAULT_SAMPLE_S, PIVOTS, SCENARIOS
+
+# the paper's graph: the lever arms, the weight and the held plate (no bodies, no start)
+_HELD = reads.LEVERS | reads.WEIGHT | {"force_plate_inertia_kg_m2"}
 
 
 class BondGraphEngine:
@@ -20,6 +24,12 @@ class BondGraphEngine:
         label="bond-graph engine",
         scenarios=SCENARIOS,
         pivots=PIVOTS,
+        reads={
+            "paper": _HELD | {"muscle_compliance_m_per_N"},
+            "paper/hill": _HELD,  # the Hill graph's muscle has its own passive curve
+            "free": reads.LEVERS | reads.WEIGHT | reads.START | reads.GEOMETRY
+            | {"muscle_compliance_m_per_N", "junction_mass_kg"},
+        },
         advice={"backend": "<backend> warp runs the MuJoCo engine; use <engine> mujoco with it"},
     )
 

@@ -5,10 +5,18 @@ from __future__ import annotations
 
 import math
 
+from mtc_mujoco.core import reads
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.plan import Capabilities, RunPlan
 from mtc_mujoco.core.results import Result, build_result
 from mtc_mujoco.core.run_options import DEFAULT_SAMPLE_S, SCENARIOS
+
+# the mechanism's bodies; the paper scenario holds the plate, the free one starts it
+_BODIES = reads.LEVERS | reads.WEIGHT | reads.GEOMETRY | {"muscle_compliance_m_per_N"}
+_READS = {
+    "paper": _BODIES | {"force_plate_inertia_kg_m2", "junction_mass_kg"},
+    "free": _BODIES | reads.START | {"junction_mass_kg"},
+}
 
 
 class OpenSimEngine:
@@ -22,6 +30,7 @@ class OpenSimEngine:
         muscle_models=("eq1",),
         tendon_laws=("quadratic", "linear"),
         requires="opensim",
+        reads=_READS,
         advice={
             "backend": "<backend> warp runs the MuJoCo engine; use <engine> mujoco with it",
             "pivot": "the OpenSim model is the toe-pivot mechanism; <pivot> ankle is a reading "

@@ -1,0 +1,97 @@
+"""Which `Parameters` fields a run reads, so that a field set but not read is refused.
+
+Each engine declares, in its `Capabilities.reads`, the fields its model of each scenario reads
+(found by recording every field its code reads during a run, less those read only to be set
+aside: the free scenario zeroes the force plate's held inertia, the paper scenario starts every
+engine at rest with the plate flat, so neither the start fields nor the plantar-flexion limit
+ever act there). The fields of the muscle model, the tendon law and the Hill activation are
+added here by one rule for every engine: the Hill fields only for muscle "hill", its time
+constants only for hill_activation "dynamics", each tendon law's own constants only for that law.
+
+The body's mass, weight and gravity are one group (W = m g ties them): a run that reads any of
+them reads all three.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+from mtc_mujoco.core.errors import ArgumentError
+
+LEVERS = frozenset({"toe_to_ankle_m", "toe_to_heel_m"})
+WEIGHT = frozenset({"body_mass_kg", "body_weight_N", "gravity_m_per_s2"})
+EQ1 = frozenset({"force_offset_N", "force_amplitude_N", "force_frequency_rad_per_s",
+                 "muscle_model", "tendon_law"})
+START = frozenset({"initial_foot_angle_rad", "initial_body_velocity_m_per_s",
+                   "plantarflexion_limit_rad"})
+# the bodies and the tendon rest length of the mechanism (MuJoCo, OpenSim, the free graph)
+GEOMETRY = frozenset({"shank_length_m", "tendon_slack_length_m", "foot_mass_kg",
+                      "ankle_slot_mass_kg"})
+HILL = frozenset({
+    "hill_max_isometric_force_N", "hill_optimal_fibre_length_m",
+    "hill_max_contraction_velocity_per_s", "hill_pennation_rad", "hill_passive_strain",
+    "hill_fvmax", "hill_lmin", "hill_lmax", "hill_start_fibre_length_per_optimal",
+    "hill_activation",
+})
+ACTIVATION_DYNAMICS = frozenset({"hill_activation_time_constant_s",
+                                 "hill_deactivation_time_constant_s"})
+TENDON = {
+    "quadratic": frozenset({"tendon_quadratic_stiffness_N_per_m2"}),
+    "linear": frozenset({"tendon_compliance_m_per_N"}),
+    # strain is normalised by the slack length
+    "thelen": frozenset({"thelen_strain_at_max_force", "thelen_max_force_N",
+                         "tendon_slack_length_m"}),
+}
+
+
+def fields_read(reads: dict[str, frozenset[str]], scenario: str, params) -> frozenset[str]:
+    """Every field a run of these parameters reads: the engine's declared ``reads`` of the
+    scenario (``"<scenario>/hill"`` where the Hill muscle's model differs), its tendon law's
+    constants, and the Hill fields (and their activation dynamics) for muscle "hill"."""
+    hill = params.muscle_model == "hill"
+    base = reads.get(f"{scenario}/hill", reads[scenario]) if hill else reads[scenario]
+    names = set(base) | EQ1 | TENDON[params.tendon_law]
+    if hill:
+        names |= HILL
+        if params.hill_activation == "dynamics":
+            names |= ACTIVATION_DYNAMICS
+    if names & WEIGHT:
+        names |= WEIGHT
+    return frozenset(names)
+
+
+def why_unread(name: str, scenario: str, label: str, params) -> str:
+    """Why the run does not read ``name``, in a few words with what to do."""
+    if name in HILL | ACTIVATION_DYNAMICS and params.muscle_model != "hill":
+        return "a Hill-muscle field, read with <muscle_model> hill"
+    if name in ACTIVATION_DYNAMICS:
+        return "an activation-dynamics constant, read with hill_activation dynamics"
+    for law, names in TENDON.items():
+        if name in names and law != params.tendon_law:
+            return f"a constant of the {law} tendon law, read with <tendon_law> {law}"
+    if name in START and scenario == "paper":
+        return "the paper scenario holds the plate and starts at rest; use <scenario> free"
+    if name == "force_plate_inertia_kg_m2" and scenario == "free":
+        return "the free scenario's plate turns; no force plate holds it"
+    return f"the {label} does not use it in the {scenario} scenario"
+
+
+def check_fields_read(reads: dict[str, frozenset[str]], label: str, scenario: str, params,
+                      names: Iterable[str]) -> None:
+    """Refuse, in one line, a field in ``names`` (those set) that this run does not read."""
+    read = fields_read(reads, scenario, params)
+    for name in sorted(set(names) - read):
+        raise ArgumentError(
+            f"{name} is set but not read by this run ({why_unread(name, scenario, label, params)})"
+            "; drop it"
+        )
+
+
+def unread_by(reads: dict[str, frozenset[str]], scenario: str, params_list,
+              names: Iterable[str]) -> list[str]:
+    """Of ``names`` (swept fields), those that some variant in ``params_list`` does not read."""
+    names = set(names)
+    unread: set[str] = set()
+    for params in params_list:
+        unread |= names - fields_read(reads, scenario, params)
+    return sorted(unread)
