@@ -15,8 +15,12 @@ them reads all three.
 from __future__ import annotations
 
 from collections.abc import Iterable
+from typing import TYPE_CHECKING
 
 from mtc_mujoco.core.errors import ArgumentError
+
+if TYPE_CHECKING:
+    from mtc_mujoco.core.parameters import Parameters
 
 LEVERS = frozenset({"toe_to_ankle_m", "toe_to_heel_m"})
 WEIGHT = frozenset({"body_mass_kg", "body_weight_N", "gravity_m_per_s2"})
@@ -44,7 +48,7 @@ TENDON = {
 }
 
 
-def fields_read(reads: dict[str, frozenset[str]], scenario: str, params) -> frozenset[str]:
+def fields_read(reads: dict[str, frozenset[str]], scenario: str, params: Parameters) -> frozenset[str]:
     """Every field a run of these parameters reads: the engine's declared ``reads`` of the
     scenario (``"<scenario>/hill"`` where the Hill muscle's model differs), its tendon law's
     constants, and the Hill fields (and their activation dynamics) for muscle "hill"."""
@@ -60,7 +64,7 @@ def fields_read(reads: dict[str, frozenset[str]], scenario: str, params) -> froz
     return frozenset(names)
 
 
-def why_unread(name: str, scenario: str, label: str, params) -> str:
+def why_unread(name: str, scenario: str, label: str, params: Parameters) -> str:
     """Why the run does not read ``name``, in a few words with what to do."""
     if name in HILL | ACTIVATION_DYNAMICS and params.muscle_model != "hill":
         return "a Hill-muscle field, read with <muscle_model> hill"
@@ -76,7 +80,7 @@ def why_unread(name: str, scenario: str, label: str, params) -> str:
     return f"the {label} does not use it in the {scenario} scenario"
 
 
-def check_fields_read(reads: dict[str, frozenset[str]], label: str, scenario: str, params,
+def check_fields_read(reads: dict[str, frozenset[str]], label: str, scenario: str, params: Parameters,
                       names: Iterable[str]) -> None:
     """Refuse, in one line, a field in ``names`` (those set) that this run does not read."""
     read = fields_read(reads, scenario, params)
@@ -87,7 +91,7 @@ def check_fields_read(reads: dict[str, frozenset[str]], label: str, scenario: st
         )
 
 
-def unread_by(reads: dict[str, frozenset[str]], scenario: str, params_list,
+def unread_by(reads: dict[str, frozenset[str]], scenario: str, params_list: Iterable[Parameters],
               names: Iterable[str]) -> list[str]:
     """Of ``names`` (swept fields), those that some variant in ``params_list`` does not read."""
     names = set(names)
