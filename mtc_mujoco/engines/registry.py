@@ -60,6 +60,7 @@ def make_plan(
     *,
     counter_movement: bool = False,
     backend: str = "cpu",
+    check_reads: bool = True,
     **overrides,
 ) -> RunPlan:
     """The checked, resolved plan of one run.
@@ -75,6 +76,8 @@ def make_plan(
         counter_movement: free scenario: start dorsiflexed with the body moving down
             (`core.parameters.COUNTER_MOVEMENT_START`).
         backend: how MuJoCo steps, "cpu" or "warp".
+        check_reads: refuse a field set that this engine's run does not read (False: the
+            same parameters on another engine, as `compare` holds the engines side by side).
 
     Returns the RunPlan. Raises ArgumentError (UnsupportedRun for a choice the engine lacks)
     naming what is wrong and what to do; MissingDependency when the engine's optional package
@@ -94,7 +97,8 @@ def make_plan(
     params = run_parameters(scenario, params, overrides, counter_movement)
     check_engine(engine, scenario, pivot, params, backend)
     capabilities = REGISTRY[engine].capabilities
-    check_fields_read(capabilities.reads, capabilities.label, scenario, params, given)
+    if check_reads:
+        check_fields_read(capabilities.reads, capabilities.label, scenario, params, given)
     check_plan(engine, scenario, params)
     base = RunPlan(scenario, engine, params, duration_s or 0.0, timestep_s or 0.0, pivot,
                    backend, None, duration_s is not None, timestep_s is not None)

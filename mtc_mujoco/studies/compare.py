@@ -282,7 +282,8 @@ def on_grid(base: RunPlan, engine: str, timestep_s: float,
             duration_s: float | None = None) -> RunPlan:
     """The base run's plan on another engine, sampled at ``timestep_s`` [s] (and over
     ``duration_s`` when given): the same scenario, pivot and parameters."""
-    return make_plan(base.scenario, engine, base.pivot, duration_s, timestep_s, base.params)
+    return make_plan(base.scenario, engine, base.pivot, duration_s, timestep_s, base.params,
+                     check_reads=False)
 
 
 def compare_free_hill(base: RunPlan) -> Comparison:
