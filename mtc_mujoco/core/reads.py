@@ -48,7 +48,8 @@ TENDON = {
 }
 
 
-def fields_read(reads: dict[str, frozenset[str]], scenario: str, params: Parameters) -> frozenset[str]:
+def fields_read(reads: dict[str, frozenset[str]], scenario: str,
+                params: Parameters) -> frozenset[str]:
     """Every field a run of these parameters reads: the engine's declared ``reads`` of the
     scenario (``"<scenario>/hill"`` where the Hill muscle's model differs), its tendon law's
     constants, and the Hill fields (and their activation dynamics) for muscle "hill"."""
@@ -80,7 +81,8 @@ def why_unread(name: str, scenario: str, label: str, params: Parameters) -> str:
     return f"the {label} does not use it in the {scenario} scenario"
 
 
-def check_fields_read(reads: dict[str, frozenset[str]], label: str, scenario: str, params: Parameters,
+def check_fields_read(reads: dict[str, frozenset[str]], label: str, scenario: str,
+                      params: Parameters,
                       names: Iterable[str]) -> None:
     """Refuse, in one line, a field in ``names`` (those set) that this run does not read."""
     read = fields_read(reads, scenario, params)
