@@ -20,6 +20,7 @@ from mtc_mujoco.core.errors import ArgumentError, MissingDependency, Unsupported
 from mtc_mujoco.core.invariants import check_plan
 from mtc_mujoco.core.parameters import COUNTER_MOVEMENT_START, Parameters, check_scenario_fields
 from mtc_mujoco.core.plan import RunPlan
+from mtc_mujoco.core.reads import check_fields_read
 from mtc_mujoco.core.run_options import (
     BACKENDS,
     ENGINES,
@@ -59,6 +60,7 @@ def make_plan(
     *,
     counter_movement: bool = False,
     backend: str = "cpu",
+    check_reads: bool = True,
     **overrides,
 ) -> RunPlan:
     """The checked, resolved plan of one run.
@@ -74,6 +76,8 @@ def make_plan(
         counter_movement: free scenario: start dorsiflexed with the body moving down
             (`core.parameters.COUNTER_MOVEMENT_START`).
         backend: how MuJoCo steps, "cpu" or "warp".
+        check_reads: refuse a field set that this engine's run does not read (False: the
+            same parameters on another engine, as `compare` holds the engines side by side).
 
     Returns the RunPlan. Raises ArgumentError (UnsupportedRun for a choice the engine lacks)
     naming what is wrong and what to do; MissingDependency when the engine's optional package
@@ -89,8 +93,12 @@ def make_plan(
         check_duration(duration_s, True, 0.0)
     if duration_s and timestep_s:
         check_steps(duration_s, timestep_s)
+    given = set(overrides) | set(params.changed_fields() if params is not None else ())
     params = run_parameters(scenario, params, overrides, counter_movement)
     check_engine(engine, scenario, pivot, params, backend)
+    capabilities = REGISTRY[engine].capabilities
+    if check_reads:
+        check_fields_read(capabilities.reads, capabilities.label, scenario, params, given)
     check_plan(engine, scenario, params)
     base = RunPlan(scenario, engine, params, duration_s or 0.0, timestep_s or 0.0, pivot,
                    backend, None, duration_s is not None, timestep_s is not None)

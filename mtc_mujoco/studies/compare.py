@@ -282,7 +282,8 @@ def on_grid(base: RunPlan, engine: str, timestep_s: float,
             duration_s: float | None = None) -> RunPlan:
     """The base run's plan on another engine, sampled at ``timestep_s`` [s] (and over
     ``duration_s`` when given): the same scenario, pivot and parameters."""
-    return make_plan(base.scenario, engine, base.pivot, duration_s, timestep_s, base.params)
+    return make_plan(base.scenario, engine, base.pivot, duration_s, timestep_s, base.params,
+                     check_reads=False)
 
 
 def compare_free_hill(base: RunPlan) -> Comparison:
@@ -374,9 +375,12 @@ def compare(
     Returns a Comparison (rows, results by engine, why OpenSim was skipped); it unpacks as
     ``rows, results``.
     """
-    if "engine" in overrides or "pivot" in overrides:
-        raise ArgumentError("compare runs every engine on the toe-pivot model; drop "
-                            f"<{'engine' if 'engine' in overrides else 'pivot'}>")
+    for name in ("engine", "pivot", "duration_s"):
+        if name in overrides:
+            raise ArgumentError(
+                f"compare runs every engine on the toe-pivot model over pi/omega, the window "
+                f"every tolerance was set on; drop <{name}>"
+            )
     base = make_plan(scenario, "mujoco", "toe", None, timestep_s, params,
                      counter_movement=counter_movement, **overrides)
     if scenario == "free":
