@@ -44,7 +44,9 @@ def test_eq1_reads_no_hill_field_and_the_paper_scenario_no_start(capsys):
     with pytest.raises(ArgumentError, match="initial_body_velocity_m_per_s"):
         make_plan("paper", "bondgraph", initial_body_velocity_m_per_s=-1.0)
     with pytest.raises(ArgumentError, match="tendon_compliance_m_per_N"):  # the quadratic law
-        make_plan("paper", "analytic", params=Parameters(tendon_compliance_m_per_N=1e-6))
+        make_plan("paper", "analytic", tendon_compliance_m_per_N=1e-6)
+    # a Parameters object may carry other runs' values (shared between engines): not refused
+    make_plan("paper", "analytic", params=Parameters(tendon_compliance_m_per_N=1e-6))
 
 
 def test_the_fields_each_run_reads_cover_what_its_code_reads(monkeypatch):

@@ -76,8 +76,9 @@ def make_plan(
         counter_movement: free scenario: start dorsiflexed with the body moving down
             (`core.parameters.COUNTER_MOVEMENT_START`).
         backend: how MuJoCo steps, "cpu" or "warp".
-        check_reads: refuse a field set that this engine's run does not read (False: the
-            same parameters on another engine, as `compare` holds the engines side by side).
+        check_reads: refuse a field given in ``overrides`` that this engine's run does not
+            read (False: the same parameters on another engine, as `compare` holds the engines
+            side by side).
 
     Returns the RunPlan. Raises ArgumentError (UnsupportedRun for a choice the engine lacks)
     naming what is wrong and what to do; MissingDependency when the engine's optional package
@@ -93,7 +94,10 @@ def make_plan(
         check_duration(duration_s, True, 0.0)
     if duration_s and timestep_s:
         check_steps(duration_s, timestep_s)
-    given = set(overrides) | set(params.changed_fields() if params is not None else ())
+    # The fields this call sets (keywords, or the command line's --param): a Parameters object
+    # may carry values for other engines and scenarios (one set shared between runs, as the
+    # studies and compare do), so what it holds is not held against this run.
+    given = set(overrides)
     params = run_parameters(scenario, params, overrides, counter_movement)
     check_engine(engine, scenario, pivot, params, backend)
     capabilities = REGISTRY[engine].capabilities
