@@ -67,3 +67,18 @@ def test_clip_and_viewer_refuse_what_they_cannot_draw():
         render_clip(plan=make_plan("free", "mujoco"), scenario="paper")
     with pytest.raises(ArgumentError, match="the viewer runs MuJoCo"):
         view_plan(graph)
+
+
+def test_a_start_the_muscle_could_not_give_is_refused():
+    # The bound: F_max l2 (sin theta_lim - sin theta_0) = 2600 N x 0.2 m x sin(50 deg) = 398.3 J
+    # from rest; a 100 m/s start carries 1/2 x 40 kg x 100^2 = 2e5 J (it would report a 500 m jump).
+    from mtc_mujoco.core.invariants import muscle_work_bound_J
+
+    bound = muscle_work_bound_J(Parameters())
+    assert abs(bound - 2600.0 * 0.2 * 0.766044443118978) < 1e-9
+    with pytest.raises(ArgumentError, match="exceeds all the work the muscle can do"):
+        make_plan("free", "bondgraph", initial_body_velocity_m_per_s=100.0)
+    # the counter-movement start (1.8 J) and a start just under the bound run
+    make_plan("free", "bondgraph", counter_movement=True)
+    under = (2 * bound / 40.0) ** 0.5 * 0.99
+    make_plan("free", "mujoco", initial_body_velocity_m_per_s=-under)

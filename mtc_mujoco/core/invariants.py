@@ -71,8 +71,46 @@ def foot_weight_leak_N(engine: str, params: Parameters) -> float:
     return params.foot_mass_kg * params.gravity_m_per_s2 if engine == "mujoco" else 0.0
 
 
+def muscle_work_bound_J(params: Parameters) -> float:
+    """An upper bound [J] on the work the muscle can do on the lever in a free stance.
+
+    The muscle-tendon unit pulls the heel, l2 from the toe; as the plate turns from its start
+    angle theta_0 to the plantar-flexion limit theta_lim the heel rises by
+    l2 (sin theta_lim - sin theta_0) above the toe, and the unit shortens by at most that. Its
+    tension never exceeds F_max (Eq. 1's peak C + A, or the Hill muscle's maximal isometric force
+    times its eccentric multiplier), so the work is at most F_max l2 (sin theta_lim - sin theta_0).
+    """
+    if params.muscle_model == "hill":
+        force = params.hill_max_isometric_force_N * params.hill_fvmax
+    else:
+        force = params.force_offset_N + params.force_amplitude_N
+    travel = params.toe_to_heel_m * (
+        math.sin(params.plantarflexion_limit_rad) - math.sin(params.initial_foot_angle_rad)
+    )
+    return force * travel
+
+
+def check_start(params: Parameters) -> None:
+    """Refuse a free start whose kinetic energy 1/2 m v0^2 exceeds the muscle's work bound
+    (`muscle_work_bound_J`): such a body is not moved by the muscle but by its start (a 100 m/s
+    start would report a 500 m jump), so no result of the model describes it."""
+    energy = 0.5 * params.body_mass_kg * params.initial_body_velocity_m_per_s**2
+    bound = muscle_work_bound_J(params)
+    if energy > bound:
+        raise ArgumentError(
+            f"the start's kinetic energy 1/2 m v0^2 = {energy:.4g} J "
+            f"(initial_body_velocity_m_per_s = {params.initial_body_velocity_m_per_s:g}) exceeds "
+            "all the work the muscle can do "
+            f"in the stance, at most F_max l2 (sin theta_lim - sin theta_0) = {bound:.4g} J; "
+            "start slower"
+        )
+
+
 def check_plan(engine: str, scenario: str, params: Parameters) -> None:
-    """Refuse, before the run, parameter sets whose result would break an invariant for sure."""
+    """Refuse, before the run, parameter sets whose result would break an invariant for sure,
+    and a free start the muscle could not have given the body (`check_start`)."""
+    if scenario == "free":
+        check_start(params)
     # On MuJoCo the leak shifts the toe reaction of both scenarios (the free one's take-off is
     # R reaching 0), so it is held to the same bound in both.
     if engine == "mujoco":

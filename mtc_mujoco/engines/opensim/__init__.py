@@ -35,8 +35,8 @@ class OpenSimEngine:
             "backend": "<backend> warp runs the MuJoCo engine; use <engine> mujoco with it",
             "pivot": "the OpenSim model is the toe-pivot mechanism; <pivot> ankle is a reading "
             "of the paper's graph, available with <engine> bondgraph or analytic",
-            "muscle_model": "use <engine> bondgraph or mujoco for it",
-            "tendon_law": "use <engine> bondgraph or mujoco for it",
+            "muscle_model": "the bond-graph and MuJoCo engines have it",
+            "tendon_law": "the bond-graph and MuJoCo engines have it",
         },
     )
 

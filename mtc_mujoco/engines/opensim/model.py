@@ -72,13 +72,13 @@ def check_muscle_model(params: Parameters) -> None:
     model = getattr(params, "muscle_model", "eq1")
     if model != "eq1":
         raise ValueError(
-            f"--engine opensim builds the Eq. 1 muscle only, not muscle_model={model!r}; use "
-            "--engine bondgraph or mujoco for it"
+            f"the OpenSim model has the Eq. 1 muscle only, not muscle_model={model!r}; the "
+            "bond-graph and MuJoCo engines have it"
         )
     if params.tendon_law not in ("quadratic", "linear"):
         raise ValueError(
-            f"--engine opensim builds the quadratic and linear tendon laws, not "
-            f"tendon_law={params.tendon_law!r}; use --engine bondgraph or mujoco for it"
+            f"the OpenSim model has the quadratic and linear tendon laws, not "
+            f"tendon_law={params.tendon_law!r}; the bond-graph and MuJoCo engines have it"
         )
 
 
