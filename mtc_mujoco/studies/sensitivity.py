@@ -198,14 +198,7 @@ def run_sensitivity(
     sensitivity.csv and sensitivity.png are one output set, checked before any run
     (`force=False` refuses them if they exist); the sweep CSV beside them is resumed. Returns a
     SensitivityReport."""
-    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
-        # SALib seeds with seed + 1 (`_salib_seed`) and leaves a seed of 0 unseeded
-        raise ArgumentError(
-            f"<seed> must be a whole number >= 0 (a reproducible draw and bootstrap), got {seed!r}"
-        )
-    if outputs is not None and not outputs:
-        raise ArgumentError("<outputs> names no summary key; name one or more, or leave it out "
-                            "for the scenario's defaults")
+    _check_seed_and_outputs(seed, outputs)
     base_plan = make_plan(scenario, engine, "toe", None, timestep_s, params,
                           counter_movement=counter_movement, **overrides)
     threads, batch = sweep.check_run_settings(threads, batch)
@@ -223,10 +216,30 @@ def run_sensitivity(
         base.replace(**values)  # a refused bound stops here, before any folder is made
     check_design_time(base_plan, names, unique, threads, allow_long, on_estimate)
     config = _config(base_plan, method, ranges, samples, seed)
-    if base_plan.params.changed_fields():
-        config["base"] = base_plan.params.changed_fields()
     out = Path(out)
     written = OutputSet(out, [CSV_NAME, PLOT_NAME], force, owner="sensitivity")
+    ran = _run_points(base_plan, names, unique, out, config, threads, batch, progress, dask)
+    rows_by_point = _rows_by_point(out, grid, names)
+    rows = _index_rows(method, problem, points, rows_by_point, outputs, names, seed)
+    with written as staging:
+        _write_table(staging / CSV_NAME, method, rows)
+        _write_chart(staging / PLOT_NAME, method, rows, outputs, names, engine, scenario, len(grid))
+    return SensitivityReport(out / CSV_NAME, out / PLOT_NAME, len(grid), ran, rows, len(unique))
+
+
+def _check_seed_and_outputs(seed, outputs) -> None:
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+        # SALib seeds with seed + 1 (`_salib_seed`) and leaves a seed of 0 unseeded
+        raise ArgumentError(
+            f"<seed> must be a whole number >= 0 (a reproducible draw and bootstrap), got {seed!r}"
+        )
+    if outputs is not None and not outputs:
+        raise ArgumentError("<outputs> names no summary key; name one or more, or leave it out "
+                            "for the scenario's defaults")
+
+
+def _run_points(base_plan, names, unique, out, config, threads, batch, progress, dask) -> int:
+    """Run the design's distinct points through the sweep machinery (resumed); how many ran."""
     bar = _progress_bar(len(unique), progress)
     try:
         _, ran, _, _ = sweep.run_grid(
@@ -236,12 +249,7 @@ def run_sensitivity(
     finally:
         if bar is not None:
             bar.close()
-    rows_by_point = _rows_by_point(out, grid, names)
-    rows = _index_rows(method, problem, points, rows_by_point, outputs, names, seed)
-    with written as staging:
-        _write_table(staging / CSV_NAME, method, rows)
-        _write_chart(staging / PLOT_NAME, method, rows, outputs, names, engine, scenario, len(grid))
-    return SensitivityReport(out / CSV_NAME, out / PLOT_NAME, len(grid), ran, rows, len(unique))
+    return ran
 
 
 def check_design_time(base_plan, names, unique, threads, allow_long, on_estimate) -> None:
@@ -257,18 +265,16 @@ def check_design_time(base_plan, names, unique, threads, allow_long, on_estimate
 
 
 def _config(plan, method, ranges, samples, seed) -> dict:
-    """The sweep folder's config: the run settings and the design (method, ranges, N, seed)."""
-    return {
-        "engine": plan.engine,
-        "scenario": plan.scenario,
-        "timestep_s": plan.timestep_s if plan.timestep_given else None,
-        "duration_s": None,
-        "parameters": [n for n, _, _ in ranges],
+    """The sweep folder's config: the run settings (`sweep.sweep_config`) and the design (method,
+    ranges, N, seed)."""
+    config = sweep.sweep_config(plan, [n for n, _, _ in ranges])
+    config.update({
         "method": method,
         "ranges": [[lo, hi] for _, lo, hi in ranges],
         "samples": samples,
         "seed": seed,
-    }
+    })
+    return config
 
 
 def _rows_by_point(out: Path, grid: list[dict], names: list[str]) -> list[dict]:

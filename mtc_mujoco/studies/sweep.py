@@ -391,14 +391,7 @@ def run_sweep(
                      counter_movement=counter_movement, backend=backend, **overrides)
     threads, batch = check_run_settings(threads, batch)
     check_backend(base, dask)
-    if not specs:
-        raise ArgumentError("give at least one --param NAME=START:STOP:N or NAME=v1,v2")
-    names = [name for name, _ in specs]
-    fixed = sorted(set(names) & set(overrides))
-    if fixed:
-        raise ArgumentError(
-            f"{fixed[0]} is both swept and set; sweep it or set it (<fixed>), not both"
-        )
+    names = _swept_names(specs, overrides)
     grid = expand_grid(specs)
     params_list = variant_parameters(grid, base.params)  # a refused value stops it before work
     columns = columns_for(names, engine, scenario)
@@ -408,18 +401,37 @@ def run_sweep(
         base, names, grid, out, sweep_config(base, names),
         threads, batch, progress_stream, params_list=params_list, dask=dask,
     )
-    written = []
     rows = read_results(out) if plots or ran < len(grid) else []
-    if plots:
-        written, note = write_plots(rows, specs, plots, out)
-        if note:
-            notes.append(note)
+    written = _plots_and_notes(rows, specs, plots, out, notes)
     unread = unread_by(REGISTRY[engine].capabilities.reads, scenario, params_list, names)
     if unread:  # varied, but some variants' runs do not read it: their rows repeat
         notes.append(f"{', '.join(unread)} not read by some variants on the {engine} engine")
     if ran < len(grid):  # resumed: the failures among the rows already there count too
         failed = _failures(rows, grid, names)
     return SweepReport(csv_path, len(grid), len(grid) - ran, ran, failed, written, notes)
+
+
+def _swept_names(specs: list[tuple[str, list]], overrides: dict) -> list[str]:
+    """The swept fields' names; refused: no spec, or a field both swept and set."""
+    if not specs:
+        raise ArgumentError("give at least one --param NAME=START:STOP:N or NAME=v1,v2")
+    names = [name for name, _ in specs]
+    fixed = sorted(set(names) & set(overrides))
+    if fixed:
+        raise ArgumentError(
+            f"{fixed[0]} is both swept and set; sweep it or set it (<fixed>), not both"
+        )
+    return names
+
+
+def _plots_and_notes(rows: list[dict], specs, plots, out: Path, notes: list[str]) -> list[Path]:
+    """The sweep's plots (none unless asked); a plot's note joins ``notes``."""
+    if not plots:
+        return []
+    written, note = write_plots(rows, specs, plots, out)
+    if note:
+        notes.append(note)
+    return written
 
 
 def _failures(rows: list[dict], grid: list[dict], names: list[str]) -> int:
