@@ -22,6 +22,9 @@ The public API, each callable any number of times:
 - `estimate(data, ...)`: the tendon force a force-plate trace implies under the ankle pivot and
   under the toe-pivot model, an `Estimate`;
 - `build_model(scenario, params)`, `build_spec(scenario, params)`: the MuJoCo model;
+- `optimize(out, goal, curves, mesh, ...)`: the optimal free jump with the Hill muscle (direct
+  collocation with CasADi and IPOPT, the optional extra ``optimal``), replayed through the bond
+  graph and MuJoCo, written as optimal.json, optimal_timeseries.csv and optimal.png;
 - `render_clip(result=None, ...)`: an offscreen clip of a MuJoCo run; `view(...)`: the live
   viewer; `figures(out, dpi, formats)`: the paper's figures (PNG, SVG, PDF);
 - `SUMMARY_SCHEMA`: every summary key with its unit and meaning;
@@ -69,6 +72,7 @@ from mtc_mujoco.studies.tendon_estimate import Estimate
 if TYPE_CHECKING:  # the names loaded on first use, for type checkers and IDEs
     from mtc_mujoco.engines.mujoco.model import build_model, build_spec
     from mtc_mujoco.outputs.figures import write_figures as figures
+    from mtc_mujoco.outputs.optimal_outputs import optimize
     from mtc_mujoco.outputs.rendering import render_clip
     from mtc_mujoco.outputs.viewer import view
 
@@ -82,6 +86,7 @@ _LAZY = {
     "render_clip": ("mtc_mujoco.outputs.rendering", "render_clip"),
     "figures": ("mtc_mujoco.outputs.figures", "write_figures"),
     "view": ("mtc_mujoco.outputs.viewer", "view"),
+    "optimize": ("mtc_mujoco.outputs.optimal_outputs", "optimize"),
 }
 
 __all__ = [
@@ -113,6 +118,7 @@ __all__ = [
     "figures",
     "load",
     "make_plan",
+    "optimize",
     "read_measurement",
     "read_drive",
     "render_clip",

@@ -14,7 +14,7 @@ import signal
 import sys
 from pathlib import Path
 
-from mtc_mujoco.cli import fit_commands, outputs_commands, studies_commands
+from mtc_mujoco.cli import fit_commands, optimal_commands, outputs_commands, studies_commands
 from mtc_mujoco.cli.run_args import (
     Parser,
     add_allow_long,
@@ -46,6 +46,7 @@ EXTENSIONS = (
     fit_commands.add_fit_parser,
     fit_commands.add_estimate_parser,
     studies_commands.add_hill_step_study_parser,
+    optimal_commands.add_optimize_parser,
 )
 
 

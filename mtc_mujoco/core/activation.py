@@ -24,7 +24,7 @@ bond graph's v_f = v_max FV^-1(F_CE / (a F_max FL)), stays defined.
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Literal, Protocol, get_args
+from typing import Any, Literal, Protocol, get_args
 
 import numpy as np
 import numpy.typing as npt
@@ -46,8 +46,9 @@ EXCITATION_MODES = ("dynamics", "excitation", "maximal")
 # default 0.01 (read from the installed package).
 OPENSIM_MINIMUM_ACTIVATION = 0.01
 
-__all__ = ["EXCITATION_MODES", "HILL_ACTIVATIONS", "OPENSIM_MINIMUM_ACTIVATION", "HillActivation",
-           "activation_dynamics", "activation_rate", "check_excitation_fields", "check_holding",
+__all__ = ["EXCITATION_MODES", "FLOAT_MATH", "HILL_ACTIVATIONS", "OPENSIM_MINIMUM_ACTIVATION",
+           "HillActivation", "RateMath", "activation_dynamics", "activation_rate",
+           "activation_rate_of", "check_excitation_fields", "check_holding",
            "excitation_function", "peak_activation"]
 
 TimeFunction = Callable[[npt.ArrayLike], Real]
@@ -85,6 +86,54 @@ class ActivationFields(Protocol):
         """The onset [s] (mode excitation)."""
 
 
+class RateMath(Protocol):
+    """The three operations `activation_rate_of` needs, from any math module (plain floats,
+    numpy arrays, CasADi expressions)."""
+
+    def fmin(self, x: Any, y: Any) -> Any:
+        """The smaller of x and y."""
+
+    def fmax(self, x: Any, y: Any) -> Any:
+        """The larger of x and y."""
+
+    def where(self, condition: Any, if_true: Any, if_false: Any) -> Any:
+        """if_true where condition holds, else if_false."""
+
+
+class _FloatMath:
+    """`RateMath` on plain floats (Python's min, max and conditional)."""
+
+    @staticmethod
+    def fmin(x: float, y: float) -> float:
+        """min(x, y)."""
+        return min(x, y)
+
+    @staticmethod
+    def fmax(x: float, y: float) -> float:
+        """max(x, y)."""
+        return max(x, y)
+
+    @staticmethod
+    def where(condition: bool, if_true: float, if_false: float) -> float:
+        """if_true if condition else if_false."""
+        return if_true if condition else if_false
+
+
+FLOAT_MATH = _FloatMath()
+
+
+def activation_rate_of(
+    xp: RateMath, excitation: Any, activation: Any, tau_act_s: float, tau_deact_s: float
+) -> Any:
+    """`activation_rate` in the operations of a math module ``xp`` (`RateMath`): the one form
+    of the activation dynamics that the forward engines (plain floats) and the optimal control
+    (CasADi expressions, `studies.optimal`) evaluate [1/s]."""
+    u = xp.fmin(xp.fmax(excitation, 0.0), 1.0)
+    a = xp.fmin(xp.fmax(activation, 0.0), 1.0)
+    tau = xp.where(u - a > 0.0, tau_act_s * (0.5 + 1.5 * a), tau_deact_s / (0.5 + 1.5 * a))
+    return (u - activation) / tau
+
+
 def activation_rate(
     excitation: float, activation: float, tau_act_s: float, tau_deact_s: float
 ) -> float:
@@ -93,13 +142,8 @@ def activation_rate(
     u is clipped to [0, 1]; tau = tau_act (0.5 + 1.5 a) when u > a, else tau_deact / (0.5 + 1.5 a)
     with a clipped to [0, 1] (Millard et al. 2013's form of Thelen 2003 / He et al. 1991).
     """
-    u = min(max(float(excitation), 0.0), 1.0)
-    a = min(max(float(activation), 0.0), 1.0)
-    if u - a > 0.0:
-        tau = tau_act_s * (0.5 + 1.5 * a)
-    else:
-        tau = tau_deact_s / (0.5 + 1.5 * a)
-    return (u - float(activation)) / tau
+    return float(activation_rate_of(FLOAT_MATH, float(excitation), float(activation),
+                                    tau_act_s, tau_deact_s))
 
 
 def excitation_function(params: ActivationFields, derived: TimeFunction) -> TimeFunction:

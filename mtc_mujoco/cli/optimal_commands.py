@@ -1,0 +1,61 @@
+"""The ``optimize`` subcommand: the optimal free jump with the Hill muscle (CasADi + IPOPT)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from mtc_mujoco.core.muscle_law import HILL_CURVES
+
+
+def add_optimize_parser(subparsers) -> None:
+    """Add the ``optimize`` subcommand to ``subparsers``."""
+    from mtc_mujoco.studies.optimal import GOALS, MIN_MESH
+
+    p = subparsers.add_parser(
+        "optimize",
+        help="the excitation that maximises the free jump with the Hill muscle (direct "
+        "collocation, CasADi + IPOPT), replayed through the bond graph and MuJoCo",
+    )
+    p.add_argument("--goal", choices=GOALS, default="jump_height",
+                   help="jump_height: maximal rise in contact plus flight; effort: minimal "
+                   "integral of u^2 for --target-jump-height (default jump_height)")
+    p.add_argument("--target-jump-height", type=float, default=None, metavar="M",
+                   help="goal effort: the flight v^2/(2 g) to reach [m] (default half the "
+                   "maximal-effort run's)")
+    p.add_argument("--curves", choices=HILL_CURVES, default="mujoco",
+                   help="the Hill muscle's curves (default mujoco)")
+    p.add_argument("--mesh", type=int, default=100,
+                   help=f"trapezoidal mesh intervals, at least {MIN_MESH} (default 100; the "
+                   "mesh check solves half as many too)")
+    p.add_argument("--no-replay", action="store_true",
+                   help="skip the replays of the optimal activation in the bond graph and MuJoCo")
+    p.add_argument("--out", type=Path, required=True,
+                   help="folder for optimal.json, optimal_timeseries.csv, optimal.png")
+    p.add_argument("--force", action="store_true", help="overwrite an earlier optimize's files")
+    p.set_defaults(handler=cmd_optimize)
+
+
+def cmd_optimize(args) -> int:
+    """``optimize``: solve, check, write; print the goal, mesh check and replays; returns 0."""
+    from mtc_mujoco.outputs.optimal_outputs import optimize
+
+    s = optimize(args.out, goal=args.goal, curves=args.curves, mesh=args.mesh, force=args.force,
+                 replay=not args.no_replay, target_jump_height_m=args.target_jump_height)
+    solver, check = s["solver"], s["mesh_check"]
+    print(f"goal {s['goal']} = {s['goal_value']:.6g}: take-off {s['takeoff_time_s'] * 1e3:.2f} ms, "
+          f"flight {s['jump_height_m'] * 1e3:.3f} mm, rise {s['body_rise_peak_m'] * 1e3:.2f} mm")
+    print(f"IPOPT {solver['status']}: {solver['iterations']} iterations, "
+          f"{solver['wall_time_s']:.2f} s, constraint violation "
+          f"{solver['constraint_violation']:.2g}")
+    print(f"mesh check: {check['coarse_mesh_intervals']} intervals give "
+          f"{check['coarse_goal_value']:.6g}, a change of {check['relative_change'] * 100:.3f} %")
+    bound = s["maximal_excitation"]
+    print(f"maximal constant excitation: flight {bound['jump_height_m'] * 1e3:.3f} mm, rise "
+          f"{bound['body_rise_peak_m'] * 1e3:.2f} mm")
+    for engine, r in s.get("replay", {}).items():
+        print(f"replay {engine}: take-off {r['takeoff_time_s'] * 1e3:.2f} ms "
+              f"({r['takeoff_time_s_relative'] * 100:+.2f} %), flight "
+              f"{r['jump_height_m'] * 1e3:.3f} mm ({r['jump_height_m_relative'] * 100:+.2f} %), "
+              f"rise ({r['body_rise_peak_m_relative'] * 100:+.2f} %)")
+    print(f"wrote {args.out}")
+    return 0
