@@ -79,6 +79,7 @@ nav:
       - Sweeps and sensitivity: tutorials/sweeps.md
       - The Hill muscle and Kawakami's protocol: tutorials/hill.md
       - The OpenSim round trip: tutorials/opensim.md
+      - The optimal jump: tutorials/optimal.md
       - Beyond one machine: tutorials/beyond-one-machine.md
   - The model:
       - Reading the paper: model/index.md

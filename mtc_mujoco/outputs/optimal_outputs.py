@@ -36,7 +36,7 @@ def optimize(out: str | Path | None = None, goal: str = "jump_height", curves: s
 
     goal: `studies.optimal.GOALS`; curves: the Hill curve set (mujoco, degroote2016); mesh:
     trapezoidal intervals (>= `studies.optimal.MIN_MESH`; the mesh check solves mesh // 2 too);
-    replay: the optimal activation through the bond graph and MuJoCo
+    replay: the optimal activation through the bond graph and, for MuJoCo's curves, MuJoCo
     (`studies.optimal.replay`); params: the model (default the package's, muscle hill);
     target_jump_height_m: goal effort's flight height [m]; max_iterations: IPOPT's limit per
     solve. Returns the summary optimal.json
@@ -53,7 +53,7 @@ def optimize(out: str | Path | None = None, goal: str = "jump_height", curves: s
     summary["maximal_excitation"] = optimal.maximal_excitation_summary(params)
     if replay:
         summary["replay"] = {engine: optimal.replay(params, jump, engine)
-                             for engine in ("bondgraph", "mujoco")}
+                             for engine in optimal.replay_engines(params)}
     if outputs is not None:
         with outputs as staging:
             (staging / "optimal.json").write_text(json.dumps(_clean(summary), indent=2) + "\n")

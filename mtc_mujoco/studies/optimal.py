@@ -297,18 +297,32 @@ def maximal_excitation_summary(params: Parameters) -> dict[str, Any]:
         "jump_height_m", "body_rise_peak_m")}
 
 
+# Samples of the replay's table per mesh interval: the drive's natural cubic spline through
+# the collocation's piecewise-linear activation then keeps within [0, 1] where a bends at 1.
+TABLE_SAMPLES_PER_INTERVAL = 8
+
+
 def activation_table(jump: OptimalJump) -> Any:
-    """The optimal activation a(t) as a drive table (kind activation_1), held at its take-off
-    value for a fifth of the contact after it, so a forward run reaches its own take-off."""
+    """The optimal activation a(t) as a drive table (kind activation_1): the nodes' values
+    joined linearly (the trapezoidal rule's reading), `TABLE_SAMPLES_PER_INTERVAL` samples per
+    interval, held at the take-off value for a fifth of the contact after it, so a forward
+    run reaches its own take-off."""
     from mtc_mujoco.core.drive import TableDrive
 
     t, a = jump.timeseries["time_s"], jump.timeseries["activation"]
-    extra = max(len(t) // 5, 2)
-    step = float(t[1] - t[0])
-    times = np.concatenate([t, t[-1] + step * np.arange(1, extra + 1)])
-    values = np.concatenate([a, np.full(extra, a[-1])])
+    step = float(t[1] - t[0]) / TABLE_SAMPLES_PER_INTERVAL
+    extra = max((len(t) - 1) * TABLE_SAMPLES_PER_INTERVAL // 5, 2)
+    inside = np.linspace(0.0, float(t[-1]), (len(t) - 1) * TABLE_SAMPLES_PER_INTERVAL + 1)
+    times = np.concatenate([inside, t[-1] + step * np.arange(1, extra + 1)])
+    values = np.concatenate([np.interp(inside, t, a), np.full(extra, a[-1])])
     return TableDrive(time_s=times, values=np.clip(values, 0.0, 1.0), kind="activation_1",
                       source="optimal activation")
+
+
+def replay_engines(params: Parameters) -> tuple[str, ...]:
+    """The forward engines that replay an optimum of ``params``: the bond graph, and MuJoCo
+    where the curves are its own (MuJoCo's muscle has only its piecewise quadratics)."""
+    return ("bondgraph", "mujoco") if params.hill_curves == "mujoco" else ("bondgraph",)
 
 
 def replay(params: Parameters, jump: OptimalJump, engine: str) -> dict[str, Any]:
@@ -318,8 +332,10 @@ def replay(params: Parameters, jump: OptimalJump, engine: str) -> dict[str, Any]
     prediction, with relative differences ((replay - predicted) / predicted)."""
     from mtc_mujoco.engines.simulate import simulate
 
+    # hill_curves given, so an engine without the optimum's curves refuses rather than runs
+    # its own
     run = simulate("free", engine, params=replace(params, hill_activation="derived"),
-                   drive=activation_table(jump))
+                   drive=activation_table(jump), hill_curves=params.hill_curves)
     s, predicted = run.summary, jump.summary
     out: dict[str, Any] = {"engine": engine, "takeoff_reason": s.get("takeoff_reason")}
     for key, replay_key in (("takeoff_time_s", "takeoff_event_time_s"),
