@@ -6,6 +6,10 @@ from __future__ import annotations
 
 import json
 import math
+import os
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -20,8 +24,39 @@ from mtc_mujoco.core.tendon_law import tendon_law
 from mtc_mujoco.studies import optimal
 from mtc_mujoco.studies.optimal_model import NUMPY, JumpModel, casadi_math
 
-ca = pytest.importorskip("casadi")
+try:
+    import casadi as ca
+except ModuleNotFoundError:
+    ca = None
+    pytest.skip("casadi is not installed (the extra 'optimal')", allow_module_level=True)
+except ImportError:
+    # OpenSim's wheels bundle their own CasADi: once an earlier test imported opensim, the
+    # casadi package cannot load in this process, so these tests run in a fresh one
+    # (`test_in_a_process_without_opensim`)
+    ca = None
+needs_casadi = pytest.mark.skipif(ca is None, reason="run in their own process (opensim loaded)")
 HILL = Parameters(muscle_model="hill")
+
+
+@pytest.mark.slow  # this file again in a fresh interpreter (~2 min)
+@pytest.mark.skipif(ca is not None, reason="casadi loads here: the tests run in this process")
+def test_in_a_process_without_opensim():
+    root = Path(__file__).resolve().parent.parent
+    path = os.pathsep.join([str(root), os.environ.get("PYTHONPATH", "")])
+    env = {**os.environ, "PYTHONPATH": path}
+    result = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
+                             str(Path(__file__).resolve())], cwd=root, env=env,
+                            capture_output=True, text=True, timeout=1200)
+    assert result.returncode == 0, result.stdout[-4000:] + result.stderr[-2000:]
+    assert " passed" in result.stdout.splitlines()[-1]
+
+
+@pytest.mark.skipif(ca is not None, reason="casadi loads here")
+def test_casadi_beside_opensim_is_a_missing_dependency_in_one_line():
+    from mtc_mujoco.core.errors import MissingDependency
+
+    with pytest.raises(MissingDependency, match="opensim was imported first"):
+        optimal.solve(HILL, mesh=30)
 
 
 def _casadi_value(function, *args):
@@ -31,6 +66,7 @@ def _casadi_value(function, *args):
     return np.array([float(f(*row)) for row in zip(*args, strict=True)])
 
 
+@needs_casadi
 def test_activation_rate_is_one_function_for_floats_numpy_and_casadi():
     rng = np.random.default_rng(1)
     u, a = rng.uniform(-0.2, 1.2, 200), rng.uniform(0.0, 1.0, 200)
@@ -45,6 +81,7 @@ def test_activation_rate_is_one_function_for_floats_numpy_and_casadi():
         1.0, 0.5, tau_a, tau_d)
 
 
+@needs_casadi
 @pytest.mark.parametrize("curves", muscle_law.HILL_CURVES)
 def test_model_curves_are_the_package_curves(curves):
     params = Parameters(muscle_model="hill", hill_curves=curves)
@@ -122,6 +159,7 @@ def test_cli_refuses_a_coarse_mesh_in_one_line(tmp_path, capsys):
     assert not (tmp_path / "o").exists()
 
 
+@needs_casadi
 @pytest.mark.slow  # the maximal-effort guess run (~8 s)
 def test_a_solve_that_does_not_converge_is_a_run_failure_and_writes_nothing(tmp_path):
     from mtc_mujoco.outputs.optimal_outputs import optimize
@@ -136,6 +174,7 @@ def test_a_solve_that_does_not_converge_is_a_run_failure_and_writes_nothing(tmp_
     assert not out.exists() or not [p for p in out.iterdir() if not p.name.startswith(".")]
 
 
+@needs_casadi
 @pytest.mark.slow  # solves on 40 and 20 intervals and replays in both engines (~25 s)
 def test_optimal_jump_converges_replays_and_beats_maximal_excitation(tmp_path):
     from mtc_mujoco.outputs.optimal_outputs import OPTIMAL_FILES, optimize

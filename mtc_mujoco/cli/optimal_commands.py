@@ -27,6 +27,9 @@ def add_optimize_parser(subparsers) -> None:
     p.add_argument("--mesh", type=int, default=100,
                    help=f"trapezoidal mesh intervals, at least {MIN_MESH} (default 100; the "
                    "mesh check solves half as many too)")
+    p.add_argument("--allow-counter-movement", action="store_true",
+                   help="let the plate turn below its start angle (down to -pi/4) before it "
+                   "pushes (default: never below the start)")
     p.add_argument("--no-replay", action="store_true",
                    help="skip the replays of the optimal activation in the bond graph and MuJoCo")
     p.add_argument("--out", type=Path, required=True,
@@ -40,7 +43,8 @@ def cmd_optimize(args) -> int:
     from mtc_mujoco.outputs.optimal_outputs import optimize
 
     s = optimize(args.out, goal=args.goal, curves=args.curves, mesh=args.mesh, force=args.force,
-                 replay=not args.no_replay, target_jump_height_m=args.target_jump_height)
+                 replay=not args.no_replay, target_jump_height_m=args.target_jump_height,
+                 allow_counter_movement=args.allow_counter_movement)
     solver, check = s["solver"], s["mesh_check"]
     print(f"goal {s['goal']} = {s['goal_value']:.6g}: take-off {s['takeoff_time_s'] * 1e3:.2f} ms, "
           f"flight {s['jump_height_m'] * 1e3:.3f} mm, rise {s['body_rise_peak_m'] * 1e3:.2f} mm")

@@ -31,7 +31,8 @@ def optimize(out: str | Path | None = None, goal: str = "jump_height", curves: s
              mesh: int = 100, force: bool = False, replay: bool = True,
              params: Parameters | None = None,
              target_jump_height_m: float | None = None,
-             max_iterations: int = optimal.IPOPT_MAX_ITERATIONS) -> dict[str, Any]:
+             max_iterations: int = optimal.IPOPT_MAX_ITERATIONS,
+             allow_counter_movement: bool = False) -> dict[str, Any]:
     """Solve the optimal free jump with the Hill muscle and write its files to ``out``.
 
     goal: `studies.optimal.GOALS`; curves: the Hill curve set (mujoco, degroote2016); mesh:
@@ -39,17 +40,19 @@ def optimize(out: str | Path | None = None, goal: str = "jump_height", curves: s
     replay: the optimal activation through the bond graph and, for MuJoCo's curves, MuJoCo
     (`studies.optimal.replay`); params: the model (default the package's, muscle hill);
     target_jump_height_m: goal effort's flight height [m]; max_iterations: IPOPT's limit per
-    solve. Returns the summary optimal.json
+    solve; allow_counter_movement: the plate may turn below its start angle (down to -pi/4)
+    before it pushes. Returns the summary optimal.json
     holds. Raises ArgumentError for a bad problem, RunFailure when IPOPT does not converge
     (then nothing is written)."""
     base = params or Parameters(muscle_model="hill")
     params = replace(base, muscle_model="hill", hill_curves=curves)
     optimal.check_problem(params, goal, mesh, target_jump_height_m)
     outputs = OutputSet(Path(out), OPTIMAL_FILES, force, owner="optimize") if out else None
-    jump = optimal.solve(params, goal, mesh, target_jump_height_m, max_iterations)
-    summary = dict(jump.summary)
-    summary["mesh_check"] = optimal.mesh_check(params, goal, mesh, jump, target_jump_height_m,
-                                               max_iterations)
+    options = {"target_jump_height_m": target_jump_height_m, "max_iterations": max_iterations,
+               "allow_counter_movement": allow_counter_movement}
+    jump = optimal.solve(params, goal, mesh, **options)
+    summary = dict(jump.summary, allow_counter_movement=allow_counter_movement)
+    summary["mesh_check"] = optimal.mesh_check(params, goal, mesh, jump, **options)
     summary["maximal_excitation"] = optimal.maximal_excitation_summary(params)
     if replay:
         summary["replay"] = {engine: optimal.replay(params, jump, engine)

@@ -32,7 +32,8 @@ import numpy as np
 
 from mtc_mujoco.core.activation import activation_rate_of
 from mtc_mujoco.core.errors import ArgumentError, MissingDependency, RunFailure
-from mtc_mujoco.core.parameters import Parameters
+from mtc_mujoco.core.muscle_law import HillMuscle
+from mtc_mujoco.core.parameters import MAX_INITIAL_DORSIFLEXION_RAD, Parameters
 from mtc_mujoco.core.tendon_law import tendon_law
 from mtc_mujoco.studies.optimal_model import NUMPY, JumpModel, casadi_math
 
@@ -60,10 +61,17 @@ class OptimalJump:
 def _casadi() -> Any:
     try:
         import casadi
-    except ImportError:
+    except ModuleNotFoundError:
         raise MissingDependency(
             "the optimal jump needs casadi; install the optional extra: pip install "
             "'mtc_mujoco[optimal]'"
+        ) from None
+    except ImportError as error:
+        # OpenSim's wheels bundle their own CasADi library; once opensim is imported, the
+        # casadi package's extension cannot load in the same process (and the reverse)
+        raise MissingDependency(
+            f"casadi cannot load in this process ({str(error)[:60]}...): opensim was imported "
+            "first and bundles its own CasADi; run the optimal jump in a process without opensim"
         ) from None
     return casadi
 
@@ -125,9 +133,12 @@ def _rise(model: JumpModel, xp: Any, theta0, theta, omega):
 
 def solve(params: Parameters, goal: str = "jump_height", mesh: int = 100,
           target_jump_height_m: float | None = None,
-          max_iterations: int = IPOPT_MAX_ITERATIONS) -> OptimalJump:
+          max_iterations: int = IPOPT_MAX_ITERATIONS,
+          allow_counter_movement: bool = False) -> OptimalJump:
     """Solve the optimal jump of ``params`` (module docstring) on ``mesh`` intervals, in at
-    most ``max_iterations`` IPOPT iterations.
+    most ``max_iterations`` IPOPT iterations. ``allow_counter_movement``: the plate may turn
+    below its start angle, down to the dorsiflexion bound of the package's starts (-pi/4);
+    without it theta stays at or above the start.
 
     Returns an `OptimalJump`; raises ArgumentError for a bad problem and RunFailure when IPOPT
     does not converge (the message says how far it got)."""
@@ -168,11 +179,12 @@ def solve(params: Parameters, goal: str = "jump_height", mesh: int = 100,
     opti.subject_to(fibre_s[0] == params.hill_start_fibre_length_per_optimal)
     opti.subject_to(a[0] == a0)
     opti.subject_to(theta[mesh] == params.plantarflexion_limit_rad)
-    opti.subject_to(opti.bounded(-0.2, theta, params.plantarflexion_limit_rad))
+    lowest = -MAX_INITIAL_DORSIFLEXION_RAD if allow_counter_movement else start.foot_angle_rad
+    opti.subject_to(opti.bounded(lowest, theta, params.plantarflexion_limit_rad))
     opti.subject_to(opti.bounded(params.hill_minimum_activation, u, 1.0))
     opti.subject_to(opti.bounded(params.hill_minimum_activation, a, 1.0))
     opti.subject_to(opti.bounded(-1.0, v_s, 1.0))
-    opti.subject_to(opti.bounded(muscle.lmin + 0.01, fibre_s, muscle.lmax - 0.01))
+    opti.subject_to(opti.bounded(*fibre_range(muscle), fibre_s))
     opti.subject_to(opti.bounded(0.01, t_f, 2.0))
     rise = _rise(model, xp, theta[0], theta[mesh], omega[mesh])
     if goal == "jump_height":
@@ -213,6 +225,13 @@ def solve(params: Parameters, goal: str = "jump_height", mesh: int = 100,
         ("activation", a), ("fibre_velocity_m_per_s", v_f), ("excitation", u))}
     t_final = float(values(t_f))
     return _result(model, goal, nodes, t_final, float(values(opti.f)), solver)
+
+
+def fibre_range(muscle: HillMuscle) -> tuple[float, float]:
+    """The normalised fibre lengths the collocation keeps to: inside the active range
+    (hill_lmin, hill_lmax) by 0.01, for either curve set (MuJoCo's FL is zero outside it; with
+    De Groote's curves a wider range did not converge from the start guess)."""
+    return muscle.lmin + 0.01, muscle.lmax - 0.01
 
 
 def _solver_stats(stats: dict, wall_s: float, mesh: int) -> dict[str, Any]:
@@ -272,12 +291,12 @@ def _result(model: JumpModel, goal: str, nodes: dict[str, np.ndarray], t_final: 
 
 
 def mesh_check(params: Parameters, goal: str, mesh: int, jump: OptimalJump,
-               target_jump_height_m: float | None = None,
-               max_iterations: int = IPOPT_MAX_ITERATIONS) -> dict[str, Any]:
-    """The goal on half the mesh (mesh // 2 intervals, at least `MIN_MESH`) against ``jump``'s:
-    the relative change (|coarse - fine| / |fine|) and both values."""
+               **options: Any) -> dict[str, Any]:
+    """The goal on half the mesh (mesh // 2 intervals, at least `MIN_MESH`) against ``jump``'s,
+    solved with the same ``options`` (`solve`'s keywords): the relative change
+    (|coarse - fine| / |fine|) and both values."""
     coarse_mesh = max(mesh // 2, MIN_MESH)
-    coarse = solve(params, goal, coarse_mesh, target_jump_height_m, max_iterations)
+    coarse = solve(params, goal, coarse_mesh, **options)
     fine_value, coarse_value = jump.summary["goal_value"], coarse.summary["goal_value"]
     return {
         "mesh_intervals": mesh,
