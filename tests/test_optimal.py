@@ -6,10 +6,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
-import subprocess
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -31,24 +27,11 @@ except ModuleNotFoundError:
     pytest.skip("casadi is not installed (the extra 'optimal')", allow_module_level=True)
 except ImportError:
     # OpenSim's wheels bundle their own CasADi: once an earlier test imported opensim, the
-    # casadi package cannot load in this process, so these tests run in a fresh one
-    # (`test_in_a_process_without_opensim`)
+    # casadi package cannot load in this process: these tests are skipped here and run when
+    # this file runs in a process of its own (pytest tests/test_optimal.py)
     ca = None
 needs_casadi = pytest.mark.skipif(ca is None, reason="run in their own process (opensim loaded)")
 HILL = Parameters(muscle_model="hill")
-
-
-@pytest.mark.slow  # this file again in a fresh interpreter (~2 min)
-@pytest.mark.skipif(ca is not None, reason="casadi loads here: the tests run in this process")
-def test_in_a_process_without_opensim():
-    root = Path(__file__).resolve().parent.parent
-    path = os.pathsep.join([str(root), os.environ.get("PYTHONPATH", "")])
-    env = {**os.environ, "PYTHONPATH": path}
-    result = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
-                             str(Path(__file__).resolve())], cwd=root, env=env,
-                            capture_output=True, text=True, timeout=1200)
-    assert result.returncode == 0, result.stdout[-4000:] + result.stderr[-2000:]
-    assert " passed" in result.stdout.splitlines()[-1]
 
 
 @pytest.mark.skipif(ca is not None, reason="casadi loads here")
