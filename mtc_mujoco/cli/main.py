@@ -15,7 +15,7 @@ import sys
 import warnings
 from pathlib import Path
 
-from mtc_mujoco.cli import fit_commands, outputs_commands, studies_commands
+from mtc_mujoco.cli import fit_commands, optimal_commands, outputs_commands, studies_commands
 from mtc_mujoco.cli.failures import error_report, route_warnings
 from mtc_mujoco.cli.run_args import (
     Parser,
@@ -48,6 +48,7 @@ EXTENSIONS = (
     fit_commands.add_fit_parser,
     fit_commands.add_estimate_parser,
     studies_commands.add_hill_step_study_parser,
+    optimal_commands.add_optimize_parser,
 )
 
 
