@@ -137,7 +137,7 @@ def add_bench_parser(subparsers) -> None:
     p = subparsers.add_parser(
         "bench",
         help="speed: a MuJoCo run and sweeps against bare mj_step, 10,000 variants, Sobol', the "
-        "bond graph against hand-written code"
+        "bond graph against hand-written code, the optimal jump's collocation"
     )
     p.add_argument("--repeats", type=int, default=5, help="best of this many runs (default 5)")
     p.add_argument("--threads", type=int, default=None, help="sweep threads (default: cores)")
@@ -164,6 +164,9 @@ def cmd_bench(args) -> int:
     # CPU or a GPU when installed; its first call compiles kernels, ~1 min on 2 cores)
     print(f"(f) {64 if args.quick else 256} paper variants on each available backend")
     print_backend_bench(count=64 if args.quick else 256)
+    from mtc_mujoco.studies.optimal_study import bench_lines
+
+    print("\n".join(bench_lines()))
     return 0
 
 

@@ -126,14 +126,26 @@ FLOAT_MATH = _FloatMath()
 
 
 def activation_rate_of(
-    xp: RateMath, excitation: Any, activation: Any, tau_act_s: float, tau_deact_s: float
+    xp: RateMath, excitation: Any, activation: Any, tau_act_s: float, tau_deact_s: float,
+    switch_width: float = 0.0,
 ) -> Any:
     """`activation_rate` in the operations of a math module ``xp`` (`RateMath`): the one form
     of the activation dynamics that the forward engines (plain floats) and the optimal control
-    (CasADi expressions, `studies.optimal`) evaluate [1/s]."""
+    (CasADi expressions, `studies.optimal`) evaluate [1/s].
+
+    switch_width 0 (the engines): tau switches from deactivation to activation at u = a.
+    switch_width w > 0: MuJoCo's smoothed switch (mju_muscleDynamics with dynprm[2] = w,
+    "tausmooth"): tau = tau_d + (tau_a - tau_d) s((u - a) / w + 1/2), s the quintic smoothstep
+    x^3 (6 x^2 - 15 x + 10) on [0, 1], twice differentiable, so that a Newton-type solver meets
+    no kink where the activation follows a constant excitation (u = a)."""
     u = xp.fmin(xp.fmax(excitation, 0.0), 1.0)
     a = xp.fmin(xp.fmax(activation, 0.0), 1.0)
-    tau = xp.where(u - a > 0.0, tau_act_s * (0.5 + 1.5 * a), tau_deact_s / (0.5 + 1.5 * a))
+    tau_up, tau_down = tau_act_s * (0.5 + 1.5 * a), tau_deact_s / (0.5 + 1.5 * a)
+    if switch_width > 0.0:
+        x = xp.fmin(xp.fmax((u - a) / switch_width + 0.5, 0.0), 1.0)
+        tau = tau_down + (tau_up - tau_down) * x * x * x * (3.0 * x * (2.0 * x - 5.0) + 10.0)
+    else:
+        tau = xp.where(u - a > 0.0, tau_up, tau_down)
     return (u - activation) / tau
 
 

@@ -49,6 +49,7 @@ RUN_KEYS = (
     "free_rows",
     "load_finding",
     "hill",
+    "optimal",
 )
 # With the optional OpenSim installed, collect_runs adds these (the report's fourth engine).
 OPENSIM_RUN_KEYS = ("opensim", "opensim_free", "opensim_free_cm")
@@ -59,6 +60,7 @@ FIGURE_NAMES = (
     "free_vs_paper",
     "hill_cm_nocm",
     "hill_curves",
+    "optimal_jump",
 )
 FORMATS = ("png", "svg", "pdf")
 DEFAULT_FORMATS = ("png", "svg")
@@ -101,6 +103,8 @@ def collect_runs(progress: bool = True):
         ("OpenSim, free scenario, counter-movement start", ("free", "opensim", "toe")),
         ("the body load that reaches 2600 N in contact (MuJoCo, bisection)", "load"),
         ("the Hill muscle: paper scenario and the free jump, NoCM and CM", "hill"),
+        ("the optimal jump: collocation, standing and counter-movement, tendon sweep",
+         "optimal"),
     )
     results = {}
     rows = []
@@ -127,6 +131,10 @@ def collect_runs(progress: bool = True):
             from mtc_mujoco.outputs import hill_report
 
             results["hill"] = hill_report.collect(progress=None)
+        elif run == "optimal":
+            from mtc_mujoco.outputs import optimal_report
+
+            results["optimal"] = optimal_report.collect(progress=None)
         elif run[0] == "free":
             results[f"{run[1]}_free_cm"] = simulate(*run, counter_movement=True)
         else:
@@ -311,7 +319,18 @@ DRAWERS = {
     "free_vs_paper": (_free, (10.0, 7.0)),
     "hill_cm_nocm": (lambda results, fig: _hill(results, fig), (8.0, 9.0)),
     "hill_curves": (lambda results, fig: _hill_curves(results, fig), (9.0, 7.0)),
+    "optimal_jump": (lambda results, fig: _optimal(results, fig), (8.0, 10.0)),
 }
+
+
+def _optimal(results, fig):
+    study = results["optimal"]
+    if "skipped" in study:
+        fig.text(0.5, 0.5, f"the optimal jump: {study['skipped']}", ha="center", va="center")
+        return
+    from mtc_mujoco.outputs.optimal_figures import draw_study
+
+    draw_study(study, fig)
 
 
 def _hill_curves(results, fig):

@@ -19,6 +19,8 @@ from mtc_mujoco.outputs import figures as fig
 from mtc_mujoco.outputs.hill_curves_report import FIGURE_NAME as HILL_CURVES_FIGURE
 from mtc_mujoco.outputs.hill_report import FIGURE_NAME as HILL_FIGURE
 from mtc_mujoco.outputs.hill_report import section as hill_section
+from mtc_mujoco.outputs.optimal_report import FIGURE_NAME as OPTIMAL_FIGURE
+from mtc_mujoco.outputs.optimal_report import section as optimal_section
 
 # (label, summary key, paper, experiment, format)
 TABLE = (
@@ -356,10 +358,9 @@ def write_report_into(staging: Path, clip: dict, make_clip: bool, progress: bool
     paths = fig.make_figures(staging, results, progress)
     if make_clip:
         _render_clip(results, clip_path, clip, progress)
-    # the Hill section shows its own figures
-    pngs = [
-        p for p in paths if p.suffix == ".png" and p.stem not in (HILL_FIGURE, HILL_CURVES_FIGURE)
-    ]
+    # the Hill and optimal-jump sections show their own figures
+    own = (HILL_FIGURE, HILL_CURVES_FIGURE, OPTIMAL_FIGURE)
+    pngs = [p for p in paths if p.suffix == ".png" and p.stem not in own]
     parts = _body_parts(results, rows)
     parts += [f"![{p.stem}]({p.name}) ([SVG]({p.with_suffix('.svg').name}))\n" for p in pngs]
     if make_clip:
@@ -424,6 +425,10 @@ def _body_parts(results: dict, rows) -> list[str]:
         "## The Hill muscle: fascicle and tendon in CM and NoCM jumps",
         "",
         hill_section(results, deviation_table),
+        "",
+        "## The optimal jump: predictive simulation by direct collocation",
+        "",
+        optimal_section(results["optimal"]),
         "",
         "## Figures",
         "",

@@ -52,6 +52,15 @@ from mtc_mujoco.core.errors import ArgumentError
 from mtc_mujoco.core.geometry import free_start, plate_inertia_about_toe_kg_m2
 from mtc_mujoco.core.muscle_law import HillMuscle, fpmax_for_passive_strain
 from mtc_mujoco.core.parameters import Parameters
+from mtc_mujoco.core.tendon_law import (
+    THELEN_TOE_CURVATURE,
+    THELEN_TOE_FORCE,
+    ThelenTendon,
+    tendon_law,
+)
+
+# The tendon laws the model writes in a math module's operations
+TENDON_LAWS = ("quadratic", "linear", "thelen")
 
 # numpy as a math module of this model (`casadi_math` gives CasADi's)
 NUMPY = SimpleNamespace(sin=np.sin, cos=np.cos, sqrt=np.sqrt, exp=np.exp, asinh=np.arcsinh,
@@ -112,6 +121,16 @@ def _degroote_fp(xp: Any, L: Any, strain: float) -> Any:
     return (xp.exp(k * (L - 1.0) / strain) - offset) / (math.exp(k) - offset)
 
 
+def _thelen_force_N(xp: Any, x: Any, law: ThelenTendon) -> Any:
+    """`tendon_law.ThelenTendon.force` in xp's operations (x >= 0) [N]."""
+    k, toe_strain = THELEN_TOE_CURVATURE, law.toe_strain
+    e = x / law.slack_length_m
+    toe = THELEN_TOE_FORCE / math.expm1(k) * (xp.exp(k * xp.fmin(e, toe_strain) / toe_strain)
+                                                - 1.0)
+    line = law.linear_slope * (e - toe_strain) + THELEN_TOE_FORCE
+    return law.max_force_N * xp.where(e <= toe_strain, toe, line)
+
+
 @dataclass(frozen=True)
 class JumpModel:
     """The free jump's equations for one `Parameters` (module docstring); SI units."""
@@ -119,9 +138,9 @@ class JumpModel:
     params: Parameters
 
     def __post_init__(self) -> None:
-        if self.params.tendon_law not in ("quadratic", "linear"):
+        if self.params.tendon_law not in TENDON_LAWS:
             raise ArgumentError(
-                f"the optimal jump takes tendon_law quadratic or linear, got "
+                f"the optimal jump takes tendon_law {', '.join(TENDON_LAWS)}, got "
                 f"{self.params.tendon_law!r}; choose one of those"
             )
 
@@ -154,7 +173,9 @@ class JumpModel:
         taut = xp.fmax(x, 0.0)
         if p.tendon_law == "quadratic":
             return p.tendon_quadratic_stiffness_N_per_m2 * taut * taut
-        return taut / p.tendon_compliance_m_per_N
+        if p.tendon_law == "linear":
+            return taut / p.tendon_compliance_m_per_N
+        return _thelen_force_N(xp, taut, tendon_law(p))
 
     # --- geometry and mechanics -----------------------------------------------------------
     def line_length_m(self, xp: Any, theta: Any) -> Any:

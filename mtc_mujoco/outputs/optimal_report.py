@@ -1,0 +1,175 @@
+"""The report's section on the optimal jump: standing against a counter-movement and against
+maximal constant excitation, the mesh check, the replays, and the sweep over tendon stiffness
+(`studies.optimal_study`). No solver times: the section is part of the regenerated sample."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from mtc_mujoco.core.parameters import Parameters
+from mtc_mujoco.studies.isolation import map_apart
+from mtc_mujoco.studies.optimal import OptimalProblem
+from mtc_mujoco.studies.optimal_study import (
+    SWEEP_MESH,
+    OptimalJob,
+    maximal_rise_mujoco_m,
+    run_jobs,
+    sweep_chain,
+    tendon_sweep_params,
+)
+
+FIGURE_NAME = "optimal_jump"
+MAIN_MESH = 100
+# The sweep's counter-movement start: the onset whose start reached the best optimum or
+# within 0.2 % of it in the report's main optimisations, one start per tendon
+SWEEP_ONSETS_S = (0.12,)
+
+
+def available() -> str | None:
+    """None when casadi is installed, else why the section is left out."""
+    import importlib.util
+
+    if importlib.util.find_spec("casadi") is None:
+        return "casadi is not installed (the optional extra 'optimal')"
+    return None
+
+
+def _jobs(base: Parameters) -> list[OptimalJob]:
+    """The two main optimisations: standing and with the counter-movement allowed."""
+    return [OptimalJob("standing", base, OptimalProblem(mesh=MAIN_MESH), True, True),
+            OptimalJob("counter_movement", base,
+                       OptimalProblem(mesh=MAIN_MESH, allow_counter_movement=True), True, True)]
+
+
+def _chains(base: Parameters) -> list[tuple[list[Parameters], OptimalProblem]]:
+    """The sweep's two chains over the tendons: standing, and the counter-movement allowed."""
+    tendons = tendon_sweep_params(base)
+    return [(tendons, OptimalProblem(mesh=SWEEP_MESH)),
+            (tendons, OptimalProblem(mesh=SWEEP_MESH, allow_counter_movement=True,
+                                     counter_movement_onsets_s=SWEEP_ONSETS_S))]
+
+
+def collect(progress=print) -> dict[str, Any]:
+    """Every optimisation of the section, on every core: {"main", "sweep", "sweep_mesh"} or
+    {"skipped": why}."""
+    why = available()
+    if why:
+        return {"skipped": why}
+    base = Parameters(muscle_model="hill")
+    if progress:
+        progress("[optimal] the standing and the counter-movement optimum (CasADi + IPOPT) ...")
+    main = {r.job.label: r for r in run_jobs(_jobs(base))}
+    if progress:
+        progress("[optimal] the tendon sweep, standing and counter-movement ...")
+    chains = map_apart(sweep_chain, _chains(base), 2)
+    sweep = []
+    for params, standing, cm in zip(tendon_sweep_params(base), *chains, strict=True):
+        row = {"tendon": standing["tendon"], "stiffness_kN_per_m": _stiffness_kN(params),
+               "maximal_rise_mm": maximal_rise_mujoco_m(params) * 1e3}
+        for key, r in (("standing", standing), ("counter_movement", cm)):
+            s = r["summary"] or {}
+            row[f"{key}_rise_mm"] = s.get("body_rise_peak_m", float("nan")) * 1e3
+            row[f"{key}_returned_J"] = s.get("tendon_energy_returned_J", float("nan"))
+            row[f"{key}_fibre_work_J"] = s.get("fibre_work_J", float("nan"))
+        sweep.append(row)
+    return {"main": main, "sweep": sweep, "sweep_mesh": SWEEP_MESH}
+
+
+def _stiffness_kN(params: Parameters) -> float:
+    from mtc_mujoco.core.tendon_law import tendon_law
+
+    law = tendon_law(params)
+    return float(law.stiffness(law.elongation(2600.0))) / 1e3
+
+
+def _mm(value_m: float) -> str:
+    return f"{value_m * 1e3:.2f}"
+
+
+def _main_table(main: dict) -> list[str]:
+    lines = ["| | standing start | counter-movement allowed |", "|---|---|---|"]
+    s, c = main["standing"], main["counter_movement"]
+    rows = (
+        ("rise of the body (the goal) [mm]", lambda r: _mm(r.jump.summary["body_rise_peak_m"])),
+        ("flight v²/(2g) [mm]", lambda r: _mm(r.jump.summary["jump_height_m"])),
+        ("take-off [ms]", lambda r: f"{r.jump.summary['takeoff_time_s'] * 1e3:.1f}"),
+        ("lowest plate angle [rad]", lambda r: f"{r.jump.summary['lowest_foot_angle_rad']:.3f}"),
+        ("peak tendon force [N]", lambda r: f"{r.jump.summary['peak_tendon_force_N']:.0f}"),
+        ("tendon energy stored / returned [J]",
+         lambda r: f"{r.jump.summary['tendon_energy_stored_J']:.2f} / "
+                   f"{r.jump.summary['tendon_energy_returned_J']:.2f}"),
+        ("fibre work [J]", lambda r: f"{r.jump.summary['fibre_work_J']:.2f}"),
+        ("maximal constant excitation: rise [mm]",
+         lambda r: _mm(r.maximal_excitation["body_rise_peak_m"])),
+        ("mesh check: goal on half the mesh, change [%]",
+         lambda r: f"{r.mesh_check['relative_change'] * 100:.3f}"),
+        ("replay, bond graph: take-off / rise / flight [%]", lambda r: _replay(r, "bondgraph")),
+        ("replay, MuJoCo: take-off / rise / flight [%]", lambda r: _replay(r, "mujoco")),
+    )
+    for label, cell in rows:
+        lines.append(f"| {label} | {cell(s)} | {cell(c)} |")
+    return lines
+
+
+def _replay(result, engine: str) -> str:
+    r = result.replays[engine]
+    return " / ".join(f"{r[f'{key}_relative'] * 100:+.2f}" for key in (
+        "takeoff_time_s", "body_rise_peak_m", "jump_height_m"))
+
+
+def _sweep_table(sweep: list[dict]) -> list[str]:
+    lines = ["| tendon | maximal constant (MuJoCo): rise [mm] | optimum standing: rise [mm] | "
+             "optimum with counter-movement: rise [mm] | tendon energy returned, standing / "
+             "counter-movement [J] |", "|---|---|---|---|---|"]
+    for row in sweep:
+        lines.append(
+            f"| {row['tendon']} | {row['maximal_rise_mm']:.2f} | {row['standing_rise_mm']:.2f} "
+            f"| {row['counter_movement_rise_mm']:.2f} | {row['standing_returned_J']:.2f} / "
+            f"{row['counter_movement_returned_J']:.2f} |")
+    return lines
+
+
+def section(study: dict) -> str:
+    """The section's markdown (the figure is `FIGURE_NAME`)."""
+    if "skipped" in study:
+        return f"Not computed here: {study['skipped']}."
+    main = study["main"]
+    s, c = (main[key].jump.summary for key in ("standing", "counter_movement"))
+    gain = c["body_rise_peak_m"] / s["body_rise_peak_m"] - 1.0
+    return "\n".join([
+        "The excitation u(t) that maximises the rise of the body (its rise in contact plus the "
+        "flight v²/(2g)), by trapezoidal collocation with CasADi and IPOPT on "
+        f"{MAIN_MESH} intervals (`mtc-mujoco optimize`), MuJoCo's curves, the package's "
+        "parameters. From standing, the plate may not turn below its start; with the "
+        "counter-movement allowed it may, down to −π/4, and the optimiser starts from the "
+        "maximal-effort run and from runs that hold u at a_min until 0.06, 0.12 and 0.2 s.",
+        "",
+        *_main_table(main),
+        "",
+        f"From standing the optimum is maximal excitation from the first instant: it beats "
+        f"maximal constant excitation by {_pct(s, main['standing'])} %. Allowed to, the "
+        f"optimiser chooses a counter-movement: the excitation drops to a_min, the body sinks "
+        f"and the plate turns {-c['lowest_foot_angle_rad']:.3f} rad below its start, the "
+        f"muscle re-activates on the way down, and the rise grows by {gain * 100:.1f} %. The "
+        "replays run the optimal activation a(t) as a drive table (kind activation_1) through "
+        "the forward engines, which switch the activation's time constant by a step where the "
+        "collocation smooths it over |u − a| < 0.005.",
+        "",
+        f"**Tendon stiffness** ({study['sweep_mesh']} intervals; the calibrated quadratic "
+        "tendon, 2, 4 and 8 times its k2, and OpenSim's Thelen tendon):",
+        "",
+        *_sweep_table(study["sweep"]),
+        "",
+        "Limits of the lumped model: one muscle–tendon unit on one joint, a plate that turns "
+        "only about the toe, a massless junction, activation dynamics of one time constant "
+        "pair; the counter-movement's gain comes from the fibres starting their shortening "
+        "longer (the force–length range limits the push from standing), which a model with "
+        "knee and hip would share with other muscles.",
+        "",
+        f"![{FIGURE_NAME}]({FIGURE_NAME}.png) ([SVG]({FIGURE_NAME}.svg))",
+    ])
+
+
+def _pct(summary: dict, result) -> str:
+    bound = result.maximal_excitation["body_rise_peak_m"]
+    return f"{(summary['body_rise_peak_m'] / bound - 1.0) * 100:.3f}"
