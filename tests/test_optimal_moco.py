@@ -26,7 +26,8 @@ MESH = 25
 
 @pytest.mark.parametrize("mesh", [optimal_moco.MIN_MESH_INTERVALS - 1, 25.5, True, -3])
 def test_a_bad_mesh_is_refused_before_any_work(mesh):
-    with pytest.raises(ArgumentError, match=r"<mesh> must be an integer >= "):
+    lowest = optimal_moco.MIN_MESH_INTERVALS
+    with pytest.raises(ArgumentError, match=rf"^mesh must be an integer >= {lowest}, got "):
         optimal_moco.solve_moco(mesh=mesh)
 
 
@@ -40,7 +41,8 @@ def test_a_muscle_the_opensim_model_has_not_is_refused():
 @pytest.fixture(scope="module")
 def moco_and_forward(tmp_path_factory):
     """Moco's optimum on MESH intervals, solved in an empty working directory (with the files
-    that directory holds afterwards), and the forward OpenSim run at maximal excitation."""
+    that directory holds afterwards), the Moco model's own forward run at u = 1, and the OpenSim
+    engine's forward run at maximal excitation (the package's activation dynamics)."""
     from mtc_mujoco.engines.simulate import simulate
 
     params = optimal_moco.moco_params()
@@ -50,15 +52,16 @@ def moco_and_forward(tmp_path_factory):
         jump = optimal_moco.solve_moco(params, mesh=MESH)
     finally:
         os.chdir(here)
-    forward = simulate("free", "opensim", params=replace(params, hill_activation="maximal"),
-                       hill_curves="degroote2016")
-    return params, jump, sorted(os.listdir(folder)), forward.summary
+    same_model = optimal_moco.maximal_excitation_forward(params)
+    engine = simulate("free", "opensim", params=replace(params, hill_activation="maximal"),
+                      hill_curves="degroote2016")
+    return params, jump, sorted(os.listdir(folder)), same_model, engine.summary
 
 
 @needs_opensim
-@pytest.mark.slow  # a Moco solve on 25 intervals and a forward OpenSim run
+@pytest.mark.slow  # a Moco solve on 25 intervals (about 90 s) and two forward OpenSim runs
 def test_moco_converges_to_a_take_off_at_the_limit(moco_and_forward):
-    params, jump, leftovers, _ = moco_and_forward
+    params, jump, leftovers, _, _ = moco_and_forward
     assert jump["solver"]["status"] in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
     assert jump["solver"]["mesh_intervals"] == MESH
     assert jump["solver"]["transcription"] == "hermite-simpson"
@@ -78,12 +81,26 @@ def test_moco_converges_to_a_take_off_at_the_limit(moco_and_forward):
     assert np.isfinite(jump["min_toe_reaction_N"])
 
 
+# Hermite-Simpson's error in the take-off speed on 25 intervals: the optima on 25 and 50
+# intervals differ by 1.6e-4 m/s (measured); the forward runs' integrator (accuracy 1e-7) is
+# far below it. The margin is three times that difference.
+MESH_MARGIN_M_PER_S = 5e-4
+# De Groote's tanh switch slows the activation's last rise at u = 1 (by 1e-3 of activation at
+# most, measured against the package's step switch): the Moco model's forward run at u = 1
+# takes off 2.4e-4 m/s slower than the OpenSim engine's (measured); the margin covers that
+# plus the mesh's.
+SWITCH_MARGIN_M_PER_S = 1e-3
+
+
 @needs_opensim
 @pytest.mark.slow  # shares the solve above
 def test_moco_optimum_is_at_least_the_maximal_constant_excitation(moco_and_forward):
-    _, jump, _, forward = moco_and_forward
-    # u = 1 from t = 0 is a feasible control of the same problem (up to De Groote's tanh
-    # switch, which at u = 1 keeps the activation's time constant to within tanh's tail), so
-    # the optimum reaches at least its speed; the margin 1e-3 m/s (0.13 %) covers the
-    # collocation's discretisation of that run on 25 intervals.
-    assert jump["takeoff_velocity_m_per_s"] >= forward["takeoff_velocity_m_per_s"] - 1e-3
+    _, jump, _, same_model, engine = moco_and_forward
+    v = jump["takeoff_velocity_m_per_s"]
+    # u = 1 from t = 0 is a feasible control of the same problem: the optimum reaches it
+    assert v >= same_model["takeoff_velocity_m_per_s"] - MESH_MARGIN_M_PER_S
+    # the optimum is that control (u = 1 but for its last, ineffective values: measured), so it
+    # takes off when the forward run does, to the mesh's error (measured 4e-5 relative)
+    assert jump["takeoff_time_s"] == pytest.approx(same_model["takeoff_time_s"], rel=1e-3)
+    # and the engine's maximal run, with the package's activation dynamics
+    assert v >= engine["takeoff_velocity_m_per_s"] - SWITCH_MARGIN_M_PER_S

@@ -25,7 +25,12 @@ scenario free, the DeGrooteFregly2016Muscle of `engines.opensim.muscle`) and sol
   transcription  Hermite-Simpson (Moco's default) on ``mesh`` uniform intervals;
   guess      the forward OpenSim run at maximal excitation (hill_activation "maximal") up to its
              take-off, resampled on the mesh (Moco's default guess, the bounds' midpoints,
-             leaves the stiff tendon far from balance and IPOPT does not converge from it).
+             leaves the stiff tendon far from balance: a constraint violation of 2.7e4 after
+             30 iterations, measured with Moco's default multiplier bounds).
+
+The optimum turns out to be the maximal excitation itself (u = 1 up to the last interval; the
+excitation there barely reaches the final speed through the activation's lag, so its last
+values are left to IPOPT).
 
 Where the problem differs from the package's (`studies.optimal`):
   - the 0.05 kg junction bead between the tendon and the muscle is a body here, massless there;
@@ -33,7 +38,9 @@ Where the problem differs from the package's (`studies.optimal`):
     constants by a tanh of steepness `ACTIVATION_SMOOTHING` in (u - a); the package's
     (`core.activation.activation_rate_of`) switches by a step at u = a;
   - the coordinates are bounded only loosely (`_state_bounds`); the package keeps the fibre
-    inside its active range.
+    inside its active range;
+  - the loop closure is OpenSim's constraint (Posa2016), the package's is eliminated
+    (h = l1 sin theta), and the transcriptions differ (Hermite-Simpson here, trapezoidal there).
 The toe's reaction is not constrained in either; it is measured on the solution afterwards with
 the OpenSim engine's own measurement (`engines.opensim.engine.measure`).
 
@@ -58,10 +65,15 @@ from mtc_mujoco.core.errors import ArgumentError, MissingDependency, RunFailure
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.studies.isolation import map_apart, run_apart
 
-# The coarsest mesh accepted (intervals); see `check_moco_problem`.
-MIN_MESH_INTERVALS = 10
+# The coarsest mesh accepted (intervals): the package's collocation's (`studies.optimal`
+# MIN_MESH, which resolves the 10 ms activation rise), so that both solve on the same meshes.
+MIN_MESH_INTERVALS = 20
 TRANSCRIPTION = "hermite-simpson"
 KINEMATIC_CONSTRAINT_METHOD = "Posa2016"
+# Moco's default: the accelerations from OpenSim's forward dynamics ("implicit", accelerations
+# as variables with the equations of motion as residuals, converged in 18 iterations against
+# 37 on 25 intervals, each iteration about twice as long: the same wall time)
+MULTIBODY_DYNAMICS_MODE = "explicit"
 # De Groote's tanh steepness between activation and deactivation: OpenSim's recommended value
 # (its DeGrooteFregly2016Muscle logs that the property's default, 0.1, gives activation times
 # inconsistent with the time constants, and recommends 10).
@@ -73,7 +85,7 @@ FINAL_TIME_S = (0.02, 1.0)  # the bounds on the take-off time t_f [s]
 MUSCLE_PATH = "/forceset/triceps_surae"
 # The body's vertical speed: the Y component of the tibia's origin's velocity in ground (the
 # tibia slides along Y). The coordinate's own output (tibia_ty|speed) reads 0 in Moco 4.6's
-# final-output goal (measured on the forward run's trajectory: -0 against -0.747 m/s).
+# final-output goal (measured: the goal was -0 on the guess, whose final speed is 0.747 m/s).
 SPEED_OUTPUT = "/bodyset/tibia|linear_velocity"
 SPEED_INDEX = 1
 JOINT_OF = {"toe_plantarflexion": "toe_hinge", "tibia_ty": "tibia_slide",
@@ -84,7 +96,8 @@ GUESS_COLUMNS = {"toe_plantarflexion": "foot_angle_rad", "tibia_ty": "body_heigh
                  "ankle_slot_tx": "ankle_slot_x_m", "junction_tx": "junction_x_m",
                  "junction_ty": "junction_z_m"}
 
-__all__ = ["MIN_MESH_INTERVALS", "check_moco_problem", "moco_params", "solve_moco"]
+__all__ = ["MIN_MESH_INTERVALS", "check_moco_problem", "maximal_excitation_forward", "moco_params",
+           "solve_moco"]
 
 
 def moco_params(params: Parameters | None = None) -> Parameters:
@@ -331,6 +344,7 @@ def _configure(solver: Any, mesh: int, max_iterations: int) -> None:
     solver.set_num_mesh_intervals(mesh)
     solver.set_transcription_scheme(TRANSCRIPTION)
     solver.set_kinematic_constraint_method(KINEMATIC_CONSTRAINT_METHOD)
+    solver.set_multibody_dynamics_mode(MULTIBODY_DYNAMICS_MODE)
     solver.set_enforce_constraint_derivatives(True)  # Posa2016 requires it
     solver.set_optim_convergence_tolerance(TOLERANCE)
     solver.set_optim_constraint_tolerance(TOLERANCE)
@@ -395,3 +409,46 @@ def _result(params: Parameters, model: Any, solution: Any,
         "solver": stats,
         "timeseries": ts,
     }
+
+
+# The forward run's output grid [s] and the window it may take to reach take-off [s]
+FORWARD_STEP_S = 1e-4
+FORWARD_WINDOW_S = 0.5
+
+
+def maximal_excitation_forward(params: Parameters | None = None) -> dict[str, float]:
+    """The Moco problem's model (`moco_model`: the bead, De Groote's activation dynamics) run
+    forward by OpenSim's integrator (`engines.opensim.engine.run_rows`) at u = 1 from t = 0, to
+    the plate's plantar-flexion limit: a feasible control of the problem, the bound its optimum
+    must reach. Returns takeoff_time_s and takeoff_velocity_m_per_s, interpolated linearly to
+    the limit's crossing between the last two samples (`FORWARD_STEP_S` apart)."""
+    params = moco_params() if params is None else params
+    check_moco_problem(params, MIN_MESH_INTERVALS)
+    return run_apart("opensim", _forward_here, params)
+
+
+def _forward_here(params: Parameters) -> dict[str, float]:
+    """`maximal_excitation_forward` in this process."""
+    osim = _osim()
+    from mtc_mujoco.core.run_options import time_grid
+    from mtc_mujoco.engines.opensim.engine import INTEGRATOR_ACCURACY, Handles, run_rows
+
+    model = moco_model(params)
+    check_activation_dynamics(model, params)
+    name = MUSCLE_PATH.rsplit("/", 1)[1]
+    controller = osim.PrescribedController()
+    controller.setName("maximal_excitation")
+    controller.addActuator(osim.Muscle.safeDownCast(model.getForceSet().get(name)))
+    controller.prescribeControlForActuator(name, osim.Constant(1.0))
+    model.addController(controller)
+    model.finalizeConnections()
+    rows, takeoff = run_rows(Handles.of(model, params, "free"), "free",
+                             time_grid(FORWARD_WINDOW_S, FORWARD_STEP_S), INTEGRATOR_ACCURACY)
+    if takeoff.reason != "plantarflexion_limit":
+        raise RunFailure(f"the maximal-excitation run of the Moco model ends by "
+                         f"{takeoff.reason!r}, not at the plantar-flexion limit")
+    before, after = rows[-2], rows[-1]
+    limit = params.plantarflexion_limit_rad
+    w = (limit - before["foot_angle_rad"]) / (after["foot_angle_rad"] - before["foot_angle_rad"])
+    return {key: float(before[col] + w * (after[col] - before[col])) for key, col in (
+        ("takeoff_time_s", "time_s"), ("takeoff_velocity_m_per_s", "body_velocity_m_per_s"))}
