@@ -15,7 +15,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from mtc_mujoco.core.errors import ArgumentError
+from mtc_mujoco.core.errors import ArgumentError, RunFailure
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.studies import optimal_moco
 
@@ -104,3 +104,12 @@ def test_moco_optimum_is_at_least_the_maximal_constant_excitation(moco_and_forwa
     assert jump["takeoff_time_s"] == pytest.approx(same_model["takeoff_time_s"], rel=1e-3)
     # and the engine's maximal run, with the package's activation dynamics
     assert v >= engine["takeoff_velocity_m_per_s"] - SWITCH_MARGIN_M_PER_S
+
+
+@needs_opensim
+@pytest.mark.slow  # the guess's forward run and three IPOPT iterations (about 15 s)
+def test_a_solve_that_does_not_converge_is_a_run_failure_in_one_line():
+    with pytest.raises(RunFailure, match=r"^Moco did not converge \(Maximum_Iterations_Exceeded\) "
+                                         r"after 3 iterations") as caught:
+        optimal_moco.solve_moco(mesh=optimal_moco.MIN_MESH_INTERVALS, max_iterations=3)
+    assert "\n" not in str(caught.value)
