@@ -36,7 +36,10 @@ Where the problem differs from the package's (`studies.optimal`):
   - the 0.05 kg junction bead between the tendon and the muscle is a body here, massless there;
   - De Groote's activation dynamics switch between the activation and deactivation time
     constants by a tanh of steepness `ACTIVATION_SMOOTHING` in (u - a); the package's
-    (`core.activation.activation_rate_of`) switches by a step at u = a;
+    (`core.activation.activation_rate_of`) switches by a step at u = a: at u = 1 the tanh
+    slows the last rise (by 1e-3 of activation at most), and with the default parameters this
+    model takes off at 0.74615 m/s (`maximal_excitation_forward`) where the OpenSim engine's
+    maximal run does at 0.74640 m/s (measured);
   - the coordinates are bounded only loosely (`_state_bounds`); the package keeps the fibre
     inside its active range;
   - the loop closure is OpenSim's constraint (Posa2016), the package's is eliminated
@@ -381,7 +384,6 @@ def _result(params: Parameters, model: Any, solution: Any,
             stats: dict[str, Any]) -> dict[str, Any]:
     """The summary and time series of a converged solution, measured on the model through the
     OpenSim engine's `measure` (tendon force, toe reaction) at every time of the solution."""
-    osim = _osim()
     from mtc_mujoco.engines.opensim.engine import Handles, measure
 
     handles = Handles.of(model, params, "free")
@@ -397,7 +399,6 @@ def _result(params: Parameters, model: Any, solution: Any,
     ts["excitation"] = np.asarray(solution.getControlMat(MUSCLE_PATH), dtype=float).ravel()
     v, g = float(ts["body_velocity_m_per_s"][-1]), params.gravity_m_per_s2
     flight = max(v, 0.0) ** 2 / (2.0 * g)
-    del osim
     return {
         "takeoff_time_s": float(solution.getFinalTime()),
         "takeoff_velocity_m_per_s": v,
