@@ -24,9 +24,9 @@ scenario free, the DeGrooteFregly2016Muscle of `engines.opensim.muscle`) and sol
              t_f, maximised;
   transcription  Hermite-Simpson (Moco's default) on ``mesh`` uniform intervals;
   guess      the forward OpenSim run at maximal excitation (hill_activation "maximal") up to its
-             take-off, resampled on the mesh (Moco's default guess, the bounds' midpoints,
-             leaves the stiff tendon far from balance: a constraint violation of 2.7e4 after
-             30 iterations, measured with Moco's default multiplier bounds).
+             take-off, resampled on the mesh (from Moco's default guess, the bounds'
+             midpoints, which leaves the stiff tendon far from balance, IPOPT had not
+             converged after 300 iterations on 25 intervals: measured).
 
 The optimum turns out to be the maximal excitation itself (u = 1 up to the last interval; the
 excitation there barely reaches the final speed through the activation's lag, so its last
