@@ -46,6 +46,7 @@ BASE = {
             "--param",
             "force_amplitude_N=500:1200", "--engine", "analytic", "--timestep=0.001",
             "--starts=0", "--out", "{out}"],
+    "optimize": ["--no-replay", "--no-clip", "--out", "{out}"],
     "estimate": ["--data", "{data}", "--column", "toe_reaction_force_N", "--engine",
                  "analytic", "--scenario", "paper", "--starts=0", "--out", "{out}"],
 }
@@ -85,7 +86,8 @@ PATH_OPTIONS = ("--out", "--data", "--fit", "--drive")
 # Options that can only be probed in combination (CASES below) or are plain flags
 FLAGS_AND_COMBINED = {"--param", "--set", "--counter-movement", "--force", "--allow-long",
                       "--latex", "--no-overlay", "--no-clip", "--close-at-end", "--quick",
-                      "--seed", "--start", "--flip-sign"}
+                      "--seed", "--start", "--flip-sign", "--no-replay",
+                      "--allow-counter-movement"}
 # Values valid for an option and so not bad: a seed of 0 is the default
 VALID = {"--seed": {"0", "1" + "0" * 400}, "--batch": {"1" + "0" * 400},
          "--starts": {"0"}, "--max-evaluations": {"1" + "0" * 400},

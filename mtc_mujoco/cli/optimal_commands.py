@@ -12,7 +12,7 @@ from mtc_mujoco.core.parameters import TENDON_LAWS
 def add_optimize_parser(subparsers) -> None:
     """Add the ``optimize`` subcommand to ``subparsers``."""
     from mtc_mujoco.outputs.optimal_outputs import SOLVERS
-    from mtc_mujoco.studies.optimal import GOALS, MIN_MESH
+    from mtc_mujoco.studies.optimal import GOALS, MAX_MESH, MIN_MESH
 
     p = subparsers.add_parser(
         "optimize",
@@ -30,7 +30,7 @@ def add_optimize_parser(subparsers) -> None:
     p.add_argument("--curves", choices=HILL_CURVES, default="mujoco",
                    help="the Hill muscle's curves")
     p.add_argument("--mesh", type=int, default=100,
-                   help=f"mesh intervals, at least {MIN_MESH} (the mesh check solves half as "
+                   help=f"mesh intervals, {MIN_MESH} to {MAX_MESH} (the mesh check solves half as "
                    "many too)")
     p.add_argument("--allow-counter-movement", action="store_true",
                    help="let the plate turn below its start angle (down to -pi/4) before it "

@@ -79,7 +79,7 @@ FIGURE_FILES = figure_files()
 log = logging.getLogger(__name__)
 
 
-def collect_runs(progress: bool = True):
+def collect_runs(progress: bool = True, optimal: bool = False):
     """Every run the figures and the report need: (compare rows, results by RUN_KEYS).
 
     Besides Results, `results` holds "free_rows" (MuJoCo and OpenSim against the free bond
@@ -87,6 +87,8 @@ def collect_runs(progress: bool = True):
     OpenSim's runs (OPENSIM_RUN_KEYS) are made when it is installed, else "opensim_skipped" says
     why they are missing.
     progress: a tqdm bar over the runs (terminal or notebook) and one log line per run.
+    optimal: also the optimal jump's study (`outputs.optimal_report`, minutes of IPOPT and
+    Moco on every core; the main job's); without it "optimal" says where it is computed.
     """
     from mtc_mujoco.core.progress import tqdm
     from mtc_mujoco.engines.simulate import simulate
@@ -134,7 +136,8 @@ def collect_runs(progress: bool = True):
         elif run == "optimal":
             from mtc_mujoco.outputs import optimal_report
 
-            results["optimal"] = optimal_report.collect(progress=None)
+            results["optimal"] = (optimal_report.collect(progress=None) if optimal
+                                  else {"skipped": optimal_report.NOT_COLLECTED})
         elif run[0] == "free":
             results[f"{run[1]}_free_cm"] = simulate(*run, counter_movement=True)
         else:

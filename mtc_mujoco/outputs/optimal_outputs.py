@@ -52,8 +52,9 @@ def optimize(out: str | Path | None = None, goal: str = "jump_height", curves: s
     max_iterations: IPOPT's limit per solve; allow_counter_movement: the plate may turn below
     its start angle (down to -pi/4) before it pushes; solver: "own" (CasADi + IPOPT) or "moco"
     (OpenSim Moco on the exported model, goal takeoff_speed and De Groote's curves only,
-    `studies.optimal_moco`); clip: write optimal.mp4 (default: with MuJoCo's curves and the
-    own solver). Returns the summary optimal.json holds. Raises ArgumentError for a bad problem
+    `studies.optimal_moco`, compared with the own solver's solution of the same problem);
+    clip: write optimal.mp4 (default: with MuJoCo's curves and the own solver). Returns the
+    summary optimal.json holds. Raises ArgumentError for a bad problem
     (before any work), RunFailure when a solve does not converge (then nothing is written)."""
     params = replace(params or Parameters(muscle_model="hill"), muscle_model="hill",
                      hill_curves=curves)
@@ -115,8 +116,17 @@ def _moco(params: Parameters, problem: optimal.OptimalProblem):
     """OpenSim Moco's solution of the takeoff_speed problem: (summary, jump)."""
     from mtc_mujoco.studies.optimal_moco import solve_moco
 
-    jump = solve_moco(params, problem.mesh)
-    return dict(jump.summary), jump
+    moco = solve_moco(params, problem.mesh, problem.max_iterations)
+    timeseries = moco.pop("timeseries")
+    summary = {"goal": problem.goal, "goal_value": moco["takeoff_velocity_m_per_s"],
+               "hill_curves": params.hill_curves, "tendon_law": params.tendon_law,
+               "least_toe_reaction_N": moco.pop("min_toe_reaction_N"), **moco}
+    own = optimal.solve(params, problem)
+    summary["own_solver"] = {key: own.summary[key] for key in (
+        "takeoff_time_s", "takeoff_velocity_m_per_s", "jump_height_m", "least_toe_reaction_N")}
+    summary["own_solver"]["relative_difference"] = (
+        moco["takeoff_velocity_m_per_s"] / own.summary["takeoff_velocity_m_per_s"] - 1.0)
+    return summary, optimal.OptimalJump(summary, timeseries, moco["solver"])
 
 
 def _write_clip(params: Parameters, jump: optimal.OptimalJump, path: Path) -> None:

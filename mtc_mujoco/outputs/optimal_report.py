@@ -4,22 +4,32 @@ maximal constant excitation, the mesh check, the replays, and the sweep over ten
 
 from __future__ import annotations
 
+import importlib.util
+import os
+from dataclasses import replace
 from typing import Any
+
+import numpy as np
 
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.studies.isolation import map_apart
 from mtc_mujoco.studies.optimal import OptimalProblem
 from mtc_mujoco.studies.optimal_study import (
     SWEEP_MESH,
+    MocoComparison,
     OptimalJob,
     maximal_rise_mujoco_m,
-    run_jobs,
-    sweep_chain,
+    study_task,
     tendon_sweep_params,
 )
 
 FIGURE_NAME = "optimal_jump"
+NOT_COLLECTED = ("computed by the main job, `mtc-mujoco reproduce` (minutes of optimisations "
+                 "on every core)")
 MAIN_MESH = 100
+# Moco's cross-check: 50 Hermite-Simpson intervals (its take-off speed moves by 3e-5 relative
+# from 50 to 100, measured) against the package's collocation on as many
+MOCO_MESH = 50
 # The sweep's counter-movement start: the onset whose start reached the best optimum or
 # within 0.2 % of it in the report's main optimisations, one start per tendon
 SWEEP_ONSETS_S = (0.12,)
@@ -27,8 +37,6 @@ SWEEP_ONSETS_S = (0.12,)
 
 def available() -> str | None:
     """None when casadi is installed, else why the section is left out."""
-    import importlib.util
-
     if importlib.util.find_spec("casadi") is None:
         return "casadi is not installed (the optional extra 'optimal')"
     return None
@@ -56,12 +64,15 @@ def collect(progress=print) -> dict[str, Any]:
     if why:
         return {"skipped": why}
     base = Parameters(muscle_model="hill")
+    tasks: list[Any] = [*_jobs(base), *_chains(base)]
+    if importlib.util.find_spec("opensim") is not None:
+        tasks.append(MocoComparison(replace(base, hill_curves="degroote2016"), MOCO_MESH))
     if progress:
-        progress("[optimal] the standing and the counter-movement optimum (CasADi + IPOPT) ...")
-    main = {r.job.label: r for r in run_jobs(_jobs(base))}
-    if progress:
-        progress("[optimal] the tendon sweep, standing and counter-movement ...")
-    chains = map_apart(sweep_chain, _chains(base), 2)
+        progress(f"[optimal] {len(tasks)} tasks: the standing and the counter-movement optimum, "
+                 "the tendon sweep, OpenSim Moco's cross-check ...")
+    results = map_apart(study_task, tasks, os.cpu_count() or 1)
+    main = {r.job.label: r for r in results[:2]}
+    chains = results[2:4]
     sweep = []
     for params, standing, cm in zip(tendon_sweep_params(base), *chains, strict=True):
         row = {"tendon": standing["tendon"], "stiffness_kN_per_m": _stiffness_kN(params),
@@ -72,7 +83,8 @@ def collect(progress=print) -> dict[str, Any]:
             row[f"{key}_returned_J"] = s.get("tendon_energy_returned_J", float("nan"))
             row[f"{key}_fibre_work_J"] = s.get("fibre_work_J", float("nan"))
         sweep.append(row)
-    return {"main": main, "sweep": sweep, "sweep_mesh": SWEEP_MESH}
+    return {"main": main, "sweep": sweep, "sweep_mesh": SWEEP_MESH,
+            "moco": results[4] if len(results) > 4 else {"failure": "opensim is not installed"}}
 
 
 def _stiffness_kN(params: Parameters) -> float:
@@ -132,7 +144,7 @@ def _sweep_table(sweep: list[dict]) -> list[str]:
 def section(study: dict) -> str:
     """The section's markdown (the figure is `FIGURE_NAME`)."""
     if "skipped" in study:
-        return f"Not computed here: {study['skipped']}."
+        return f"Not in this report: {study['skipped']}."
     main = study["main"]
     s, c = (main[key].jump.summary for key in ("standing", "counter_movement"))
     gain = c["body_rise_peak_m"] / s["body_rise_peak_m"] - 1.0
@@ -146,14 +158,15 @@ def section(study: dict) -> str:
         "",
         *_main_table(main),
         "",
-        f"From standing the optimum is maximal excitation from the first instant: it beats "
-        f"maximal constant excitation by {_pct(s, main['standing'])} %. Allowed to, the "
-        f"optimiser chooses a counter-movement: the excitation drops to a_min, the body sinks "
-        f"and the plate turns {-c['lowest_foot_angle_rad']:.3f} rad below its start, the "
-        f"muscle re-activates on the way down, and the rise grows by {gain * 100:.1f} %. The "
-        "replays run the optimal activation a(t) as a drive table (kind activation_1) through "
-        "the forward engines, which switch the activation's time constant by a step where the "
+        f"From standing the optimal excitation stays at {_share_at_one(main['standing'])} % "
+        f"of the nodes at 1, and the optimum beats maximal constant excitation by "
+        f"{_pct(s, main['standing'])} %. {_counter_movement_words(main['counter_movement'])} "
+        f"The rise grows by {gain * 100:.1f} % over the standing optimum. The replays run the "
+        "optimal activation a(t) as a drive table (kind activation_1) through the forward "
+        "engines, which switch the activation's time constant by a step where the "
         "collocation smooths it over |u − a| < 0.005.",
+        "",
+        *_moco_lines(study["moco"]),
         "",
         f"**Tendon stiffness** ({study['sweep_mesh']} intervals; the calibrated quadratic "
         "tendon, 2, 4 and 8 times its k2, and OpenSim's Thelen tendon):",
@@ -168,6 +181,73 @@ def section(study: dict) -> str:
         "",
         f"![{FIGURE_NAME}]({FIGURE_NAME}.png) ([SVG]({FIGURE_NAME}.svg))",
     ])
+
+
+def _moco_lines(moco: dict) -> list[str]:
+    """The cross-check with OpenSim Moco: the table and what differs."""
+    if "failure" in moco:
+        return [f"**OpenSim Moco**: not compared here ({moco['failure']})."]
+    rows = (("take-off speed [m/s]", "takeoff_velocity_m_per_s", 1.0, ".5f"),
+            ("take-off [ms]", "takeoff_time_s", 1e3, ".2f"),
+            ("peak tendon force [N]", "peak_tendon_force_N", 1.0, ".1f"))
+    lines = [
+        "**OpenSim Moco** (`--solver moco`): the problem both can state, the maximal body "
+        "speed when the plate reaches the plantar-flexion limit with the toe load checked "
+        "afterwards (Moco's output constraints take scalars only, the toe's reaction is a "
+        "spatial vector), De Groote's curves, solved by `MocoStudy` with `MocoCasADiSolver` "
+        f"on the exported model ({moco['mesh_intervals']} Hermite–Simpson intervals) and by "
+        f"the package's trapezoidal collocation on as many:",
+        "",
+        "| | OpenSim Moco | the package | Moco against the package [%] |",
+        "|---|---|---|---|",
+    ]
+    for label, key, scale, fmt in rows:
+        lines.append(f"| {label} | {moco[f'moco_{key}'] * scale:{fmt}} | "
+                     f"{moco[f'own_{key}'] * scale:{fmt}} | {moco[f'{key}_relative'] * 100:+.3f} |")
+    lines += [
+        f"| least toe reaction [N] | {moco['moco_least_toe_reaction_N']:.1f} | "
+        f"{moco['own_least_toe_reaction_N']:.1f} | |",
+        "",
+        "What differs: Moco's model has the 0.05 kg junction bead as a body (the package's "
+        "junction is massless), De Groote's activation dynamics switch by a tanh of steepness "
+        "10 (the package's by MuJoCo's smoothstep over 0.01), the loop closure is an OpenSim "
+        "constraint (Posa 2016) where the package eliminates it, and Moco leaves the fibre "
+        "length unbounded. " + _toe_words(moco),
+    ]
+    return lines
+
+
+def _toe_words(moco: dict) -> str:
+    """Whether the optima keep the toe loaded (then they solve the contact problem too)."""
+    if min(moco["moco_least_toe_reaction_N"], moco["own_least_toe_reaction_N"]) > 0.0:
+        return ("Both optima keep the toe loaded throughout, so they also solve the problem "
+                "with the contact constraint.")
+    return ("An optimum pulls the toe down somewhere (a negative reaction): it is not a "
+            "solution of the problem with the contact constraint.")
+
+
+def _share_at_one(result) -> str:
+    """The share of the nodes with u > 0.99 [%]."""
+    u = result.jump.timeseries["excitation"]
+    return f"{100.0 * float((u > 0.99).mean()):.0f}"
+
+
+def _counter_movement_words(result) -> str:
+    """What the counter-movement optimum does, in numbers from its time series."""
+    s, ts = result.jump.summary, result.jump.timeseries
+    if s["lowest_foot_angle_rad"] > -1e-3:
+        return "Allowed a counter-movement, the optimiser does not choose one."
+    t_ms, u, h = ts["time_s"] * 1e3, ts["excitation"], ts["body_height_m"]
+    low = int(np.argmin(h))
+    rise = next((k for k in range(1, len(u)) if u[k] > 0.5 >= u[k - 1]), None)
+    words = (f"Allowed to, the optimiser chooses a counter-movement: the excitation falls to "
+             f"{float(np.min(u)):.2f}, the body sinks {-h[low] * 1e3:.1f} mm by "
+             f"{t_ms[low]:.0f} ms with the plate {-s['lowest_foot_angle_rad']:.3f} rad below its "
+             "start")
+    if rise is not None:
+        words += (f", and the excitation returns above 0.5 at {t_ms[rise]:.0f} ms, "
+                  + ("while the body is still sinking." if rise < low else "after the dip."))
+    return words + "."
 
 
 def _pct(summary: dict, result) -> str:

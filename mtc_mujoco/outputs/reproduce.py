@@ -139,7 +139,7 @@ def reproduce(out: Path, force: bool = False) -> int:
     out = Path(out)
     outputs = OutputSet(out, output_files(), force, owner="reproduce")
     clip = report.check_clip(out, None, True)  # and the GL backend, before mujoco is imported
-    rows, results = figures.collect_runs()
+    rows, results = figures.collect_runs(optimal=True)
     with failures_at_run_time(), outputs as staging:
         summaries = {}
         for folder, key in RUNS.items():

@@ -8,8 +8,12 @@ activation dynamics `core.activation.activation_rate_of`, the function the forwa
 with MuJoCo's smoothed switch between its time constants (`ACTIVATION_SWITCH_WIDTH`). Start: the
 package's isometric start from rest (`core.geometry.free_start`, activation at the holding
 level a0). Path: the toe's reaction R >= 0 and theta <= the plantar-flexion limit; theta >= its
-start, or >= -pi/4 with a counter-movement allowed. End: take-off at the plantar-flexion limit,
-theta(t_f) = limit, at a free final time t_f.
+start, or >= -pi/4 with a counter-movement allowed. End: take-off at a free final time t_f, at
+or before the limit: the body's peak h + v^2/(2 g) grows at v R / (m g) in contact, never falls
+while the toe is loaded and moving up, so the optimum keeps contact to the limit, or to where
+the load reaches zero when a stiff tendon cannot carry the plate that far (the summary's
+takeoff_reason). IPOPT solves with theta(t_f) = limit first and, where that fails, with the
+take-off free up to it; goal takeoff_speed ends at the limit.
 
 Goals (`GOALS`):
   jump_height    maximal rise of the body: its rise in contact h(t_f) - h(0) plus the flight
@@ -45,6 +49,7 @@ from mtc_mujoco.studies.optimal_problem import (
     GUESS_RUN_S,
     IPOPT_MAX_ITERATIONS,
     IPOPT_TOLERANCE,
+    MAX_MESH,
     MIN_MESH,
     Guess,
     OptimalJump,
@@ -54,9 +59,9 @@ from mtc_mujoco.studies.optimal_problem import (
 )
 
 __all__ = ["ACTIVATION_SWITCH_WIDTH", "CONVERGED", "COUNTER_MOVEMENT_ONSETS_S", "GOALS",
-           "GUESS_RUN_S", "IPOPT_MAX_ITERATIONS", "IPOPT_TOLERANCE", "MIN_MESH", "Guess",
-           "OptimalJump", "OptimalProblem", "casadi_module", "forward_run", "guess_from_jump",
-           "guess_from_run", "maximal_effort_run", "solve"]
+           "GUESS_RUN_S", "IPOPT_MAX_ITERATIONS", "IPOPT_TOLERANCE", "MAX_MESH", "MIN_MESH",
+           "Guess", "OptimalJump", "OptimalProblem", "casadi_module", "forward_run",
+           "guess_from_jump", "guess_from_run", "maximal_effort_run", "solve"]
 
 
 def casadi_module() -> Any:

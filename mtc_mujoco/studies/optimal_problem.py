@@ -18,6 +18,9 @@ GOALS = ("jump_height", "takeoff_speed", "effort")
 # The coarsest mesh accepted: below it the trapezoidal defects misstate the 10 ms activation
 # rise and the take-off speed by more than a per cent (`tests/test_optimal.py` halves meshes).
 MIN_MESH = 20
+# The finest: twenty times the default, so that a mistyped mesh is refused rather than built
+# (the transcription's expressions and IPOPT's time grow with it)
+MAX_MESH = 2000
 IPOPT_TOLERANCE = 1e-8
 IPOPT_MAX_ITERATIONS = 1000
 # IPOPT's return statuses that mean a solution (its own words)
@@ -52,8 +55,9 @@ class OptimalProblem:
         """Refuse the problem before any work (ArgumentError naming the option and the fix)."""
         if self.goal not in GOALS:
             raise ArgumentError(f"<goal> must be one of {', '.join(GOALS)}, got {self.goal!r}")
-        if int(self.mesh) != self.mesh or self.mesh < MIN_MESH:
-            raise ArgumentError(f"<mesh> must be an integer >= {MIN_MESH}, got {self.mesh!r}")
+        if int(self.mesh) != self.mesh or not MIN_MESH <= self.mesh <= MAX_MESH:
+            raise ArgumentError(
+                f"<mesh> must be an integer from {MIN_MESH} to {MAX_MESH}, got {self.mesh!r}")
         if int(self.max_iterations) != self.max_iterations or self.max_iterations < 1:
             raise ArgumentError(
                 f"<max_iterations> must be a positive integer, got {self.max_iterations!r}")

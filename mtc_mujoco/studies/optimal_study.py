@@ -95,6 +95,46 @@ def run_jobs(jobs: list[OptimalJob], workers: int | None = None) -> list[JobResu
     return map_apart(run_job, jobs, workers or os.cpu_count() or 1)
 
 
+@dataclass(frozen=True)
+class MocoComparison:
+    """The takeoff_speed problem of ``params`` on ``mesh`` intervals, solved by OpenSim Moco
+    and by the package's collocation (a study task)."""
+
+    params: Parameters
+    mesh: int
+
+
+def compare_moco(task: MocoComparison) -> dict[str, Any]:
+    """Both solutions' take-off speed, time, least toe reaction and peak tendon force, and
+    Moco's against the package's (relative); {"failure": why} when either does not converge."""
+    from mtc_mujoco.studies.optimal_moco import solve_moco
+
+    try:
+        moco = solve_moco(task.params, task.mesh)
+        own = solve(task.params, OptimalProblem(goal="takeoff_speed", mesh=task.mesh)).summary
+    except RunFailure as failure:
+        return {"failure": str(failure)}
+    keys = ("takeoff_velocity_m_per_s", "takeoff_time_s", "peak_tendon_force_N")
+    out: dict[str, Any] = {"mesh_intervals": task.mesh, "moco_transcription":
+                           moco["solver"]["transcription"]}
+    for key in keys:
+        out[f"moco_{key}"], out[f"own_{key}"] = moco[key], own[key]
+        out[f"{key}_relative"] = moco[key] / own[key] - 1.0
+    out["moco_least_toe_reaction_N"] = moco["min_toe_reaction_N"]
+    out["own_least_toe_reaction_N"] = own["least_toe_reaction_N"]
+    return out
+
+
+def study_task(task: Any) -> Any:
+    """One task of a study, for `map_apart`: an `OptimalJob` (`run_job`), a
+    `MocoComparison` (`compare_moco`) or a sweep chain (`sweep_chain`)."""
+    if isinstance(task, OptimalJob):
+        return run_job(task)
+    if isinstance(task, MocoComparison):
+        return compare_moco(task)
+    return sweep_chain(task)
+
+
 def sweep_chain(chain: tuple[list[Parameters], OptimalProblem]) -> list[dict[str, Any]]:
     """Optimisations of one problem over a list of parameters, each started from the previous
     solution (continuation: the bond graph's forward runs, the first one's guesses, cannot run

@@ -107,15 +107,17 @@ def _path_and_defects(opti: Any, model: JumpModel, v: _Variables, mesh: int,
                             == 0)
 
 
-def _bounds(opti: Any, model: JumpModel, v: _Variables, problem: OptimalProblem) -> None:
-    """The start, the end at the limit, and the variables' ranges."""
+def _bounds(opti: Any, model: JumpModel, v: _Variables, problem: OptimalProblem,
+            at_limit: bool) -> None:
+    """The start, the end (at the limit where ``at_limit``), and the variables' ranges."""
     p, muscle, mesh = model.params, model.muscle, problem.mesh
     start = free_start(p)
     opti.subject_to(v.theta[0] == start.foot_angle_rad)
     opti.subject_to(v.omega_s[0] == start.foot_rate_rad_per_s / OMEGA_SCALE_RAD_PER_S)
     opti.subject_to(v.fibre_s[0] == p.hill_start_fibre_length_per_optimal)
     opti.subject_to(v.a[0] == muscle.holding_activation())
-    opti.subject_to(v.theta[mesh] == p.plantarflexion_limit_rad)
+    if at_limit:
+        opti.subject_to(v.theta[mesh] == p.plantarflexion_limit_rad)
     lowest = (-MAX_INITIAL_DORSIFLEXION_RAD if problem.allow_counter_movement
               else start.foot_angle_rad)
     opti.subject_to(opti.bounded(lowest, v.theta, p.plantarflexion_limit_rad))
@@ -147,15 +149,29 @@ def _objective(opti: Any, model: JumpModel, v: _Variables, problem: OptimalProbl
 
 def solve_from(ca: Any, params: Parameters, problem: OptimalProblem,
                guess: Guess) -> OptimalJump:
-    """Transcribe ``problem`` for ``params`` and solve it from ``guess`` with IPOPT.
+    """Transcribe ``problem`` for ``params`` and solve it from ``guess`` with IPOPT: first
+    with the take-off at the plantar-flexion limit, then, where IPOPT finds that infeasible or
+    does not converge (a stiff tendon that cannot carry the plate to the limit), with the
+    take-off anywhere up to it.
 
     Returns the converged `OptimalJump`; raises RunFailure when IPOPT does not converge (its
     status, iterations, constraint violation and goal in one line)."""
+    try:
+        return _solve_once(ca, params, problem, guess, at_limit=True)
+    except RunFailure:
+        if problem.goal == "takeoff_speed":
+            raise
+        return _solve_once(ca, params, problem, guess, at_limit=False)
+
+
+def _solve_once(ca: Any, params: Parameters, problem: OptimalProblem, guess: Guess,
+                at_limit: bool) -> OptimalJump:
+    """One IPOPT solve (`solve_from`); ``at_limit``: theta(t_f) = the limit."""
     model = JumpModel(params)
     opti = ca.Opti()
     v = _Variables(opti, problem.mesh, model.muscle)
     _path_and_defects(opti, model, v, problem.mesh, contact=problem.goal != "takeoff_speed")
-    _bounds(opti, model, v, problem)
+    _bounds(opti, model, v, problem, at_limit)
     _objective(opti, model, v, problem)
     v.set_guess(opti, guess, model.muscle)
     opti.solver("ipopt", {"print_time": False},
@@ -213,6 +229,19 @@ def _energies(model: JumpModel, ts: dict[str, np.ndarray]) -> dict[str, float]:
     }
 
 
+# How close to the plantar-flexion limit [rad] the last node counts as reaching it (IPOPT's
+# bound, held to its 1e-8 tolerance)
+AT_LIMIT_RAD = 1e-6
+
+
+def _takeoff_reason(params: Parameters, theta_end: float) -> str:
+    """plantarflexion_limit where the last node is at the limit; else toe_reaction_zero (the
+    contact ends because the optimiser lets the toe's load reach zero there)."""
+    if theta_end >= params.plantarflexion_limit_rad - AT_LIMIT_RAD:
+        return "plantarflexion_limit"
+    return "toe_reaction_zero"
+
+
 def result(model: JumpModel, problem: OptimalProblem, nodes: dict[str, np.ndarray],
            t_final: float, objective: float, solver: dict[str, Any]) -> OptimalJump:
     """The summary and time series of a converged solution (numpy evaluation of the model)."""
@@ -234,6 +263,8 @@ def result(model: JumpModel, problem: OptimalProblem, nodes: dict[str, np.ndarra
         "goal_value": objective if problem.goal == "effort" else -objective,
         "allow_counter_movement": problem.allow_counter_movement,
         "takeoff_time_s": t_final,
+        "takeoff_reason": _takeoff_reason(p, float(theta[-1])),
+        "takeoff_foot_angle_rad": float(theta[-1]),
         "takeoff_velocity_m_per_s": v,
         "jump_height_m": max(v, 0.0) ** 2 / (2.0 * p.gravity_m_per_s2),
         "body_rise_peak_m": float(body_rise_m(model, xp, theta[0], theta[-1], omega[-1])),
