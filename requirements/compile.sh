@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Regenerates the two lock files from pyproject.toml for Python 3.11 on Linux x86_64 (the CI
 # image), every distribution pinned with its hashes:
-#   main.lock  the main job's environment: the package's dependencies and the opensim extra
-#              (`reproduce` regenerates the committed renders/ byte for byte under it);
+#   main.lock  the main job's environment: the package's dependencies, the opensim and
+#              optimal extras (`reproduce` regenerates the committed renders/ byte for byte under it);
 #   test.lock  the test command's environment: the test extra (which includes every other extra),
 #              with main.lock as constraints, so the versions both share are the same.
 # Upgrade = run this, then regenerate the sample (`mtc-mujoco reproduce --out renders --force`
@@ -17,7 +17,7 @@ header() {
     "Locked for Python 3.11 on Linux x86_64, with hashes: regenerate with requirements/compile.sh." \
     "Install: pip install --require-hashes -r requirements/$1 && pip install --no-deps -e ."
 }
-{ header main.lock; uv pip compile pyproject.toml --extra opensim "${common[@]}"; } \
+{ header main.lock; uv pip compile pyproject.toml --extra opensim --extra optimal "${common[@]}"; } \
   > requirements/main.lock.new
 mv requirements/main.lock.new requirements/main.lock
 { header test.lock; uv pip compile pyproject.toml --extra test -c requirements/main.lock \

@@ -1,8 +1,8 @@
 """The lock files satisfy pyproject.toml: every requirement pinned, inside its range, hashed.
 
-`requirements/main.lock` locks the dependencies and the opensim extra (the main job),
-`requirements/test.lock` the test extra, which includes every other extra. Both are produced by
-`requirements/compile.sh`; this test fails when pyproject.toml changes without them.
+`requirements/main.lock` locks the dependencies and the opensim and optimal extras (the main
+job), `requirements/test.lock` the test extra, which includes every other extra. Both are
+produced by `requirements/compile.sh`; this test fails when pyproject.toml changes without them.
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ ENVIRONMENT = default_environment() | {
     "implementation_name": "cpython",
     "platform_python_implementation": "CPython",
 }
-LOCKS = {"main.lock": ["opensim"], "test.lock": ["test"]}
+LOCKS = {"main.lock": ["opensim", "optimal"], "test.lock": ["test"]}
 
 
 def read_lock(path: Path) -> dict[str, tuple[Version, list[str]]]:

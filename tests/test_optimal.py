@@ -8,6 +8,7 @@ from __future__ import annotations
 import importlib.util
 import json
 import math
+import subprocess
 import sys
 
 import numpy as np
@@ -262,10 +263,20 @@ def test_the_optimiser_chooses_a_counter_movement_that_beats_the_hand_made_one()
 
 @needs_casadi
 @pytest.mark.skipif(importlib.util.find_spec("opensim") is None, reason="opensim missing")
-@pytest.mark.slow  # a spawned process and a 30-interval solve (~20 s)
+@pytest.mark.slow  # a fresh interpreter, a spawned process and a 30-interval solve (~30 s)
 def test_the_optimal_jump_solves_in_a_process_that_imported_opensim():
-    import opensim  # noqa: F401  (its bundled CasADi keeps the casadi package from loading)
-
-    assert "opensim" in sys.modules
-    jump = optimal.solve(HILL, optimal.OptimalProblem(mesh=30))
-    assert jump.solver["status"] in optimal.CONVERGED
+    # a fresh interpreter, so that opensim loads first whatever this one loaded
+    script = (
+        "import opensim, sys\n"
+        "from mtc_mujoco import Parameters\n"
+        "from mtc_mujoco.studies import optimal\n"
+        "if __name__ == '__main__':\n"
+        "    jump = optimal.solve(Parameters(muscle_model='hill'),\n"
+        "                         optimal.OptimalProblem(mesh=30))\n"
+        "    print(jump.solver['status'], 'casadi' in sys.modules)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                          timeout=600, check=True)
+    status, casadi_here = done.stdout.split()[-2:]
+    assert status in optimal.CONVERGED
+    assert casadi_here == "False"  # solved in the spawned process, not beside opensim

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import importlib.util
 import os
-from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -43,8 +42,6 @@ def moco_and_forward(tmp_path_factory):
     """Moco's optimum on MESH intervals, solved in an empty working directory (with the files
     that directory holds afterwards), the Moco model's own forward run at u = 1, and the OpenSim
     engine's forward run at maximal excitation (the package's activation dynamics)."""
-    from mtc_mujoco.engines.simulate import simulate
-
     params = optimal_moco.moco_params()
     folder, here = tmp_path_factory.mktemp("moco_cwd"), os.getcwd()
     os.chdir(folder)
@@ -53,9 +50,9 @@ def moco_and_forward(tmp_path_factory):
     finally:
         os.chdir(here)
     same_model = optimal_moco.maximal_excitation_forward(params)
-    engine = simulate("free", "opensim", params=replace(params, hill_activation="maximal"),
-                      hill_curves="degroote2016")
-    return params, jump, sorted(os.listdir(folder)), same_model, engine.summary
+    # in a fresh process where an earlier test loaded casadi (`studies.isolation`)
+    engine = optimal_moco.engine_maximal_summary(params)
+    return params, jump, sorted(os.listdir(folder)), same_model, engine
 
 
 @needs_opensim

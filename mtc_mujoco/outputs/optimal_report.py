@@ -33,6 +33,10 @@ MOCO_MESH = 50
 # The sweep's counter-movement start: the onset whose start reached the best optimum or
 # within 0.2 % of it in the report's main optimisations, one start per tendon
 SWEEP_ONSETS_S = (0.12,)
+# The sweep's counter-movements end contact by 0.6 s, one dip (the main optimum takes off at
+# about 0.41 s): with a longer contact the continuation from one tendon to the next found
+# optima of several dips, the body pumped up and down, contact times of 0.9-1.7 s (measured)
+SWEEP_MAX_TAKEOFF_S = 0.6
 
 
 def available() -> str | None:
@@ -54,7 +58,8 @@ def _chains(base: Parameters) -> list[tuple[list[Parameters], OptimalProblem]]:
     tendons = tendon_sweep_params(base)
     return [(tendons, OptimalProblem(mesh=SWEEP_MESH)),
             (tendons, OptimalProblem(mesh=SWEEP_MESH, allow_counter_movement=True,
-                                     counter_movement_onsets_s=SWEEP_ONSETS_S))]
+                                     counter_movement_onsets_s=SWEEP_ONSETS_S,
+                                     max_takeoff_time_s=SWEEP_MAX_TAKEOFF_S))]
 
 
 def collect(progress=print) -> dict[str, Any]:
@@ -169,9 +174,19 @@ def section(study: dict) -> str:
         *_moco_lines(study["moco"]),
         "",
         f"**Tendon stiffness** ({study['sweep_mesh']} intervals; the calibrated quadratic "
-        "tendon, 2, 4 and 8 times its k2, and OpenSim's Thelen tendon):",
+        "tendon, 2 to 32 times its k2, and OpenSim's Thelen tendon; each optimisation starts "
+        "from the previous tendon's solution, the counter-movements' contact ends by "
+        f"{SWEEP_MAX_TAKEOFF_S:g} s):",
         "",
         *_sweep_table(study["sweep"]),
+        "",
+        f"The standing optimum stays within {_standing_gap_pct(study['sweep'])} % of maximal "
+        "constant excitation for every tendon (the two columns come from different engines: the optimum from the collocation's "
+        "massless junction, the bound from MuJoCo, which runs every tendon to take-off). The "
+        "counter-movement column is less settled: started from the previous tendon's "
+        "solution, the optimiser lands on different dips (lowest plate angles from about "
+        "−0.1 to −0.6 rad) and the column does not fall steadily with stiffness, so its values "
+        "are local optima, lower bounds on each tendon's best counter-movement.",
         "",
         "Limits of the lumped model: one muscle–tendon unit on one joint, a plate that turns "
         "only about the toe, a massless junction, activation dynamics of one time constant "
@@ -224,6 +239,12 @@ def _toe_words(moco: dict) -> str:
                 "with the contact constraint.")
     return ("An optimum pulls the toe down somewhere (a negative reaction): it is not a "
             "solution of the problem with the contact constraint.")
+
+
+def _standing_gap_pct(sweep: list[dict]) -> str:
+    """The largest |standing optimum / maximal constant - 1| over the sweep [%]."""
+    gaps = [abs(row["standing_rise_mm"] / row["maximal_rise_mm"] - 1.0) for row in sweep]
+    return f"{100.0 * max(gaps):.1f}"
 
 
 def _share_at_one(result) -> str:

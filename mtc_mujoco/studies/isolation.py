@@ -6,13 +6,19 @@ the dynamic loader keeps whichever a process loads first, and the other's extens
 to load (an undefined symbol). So a job that needs one of the two runs in a fresh process
 (multiprocessing's "spawn" start) whenever the other is already imported here, and in this
 process otherwise; its result comes back pickled, its exceptions re-raised as they were.
+
+Importing opensim also puts its own folder first on LD_LIBRARY_PATH and PATH (and sets
+SIMBODY_HOME) for the process and its children; a spawned process would then load OpenSim's
+CasADi library again. The workers start with those entries taken out (`_without_opensim_paths`).
 """
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing
+import os
 import sys
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any, TypeVar
 
@@ -38,7 +44,9 @@ def run_apart(library: str, job: Callable[..., Result], *args: Any, **kwargs: An
     if not needs_fresh_process(library):
         return job(*args, **kwargs)
     with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
-        return pool.submit(job, *args, **kwargs).result()
+        with _without_opensim_paths():  # the worker starts here, with this environment
+            future = pool.submit(job, *args, **kwargs)
+        return future.result()
 
 
 def map_apart(job: Callable[[Any], Result], items: Iterable[Any], workers: int) -> list[Result]:
@@ -49,4 +57,32 @@ def map_apart(job: Callable[[Any], Result], items: Iterable[Any], workers: int) 
         return []
     with ProcessPoolExecutor(max(1, min(workers, len(items))),
                              mp_context=multiprocessing.get_context("spawn")) as pool:
-        return list(pool.map(job, items))
+        with _without_opensim_paths():  # the workers start here, with this environment
+            futures = [pool.submit(job, item) for item in items]
+        return [future.result() for future in futures]
+
+
+@contextlib.contextmanager
+def _without_opensim_paths() -> Iterator[None]:
+    """os.environ without the opensim package's folder on LD_LIBRARY_PATH and PATH and without
+    its SIMBODY_HOME, restored on leaving (a no-op where opensim is not imported)."""
+    module = sys.modules.get("opensim")
+    folder = os.path.dirname(getattr(module, "__file__", "") or "")
+    if not folder:
+        yield
+        return
+    saved = {name: os.environ.get(name) for name in ("LD_LIBRARY_PATH", "PATH", "SIMBODY_HOME")}
+    try:
+        for name in ("LD_LIBRARY_PATH", "PATH"):
+            if saved[name] is not None:
+                kept = [p for p in saved[name].split(os.pathsep) if p != folder]
+                os.environ[name] = os.pathsep.join(kept)
+        if saved["SIMBODY_HOME"] == folder:
+            del os.environ["SIMBODY_HOME"]
+        yield
+    finally:
+        for name, value in saved.items():
+            if value is None:
+                os.environ.pop(name, None)
+            else:
+                os.environ[name] = value

@@ -453,3 +453,17 @@ def _forward_here(params: Parameters) -> dict[str, float]:
     w = (limit - before["foot_angle_rad"]) / (after["foot_angle_rad"] - before["foot_angle_rad"])
     return {key: float(before[col] + w * (after[col] - before[col])) for key, col in (
         ("takeoff_time_s", "time_s"), ("takeoff_velocity_m_per_s", "body_velocity_m_per_s"))}
+
+
+def engine_maximal_summary(params: Parameters) -> dict[str, Any]:
+    """The OpenSim engine's free run of ``params`` at maximal excitation (the package's
+    activation dynamics, De Groote's curves): its summary, run where opensim can load."""
+    return run_apart("opensim", _engine_maximal_here, params)
+
+
+def _engine_maximal_here(params: Parameters) -> dict[str, Any]:
+    """`engine_maximal_summary` in this process."""
+    from mtc_mujoco.engines.simulate import simulate
+
+    return simulate("free", "opensim", params=replace(params, hill_activation="maximal"),
+                    hill_curves="degroote2016").summary

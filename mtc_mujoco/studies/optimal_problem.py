@@ -21,6 +21,8 @@ MIN_MESH = 20
 # The finest: twenty times the default, so that a mistyped mesh is refused rather than built
 # (the transcription's expressions and IPOPT's time grow with it)
 MAX_MESH = 2000
+# The latest take-off [s] by default: ten times the maximal-effort run's contact
+MAX_TAKEOFF_TIME_S = 2.0
 IPOPT_TOLERANCE = 1e-8
 IPOPT_MAX_ITERATIONS = 1000
 # IPOPT's return statuses that mean a solution (its own words)
@@ -41,8 +43,8 @@ GUESS_RUN_S = 0.45
 class OptimalProblem:
     """One optimal-control problem's choices, resolved once: goal (`GOALS`), mesh intervals,
     the effort goal's flight [m] (None: half the maximal-effort run's), IPOPT's iteration
-    limit, whether the plate may turn below its start (a counter-movement), and then the onsets
-    [s] of the start guesses (`forward_run`)."""
+    limit, whether the plate may turn below its start (a counter-movement), then the onsets
+    [s] of the start guesses (`forward_run`), and the latest take-off [s]."""
 
     goal: str = "jump_height"
     mesh: int = 100
@@ -50,6 +52,7 @@ class OptimalProblem:
     max_iterations: int = IPOPT_MAX_ITERATIONS
     allow_counter_movement: bool = False
     counter_movement_onsets_s: tuple[float, ...] = COUNTER_MOVEMENT_ONSETS_S
+    max_takeoff_time_s: float = MAX_TAKEOFF_TIME_S
 
     def check(self, params: Parameters) -> None:
         """Refuse the problem before any work (ArgumentError naming the option and the fix)."""
@@ -69,6 +72,9 @@ class OptimalProblem:
                 f"<target_jump_height_m> is the effort goal's flight and must be > 0, got "
                 f"{target!r} with goal {self.goal}; give a positive height with goal effort"
             )
+        if not 0.05 <= self.max_takeoff_time_s <= 10.0:
+            raise ArgumentError(
+                f"<max_takeoff_time_s> must be from 0.05 to 10 s, got {self.max_takeoff_time_s!r}")
         onsets = self.counter_movement_onsets_s
         if not onsets or any(not 0.0 <= onset < GUESS_RUN_S for onset in onsets):
             raise ArgumentError(

@@ -138,8 +138,9 @@ def study_task(task: Any) -> Any:
 def sweep_chain(chain: tuple[list[Parameters], OptimalProblem]) -> list[dict[str, Any]]:
     """Optimisations of one problem over a list of parameters, each started from the previous
     solution (continuation: the bond graph's forward runs, the first one's guesses, cannot run
-    the stiffest tendons to take-off). One row per parameters: the label, the summary (None
-    when IPOPT converged from no start) and the failure's message."""
+    the stiffest tendons to take-off). One row per
+    parameters: the label, the summary (None when IPOPT converged from no start) and the
+    failure's message."""
     from mtc_mujoco.studies.optimal import guess_from_jump
 
     params_list, problem = chain

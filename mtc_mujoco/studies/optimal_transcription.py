@@ -126,7 +126,7 @@ def _bounds(opti: Any, model: JumpModel, v: _Variables, problem: OptimalProblem,
     opti.subject_to(opti.bounded(-1.0, v.v_s, 1.0))
     fibre_low, fibre_high = fibre_range(muscle)
     opti.subject_to(opti.bounded(fibre_low, v.fibre_s, fibre_high))
-    opti.subject_to(opti.bounded(0.01, v.t_f, 2.0))
+    opti.subject_to(opti.bounded(0.01, v.t_f, problem.max_takeoff_time_s))
 
 
 def _objective(opti: Any, model: JumpModel, v: _Variables, problem: OptimalProblem) -> None:
