@@ -182,7 +182,8 @@ def section(study: dict) -> str:
         "",
         f"The standing optimum stays within {_standing_gap_pct(study['sweep'])} % of maximal "
         "constant excitation for every tendon (the two columns come from different engines: "
-        "the optimum from the collocation's massless junction, the bound from MuJoCo, which runs every tendon to take-off). The "
+        "the optimum from the collocation's massless junction, the bound from MuJoCo, which "
+        "runs every tendon to take-off). The "
         "counter-movement column is less settled: started from the previous tendon's "
         "solution, the optimiser lands on different dips (lowest plate angles from about "
         "−0.1 to −0.6 rad) and the column does not fall steadily with stiffness, so its values "
