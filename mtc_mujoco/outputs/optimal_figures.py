@@ -71,13 +71,18 @@ def draw_study(study: dict, fig) -> None:
     middle.set_ylabel("body height [mm]")
     middle.set_xlabel("time [ms]")
     middle.legend(fontsize=7, loc="best")
-    rows = study["sweep"]
-    stiffness = [row["stiffness_kN_per_m"] for row in rows]
-    for key, label, colour in (("standing_rise_mm", "optimum, standing", COLOURS[0]),
-                               ("counter_movement_rise_mm", "optimum, counter-movement",
-                                COLOURS[1]),
-                               ("maximal_rise_mm", "maximal constant excitation", COLOURS[2])):
-        bottom.plot(stiffness, [row[key] for row in rows], "o-", color=colour, label=label)
+    # the quadratic tendons as lines over stiffness, OpenSim's Thelen tendon as open markers
+    rows = [row for row in study["sweep"] if not row["tendon"].startswith("Thelen")]
+    thelen = [row for row in study["sweep"] if row["tendon"].startswith("Thelen")]
+    for key, label, colour, style in (
+            ("maximal_rise_mm", "maximal constant excitation (MuJoCo)", COLOURS[2], "s--"),
+            ("standing_rise_mm", "optimum, standing", COLOURS[0], "o-"),
+            ("counter_movement_rise_mm", "optimum, counter-movement (local)", COLOURS[1], "o-")):
+        bottom.plot([row["stiffness_kN_per_m"] for row in rows], [row[key] for row in rows],
+                    style, color=colour, label=f"{label}, quadratic tendon")
+        bottom.plot([row["stiffness_kN_per_m"] for row in thelen], [row[key] for row in thelen],
+                    style[0], color=colour, mfc="none", ms=9)
+    bottom.plot([], [], "o", color="0.3", mfc="none", ms=9, label="open: Thelen tendon (OpenSim)")
     bottom.set_xscale("log")
     bottom.set_xlabel("tendon stiffness at 2600 N [kN/m]")
     bottom.set_ylabel("rise of the body [mm]")

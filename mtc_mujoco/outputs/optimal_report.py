@@ -262,13 +262,17 @@ def _counter_movement_words(result) -> str:
     t_ms, u, h = ts["time_s"] * 1e3, ts["excitation"], ts["body_height_m"]
     low = int(np.argmin(h))
     rise = next((k for k in range(1, len(u)) if u[k] > 0.5 >= u[k - 1]), None)
+    first_rise = float(np.max(h[:low + 1]))
+    lift = (f"the body first rises {first_rise * 1e3:.1f} mm (the excitation starts at "
+            f"{float(u[0]):.2f}), then " if first_rise > 1e-3 else "")
     words = (f"Allowed to, the optimiser chooses a counter-movement: the excitation falls to "
-             f"{float(np.min(u)):.2f}, the body sinks {-h[low] * 1e3:.1f} mm by "
+             f"{float(np.min(u)):.2f}, {lift}the body sinks to {-h[low] * 1e3:.1f} mm below its "
+             f"start by "
              f"{t_ms[low]:.0f} ms with the plate {-s['lowest_foot_angle_rad']:.3f} rad below its "
              "start")
     if rise is not None:
         words += (f", and the excitation returns above 0.5 at {t_ms[rise]:.0f} ms, "
-                  + ("while the body is still sinking." if rise < low else "after the dip."))
+                  + ("while the body is still sinking" if rise < low else "after the dip"))
     return words + "."
 
 
