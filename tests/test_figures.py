@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from mtc_mujoco.cli import build_parser
-from mtc_mujoco.outputs import figures
+from mtc_mujoco.outputs import figures, optimal_report
 
 
 @pytest.fixture(scope="module")
@@ -20,6 +20,24 @@ def runs():
 def written(runs, tmp_path_factory):
     out = tmp_path_factory.mktemp("figures")
     return out, figures.make_figures(out, runs[1], progress=None)
+
+
+def _plotted(paths):
+    """The figures with curves: all but the optimal jump's, which without its study (the main
+    job's, `collect_runs(optimal=True)`) is a one-line notice (`test_the_optimal_notice`)."""
+    return [p for p in paths if p.stem != "optimal_jump"]
+
+
+def test_the_optimal_notice_says_where_the_study_is(runs, written):
+    from PIL import Image
+
+    _, results = runs
+    assert results["optimal"] == {"skipped": optimal_report.NOT_COLLECTED}
+    assert "reproduce" in optimal_report.NOT_COLLECTED
+    _, paths = written
+    with Image.open(next(p for p in paths if p.name == "optimal_jump.png")) as image:
+        pixels = np.asarray(image.convert("L"), dtype=float)
+    assert pixels.min() < 100  # the notice's text is drawn (white canvas: 255)
 
 
 def test_collect_runs_has_every_run_the_figures_draw(runs):
@@ -36,7 +54,7 @@ def test_every_figure_is_written_as_png_and_svg(written):
     expected = {f"{name}{ext}" for name in figures.FIGURE_NAMES for ext in (".png", ".svg")}
     assert {p.name for p in paths} == expected
     assert {p.name for p in out.iterdir()} == expected  # no temporary files left
-    for path in paths:
+    for path in _plotted(paths):
         # A figure with axes, curves and labels is tens of kB; an empty canvas is ~2-5 kB.
         assert path.stat().st_size > 20_000, path
 
@@ -45,7 +63,7 @@ def test_png_decodes_and_is_not_blank(written):
     from PIL import Image
 
     _, paths = written
-    for path in (p for p in paths if p.suffix == ".png"):
+    for path in (p for p in _plotted(paths) if p.suffix == ".png"):
         with Image.open(path) as image:
             image.load()
             pixels = np.asarray(image.convert("L"), dtype=float)
