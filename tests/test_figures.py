@@ -114,7 +114,7 @@ def test_figures_in_words_and_one_time_unit(written):
     # Legends and axes in words: no summary token (plantarflexion_limit) and no upper-cased
     # jump names (NOCM); time in ms in every figure.
     _, paths = written
-    for path in (p for p in paths if p.suffix == ".svg"):
+    for path in (p for p in _plotted(paths) if p.suffix == ".svg"):
         text = path.read_text()
         assert "plantarflexion_limit" not in text and "NOCM" not in text, path.name
         assert "time [s]" not in text and "time [ms]" in text, path.name
