@@ -13,7 +13,12 @@ import numpy as np
 
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.studies.isolation import map_apart
-from mtc_mujoco.studies.optimal import OptimalProblem
+from mtc_mujoco.studies.optimal import (
+    ACTIVATION_SWITCH_WIDTH,
+    COUNTER_MOVEMENT_ONSETS_S,
+    OptimalProblem,
+)
+from mtc_mujoco.studies.optimal_moco import ACTIVATION_SMOOTHING
 from mtc_mujoco.studies.optimal_study import (
     SWEEP_MESH,
     MocoComparison,
@@ -159,7 +164,8 @@ def section(study: dict) -> str:
         f"{MAIN_MESH} intervals (`mtc-mujoco optimize`), MuJoCo's curves, the package's "
         "parameters. From standing, the plate may not turn below its start; with the "
         "counter-movement allowed it may, down to −π/4, and the optimiser starts from the "
-        "maximal-effort run and from runs that hold u at a_min until 0.06, 0.12 and 0.2 s.",
+        "maximal-effort run and from runs that hold u at a_min until "
+        f"{_onsets_words()} s.",
         "",
         *_main_table(main),
         "",
@@ -169,7 +175,7 @@ def section(study: dict) -> str:
         f"The rise grows by {gain * 100:.1f} % over the standing optimum. The replays run the "
         "optimal activation a(t) as a drive table (kind activation_1) through the forward "
         "engines, which switch the activation's time constant by a step where the "
-        "collocation smooths it over |u − a| < 0.005.",
+        f"collocation smooths it over |u − a| < {ACTIVATION_SWITCH_WIDTH / 2:g}.",
         "",
         *_moco_lines(study["moco"]),
         "",
@@ -226,7 +232,8 @@ def _moco_lines(moco: dict) -> list[str]:
         "",
         "What differs: Moco's model has the 0.05 kg junction bead as a body (the package's "
         "junction is massless), De Groote's activation dynamics switch by a tanh of steepness "
-        "10 (the package's by MuJoCo's smoothstep over 0.01), the loop closure is an OpenSim "
+        f"{ACTIVATION_SMOOTHING:g} (the package's by MuJoCo's smoothstep over "
+        f"{ACTIVATION_SWITCH_WIDTH:g}), the loop closure is an OpenSim "
         "constraint (Posa 2016) where the package eliminates it, and Moco leaves the fibre "
         "length unbounded. " + _toe_words(moco),
     ]
@@ -240,6 +247,12 @@ def _toe_words(moco: dict) -> str:
                 "with the contact constraint.")
     return ("An optimum pulls the toe down somewhere (a negative reaction): it is not a "
             "solution of the problem with the contact constraint.")
+
+
+def _onsets_words() -> str:
+    """The counter-movement starts' onsets [s] in words: "0.06, 0.12 and 0.2"."""
+    onsets = [f"{onset:g}" for onset in COUNTER_MOVEMENT_ONSETS_S if onset > 0.0]
+    return ", ".join(onsets[:-1]) + " and " + onsets[-1]
 
 
 def _standing_gap_pct(sweep: list[dict]) -> str:
