@@ -15,7 +15,7 @@ of the first minute; later runs load them from the cache, $WARP_CACHE_PATH or
    C models would take a minute by itself; every per-world array is still nworld long), --nstep
    steps after one warm-up step, as steps/s and as a multiple of the C figure; sizes stop early
    when --budget seconds would be passed;
-4. one sweep end to end on both backends (`studies.backend_bench`): 1024 variants, variants/s.
+4. one sweep end to end on both backends (`studies.bench.backends`): 1024 variants, variants/s.
 """
 
 from __future__ import annotations
@@ -30,7 +30,7 @@ os.environ.setdefault("MUJOCO_GL", "disable")  # nothing is drawn
 import numpy as np  # noqa: E402
 
 from mtc_mujoco.engines.warp import batch as wb  # noqa: E402
-from mtc_mujoco.studies import backend_bench as bb  # noqa: E402
+from mtc_mujoco.studies.bench import backends as bb  # noqa: E402
 
 
 def c_rollout_steps_per_s(count: int, nstep: int) -> float:

@@ -87,7 +87,7 @@ def timeseries_columns() -> str:
 
 def sensitivity_columns() -> str:
     """`sensitivity.csv`'s columns for each method."""
-    from mtc_mujoco.studies.sensitivity import COLUMNS
+    from mtc_mujoco.studies.sensitivity.analysis import COLUMNS
 
     lines = ["| method | columns |", "|---|---|"]
     for method, columns in COLUMNS.items():

@@ -62,18 +62,18 @@ from mtc_mujoco.core.results import BatchRow, Result, load
 from mtc_mujoco.core.schema import SUMMARY_SCHEMA, SummaryKey
 from mtc_mujoco.engines.registry import make_plan
 from mtc_mujoco.engines.simulate import run_plan, simulate
-from mtc_mujoco.outputs.fit_outputs import estimate, fit
-from mtc_mujoco.studies.compare import Comparison, compare
-from mtc_mujoco.studies.fit import FitResult
-from mtc_mujoco.studies.sensitivity import run_sensitivity as sensitivity
-from mtc_mujoco.studies.sweep import run_sweep as sweep
-from mtc_mujoco.studies.tendon_estimate import Estimate
+from mtc_mujoco.studies.compare.engines import Comparison, compare
+from mtc_mujoco.studies.fit.estimate import Estimate
+from mtc_mujoco.studies.fit.fitting import FitResult
+from mtc_mujoco.studies.fit.outputs import estimate, fit
+from mtc_mujoco.studies.sensitivity.analysis import run_sensitivity as sensitivity
+from mtc_mujoco.studies.sweep.run import run_sweep as sweep
 
 if TYPE_CHECKING:  # the names loaded on first use, for type checkers and IDEs
     from mtc_mujoco.engines.mujoco.model import build_model, build_spec
     from mtc_mujoco.outputs.figures import write_figures as figures
-    from mtc_mujoco.outputs.optimal_outputs import optimize
     from mtc_mujoco.outputs.rendering import render_clip
+    from mtc_mujoco.outputs.study_clips import optimize
     from mtc_mujoco.outputs.viewer import view
 
 __version__ = package_version()
@@ -86,7 +86,7 @@ _LAZY = {
     "render_clip": ("mtc_mujoco.outputs.rendering", "render_clip"),
     "figures": ("mtc_mujoco.outputs.figures", "write_figures"),
     "view": ("mtc_mujoco.outputs.viewer", "view"),
-    "optimize": ("mtc_mujoco.outputs.optimal_outputs", "optimize"),
+    "optimize": ("mtc_mujoco.outputs.study_clips", "optimize"),
 }
 
 __all__ = [

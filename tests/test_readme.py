@@ -17,7 +17,7 @@ def summaries():
     (`figures.collect_runs`: compare's runs on MuJoCo's paper grid, the ankle pivot alone)."""
     pytest.importorskip("opensim")  # the table has OpenSim's columns
     from mtc_mujoco.engines.simulate import simulate
-    from mtc_mujoco.studies.compare import compare
+    from mtc_mujoco.studies.compare.engines import compare
 
     paper, free = compare("paper").results, compare("free").results
     runs = {

@@ -140,8 +140,8 @@ def _fit_kwargs(args) -> dict:
 
 def cmd_fit(args) -> int:
     """``fit``: fit the --param fields to --data; print the table, write --out; returns 0."""
-    from mtc_mujoco.outputs.fit_outputs import fit
-    from mtc_mujoco.studies.fit import format_fit
+    from mtc_mujoco.studies.fit.fitting import format_fit
+    from mtc_mujoco.studies.fit.outputs import fit
 
     choices = run_choices(args)
     choices.pop("duration_s")
@@ -164,8 +164,8 @@ def _options_without_fit(args) -> list[str]:
 
 def cmd_estimate(args) -> int:
     """``estimate``: the ankle-pivot and toe-pivot tendon forces of --data; returns 0."""
-    from mtc_mujoco.outputs.fit_outputs import estimate
-    from mtc_mujoco.studies.tendon_estimate import format_estimate
+    from mtc_mujoco.studies.fit.estimate import format_estimate
+    from mtc_mujoco.studies.fit.outputs import estimate
 
     choices = run_choices(args)
     for name in ("duration_s", "pivot"):

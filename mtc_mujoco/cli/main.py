@@ -201,7 +201,7 @@ def format_summary(summary: dict) -> str:
 
 def cmd_compare(args) -> int:
     """``compare``: run every engine on a scenario and print the deviation table; returns 0 or 1."""
-    from mtc_mujoco.studies.compare import compare, format_rows
+    from mtc_mujoco.studies.compare.engines import compare, format_rows
 
     choices = run_choices(args, engine="mujoco")
     for name in ("engine", "pivot", "duration_s"):
@@ -234,8 +234,8 @@ def cmd_graph(args) -> int:
 
 def cmd_timestep_study(args) -> int:
     """``timestep-study``: MuJoCo's deviation from the bond graph per step [s]; 1 if none passes."""
-    from mtc_mujoco.studies.estimates import check_study_time, timestep_study_s
-    from mtc_mujoco.studies.timestep_study import format_study, parse_timesteps, run_study
+    from mtc_mujoco.studies.steps.estimates import check_study_time, timestep_study_s
+    from mtc_mujoco.studies.steps.timestep import format_study, parse_timesteps, run_study
 
     steps = parse_timesteps(args.timesteps)
     estimate, runs = timestep_study_s(steps)

@@ -11,8 +11,8 @@ from mtc_mujoco.core.parameters import TENDON_LAWS
 
 def add_optimize_parser(subparsers) -> None:
     """Add the ``optimize`` subcommand to ``subparsers``."""
-    from mtc_mujoco.outputs.optimal_outputs import SOLVERS
-    from mtc_mujoco.studies.optimal import GOALS, MAX_MESH, MIN_MESH
+    from mtc_mujoco.studies.optimal.files import SOLVERS
+    from mtc_mujoco.studies.optimal.solve import GOALS, MAX_MESH, MIN_MESH
 
     p = subparsers.add_parser(
         "optimize",
@@ -59,7 +59,7 @@ def cmd_optimize(args) -> int:
     """``optimize``: solve, check, write; print the goal, mesh check and replays; returns 0."""
     from mtc_mujoco.cli.run_args import run_overrides
     from mtc_mujoco.core.parameters import Parameters
-    from mtc_mujoco.outputs.optimal_outputs import optimize
+    from mtc_mujoco.outputs.study_clips import optimize
 
     params = Parameters(**{"muscle_model": "hill", **run_overrides(args)})
     s = optimize(args.out, goal=args.goal, curves=args.curves, mesh=args.mesh, force=args.force,

@@ -168,7 +168,7 @@ def cmd_render_bench(args) -> int:
     check_count("frames", args.frames, 2)
     check_count("repeats", args.repeats, 1)
     from mtc_mujoco.core.run_options import check_command_time
-    from mtc_mujoco.studies.estimates import render_bench_s
+    from mtc_mujoco.studies.steps.estimates import render_bench_s
 
     estimate = render_bench_s(args.frames, args.repeats, len(backends))
     what = f"{len(backends)} backends x {args.repeats} x {args.frames} frames"

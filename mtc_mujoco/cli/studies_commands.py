@@ -86,7 +86,7 @@ def cmd_sweep(args) -> int:
     """``sweep``: run the ``--param`` grid into a resumable CSV and plots.
 
     Returns 0, or 1 when some variant failed."""
-    from mtc_mujoco.studies import sweep
+    from mtc_mujoco.studies.sweep import run as sweep
 
     specs = [sweep.parse_param_spec(text) for text in args.param]
     choices = run_choices(args)
@@ -121,7 +121,7 @@ def _sweep_time_line(args, specs, choices: dict) -> str:
 
     from mtc_mujoco.core.run_options import check_sweep_time
     from mtc_mujoco.engines.registry import estimate_plans_s, make_plan
-    from mtc_mujoco.studies import sweep
+    from mtc_mujoco.studies.sweep import run as sweep
 
     base = make_plan(**choices, backend=args.backend)
     grid = sweep.expand_grid(specs)
@@ -151,20 +151,20 @@ def add_bench_parser(subparsers) -> None:
 
 def cmd_bench(args) -> int:
     """``bench``: print the speed figures (ratios within one process); returns 0."""
-    from mtc_mujoco.studies.benchmark import format_bench, run_bench
+    from mtc_mujoco.studies.bench.suite import format_bench, run_bench
 
     if args.threads is not None:
-        from mtc_mujoco.studies.sweep_workers import check_workers
+        from mtc_mujoco.studies.sweep.workers import check_workers
 
         check_workers("threads", args.threads)
     print(format_bench(run_bench(args.repeats, args.threads, args.quick)))
-    from mtc_mujoco.studies.backend_bench import print_backend_bench
+    from mtc_mujoco.studies.bench.backends import print_backend_bench
 
     # (f) the same paper sweep on every backend available here (C MuJoCo; MuJoCo Warp on the
     # CPU or a GPU when installed; its first call compiles kernels, ~1 min on 2 cores)
     print(f"(f) {64 if args.quick else 256} paper variants on each available backend")
     print_backend_bench(count=64 if args.quick else 256)
-    from mtc_mujoco.studies.optimal_study import bench_lines
+    from mtc_mujoco.studies.optimal.study import bench_lines
 
     print("\n".join(bench_lines()))
     return 0
@@ -194,13 +194,13 @@ def add_integrator_study_parser(subparsers) -> None:
 
 def cmd_integrator_study(args) -> int:
     """``integrator-study``: print cost against deviation per step [s] and integrator; returns 0."""
-    from mtc_mujoco.studies import integrator_study as study
-    from mtc_mujoco.studies.timestep_study import parse_timesteps
+    from mtc_mujoco.studies.steps import integrator as study
+    from mtc_mujoco.studies.steps.timestep import parse_timesteps
 
     steps = parse_timesteps(args.timesteps)
     integrators = [s.strip() for s in args.integrators.split(",") if s.strip()]
     study.check_plot_folder(args.out)
-    from mtc_mujoco.studies.estimates import check_study_time, integrator_study_s
+    from mtc_mujoco.studies.steps.estimates import check_study_time, integrator_study_s
 
     estimate, runs = integrator_study_s(steps, integrators, args.repeats)
     fewer = "give fewer --timesteps, --integrators or --repeats"
@@ -264,7 +264,7 @@ def add_sensitivity_parser(subparsers) -> None:
 
 def cmd_sensitivity(args) -> int:
     """``sensitivity``: SALib Sobol' or Morris indices over the ``--param`` ranges; returns 0."""
-    from mtc_mujoco.studies import sensitivity
+    from mtc_mujoco.studies.sensitivity import analysis as sensitivity
 
     ranges = [sensitivity.parse_range(text) for text in args.param]
     outputs = None
@@ -308,7 +308,7 @@ def add_bead_study_parser(subparsers) -> None:
 
 def cmd_bead_study(args) -> int:
     """``bead-study``: print the junction-bead mass [kg] against step [s] table; returns 0."""
-    from mtc_mujoco.studies import bead_study
+    from mtc_mujoco.studies.steps import bead as bead_study
 
     rows = bead_study.run_bead_study()
     print(bead_study.format_bead_study(rows))
@@ -339,8 +339,8 @@ def add_hill_step_study_parser(subparsers) -> None:
 
 def cmd_hill_step_study(args) -> int:
     """``hill-step-study``: print the root-cause probe and the step-study tables; returns 0."""
-    from mtc_mujoco.studies import hill_steps
-    from mtc_mujoco.studies.timestep_study import parse_timesteps
+    from mtc_mujoco.studies.steps import hill_steps
+    from mtc_mujoco.studies.steps.timestep import parse_timesteps
 
     steps = parse_timesteps(args.timesteps)
     hill_steps.check_step_study(steps)  # before the probe's runs

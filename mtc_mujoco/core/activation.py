@@ -131,7 +131,7 @@ def activation_rate_of(
 ) -> Any:
     """`activation_rate` in the operations of a math module ``xp`` (`RateMath`): the one form
     of the activation dynamics that the forward engines (plain floats) and the optimal control
-    (CasADi expressions, `studies.optimal`) evaluate [1/s].
+    (CasADi expressions, `studies.optimal.solve`) evaluate [1/s].
 
     switch_width 0 (the engines): tau switches from deactivation to activation at u = a.
     switch_width w > 0: MuJoCo's smoothed switch (mju_muscleDynamics with dynprm[2] = w,

@@ -87,13 +87,13 @@ def collect_runs(progress: bool = True, optimal: bool = False):
     OpenSim's runs (OPENSIM_RUN_KEYS) are made when it is installed, else "opensim_skipped" says
     why they are missing.
     progress: a tqdm bar over the runs (terminal or notebook) and one log line per run.
-    optimal: also the optimal jump's study (`outputs.optimal_report`, minutes of IPOPT and
+    optimal: also the optimal jump's study (`studies.optimal.report`, minutes of IPOPT and
     Moco on every core; the main job's); without it "optimal" says where it is computed.
     """
     from mtc_mujoco.core.progress import tqdm
     from mtc_mujoco.engines.simulate import simulate
-    from mtc_mujoco.studies.compare import compare
-    from mtc_mujoco.studies.load_finding import load_for_paper_peak
+    from mtc_mujoco.studies.compare.engines import compare
+    from mtc_mujoco.studies.free_jump.load_finding import load_for_paper_peak
 
     steps = (
         ("compare: closed form, bond graph, MuJoCo and OpenSim, paper scenario", "paper"),
@@ -130,11 +130,11 @@ def collect_runs(progress: bool = True, optimal: bool = False):
         elif run[0] == "free" and run[1] == "opensim" and "opensim" not in results:
             continue  # not installed: compare("paper") left "opensim_skipped" in results
         elif run == "hill":
-            from mtc_mujoco.outputs import hill_report
+            from mtc_mujoco.studies.hill import report as hill_report
 
             results["hill"] = hill_report.collect(progress=None)
         elif run == "optimal":
-            from mtc_mujoco.outputs import optimal_report
+            from mtc_mujoco.studies.optimal import report as optimal_report
 
             results["optimal"] = (optimal_report.collect(progress=None) if optimal
                                   else {"skipped": optimal_report.NOT_COLLECTED})
@@ -331,19 +331,19 @@ def _optimal(results, fig):
     if "skipped" in study:
         fig.text(0.5, 0.5, f"the optimal jump: {study['skipped']}", ha="center", va="center")
         return
-    from mtc_mujoco.outputs.optimal_figures import draw_study
+    from mtc_mujoco.studies.optimal.figures import draw_study
 
     draw_study(study, fig)
 
 
 def _hill_curves(results, fig):
-    from mtc_mujoco.outputs import hill_curves_report
+    from mtc_mujoco.studies.hill import curves as hill_curves_report
 
     hill_curves_report.draw(results["hill"]["curves"], fig)
 
 
 def _hill(results, fig):
-    from mtc_mujoco.outputs import hill_report
+    from mtc_mujoco.studies.hill import report as hill_report
 
     hill_report.draw(results, fig)
 

@@ -16,11 +16,11 @@ from mtc_mujoco.core.provenance import provenance
 from mtc_mujoco.core.transactions import OutputSet
 from mtc_mujoco.core.validation import ArgumentError
 from mtc_mujoco.outputs import figures as fig
-from mtc_mujoco.outputs.hill_curves_report import FIGURE_NAME as HILL_CURVES_FIGURE
-from mtc_mujoco.outputs.hill_report import FIGURE_NAME as HILL_FIGURE
-from mtc_mujoco.outputs.hill_report import section as hill_section
-from mtc_mujoco.outputs.optimal_report import FIGURE_NAME as OPTIMAL_FIGURE
-from mtc_mujoco.outputs.optimal_report import section as optimal_section
+from mtc_mujoco.studies.hill.curves import FIGURE_NAME as HILL_CURVES_FIGURE
+from mtc_mujoco.studies.hill.report import FIGURE_NAME as HILL_FIGURE
+from mtc_mujoco.studies.hill.report import section as hill_section
+from mtc_mujoco.studies.optimal.report import FIGURE_NAME as OPTIMAL_FIGURE
+from mtc_mujoco.studies.optimal.report import section as optimal_section
 
 # (label, summary key, paper, experiment, format)
 TABLE = (

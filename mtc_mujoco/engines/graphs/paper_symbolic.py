@@ -9,7 +9,7 @@ must be, identically,
     dq/dt = (F'(t) - k_m (l2 - l1) omega) / (g'(q) + k_m),     omega = p / J,
     dp/dt = J (g(q) (l2 - l1) - W l1) / (J + m l1^2),           g(q) = k2 q^2,
 
-the equations `studies.benchmark.hand_written_toe_pivot` integrates; with the plate held
+the equations `studies.bench.suite.hand_written_toe_pivot` integrates; with the plate held
 (p = 0, the 1e8 force plate) dq/dt = F'(t) / (g'(q) + k_m), which the closed form's
 x(t) = (-k_m + sqrt(k_m^2 + 4 k2 (F(t) + k_m x0))) / (2 k2) solves (`engines.closed_form`).
 `toe_reduction` lets sympy show each difference simplifies to 0.

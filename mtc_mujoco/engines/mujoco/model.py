@@ -254,8 +254,8 @@ def build_model(
 # activation state, the Thelen tendon's spline pieces); the other fields are numbers only. A
 # variant is its structure's template with its numbers rewritten and the position-dependent
 # constants recomputed by `mj_setConst`. Every model field then equals the spec compile's bit
-# for bit (`tests/test_mujoco_batch.py` holds `diff_models` to it) except stat.center / extent /
-# meansize, which only place the renderer's camera. A copy and this write cost ~0.3-0.5 ms
+# for bit (`tests/engines/test_mujoco_batch.py` holds `diff_models` to it) except stat.center /
+# extent / meansize, which only place the renderer's camera. A copy and this write cost ~0.3-0.5 ms
 # against ~0.8-1 ms for a compile; a pool of copies rewritten in place costs ~0.05 ms a variant
 # for Eq. 1, ~0.1 ms for the Thelen tendon (+0.3 ms a new strain's fit), ~0.19 ms for the Hill
 # muscle (its curves, evaluated for the activation at t = 0).

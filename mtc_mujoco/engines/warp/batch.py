@@ -430,7 +430,7 @@ def rollout_warp_batch(
 def measured(world: WarpWorld, sensordata: np.ndarray, takeoff: Takeoff):
     """(time series, summary) of a finished rollout's sensor data by the C path's own
     `measure.finish` and `mujoco_summary`, or the error text of a diverged run. Shared by the
-    warp batch and the C rollout in `studies.backend_bench`."""
+    warp batch and the C rollout in `studies.bench.backends`."""
     try:
         ts, entries = finish(world.plan, world.model, sensordata, takeoff)
     except SimulationDiverged as error:

@@ -1,0 +1,425 @@
+"""Speed figures, each a ratio of two timings taken in one process (best of several runs).
+
+(a) one MuJoCo paper run (`simulate("paper", "mujoco")`: plan, write the model, roll out, measure,
+    summarise, check) against bare `mujoco.mj_step(model, data, nstep=N)` of the same model and
+    steps, best CPU times of the two alternating; target <= 1.2x.
+(b) sweeps of thousands of variants through `run_sweep`, everything included (set-up, stepping,
+    measurement, CSV), in steps/s against cores x the single-thread bare `mj_step` rate of the
+    same variants' models (each stepped from its keyframe, again and again for 1 s); targets
+    >= 0.8x (paper), >= 0.7x (free). Beside it, the bare rate of as many processes at once as
+    the sweep has workers, measured right after it: what the cores delivered at the time.
+(c) 10,000 paper variants (20 x 20 x 25 grid of body mass, heel lever, force amplitude), wall
+    time; target <= 20 s on the 2-core reference machine.
+(d) a Sobol' analysis of 6 parameters with N = 512 (7,168 runs) of the paper scenario through
+    `run_sensitivity`, wall time; target <= 30 s.
+(e) the bond-graph engine's paper run against a hand-written `scipy.integrate.solve_ivp` of the
+    same state equations (toe-pivot paper reading, states q_tendon and p_plate), same method,
+    tolerances and output grid: what a user would otherwise write.
+The machine's load average is printed beside the figures: other work on it slows the timings.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from mtc_mujoco.core.parameters import Parameters
+from mtc_mujoco.core.run_options import DEFAULT_SAMPLE_S
+from mtc_mujoco.core.validation import check_count
+from mtc_mujoco.engines.mujoco.quiet import mujoco
+from mtc_mujoco.engines.simulate import simulate
+
+FULL_RUN_TARGET = 1.2  # (a) at most
+SWEEP_TARGETS = {"paper": 0.8, "free": 0.7}  # (b) at least
+GRID_TARGET_S = 20.0  # (c) at most
+SOBOL_TARGET_S = 30.0  # (d) at most
+BONDGRAPH_TARGET = 3.0  # (e) at most
+# The most best-of repeats (the single runs are timed ten times as often): the bench has no
+# estimate of its own, and a best of more only lengthens it
+MAX_REPEATS = 100
+GRID_10K = ("body_mass_kg=30:60:20", "toe_to_heel_m=0.18:0.24:20", "force_amplitude_N=800:1300:25")
+SOBOL_RANGES = (
+    ("body_mass_kg", 30.0, 60.0),
+    ("toe_to_heel_m", 0.18, 0.24),
+    ("toe_to_ankle_m", 0.13, 0.16),
+    ("force_amplitude_N", 800.0, 1300.0),
+    ("force_frequency_rad_per_s", 4.5, 6.5),
+    ("tendon_quadratic_stiffness_N_per_m2", 3.0e6, 5.0e6),
+)
+
+
+# --------------------------------------------------------------------------------------------
+# (a) one paper run against bare stepping
+# --------------------------------------------------------------------------------------------
+def _single_run(repeats: int) -> dict:
+    from mtc_mujoco.engines.mujoco.model import variant_model
+
+    result = simulate("paper", "mujoco")
+    steps = len(result.timeseries["time_s"])
+    model = variant_model(result.plan)
+    data = mujoco.MjData(model)
+
+    def bare():
+        mujoco.mj_resetDataKeyframe(model, data, 0)
+        mujoco.mj_step(model, data, nstep=steps)
+
+    # ~1-4 ms each: the best CPU time of many, the two alternating, so that other work on a
+    # shared machine falls on neither
+    full, stepping = _best_interleaved(max(repeats, 20) * 10, lambda: simulate("paper", "mujoco"),
+                                       bare)
+    return {
+        "steps": steps,
+        "timestep_s": result.summary["timestep_s"],
+        "full_run_s": full,
+        "mj_step_s": stepping,
+    }
+
+
+# --------------------------------------------------------------------------------------------
+# (b, c) sweeps through run_sweep, CSV included
+# --------------------------------------------------------------------------------------------
+def _sweep(scenario: str, specs_text, threads: int, folder: Path) -> dict:
+    from mtc_mujoco.engines.mujoco.model import variant_model
+    from mtc_mujoco.engines.registry import make_plan, plan_variant
+    from mtc_mujoco.studies.sweep.run import (
+        CSV_NAME,
+        expand_grid,
+        parse_param_spec,
+        read_sweep_csv,
+        run_sweep,
+        variant_parameters,
+    )
+
+    specs = [parse_param_spec(t) for t in specs_text]
+    out = folder / f"{scenario}_{len(expand_grid(specs))}"
+    start = time.perf_counter()
+    report = run_sweep(scenario, "mujoco", specs, out, threads=threads, plots=None)
+    wall = time.perf_counter() - start
+    rows = read_sweep_csv(out / CSV_NAME)
+    # Steps each variant took: the sensors are read before each step, one sample per step, and
+    # a free run's series ends at its take-off (duration_s is its contact time).
+    steps = [int(round(r["duration_s"] / r["timestep_s"])) + 1 for r in rows]
+    # The bare rate on a sample of the same variants (every 50th), single thread.
+    grid = expand_grid(specs)
+    params = variant_parameters(grid)
+    pick = list(range(0, len(rows), max(1, len(rows) // 64)))
+    base = make_plan(scenario, "mujoco")
+    models = [variant_model(plan_variant(base, params[i])) for i in pick]
+    picked_steps = [steps[i] for i in pick]
+    return {
+        "variants": report.total,
+        "failed": report.failed,
+        "wall_s": wall,
+        "steps": sum(steps),
+        "bare_rate": _bare_single_rate(models, picked_steps),
+        "bare_all_cores_rate": _bare_all_cores_rate(models, picked_steps, threads),
+        "threads": threads,
+    }
+
+
+_BARE_WORK: tuple = ()  # (models, steps) for the bare-stepping worker processes (forked)
+
+
+def _bare_share(args) -> float:
+    """One process's bare stepping rate [steps/s]: its share of the models, stepped from their
+    keyframes again and again for `seconds`."""
+    share, workers, seconds = args
+    models, steps = _BARE_WORK
+    mine = [(models[i], steps[i], mujoco.MjData(models[i]))
+            for i in range(share, len(models), workers)]
+    done, start = 0, time.perf_counter()
+    while time.perf_counter() - start < seconds:
+        for model, n, data in mine:
+            mujoco.mj_resetDataKeyframe(model, data, 0)
+            mujoco.mj_step(model, data, nstep=n)
+            done += n
+    return done / (time.perf_counter() - start)
+
+
+def _bare_single_rate(models, steps, seconds: float = 1.0) -> float:
+    """Single-thread bare stepping [steps/s]: `_bare_share`'s loop in this process."""
+    global _BARE_WORK
+    _BARE_WORK = (models, steps)
+    try:
+        return _bare_share((0, 1, seconds))
+    finally:
+        _BARE_WORK = ()
+
+
+def _bare_all_cores_rate(models, steps, workers: int, seconds: float = 1.0) -> float:
+    """What the cores deliver right now: the same models stepped bare in `workers` processes at
+    once for `seconds` (as the sweep's worker processes do), in steps/s summed. On an idle
+    machine with independent cores this is about workers x the single-thread rate; below
+    that, the cores are shared with other work or do not scale (a virtual machine's)."""
+    import multiprocessing
+
+    global _BARE_WORK
+    _BARE_WORK = (models, steps)
+    method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
+    try:
+        with multiprocessing.get_context(method).Pool(workers) as pool:
+            return sum(pool.map(_bare_share, [(k, workers, seconds) for k in range(workers)]))
+    finally:
+        _BARE_WORK = ()
+
+
+# --------------------------------------------------------------------------------------------
+# (d) Sobol' through run_sensitivity
+# --------------------------------------------------------------------------------------------
+def _sobol(threads: int, folder: Path, samples: int = 512) -> dict:
+    from mtc_mujoco.studies.sensitivity.analysis import run_sensitivity
+
+    start = time.perf_counter()
+    report = run_sensitivity(
+        "paper", "mujoco", "sobol", list(SOBOL_RANGES), samples, ["tendon_force_peak_N"],
+        folder / "sobol", threads=threads, progress=False,
+    )
+    return {"runs": report.runs, "wall_s": time.perf_counter() - start}
+
+
+# --------------------------------------------------------------------------------------------
+# (e) the bond-graph engine against a hand-written solve_ivp
+# --------------------------------------------------------------------------------------------
+def hand_written_toe_pivot(params: Parameters, times: np.ndarray) -> dict[str, np.ndarray]:
+    """The toe-pivot paper reading written out by hand: states q (tendon), p (plate momentum).
+
+    omega = p / J; the muscle's parallel spring in series with the tendon under F(t) gives
+    dq/dt = (F'(t) - k_m (l2 - l1) omega) / (g'(q) + k_m); the plate with the body tied to it
+    (v_body = l1 omega) gives dp/dt = J (T (l2 - l1) - W l1) / (J + m l1^2), T = g(q).
+    """
+    from scipy.integrate import solve_ivp
+
+    from mtc_mujoco.core.tendon_law import tendon_law
+
+    law = tendon_law(params)
+    l1, l2 = params.toe_to_ankle_m, params.toe_to_heel_m
+    inertia, k_m = params.force_plate_inertia_kg_m2, params.muscle_stiffness_N_per_m
+    weight, mass = params.body_weight_N, params.body_mass_kg
+    plate = inertia / (inertia + mass * l1 * l1)
+
+    def rates(t, x):
+        q, p = x
+        omega = p / inertia
+        force = law.force(q)
+        dq = (params.muscle_force_rate_N_per_s(t) - k_m * (l2 - l1) * omega) / (
+            law.stiffness(q) + k_m
+        )
+        return np.array([dq, plate * (force * (l2 - l1) - weight * l1)], dtype=float)
+
+    sol = solve_ivp(
+        rates,
+        (0.0, float(times[-1])),
+        [params.initial_elongation_m, 0.0],
+        method="DOP853",
+        t_eval=times,
+        rtol=1e-10,
+        atol=1e-12,
+    )
+    q, p = sol.y
+    force = law.force(q)
+    omega = p / inertia
+    speed = (params.muscle_force_rate_N_per_s(sol.t) - k_m * (l2 - l1) * omega) / (
+        law.stiffness(q) + k_m
+    )
+    return {
+        "time_s": sol.t,
+        "tendon_force_N": force,
+        "tendon_elongation_m": q,
+        "tendon_velocity_m_per_s": speed,
+        "tendon_power_W": force * speed,
+    }
+
+
+def _bond_graph(repeats: int) -> dict:
+    from mtc_mujoco.bondgraph import codegen
+    from mtc_mujoco.engines.graphs import paper_graphs
+    params = Parameters()
+    codegen.clear_cache()
+    start = time.process_time()
+    graph = simulate("paper", "bondgraph")  # derives and generates the code (first run)
+    first_s = time.process_time() - start
+    times = graph.timeseries["time_s"]
+    hand = hand_written_toe_pivot(params, times)
+    agreement = {
+        c: float(
+            np.max(np.abs(hand[c] - graph.timeseries[c])) / np.max(np.abs(graph.timeseries[c]))
+        )
+        for c in ("tendon_force_N", "tendon_elongation_m", "tendon_velocity_m_per_s")
+    }
+    start = time.process_time()
+    simulate("free", "bondgraph")  # the free graph's derivation and code
+    free_first_s = time.process_time() - start
+
+    compiled_s, hand_s, solve_s = _best_interleaved(
+        repeats,
+        lambda: simulate("paper", "bondgraph"),
+        lambda: hand_written_toe_pivot(params, times),
+        lambda: paper_graphs.solve(params, times, "toe"),
+    )
+    return {
+        "samples": len(times),
+        "bondgraph_first_s": first_s,
+        "bondgraph_s": compiled_s,
+        "bondgraph_solve_s": solve_s,
+        "bondgraph_numeric_s": _best_interleaved(
+            1, lambda: paper_graphs.solve(params, times, "toe", compiled=False)
+        )[0],
+        "hand_s": hand_s,
+        "agreement": agreement,
+        "free_first_s": free_first_s,
+        "free_s": _best_interleaved(3, lambda: simulate("free", "bondgraph"))[0],
+    }
+
+
+def _best_interleaved(repeats: int, *functions) -> list[float]:
+    """Best CPU time of each function, the functions alternating: a few ms each, so a shared
+    machine's other work (which wall time would count) falls on none of them."""
+    best = [float("inf")] * len(functions)
+    for _ in range(repeats):
+        for i, fn in enumerate(functions):
+            start = time.process_time()
+            fn()
+            best[i] = min(best[i], time.process_time() - start)
+    return best
+
+
+def run_bench(
+    repeats: int = 5, threads: int | None = None, quick: bool = False
+) -> dict:
+    """Every figure; `repeats` best-of runs for the single runs (the bond graph at most 2).
+    `quick` shrinks the sweeps (1,000 paper and 200 free variants, Sobol' N = 64) and skips
+    the 10,000 grid."""
+    check_count("repeats", repeats, 1, MAX_REPEATS, "a best of more only lengthens the bench")
+    threads = threads or os.cpu_count() or 1
+    bench = {"load_before": os.getloadavg(), "cores": os.cpu_count(), "quick": quick}
+    bench["single"] = _single_run(repeats)
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        paper = ("body_mass_kg=30:60:40", "force_amplitude_N=800:1300:" + ("25" if quick else "75"))
+        free = ("body_mass_kg=30:60:20", "force_amplitude_N=800:1300:" + ("10" if quick else "100"))
+        bench["sweep_paper"] = _sweep("paper", paper, threads, folder)
+        bench["sweep_free"] = _sweep("free", free, threads, folder)
+        if not quick:
+            bench["grid_10k"] = _sweep("paper", GRID_10K, threads, folder)
+        bench["sobol"] = _sobol(threads, folder, 64 if quick else 512)
+    bench["bond"] = _bond_graph(max(4 * repeats, 20))
+    bench["load_after"] = os.getloadavg()
+    return bench
+
+
+def _load(b) -> str:
+    return " / ".join(f"{v:.2f}" for v in b)
+
+
+def format_bench(b: dict) -> str:
+    """The bench figures as printable text: ratios within one process, with the machine's load."""
+    lines = _single_lines(b)
+    for key, label in (("sweep_paper", "paper"), ("sweep_free", "free")):
+        lines += _sweep_lines(b[key], label)
+    lines.append(_grid_line(b))
+    lines.append(_sobol_line(b))
+    lines += _bond_lines(b)
+    return "\n".join(lines)
+
+
+def _single_lines(b: dict) -> list[str]:
+    """(a) the machine's load, and one paper run [ms] against bare mj_step."""
+    s = b["single"]
+    ratio = s["full_run_s"] / s["mj_step_s"]
+    return [
+        f"machine: {b['cores']} cores; load average (1, 5, 15 min) before {_load(b['load_before'])}"
+        f", after {_load(b['load_after'])} (above {b['cores']}: other work shared the cores)",
+        f"(a) one paper run, {s['steps']} steps at {s['timestep_s'] * 1e3:g} ms (best CPU times, "
+        "the two alternating)",
+        f"  simulate('paper', 'mujoco'):           {s['full_run_s'] * 1e3:8.3f} ms",
+        f"  bare mj_step(m, d, nstep={s['steps']}):       {s['mj_step_s'] * 1e3:8.3f} ms",
+        f"  ratio {ratio:.3f} (target <= {FULL_RUN_TARGET}): "
+        + ("met" if ratio <= FULL_RUN_TARGET else
+           f"MISSED by {ratio / FULL_RUN_TARGET - 1:.1%}: the run adds "
+           f"{(s['full_run_s'] - s['mj_step_s']) * 1e3:.3f} ms (the vectorised summary, the time "
+           "series, the summary dict; the model, start and controls are kept per parameters)"),
+    ]
+
+
+def _sweep_lines(w: dict, label: str) -> list[str]:
+    """(b) one scenario's sweep [steps/s] against bare single-thread and all-thread mj_step."""
+    rate = w["steps"] / w["wall_s"]
+    target = SWEEP_TARGETS[label]
+    r = rate / (w["threads"] * w["bare_rate"])
+    now = w["bare_all_cores_rate"]
+    return [
+        f"(b) {label} sweep, {w['variants']:,} variants ({w['failed']} failed), "
+        f"{w['threads']} workers, CSV included: {w['wall_s']:.2f} s",
+        f"  sweep {rate:12,.0f} steps/s; bare single-thread mj_step {w['bare_rate']:12,.0f}"
+        " steps/s (same variants' models)",
+        f"  ratio sweep / ({w['threads']} x bare) {r:.3f} (target >= {target}): "
+        + ("met" if r >= target else
+           f"MISSED by {1 - r / target:.1%}; bare stepping in {w['threads']} processes at once "
+           f"reached {now / (w['threads'] * w['bare_rate']):.2f} of {w['threads']} x "
+           "single-thread at the time"),
+        f"  bare mj_step in {w['threads']} processes at once, measured now: {now:12,.0f} "
+        f"steps/s ({now / w['bare_rate']:.2f} x single-thread); sweep / that "
+        f"{rate / now:.2f}",
+    ]
+
+
+def _grid_line(b: dict) -> str:
+    """(c) the 10,000-variant grid's wall time [s] against its target (or: skipped)."""
+    if "grid_10k" not in b:
+        return "(c) 10,000 paper variants: skipped (--quick)"
+    g = b["grid_10k"]
+    return (
+        f"(c) 10,000 paper variants (sweep {' '.join('--param ' + t for t in GRID_10K)}): "
+        f"{g['wall_s']:.1f} s wall, {g['steps'] / g['variants']:.0f} steps a variant "
+        f"(target <= {GRID_TARGET_S:g} s): "
+        + ("met" if g["wall_s"] <= GRID_TARGET_S else
+           f"MISSED by {g['wall_s'] / GRID_TARGET_S - 1:.1%}; bare stepping alone needs "
+           f"{g['steps'] / g['bare_rate'] / g['threads']:.1f} s on {g['threads']} cores")
+    )
+
+
+def _sobol_line(b: dict) -> str:
+    """(d) the Sobol' study's wall time [s] against its target."""
+    so = b["sobol"]
+    return (
+        f"(d) Sobol' of 6 parameters, {so['runs']:,} runs (paper, MuJoCo): {so['wall_s']:.1f} s "
+        + (f"(target <= {SOBOL_TARGET_S:g} s for 7,168 runs): "
+           + ("met" if so["wall_s"] <= SOBOL_TARGET_S else
+              f"MISSED by {so['wall_s'] / SOBOL_TARGET_S - 1:.1%}")
+           if so["runs"] == 7168 else "(--quick; the target is for N = 512)")
+    )
+
+
+def _bond_lines(b: dict) -> list[str]:
+    """(e) the compiled bond graph's paper run [ms] against hand-written solve_ivp code."""
+    bd = b["bond"]
+    bg = bd["bondgraph_s"] / bd["hand_s"]
+    agree = ", ".join(f"{k.split('_')[1]} {v:.1e}" for k, v in bd["agreement"].items())
+    lines = [
+        f"(e) bond-graph paper run, {bd['samples']} samples at {DEFAULT_SAMPLE_S:g} s "
+        "(compiled: symbolic state equations, generated code; CPU times, best of "
+        "alternating runs)",
+        f"  simulate('paper', 'bondgraph'):                {bd['bondgraph_s'] * 1e3:9.2f} ms",
+        f"  of which paper_graphs.solve (build, compile from the cache, solve_ivp, outputs): "
+        f"{bd['bondgraph_solve_s'] * 1e3:.2f} ms",
+        f"  hand-written solve_ivp (q_tendon, p_plate):    {bd['hand_s'] * 1e3:9.2f} ms",
+        f"  ratio bond graph / hand-written: {bg:.2f} (target <= {BONDGRAPH_TARGET:g})",
+        f"  first run (derivation and code generation):    "
+        f"{bd['bondgraph_first_s'] * 1e3:9.1f} ms",
+        f"  numeric engine (compiled=False), one solve:    "
+        f"{bd['bondgraph_numeric_s'] * 1e3:9.1f} ms "
+        f"({bd['bondgraph_numeric_s'] / bd['bondgraph_solve_s']:.0f}x the compiled solve)",
+        f"  largest deviation from the hand-written, of the peak: {agree}",
+        f"  free graph to take-off, simulate('free', 'bondgraph'): {bd['free_s'] * 1e3:.0f} ms "
+        f"(first run, with its derivation: {bd['free_first_s'] * 1e3:.0f} ms)",
+    ]
+    if bg > BONDGRAPH_TARGET:
+        lines.append(
+            f"  missed by {bg / BONDGRAPH_TARGET - 1:.0%}: the run adds "
+            f"{(bd['bondgraph_s'] - bd['hand_s']) * 1e3:.2f} ms to the hand-written solve"
+        )
+    return lines

@@ -1,0 +1,101 @@
+"""A fit's data files: fit.json (the numbers) and fit_timeseries.csv (data, model, residual)
+as texts, and reading a fit folder back (`load_fit`). The folder, with its figure, is written
+by `mtc_mujoco.studies.fit.outputs`.
+
+fit.json's fields, with their units, are listed in the documentation (docs/tutorials/fit.md); each
+parameter's value, stderr and ci95 are in the unit its name ends with.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+
+from mtc_mujoco.core.errors import ArgumentError
+from mtc_mujoco.core.plan import RunPlan
+from mtc_mujoco.core.provenance import provenance
+from mtc_mujoco.studies.fit.model import FLIGHT_RULE
+from mtc_mujoco.studies.fit.solve import CONDITION_LIMIT, FD_STEP
+
+
+def fit_dict(result) -> dict:
+    """fit.json's content (JSON-ready, no NaN: a missing interval is null)."""
+    params = {}
+    for name, p in result.parameters.items():
+        params[name] = {
+            "value": p.value, "stderr": p.stderr,
+            "ci95": None if p.ci95 is None else list(p.ci95),
+            "start": p.start, "bounds": list(p.bounds), "identifiable": p.identifiable,
+            "reason": p.reason or None, "at_bound": p.at_bound,
+        }
+    return {
+        "output": result.output,
+        "unit": result.unit,
+        "engine": result.plan.engine,
+        "scenario": result.plan.scenario,
+        "pivot": result.plan.pivot,
+        "timestep_s": result.plan.timestep_s,
+        "window_s": list(result.window_s),
+        "samples": int(result.times_s.size),
+        "degrees_of_freedom": result.degrees_of_freedom,
+        "parameters": params,
+        "correlation": {"names": result.correlation_names,
+                        "matrix": np.asarray(result.correlation).tolist()},
+        "residual_rms": result.residual_rms,
+        "sigma": result.sigma,
+        "condition_number": _finite_or_none(result.condition_number),
+        "condition_limit": CONDITION_LIMIT,
+        "finite_difference_step": FD_STEP,
+        "model_runs": result.model_runs,
+        "global_pass": result.global_pass,
+        "optimizer": result.optimizer,
+        "weights": result.weights_label,
+        "fixed": result.fixed,
+        "flight_rule": FLIGHT_RULE,
+        "flight_samples": result.flight_samples,
+        "measurement": result.measurement.provenance(),
+        "plan": result.plan.to_dict(),
+        "fitted_parameters": result.params.as_dict(),
+        "provenance": provenance(),
+    }
+
+
+def _finite_or_none(value: float) -> float | None:
+    return float(value) if np.isfinite(value) else None
+
+
+def fit_json_text(result) -> str:
+    """fit.json as text."""
+    return json.dumps(fit_dict(result), indent=2, allow_nan=False) + "\n"
+
+
+def timeseries_text(result) -> str:
+    """fit_timeseries.csv: time_s, the data, the fitted model, data - model, the weight."""
+    unit = result.unit
+    columns = {
+        "time_s": result.times_s,
+        f"measured_{result.measurement.name}": result.data,
+        f"model_{result.output}": result.model,
+        f"residual_{unit}": result.data - result.model,
+        "weight": result.weights,
+    }
+    rows = np.column_stack(list(columns.values()))
+    lines = [",".join(columns)] + [",".join(repr(float(v)) for v in row) for row in rows]
+    return "\n".join(lines) + "\n"
+
+
+def load_fit(fit_dir: str | os.PathLike) -> tuple[dict, RunPlan]:
+    """A fit folder's fit.json and the plan of its fitted model (engine, scenario, step and
+    every parameter at the fit). ArgumentError naming the missing or unreadable file."""
+    path = Path(fit_dir) / "fit.json"
+    if not path.is_file():
+        raise ArgumentError(f"<fit_dir> {fit_dir}: no fit.json; give a folder written by fit")
+    try:
+        record = json.loads(path.read_text(encoding="utf-8"))
+        plan = RunPlan.from_dict(record["plan"], record["fitted_parameters"])
+    except (OSError, ValueError, KeyError, TypeError) as error:
+        raise ArgumentError(f"{path} is not a readable fit ({error})") from None
+    return record, plan

@@ -1,0 +1,469 @@
+"""The optimal take-off speed solved by OpenSim Moco: a cross-check of `studies.optimal.solve`.
+
+The problem is the package's goal ``takeoff_speed`` (maximise the body's vertical speed at the
+moment the plate reaches the plantar-flexion limit, free final time, no toe-reaction path
+constraint), posed on the package's own OpenSim model (`engines.opensim.model.build_model`,
+scenario free, the DeGrooteFregly2016Muscle of `engines.opensim.muscle`) and solved by
+`opensim.MocoStudy` with its `MocoCasADiSolver`:
+
+  states     the five coordinates of the model (toe_plantarflexion, tibia_ty, ankle_slot_tx,
+             junction_tx, junction_ty), their speeds, and the muscle's activation a;
+  control    the muscle's excitation u in [hill_minimum_activation, 1]: the model's
+             PrescribedController is removed and Moco drives the muscle;
+  dynamics   OpenSim's multibody dynamics with the loop closure ``ankle_closure`` (a
+             PointOnLineConstraint) enforced by Moco's ``Posa2016`` method (the constraint and
+             its derivatives at the mesh points, with slack velocity corrections), and De
+             Groote's activation dynamics of the muscle with the package's time constants;
+  start      the package's free start (`core.geometry.free_start`, the model's default values
+             and speeds): the plate's angle and rate, the junction's position and velocity and
+             the activation a0 (`HillMuscle.holding_activation`) are fixed; the tibia's height
+             and the pin's travel follow from the loop closure;
+  end        toe_plantarflexion(t_f) = plantarflexion_limit_rad, t_f free in `FINAL_TIME_S`;
+  goal       `MocoFinalOutputGoal` on the Y component of the output
+             ``/bodyset/tibia|linear_velocity`` with weight -1: the body's vertical speed at
+             t_f, maximised;
+  transcription  Hermite-Simpson (Moco's default) on ``mesh`` uniform intervals;
+  guess      the forward OpenSim run at maximal excitation (hill_activation "maximal") up to its
+             take-off, resampled on the mesh (from Moco's default guess, the bounds'
+             midpoints, which leaves the stiff tendon far from balance, IPOPT had not
+             converged after 300 iterations on 25 intervals: measured).
+
+The optimum turns out to be the maximal excitation itself (u = 1 up to the last interval; the
+excitation there barely reaches the final speed through the activation's lag, so its last
+values are left to IPOPT).
+
+Where the problem differs from the package's (`studies.optimal.solve`):
+  - the 0.05 kg junction bead between the tendon and the muscle is a body here, massless there;
+  - De Groote's activation dynamics switch between the activation and deactivation time
+    constants by a tanh of steepness `ACTIVATION_SMOOTHING` in (u - a); the package's
+    (`core.activation.activation_rate_of`) switches by a step at u = a: at u = 1 the tanh
+    slows the last rise (by 1e-3 of activation at most), and with the default parameters this
+    model takes off at 0.74615 m/s (`maximal_excitation_forward`) where the OpenSim engine's
+    maximal run does at 0.74640 m/s (measured);
+  - the coordinates are bounded only loosely (`_state_bounds`); the package keeps the fibre
+    inside its active range;
+  - the loop closure is OpenSim's constraint (Posa2016), the package's is eliminated
+    (h = l1 sin theta), and the transcriptions differ (Hermite-Simpson here, trapezoidal there).
+The toe's reaction is not constrained in either; it is measured on the solution afterwards with
+the OpenSim engine's own measurement (`engines.opensim.engine.measure`).
+
+OpenSim's bundled CasADi and the casadi package cannot share a process
+(`core.isolation`): `solve_moco` runs the solve in a fresh process when casadi is loaded, and
+this module never imports casadi. Moco's stop file (``delete_this_to_stop_optimization_*.txt``,
+written to the working directory during a solve) goes to a temporary folder.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import tempfile
+import time
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+
+from mtc_mujoco.core.errors import ArgumentError, MissingDependency, RunFailure
+from mtc_mujoco.core.isolation import map_apart, run_apart
+from mtc_mujoco.core.parameters import Parameters
+
+# The coarsest mesh accepted (intervals): the package's collocation's (`studies.optimal.solve`
+# MIN_MESH, which resolves the 10 ms activation rise), so that both solve on the same meshes.
+MIN_MESH_INTERVALS = 20
+TRANSCRIPTION = "hermite-simpson"
+KINEMATIC_CONSTRAINT_METHOD = "Posa2016"
+# Moco's default: the accelerations from OpenSim's forward dynamics ("implicit", accelerations
+# as variables with the equations of motion as residuals, converged in 18 iterations against
+# 37 on 25 intervals, each iteration about twice as long: the same wall time)
+MULTIBODY_DYNAMICS_MODE = "explicit"
+# De Groote's tanh steepness between activation and deactivation: OpenSim's recommended value
+# (its DeGrooteFregly2016Muscle logs that the property's default, 0.1, gives activation times
+# inconsistent with the time constants, and recommends 10).
+ACTIVATION_SMOOTHING = 10.0
+# IPOPT's convergence and constraint tolerances (Moco's settings of the same names)
+TOLERANCE = 1e-6
+MAX_ITERATIONS = 1000
+FINAL_TIME_S = (0.02, 1.0)  # the bounds on the take-off time t_f [s]
+MUSCLE_PATH = "/forceset/triceps_surae"
+# The body's vertical speed: the Y component of the tibia's origin's velocity in ground (the
+# tibia slides along Y). The coordinate's own output (tibia_ty|speed) reads 0 in Moco 4.6's
+# final-output goal (measured: the goal was -0 on the guess, whose final speed is 0.747 m/s).
+SPEED_OUTPUT = "/bodyset/tibia|linear_velocity"
+SPEED_INDEX = 1
+JOINT_OF = {"toe_plantarflexion": "toe_hinge", "tibia_ty": "tibia_slide",
+            "ankle_slot_tx": "ankle_slot", "junction_tx": "junction_txty",
+            "junction_ty": "junction_txty"}
+# The forward run's columns of each coordinate (`engines.opensim.engine.measure`)
+GUESS_COLUMNS = {"toe_plantarflexion": "foot_angle_rad", "tibia_ty": "body_height_m",
+                 "ankle_slot_tx": "ankle_slot_x_m", "junction_tx": "junction_x_m",
+                 "junction_ty": "junction_z_m"}
+
+__all__ = ["MIN_MESH_INTERVALS", "check_moco_problem", "maximal_excitation_forward", "moco_params",
+           "solve_moco"]
+
+
+def moco_params(params: Parameters | None = None) -> Parameters:
+    """``params`` (default `Parameters()`) with the Hill muscle and De Groote's curves, the
+    muscle of the OpenSim model."""
+    return replace(params or Parameters(), muscle_model="hill", hill_curves="degroote2016")
+
+
+def check_moco_problem(params: Parameters, mesh: int) -> None:
+    """Refuse a problem before any work (ArgumentError naming the option and the fix): a mesh
+    that is not an integer of at least `MIN_MESH_INTERVALS`, a muscle the OpenSim model's Hill
+    muscle is not."""
+    if isinstance(mesh, bool) or int(mesh) != mesh or mesh < MIN_MESH_INTERVALS:
+        raise ArgumentError(f"<mesh> must be an integer >= {MIN_MESH_INTERVALS}, got {mesh!r}")
+    if params.muscle_model != "hill" or params.hill_curves != "degroote2016":
+        raise ArgumentError(
+            "the Moco optimum needs the OpenSim model's Hill muscle: set muscle_model hill and "
+            "hill_curves degroote2016"
+        )
+
+
+def solve_moco(params: Parameters | None = None, mesh: int = 50,
+               max_iterations: int = MAX_ITERATIONS,
+               fresh_process: bool = False) -> dict[str, Any]:
+    """The maximal take-off speed of ``params`` (default: `moco_params()`) by OpenSim Moco on
+    ``mesh`` Hermite-Simpson intervals, in at most ``max_iterations`` IPOPT iterations (module
+    docstring), in a fresh process when casadi is loaded here or ``fresh_process`` is set (a
+    process keeps the activation time constants of its first De Groote muscle:
+    `check_activation_dynamics`).
+
+    Returns a picklable dict: takeoff_time_s [s], takeoff_velocity_m_per_s [m/s],
+    jump_height_m (v^2 / 2g) [m], body_rise_peak_m (rise in contact plus flight) [m],
+    peak_tendon_force_N, min_toe_reaction_N [N], solver (status, iterations, wall_time_s,
+    mesh_intervals, transcription, ...) and timeseries (time_s, excitation, activation,
+    foot_angle_rad, body_velocity_m_per_s, tendon_force_N, toe_reaction_force_N, at Moco's
+    mesh and midpoint times). Raises ArgumentError for a bad problem, MissingDependency without
+    opensim, RunFailure when Moco does not converge (saying how far it got)."""
+    params = moco_params() if params is None else params
+    check_moco_problem(params, mesh)
+    job = (params, int(mesh), int(max_iterations))
+    if fresh_process:
+        return map_apart(_solve_moco_job, [job], 1)[0]
+    return run_apart("opensim", _solve_moco_here, *job)
+
+
+def _solve_moco_job(job: tuple[Parameters, int, int]) -> dict[str, Any]:
+    """`_solve_moco_here` of one (params, mesh, max_iterations), for `map_apart`."""
+    return _solve_moco_here(*job)
+
+
+def _osim() -> Any:
+    try:
+        from mtc_mujoco.engines.opensim.quiet import osim
+    except ModuleNotFoundError:
+        raise MissingDependency(
+            "the Moco optimum needs opensim; install the optional extra: pip install "
+            "'mtc_mujoco[opensim]'"
+        ) from None
+    return osim
+
+
+def _solve_moco_here(params: Parameters, mesh: int, max_iterations: int) -> dict[str, Any]:
+    """`solve_moco` in this process (opensim loadable here)."""
+    osim = _osim()
+    model = moco_model(params)
+    check_activation_dynamics(model, params)
+    study = osim.MocoStudy()
+    study.setName("mtc_takeoff_speed")
+    _pose(study.updProblem(), model, params)
+    solver = study.initCasADiSolver()
+    _configure(solver, mesh, max_iterations)
+    solver.setGuess(_guess(solver, params))
+    clock = time.perf_counter()
+    with tempfile.TemporaryDirectory() as folder, contextlib.chdir(folder):
+        solution = study.solve()
+        leftovers = os.listdir(folder)
+    wall = time.perf_counter() - clock
+    ok = bool(solution.success())
+    solution.unseal()
+    stats = {"solver": "MocoCasADiSolver/ipopt", "status": str(solution.getStatus()),
+             "iterations": int(solution.getNumIterations()), "wall_time_s": wall,
+             "mesh_intervals": mesh, "transcription": TRANSCRIPTION,
+             "kinematic_constraint_method": KINEMATIC_CONSTRAINT_METHOD,
+             "multibody_dynamics_mode": str(solver.get_multibody_dynamics_mode()),
+             "files_left": leftovers}
+    if not ok:
+        speed = float(np.asarray(solution.getStateMat(
+            "/jointset/tibia_slide/tibia_ty/speed")).ravel()[-1])
+        raise RunFailure(
+            f"Moco did not converge ({stats['status']}) after {stats['iterations']} "
+            f"iterations ({wall:.0f} s), last take-off speed {speed:.4g} m/s; nothing "
+            "returned: try another <mesh> or more <max_iterations>"
+        )
+    return _result(params, model, solution, stats)
+
+
+def moco_model(params: Parameters) -> Any:
+    """The package's free OpenSim model with Moco in control of the muscle: its
+    PrescribedController removed, the muscle's activation dynamics on (De Groote's, with the
+    package's time constants, `ACTIVATION_SMOOTHING`, default activation a0) and its control
+    bounded to [hill_minimum_activation, 1]."""
+    osim = _osim()
+    from mtc_mujoco.core.muscle_law import HillMuscle
+    from mtc_mujoco.engines.opensim.model import build_model
+
+    model = build_model(params, "free")
+    model.updControllerSet().clearAndDestroy()
+    muscle = osim.DeGrooteFregly2016Muscle.safeDownCast(
+        model.updForceSet().get(MUSCLE_PATH.rsplit("/", 1)[1]))
+    muscle.set_ignore_activation_dynamics(False)
+    muscle.set_activation_time_constant(params.hill_activation_time_constant_s)
+    muscle.set_deactivation_time_constant(params.hill_deactivation_time_constant_s)
+    muscle.set_activation_dynamics_smoothing(ACTIVATION_SMOOTHING)
+    muscle.set_default_activation(float(HillMuscle(params).holding_activation()))
+    muscle.setMinControl(params.hill_minimum_activation)
+    muscle.setMaxControl(1.0)
+    model.finalizeConnections()
+    model.initSystem()
+    return model
+
+
+def degroote_activation_rate(params: Parameters, excitation: float, activation: float) -> float:
+    """De Groote's activation dynamics da/dt [1/s] with the package's time constants: the
+    package's rates (tau_act (0.5 + 1.5 a) rising, tau_deact / (0.5 + 1.5 a) falling), blended
+    by f = tanh(`ACTIVATION_SMOOTHING` (u - a)) / 2 where the package switches by a step."""
+    u, a = float(excitation), float(activation)
+    f = 0.5 * np.tanh(ACTIVATION_SMOOTHING * (u - a))
+    factor = 0.5 + 1.5 * a
+    rate = ((f + 0.5) / (params.hill_activation_time_constant_s * factor)
+            + (0.5 - f) * factor / params.hill_deactivation_time_constant_s)
+    return float(rate * (u - a))
+
+
+# (u, a) where `check_activation_dynamics` compares: rising, falling, and near u = a
+ACTIVATION_PROBES = ((1.0, 0.2), (0.05, 0.6), (0.5, 0.45))
+
+
+def check_activation_dynamics(model: Any, params: Parameters) -> None:
+    """Refuse (RunFailure) a model whose muscle does not follow `degroote_activation_rate`
+    (to 1e-9 relative): OpenSim 4.6's DeGrooteFregly2016Muscle keeps the time constants and
+    smoothing of the first such muscle whose activation dynamics a process evaluates (in
+    function-level statics), so a second solve with other constants in the same process
+    would silently use the first one's."""
+    osim = _osim()
+    muscle = osim.DeGrooteFregly2016Muscle.safeDownCast(
+        model.getForceSet().get(MUSCLE_PATH.rsplit("/", 1)[1]))
+    state = model.initSystem()
+    for u, a in ACTIVATION_PROBES:
+        muscle.setActivation(state, a)
+        model.realizeVelocity(state)
+        controls = osim.Vector(model.getNumControls(), 0.0)
+        controls.set(0, u)
+        model.setControls(state, controls)
+        model.realizeAcceleration(state)
+        got = float(muscle.getStateVariableDerivativeValue(state, "activation"))
+        want = degroote_activation_rate(params, u, a)
+        if abs(got - want) > 1e-9 * abs(want):
+            raise RunFailure(
+                f"OpenSim's muscle gives da/dt = {got:.6g}/s at u = {u}, a = {a} where its time "
+                f"constants give {want:.6g}/s: this process already ran a De Groote muscle "
+                "with other activation time constants (OpenSim 4.6 keeps the first's); solve "
+                "in a fresh process (<fresh_process>)"
+            )
+
+
+def _coordinate(name: str) -> str:
+    return f"/jointset/{JOINT_OF[name]}/{name}"
+
+
+def _state_bounds(params: Parameters) -> dict[str, tuple[float, float]]:
+    """Loose bounds on every coordinate value and speed (m, rad, m/s, rad/s), wide of any
+    state a take-off reaches (the forward runs'), so that none is active at the optimum."""
+    from mtc_mujoco.core.geometry import free_start
+
+    start, l1 = free_start(params), params.toe_to_ankle_m
+    bounds = {
+        "toe_plantarflexion/value": (start.foot_angle_rad, params.plantarflexion_limit_rad),
+        "toe_plantarflexion/speed": (-10.0, 50.0),
+        "tibia_ty/value": (-l1, l1),
+        "tibia_ty/speed": (-5.0, 10.0),
+        "ankle_slot_tx/value": (-l1, l1),
+        "ankle_slot_tx/speed": (-10.0, 10.0),
+    }
+    for i, name in enumerate(("junction_tx", "junction_ty")):
+        x0 = start.junction_xz_m[i]
+        bounds[f"{name}/value"] = (x0 - params.shank_length_m, x0 + params.shank_length_m)
+        bounds[f"{name}/speed"] = (-20.0, 20.0)
+    return bounds
+
+
+def multiplier_bound_N(params: Parameters) -> float:
+    """The bound on the loop closure's multipliers (its force on the ankle, N): twice the lever
+    ratio l2 / l1 times F_max, wide of any ankle force the muscle can cause (the plate balances
+    the tendon's pull at the heel against the ankle, and the line force stays below De Groote's
+    eccentric force-velocity peak, 1.8 cos(alpha) F_max < 2 F_max). Moco's default bound,
+    1000 N, is below the ankle's force at the forward runs' peak (about l2 / l1 times the
+    2.9 kN tendon force): with it IPOPT did not converge in 300 iterations."""
+    from mtc_mujoco.core.muscle_law import HillMuscle
+
+    lever = params.toe_to_heel_m / params.toe_to_ankle_m
+    return 2.0 * lever * HillMuscle(params).F_max_N
+
+
+def _pose(problem: Any, model: Any, params: Parameters) -> None:
+    """Model, time, state and control bounds, and the goal (module docstring)."""
+    osim = _osim()
+    from mtc_mujoco.core.geometry import free_start
+    from mtc_mujoco.core.muscle_law import HillMuscle
+
+    problem.setModelAsCopy(model)
+    problem.setTimeBounds(osim.MocoInitialBounds(0.0), osim.MocoFinalBounds(*FINAL_TIME_S))
+    start = free_start(params)
+    initial = {"toe_plantarflexion/value": start.foot_angle_rad,
+               "toe_plantarflexion/speed": start.foot_rate_rad_per_s,
+               "junction_tx/value": start.junction_xz_m[0],
+               "junction_ty/value": start.junction_xz_m[1],
+               "junction_tx/speed": start.junction_velocity_xz_m_per_s[0],
+               "junction_ty/speed": start.junction_velocity_xz_m_per_s[1]}
+    for key, (low, high) in _state_bounds(params).items():
+        name, kind = key.split("/")
+        path = f"{_coordinate(name)}/{kind}"
+        args = [osim.MocoBounds(low, high)]
+        if key in initial:
+            args.append(osim.MocoInitialBounds(initial[key]))
+        if key == "toe_plantarflexion/value":
+            if len(args) == 1:
+                args.append(osim.MocoInitialBounds(low, high))
+            args.append(osim.MocoFinalBounds(params.plantarflexion_limit_rad))
+        problem.setStateInfo(path, *args)
+    a_min = params.hill_minimum_activation
+    problem.setStateInfo(f"{MUSCLE_PATH}/activation", osim.MocoBounds(a_min, 1.0),
+                         osim.MocoInitialBounds(float(HillMuscle(params).holding_activation())))
+    problem.setControlInfo(MUSCLE_PATH, osim.MocoBounds(a_min, 1.0))
+    bound = multiplier_bound_N(params)
+    problem.setMultiplierBounds(osim.MocoBounds(-bound, bound))
+    goal = osim.MocoFinalOutputGoal("takeoff_speed", -1.0)  # weight -1: maximise
+    goal.setOutputPath(SPEED_OUTPUT)
+    goal.setOutputIndex(SPEED_INDEX)
+    problem.addGoal(goal)
+
+
+def _configure(solver: Any, mesh: int, max_iterations: int) -> None:
+    """Moco's CasADi solver: the mesh, transcription, constraint method, tolerances, quiet."""
+    solver.set_num_mesh_intervals(mesh)
+    solver.set_transcription_scheme(TRANSCRIPTION)
+    solver.set_kinematic_constraint_method(KINEMATIC_CONSTRAINT_METHOD)
+    solver.set_multibody_dynamics_mode(MULTIBODY_DYNAMICS_MODE)
+    solver.set_enforce_constraint_derivatives(True)  # Posa2016 requires it
+    solver.set_optim_convergence_tolerance(TOLERANCE)
+    solver.set_optim_constraint_tolerance(TOLERANCE)
+    solver.set_optim_max_iterations(max_iterations)
+    solver.set_parallel(0)  # one thread: the solve shares the machine
+    solver.set_verbosity(0)
+    solver.set_optim_ipopt_print_level(0)
+
+
+def _guess(solver: Any, params: Parameters) -> Any:
+    """The forward OpenSim run at maximal excitation, to its take-off, on the guess's times:
+    coordinates, their speeds (the samples' gradient), the activation; u = 1."""
+    from mtc_mujoco.engines.simulate import simulate
+
+    run = simulate("free", "opensim", params=replace(params, hill_activation="maximal"),
+                   hill_curves=params.hill_curves)
+    ts, t_f = run.timeseries, run.summary.get("takeoff_event_time_s")
+    if t_f is None or not np.isfinite(t_f):
+        raise RunFailure("the maximal-excitation forward run, the Moco guess, does not take "
+                         "off; bring the parameters you set nearer the defaults")
+    guess = solver.createGuess()
+    t = np.linspace(0.0, float(t_f), guess.getNumTimes())
+    guess.setTime(t)
+    for name, column in GUESS_COLUMNS.items():
+        rate = np.gradient(ts[column], ts["time_s"])
+        guess.setState(f"{_coordinate(name)}/value", np.interp(t, ts["time_s"], ts[column]))
+        guess.setState(f"{_coordinate(name)}/speed", np.interp(t, ts["time_s"], rate))
+    guess.setState(f"{MUSCLE_PATH}/activation", np.interp(t, ts["time_s"], ts["activation"]))
+    guess.setControl(MUSCLE_PATH, np.ones_like(t))
+    return guess
+
+
+def _result(params: Parameters, model: Any, solution: Any,
+            stats: dict[str, Any]) -> dict[str, Any]:
+    """The summary and time series of a converged solution, measured on the model through the
+    OpenSim engine's `measure` (tendon force, toe reaction) at every time of the solution."""
+    from mtc_mujoco.engines.opensim.engine import Handles, measure
+
+    handles = Handles.of(model, params, "free")
+    states = solution.exportToStatesTrajectory(model)
+    rows = []
+    for k in range(states.getSize()):
+        state = states.get(k)
+        model.realizeAcceleration(state)
+        rows.append(measure(handles, state))
+    ts = {key: np.array([row[key] for row in rows]) for key in (
+        "time_s", "activation", "foot_angle_rad", "body_height_m", "body_velocity_m_per_s",
+        "tendon_force_N", "toe_reaction_force_N")}
+    ts["excitation"] = np.asarray(solution.getControlMat(MUSCLE_PATH), dtype=float).ravel()
+    v, g = float(ts["body_velocity_m_per_s"][-1]), params.gravity_m_per_s2
+    flight = max(v, 0.0) ** 2 / (2.0 * g)
+    return {
+        "takeoff_time_s": float(solution.getFinalTime()),
+        "takeoff_velocity_m_per_s": v,
+        "jump_height_m": flight,
+        "body_rise_peak_m": float(ts["body_height_m"][-1] - ts["body_height_m"][0]) + flight,
+        "peak_tendon_force_N": float(np.max(ts["tendon_force_N"])),
+        "min_toe_reaction_N": float(np.min(ts["toe_reaction_force_N"])),
+        "objective": float(solution.getObjective()),
+        "solver": stats,
+        "timeseries": ts,
+    }
+
+
+# The forward run's output grid [s] and the window it may take to reach take-off [s]
+FORWARD_STEP_S = 1e-4
+FORWARD_WINDOW_S = 0.5
+
+
+def maximal_excitation_forward(params: Parameters | None = None) -> dict[str, float]:
+    """The Moco problem's model (`moco_model`: the bead, De Groote's activation dynamics) run
+    forward by OpenSim's integrator (`engines.opensim.engine.run_rows`) at u = 1 from t = 0, to
+    the plate's plantar-flexion limit: a feasible control of the problem, the bound its optimum
+    must reach. Returns takeoff_time_s and takeoff_velocity_m_per_s, interpolated linearly to
+    the limit's crossing between the last two samples (`FORWARD_STEP_S` apart)."""
+    params = moco_params() if params is None else params
+    check_moco_problem(params, MIN_MESH_INTERVALS)
+    return run_apart("opensim", _forward_here, params)
+
+
+def _forward_here(params: Parameters) -> dict[str, float]:
+    """`maximal_excitation_forward` in this process."""
+    osim = _osim()
+    from mtc_mujoco.core.run_options import time_grid
+    from mtc_mujoco.engines.opensim.engine import INTEGRATOR_ACCURACY, Handles, run_rows
+
+    model = moco_model(params)
+    check_activation_dynamics(model, params)
+    name = MUSCLE_PATH.rsplit("/", 1)[1]
+    controller = osim.PrescribedController()
+    controller.setName("maximal_excitation")
+    controller.addActuator(osim.Muscle.safeDownCast(model.getForceSet().get(name)))
+    controller.prescribeControlForActuator(name, osim.Constant(1.0))
+    model.addController(controller)
+    model.finalizeConnections()
+    rows, takeoff = run_rows(Handles.of(model, params, "free"), "free",
+                             time_grid(FORWARD_WINDOW_S, FORWARD_STEP_S), INTEGRATOR_ACCURACY)
+    if takeoff.reason != "plantarflexion_limit":
+        raise RunFailure(f"the maximal-excitation run of the Moco model ends by "
+                         f"{takeoff.reason!r}, not at the plantar-flexion limit")
+    before, after = rows[-2], rows[-1]
+    limit = params.plantarflexion_limit_rad
+    w = (limit - before["foot_angle_rad"]) / (after["foot_angle_rad"] - before["foot_angle_rad"])
+    return {key: float(before[col] + w * (after[col] - before[col])) for key, col in (
+        ("takeoff_time_s", "time_s"), ("takeoff_velocity_m_per_s", "body_velocity_m_per_s"))}
+
+
+def engine_maximal_summary(params: Parameters) -> dict[str, Any]:
+    """The OpenSim engine's free run of ``params`` at maximal excitation (the package's
+    activation dynamics, De Groote's curves): its summary, run where opensim can load."""
+    return run_apart("opensim", _engine_maximal_here, params)
+
+
+def _engine_maximal_here(params: Parameters) -> dict[str, Any]:
+    """`engine_maximal_summary` in this process."""
+    from mtc_mujoco.engines.simulate import simulate
+
+    return simulate("free", "opensim", params=replace(params, hill_activation="maximal"),
+                    hill_curves="degroote2016").summary

@@ -1,0 +1,74 @@
+"""Whole-command time estimates of the studies that can run long, made before any work.
+
+Each is the sum of the command's own runs, each at its own samples times its engine's cost per
+sample (`core.run_options.SECONDS_PER_SAMPLE`), and is checked against one limit per command
+(`check_command_time`: above an hour only with ``--allow-long``). The sweep and the sensitivity
+study estimate their variants' plans (`registry.estimate_plans_s`); the step studies below.
+"""
+
+from __future__ import annotations
+
+from mtc_mujoco.core.parameters import Parameters
+from mtc_mujoco.core.run_options import check_command_time, estimate_run_s
+
+# MuJoCo's cost per step relative to Euler's, measured on the paper model with the 0.05 kg bead
+# (1,000 mj_step at 0.5 ms, best of 7, on a 2-core machine: euler 4.6 ms, implicitfast 1.09 x,
+# rk4 3.43 x: RK4 evaluates the dynamics four times a step), rounded up so the estimate stays
+# an upper bound.
+INTEGRATOR_COST = {"euler": 1.0, "implicitfast": 1.2, "rk4": 3.6}
+# One rendered frame, bare or through the clip pipeline, per backend: 0.12-0.17 s at 640x480 on a
+# shared 2-core machine without a GPU (EGL and OSMesa alike), kept a little above.
+RENDER_FRAME_S = 0.2
+# Starting one backend's process and model (imports, context, the paper run).
+RENDER_START_S = 5.0
+
+
+def _reference_s(params: Parameters, longest_step_s: float) -> float:
+    """The bond-graph reference run of the step studies (`timestep_study.reference_run`)."""
+    from mtc_mujoco.studies.steps.timestep import REFERENCE_SAMPLE_S
+
+    duration = params.half_period_s + longest_step_s
+    return estimate_run_s("bondgraph", "paper", duration, REFERENCE_SAMPLE_S)
+
+
+def timestep_study_s(timesteps: list[float]) -> tuple[float, int]:
+    """(estimated seconds, runs) of `timestep_study.run_study`: the reference and one MuJoCo
+    paper run per step."""
+    from mtc_mujoco.studies.steps.timestep import STUDIED_BEAD, check_study_steps
+
+    params = Parameters().replace(**STUDIED_BEAD)
+    check_study_steps(timesteps, params.half_period_s)
+    total = _reference_s(params, max(timesteps))
+    total += sum(estimate_run_s("mujoco", "paper", params.half_period_s, dt) for dt in timesteps)
+    return total, 1 + len(timesteps)
+
+
+def integrator_study_s(timesteps: list[float], integrators: list[str],
+                       repeats: int) -> tuple[float, int]:
+    """(estimated seconds, runs) of `integrator_study.run_integrator_study`: the reference, and
+    per step and integrator one measured run and ``repeats`` timed ones."""
+    from mtc_mujoco.studies.steps.integrator import STUDIED_BEAD_KG, check_study_counts
+    from mtc_mujoco.studies.steps.timestep import check_study_steps
+
+    params = Parameters(paper_junction_mass_kg=STUDIED_BEAD_KG)
+    check_study_steps(timesteps, params.half_period_s)
+    check_study_counts(integrators, repeats)
+    total = _reference_s(params, max(timesteps))
+    runs = 1
+    for dt in timesteps:
+        one = estimate_run_s("mujoco", "paper", params.half_period_s, dt)
+        for name in integrators:
+            total += (1 + repeats) * one * INTEGRATOR_COST.get(name, max(INTEGRATOR_COST.values()))
+            runs += 1 + repeats
+    return total, runs
+
+
+def render_bench_s(frames: int, repeats: int, backends: int) -> float:
+    """Estimated seconds of `render-bench`: per backend its start, and each repeat's frames
+    drawn bare and through the clip pipeline."""
+    return backends * (RENDER_START_S + 2 * frames * repeats * RENDER_FRAME_S)
+
+
+def check_study_time(estimate_s: float, runs: int, allow_long: bool, fewer: str) -> str:
+    """`check_command_time` for a study of ``runs`` runs."""
+    return check_command_time(estimate_s, f"{runs} runs", allow_long, fewer)

@@ -1,0 +1,147 @@
+"""A sweep's grid: ``NAME=START:STOP:N`` and ``NAME=v1,v2`` specs, their Cartesian product, and
+each variant's Parameters (used by `mtc_mujoco.studies.sweep.run`, which re-exports these names)."""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+from mtc_mujoco.core.errors import ArgumentError
+from mtc_mujoco.core.parameters import CHOICE_FIELDS, Parameters, field_names
+from mtc_mujoco.core.validation import count_text
+
+MAX_VARIANTS = 100_000
+
+
+def parse_param_spec(text: str) -> tuple[str, list]:
+    """``NAME=START:STOP:N`` (N values, ends included) or ``NAME=v1,v2,...`` or ``NAME=v``."""
+    name, sep, raw = text.partition("=")
+    name, raw = name.strip(), raw.strip()
+    if not sep or not name or not raw:
+        raise ArgumentError(
+            f"<param> {text!r} is malformed; write NAME=START:STOP:N or NAME=v1,v2,... "
+            "e.g. body_mass_kg=30:60:4"
+        )
+    if name not in field_names():
+        raise ArgumentError(f"unknown parameter {name!r}; valid names: {', '.join(field_names())}")
+    if name in CHOICE_FIELDS:
+        if ":" in raw:
+            raise ArgumentError(
+                f"<param> {text!r}: {name} takes names, e.g. {','.join(CHOICE_FIELDS[name])}"
+            )
+        values = [v.strip() for v in raw.split(",")]
+    elif ":" in raw:
+        values = _parse_range(text, name, raw)
+    else:
+        values = [_number(text, v) for v in raw.split(",")]
+    if len(set(values)) != len(values):
+        raise ArgumentError(f"<param> {text!r} repeats a value; give each value once")
+    return name, values
+
+
+def _number(text: str, raw: str) -> float:
+    try:
+        value = float(raw.strip())
+    except ValueError:
+        raise ArgumentError(f"<param> {text!r}: {raw.strip()!r} is not a number") from None
+    if not math.isfinite(value):
+        raise ArgumentError(f"<param> {text!r}: {raw.strip()!r} is not a finite number")
+    return value
+
+
+def _parse_range(text: str, name: str, raw: str) -> list[float]:
+    parts = raw.split(":")
+    if len(parts) != 3:
+        raise ArgumentError(
+            f"<param> {text!r}: a range is START:STOP:N with N values, e.g. {name}=30:60:4"
+        )
+    start, stop = _number(text, parts[0]), _number(text, parts[1])
+    try:
+        count = int(parts[2])
+    except ValueError:
+        raise ArgumentError(
+            f"<param> {text!r}: N = {parts[2]!r} must be a whole number >= 1"
+        ) from None
+    if count < 1:
+        raise ArgumentError(f"<param> {text!r}: N = {count} must be at least 1")
+    if count > MAX_VARIANTS:  # refused before any value is made
+        raise ArgumentError(
+            f"<param> {text!r}: N = {count_text(count)} is more than a sweep's {MAX_VARIANTS} "
+            "variants; "
+            "use fewer"
+        )
+    if count > 1 and start == stop:
+        raise ArgumentError(f"<param> {text!r}: START equals STOP; give one value or N = 1")
+    return grid_points(start, stop, count)
+
+
+GRID_DIGITS = 12  # significant digits of a range's points: decimal ends give decimal points
+
+
+def grid_points(start: float, stop: float, count: int) -> list[float]:
+    """`count` evenly spaced points from `start` to `stop`, ends included: start + i step, each
+    rounded to `GRID_DIGITS` significant digits, so that decimal ends give the decimals they
+    name (0.2, not the 0.19999999999999998 of binary arithmetic) and a sweep runs and writes
+    those. Where the rounding would merge neighbouring points (a range narrower than 1e-12 of
+    its ends), the points are left unrounded."""
+    if count == 1:
+        return [float(start)]
+    step = (stop - start) / (count - 1)
+    exact = [start + i * step for i in range(count - 1)] + [stop]
+    rounded = [float(f"{v:.{GRID_DIGITS}g}") for v in exact]
+    return rounded if len(set(rounded)) == count else [float(v) for v in exact]
+
+
+def expand_grid(specs: list[tuple[str, list]]) -> list[dict]:
+    """The Cartesian product, the last parameter varying fastest."""
+    names = [name for name, _ in specs]
+    if len(set(names)) != len(names):
+        repeated = next(n for n in names if names.count(n) > 1)
+        raise ArgumentError(f"{repeated} is given twice in <specs>; give each parameter once")
+    for name, values in specs:
+        _check_distinct(name, values)
+    total = math.prod(len(values) for _, values in specs)
+    if total > MAX_VARIANTS:
+        raise ArgumentError(
+            f"the grid has {count_text(total)} variants, more than {MAX_VARIANTS}; use fewer"
+        )
+    return [
+        dict(zip(names, combo, strict=True)) for combo in itertools.product(*(v for _, v in specs))
+    ]
+
+
+def _check_distinct(name: str, values) -> None:
+    """Refuse a value given twice, however it is written (``30`` and ``30.0`` are one run)."""
+    seen: dict = {}
+    for value in values:
+        try:
+            normal = str(value) if name in CHOICE_FIELDS else repr(float(value))
+        except (TypeError, ValueError):
+            continue  # not a number: `variant_parameters` refuses it, naming its variant
+        if normal in seen:
+            raise ArgumentError(
+                f"{name} in <specs> gives {normal} twice (as {seen[normal]!r} and {value!r}); "
+                "a repeat is refused, not collapsed: give each value once"
+            )
+        seen[normal] = value
+
+
+def describe_variant(values: dict) -> str:
+    """A variant's values as "name=value, ..." for messages."""
+    return ", ".join(f"{k}={v}" for k, v in values.items())
+
+
+def variant_parameters(grid: list[dict], base: Parameters | None = None) -> list[Parameters]:
+    """Every variant's Parameters; a refused value names its variant."""
+    base = base or Parameters()
+    out = []
+    for i, values in enumerate(grid):
+        try:
+            out.append(base.replace(**values))
+        except ValueError as error:
+            raise ArgumentError(
+                f"variant {i + 1} of {len(grid)} ({describe_variant(values)}): {error}"
+            ) from None
+    return out
+
+

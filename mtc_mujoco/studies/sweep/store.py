@@ -1,0 +1,417 @@
+"""A sweep's store: one SQLite database per sweep folder, the CSV exported from it.
+
+`sweep.sqlite` holds the sweep's settings (what `sweep.json` shows, with the versions that
+started it) and one row per variant under a unique key (the engine, the scenario, the run
+settings and the swept values normalised: numbers as the ``repr`` of their float, choices as
+their names). Each finished batch's rows go in with one transaction, so a killed sweep keeps
+every batch it finished and no part of one; a resumed sweep reads which variants are done from
+the database alone.
+
+`sweep.csv` is a copy for people and pandas, exported from the database (a temporary file
+renamed into place, never half-written) when a sweep opens, after batches (at most about once
+a second while it runs) and when it ends. It is never read back: a CSV that differs from the
+database (edited by hand, saved by a spreadsheet) is kept beside it under another name and
+rewritten. A folder of the older layout (`sweep.csv` and `sweep.json`, no database) is
+imported once, its rows checked cell by cell.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+import sqlite3
+import time
+from pathlib import Path
+
+from mtc_mujoco.core.errors import ArgumentError
+from mtc_mujoco.core.files import replacing
+from mtc_mujoco.core.parameters import CHOICE_FIELDS
+from mtc_mujoco.core.plan import RunPlan
+from mtc_mujoco.core.provenance import provenance
+from mtc_mujoco.studies.sweep.table import (
+    CONFIG_NAME,
+    CSV_NAME,
+    STRING_COLUMNS,
+    DamagedSweepFile,
+    _parse_cell,
+)
+
+STORE_NAME = "sweep.sqlite"
+EXPORT_INTERVAL_S = 1.0  # while a sweep runs, the CSV is rewritten at most this often
+
+
+def sweep_config(base: RunPlan, names: list[str]) -> dict:
+    """sweep.json's settings: what must match for a folder's sweep to be resumed (the engine,
+    scenario, given step and window, swept fields; the backend, the base run's changes and a
+    drive table, by its content, when they are not the defaults)."""
+    config = {
+        "engine": base.engine,
+        "scenario": base.scenario,
+        "timestep_s": base.timestep_s if base.timestep_given else None,
+        "duration_s": base.duration_s if base.duration_given else None,
+        "parameters": names,
+    }
+    if base.backend != "cpu":  # its rows are not C MuJoCo's: a CSV holds one backend's
+        config["backend"] = base.backend
+    changed = base.params.changed_fields()
+    if changed:  # the base run's own values, however they were given (params or keywords)
+        config["base"] = changed
+    drive = base.drive.settings()
+    if drive is not None:  # a table's kind, samples, span and sha256: another is refused
+        config["drive"] = drive
+    return config
+
+
+def normal_value(name: str, value) -> str:
+    """A swept value as the key holds it: a choice's name, a number's float ``repr``."""
+    if name in CHOICE_FIELDS:
+        return str(value)
+    return repr(float(value))
+
+
+def variant_key(config: dict, values: dict, names: list[str]) -> str:
+    """The unique key of a variant: its engine, scenario, run settings and normalised values."""
+    settings = {k: v for k, v in config.items() if k not in ("engine", "scenario")}
+    return json.dumps(
+        [config.get("engine"), config.get("scenario"), settings,
+         [[n, normal_value(n, values[n])] for n in names]],
+        sort_keys=True,
+    )
+
+
+def check_unique(config: dict, grid: list[dict], names: list[str]) -> list[str]:
+    """Every variant's key; two variants with one key (``30`` and ``30.0``) are refused."""
+    keys, seen = [], {}
+    for i, values in enumerate(grid):
+        key = variant_key(config, values, names)
+        if key in seen:
+            raise ArgumentError(
+                f"variants {seen[key] + 1} and {i + 1} are the same run "
+                f"({', '.join(f'{n}={normal_value(n, values[n])}' for n in names)}); "
+                "give each value once"
+            )
+        seen[key] = i
+        keys.append(key)
+    return keys
+
+
+def _quote(name: str) -> str:
+    return '"' + name.replace('"', '""') + '"'
+
+
+def _aside(path: Path, tag: str) -> Path:
+    """Rename `path` to an unused name with `tag` (sweep.csv -> sweep.TAG.csv); the new path."""
+    for n in range(1, 10_000):
+        suffix = "" if n == 1 else f"-{n}"
+        target = path.with_name(f"{path.stem}.{tag}{suffix}{path.suffix}")
+        if not target.exists():
+            os.replace(path, target)
+            return target
+    raise RuntimeError(f"no free name beside {path} to keep it under; move some files away")
+
+
+def _csv_text(columns: list[str], rows) -> bytes:
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(columns)
+    writer.writerows(["" if c is None else c for c in row] for row in rows)
+    return buffer.getvalue().encode()
+
+
+class SweepStore:
+    """The open database of one sweep folder (`open_store`); `append` a batch, `close` at the
+    end (the last export)."""
+
+    def __init__(self, out: Path, connection: sqlite3.Connection, columns: list[str]):
+        self.out, self.db, self.columns = out, connection, columns
+        self.path = out / STORE_NAME
+        self.csv_path = out / CSV_NAME
+        self.notes: list[str] = []
+        self._exported = -math.inf
+        self._dirty = False
+
+    def _query(self, sql: str, args=()):
+        try:
+            return self.db.execute(sql, args).fetchall()
+        except sqlite3.DatabaseError as error:
+            raise _damaged(self.path, error) from None
+
+    def done_keys(self) -> set[str]:
+        """The keys of the variants that have a row."""
+        return {key for (key,) in self._query("SELECT variant FROM rows")}
+
+    def cells(self) -> list[tuple]:
+        """Every row's cells as text (None for an empty one), in the order written."""
+        cols = ", ".join(_quote(c) for c in self.columns)
+        return self._query(f"SELECT {cols} FROM rows ORDER BY rowid")
+
+    def results(self) -> list[dict]:
+        """Every row with numbers as floats and empty cells as None, in the order written."""
+        return [
+            {c: _parse_cell(c, v or "") for c, v in zip(self.columns, row, strict=True)}
+            for row in self.cells()
+        ]
+
+    def append(self, keys: list[str], rows: list[list[str]]) -> None:
+        """One batch's rows in one transaction; the CSV follows at most once a second."""
+        try:
+            _insert(self.db, self.columns, keys, rows)
+        except sqlite3.DatabaseError as error:
+            raise _damaged(self.path, error) from None
+        self._dirty = True
+        if time.monotonic() - self._exported >= EXPORT_INTERVAL_S:
+            self.export()
+
+    def export(self) -> None:
+        """Rewrite sweep.csv from the database (temporary file, fsync, rename)."""
+        rows = self.cells()
+        if not rows and not self.csv_path.exists():
+            return  # no header-only CSV for a sweep that has no row yet
+        data = _csv_text(self.columns, rows)
+        with replacing(self.csv_path) as (tmp,):
+            with open(tmp, "wb") as handle:
+                handle.write(data)
+                handle.flush()
+                os.fsync(handle.fileno())
+        self._exported, self._dirty = time.monotonic(), False
+
+    def keep_edited_csv(self) -> None:
+        """A sweep.csv that is not the database's export is kept aside, with a note."""
+        if not self.csv_path.exists():
+            return
+        if self.csv_path.read_bytes() != _csv_text(self.columns, self.cells()):
+            kept = _aside(self.csv_path, "edited")
+            self.notes.append(
+                f"{self.csv_path} was not the export of {self.path.name} (edited?); it is kept "
+                f"as {kept.name} and rewritten from the database"
+            )
+
+    def close(self) -> None:
+        """Export what the last batches added and close the database."""
+        try:
+            if self._dirty:
+                self.export()
+        finally:
+            self.db.close()
+
+
+def _insert(connection, columns: list[str], keys: list[str], rows: list[list[str]]) -> None:
+    cols = ", ".join(["variant", *(_quote(c) for c in columns)])
+    marks = ", ".join("?" * (len(columns) + 1))
+    with connection:  # one transaction: all the rows or none
+        connection.executemany(
+            f"INSERT INTO rows ({cols}) VALUES ({marks})",
+            [[key, *row] for key, row in zip(keys, rows, strict=True)],
+        )
+
+
+def _damaged(path: Path, error: Exception) -> DamagedSweepFile:
+    return DamagedSweepFile(
+        f"{path} cannot be read as a sweep database ({error}); rename it (e.g. to "
+        f"{path.name}.damaged) to rebuild the sweep from {CSV_NAME} and {CONFIG_NAME}, or "
+        "choose another <out>"
+    )
+
+
+def _connect(path: Path) -> sqlite3.Connection:
+    connection = sqlite3.connect(path)
+    connection.execute("PRAGMA synchronous = FULL")
+    return connection
+
+
+def _create(path: Path, record: dict, columns: list[str]) -> sqlite3.Connection:
+    connection = _connect(path)
+    cols = ", ".join(f"{_quote(c)} TEXT" for c in columns)
+    with connection:
+        connection.execute("CREATE TABLE settings (name TEXT PRIMARY KEY, value TEXT NOT NULL)")
+        connection.execute(f"CREATE TABLE rows (variant TEXT PRIMARY KEY NOT NULL, {cols})")
+        connection.executemany(
+            "INSERT INTO settings VALUES (?, ?)",
+            [("record", json.dumps(record)), ("columns", json.dumps(columns))],
+        )
+    return connection
+
+
+def _stored(path: Path) -> tuple[sqlite3.Connection, dict, list[str]]:
+    try:
+        connection = _connect(path)
+    except sqlite3.DatabaseError as error:
+        raise _damaged(path, error) from None
+    try:
+        found = dict(connection.execute("SELECT name, value FROM settings").fetchall())
+        return connection, json.loads(found["record"]), json.loads(found["columns"])
+    except (sqlite3.DatabaseError, KeyError, ValueError, TypeError) as error:
+        connection.close()
+        raise _damaged(path, error) from None
+
+
+def _settings(record: dict) -> dict:
+    return {k: v for k, v in record.items() if k not in ("provenance", "store")}
+
+
+def _write_json(out: Path, record: dict) -> None:
+    with replacing(out / CONFIG_NAME) as (tmp,):
+        tmp.write_text(json.dumps(record, indent=2) + "\n")
+
+
+def open_store(out: Path, config: dict, columns: list[str], names: list[str]) -> SweepStore:
+    """The folder's store for the sweep `config`: opened (a database of other settings or
+    columns is refused), or made, importing a folder of the older layout once."""
+    path = out / STORE_NAME
+    if path.exists():
+        connection, record, stored_columns = _stored(path)
+        if _settings(record) != config or stored_columns != columns:
+            connection.close()
+            what = "settings" if _settings(record) != config else "columns"
+            raise ArgumentError(
+                f"{out} holds a sweep with other {what} ({path.name}: {_settings(record)}); "
+                "use another <out> or delete that folder to start afresh"
+            )
+        store = SweepStore(out, connection, columns)
+        store.keep_edited_csv()
+    else:
+        record = {**config, "provenance": provenance(), "store": STORE_NAME}
+        imported, notes = _read_old(out, config, columns, names)
+        fresh = path.with_name(f".{STORE_NAME}.new")
+        fresh.unlink(missing_ok=True)
+        connection = _create(fresh, record, columns)
+        try:
+            _insert(connection, columns, [key for key, _ in imported], [r for _, r in imported])
+        finally:
+            connection.close()
+        os.replace(fresh, path)  # the database appears whole, with its imported rows
+        store = SweepStore(out, _connect(path), columns)
+        store.notes += notes
+    if (out / CONFIG_NAME).exists():
+        try:
+            shown = json.loads((out / CONFIG_NAME).read_text())
+        except (OSError, ValueError):
+            shown = None
+    else:
+        shown = None
+    if shown != record:
+        _write_json(out, record)  # the human-readable copy of the database's settings
+    store.export()
+    return store
+
+
+def _read_old(out: Path, config: dict, columns: list[str], names: list[str]):
+    """The rows of an older folder's sweep.csv that can be results of this sweep, as (key,
+    cells); and the notes on what was left out (the CSV is then kept aside)."""
+    csv_path = out / CSV_NAME
+    if not csv_path.exists() or not csv_path.stat().st_size:
+        return [], []
+    refusal = _unimportable(out, csv_path, config)
+    if refusal is not None:
+        return [], [refusal]
+    try:
+        header, rows, bad, repeats = _old_rows(csv_path, config, columns, names)
+    except (csv.Error, UnicodeDecodeError, OSError) as error:
+        kept = _aside(csv_path, "unimported")
+        return [], [f"{csv_path} could not be read ({error}); it is kept as {kept.name}"]
+    if header != columns:
+        kept = _aside(csv_path, "unimported")
+        return [], [
+            f"{csv_path}'s rows were not imported: its columns are not this sweep's (the file "
+            f"is kept as {kept.name})"
+        ]
+    notes = []
+    if bad or repeats:
+        kept = _aside(csv_path, "unimported")
+        lines = ", ".join(map(str, bad[:5])) + (" ..." if len(bad) > 5 else "")
+        what = [f"line {lines} could not be read"] if bad else []
+        what += [f"{repeats} repeated rows were left out"] if repeats else []
+        notes.append(
+            f"{csv_path}: {'; '.join(what)} (those variants run again; the file is kept as "
+            f"{kept.name})"
+        )
+    return rows, notes
+
+
+def _unimportable(out: Path, csv_path: Path, config: dict) -> str | None:
+    """Why an older folder's rows cannot be this sweep's (the CSV is then kept aside), or None;
+    an older sweep of other settings is refused (ArgumentError)."""
+    try:
+        old = json.loads((out / CONFIG_NAME).read_text())
+        old_settings = _settings(old)
+    except (OSError, ValueError, AttributeError, TypeError):
+        old = None
+    if not isinstance(old, dict):
+        kept = _aside(csv_path, "unimported")
+        return (
+            f"{csv_path}'s rows were not imported: {CONFIG_NAME} is missing or unreadable, so "
+            f"the settings that made them are unknown (the file is kept as {kept.name})"
+        )
+    if old_settings != config:
+        raise ArgumentError(
+            f"{out} holds a sweep with other settings ({CONFIG_NAME}: {old_settings}); use "
+            "another <out> or delete that folder to start afresh"
+        )
+    swept = set(config.get("parameters") or ())
+    fixed = set(config.get("base") or {})
+    if "store" not in old and "body_mass_kg" in swept and "body_weight_N" not in swept | fixed:
+        kept = _aside(csv_path, "unimported")
+        return (
+            f"{csv_path}'s rows were not imported: they sweep body_mass_kg from before the "
+            f"weight followed the mass, so they run again (the file is kept as {kept.name})"
+        )
+    return None
+
+
+def _old_rows(csv_path: Path, config: dict, columns: list[str], names: list[str]):
+    """(header, rows as (key, cells), line numbers that could not be read, repeated rows) of an
+    older sweep.csv; rows are read only under this sweep's header."""
+    rows, bad, repeats = [], [], 0
+    with open(csv_path, newline="", encoding="utf-8-sig") as handle:
+        reader = csv.reader(handle)
+        header = next(reader, None)
+        if header == columns:
+            seen = set()
+            for cells in reader:
+                line = reader.line_num
+                if not _whole(cells, columns, names):
+                    bad.append(line)
+                    continue
+                key = variant_key(config, dict(zip(columns, cells, strict=True)), names)
+                if key in seen:
+                    repeats += 1
+                    continue
+                seen.add(key)
+                rows.append((key, cells))
+    return header, rows, bad, repeats
+
+
+def _whole(cells: list[str], columns: list[str], names: list[str]) -> bool:
+    """Whether a CSV row has the header's cells, its swept values and numbers all readable."""
+    if len(cells) != len(columns):
+        return False
+    for column, text in zip(columns, cells, strict=True):
+        if column in STRING_COLUMNS:
+            if column in names and column in CHOICE_FIELDS and text not in CHOICE_FIELDS[column]:
+                return False
+            continue
+        if text == "" and column not in names:
+            continue
+        try:
+            value = float(text)
+        except ValueError:
+            return False
+        if column in names and not math.isfinite(value):
+            return False
+    return True
+
+
+def read_results(out: str | os.PathLike) -> list[dict]:
+    """The rows of the sweep in folder `out`, read from its database (numbers as floats,
+    empty cells as None), in the order they were written."""
+    path = Path(out) / STORE_NAME
+    if not path.exists():
+        raise DamagedSweepFile(f"{out} holds no {STORE_NAME}; run the sweep into it first")
+    connection, _, columns = _stored(path)
+    try:
+        return SweepStore(Path(out), connection, columns).results()
+    finally:
+        connection.close()
