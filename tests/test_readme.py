@@ -23,7 +23,7 @@ def summaries():
     runs = {
         "analytic_toe": paper["analytic"],
         "bondgraph_toe": paper["bondgraph"],
-        "bondgraph_ankle": simulate("paper", "bondgraph", "ankle"),
+        "bondgraph_ankle": simulate("paper", "bondgraph", pivot="ankle"),
         "mujoco_paper": paper["mujoco"],
         "mujoco_free": free["mujoco"],
         "opensim_paper": paper["opensim"],

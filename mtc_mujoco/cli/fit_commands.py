@@ -11,7 +11,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from mtc_mujoco.cli.run_args import add_run_options, run_choices
+from mtc_mujoco.cli.run_args import add_flag, add_grammar, add_run_options, run_choices
 from mtc_mujoco.core.errors import ArgumentError
 
 
@@ -26,16 +26,14 @@ def _add_data_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--lowpass-hz", type=float, default=None,
                    help="zero-lag low-pass cut-off in Hz (4th-order Butterworth, forwards and "
                    "backwards; default none)")
-    p.add_argument("--flip-sign", action="store_true",
-                   help="multiply the force by -1 (a plate that reports the force on itself)")
+    add_flag(p, "--flip-sign",
+             "multiply the force by -1 (a plate that reports the force on itself)")
     p.add_argument("--time-zero", type=float, default=None,
                    help="the file's time in s that is the model's t = 0 (earlier samples dropped)")
 
 
 def _add_fit_options(p: argparse.ArgumentParser, required: bool) -> None:
-    p.add_argument("--param", action="append", default=[], metavar="NAME=LOW:HIGH",
-                   dest="ranges", required=required,
-                   help="a fitted Parameters field and its range (repeatable)")
+    add_grammar(p, "--range", "ranges", required=required)
     p.add_argument("--start", action="append", default=[], metavar="NAME=VALUE",
                    help="a fitted field's start, inside its range (default the base value "
                    "where inside, else the middle)")
@@ -59,7 +57,7 @@ def add_fit_parser(subparsers) -> None:
     p = subparsers.add_parser(
         "fit",
         help="fit Parameters fields to a measured trace (least squares, with 95 %% intervals)",
-        description="Fit the --param fields so that the engine's --output column matches the "
+        description="Fit the --range fields so that the engine's --output column matches the "
         "recording at its own times, over --window; write DIR/fit.json (values, standard "
         "errors, 95 % intervals, correlation), DIR/fit.png and DIR/fit_timeseries.csv.",
     )
@@ -70,10 +68,10 @@ def add_fit_parser(subparsers) -> None:
     p.add_argument("--weights", default=None, metavar="COLUMN",
                    help="a column of the data file with each sample's weight (>= 0; 1/sigma)")
     _add_fit_options(p, required=True)
-    add_run_options(p, engine="mujoco", pivot=True, window=False, fixed_flag="--set")
+    add_run_options(p, engine="mujoco", pivot=True, window=False, param_means="--range")
     p.add_argument("--out", type=Path, required=True, help="folder for the fit's files")
-    p.add_argument("--force", action="store_true", help="replace an earlier fit in --out")
-    _names(p, {"ranges": "--param", "data": "--data", "output": "--output"})
+    add_flag(p, "--force", "replace an earlier fit in --out")
+    _names(p, {"ranges": "--range", "data": "--data", "output": "--output"})
     p.set_defaults(handler=cmd_fit)
 
 
@@ -92,10 +90,10 @@ def add_estimate_parser(subparsers) -> None:
     p.add_argument("--fit", type=Path, default=None, dest="fit_dir", metavar="FIT_DIR",
                    help="a folder written by fit: its model gives the toe-pivot tendon force")
     _add_fit_options(p, required=False)
-    add_run_options(p, engine="mujoco", window=False, fixed_flag="--set", scenario="free")
+    add_run_options(p, engine="mujoco", window=False, scenario="free", param_means="--range")
     p.add_argument("--out", type=Path, required=True, help="folder for the estimate's files")
-    p.add_argument("--force", action="store_true", help="replace an earlier estimate in --out")
-    _names(p, {"ranges": "--param", "data": "--data", "fit_dir": "--fit"})
+    add_flag(p, "--force", "replace an earlier estimate in --out")
+    _names(p, {"ranges": "--range", "data": "--data", "fit_dir": "--fit"})
     p.set_defaults(handler=cmd_estimate)
 
 
@@ -139,7 +137,7 @@ def _fit_kwargs(args) -> dict:
 
 
 def cmd_fit(args) -> int:
-    """``fit``: fit the --param fields to --data; print the table, write --out; returns 0."""
+    """``fit``: fit the --range fields to --data; print the table, write --out; returns 0."""
     from mtc_mujoco.studies.fit.fitting import format_fit
     from mtc_mujoco.studies.fit.outputs import fit
 
@@ -156,7 +154,7 @@ def cmd_fit(args) -> int:
 
 def _options_without_fit(args) -> list[str]:
     """The options given that only a fit made here reads."""
-    pairs = (("--param", args.ranges), ("--start", args.start), ("--window", args.window),
+    pairs = (("--range", args.ranges), ("--start", args.start), ("--window", args.window),
              ("--set", args.fixed), ("--muscle", args.muscle), ("--tendon", args.tendon),
              ("--counter-movement", args.counter_movement), ("--timestep", args.timestep))
     return [flag for flag, value in pairs if value]

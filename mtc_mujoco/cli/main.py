@@ -20,6 +20,7 @@ from mtc_mujoco.cli.failures import error_report, route_warnings
 from mtc_mujoco.cli.run_args import (
     Parser,
     add_allow_long,
+    add_flag,
     add_run_options,
     plan_from_args,
     run_choices,
@@ -64,9 +65,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     from mtc_mujoco.core.provenance import package_version
 
-    parser.add_argument("--debug", action="store_true", help="show tracebacks")
+    add_flag(parser, "--debug", "show tracebacks")
     parser.add_argument("--version", action="version", version=f"%(prog)s {package_version()}")
-    parser.add_argument("--quiet", action="store_true", help="no log lines, only results")
+    add_flag(parser, "--quiet", "no log lines, only results")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
     _add_run_parsers(sub)
     _add_study_parsers(sub)
@@ -87,14 +88,14 @@ def _add_run_parsers(sub) -> None:
         help="time-series files in --out: timeseries.csv; OpenSim's timeseries.sto and "
         "coordinates.mot (degrees); or both (default)",
     )
-    p.add_argument("--force", action="store_true", help="overwrite existing results in --out")
+    add_flag(p, "--force", "overwrite existing results in --out")
 
     p = sub.add_parser(
         "export-osim", help="write the OpenSim model (.osim) of a scenario, ready to run"
     )
     add_run_options(p, window=False)
     p.add_argument("--out", type=Path, required=True, help="the .osim file to write")
-    p.add_argument("--force", action="store_true", help="overwrite an existing --out")
+    add_flag(p, "--force", "overwrite an existing --out")
 
     p = sub.add_parser("compare", help="run the engines side by side; exit 1 on a deviation")
     add_run_options(p, window=False)
@@ -113,9 +114,7 @@ def _add_study_parsers(sub) -> None:
     p.add_argument("--tendon", choices=TENDON_LAWS, default=None,
                    help="tendon law (default quadratic)")
     p.add_argument("--muscle", choices=MUSCLE_MODELS, default="eq1", help="muscle model")
-    p.add_argument(
-        "--latex", action="store_true", help="also print the symbolic state equations in LaTeX"
-    )
+    add_flag(p, "--latex", "also print the symbolic state equations in LaTeX")
 
     p = sub.add_parser("timestep-study", help="MuJoCo step size against the bond graph")
     p.add_argument(
@@ -127,7 +126,7 @@ def _add_study_parsers(sub) -> None:
 
     p = sub.add_parser("reproduce", help="the main job: every engine and reading, with a table")
     p.add_argument("--out", type=Path, default=Path("renders"))
-    p.add_argument("--force", action="store_true", help="overwrite existing results in --out")
+    add_flag(p, "--force", "overwrite existing results in --out")
 
 
 def cmd_simulate(args) -> int:
@@ -326,6 +325,14 @@ def _setup_logging(quiet: bool, debug: bool = False) -> logging.Logger:
     return logger
 
 
+def option_string(action: argparse.Action) -> str:
+    """The option that names ``action`` in a message: a flag's positive ``--name``, else the
+    longest spelling (``--timestep``, not ``-t``)."""
+    if isinstance(action, argparse.BooleanOptionalAction):
+        return action.option_strings[0]
+    return max(action.option_strings, key=len)
+
+
 def option_names(parser: argparse.ArgumentParser, args) -> dict[str, str]:
     """Argument names of the Python API -> this command's options (duration_s -> --duration),
     so that a refusal names only the options the command has."""
@@ -333,7 +340,7 @@ def option_names(parser: argparse.ArgumentParser, args) -> dict[str, str]:
     names = {}
     for action in sub.choices[args.command]._actions:
         if action.option_strings:
-            names[action.dest] = names[f"{action.dest}_s"] = max(action.option_strings, key=len)
+            names[action.dest] = names[f"{action.dest}_s"] = option_string(action)
     return names | getattr(args, "option_names", {})
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from mtc_mujoco.cli.run_args import add_flag, add_grammar, refuse_param
 from mtc_mujoco.core.muscle_law import HILL_CURVES
 from mtc_mujoco.core.parameters import TENDON_LAWS
 
@@ -32,27 +33,24 @@ def add_optimize_parser(subparsers) -> None:
     p.add_argument("--mesh", type=int, default=100,
                    help=f"mesh intervals, {MIN_MESH} to {MAX_MESH} (the mesh check solves half as "
                    "many too)")
-    p.add_argument("--allow-counter-movement", action="store_true",
-                   help="let the plate turn below its start angle (down to -pi/4) before it "
-                   "pushes (default: never below the start)")
+    add_flag(p, "--allow-counter-movement", "let the plate turn below its start angle (down to "
+             "-pi/4) before it pushes (default: never below the start)")
     p.add_argument("--solver", choices=SOLVERS, default="own",
                    help="own: trapezoidal collocation, CasADi + IPOPT; moco: OpenSim Moco on "
                    "the exported model (goal takeoff_speed, curves degroote2016)")
     p.add_argument("--tendon", choices=TENDON_LAWS, default=None,
                    help="tendon law (default quadratic, k2 calibrated on 2600 N at 25.8 mm)")
-    p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE", dest="fixed",
-                   help="set a Parameters field, e.g. body_mass_kg=60 (repeatable)")
-    p.add_argument("--no-replay", action="store_true",
-                   help="skip the replays of the optimal activation in the bond graph and MuJoCo")
-    p.add_argument("--no-clip", action="store_true",
-                   help="skip optimal.mp4, MuJoCo's replay as a clip (written for MuJoCo's "
-                   "curves and the own solver)")
+    add_grammar(p, "--set", "fixed")
+    refuse_param(p, "--set")
+    add_flag(p, "--replay", "the replays of the optimal activation in the bond graph and MuJoCo",
+             default=True)
+    add_flag(p, "--clip", "optimal.mp4, MuJoCo's replay as a clip (default: written for MuJoCo's "
+             "curves and the own solver)", default=None)
     p.add_argument("--out", type=Path, required=True,
                    help="folder for optimal.json, optimal_timeseries.csv, optimal.png, "
                    "optimal.mp4")
-    p.add_argument("--force", action="store_true", help="overwrite an earlier optimize's files")
-    p.set_defaults(handler=cmd_optimize, fixed_option="--param",
-                   option_names={"tendon_law": "--tendon", "fixed": "--param"})
+    add_flag(p, "--force", "overwrite an earlier optimize's files")
+    p.set_defaults(handler=cmd_optimize, option_names={"tendon_law": "--tendon", "fixed": "--set"})
 
 
 def cmd_optimize(args) -> int:
@@ -63,10 +61,10 @@ def cmd_optimize(args) -> int:
 
     params = Parameters(**{"muscle_model": "hill", **run_overrides(args)})
     s = optimize(args.out, goal=args.goal, curves=args.curves, mesh=args.mesh, force=args.force,
-                 replay=not args.no_replay, params=params,
+                 replay=args.replay, params=params,
                  target_jump_height_m=args.target_jump_height,
                  allow_counter_movement=args.allow_counter_movement, solver=args.solver,
-                 clip=False if args.no_clip else None)
+                 clip=args.clip)
     _print_summary(s)
     print(f"wrote {args.out}")
     return 0

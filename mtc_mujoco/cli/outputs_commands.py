@@ -9,7 +9,7 @@ import sys
 import time
 from pathlib import Path
 
-from mtc_mujoco.cli.run_args import add_allow_long, add_run_options, plan_from_args
+from mtc_mujoco.cli.run_args import add_allow_long, add_flag, add_run_options, plan_from_args
 from mtc_mujoco.core.transactions import OutputSet
 from mtc_mujoco.core.validation import check_count
 from mtc_mujoco.outputs.rendering import BACKENDS, DEFAULT_FPS, MIN_CLIP_S
@@ -27,7 +27,7 @@ def add_figures_parser(subparsers) -> argparse.ArgumentParser:
                    help="resolution of the PNGs in dots per inch (default 110; 300 for print)")
     p.add_argument("--format", default="png,svg",
                    help="comma-separated formats from png, svg, pdf (default png,svg)")
-    p.add_argument("--force", action="store_true", help="overwrite existing figures in --out")
+    add_flag(p, "--force", "overwrite existing figures in --out")
     p.set_defaults(handler=cmd_figures)
     return p
 
@@ -49,8 +49,8 @@ def add_report_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--out", type=Path, default=Path("renders"), help="folder (default renders/)")
     p.add_argument("--clip-size", default=None, help="WIDTHxHEIGHT of the clip (default 480x270)")
     p.add_argument("--clip-format", choices=("gif", "mp4"), default=None, help="default gif")
-    p.add_argument("--no-clip", dest="clip", action="store_false", help="skip the clip")
-    p.add_argument("--force", action="store_true", help="overwrite an existing report")
+    add_flag(p, "--clip", "the short clip of the free jump", default=True)
+    add_flag(p, "--force", "overwrite an existing report")
     p.set_defaults(handler=cmd_report, option_names={"size": "--clip-size"})
     return p
 
@@ -84,14 +84,14 @@ def add_render_parsers(subparsers) -> argparse.ArgumentParser:
         help=f"play FACTOR times slower (default: the smallest whole factor that makes the clip "
         f"last at least {MIN_CLIP_S:g} s: 6 for the paper run, 14 for the free one)",
     )
-    p.add_argument("--no-overlay", dest="overlay", action="store_false", help="no text or inset")
+    add_flag(p, "--overlay", "the text and the inset over the clip", default=True)
     p.add_argument(
         "--out",
         type=Path,
         default=None,
         help="FILE.mp4 or FILE.gif (default renders/clip_<scenario>.mp4)",
     )
-    p.add_argument("--force", action="store_true", help="overwrite an existing clip")
+    add_flag(p, "--force", "overwrite an existing clip")
     p.set_defaults(handler=cmd_render)
 
     b = subparsers.add_parser(
@@ -198,7 +198,7 @@ def add_view_parser(subparsers) -> argparse.ArgumentParser:
         help=f"run FACTOR times slower than real time (default {DEFAULT_SLOWDOWN:g}: the paper "
         "run lasts 5.7 s, the free push 2.2 s)",
     )
-    p.add_argument("--close-at-end", action="store_true", help="close the window when it ends")
+    add_flag(p, "--close-at-end", "close the window when it ends")
     p.set_defaults(handler=cmd_view, option_names={**p.get_default("option_names"),
                                                    "slowdown": "--speed"})
     return p

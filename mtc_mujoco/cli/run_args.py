@@ -2,9 +2,10 @@
 
 `add_run_options` adds --scenario, --engine and --pivot (where the command offers a choice),
 --muscle, --hill-activation, --tendon, --counter-movement, the fixed field assignments
-(--param NAME=VALUE, or --set on sweep and sensitivity, whose --param is the swept grid), the
-muscle's drive (--drive FILE, with --drive-column and --drive-kind where the file's names do not
-say), --duration and --timestep.
+(--set NAME=VALUE), the muscle's drive (--drive FILE, with --drive-column and --drive-kind
+where the file's names do not say), --duration and --timestep. The grammar is one for every
+command (`GRAMMAR`): --set fixes a field, --grid gives a sweep's values, --range a fit's or a
+sensitivity analysis's bounds; --param is refused, naming the option meant.
 `run_choices(args)` turns them into `make_plan`'s arguments; `plan_from_args` makes the plan.
 """
 
@@ -45,6 +46,56 @@ class Parser(argparse.ArgumentParser):
         super().__init__(*args, **kwargs)
 
 
+# The command-line grammar: each way of naming fields and their values, and the example it
+# shows. A command offers those its study takes; --param is refused, naming the one meant.
+GRAMMAR = {
+    "--set": ("NAME=VALUE", "fix a Parameters field, e.g. body_mass_kg=60 (repeatable)"),
+    "--grid": ("NAME=START:STOP:N|v1,v2", "a swept Parameters field: N values from START to "
+               "STOP, or a list (repeatable)"),
+    "--range": ("NAME=LOW:HIGH", "a Parameters field's range, e.g. force_amplitude_N=900:1500 "
+                "(repeatable)"),
+}
+
+
+class _Refused(argparse.Action):
+    """An option that is not the package's grammar: refused in one line naming the one meant."""
+
+    def __init__(self, option_strings, dest, meant: str, **kwargs):
+        self.meant = meant
+        super().__init__(option_strings, dest, nargs=1, help=argparse.SUPPRESS, **kwargs)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        metavar, text = GRAMMAR[self.meant]
+        parser.exit(2, f"mtc-mujoco: error: {option_string} is not an option; use {self.meant} "
+                    f"{metavar}: {text}\n")
+
+
+def add_grammar(parser: argparse.ArgumentParser, flag: str, dest: str,
+                required: bool = False) -> None:
+    """Add one of the grammar's options (`GRAMMAR`: --set, --grid or --range) as ``dest``."""
+    metavar, text = GRAMMAR[flag]
+    parser.add_argument(flag, action="append", default=[], metavar=metavar, dest=dest,
+                        required=required, help=text)
+
+
+def add_flag(parser: argparse.ArgumentParser, flag: str, help: str,
+             default: bool | None = False) -> None:
+    """Add a boolean option, the one pattern of every flag: ``--name`` and ``--no-name``
+    (default False, True, or None where the command decides)."""
+    parser.add_argument(flag, action=argparse.BooleanOptionalAction, default=default, help=help)
+
+
+def refuse_param(parser: argparse.ArgumentParser, meant: str = "--set") -> None:
+    """Refuse --param in one line naming ``meant``, this command's option for what it meant."""
+    parser.add_argument("--param", action=_Refused, meant=meant, dest="refused_param")
+
+
+def _spec_help(name: str) -> str:
+    from mtc_mujoco.core.spec import RunSpec
+
+    return RunSpec.doc(name)
+
+
 def add_run_options(
     parser: argparse.ArgumentParser,
     *,
@@ -52,23 +103,24 @@ def add_run_options(
     engines: tuple[str, ...] = ENGINES,
     pivot: bool = False,
     window: bool = True,
-    fixed_flag: str = "--param",
     scenario: str = "paper",
+    param_means: str = "--set",
 ) -> None:
-    """Add the shared run options to ``parser``.
+    """Add the run specification's options (`core.spec.RunSpec`, whose fields document them)
+    to ``parser``.
 
     engine: the default of --engine (None: the command has no --engine); engines: its choices;
     pivot: whether --pivot is offered; window: whether --duration and --timestep are;
-    fixed_flag: the option of fixed field assignments NAME=VALUE ("--param", or "--set" where
-    --param is the command's own); scenario: the default of --scenario.
+    scenario: the default of --scenario; param_means: the option a --param was meant as
+    (--set, or the command's --grid or --range).
     """
     parser.add_argument("--scenario", choices=SCENARIOS, default=scenario,
-                        help="paper: plate held (the paper's reading); free: plate turns")
+                        help=_spec_help("scenario"))
     if engine is not None:
-        parser.add_argument("--engine", choices=engines, default=engine, help="the engine")
+        parser.add_argument("--engine", choices=engines, default=engine,
+                            help=_spec_help("engine"))
     if pivot:
-        parser.add_argument("--pivot", choices=PIVOTS, default="toe",
-                            help="toe (the paper's model) or ankle (graph engines)")
+        parser.add_argument("--pivot", choices=PIVOTS, default="toe", help=_spec_help("pivot"))
     parser.add_argument(
         "--muscle", choices=MUSCLE_MODELS, default=None,
         help="muscle model (default eq1, the paper's force source; hill: Rajagopal 2016 curves)",
@@ -83,14 +135,9 @@ def add_run_options(
         "--tendon", choices=TENDON_LAWS, default=None,
         help="tendon law (default quadratic, k2 calibrated on 2600 N at 25.8 mm)",
     )
-    parser.add_argument(
-        "--counter-movement", action="store_true",
-        help="free scenario: start dorsiflexed 0.17 rad, body moving down at 0.3 m/s",
-    )
-    parser.add_argument(
-        fixed_flag, action="append", default=[], metavar="NAME=VALUE", dest="fixed",
-        help="set a Parameters field, e.g. body_mass_kg=60 (repeatable)",
-    )
+    add_flag(parser, "--counter-movement", _spec_help("counter_movement"))
+    add_grammar(parser, "--set", "fixed")
+    refuse_param(parser, param_means)
     parser.add_argument(
         "--drive", type=Path, default=None, metavar="FILE",
         help="drive the muscle by a table instead of Eq. 1: a .csv (time_s,muscle_force_N for "
@@ -102,16 +149,16 @@ def add_run_options(
     parser.add_argument("--drive-kind", choices=tuple(KINDS), default=None,
                         help="the value column's kind, where its name does not say")
     # the API's names in refusals -> this command's options (`cli.main.option_names`)
-    parser.set_defaults(fixed_option=fixed_flag, option_names={
-        "muscle_model": "--muscle", "tendon_law": "--tendon", "fixed": fixed_flag,
+    parser.set_defaults(option_names={
+        "muscle_model": "--muscle", "tendon_law": "--tendon", "fixed": "--set",
         "hill_activation": "--hill-activation",
         "counter_movement": "--counter-movement",
     })
     if window:
         parser.add_argument("--duration", type=float, default=None,
-                            help="seconds (default pi/omega, or the --drive table's end)")
+                            help=_spec_help("duration_s"))
         parser.add_argument("--timestep", type=float, default=None,
-                            help="seconds (default the engine's step)")
+                            help=_spec_help("timestep_s"))
 
 
 def run_overrides(args) -> dict:
@@ -146,7 +193,7 @@ def run_choices(args, engine: str | None = None) -> dict:
     if args.counter_movement and explicit:
         raise ArgumentError(
             f"--counter-movement sets {', '.join(COUNTER_MOVEMENT_START)}; drop it or "
-            f"{getattr(args, 'fixed_option', '--param')} {explicit[0]}"
+            f"--set {explicit[0]}"
         )
     choices = {
         "scenario": args.scenario,
@@ -188,8 +235,5 @@ def plan_from_args(args, engine: str | None = None) -> RunPlan:
 def add_allow_long(parser: argparse.ArgumentParser, what: str = "a run") -> None:
     """Add ``--allow-long``: the command's whole estimate, stated before it starts, may exceed
     an hour (refused without it)."""
-    parser.add_argument(
-        "--allow-long",
-        action="store_true",
-        help=f"run {what} estimated at more than an hour in all (refused without it)",
-    )
+    add_flag(parser, "--allow-long",
+             f"run {what} estimated at more than an hour in all (refused without it)")

@@ -10,7 +10,13 @@ import logging
 import sys
 from pathlib import Path
 
-from mtc_mujoco.cli.run_args import add_allow_long, add_run_options, run_choices
+from mtc_mujoco.cli.run_args import (
+    add_allow_long,
+    add_flag,
+    add_grammar,
+    add_run_options,
+    run_choices,
+)
 from mtc_mujoco.core.run_options import BACKENDS
 
 # The sweep's default plots (also the sweep module's default), named here so the parser needs no
@@ -23,18 +29,12 @@ def add_sweep_parser(subparsers) -> None:
     p = subparsers.add_parser(
         "sweep",
         help="run the grid of some Parameters fields; one CSV row per variant, resumable",
-        description="Run every combination of the --param values (Cartesian product) and write "
+        description="Run every combination of the --grid values (Cartesian product) and write "
         "DIR/sweep.csv (one row per variant) and DIR/sweep_<output>.png. Rows already in the "
         "CSV are not rerun.",
     )
-    add_run_options(p, engine="mujoco", fixed_flag="--set")
-    p.add_argument(
-        "--param",
-        action="append",
-        default=[],
-        metavar="NAME=START:STOP:N|v1,v2",
-        help="a swept Parameters field: N values from START to STOP, or a list (repeatable)",
-    )
+    add_run_options(p, engine="mujoco", param_means="--grid")
+    add_grammar(p, "--grid", "grid")
     p.add_argument(
         "--threads", type=int, default=None, help="worker processes (default: cores)"
     )
@@ -69,7 +69,7 @@ def add_sweep_parser(subparsers) -> None:
         "on the CPU; float32; pip install 'mtc_mujoco[warp]')",
     )
     p.set_defaults(handler=cmd_sweep, option_names={**p.get_default("option_names"),
-                                                    "specs": "--param", "plots": "--plot"})
+                                                    "specs": "--grid", "plots": "--plot"})
 
 
 def _add_dask_option(p) -> None:
@@ -83,12 +83,12 @@ def _add_dask_option(p) -> None:
 
 
 def cmd_sweep(args) -> int:
-    """``sweep``: run the ``--param`` grid into a resumable CSV and plots.
+    """``sweep``: run the ``--grid`` into a resumable CSV and plots.
 
     Returns 0, or 1 when some variant failed."""
     from mtc_mujoco.studies.sweep import run as sweep
 
-    specs = [sweep.parse_param_spec(text) for text in args.param]
+    specs = [sweep.parse_param_spec(text) for text in args.grid]
     choices = run_choices(args)
     if specs:
         print(_sweep_time_line(args, specs, choices), file=sys.stderr)
@@ -141,11 +141,8 @@ def add_bench_parser(subparsers) -> None:
     )
     p.add_argument("--repeats", type=int, default=5, help="best of this many runs (default 5)")
     p.add_argument("--threads", type=int, default=None, help="sweep threads (default: cores)")
-    p.add_argument(
-        "--quick",
-        action="store_true",
-        help="smaller sweeps (1,000 paper and 200 free variants, Sobol' N = 64), no 10,000 grid",
-    )
+    add_flag(p, "--quick",
+             "smaller sweeps (1,000 paper and 200 free variants, Sobol' N = 64), no 10,000 grid")
     p.set_defaults(handler=cmd_bench)
 
 
@@ -217,21 +214,15 @@ def add_sensitivity_parser(subparsers) -> None:
     p = subparsers.add_parser(
         "sensitivity",
         help="global sensitivity analysis (SALib Sobol' or Morris) over Parameters ranges",
-        description="Draw SALib's sample of the --param ranges, run every point through the sweep "
+        description="Draw SALib's sample of the --range ranges, run every point through the sweep "
         "machinery (DIR/sweep.csv, resumable, all cores) and write DIR/sensitivity.csv and "
         "DIR/sensitivity.png.",
     )
-    add_run_options(p, engine="mujoco", fixed_flag="--set", window=False)
+    add_run_options(p, engine="mujoco", window=False, param_means="--range")
     p.add_argument("--timestep", type=float, default=None,
                    help="seconds (default the engine's step; each point runs its own pi/omega)")
     p.add_argument("--method", default="sobol", help="sobol (default) or morris")
-    p.add_argument(
-        "--param",
-        action="append",
-        default=[],
-        metavar="NAME=LOW:HIGH",
-        help="a Parameters field and its range (repeatable)",
-    )
+    add_grammar(p, "--range", "ranges")
     p.add_argument(
         "--samples",
         type=int,
@@ -252,21 +243,18 @@ def add_sensitivity_parser(subparsers) -> None:
     p.add_argument("--batch", type=int, default=None, help="variants per batch")
     p.add_argument("--out", type=Path, required=True, help="folder for the tables and chart")
     add_allow_long(p, "a study")
-    p.add_argument(
-        "--force",
-        action="store_true",
-        help="overwrite an existing sensitivity.csv and sensitivity.png (the sweep CSV is resumed)",
-    )
+    add_flag(p, "--force", "overwrite an existing sensitivity.csv and sensitivity.png (the "
+             "sweep CSV is resumed)")
     _add_dask_option(p)
     p.set_defaults(handler=cmd_sensitivity, option_names={**p.get_default("option_names"),
-                                                          "ranges": "--param"})
+                                                          "ranges": "--range"})
 
 
 def cmd_sensitivity(args) -> int:
-    """``sensitivity``: SALib Sobol' or Morris indices over the ``--param`` ranges; returns 0."""
+    """``sensitivity``: SALib Sobol' or Morris indices over the ``--range`` ranges; returns 0."""
     from mtc_mujoco.studies.sensitivity import analysis as sensitivity
 
-    ranges = [sensitivity.parse_range(text) for text in args.param]
+    ranges = [sensitivity.parse_range(text) for text in args.ranges]
     outputs = None
     if args.outputs is not None:
         outputs = [key.strip() for key in args.outputs.split(",") if key.strip()]

@@ -15,6 +15,7 @@ it when it runs.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 from mtc_mujoco.core.drive import EQUATION_ONE, Drive, check_drive
 from mtc_mujoco.core.drive_files import read_drive
@@ -41,6 +42,7 @@ from mtc_mujoco.core.run_options import (
     module_available,
     require_opensim,
 )
+from mtc_mujoco.core.spec import RunSpec
 from mtc_mujoco.core.validation import positive_seconds
 from mtc_mujoco.engines import closed_form, graphs, mujoco, opensim
 
@@ -74,57 +76,35 @@ def _checked_choices(scenario: str, engine: str, pivot: str, backend: str,
     return duration_s, timestep_s
 
 
-def make_plan(
-    scenario: str = "paper",
-    engine: str = "bondgraph",
-    pivot: str = "toe",
-    duration_s: float | None = None,
-    timestep_s: float | None = None,
-    params: Parameters | None = None,
-    *,
-    counter_movement: bool = False,
-    backend: str = "cpu",
-    check_reads: bool = True,
-    drive: object = None,
-    drive_column: str | None = None,
-    drive_kind: str | None = None,
-    **overrides,
-) -> RunPlan:
+def make_plan(spec: RunSpec | str | None = None, engine: str | None = None, /, *,
+              check_reads: bool = True, **fields: Any) -> RunPlan:
     """The checked, resolved plan of one run.
 
-    Args:
-        scenario: "paper" (plate held, the paper's reading) or "free" (plate turns, may jump).
-        engine: "analytic", "bondgraph", "mujoco" or "opensim".
-        pivot: "toe" (the paper's model) or "ankle" (its first reading; graph engines only).
-        duration_s: the window [s]; default pi/omega of Eq. 1.
-        timestep_s: the step [s]; default the engine's (MuJoCo: per scenario and muscle,
-            lowered to its stability bound; the others: the 1e-4 s output grid).
-        params: a `Parameters` (default Table 1), changed by ``overrides`` (field=value).
-        counter_movement: free scenario: start dorsiflexed with the body moving down
-            (`core.parameters.COUNTER_MOVEMENT_START`).
-        backend: how MuJoCo steps, "cpu" or "warp".
-        check_reads: refuse a field given in ``overrides`` that this engine's run does not
-            read (False: the same parameters on another engine, as `compare` holds the engines
-            side by side).
-        drive: what the muscle is given: None for Eq. 1 (the parameters' three constants), or
-            a table (`core.drive_files.read_drive`: a .csv / .sto / .mot file, a pandas
-            DataFrame or Series, a mapping of columns, a `TableDrive`) of the muscle model's
-            kind (muscle_force_N for eq1, activation_1 or excitation_1 for hill);
-            drive_column, drive_kind: the table's value column and its kind, where the file's
-            names do not say.
+    ``spec`` is a `RunSpec`, or the scenario's name with the engine and the spec's fields as
+    keywords (`RunSpec.of`; `Parameters` fields among them are the overrides the call sets):
+    scenario "paper" (plate held) or "free" (plate turns, may jump); engine "analytic",
+    "bondgraph", "mujoco" or "opensim"; pivot "toe" or "ankle" (graph engines); duration_s,
+    timestep_s [s] (default pi/omega, and the engine's step lowered to its stability bound);
+    counter_movement; backend "cpu" or "warp"; drive None for Eq. 1 or a table of the muscle
+    model's kind (`core.drive_files.read_drive`), with drive_column and drive_kind where the
+    file's names do not say. check_reads: refuse a field the call sets that this engine's run
+    does not read (False: the same parameters on another engine, as `compare` holds them).
 
     Returns the RunPlan. Raises ArgumentError (UnsupportedRun for a choice the engine lacks)
     naming what is wrong and what to do; MissingDependency when the engine's optional package
     is not installed.
     """
+    s = RunSpec.of(spec, engine, **fields)
+    scenario, engine, pivot, backend = s.scenario, s.engine, s.pivot, s.backend
+    duration_s, timestep_s, params, overrides = s.duration_s, s.timestep_s, s.params, s.overrides
     duration_s, timestep_s = _checked_choices(scenario, engine, pivot, backend, duration_s,
                                               timestep_s)
-    # The fields this call sets (keywords, or the command line's --param): a Parameters object
+    # The fields this call sets (keywords, or the command line's --set): a Parameters object
     # may carry values for other engines and scenarios (one set shared between runs, as the
     # studies and compare do), so what it holds is not held against this run.
     given = set(overrides)
-    table = read_drive(drive, drive_column, drive_kind)
-    params = run_parameters(scenario, params, overrides, counter_movement)
+    table = read_drive(s.drive, s.drive_column, s.drive_kind)
+    params = run_parameters(scenario, params, dict(overrides), s.counter_movement)
     capabilities = REGISTRY[engine].capabilities
     params = engine_curves(capabilities.hill_curves, params, given)
     check_engine(engine, scenario, pivot, params, backend, table)

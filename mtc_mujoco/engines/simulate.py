@@ -2,31 +2,23 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 from mtc_mujoco.core.errors import MtcError, SimulationDiverged, either
 from mtc_mujoco.core.invariants import check_result
-from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.results import Result
+from mtc_mujoco.core.spec import RunSpec
 from mtc_mujoco.engines.registry import REGISTRY, make_plan
 
 
-def simulate(
-    scenario: str = "paper",
-    engine: str = "bondgraph",
-    pivot: str = "toe",
-    duration_s: float | None = None,
-    timestep_s: float | None = None,
-    params: Parameters | None = None,
-    *,
-    counter_movement: bool = False,
-    drive: object = None,
-    drive_column: str | None = None,
-    drive_kind: str | None = None,
-    **overrides,
-) -> Result:
+def simulate(spec: RunSpec | str | None = None, engine: str | None = None, /,
+             **fields: Any) -> Result:
     """Run one engine on one scenario and return its checked Result.
 
-    Args:
+    ``spec`` is a `RunSpec`, or the scenario's name with the engine and the spec's fields as
+    keywords (`RunSpec.of`), e.g. ``simulate("free", "mujoco", counter_movement=True)``:
+
         scenario: "paper" (the plate held by the force plate's inertia, the paper's reading) or
             "free" (the plate turns about the toe and the body may take off; the run stops at
             take-off, `mtc_mujoco.core.takeoff`).
@@ -62,10 +54,7 @@ def simulate(
     subclasses when the run diverged (SimulationDiverged) or broke an invariant
     (ResultRefused).
     """
-    plan = make_plan(scenario, engine, pivot, duration_s, timestep_s, params,
-                     counter_movement=counter_movement, drive=drive, drive_column=drive_column,
-                     drive_kind=drive_kind, **overrides)
-    return run_plan(plan)
+    return run_plan(make_plan(spec, engine, **fields))
 
 
 def run_plan(plan: RunPlan) -> Result:

@@ -139,9 +139,12 @@ def collect_runs(progress: bool = True, optimal: bool = False):
             results["optimal"] = (optimal_report.collect(progress=None) if optimal
                                   else {"skipped": optimal_report.NOT_COLLECTED})
         elif run[0] == "free":
-            results[f"{run[1]}_free_cm"] = simulate(*run, counter_movement=True)
+            scenario, engine, pivot = run
+            results[f"{engine}_free_cm"] = simulate(scenario, engine, pivot=pivot,
+                                                    counter_movement=True)
         else:
-            results[f"{run[1]}_ankle"] = simulate(*run)
+            scenario, engine, pivot = run
+            results[f"{engine}_ankle"] = simulate(scenario, engine, pivot=pivot)
     return rows, results
 
 

@@ -174,8 +174,8 @@ def view(
     """
     from mtc_mujoco.engines.registry import make_plan
 
-    plan = make_plan(scenario, "mujoco", "toe", duration_s, timestep_s, params,
-                     counter_movement=counter_movement, **overrides)
+    plan = make_plan(scenario, "mujoco", duration_s=duration_s, timestep_s=timestep_s,
+                     params=params, counter_movement=counter_movement, **overrides)
     return view_plan(plan, slowdown, close_at_end)
 
 

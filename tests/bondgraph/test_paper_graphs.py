@@ -71,7 +71,7 @@ def test_toe_pivot_reactions_match_the_rigid_body_balance(params):
 def test_ankle_pivot_estimate_is_self_consistent(params):
     from mtc_mujoco.engines.simulate import simulate
 
-    s = simulate("paper", "bondgraph", "ankle").summary
+    s = simulate("paper", "bondgraph", pivot="ankle").summary
     # Balanced about the ankle, 3R returns the graph's own tendon force at the toe-force peak
     # (to integration accuracy, 1e-6); read the other way round the lever gives 1/9 of it.
     assert s["tendon_force_from_toe_force_N"] == pytest.approx(

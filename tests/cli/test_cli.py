@@ -58,7 +58,7 @@ def test_simulate_options_reach_the_run(tmp_path):
         "0.2",
         "--timestep",
         "0.001",
-        "--param",
+        "--set",
         "force_amplitude_N=1000",
         "--out",
         str(tmp_path),
@@ -79,7 +79,7 @@ def test_compare_passes_for_the_paper_scenario():
 def test_compare_fails_when_mujoco_departs_from_the_graph():
     # A 50 kg muscle-tendon junction is no longer the graph's massless node: its axial mode
     # (~50 rad/s) is no longer fast against Eq. 1's 5.5 rad/s.
-    proc = cli("compare", "--param", "paper_junction_mass_kg=50")
+    proc = cli("compare", "--set", "paper_junction_mass_kg=50")
     assert proc.returncode == 1
     assert "FAIL" in proc.stdout
 
@@ -94,9 +94,9 @@ def test_graph_prints_the_state_equations():
     "args, message",
     [
         (["simulate", "--engine", "spring"], "invalid choice: 'spring'"),
-        (["simulate", "--param", "body_mass_kg"], "malformed"),
-        (["simulate", "--param", "mass=3"], "unknown parameter 'mass'"),
-        (["simulate", "--param", "body_mass_kg=-40"], "body_mass_kg must be > 0"),
+        (["simulate", "--set", "body_mass_kg"], "malformed"),
+        (["simulate", "--set", "mass=3"], "unknown parameter 'mass'"),
+        (["simulate", "--set", "body_mass_kg=-40"], "body_mass_kg must be > 0"),
         (["simulate", "--engine", "mujoco", "--pivot", "ankle"], "toe-pivot mechanism"),
         (["simulate", "--engine", "analytic", "--scenario", "free"], "free scenario runs on"),
         (["simulate", "--duration", "-1"], "--duration must be a positive number"),
@@ -143,7 +143,7 @@ def test_a_closed_pipe_ends_quietly():
 def test_sweep_takes_the_hill_muscle(tmp_path):
     out = tmp_path / "hill"
     proc = cli("sweep", "--engine", "mujoco", "--scenario", "paper", "--muscle", "hill",
-               "--param", "hill_max_isometric_force_N=9000,11000", "--threads", "1",
+               "--grid", "hill_max_isometric_force_N=9000,11000", "--threads", "1",
                "--out", str(out))
     assert proc.returncode == 0, proc.stderr
     rows = __import__("mtc_mujoco.studies.sweep.table", fromlist=["x"]).read_sweep_csv(

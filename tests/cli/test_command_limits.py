@@ -25,7 +25,7 @@ def _error(capsys) -> str:
 def test_a_huge_range_is_refused_before_its_values_are_made(tmp_path, capsys):
     out = tmp_path / "sweep"
     start = time.perf_counter()
-    args = ["sweep", "--engine", "analytic", "--param", "body_mass_kg=1:2:100000000000"]
+    args = ["sweep", "--engine", "analytic", "--grid", "body_mass_kg=1:2:100000000000"]
     assert main([*args, "--out", str(out)]) == 2
     assert time.perf_counter() - start < 5.0  # no 3.8 GB list first (5 s: a loaded machine)
     assert "N = 100000000000 is more than a sweep's 100000 variants" in _error(capsys)
@@ -34,8 +34,8 @@ def test_a_huge_range_is_refused_before_its_values_are_made(tmp_path, capsys):
 
 def test_a_grid_is_sized_by_the_product_of_its_counts(tmp_path, capsys):
     out = tmp_path / "sweep"
-    args = ["sweep", "--engine", "analytic", "--param", "body_mass_kg=30:60:1000"]
-    args += ["--param", "junction_mass_kg=0.05:0.1:1000", "--out", str(out)]
+    args = ["sweep", "--engine", "analytic", "--grid", "body_mass_kg=30:60:1000"]
+    args += ["--grid", "junction_mass_kg=0.05:0.1:1000", "--out", str(out)]
     assert main(args) == 2
     assert "the grid has 1000000 variants, more than 100000" in _error(capsys)
     assert not out.exists()
@@ -63,7 +63,7 @@ def test_a_sweep_estimate_is_each_variants_own_in_any_order():
 
 def test_a_long_sensitivity_study_needs_allow_long(tmp_path, capsys):
     out = tmp_path / "sens"
-    args = ["sensitivity", "--engine", "bondgraph", "--set", "muscle_model=hill", "--param",
+    args = ["sensitivity", "--engine", "bondgraph", "--set", "muscle_model=hill", "--range",
             "body_mass_kg=30:60", "--samples", "4096", "--out", str(out)]
     assert main(args) == 2
     line = _error(capsys)

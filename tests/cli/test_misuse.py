@@ -19,20 +19,20 @@ MISUSES = [
     (["simulate", "--scenario", "moon"], 2, "invalid choice: 'moon'"),
     (["simulate", "--pivot", "knee"], 2, "invalid choice: 'knee'"),
     (["simulate", "--tendon", "cubic"], 2, "invalid choice: 'cubic'"),
-    # simulate: --param
-    (["simulate", "--param", "body_mass_kg"], 2, "malformed; write NAME=VALUE"),
-    (["simulate", "--param", "=40"], 2, "malformed"),
-    (["simulate", "--param", "mass=3"], 2, "unknown parameter 'mass'"),
-    (["simulate", "--param", "body_mass_kg=heavy"], 2, "needs a number"),
-    (["simulate", "--param", "body_mass_kg=nan"], 2, "body_mass_kg must be finite"),
-    (["simulate", "--param", "body_mass_kg=inf"], 2, "body_mass_kg must be finite"),
-    (["simulate", "--param", "body_mass_kg=0"], 2, "body_mass_kg must be > 0"),
-    (["simulate", "--param", "muscle_compliance_m_per_N=-0.1"], 2, "must be > 0"),
-    (["simulate", "--param", "tendon_quadratic_stiffness_N_per_m2=0"], 2, "must be > 0"),
-    (["simulate", "--param", "force_frequency_rad_per_s=0"], 2, "must be > 0"),
-    (["simulate", "--param", "toe_to_heel_m=0.1"], 2, "heel lies beyond the ankle"),
-    (["simulate", "--param", "force_amplitude_N=5000"], 2, "a muscle cannot push"),
-    (["simulate", "--param", "tendon_law=cubic"], 2, "tendon_law must be one of"),
+    # simulate: --set
+    (["simulate", "--set", "body_mass_kg"], 2, "malformed; write NAME=VALUE"),
+    (["simulate", "--set", "=40"], 2, "malformed"),
+    (["simulate", "--set", "mass=3"], 2, "unknown parameter 'mass'"),
+    (["simulate", "--set", "body_mass_kg=heavy"], 2, "needs a number"),
+    (["simulate", "--set", "body_mass_kg=nan"], 2, "body_mass_kg must be finite"),
+    (["simulate", "--set", "body_mass_kg=inf"], 2, "body_mass_kg must be finite"),
+    (["simulate", "--set", "body_mass_kg=0"], 2, "body_mass_kg must be > 0"),
+    (["simulate", "--set", "muscle_compliance_m_per_N=-0.1"], 2, "must be > 0"),
+    (["simulate", "--set", "tendon_quadratic_stiffness_N_per_m2=0"], 2, "must be > 0"),
+    (["simulate", "--set", "force_frequency_rad_per_s=0"], 2, "must be > 0"),
+    (["simulate", "--set", "toe_to_heel_m=0.1"], 2, "heel lies beyond the ankle"),
+    (["simulate", "--set", "force_amplitude_N=5000"], 2, "a muscle cannot push"),
+    (["simulate", "--set", "tendon_law=cubic"], 2, "tendon_law must be one of"),
     # simulate: duration and step
     (["simulate", "--duration", "0"], 2, "--duration must be a positive number"),
     (["simulate", "--duration", "-1"], 2, "--duration must be a positive number"),
@@ -42,12 +42,12 @@ MISUSES = [
     (["simulate", "--duration", "0.1", "--timestep", "1"], 2, "longer than the duration"),
     (["simulate", "--engine", "analytic", "--duration", "1e-9"], 2, "longer than the duration"),
     (
-        ["simulate", "--engine", "mujoco", "--param", "paper_junction_mass_kg=1e-9"],
+        ["simulate", "--engine", "mujoco", "--set", "paper_junction_mass_kg=1e-9"],
         2,
         "steps, more than",
     ),
     (
-        ["simulate", "--engine", "mujoco", "--param", "junction_mass_kg=0.1"],
+        ["simulate", "--engine", "mujoco", "--set", "junction_mass_kg=0.1"],
         2,
         "junction_mass_kg is not read by the paper scenario",
     ),
@@ -58,8 +58,8 @@ MISUSES = [
     (["simulate", "--engine", "mujoco", "--pivot", "ankle"], 2, "toe-pivot mechanism"),
     (["simulate", "--engine", "analytic", "--scenario", "free"], 2, "free scenario runs on"),
     # compare
-    (["compare", "--scenario", "free", "--param", "initial_foot_angle_rad=-1"], 2, "[-pi/4"),
-    (["compare", "--param", "body_mass_kg=-1"], 2, "body_mass_kg must be > 0"),
+    (["compare", "--scenario", "free", "--set", "initial_foot_angle_rad=-1"], 2, "[-pi/4"),
+    (["compare", "--set", "body_mass_kg=-1"], 2, "body_mass_kg must be > 0"),
     (["compare", "--timestep", "0.005"], 2, "above the stability bound"),
     # render (checked before any run; --out is a clip file)
     (["render", "--camera", "top", "--out", "{out}/c.mp4"], 2, "unknown camera 'top'; choose one"),
@@ -73,35 +73,35 @@ MISUSES = [
     (["report", "--out", "/proc/mtc_mujoco_report"], 2, "cannot be written"),
     (["report", "--clip-size", "12", "--out", "{out}"], 2, "--clip-size '12' is not WIDTHxHEIGHT"),
     # sweep
-    (["sweep", "--param", "body_mass_kg=1:2", "--out", "{out}"], 2, "body_mass_kg=1:2"),
-    (["sweep", "--param", "body_mass_kg=1:2:0", "--out", "{out}"], 2, "at least 1"),
-    (["sweep", "--param", "mass=1,2", "--out", "{out}"], 2, "unknown parameter 'mass'"),
-    (["sweep", "--param", "body_mass_kg=-1,40", "--out", "{out}"], 2, "body_mass_kg must be > 0"),
+    (["sweep", "--grid", "body_mass_kg=1:2", "--out", "{out}"], 2, "body_mass_kg=1:2"),
+    (["sweep", "--grid", "body_mass_kg=1:2:0", "--out", "{out}"], 2, "at least 1"),
+    (["sweep", "--grid", "mass=1,2", "--out", "{out}"], 2, "unknown parameter 'mass'"),
+    (["sweep", "--grid", "body_mass_kg=-1,40", "--out", "{out}"], 2, "body_mass_kg must be > 0"),
     (
-        ["sweep", "--engine", "spring", "--param", "body_mass_kg=40", "--out", "{out}"],
+        ["sweep", "--engine", "spring", "--grid", "body_mass_kg=40", "--out", "{out}"],
         2,
         "'spring'",
     ),
     # results checked on what runs and is written: finite, the model's invariants, or refused
     (
         ["simulate", "--engine", "bondgraph", "--scenario", "free"]
-        + ["--param", "toe_to_heel_m=0.1500001"],
+        + ["--set", "toe_to_heel_m=0.1500001"],
         1,
         "no stance phase",
     ),
-    (["simulate", "--engine", "mujoco", "--param", "body_mass_kg=1e-6"], 2, "foot's own weight"),
+    (["simulate", "--engine", "mujoco", "--set", "body_mass_kg=1e-6"], 2, "foot's own weight"),
     (
         ["simulate", "--engine", "mujoco", "--scenario", "free"]
-        + ["--param", "toe_to_ankle_m=0.001"],
+        + ["--set", "toe_to_ankle_m=0.001"],
         1,
         "energy bookkeeping does not close",
     ),
     (
         ["simulate", "--engine", "mujoco", "--scenario", "free"]
         + [
-            "--param",
+            "--set",
             "initial_foot_angle_rad=-0.78",
-            "--param",
+            "--set",
             "initial_body_velocity_m_per_s=-1",
         ],
         1,
@@ -109,13 +109,13 @@ MISUSES = [
     ),
     (
         ["simulate", "--engine", "mujoco", "--scenario", "free"]
-        + ["--param", "toe_to_heel_m=0.1500001"],
+        + ["--set", "toe_to_heel_m=0.1500001"],
         1,
         "levers further from degenerate",
     ),
     # limits on the resolved run, defaults included
-    (["simulate", "--param", "force_frequency_rad_per_s=1e-3"], 2, "default window pi/omega"),
-    (["simulate", "--param", "force_frequency_rad_per_s=1e-3"], 2, "give --duration of at most"),
+    (["simulate", "--set", "force_frequency_rad_per_s=1e-3"], 2, "default window pi/omega"),
+    (["simulate", "--set", "force_frequency_rad_per_s=1e-3"], 2, "give --duration of at most"),
     # the Hill muscle's graph runs on the numeric engine (~0.5 ms a sample): 2e6 samples, ~17 min
     (
         ["simulate", "--muscle", "hill", "--duration", "10", "--timestep", "5e-6"],
@@ -123,13 +123,13 @@ MISUSES = [
         "would take about",
     ),
     # options: conflicts refused, only the command's own options named
-    (["simulate", "--param", "body_mass_kg=50", "--param", "body_mass_kg=60"], 2, "given twice"),
-    (["simulate", "--tendon", "linear", "--param", "tendon_law=quadratic"], 2, "disagree"),
+    (["simulate", "--set", "body_mass_kg=50", "--set", "body_mass_kg=60"], 2, "given twice"),
+    (["simulate", "--tendon", "linear", "--set", "tendon_law=quadratic"], 2, "disagree"),
     (
         ["simulate", "--scenario", "free", "--counter-movement"]
-        + ["--param", "initial_foot_angle_rad=-0.1"],
+        + ["--set", "initial_foot_angle_rad=-0.1"],
         2,
-        "drop it or --param initial_foot_angle_rad",
+        "drop it or --set initial_foot_angle_rad",
     ),
     (["compare", "--duration", "1"], 2, "unrecognized arguments: --duration"),
     (["report", "--no-clip", "--clip-format", "mp4", "--out", "{out}"], 2, "or --no-clip"),
@@ -140,7 +140,7 @@ MISUSES = [
         # 200 free bond-graph variants of a 10 s window: 1e5 samples at ~0.3 ms, ~30 s each,
         # over an hour in all
         ["sweep", "--engine", "bondgraph", "--scenario", "free", "--duration", "10"]
-        + ["--param", "body_mass_kg=30:60:200", "--out", "{out}"],
+        + ["--grid", "body_mass_kg=30:60:200", "--out", "{out}"],
         2,
         "pass --allow-long",
     ),
@@ -220,7 +220,7 @@ def test_a_diverging_run_is_caught():
 
 def test_a_failed_comparison_exits_1(capsys):
     # A 50 kg junction is no longer the graph's massless node (see test_cli): a run-time failure.
-    assert main(["compare", "--param", "paper_junction_mass_kg=50"]) == 1
+    assert main(["compare", "--set", "paper_junction_mass_kg=50"]) == 1
     assert "outside tolerance" in capsys.readouterr().err
 
 
@@ -266,7 +266,7 @@ def test_an_unwritable_cache_is_named_and_the_work_still_done(tmp_path):
             "-m",
             "mtc_mujoco",
             "sweep",
-            "--param",
+            "--grid",
             "body_mass_kg=40,50",
             "--out",
             str(out),

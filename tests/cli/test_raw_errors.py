@@ -37,13 +37,13 @@ def _one_line(capsys) -> str:
     "args, named",
     [
         # the reported case: v0^2 of a 1e200 m/s start overflowed a float power
-        (["--scenario", "free", "--param", "initial_body_velocity_m_per_s=1e200"],
+        (["--scenario", "free", "--set", "initial_body_velocity_m_per_s=1e200"],
          "initial_body_velocity_m_per_s"),
-        (["--scenario", "free", "--param", "toe_to_heel_m=1e300"], "toe_to_heel_m"),
-        (["--param", "toe_to_ankle_m=1e-300"], "toe_to_ankle_m"),
-        (["--muscle", "hill", "--param", "hill_passive_strain=5e-324"], "hill_passive_strain"),
-        (["--param", "body_mass_kg=1e10", "--param", "gravity_m_per_s2=1e10"], "body_weight_N"),
-        (["--param", "force_amplitude_N=1" + "0" * 400], "force_amplitude_N"),
+        (["--scenario", "free", "--set", "toe_to_heel_m=1e300"], "toe_to_heel_m"),
+        (["--set", "toe_to_ankle_m=1e-300"], "toe_to_ankle_m"),
+        (["--muscle", "hill", "--set", "hill_passive_strain=5e-324"], "hill_passive_strain"),
+        (["--set", "body_mass_kg=1e10", "--set", "gravity_m_per_s2=1e10"], "body_weight_N"),
+        (["--set", "force_amplitude_N=1" + "0" * 400], "force_amplitude_N"),
         (["--timestep", "1e-320"], "--timestep"),
     ],
 )

@@ -18,7 +18,7 @@ import re
 
 import pytest
 
-from mtc_mujoco.cli.main import build_parser, main
+from mtc_mujoco.cli.main import build_parser, main, option_string
 from mtc_mujoco.core.parameters import field_names
 
 # Arguments that make each subcommand's run quick and its outputs go to a fresh folder, so a bad
@@ -35,15 +35,15 @@ BASE = {
     "view": [],
     "figures": ["--out", "{out}"],
     "report": ["--out", "{out}"],
-    "sweep": ["--engine", "analytic", "--param", "body_mass_kg=30,40", "--out", "{out}"],
+    "sweep": ["--engine", "analytic", "--grid", "body_mass_kg=30,40", "--out", "{out}"],
     "bench": [],
     "integrator-study": ["--out", "{out}"],
-    "sensitivity": ["--engine", "analytic", "--param", "body_mass_kg=30:50", "--samples", "2",
+    "sensitivity": ["--engine", "analytic", "--range", "body_mass_kg=30:50", "--samples", "2",
                     "--out", "{out}"],
     "bead-study": [],
     "hill-step-study": [],
     "fit": ["--data", "{data}", "--column", "tendon_force_N", "--output", "tendon_force_N",
-            "--param",
+            "--range",
             "force_amplitude_N=500:1200", "--engine", "analytic", "--timestep=0.001",
             "--starts=0", "--out", "{out}"],
     "optimize": ["--no-replay", "--no-clip", "--out", "{out}"],
@@ -84,10 +84,11 @@ TEXT_VALUES = {
 # An option whose bad value is a file or folder in the wrong place, made by the test
 PATH_OPTIONS = ("--out", "--data", "--fit", "--drive")
 # Options that can only be probed in combination (CASES below) or are plain flags
-FLAGS_AND_COMBINED = {"--param", "--set", "--counter-movement", "--force", "--allow-long",
-                      "--latex", "--no-overlay", "--no-clip", "--close-at-end", "--quick",
-                      "--seed", "--start", "--flip-sign", "--no-replay",
-                      "--allow-counter-movement"}
+FLAGS_AND_COMBINED = {"--set", "--grid", "--range", "--counter-movement", "--force",
+                      "--allow-long", "--latex", "--overlay", "--clip", "--close-at-end",
+                      "--quick", "--seed", "--start", "--flip-sign", "--replay",
+                      "--allow-counter-movement",
+                      "--param"}  # refused on every command: test_grammar.py
 # Values valid for an option and so not bad: a seed of 0 is the default
 VALID = {"--seed": {"0", "1" + "0" * 400}, "--batch": {"1" + "0" * 400},
          "--starts": {"0"}, "--max-evaluations": {"1" + "0" * 400},
@@ -96,18 +97,18 @@ VALID = {"--seed": {"0", "1" + "0" * 400}, "--batch": {"1" + "0" * 400},
 
 # Refusals that need more than one bad value: (subcommand, extra arguments)
 CASES = [
-    ("simulate", ["--param", "plate_inertia_kg_m2=1"]),  # no such field
-    ("simulate", ["--param", "force_plate_inertia_kg_m2=1"]),  # not read by the closed form
-    ("simulate", ["--param", "body_mass_kg"]),
-    ("simulate", ["--param", "body_mass_kg=1e300"]),
-    ("simulate", ["--param", "force_frequency_rad_per_s=1e-3"]),  # default window too long
-    ("simulate", ["--param", "tendon_law=cubic"]),
-    ("simulate", ["--tendon", "linear", "--param", "tendon_law=quadratic"]),
-    ("simulate", ["--muscle", "hill", "--param", "muscle_model=eq1"]),
-    ("simulate", ["--param", "body_mass_kg=50", "--param", "body_mass_kg=60"]),
+    ("simulate", ["--set", "plate_inertia_kg_m2=1"]),  # no such field
+    ("simulate", ["--set", "force_plate_inertia_kg_m2=1"]),  # not read by the closed form
+    ("simulate", ["--set", "body_mass_kg"]),
+    ("simulate", ["--set", "body_mass_kg=1e300"]),
+    ("simulate", ["--set", "force_frequency_rad_per_s=1e-3"]),  # default window too long
+    ("simulate", ["--set", "tendon_law=cubic"]),
+    ("simulate", ["--tendon", "linear", "--set", "tendon_law=quadratic"]),
+    ("simulate", ["--muscle", "hill", "--set", "muscle_model=eq1"]),
+    ("simulate", ["--set", "body_mass_kg=50", "--set", "body_mass_kg=60"]),
     ("simulate", ["--counter-movement"]),  # the paper scenario
     ("simulate", ["--scenario", "free", "--engine", "bondgraph", "--counter-movement",
-                  "--param", "initial_foot_angle_rad=-0.1"]),
+                  "--set", "initial_foot_angle_rad=-0.1"]),
     ("simulate", ["--force"]),
     ("simulate", ["--format", "csv"]),
     ("simulate", ["--engine", "mujoco", "--pivot", "ankle"]),
@@ -115,54 +116,54 @@ CASES = [
     ("simulate", ["--duration=0.1", "--timestep=1"]),
     ("simulate", ["--timestep=1e-9"]),
     ("simulate", ["--engine", "bondgraph", "--scenario", "free",
-                  "--param", "initial_body_velocity_m_per_s=1e200"]),
-    ("export-osim", ["--param", "force_frequency_rad_per_s=1e-3"]),
-    ("export-osim", ["--param", "body_mass_kg=-1"]),
-    ("export-osim", ["--scenario", "free", "--param", "initial_body_velocity_m_per_s=100"]),
-    ("compare", ["--param", "force_frequency_rad_per_s=1e-3"]),
+                  "--set", "initial_body_velocity_m_per_s=1e200"]),
+    ("export-osim", ["--set", "force_frequency_rad_per_s=1e-3"]),
+    ("export-osim", ["--set", "body_mass_kg=-1"]),
+    ("export-osim", ["--scenario", "free", "--set", "initial_body_velocity_m_per_s=100"]),
+    ("compare", ["--set", "force_frequency_rad_per_s=1e-3"]),
     ("compare", ["--timestep=1e-9"]),
     ("compare", ["--timestep=0.005"]),
-    ("compare", ["--param", "paper_junction_mass_kg=1e-9"]),
+    ("compare", ["--set", "paper_junction_mass_kg=1e-9"]),
     ("graph", ["--scenario", "free", "--pivot", "ankle"]),
-    ("render", ["--param", "force_frequency_rad_per_s=1e-3"]),
+    ("render", ["--set", "force_frequency_rad_per_s=1e-3"]),
     ("render", ["--duration=0.001", "--fps=240", "--slowmo=1"]),
-    ("render", ["--param", "junction_mass_kg=0.1"]),
-    ("view", ["--param", "force_frequency_rad_per_s=1e-3"]),
-    ("view", ["--param", "force_plate_inertia_kg_m2=1", "--scenario", "free"]),
+    ("render", ["--set", "junction_mass_kg=0.1"]),
+    ("view", ["--set", "force_frequency_rad_per_s=1e-3"]),
+    ("view", ["--set", "force_plate_inertia_kg_m2=1", "--scenario", "free"]),
     ("report", ["--no-clip", "--clip-format", "mp4"]),
     ("sweep", ["--set", "body_mass_kg=50"]),  # swept and set
     ("sweep", ["--set", "force_frequency_rad_per_s=1e-3"]),
-    ("sweep", ["--param", "force_frequency_rad_per_s=1e-3,5.5"]),
-    ("sweep", ["--param", "body_mass_kg=1:2"]),
-    ("sweep", ["--param", "body_mass_kg=1:2:0"]),
-    ("sweep", ["--param", "body_mass_kg=30:40:1000000"]),
-    ("sweep", ["--param", "nosuch=1,2"]),
+    ("sweep", ["--grid", "force_frequency_rad_per_s=1e-3,5.5"]),
+    ("sweep", ["--grid", "body_mass_kg=1:2"]),
+    ("sweep", ["--grid", "body_mass_kg=1:2:0"]),
+    ("sweep", ["--grid", "body_mass_kg=30:40:1000000"]),
+    ("sweep", ["--grid", "nosuch=1,2"]),
     ("sweep", ["--timestep=1e-9"]),
     ("sweep", ["--engine", "bondgraph", "--scenario", "free", "--duration=10",
-               "--param", "body_weight_N=300:600:200"]),
-    ("sensitivity", ["--param", "body_mass_kg=50:30"]),
-    ("sensitivity", ["--param", "body_mass_kg=30:50"]),  # twice
-    ("sensitivity", ["--param", "tendon_law=1:2"]),
+               "--grid", "body_weight_N=300:600:200"]),
+    ("sensitivity", ["--range", "body_mass_kg=50:30"]),
+    ("sensitivity", ["--range", "body_mass_kg=30:50"]),  # twice
+    ("sensitivity", ["--range", "tendon_law=1:2"]),
     ("sensitivity", ["--samples=3"]),
     ("sensitivity", ["--samples=1048576"]),
     ("sensitivity", ["--seed=-1"]),
     ("sensitivity", ["--set", "force_frequency_rad_per_s=1e-3"]),
-    ("sensitivity", ["--param", "force_frequency_rad_per_s=1e-3:1e-2"]),
+    ("sensitivity", ["--range", "force_frequency_rad_per_s=1e-3:1e-2"]),
     ("sensitivity", ["--timestep=1e-9"]),
     ("sensitivity", ["--engine", "bondgraph", "--scenario", "free", "--timestep=1e-5",
                      "--samples=256"]),  # over an hour
     ("fit", ["--start", "force_amplitude_N=5000"]),
     ("fit", ["--start", "force_amplitude_N"]),
     ("fit", ["--set", "force_amplitude_N=900"]),  # fitted and set
-    ("estimate", ["--fit", "{out}", "--param", "force_amplitude_N=500:1200"]),
-    ("simulate", ["--drive", "{drive}", "--param", "force_offset_N=1400"]),  # not read
+    ("estimate", ["--fit", "{out}", "--range", "force_amplitude_N=500:1200"]),
+    ("simulate", ["--drive", "{drive}", "--set", "force_offset_N=1400"]),  # not read
     ("simulate", ["--drive", "{drive}", "--drive-column", "no_such_column"]),
     ("simulate", ["--drive", "{drive}", "--duration=10"]),  # beyond the table
-    ("sweep", ["--drive", "{drive}", "--param", "force_offset_N=1400,1500"]),
+    ("sweep", ["--drive", "{drive}", "--grid", "force_offset_N=1400,1500"]),
     ("compare", ["--drive", "{drive}", "--drive-kind", "activation_1"]),
     ("simulate", ["--hill-activation", "excitation"]),  # the Eq. 1 muscle
     ("simulate", ["--muscle", "hill", "--hill-activation", "maximal",
-                  "--param", "hill_activation=derived"]),
+                  "--set", "hill_activation=derived"]),
     ("hill-step-study", ["--timesteps", "1e-9"]),
     ("timestep-study", ["--timesteps", "1e-9"]),
     ("integrator-study", ["--timesteps", "1e-9"]),
@@ -182,7 +183,7 @@ def _options(parser: argparse.ArgumentParser) -> set[str]:
 
 
 def _bad_values(action: argparse.Action) -> tuple[str, ...]:
-    option = max(action.option_strings, key=len)
+    option = option_string(action)
     if action.choices is not None:
         values: tuple[str, ...] = ("nope",)
     elif action.type is float:
@@ -200,7 +201,7 @@ def _probe() -> list[tuple[str, list[str]]]:
         for action in parser._actions:
             if not action.option_strings or action.dest == "help":
                 continue
-            option = max(action.option_strings, key=len)
+            option = option_string(action)
             for value in _bad_values(action):
                 cases.append((command, [f"{option}={value}"]))
             if option in PATH_OPTIONS:
@@ -218,7 +219,7 @@ def test_the_probe_covers_every_subcommand_and_option():
         for action in parser._actions:
             if not action.option_strings or action.dest == "help":
                 continue
-            option = max(action.option_strings, key=len)
+            option = option_string(action)
             assert option in FLAGS_AND_COMBINED or (command, option) in probed, (command, option)
 
 

@@ -27,7 +27,7 @@ def _refused(capsys, argv: list[str]) -> str:
 
 
 def test_a_field_the_closed_form_does_not_read_is_refused(capsys, tmp_path):
-    line = _refused(capsys, ["simulate", "--engine", "analytic", "--param",
+    line = _refused(capsys, ["simulate", "--engine", "analytic", "--set",
                              "force_plate_inertia_kg_m2=5", "--out", str(tmp_path / "o")])
     assert "force_plate_inertia_kg_m2 is set but not read" in line
     assert not (tmp_path / "o").exists()
@@ -39,7 +39,7 @@ def test_the_free_scenario_reads_no_plate_inertia():
 
 
 def test_eq1_reads_no_hill_field_and_the_paper_scenario_no_start(capsys):
-    line = _refused(capsys, ["simulate", "--engine", "bondgraph", "--param", "hill_lmin=0.3"])
+    line = _refused(capsys, ["simulate", "--engine", "bondgraph", "--set", "hill_lmin=0.3"])
     assert "hill_lmin" in line and "--muscle hill" in line
     with pytest.raises(ArgumentError, match="initial_body_velocity_m_per_s"):
         make_plan("paper", "bondgraph", initial_body_velocity_m_per_s=-1.0)
@@ -84,13 +84,13 @@ def test_the_fields_each_run_reads_cover_what_its_code_reads(monkeypatch):
 
 
 def test_a_muscle_option_and_a_disagreeing_assignment_are_refused(capsys):
-    line = _refused(capsys, ["simulate", "--engine", "analytic", "--param",
+    line = _refused(capsys, ["simulate", "--engine", "analytic", "--set",
                              "muscle_model=hill", "--muscle", "eq1"])
     assert "disagree" in line
 
 
 def test_sensitivity_refuses_a_negative_seed_and_empty_outputs(capsys, tmp_path):
-    base = ["sensitivity", "--engine", "analytic", "--param", "force_offset_N=1200:1400",
+    base = ["sensitivity", "--engine", "analytic", "--range", "force_offset_N=1200:1400",
             "--samples", "4", "--out", str(tmp_path / "s")]
     assert "--seed" in _refused(capsys, base + ["--seed", "-1"])
     assert "--outputs" in _refused(capsys, base + ["--outputs", ""])

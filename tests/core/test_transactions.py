@@ -210,7 +210,7 @@ def test_sigterm_during_reproduce_leaves_nothing_behind(tmp_path):
 
 
 def test_sensitivity_checks_its_files_first_and_has_force(tmp_path, capsys):
-    args = ["sensitivity", "--param", "body_mass_kg=30:60", "--samples", "2", "--method",
+    args = ["sensitivity", "--range", "body_mass_kg=30:60", "--samples", "2", "--method",
             "morris", "--engine", "analytic"]
     out = tmp_path / "s"
     (out / "sensitivity.csv").mkdir(parents=True)

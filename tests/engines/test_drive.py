@@ -121,7 +121,7 @@ def test_setting_an_eq1_constant_with_a_table_is_refused(capsys, tmp_path):
         make_plan("paper", "mujoco", drive=_table(), force_amplitude_N=1000.0)
     path = tmp_path / "force.csv"
     path.write_text(drive_csv_text(_table()))
-    line = _refused(capsys, ["simulate", "--drive", str(path), "--param",
+    line = _refused(capsys, ["simulate", "--drive", str(path), "--set",
                              "force_offset_N=1400", "--out", str(tmp_path / "o")])
     assert "force_offset_N is set but not read" in line
     assert not (tmp_path / "o").exists()

@@ -174,7 +174,7 @@ def test_bad_excitation_tables_are_refused_in_one_line(tmp_path, capsys):
     with pytest.raises(ArgumentError, match="excitation_1 at t = 0.01 s is 1.2, outside "
                                             r"\[0, 1\] \(an excitation lies in"):
         make_plan("free", "mujoco", drive=high, **HILL)
-    line = _refused(capsys, ["simulate", "--scenario", "free", "--muscle", "hill", "--param",
+    line = _refused(capsys, ["simulate", "--scenario", "free", "--muscle", "hill", "--set",
                              "hill_activation=excitation", "--drive", str(high), "--out",
                              str(tmp_path / "out")])
     assert "an excitation lies in [0, 1]" in line

@@ -134,7 +134,7 @@ def test_cli_hill_activation_option(capsys):
                  "--hill-activation", "maximal", "--duration", "0.02"]) == 0
     assert "Hill muscle" in capsys.readouterr().out
     assert main(["simulate", "--engine", "mujoco", "--muscle", "hill", "--hill-activation",
-                 "maximal", "--param", "hill_activation=dynamics"]) == 2
+                 "maximal", "--set", "hill_activation=dynamics"]) == 2
     assert "--hill-activation maximal and hill_activation=dynamics disagree" in (
         capsys.readouterr().err)
     assert main(["simulate", "--engine", "mujoco", "--hill-activation", "maximal"]) == 2

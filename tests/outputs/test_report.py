@@ -76,7 +76,7 @@ def test_quantity_table_equals_the_engines_summaries(written, mujoco_run):
 
 def test_ankle_pivot_numbers_equal_the_bond_graph_run(written):
     _, text, _ = written
-    s = simulate("paper", "bondgraph", "ankle").summary
+    s = simulate("paper", "bondgraph", pivot="ankle").summary
     _close(_row(text, "peak toe force R [N]")[0], s["toe_reaction_force_peak_N"])
     _close(_row(text, "T = R l1/(l2 - l1) = 3R [N]")[0], s["tendon_force_from_toe_force_N"])
     inverted = _row(text, "T = R (l2 - l1)/l1 = R/3 (lever inverted) [N]")[0]

@@ -373,7 +373,7 @@ def _grid_line(b: dict) -> str:
         return "(c) 10,000 paper variants: skipped (--quick)"
     g = b["grid_10k"]
     return (
-        f"(c) 10,000 paper variants (sweep {' '.join('--param ' + t for t in GRID_10K)}): "
+        f"(c) 10,000 paper variants (sweep {' '.join('--grid ' + t for t in GRID_10K)}): "
         f"{g['wall_s']:.1f} s wall, {g['steps'] / g['variants']:.0f} steps a variant "
         f"(target <= {GRID_TARGET_S:g} s): "
         + ("met" if g["wall_s"] <= GRID_TARGET_S else

@@ -218,8 +218,9 @@ def on_grid(base: RunPlan, engine: str, timestep_s: float,
             duration_s: float | None = None) -> RunPlan:
     """The base run's plan on another engine, sampled at ``timestep_s`` [s] (and over
     ``duration_s`` when given): the same scenario, pivot, parameters and drive."""
-    return make_plan(base.scenario, engine, base.pivot, duration_s, timestep_s, base.params,
-                     check_reads=False, drive=base.drive)
+    return make_plan(base.scenario, engine, pivot=base.pivot, duration_s=duration_s,
+                     timestep_s=timestep_s, params=base.params, check_reads=False,
+                     drive=base.drive)
 
 
 def jump_height_row(result, reference, engine: str) -> Deviation:
@@ -360,7 +361,7 @@ def compare(
     ``rows, results``.
     """
     _check_choices(overrides)
-    base = make_plan(scenario, "mujoco", "toe", None, timestep_s, params,
+    base = make_plan(scenario, "mujoco", timestep_s=timestep_s, params=params,
                      counter_movement=counter_movement, **overrides)
     if scenario == "free":
         return compare_free(base, opensim)

@@ -97,7 +97,8 @@ def opensim_hill_rows(base: RunPlan) -> tuple[list[Deviation], dict[str, Result]
     jump = base.scenario == "free" and params.hill_activation in ("excitation", "maximal")
     sample_s = JUMP_SAMPLE_S if jump else SAMPLE_S
     plans = {
-        engine: make_plan(base.scenario, engine, "toe", None, sample_s, params, check_reads=False)
+        engine: make_plan(base.scenario, engine, timestep_s=sample_s, params=params,
+                          check_reads=False)
         for engine in ("bondgraph", "opensim")
     }
     graph, osim = run_plan(plans["bondgraph"]), run_plan(plans["opensim"])

@@ -1,6 +1,6 @@
 """Global sensitivity analysis with SALib: Sobol' indices or Morris elementary effects.
 
-`mtc-mujoco sensitivity --method sobol --param body_mass_kg=30:60 --param
+`mtc-mujoco sensitivity --method sobol --range body_mass_kg=30:60 --range
 force_amplitude_N=800:1300 --samples 512 --outputs tendon_force_peak_N --out DIR` draws SALib's
 sample of the ranges (Saltelli's scheme for Sobol', N (2D + 2) runs for D parameters; Morris
 trajectories, N (D + 1) runs), runs
@@ -62,7 +62,7 @@ def parse_range(text: str) -> tuple[str, float, float]:
     name, raw = name.strip(), raw.strip()
     parts = raw.split(":")
     if not sep or not name or len(parts) != 2:
-        raise ArgumentError(f"<param> {text!r} must be NAME=LOW:HIGH, e.g. body_mass_kg=30:60")
+        raise ArgumentError(f"<ranges> {text!r} must be NAME=LOW:HIGH, e.g. body_mass_kg=30:60")
     if name not in field_names():
         raise ArgumentError(f"unknown parameter {name!r}; valid names: {', '.join(field_names())}")
     if name == "tendon_law":
@@ -70,11 +70,11 @@ def parse_range(text: str) -> tuple[str, float, float]:
     try:
         low, high = float(parts[0]), float(parts[1])
     except ValueError:
-        raise ArgumentError(f"<param> {text!r}: LOW and HIGH must be numbers") from None
+        raise ArgumentError(f"<ranges> {text!r}: LOW and HIGH must be numbers") from None
     if not (math.isfinite(low) and math.isfinite(high)):
-        raise ArgumentError(f"<param> {text!r}: LOW and HIGH must be finite")
+        raise ArgumentError(f"<ranges> {text!r}: LOW and HIGH must be finite")
     if low >= high:
-        raise ArgumentError(f"<param> {text!r}: LOW {low:g} must be below HIGH {high:g}")
+        raise ArgumentError(f"<ranges> {text!r}: LOW {low:g} must be below HIGH {high:g}")
     return name, low, high
 
 
@@ -208,7 +208,7 @@ def run_sensitivity(
     (`force=False` refuses them if they exist); the sweep CSV beside them is resumed. Returns a
     SensitivityReport."""
     _check_seed_and_outputs(seed, outputs)
-    base_plan = make_plan(scenario, engine, "toe", None, timestep_s, params,
+    base_plan = make_plan(scenario, engine, timestep_s=timestep_s, params=params,
                           counter_movement=counter_movement, **overrides)
     threads, batch = sweep.check_run_settings(threads, batch)
     sweep.check_backend(base_plan, dask)

@@ -19,7 +19,7 @@ def parse_param_spec(text: str) -> tuple[str, list]:
     name, raw = name.strip(), raw.strip()
     if not sep or not name or not raw:
         raise ArgumentError(
-            f"<param> {text!r} is malformed; write NAME=START:STOP:N or NAME=v1,v2,... "
+            f"<specs> {text!r} is malformed; write NAME=START:STOP:N or NAME=v1,v2,... "
             "e.g. body_mass_kg=30:60:4"
         )
     if name not in field_names():
@@ -27,7 +27,7 @@ def parse_param_spec(text: str) -> tuple[str, list]:
     if name in CHOICE_FIELDS:
         if ":" in raw:
             raise ArgumentError(
-                f"<param> {text!r}: {name} takes names, e.g. {','.join(CHOICE_FIELDS[name])}"
+                f"<specs> {text!r}: {name} takes names, e.g. {','.join(CHOICE_FIELDS[name])}"
             )
         values = [v.strip() for v in raw.split(",")]
     elif ":" in raw:
@@ -35,7 +35,7 @@ def parse_param_spec(text: str) -> tuple[str, list]:
     else:
         values = [_number(text, v) for v in raw.split(",")]
     if len(set(values)) != len(values):
-        raise ArgumentError(f"<param> {text!r} repeats a value; give each value once")
+        raise ArgumentError(f"<specs> {text!r} repeats a value; give each value once")
     return name, values
 
 
@@ -43,9 +43,9 @@ def _number(text: str, raw: str) -> float:
     try:
         value = float(raw.strip())
     except ValueError:
-        raise ArgumentError(f"<param> {text!r}: {raw.strip()!r} is not a number") from None
+        raise ArgumentError(f"<specs> {text!r}: {raw.strip()!r} is not a number") from None
     if not math.isfinite(value):
-        raise ArgumentError(f"<param> {text!r}: {raw.strip()!r} is not a finite number")
+        raise ArgumentError(f"<specs> {text!r}: {raw.strip()!r} is not a finite number")
     return value
 
 
@@ -53,25 +53,25 @@ def _parse_range(text: str, name: str, raw: str) -> list[float]:
     parts = raw.split(":")
     if len(parts) != 3:
         raise ArgumentError(
-            f"<param> {text!r}: a range is START:STOP:N with N values, e.g. {name}=30:60:4"
+            f"<specs> {text!r}: a range is START:STOP:N with N values, e.g. {name}=30:60:4"
         )
     start, stop = _number(text, parts[0]), _number(text, parts[1])
     try:
         count = int(parts[2])
     except ValueError:
         raise ArgumentError(
-            f"<param> {text!r}: N = {parts[2]!r} must be a whole number >= 1"
+            f"<specs> {text!r}: N = {parts[2]!r} must be a whole number >= 1"
         ) from None
     if count < 1:
-        raise ArgumentError(f"<param> {text!r}: N = {count} must be at least 1")
+        raise ArgumentError(f"<specs> {text!r}: N = {count} must be at least 1")
     if count > MAX_VARIANTS:  # refused before any value is made
         raise ArgumentError(
-            f"<param> {text!r}: N = {count_text(count)} is more than a sweep's {MAX_VARIANTS} "
+            f"<specs> {text!r}: N = {count_text(count)} is more than a sweep's {MAX_VARIANTS} "
             "variants; "
             "use fewer"
         )
     if count > 1 and start == stop:
-        raise ArgumentError(f"<param> {text!r}: START equals STOP; give one value or N = 1")
+        raise ArgumentError(f"<specs> {text!r}: START equals STOP; give one value or N = 1")
     return grid_points(start, stop, count)
 
 

@@ -1,6 +1,6 @@
 """Parameter sweeps: the full grid of some `Parameters` fields, one row per variant.
 
-`mtc-mujoco sweep --engine mujoco --param body_mass_kg=30:60:4 --param junction_mass_kg=0.05,0.1
+`mtc-mujoco sweep --engine mujoco --grid body_mass_kg=30:60:4 --grid junction_mass_kg=0.05,0.1
 --out DIR` runs every combination. The pipeline is
 
   make variants (`expand_grid`, `variant_parameters`) -> split into batches (`split_batches`)
@@ -397,8 +397,9 @@ def run_sweep(
 
     Returns a SweepReport (the CSV's path, variants in all, skipped, ran, failed, plots).
     """
-    base = make_plan(scenario, engine, "toe", duration_s, timestep_s, params,
-                     counter_movement=counter_movement, backend=backend, **overrides)
+    base = make_plan(scenario, engine, duration_s=duration_s, timestep_s=timestep_s,
+                     params=params, counter_movement=counter_movement, backend=backend,
+                     **overrides)
     threads, batch = check_run_settings(threads, batch)
     check_backend(base, dask)
     names, grid, params_list = _checked_grid(base, specs, overrides, plots)

@@ -125,9 +125,9 @@ def test_estimate_refuses_what_it_cannot_read(free_jump, tmp_path, capsys):
     assert main(["estimate", "--data", str(height), "--out", str(out)]) == 2
     assert "is not a force" in capsys.readouterr().err
     force = write_csv(tmp_path / "f.csv", ts["time_s"], {"f_N": ts["toe_reaction_force_N"]})
-    assert main(["estimate", "--data", str(force), "--fit", str(tmp_path), "--param",
+    assert main(["estimate", "--data", str(force), "--fit", str(tmp_path), "--range",
                  "force_amplitude_N=1:2", "--out", str(out)]) == 2
-    assert "--param applies without --fit" in capsys.readouterr().err
+    assert "--range applies without --fit" in capsys.readouterr().err
     assert main(["estimate", "--data", str(force), "--fit", str(tmp_path), "--out",
                  str(out)]) == 2
     assert "no fit.json" in capsys.readouterr().err

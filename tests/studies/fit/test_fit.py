@@ -198,7 +198,7 @@ def _bad_inputs(tmp_path, trace):
     (tmp_path / "nan.csv").write_text("time_s,tendon_force_N\n0.0,1.0\n0.001,nan\n")
     (tmp_path / "unit.csv").write_text("time_s,tendon_force_stone\n0.0,1.0\n0.001,2.0\n")
     bare = write_c3d(tmp_path / "bare.c3d", RATE_HZ, y, platforms=False)
-    param = ["--param", "force_amplitude_N=500:1200"]
+    param = ["--range", "force_amplitude_N=500:1200"]
     return [
         (["--data", str(tmp_path / "no_time.csv"), *param], 2, "no time column"),
         (["--data", str(tmp_path / "backwards.csv"), *param], 2, "time is not increasing"),

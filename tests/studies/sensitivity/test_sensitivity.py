@@ -70,14 +70,14 @@ def test_free_jump_height_depends_on_body_mass(tmp_path):
 @pytest.mark.parametrize(
     "args, message",
     [
-        (["--param", "body_mas_kg=30:60"], "unknown parameter 'body_mas_kg'"),
-        (["--param", "body_mass_kg=60:30"], "must be below HIGH"),
-        (["--param", "body_mass_kg=30:30"], "must be below HIGH"),
-        (["--param", "body_mass_kg=30"], "NAME=LOW:HIGH"),
-        (["--param", "body_mass_kg=30:60", "--samples", "48"], "power of two"),
-        (["--param", "body_mass_kg=30:60", "--outputs", "peak"], "unknown output 'peak'"),
-        (["--param", "body_mass_kg=30:60", "--method", "fast"], "unknown --method 'fast'"),
-        (["--param", "body_mass_kg=-5:60"], "body_mass_kg"),
+        (["--range", "body_mas_kg=30:60"], "unknown parameter 'body_mas_kg'"),
+        (["--range", "body_mass_kg=60:30"], "must be below HIGH"),
+        (["--range", "body_mass_kg=30:30"], "must be below HIGH"),
+        (["--range", "body_mass_kg=30"], "NAME=LOW:HIGH"),
+        (["--range", "body_mass_kg=30:60", "--samples", "48"], "power of two"),
+        (["--range", "body_mass_kg=30:60", "--outputs", "peak"], "unknown output 'peak'"),
+        (["--range", "body_mass_kg=30:60", "--method", "fast"], "unknown --method 'fast'"),
+        (["--range", "body_mass_kg=-5:60"], "body_mass_kg"),
     ],
 )
 def test_bad_input_is_refused_before_any_work(tmp_path, capsys, args, message):

@@ -168,7 +168,7 @@ def test_bad_sweeps_are_refused(tmp_path):
 
 def test_one_line_errors_and_exit_codes(tmp_path):
     proc = subprocess.run(
-        [sys.executable, "-m", "mtc_mujoco", "sweep", "--param", "body_mass_kg=1:2", "--out", "x"],
+        [sys.executable, "-m", "mtc_mujoco", "sweep", "--grid", "body_mass_kg=1:2", "--out", "x"],
         capture_output=True,
         text=True,
         cwd=tmp_path,
@@ -184,7 +184,7 @@ def test_killed_sweep_leaves_whole_rows_and_resumes(tmp_path):
     junction mode grows over the cycles of Eq. 1.)"""
     out = tmp_path / "killed"
     args = [
-        "--param",
+        "--grid",
         "body_mass_kg=30:60:40",
         "--duration",
         "4",

@@ -17,7 +17,7 @@ HOLD = (
     "import fcntl, os, sys, time; fd = os.open(sys.argv[1], os.O_RDWR | os.O_CREAT);"
     "fcntl.lockf(fd, fcntl.LOCK_EX | fcntl.LOCK_NB); print('held', flush=True); time.sleep(60)"
 )
-GRID = ["--engine", "analytic", "--param", "body_mass_kg=40,50,60"]
+GRID = ["--engine", "analytic", "--grid", "body_mass_kg=40,50,60"]
 
 
 def test_a_second_writer_is_refused_in_one_line(tmp_path, capsys):
@@ -60,7 +60,7 @@ def test_a_refused_variant_is_named_before_any_work(tmp_path, capsys):
     # and nothing is written (no folder, no row).
     out = tmp_path / "sweep"
     args = ["sweep", "--engine", "mujoco", "--timestep", "0.002", "--batch", "1", "--threads", "1"]
-    args += ["--param", "tendon_quadratic_stiffness_N_per_m2=3.9e6,1e9", "--out", str(out)]
+    args += ["--grid", "tendon_quadratic_stiffness_N_per_m2=3.9e6,1e9", "--out", str(out)]
     assert main(args) == 2
     err = capsys.readouterr().err
     assert "variant 2 of 2 (tendon_quadratic_stiffness_N_per_m2=1000000000.0)" in err, err
@@ -71,7 +71,7 @@ def test_a_refused_variant_is_named_before_any_work(tmp_path, capsys):
 def test_a_sweep_failing_before_its_first_row_leaves_no_csv(tmp_path, capsys):
     out = tmp_path / "sweep"
     args = ["sweep", "--engine", "mujoco", "--timestep", "0.002", "--threads", "1"]
-    args += ["--param", "tendon_quadratic_stiffness_N_per_m2=1e9", "--out", str(out)]
+    args += ["--grid", "tendon_quadratic_stiffness_N_per_m2=1e9", "--out", str(out)]
     assert main(args) == 2
     assert "variant 1" in capsys.readouterr().err
     assert not (out / sweep.CSV_NAME).exists()

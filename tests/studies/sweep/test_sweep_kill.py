@@ -27,7 +27,7 @@ ROOT = Path(mtc_mujoco.__file__).resolve().parents[1]
 def _command(out: Path) -> list[str]:
     return [
         sys.executable, "-m", "mtc_mujoco", "sweep", "--scenario", "free", "--engine",
-        "bondgraph", "--param", f"body_mass_kg=30:60:{VARIANTS}", "--threads", "2",
+        "bondgraph", "--grid", f"body_mass_kg=30:60:{VARIANTS}", "--threads", "2",
         "--batch", "1", "--plot", "tendon_force_peak_N", "--out", str(out),
     ]
 

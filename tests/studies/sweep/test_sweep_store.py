@@ -14,7 +14,7 @@ from mtc_mujoco.core.errors import ArgumentError
 from mtc_mujoco.studies.sweep import run as sweep
 
 FORCES = [("force_amplitude_N", [1000.0, 1150.0, 1300.0])]
-CLI = ["sweep", "--engine", "analytic", "--param", "force_amplitude_N=1000,1150,1300"]
+CLI = ["sweep", "--engine", "analytic", "--grid", "force_amplitude_N=1000,1150,1300"]
 
 
 def _run(out, engine="analytic", specs=FORCES, **options):
