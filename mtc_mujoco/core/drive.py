@@ -24,6 +24,11 @@ decays by a factor 2 - sqrt(3) = 0.27 per knot away from it, and OpenSim offers 
 spline's error on a smooth signal sampled every h is about h^4 max|F''''| / 384 (a sine of
 amplitude A and rate omega: A (h omega)^4 / 384).
 
+A held excitation (``interpolation="held"``, kind ``excitation_1`` only) is the other reading:
+u(t) is the value of the last sample at or before t, piecewise constant, the parametrised
+excitations of the optimal jump's search (`studies.optimal.schedules`); its dynamics are
+integrated in pieces between the samples, where u jumps.
+
 Never extrapolated: a run reads the table on [0, t_N], its last sample, which must lie inside
 the table's span (`TableDrive.check_window`); the spline is built without extrapolation, so a
 read outside the span gives NaN, which every result check refuses (a grid time k dt rounded a
@@ -188,15 +193,18 @@ class TableDrive(Drive):
     ``kind`` (a `KINDS` name: ``muscle_force_N`` in N, ``activation_1`` dimensionless),
     interpolated by the natural cubic spline (see the module's docstring). ``source`` names
     where the samples came from (a file's name, "DataFrame", "arrays"), ``column`` the column
-    read there; both are kept for provenance only. Two tables of the same kind and samples are
-    equal (and hash equal) whatever their source: the identity is ``sha256``, of the kind and
-    the samples' bytes."""
+    read there; both are kept for provenance only. ``interpolation`` is "spline" (the natural
+    cubic spline) or "held" (an excitation held from each sample to the next: the module's
+    docstring). Two tables of the same kind, interpolation and samples are equal (and hash
+    equal) whatever their source: the identity is ``sha256``, of those and the samples'
+    bytes."""
 
     time_s: np.ndarray = field(compare=False, repr=False)
     values: np.ndarray = field(compare=False, repr=False)
     kind: str = "muscle_force_N"
     source: str = field(default="arrays", compare=False)
     column: str | None = field(default=None, compare=False)
+    interpolation: str = "spline"
     sha256: str = field(init=False, default="")
     is_table = True
 
@@ -206,10 +214,18 @@ class TableDrive(Drive):
             raise ArgumentError(
                 f"unknown drive kind {self.kind!r}; the kinds are {', '.join(KINDS)}"
             )
+        if self.interpolation not in INTERPOLATIONS or (
+                self.interpolation == "held" and self.kind != "excitation_1"):
+            raise ArgumentError(
+                f"<interpolation> must be one of {', '.join(INTERPOLATIONS)} (held: an "
+                f"excitation_1 table only), got {self.interpolation!r} for {self.kind}"
+            )
         t, v = check_samples(self.source, self.time_s, self.values)
         object.__setattr__(self, "time_s", t)
         object.__setattr__(self, "values", v)
         digest = hashlib.sha256(self.kind.encode())
+        if self.held:
+            digest.update(b"held")
         digest.update(t.astype("<f8").tobytes())
         digest.update(v.astype("<f8").tobytes())
         object.__setattr__(self, "sha256", digest.hexdigest())
@@ -224,6 +240,11 @@ class TableDrive(Drive):
 
     def __hash__(self) -> int:
         return hash((self.kind, self.sha256))
+
+    @property
+    def held(self) -> bool:
+        """Whether each sample's value is held to the next (a piecewise-constant excitation)."""
+        return self.interpolation == "held"
 
     @property
     def spline(self) -> Any:
@@ -249,6 +270,8 @@ class TableDrive(Drive):
     def value_range(self) -> tuple[float, float]:
         """The spline's smallest and largest value over its span: at the samples or where its
         derivative vanishes between them."""
+        if self.held:
+            return float(np.min(self.values)), float(np.max(self.values))
         spline = self.spline
         roots = spline.derivative().roots(extrapolate=False)
         roots = roots[np.isfinite(roots)] if len(roots) else roots
@@ -270,6 +293,12 @@ class TableDrive(Drive):
         # a grid time rounded past an end reads the end; any further out the spline gives NaN
         t = np.where((t > last) & (t <= last + near), last, t)
         t = np.where((t < first) & (t >= first - near), first, t)
+        if self.held:  # the last sample at or before t (to the rounding of a grid time)
+            index = np.searchsorted(self.time_s, t + near, side="right") - 1
+            inside = (t >= first) & (t <= last) & (index >= 0)
+            held = self.values[np.clip(index, 0, len(self.values) - 1)]
+            out = np.where(inside, held if nu == 0 else 0.0, np.nan)
+            return out[()] if np.ndim(out) == 0 else out
         out = self.spline(t, nu)
         return out[()] if np.ndim(out) == 0 else out
 
@@ -315,8 +344,10 @@ class TableDrive(Drive):
         if t_final_s > last + self.rounding_s:
             self.check_window(t_final_s, t_final_s)  # refuses it, naming the span
         end = max(min(t_final_s + DYNAMICS_MARGIN_S, last), t_final_s)
+        jumps = tuple(float(t) for t in self.time_s[1:] if t < end) if self.held else ()
         return activation_dynamics(params, lambda t: self.hill_control(params, t), t_final_s,
-                                   HillMuscle(params).holding_activation(), end_s=end, jumps=())
+                                   HillMuscle(params).holding_activation(), end_s=end,
+                                   jumps=jumps)
 
     def start_force_N(self, params: Parameters) -> float:
         """F(0) of a force table; for an activation table the Hill muscle's isometric line
@@ -396,7 +427,7 @@ class TableDrive(Drive):
     def to_dict(self) -> dict:
         """The table as summary.json's plan names it (its samples are drive.csv beside it)."""
         first, last = self.span_s
-        return {
+        out = {
             "kind": self.kind,
             "source": self.source,
             "column": self.column,
@@ -405,14 +436,18 @@ class TableDrive(Drive):
             "sha256": self.sha256,
             "file": DRIVE_FILE,
         }
+        return out | ({"interpolation": "held"} if self.held else {})
 
     def settings(self) -> dict:
         """What identifies the table in a sweep's settings (its content, not its file name)."""
         first, last = self.span_s
-        return {"kind": self.kind, "samples": int(len(self.time_s)), "span_s": [first, last],
-                "sha256": self.sha256}
+        out = {"kind": self.kind, "samples": int(len(self.time_s)), "span_s": [first, last],
+               "sha256": self.sha256}
+        return out | ({"interpolation": "held"} if self.held else {})
 
 
+# How a table is read between its samples (the module's docstring)
+INTERPOLATIONS = ("spline", "held")
 # The table's samples in a run folder, beside summary.json.
 DRIVE_FILE = "drive.csv"
 

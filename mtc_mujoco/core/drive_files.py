@@ -267,13 +267,16 @@ def read_run_drive(folder: Path, entry: dict) -> TableDrive:
     its recorded sha256 (its source and column as recorded)."""
     path = folder / entry.get("file", DRIVE_FILE)
     table = read_drive_file(path)
+    interpolation = entry.get("interpolation", "spline")
+    if interpolation != table.interpolation:
+        table = TableDrive(table.time_s, table.values, table.kind, interpolation=interpolation)
     if table.kind != entry.get("kind") or table.sha256 != entry.get("sha256"):
         raise ArgumentError(
             f"{path} is not the drive table summary.json records (kind {entry.get('kind')}, "
             f"sha256 {str(entry.get('sha256'))[:12]}...); restore it or rerun"
         )
     return TableDrive(table.time_s, table.values, table.kind, entry.get("source") or path.name,
-                      entry.get("column"))
+                      entry.get("column"), interpolation)
 
 
 __all__ = ["COLUMN_UNITS", "drive_csv_text", "from_columns", "read_drive", "read_drive_file",
