@@ -127,7 +127,7 @@ FLOAT_MATH = _FloatMath()
 
 def activation_rate_of(
     xp: RateMath, excitation: Any, activation: Any, tau_act_s: float, tau_deact_s: float,
-    switch_width: float = 0.0,
+    switch_width: float = 0.0, clip: bool = True,
 ) -> Any:
     """`activation_rate` in the operations of a math module ``xp`` (`RateMath`): the one form
     of the activation dynamics that the forward engines (plain floats) and the optimal control
@@ -137,9 +137,13 @@ def activation_rate_of(
     switch_width w > 0: MuJoCo's smoothed switch (mju_muscleDynamics with dynprm[2] = w,
     "tausmooth"): tau = tau_d + (tau_a - tau_d) s((u - a) / w + 1/2), s the quintic smoothstep
     x^3 (6 x^2 - 15 x + 10) on [0, 1], twice differentiable, so that a Newton-type solver meets
-    no kink where the activation follows a constant excitation (u = a)."""
-    u = xp.fmin(xp.fmax(excitation, 0.0), 1.0)
-    a = xp.fmin(xp.fmax(activation, 0.0), 1.0)
+    no kink where the activation follows a constant excitation (u = a).
+
+    clip False: u and a are taken as they are, for a caller that bounds them to [0, 1] itself
+    (the optimal control: IPOPT relaxes a bound by 1e-8, so the clip's kink at u = 1 would lie
+    on the optimum's bound, where its steps then zig-zag)."""
+    u = xp.fmin(xp.fmax(excitation, 0.0), 1.0) if clip else excitation
+    a = xp.fmin(xp.fmax(activation, 0.0), 1.0) if clip else activation
     tau_up, tau_down = tau_act_s * (0.5 + 1.5 * a), tau_deact_s / (0.5 + 1.5 * a)
     if switch_width > 0.0:
         x = xp.fmin(xp.fmax((u - a) / switch_width + 0.5, 0.0), 1.0)
