@@ -163,7 +163,7 @@ def cmd_bench(args) -> int:
     print_backend_bench(count=64 if args.quick else 256)
     from mtc_mujoco.studies.optimal.study import bench_lines
 
-    print("\n".join(bench_lines()))
+    print("\n".join(bench_lines(args.quick)))
     return 0
 
 

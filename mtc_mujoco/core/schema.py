@@ -39,6 +39,121 @@ def _k(name: str, unit: str, meaning: str, group: str, label: str = "",
     return SummaryKey(name, unit, meaning, group, label, fmt)
 
 
+def _o(name: str, unit: str, meaning: str) -> SummaryKey:
+    return SummaryKey(name, unit, meaning, "optimal")
+
+
+# optimal.json (`studies.optimal`): the keys beyond the free runs' (jump_height_m,
+# body_rise_peak_m, takeoff_time_s, ... mean what they mean there; "parameters" holds every
+# Parameters field)
+OPTIMAL_SCHEMA: tuple[SummaryKey, ...] = (
+    _o("statement", "", "the problem stated: its name, rule, the rule every problem holds, "
+       "the start and the contact bound"),
+    _o("problem", "", "squat, counter-movement, any-path (or track: a recording)"),
+    _o("rule", "", "the problem's rule on the path, in words"),
+    _o("common_rule", "", "what every problem holds, in words"),
+    _o("initial_state", "", "the start, in words: quiet standing"),
+    _o("max_contact_s", "s", "the longest contact allowed, from the start to take-off"),
+    _o("jump", "", "the optimum: its goal value, take-off, flight, rise, path and energies"),
+    _o("goal", "", "rise, flight, takeoff_speed, effort or track"),
+    _o("goal_value", "", "the goal's value: m (rise, flight), m/s (takeoff_speed), s "
+       "(effort: the integral of u^2 dt) or the tracking goal (dimensionless)"),
+    _o("takeoff_foot_angle_rad", "rad", "the plate's angle at take-off"),
+    _o("lowest_body_height_m", "m", "the body's lowest point in contact, from its start"),
+    _o("lowest_foot_angle_rad", "rad", "the plate's lowest angle in contact"),
+    _o("least_toe_reaction_N", "N", "the toe's smallest reaction in contact"),
+    _o("peak_tendon_force_N", "N", "the largest tendon force in contact"),
+    _o("fibre_work_J", "J", "the contractile element's work, the integral of -F_CE v_f dt"),
+    _o("effort_u2_s", "s", "the integral of u^2 dt over the contact"),
+    _o("hill_curves", "", "the Hill muscle's curves (mujoco or degroote2016)"),
+    _o("activation_switch_width", "", "the collocation's smoothed switch of the activation's "
+       "time constants (MuJoCo's tausmooth)"),
+    _o("solver_stats", "", "one NLP solve: its solver, transcription, mesh, start, take-off "
+       "condition, status, iterations, wall time, infeasibility"),
+    _o("nlp_solver", "", "the NLP solver (ipopt, MocoCasADiSolver/ipopt)"),
+    _o("transcription", "", "trapezoidal (the package), hermite-simpson (Moco)"),
+    _o("mesh_intervals", "", "the mesh's intervals"),
+    _o("start", "", "a start guess of IPOPT: the forward run it came from"),
+    _o("takeoff_condition", "", "what ends the contact in that solve: plantarflexion_limit, "
+       "toe_reaction_zero, or fixed (a recording's window)"),
+    _o("status", "", "the solver's return status, in its words"),
+    _o("iterations", "", "the solver's iterations"),
+    _o("wall_time_s", "s", "the wall time of a solve or a start"),
+    _o("constraint_violation", "", "IPOPT's last primal infeasibility (normalised variables)"),
+    _o("certificate", "", "what shows the optimum found: the search, the starts, the mesh "
+       "check, the replays"),
+    _o("search_engine", "", "the search's engine: model (the collocation's equations forward) "
+       "or mujoco"),
+    _o("search_runs", "", "the search's forward runs"),
+    _o("search_feasible_runs", "", "of them, those that take off within the contact bound "
+       "and keep the problem's rule"),
+    _o("best_search_value", "", "the goal value of the search's best run (its unit is the "
+       "goal's; for effort the negative effort)"),
+    _o("best_search_start", "", "that run's schedule, in words"),
+    _o("best_counter_movement_family_value", "", "the best run of u = a_min until an onset, "
+       "then 1 (onsets on a 5 ms grid) that keeps the rule"),
+    _o("best_constant_excitation_value", "", "the best constant excitation that keeps the rule"),
+    _o("starts_tried", "", "IPOPT's starts"),
+    _o("starts_converged", "", "of them, those IPOPT converged from"),
+    _o("starts_at_best", "", "of them, those that reached the optimum within 0.1 %"),
+    _o("start_outcomes", "", "each start: its label, its run's value, converged, goal, "
+       "iterations, wall time"),
+    _o("search_value", "", "a start's forward-run goal value"),
+    _o("converged", "", "whether IPOPT converged from the start"),
+    _o("mesh_check", "", "the goal on half the mesh from the optimum"),
+    _o("coarse_mesh_intervals", "", "the mesh check's intervals"),
+    _o("coarse_goal_value", "", "the goal on them"),
+    _o("relative_change", "", "|coarse - fine| / |fine|"),
+    _o("coarse_takeoff_time_s", "s", "the mesh check's take-off"),
+    _o("replays", "", "the optimal activation run forward by the engines"),
+    _o("replay_engine", "", "the engine of a replay: model, bondgraph or mujoco"),
+    _o("takeoff_time_s_relative", "", "(replay - predicted) / predicted, the take-off time"),
+    _o("jump_height_m_relative", "", "(replay - predicted) / predicted, the flight"),
+    _o("body_rise_peak_m_relative", "", "(replay - predicted) / predicted, the rise"),
+    _o("takeoff_velocity_m_per_s_relative", "", "(replay - predicted) / predicted, the "
+       "take-off speed"),
+    _o("path_rule_holds", "", "whether the replay's path keeps the problem's rule"),
+    _o("failure", "", "why an engine refused the replay (null: it ran)"),
+    _o("replay_against_search_relative", "", "the optimum's replay on the search's engine "
+       "against the search's best run, relative"),
+    _o("search_wall_time_s", "s", "the search's wall time"),
+    _o("solve_wall_time_s", "s", "the IPOPT solves' wall time"),
+    _o("options", "", "the optimal jump's options (`OptimalOptions`)"),
+    _o("parameters", "", "every Parameters field the jump ran with"),
+    _o("target_jump_height_m", "m", "goal effort: the flight to reach"),
+    _o("max_iterations", "", "IPOPT's iteration limit per solve"),
+    _o("starts", "", "how many of the search's best distinct runs start IPOPT"),
+    _o("solver", "", "own (CasADi + IPOPT) or moco (OpenSim Moco)"),
+    _o("replay", "", "whether the replays ran"),
+    _o("clip", "", "whether optimal.mp4 is written (null: the default)"),
+    _o("track", "", "the recording tracked (null: none)"),
+    _o("moco", "", "OpenSim Moco's solution against the package's (null: not asked)"),
+    _o("moco_transcription", "", "Moco's transcription"),
+    _o("moco_takeoff_velocity_m_per_s", "m/s", "Moco's take-off speed"),
+    _o("own_takeoff_velocity_m_per_s", "m/s", "the package's take-off speed"),
+    _o("moco_takeoff_time_s", "s", "Moco's take-off"),
+    _o("own_takeoff_time_s", "s", "the package's take-off"),
+    _o("moco_peak_tendon_force_N", "N", "Moco's peak tendon force"),
+    _o("own_peak_tendon_force_N", "N", "the package's peak tendon force"),
+    _o("moco_least_toe_reaction_N", "N", "Moco's least toe reaction"),
+    _o("own_least_toe_reaction_N", "N", "the package's least toe reaction"),
+    _o("peak_tendon_force_N_relative", "", "Moco's against the package's, relative"),
+    _o("objective", "", "Moco's objective"),
+    _o("kinematic_constraint_method", "", "Moco's loop-closure method"),
+    _o("multibody_dynamics_mode", "", "Moco's multibody dynamics mode"),
+    _o("files_left", "", "files Moco left in its working folder"),
+    _o("recording", "", "the tracked recording's file"),
+    _o("recorded_weight_N", "N", "the recording's quiet-stance mean force: the body's weight"),
+    _o("onset_s", "s", "the recording's movement onset, in its own time"),
+    _o("takeoff_s", "s", "the recording's take-off, in its own time"),
+    _o("window_start_s", "s", "the recording's time the model's t = 0 is"),
+    _o("force_residual_rms_N", "N", "the tracked toe reaction's RMS residual against the "
+       "recording"),
+    _o("stance_noise_sd_N", "N", "the recording's quiet-stance standard deviation"),
+    _o("effort_weight", "", "the tracking goal's effort weight"),
+)
+
+
 SUMMARY_SCHEMA: tuple[SummaryKey, ...] = (
     _k("scenario", "", "paper (plate held, the paper's reading) or free (plate turns)", "header"),
     _k("engine", "", "analytic, bondgraph, mujoco or opensim", "header"),
@@ -87,7 +202,8 @@ SUMMARY_SCHEMA: tuple[SummaryKey, ...] = (
        "take-off reason", "{}"),
     _k("takeoff_velocity_m_per_s", "m/s", "body speed at take-off", "free",
        "take-off speed [m/s]", "{:.3f}"),
-    _k("jump_height_m", "m", "v^2 / 2g from the take-off speed", "free",
+    _k("jump_height_m", "m", "the flight v^2 / 2g from the take-off speed, what force-plate "
+       "tools call jump height (the body's highest point is body_rise_peak_m)", "free",
        "jump height [m]", "{:.4f}"),
     _k("takeoff_body_height_m", "m", "body height at take-off, from its start", "free"),
     _k("body_rise_peak_m", "m", "highest point of the body above its start: the rise in contact "
@@ -112,6 +228,7 @@ SUMMARY_SCHEMA: tuple[SummaryKey, ...] = (
     _k("initial_tendon_elongation_m", "m", "tendon stretch at t = 0", "free"),
     _k("initial_tendon_rate_m_per_s", "m/s", "tendon rate at t = 0", "free"),
     _k("loop_drift_max_m", "m", "integrated stretch against the geometry, largest", "graph_free"),
+    *OPTIMAL_SCHEMA,
 )
 """Every key a run's summary (`Result.summary`, `summary.json`) can hold, as `SummaryKey`s: name,
 SI unit, meaning, group (which runs report it) and the command line's label and format."""
@@ -179,6 +296,7 @@ GROUPS: dict[str, str] = {
     "opensim": "OpenSim runs",
     "free": "free-scenario runs (take-off keys only with a take-off)",
     "graph_free": "free runs of the bond graph",
+    "optimal": "optimal.json (`mtc-mujoco optimize`)",
 }
 
 

@@ -12,6 +12,7 @@ from typing import Any
 
 from mtc_mujoco.core.results import Result
 from mtc_mujoco.studies.optimal import files as optimal_files
+from mtc_mujoco.studies.optimal.results import OptimalResult
 
 
 class ReplayClip:
@@ -27,11 +28,12 @@ class ReplayClip:
         """Draw ``result`` into ``path`` (`outputs.rendering.render_clip`)."""
         from mtc_mujoco.outputs.rendering import render_clip
 
+        assert result.plan is not None  # a run of the engines carries its plan
         render_clip(result=result, out=path, progress=False, scenario=result.plan.scenario)
 
 
 @functools.wraps(optimal_files.optimize)
-def optimize(*args: Any, **kwargs: Any) -> dict[str, Any]:
+def optimize(*args: Any, **kwargs: Any) -> OptimalResult:
     """`studies.optimal.files.optimize` with MuJoCo's replay clip."""
     kwargs.setdefault("clip_writer", ReplayClip())
     return optimal_files.optimize(*args, **kwargs)

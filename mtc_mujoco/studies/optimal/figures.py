@@ -22,7 +22,7 @@ PANELS = (
 )
 
 
-def _figure(size: tuple[float, float]):
+def _figure(size: tuple[float, float]) -> Any:
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
@@ -32,7 +32,8 @@ def _figure(size: tuple[float, float]):
 
 
 def draw_jump(jump: Any, path: Path) -> None:
-    """optimal.png of an `OptimalJump`: the four panels of `PANELS` against time."""
+    """optimal.png of an `OptimalJump` (or Moco's `MocoJump`): the four panels of `PANELS`
+    against time."""
     fig = _figure((10.0, 7.0))
     axes = fig.subplots(2, 2, sharex=True).ravel()
     ts = jump.timeseries
@@ -46,42 +47,43 @@ def draw_jump(jump: Any, path: Path) -> None:
         ax.grid(alpha=0.3)
     for ax in axes[2:]:
         ax.set_xlabel("time [ms]")
-    s = jump.summary
-    fig.suptitle(f"optimal jump ({s['goal']}, {s['hill_curves']} curves): take-off "
-                 f"{s['takeoff_time_s'] * 1e3:.1f} ms, rise {s['body_rise_peak_m'] * 1e3:.2f} mm, "
-                 f"flight {s['jump_height_m'] * 1e3:.2f} mm", fontsize=10)
+    what = f"{getattr(jump, 'goal', 'takeoff_speed')}, {getattr(jump, 'problem', 'squat')}"
+    fig.suptitle(f"optimal jump ({what}): take-off {jump.takeoff_time_s * 1e3:.1f} ms, rise "
+                 f"{jump.body_rise_peak_m * 1e3:.2f} mm, flight {jump.jump_height_m * 1e3:.2f} mm",
+                 fontsize=10)
     fig.tight_layout()
     fig.savefig(path, format="png")
 
 
-def draw_study(study: dict, fig) -> None:
-    """The report's figure: (top) excitation and body height of the standing and the
-    counter-movement optimum; (bottom) the rise over the tendon's stiffness."""
+def draw_study(study: dict[str, Any], fig: Any) -> None:
+    """The report's figure: (top) excitation and activation of each problem's optimum,
+    (middle) its body height, (bottom) the rise over the tendon's stiffness per problem."""
     top, middle, bottom = fig.subplots(3, 1)
-    for (key, label), colour in zip((("standing", "standing start"),
-                                     ("counter_movement", "counter-movement allowed")),
-                                    COLOURS, strict=False):
-        jump = study["main"][key].jump
-        t_ms = jump.timeseries["time_s"] * 1e3
-        top.plot(t_ms, jump.timeseries["excitation"], color=colour, label=f"u, {label}")
-        top.plot(t_ms, jump.timeseries["activation"], "--", color=colour, label=f"a, {label}")
-        middle.plot(t_ms, jump.timeseries["body_height_m"] * 1e3, color=colour, label=label)
+    for (problem, result), colour in zip(study["main"].items(), COLOURS, strict=False):
+        if result.found is None:
+            continue
+        ts = result.found.jump.timeseries
+        t_ms = ts["time_s"] * 1e3
+        top.plot(t_ms, ts["excitation"], color=colour, label=f"u, {problem}")
+        top.plot(t_ms, ts["activation"], "--", color=colour, label=f"a, {problem}")
+        middle.plot(t_ms, ts["body_height_m"] * 1e3, color=colour, label=problem)
     top.set_ylabel("excitation, activation [1]")
     top.legend(fontsize=7, loc="best")
     middle.set_ylabel("body height [mm]")
     middle.set_xlabel("time [ms]")
     middle.legend(fontsize=7, loc="best")
     # the quadratic tendons as lines over stiffness, OpenSim's Thelen tendon as open markers
-    rows = [row for row in study["sweep"] if not row["tendon"].startswith("Thelen")]
-    thelen = [row for row in study["sweep"] if row["tendon"].startswith("Thelen")]
-    for key, label, colour, style in (
-            ("maximal_rise_mm", "maximal constant excitation (MuJoCo)", COLOURS[2], "s--"),
-            ("standing_rise_mm", "optimum, standing", COLOURS[0], "o-"),
-            ("counter_movement_rise_mm", "optimum, counter-movement (local)", COLOURS[1], "o-")):
-        bottom.plot([row["stiffness_kN_per_m"] for row in rows], [row[key] for row in rows],
-                    style, color=colour, label=f"{label}, quadratic tendon")
-        bottom.plot([row["stiffness_kN_per_m"] for row in thelen], [row[key] for row in thelen],
-                    style[0], color=colour, mfc="none", ms=9)
+    for problem, colour in zip(study["main"], COLOURS, strict=False):
+        rows = [r for r in study["sweep"] if r.job.label.startswith(f"{problem}|")
+                and r.found is not None]
+        quadratic = [r for r in rows if r.job.params.tendon_law == "quadratic"]
+        thelen = [r for r in rows if r.job.params.tendon_law == "thelen"]
+        bottom.plot([r.stiffness_kN_per_m for r in quadratic],
+                    [r.found.jump.body_rise_peak_m * 1e3 for r in quadratic], "o-",
+                    color=colour, label=f"{problem}, quadratic tendon")
+        bottom.plot([r.stiffness_kN_per_m for r in thelen],
+                    [r.found.jump.body_rise_peak_m * 1e3 for r in thelen], "o", color=colour,
+                    mfc="none", ms=9)
     bottom.plot([], [], "o", color="0.3", mfc="none", ms=9, label="open: Thelen tendon (OpenSim)")
     bottom.set_xscale("log")
     bottom.set_xlabel("tendon stiffness at 2600 N [kN/m]")
@@ -89,5 +91,5 @@ def draw_study(study: dict, fig) -> None:
     bottom.legend(fontsize=7, loc="best")
     for ax in (top, middle, bottom):
         ax.grid(alpha=0.3)
-    fig.suptitle("The optimal jump (MuJoCo's curves; sweep on "
+    fig.suptitle("The optimal jump from quiet standing (MuJoCo's curves; sweep on "
                  f"{study['sweep_mesh']} intervals)", fontsize=10)

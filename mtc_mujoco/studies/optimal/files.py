@@ -1,20 +1,19 @@
-"""The optimal jump's files: `optimize` solves the problem (`studies.optimal.solve`, or OpenSim Moco
-with `solver="moco"`), checks it and writes one output set.
+"""The optimal jump's files: `optimize` finds the optimum (`studies.optimal.found`, or OpenSim
+Moco with solver "moco", or tracks a recording), checks it and writes one output set.
 
-Files (`optimal_files`): optimal.json (the summary, the solver's statistics, the mesh check, the
-maximal-excitation bound and the replays), optimal_timeseries.csv (the collocation nodes),
-optimal.png (excitation and activation, tendon and fibre forces, tendon elongation and fibre
-length, body height and speed), and optimal.mp4, MuJoCo's replay of the optimal activation
-(MuJoCo's curves only: its muscle has no others). Nothing is written unless every solve
-converged.
+Files (`optimal_files`): optimal.json (the problem stated, the jump, its certificate, the
+options and the parameters; every key in the schema's group "optimal"), optimal_timeseries.csv
+(the collocation nodes), optimal.png (excitation and activation, tendon and fibre forces, tendon
+elongation and fibre length, body height and speed), and optimal.mp4, MuJoCo's replay of the
+optimal activation (MuJoCo's curves only: its muscle has no others). Nothing is written unless
+every solve converged and the optimum holds against its search.
 """
 
 from __future__ import annotations
 
 import csv
 import json
-import math
-from dataclasses import replace
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -22,11 +21,11 @@ from mtc_mujoco.core.errors import ArgumentError
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.results import Result
 from mtc_mujoco.core.transactions import OutputSet
-from mtc_mujoco.studies.optimal import checks as optimal_checks
-from mtc_mujoco.studies.optimal import solve as optimal
 from mtc_mujoco.studies.optimal.figures import draw_jump
+from mtc_mujoco.studies.optimal.options import OptimalOptions
+from mtc_mujoco.studies.optimal.problem import check_fixed
+from mtc_mujoco.studies.optimal.results import OptimalJump, OptimalResult, to_json
 
-SOLVERS = ("own", "moco")
 CSV_COLUMNS = ("time_s", "excitation", "activation", "foot_angle_rad", "foot_rate_rad_per_s",
                "body_height_m", "body_velocity_m_per_s", "fibre_length_m",
                "fibre_velocity_m_per_s", "contractile_force_N", "tendon_elongation_m",
@@ -49,117 +48,109 @@ def optimal_files(clip: bool) -> list[str]:
     return ["optimal.json", "optimal_timeseries.csv", "optimal.png", *([CLIP_NAME] * clip)]
 
 
-def optimize(out: str | Path | None = None, goal: str = "jump_height", curves: str = "mujoco",
-             mesh: int = 100, force: bool = False, replay: bool = True,
-             params: Parameters | None = None, target_jump_height_m: float | None = None,
-             max_iterations: int = optimal.IPOPT_MAX_ITERATIONS,
-             allow_counter_movement: bool = False, solver: str = "own",
-             clip: bool | None = None,
-             clip_writer: ClipWriter | None = None) -> dict[str, Any]:
-    """Solve the optimal free jump with the Hill muscle and write its files to ``out``.
+def optimize(out: str | Path | None = None, options: OptimalOptions | None = None, *,
+             params: Parameters | None = None, fixed: Mapping[str, Any] | None = None,
+             force: bool = False, clip_writer: ClipWriter | None = None,
+             **fields: Any) -> OptimalResult:
+    """Find the optimal free jump with the Hill muscle and write its files to ``out``.
 
-    goal: `studies.optimal.problem.GOALS`; curves: the Hill curve set (mujoco, degroote2016);
-    mesh: intervals (>= `studies.optimal.problem.MIN_MESH`; the mesh check solves mesh // 2 too);
-    replay: the
-    optimal activation through the bond graph and, for MuJoCo's curves, MuJoCo; params: the
-    model (default the package's, muscle hill); target_jump_height_m: goal effort's flight [m];
-    max_iterations: IPOPT's limit per solve; allow_counter_movement: the plate may turn below
-    its start angle (down to -pi/4) before it pushes; solver: "own" (CasADi + IPOPT) or "moco"
-    (OpenSim Moco on the exported model, goal takeoff_speed and De Groote's curves only,
-    `studies.optimal.moco`, compared with the own solver's solution of the same problem);
-    clip: write optimal.mp4 (default: with MuJoCo's curves and the own solver, when a
-    ``clip_writer`` draws it: `mtc_mujoco.optimize` hands down MuJoCo's renderer). Returns the
-    summary optimal.json holds. Raises ArgumentError for a bad problem
-    (before any work), RunFailure when a solve does not converge (then nothing is written)."""
-    params = replace(params or Parameters(muscle_model="hill"), muscle_model="hill",
-                     hill_curves=curves)
-    problem = optimal.OptimalProblem(goal, mesh, target_jump_height_m, max_iterations,
-                                     allow_counter_movement)
-    clip = _check(params, problem, solver, clip, clip_writer is not None)
+    options: an `OptimalOptions` (the problem, goal, curves, mesh, contact bound, search,
+    solver, replays, clip, tracking), or its fields as keywords; params: the model (default
+    the package's; the problem puts it at quiet standing with the options' curves); fixed:
+    `Parameters` fields to set (the command line's --set), each one the optimal jump reads
+    (`problem.check_fixed`); force: overwrite an earlier optimize's files; clip_writer: what
+    draws optimal.mp4 (`mtc_mujoco.optimize` hands down MuJoCo's renderer). Returns the
+    `OptimalResult` optimal.json holds. Raises ArgumentError for a bad problem (before any
+    work), RunFailure when no solve converges or the optimum falls below its search (then
+    nothing is written)."""
+    options = OptimalOptions.make(options, **fields)
+    params = _params(params, fixed, options)
+    clip = _check(params, options, clip_writer is not None)
     outputs = OutputSet(Path(out), optimal_files(clip), force, owner="optimize") if out else None
     if clip and clip_writer is not None:
         clip_writer.check()  # an unusable MUJOCO_GL is refused here, before the solve
-    if solver == "moco":
-        summary, jump = _moco(params, problem)
-    else:
-        summary, jump = _own(params, problem, replay)
+    result = _solved(params, options)
     if outputs is not None:
         with outputs as staging:
-            (staging / "optimal.json").write_text(json.dumps(_clean(summary), indent=2) + "\n")
-            _write_csv(staging / "optimal_timeseries.csv", jump.timeseries)
-            draw_jump(jump, staging / "optimal.png")
+            text = json.dumps(to_json(result), indent=2, allow_nan=False) + "\n"
+            (staging / "optimal.json").write_text(text)
+            shown = result.jump if result.moco is None else result.moco.moco  # Moco's own
+            _write_csv(staging / "optimal_timeseries.csv", shown.timeseries)
+            draw_jump(shown, staging / "optimal.png")
             if clip and clip_writer is not None:
-                result = optimal_checks.replay_run(params, jump, "mujoco")
-                clip_writer.write(result, staging / CLIP_NAME)
-    return summary
+                from mtc_mujoco.studies.optimal.checks import replay_run
+                from mtc_mujoco.studies.optimal.found import problem_params
+
+                run = replay_run(problem_params(params, options), result.jump, "mujoco")
+                clip_writer.write(run, staging / CLIP_NAME)
+    return result
 
 
-def _check(params: Parameters, problem: optimal.OptimalProblem, solver: str,
-           clip: bool | None, can_draw: bool) -> bool:
-    """Refuse a bad choice of solver or clip; returns whether to write the clip."""
-    problem.check(params)
-    if solver not in SOLVERS:
-        raise ArgumentError(f"<solver> must be one of {', '.join(SOLVERS)}, got {solver!r}")
-    if solver == "moco" and (problem.goal != "takeoff_speed" or params.hill_curves
-                             != "degroote2016" or problem.allow_counter_movement):
+def _params(params: Parameters | None, fixed: Mapping[str, Any] | None,
+            options: OptimalOptions) -> Parameters:
+    """The model: ``params`` (default the package's) with ``fixed`` set, every field set (or
+    changed from the defaults) one the optimal jump reads (the Hill muscle and the options'
+    curves are the problem's own)."""
+    if params is not None and not isinstance(params, Parameters):
+        raise ArgumentError(f"<params> must be a Parameters, got {type(params).__name__}")
+    base = params or Parameters()
+    own = {"muscle_model": "hill", "hill_curves": options.hill_curves}
+    changed = [k for k, v in base.changed_fields().items() if own.get(k) != v]
+    check_fixed([*changed, *(fixed or {})], base.replace(muscle_model="hill"))
+    return base.replace(**dict(fixed)) if fixed else base
+
+
+def _check(params: Parameters, options: OptimalOptions, can_draw: bool) -> bool:
+    """Refuse a bad choice of solver, clip or tracking; returns whether to write the clip."""
+    from mtc_mujoco.studies.optimal.model import JumpModel
+
+    JumpModel(params.replace(muscle_model="hill"))  # refuses a tendon law it cannot express
+    if options.solver == "moco" and (options.goal != "takeoff_speed" or options.hill_curves
+                                     != "degroote2016" or options.problem != "squat"):
         raise ArgumentError(
             "solver moco solves the problem Moco can state: goal takeoff_speed with curves "
-            "degroote2016 from standing; set <goal> takeoff_speed and <curves> degroote2016 "
-            "and drop <allow_counter_movement>")
-    mujoco_curves = params.hill_curves == "mujoco"
-    if clip and not can_draw:
+            "degroote2016 and problem squat; set <goal> takeoff_speed, <curves> degroote2016 "
+            "and <problem> squat")
+    if options.track is not None and options.solver == "moco":
+        raise ArgumentError("<track> is solved by the package's collocation; drop <solver> "
+                            "moco")
+    own = options.solver == "own" and options.track is None
+    mujoco_curves = options.hill_curves == "mujoco"
+    if options.clip and not can_draw:
         raise ArgumentError("<clip> needs a renderer; call mtc_mujoco.optimize, which draws "
                             "MuJoCo's replay, or drop <clip>")
-    if clip and not (mujoco_curves and solver == "own"):
+    if options.clip and not (mujoco_curves and own):
         raise ArgumentError(
             "the clip is MuJoCo's replay, which has MuJoCo's curves only: drop <clip> or use "
             "curves mujoco with solver own")
-    if clip is None:
-        return bool(mujoco_curves and solver == "own" and can_draw)
-    return bool(clip)
+    if options.clip is None:
+        return bool(mujoco_curves and own and can_draw)
+    return bool(options.clip)
 
 
-def _own(params: Parameters, problem: optimal.OptimalProblem, replay: bool):
-    """The package's collocation: (summary with the checks, jump)."""
-    jump = optimal.solve(params, problem)
-    summary = dict(jump.summary)
-    summary["mesh_check"] = optimal_checks.mesh_check(params, problem, jump)
-    summary["maximal_excitation"] = optimal_checks.maximal_excitation_summary(params)
-    if replay:
-        summary["replay"] = {engine: optimal_checks.replay(params, jump, engine)
-                             for engine in optimal_checks.replay_engines(params)}
-    return summary, jump
+def _solved(params: Parameters, options: OptimalOptions) -> OptimalResult:
+    """The result of the options' solver: the package's search and collocation, OpenSim
+    Moco's (with the package's solution of the same problem beside it), or the tracking."""
+    from mtc_mujoco.studies.optimal import found
+
+    run = found.problem_params(params, options)
+    if options.track is not None:
+        from mtc_mujoco.studies.optimal.track import track_recording
+
+        return track_recording(run, options)
+    solution = found.optimal_jump(run, options, replay=options.replay)
+    out = found.result(run, options, solution)
+    if options.solver == "moco":
+        from dataclasses import replace
+
+        from mtc_mujoco.studies.optimal.moco import compare_moco
+
+        out = replace(out, moco=compare_moco(run, options.mesh_intervals, solution.jump,
+                                             options.max_iterations))
+    return out
 
 
-def _moco(params: Parameters, problem: optimal.OptimalProblem):
-    """OpenSim Moco's solution of the takeoff_speed problem: (summary, jump)."""
-    from mtc_mujoco.studies.optimal.moco import solve_moco
-
-    moco = solve_moco(params, problem.mesh, problem.max_iterations)
-    timeseries = moco.pop("timeseries")
-    summary = {"goal": problem.goal, "goal_value": moco["takeoff_velocity_m_per_s"],
-               "hill_curves": params.hill_curves, "tendon_law": params.tendon_law,
-               "least_toe_reaction_N": moco.pop("min_toe_reaction_N"), **moco}
-    own = optimal.solve(params, problem)
-    summary["own_solver"] = {key: own.summary[key] for key in (
-        "takeoff_time_s", "takeoff_velocity_m_per_s", "jump_height_m", "least_toe_reaction_N")}
-    summary["own_solver"]["relative_difference"] = (
-        moco["takeoff_velocity_m_per_s"] / own.summary["takeoff_velocity_m_per_s"] - 1.0)
-    return summary, optimal.OptimalJump(summary, timeseries, moco["solver"])
-
-
-def _clean(value: Any) -> Any:
-    """JSON values: floats that are not finite become null (never NaN written as valid)."""
-    if isinstance(value, dict):
-        return {key: _clean(item) for key, item in value.items()}
-    if isinstance(value, list | tuple):
-        return [_clean(item) for item in value]
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
-
-
-def _write_csv(path: Path, ts: dict) -> None:
+def _write_csv(path: Path, ts: Mapping[str, Any]) -> None:
     """The nodes' columns (`CSV_COLUMNS`, those the solution has) at ten significant digits."""
     columns = [name for name in CSV_COLUMNS if name in ts]
     with path.open("w", newline="") as handle:
@@ -167,3 +158,7 @@ def _write_csv(path: Path, ts: dict) -> None:
         writer.writerow(columns)
         for k in range(len(ts["time_s"])):
             writer.writerow([f"{float(ts[name][k]):.10g}" for name in columns])
+
+
+__all__ = ["CLIP_NAME", "CSV_COLUMNS", "ClipWriter", "OptimalJump", "optimal_files",
+           "optimize"]

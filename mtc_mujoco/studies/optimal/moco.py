@@ -59,7 +59,7 @@ import contextlib
 import os
 import tempfile
 import time
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -67,10 +67,12 @@ import numpy as np
 from mtc_mujoco.core.errors import ArgumentError, MissingDependency, RunFailure
 from mtc_mujoco.core.isolation import map_apart, run_apart
 from mtc_mujoco.core.parameters import Parameters
+from mtc_mujoco.studies.optimal.options import MIN_MESH, MOCO_MESH
+from mtc_mujoco.studies.optimal.results import OptimalJump, series_field
 
-# The coarsest mesh accepted (intervals): the package's collocation's (`studies.optimal.solve`
-# MIN_MESH, which resolves the 10 ms activation rise), so that both solve on the same meshes.
-MIN_MESH_INTERVALS = 20
+# The coarsest mesh accepted (intervals): the package's collocation's, which resolves the 10 ms
+# activation rise, so that both solve on the same meshes.
+MIN_MESH_INTERVALS = MIN_MESH
 TRANSCRIPTION = "hermite-simpson"
 KINEMATIC_CONSTRAINT_METHOD = "Posa2016"
 # Moco's default: the accelerations from OpenSim's forward dynamics ("implicit", accelerations
@@ -99,8 +101,93 @@ GUESS_COLUMNS = {"toe_plantarflexion": "foot_angle_rad", "tibia_ty": "body_heigh
                  "ankle_slot_tx": "ankle_slot_x_m", "junction_tx": "junction_x_m",
                  "junction_ty": "junction_z_m"}
 
-__all__ = ["MIN_MESH_INTERVALS", "check_moco_problem", "maximal_excitation_forward", "moco_params",
-           "solve_moco"]
+__all__ = ["MIN_MESH_INTERVALS", "MocoComparison", "MocoJump", "check_moco_problem",
+           "compare_moco", "maximal_excitation_forward", "moco_params", "solve_moco"]
+
+
+@dataclass(frozen=True, kw_only=True)
+class MocoSolverStats:
+    """One Moco solve: its NLP solver, status, iterations, wall time [s], mesh, transcription, the
+    loop closure's method, the dynamics' mode, and files Moco left in its working folder."""
+
+    nlp_solver: str = "MocoCasADiSolver/ipopt"
+    status: str
+    iterations: int
+    wall_time_s: float
+    mesh_intervals: int
+    transcription: str = TRANSCRIPTION
+    kinematic_constraint_method: str = KINEMATIC_CONSTRAINT_METHOD
+    multibody_dynamics_mode: str
+    files_left: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True, kw_only=True)
+class MocoJump:
+    """Moco's converged take-off: its time [s], speed [m/s], flight v^2 / (2 g) and rise [m],
+    peak tendon force and least toe reaction [N], its objective, the solver's statistics, and
+    the time series at Moco's mesh and midpoint times (time_s, excitation, activation,
+    foot_angle_rad, body_height_m, body_velocity_m_per_s, tendon_force_N,
+    toe_reaction_force_N)."""
+
+    takeoff_time_s: float
+    takeoff_velocity_m_per_s: float
+    jump_height_m: float
+    body_rise_peak_m: float
+    peak_tendon_force_N: float
+    least_toe_reaction_N: float
+    objective: float
+    solver_stats: MocoSolverStats
+    timeseries: dict[str, np.ndarray] = series_field()
+
+
+# The quantities the comparison holds side by side (Moco's, the package's, and Moco against
+# the package, relative)
+COMPARED = ("takeoff_velocity_m_per_s", "takeoff_time_s", "peak_tendon_force_N")
+
+
+@dataclass(frozen=True, kw_only=True)
+class MocoComparison:
+    """The takeoff_speed problem solved by OpenSim Moco and by the package's collocation on
+    as many intervals: both solutions' quantities (`COMPARED`, and the least toe reaction [N])
+    and Moco's against the package's (relative)."""
+
+    mesh_intervals: int
+    moco_transcription: str
+    moco_takeoff_velocity_m_per_s: float
+    own_takeoff_velocity_m_per_s: float
+    takeoff_velocity_m_per_s_relative: float
+    moco_takeoff_time_s: float
+    own_takeoff_time_s: float
+    takeoff_time_s_relative: float
+    moco_peak_tendon_force_N: float
+    own_peak_tendon_force_N: float
+    peak_tendon_force_N_relative: float
+    moco_least_toe_reaction_N: float
+    own_least_toe_reaction_N: float
+    moco: MocoJump
+
+
+def compare_moco(params: Parameters, mesh: int, own: OptimalJump | None = None,
+                 max_iterations: int = MAX_ITERATIONS) -> MocoComparison:
+    """Moco's solution of the takeoff_speed problem of ``params`` (at quiet standing, De
+    Groote's curves) against the package's ``own`` (default: solved here from its search, on
+    ``mesh`` intervals): the one comparison of the two solvers."""
+    if own is None:
+        from mtc_mujoco.studies.optimal.found import optimal_jump
+        from mtc_mujoco.studies.optimal.options import OptimalOptions
+
+        options = OptimalOptions(goal="takeoff_speed", problem="squat",
+                                 hill_curves="degroote2016", mesh_intervals=mesh)
+        own = optimal_jump(params, options, replay=False, mesh_check=False).jump
+    moco = solve_moco(params, mesh, max_iterations)
+    values: dict[str, Any] = {}
+    for key in COMPARED:
+        values[f"moco_{key}"], values[f"own_{key}"] = getattr(moco, key), getattr(own, key)
+        values[f"{key}_relative"] = getattr(moco, key) / getattr(own, key) - 1.0
+    return MocoComparison(mesh_intervals=mesh, moco_transcription=moco.solver_stats.transcription,
+                          moco_least_toe_reaction_N=moco.least_toe_reaction_N,
+                          own_least_toe_reaction_N=own.least_toe_reaction_N, moco=moco,
+                          **values)
 
 
 def moco_params(params: Parameters | None = None) -> Parameters:
@@ -122,22 +209,18 @@ def check_moco_problem(params: Parameters, mesh: int) -> None:
         )
 
 
-def solve_moco(params: Parameters | None = None, mesh: int = 50,
+def solve_moco(params: Parameters | None = None, mesh: int = MOCO_MESH,
                max_iterations: int = MAX_ITERATIONS,
-               fresh_process: bool = False) -> dict[str, Any]:
+               fresh_process: bool = False) -> MocoJump:
     """The maximal take-off speed of ``params`` (default: `moco_params()`) by OpenSim Moco on
     ``mesh`` Hermite-Simpson intervals, in at most ``max_iterations`` IPOPT iterations (module
     docstring), in a fresh process when casadi is loaded here or ``fresh_process`` is set (a
     process keeps the activation time constants of its first De Groote muscle:
     `check_activation_dynamics`).
 
-    Returns a picklable dict: takeoff_time_s [s], takeoff_velocity_m_per_s [m/s],
-    jump_height_m (v^2 / 2g) [m], body_rise_peak_m (rise in contact plus flight) [m],
-    peak_tendon_force_N, min_toe_reaction_N [N], solver (status, iterations, wall_time_s,
-    mesh_intervals, transcription, ...) and timeseries (time_s, excitation, activation,
-    foot_angle_rad, body_velocity_m_per_s, tendon_force_N, toe_reaction_force_N, at Moco's
-    mesh and midpoint times). Raises ArgumentError for a bad problem, MissingDependency without
-    opensim, RunFailure when Moco does not converge (saying how far it got)."""
+    Returns a `MocoJump` (picklable). Raises ArgumentError for a bad problem,
+    MissingDependency without opensim, RunFailure when Moco does not converge (saying how far
+    it got)."""
     params = moco_params() if params is None else params
     check_moco_problem(params, mesh)
     job = (params, int(mesh), int(max_iterations))
@@ -146,7 +229,7 @@ def solve_moco(params: Parameters | None = None, mesh: int = 50,
     return run_apart("opensim", _solve_moco_here, *job)
 
 
-def _solve_moco_job(job: tuple[Parameters, int, int]) -> dict[str, Any]:
+def _solve_moco_job(job: tuple[Parameters, int, int]) -> MocoJump:
     """`_solve_moco_here` of one (params, mesh, max_iterations), for `map_apart`."""
     return _solve_moco_here(*job)
 
@@ -162,7 +245,7 @@ def _osim() -> Any:
     return osim
 
 
-def _solve_moco_here(params: Parameters, mesh: int, max_iterations: int) -> dict[str, Any]:
+def _solve_moco_here(params: Parameters, mesh: int, max_iterations: int) -> MocoJump:
     """`solve_moco` in this process (opensim loadable here)."""
     osim = _osim()
     model = moco_model(params)
@@ -180,17 +263,16 @@ def _solve_moco_here(params: Parameters, mesh: int, max_iterations: int) -> dict
     wall = time.perf_counter() - clock
     ok = bool(solution.success())
     solution.unseal()
-    stats = {"solver": "MocoCasADiSolver/ipopt", "status": str(solution.getStatus()),
-             "iterations": int(solution.getNumIterations()), "wall_time_s": wall,
-             "mesh_intervals": mesh, "transcription": TRANSCRIPTION,
-             "kinematic_constraint_method": KINEMATIC_CONSTRAINT_METHOD,
-             "multibody_dynamics_mode": str(solver.get_multibody_dynamics_mode()),
-             "files_left": leftovers}
+    stats = MocoSolverStats(
+        status=str(solution.getStatus()), iterations=int(solution.getNumIterations()),
+        wall_time_s=wall, mesh_intervals=mesh,
+        multibody_dynamics_mode=str(solver.get_multibody_dynamics_mode()),
+        files_left=tuple(leftovers))
     if not ok:
         speed = float(np.asarray(solution.getStateMat(
             "/jointset/tibia_slide/tibia_ty/speed")).ravel()[-1])
         raise RunFailure(
-            f"Moco did not converge ({stats['status']}) after {stats['iterations']} "
+            f"Moco did not converge ({stats.status}) after {stats.iterations} "
             f"iterations ({wall:.0f} s), last take-off speed {speed:.4g} m/s; nothing "
             "returned: try another <mesh> or more <max_iterations>"
         )
@@ -381,7 +463,7 @@ def _guess(solver: Any, params: Parameters) -> Any:
 
 
 def _result(params: Parameters, model: Any, solution: Any,
-            stats: dict[str, Any]) -> dict[str, Any]:
+            stats: MocoSolverStats) -> MocoJump:
     """The summary and time series of a converged solution, measured on the model through the
     OpenSim engine's `measure` (tendon force, toe reaction) at every time of the solution."""
     from mtc_mujoco.engines.opensim.engine import Handles, measure
@@ -399,17 +481,13 @@ def _result(params: Parameters, model: Any, solution: Any,
     ts["excitation"] = np.asarray(solution.getControlMat(MUSCLE_PATH), dtype=float).ravel()
     v, g = float(ts["body_velocity_m_per_s"][-1]), params.gravity_m_per_s2
     flight = max(v, 0.0) ** 2 / (2.0 * g)
-    return {
-        "takeoff_time_s": float(solution.getFinalTime()),
-        "takeoff_velocity_m_per_s": v,
-        "jump_height_m": flight,
-        "body_rise_peak_m": float(ts["body_height_m"][-1] - ts["body_height_m"][0]) + flight,
-        "peak_tendon_force_N": float(np.max(ts["tendon_force_N"])),
-        "min_toe_reaction_N": float(np.min(ts["toe_reaction_force_N"])),
-        "objective": float(solution.getObjective()),
-        "solver": stats,
-        "timeseries": ts,
-    }
+    return MocoJump(
+        takeoff_time_s=float(solution.getFinalTime()), takeoff_velocity_m_per_s=v,
+        jump_height_m=flight,
+        body_rise_peak_m=float(ts["body_height_m"][-1] - ts["body_height_m"][0]) + flight,
+        peak_tendon_force_N=float(np.max(ts["tendon_force_N"])),
+        least_toe_reaction_N=float(np.min(ts["toe_reaction_force_N"])),
+        objective=float(solution.getObjective()), solver_stats=stats, timeseries=ts)
 
 
 # The forward run's output grid [s] and the window it may take to reach take-off [s]

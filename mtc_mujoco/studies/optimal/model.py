@@ -32,6 +32,7 @@ expressions IPOPT differentiates.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from types import SimpleNamespace
@@ -144,10 +145,32 @@ class JumpModel:
                 f"{self.params.tendon_law!r}; choose one of those"
             )
 
-    @property
+    @functools.cached_property
     def muscle(self) -> HillMuscle:
         """The Hill muscle of the parameters."""
         return HillMuscle(self.params)
+
+    @functools.cached_property
+    def _line_start(self) -> tuple[float, float, float]:
+        """D(theta0) [m], the start's tendon stretch x0 [m] and fibre length [m]."""
+        start = free_start(self.params)
+        return (float(self.line_length_m(NUMPY, start.foot_angle_rad)),
+                start.tendon_elongation_m, self.muscle.start_fibre_length_m)
+
+    @functools.cached_property
+    def _tendon(self) -> ThelenTendon:
+        law = tendon_law(self.params)
+        assert isinstance(law, ThelenTendon)
+        return law
+
+    @functools.cached_property
+    def _inertia_kg_m2(self) -> float:
+        return plate_inertia_about_toe_kg_m2(self.params)
+
+    @functools.cached_property
+    def _fpmax(self) -> float:
+        m = self.muscle
+        return fpmax_for_passive_strain(self.params.hill_passive_strain, m.lmax)
 
     # --- curves ---------------------------------------------------------------------------
     def fl(self, xp: Any, L: Any) -> Any:
@@ -165,7 +188,7 @@ class JumpModel:
         m, p = self.muscle, self.params
         if m.degroote:
             return _degroote_fp(xp, L, p.hill_passive_strain)
-        return _mujoco_fp(xp, L, m.lmax, fpmax_for_passive_strain(p.hill_passive_strain, m.lmax))
+        return _mujoco_fp(xp, L, m.lmax, self._fpmax)
 
     def tendon_force_N(self, xp: Any, x: Any) -> Any:
         """The tendon law's force [N] at elongation x [m] (`core.tendon_law`, tension only)."""
@@ -175,7 +198,7 @@ class JumpModel:
             return p.tendon_quadratic_stiffness_N_per_m2 * taut * taut
         if p.tendon_law == "linear":
             return taut / p.tendon_compliance_m_per_N
-        return _thelen_force_N(xp, taut, tendon_law(p))
+        return _thelen_force_N(xp, taut, self._tendon)
 
     # --- geometry and mechanics -----------------------------------------------------------
     def line_length_m(self, xp: Any, theta: Any) -> Any:
@@ -197,17 +220,16 @@ class JumpModel:
 
     def tendon_elongation_m(self, xp: Any, theta: Any, fibre_length_m: Any) -> Any:
         """x from the line: D(theta) - D(0) + x0 - (l_f - l_start) / cos(alpha) [m]."""
-        start, m = free_start(self.params), self.muscle
-        d0 = float(self.line_length_m(NUMPY, start.foot_angle_rad))
-        return (self.line_length_m(xp, theta) - d0 + start.tendon_elongation_m
-                - (fibre_length_m - m.start_fibre_length_m) / m.cos_alpha)
+        d0, x0, lf0 = self._line_start
+        return (self.line_length_m(xp, theta) - d0 + x0
+                - (fibre_length_m - lf0) / self.muscle.cos_alpha)
 
     def inertia_kg_m2(self, xp: Any, theta: Any) -> Any:
         """M(theta), the plate's effective inertia with the body and the pin [kg m^2]."""
         p = self.params
         l1 = p.toe_to_ankle_m
         body = p.body_mass_kg + p.ankle_slot_mass_kg
-        return (plate_inertia_about_toe_kg_m2(p) + body * (l1 * xp.cos(theta)) ** 2
+        return (self._inertia_kg_m2 + body * (l1 * xp.cos(theta)) ** 2
                 + p.ankle_slot_mass_kg * (l1 * xp.sin(theta)) ** 2)
 
     def plate_acceleration(self, xp: Any, theta: Any, omega: Any, tendon_N: Any) -> Any:

@@ -1,131 +1,139 @@
-"""The optimal jump's problem and results (`studies.optimal.solve`): the goals and limits, the
-problem's choices (`OptimalProblem`), a converged jump (`OptimalJump`), a start guess (`Guess`)
-and the bond graph's forward runs the guesses and the bound come from (`forward_run`)."""
+"""The optimal jump's problem: the start from quiet standing, the path rule of each problem
+(`studies.optimal.options.PROBLEMS`), and the `Parameters` fields a problem reads.
+
+Quiet standing: the plate flat and at rest, the toe's reaction the body's weight W, so the
+muscle-tendon unit holds the moment W l1 with its lever l2 - l1 about the ankle: the start
+force F(0) = W l1 / (l2 - l1) (1200 N for the default 400 N body), held by the activation a0
+that gives it at the start fibre length (`HillMuscle.holding_activation`). The paper's runs
+keep their own start (F(0) = Eq. 1's C = 1300 N, which puts 433 N on the toe under a 400 N body:
+the body rises from the first instant).
+"""
 
 from __future__ import annotations
 
-import functools
-from dataclasses import dataclass, field, replace
-from typing import Any
+from collections.abc import Iterable
 
 import numpy as np
 
+from mtc_mujoco.core import reads
 from mtc_mujoco.core.errors import ArgumentError
-from mtc_mujoco.core.parameters import Parameters
-from mtc_mujoco.studies.optimal.model import JumpModel
+from mtc_mujoco.core.parameters import MAX_INITIAL_DORSIFLEXION_RAD, Parameters
+from mtc_mujoco.studies.optimal.options import (
+    COUNTER_MOVEMENT_DIP_M,
+    LIMIT_MARGIN_RAD,
+    SPEED_TOLERANCE_M_PER_S,
+    TAKEOFF_APPROACH_S,
+    TOE_LOADED_FRACTION,
+    OptimalOptions,
+)
 
-GOALS = ("jump_height", "takeoff_speed", "effort")
-# The coarsest mesh accepted: below it the trapezoidal defects misstate the 10 ms activation
-# rise and the take-off speed by more than a per cent (`tests/studies/optimal/test_optimal.py`
-# halves meshes).
-MIN_MESH = 20
-# The finest: twenty times the default, so that a mistyped mesh is refused rather than built
-# (the transcription's expressions and IPOPT's time grow with it)
-MAX_MESH = 2000
-# The latest take-off [s] by default: ten times the maximal-effort run's contact
-MAX_TAKEOFF_TIME_S = 2.0
-IPOPT_TOLERANCE = 1e-8
-IPOPT_MAX_ITERATIONS = 1000
-# IPOPT's return statuses that mean a solution (its own words)
-CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
-# MuJoCo's tausmooth (dynprm[2]) for the collocation's activation dynamics: the switch between
-# the activation and deactivation time constants spread over |u - a| < 0.005. With the step
-# (width 0) IPOPT stalls wherever the activation settles on a constant excitation (u = a, the
-# kink), as it does at a_min in a counter-movement; the replays through the forward engines,
-# which switch by the step, measure what the smoothing changes.
-ACTIVATION_SWITCH_WIDTH = 0.01
-# Onsets [s] of the counter-movement starts: u = a_min until then, 1 after (0: maximal effort)
-COUNTER_MOVEMENT_ONSETS_S = (0.0, 0.06, 0.12, 0.2)
-# How long the guesses' forward runs last [s]: past the latest onset's take-off (0.39 s)
-GUESS_RUN_S = 0.45
-
-
-@dataclass(frozen=True)
-class OptimalProblem:
-    """One optimal-control problem's choices, resolved once: goal (`GOALS`), mesh intervals,
-    the effort goal's flight [m] (None: half the maximal-effort run's), IPOPT's iteration
-    limit, whether the plate may turn below its start (a counter-movement), then the onsets
-    [s] of the start guesses (`forward_run`), and the latest take-off [s]."""
-
-    goal: str = "jump_height"
-    mesh: int = 100
-    target_jump_height_m: float | None = None
-    max_iterations: int = IPOPT_MAX_ITERATIONS
-    allow_counter_movement: bool = False
-    counter_movement_onsets_s: tuple[float, ...] = COUNTER_MOVEMENT_ONSETS_S
-    max_takeoff_time_s: float = MAX_TAKEOFF_TIME_S
-
-    def check(self, params: Parameters) -> None:
-        """Refuse the problem before any work (ArgumentError naming the option and the fix)."""
-        if self.goal not in GOALS:
-            raise ArgumentError(f"<goal> must be one of {', '.join(GOALS)}, got {self.goal!r}")
-        if int(self.mesh) != self.mesh or not MIN_MESH <= self.mesh <= MAX_MESH:
-            raise ArgumentError(
-                f"<mesh> must be an integer from {MIN_MESH} to {MAX_MESH}, got {self.mesh!r}")
-        if int(self.max_iterations) != self.max_iterations or self.max_iterations < 1:
-            raise ArgumentError(
-                f"<max_iterations> must be a positive integer, got {self.max_iterations!r}")
-        if params.muscle_model != "hill":
-            raise ArgumentError("the optimal jump needs the Hill muscle: set muscle_model hill")
-        target = self.target_jump_height_m
-        if target is not None and not (self.goal == "effort" and target > 0.0):
-            raise ArgumentError(
-                f"<target_jump_height_m> is the effort goal's flight and must be > 0, got "
-                f"{target!r} with goal {self.goal}; give a positive height with goal effort"
-            )
-        if not 0.05 <= self.max_takeoff_time_s <= 10.0:
-            raise ArgumentError(
-                f"<max_takeoff_time_s> must be from 0.05 to 10 s, got {self.max_takeoff_time_s!r}")
-        onsets = self.counter_movement_onsets_s
-        if not onsets or any(not 0.0 <= onset < GUESS_RUN_S for onset in onsets):
-            raise ArgumentError(
-                f"<counter_movement_onsets_s> must be onsets in [0, {GUESS_RUN_S:g}) s, got "
-                f"{onsets!r}")
-        JumpModel(params)  # refuses a tendon law it cannot express
-
-    def onsets_s(self) -> tuple[float, ...]:
-        """The start guesses' excitation onsets [s] (`COUNTER_MOVEMENT_ONSETS_S`)."""
-        return self.counter_movement_onsets_s if self.allow_counter_movement else (0.0,)
+# What each problem asks of the path, in words (optimal.json, the report)
+RULES = {
+    "squat": "the body never moves down (its vertical speed >= 0 throughout)",
+    "counter-movement": "the body's vertical speed changes sign once: down, then up (at least "
+                        f"{COUNTER_MOVEMENT_DIP_M * 1e3:g} mm down)",
+    "any-path": "no rule on the body's path (pre-hops allowed)",
+}
+# Held by every problem, in words
+COMMON_RULE = (f"the toe loaded throughout contact and the plate short of its limit (at least "
+               f"{TOE_LOADED_FRACTION:.0%} of the weight, {LIMIT_MARGIN_RAD:g} rad, until "
+               f"{TAKEOFF_APPROACH_S * 1e3:g} ms before take-off), the plate above -pi/4, the "
+               "contact within max_contact_s")
+# The fields the problems set themselves, and why a --set of them is refused
+SET_BY_PROBLEM = {
+    "force_offset_N": "the start force is quiet standing's, W l1 / (l2 - l1)",
+    "force_amplitude_N": "an Eq. 1 constant; the optimiser gives the excitation",
+    "force_frequency_rad_per_s": "an Eq. 1 constant; the optimiser gives the excitation",
+    "initial_foot_angle_rad": "every problem starts from quiet standing, the plate flat",
+    "initial_body_velocity_m_per_s": "every problem starts from quiet standing, at rest",
+    "muscle_model": "the optimal jump is the Hill muscle's",
+    "hill_activation": "the optimiser gives the excitation",
+    "hill_excitation": "the optimiser gives the excitation",
+    "hill_excitation_initial": "the optimiser gives the excitation",
+    "hill_excitation_onset_s": "the optimiser gives the excitation",
+    "hill_curves": "the curves are set by <hill_curves>",
+    "muscle_compliance_m_per_N": "the Hill muscle has no series spring (its passive element "
+                                 "is its FP curve)",
+    "junction_mass_kg": "the collocation's muscle-tendon junction is massless",
+}
 
 
-@dataclass
-class OptimalJump:
-    """A converged optimal jump: the summary (`optimal.json`), the nodes' time series and the
-    solver's statistics (SI units in the names)."""
-
-    summary: dict[str, Any]
-    timeseries: dict[str, np.ndarray]
-    solver: dict[str, Any] = field(default_factory=dict)
+def standing_force_N(params: Parameters) -> float:
+    """F(0) = W l1 / (l2 - l1) [N]: the tendon force that balances the body at rest."""
+    return params.body_weight_N * params.toe_to_ankle_m / params.heel_arm_about_ankle_m
 
 
-@dataclass(frozen=True)
-class Guess:
-    """A start for IPOPT: the take-off time [s] and the mesh's node values (keys theta, omega,
-    fibre, a, v_f, u in SI units)."""
-
-    takeoff_time_s: float
-    nodes: dict[str, np.ndarray]
-    label: str
-
-
-@functools.lru_cache(maxsize=32)
-def forward_run(params: Parameters, onset_s: float = 0.0
-                ) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
-    """The bond graph's forward run of ``params`` with the excitation at a_min until
-    ``onset_s`` [s] and 1 after (0: hill_activation "maximal"): (time series, summary). The
-    start guesses, and the bound the optimum must beat."""
-    from mtc_mujoco.engines.simulate import simulate
-
-    if onset_s == 0.0:
-        run = simulate("free", "bondgraph", params=replace(params, hill_activation="maximal"))
-    else:
-        held = replace(params, hill_activation="excitation", hill_excitation=1.0,
-                       hill_excitation_initial=params.hill_minimum_activation,
-                       hill_excitation_onset_s=onset_s)
-        run = simulate("free", "bondgraph", params=held, duration_s=GUESS_RUN_S)
-    return run.timeseries, run.summary
+def standing_params(params: Parameters) -> Parameters:
+    """``params`` with the Hill muscle at quiet standing: the plate flat and at rest, the start
+    force `standing_force_N` (Eq. 1's C, the start force of every excitation, with no
+    amplitude: held, it stands still)."""
+    return params.replace(muscle_model="hill", force_offset_N=standing_force_N(params),
+                          force_amplitude_N=0.0, initial_foot_angle_rad=0.0,
+                          initial_body_velocity_m_per_s=0.0)
 
 
-def maximal_effort_run(params: Parameters) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
-    """`forward_run` at onset 0: u = 1 from t = 0."""
-    return forward_run(params, 0.0)
+def fields_read(params: Parameters) -> frozenset[str]:
+    """The `Parameters` fields the optimal jump of ``params`` reads (the collocation, its
+    search and its replays): the free bond graph's under an excitation, less what the problem
+    sets itself (`SET_BY_PROBLEM`)."""
+    from mtc_mujoco.core.drive import TableDrive
+    from mtc_mujoco.engines.registry import REGISTRY
+
+    excitation = TableDrive(np.arange(4.0), np.ones(4), kind="excitation_1")
+    run = params.replace(muscle_model="hill", hill_activation="excitation")
+    read = reads.fields_read(REGISTRY["bondgraph"].capabilities.reads, "free", run, excitation)
+    return read - set(SET_BY_PROBLEM)
+
+
+def check_fixed(names: Iterable[str], params: Parameters) -> None:
+    """Refuse, in one line, a field set (``--set``) that the optimal jump does not read."""
+    read = fields_read(params)
+    for name in sorted(set(names) - read):
+        why = SET_BY_PROBLEM.get(name) or reads.why_unread(
+            name, "free", "optimal jump", params.replace(hill_activation="excitation"))
+        raise ArgumentError(f"{name} is set but not read by the optimal jump ({why}); drop it")
+
+
+def contact_held(reaction_N: np.ndarray, foot_angle_rad: np.ndarray, time_s: np.ndarray,
+                 takeoff_time_s: np.ndarray, params: Parameters) -> np.ndarray:
+    """Whether each path (rows of (B, n) samples at ``time_s``, NaN past its end) keeps the
+    toe's reaction at `TOE_LOADED_FRACTION` of the weight and the plate `LIMIT_MARGIN_RAD`
+    short of its limit until `TAKEOFF_APPROACH_S` before its take-off."""
+    early = np.asarray(time_s)[None, :] <= np.atleast_1d(takeoff_time_s)[:, None] \
+        - TAKEOFF_APPROACH_S
+    R = np.nanmin(np.where(early, np.atleast_2d(reaction_N), np.inf), axis=1)
+    theta = np.nanmax(np.where(early, np.atleast_2d(foot_angle_rad), -np.inf), axis=1)
+    return ((R >= TOE_LOADED_FRACTION * params.body_weight_N)
+            & (theta <= params.plantarflexion_limit_rad - LIMIT_MARGIN_RAD))
+
+
+def path_holds(problem: str, height_m: np.ndarray, velocity_m_per_s: np.ndarray,
+               foot_angle_rad: np.ndarray,
+               tolerance: float = SPEED_TOLERANCE_M_PER_S) -> np.ndarray:
+    """Whether each path (rows of (B, n) samples in contact, NaN past its end) keeps the
+    problem's rule (`RULES`) and the plate above -pi/4, to ``tolerance`` [m/s]."""
+    v, h = np.atleast_2d(velocity_m_per_s), np.atleast_2d(height_m)
+    ok = np.nanmin(np.atleast_2d(foot_angle_rad), axis=1) >= -MAX_INITIAL_DORSIFLEXION_RAD
+    if problem == "squat":
+        return ok & (np.nanmin(v, axis=1) >= -tolerance)
+    if problem == "counter-movement":
+        # the lowest sample's own speed has either sign (the turn lies within its step)
+        lowest = np.nanargmin(np.where(np.isnan(h), np.inf, h), axis=1)
+        columns = np.arange(h.shape[1])[None, :]
+        before = np.where(columns < lowest[:, None], v, np.nan)
+        after = np.where(columns > lowest[:, None], v, np.nan)
+        dip = h[np.arange(len(h)), lowest] - h[:, 0]
+        return (ok & (np.nanmax(before, axis=1, initial=-np.inf) <= tolerance)
+                & (np.nanmin(after, axis=1, initial=np.inf) >= -tolerance)
+                & (dip <= -COUNTER_MOVEMENT_DIP_M))
+    return ok
+
+
+def describe(options: OptimalOptions) -> dict[str, str | float]:
+    """The problem as optimal.json states it: its name, rule, the common rule, the start, the
+    contact bound [s]."""
+    return {"problem": options.problem, "rule": RULES[options.problem],
+            "common_rule": COMMON_RULE,
+            "initial_state": "quiet standing: at rest, the toe's reaction the body's weight, the "
+                     "muscle holding W l1 / (l2 - l1)",
+            "max_contact_s": options.max_contact_s}

@@ -1,47 +1,40 @@
-"""The report's section on the optimal jump: standing against a counter-movement and against
-maximal constant excitation, the mesh check, the replays, and the sweep over tendon stiffness
+"""The report's section on the optimal jump: the three problems from quiet standing with their
+certificates, OpenSim Moco's cross-check, and the tendon sweep per problem
 (`studies.optimal.study`). No solver times: the section is part of the regenerated sample."""
 
 from __future__ import annotations
 
 import importlib.util
-import os
-from dataclasses import replace
+import math
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
-from mtc_mujoco.core.isolation import map_apart
 from mtc_mujoco.core.parameters import Parameters
-from mtc_mujoco.studies.optimal.moco import ACTIVATION_SMOOTHING
-from mtc_mujoco.studies.optimal.solve import (
+from mtc_mujoco.studies.optimal.found import Found
+from mtc_mujoco.studies.optimal.moco import ACTIVATION_SMOOTHING, MocoComparison
+from mtc_mujoco.studies.optimal.options import (
     ACTIVATION_SWITCH_WIDTH,
-    COUNTER_MOVEMENT_ONSETS_S,
-    OptimalProblem,
-)
-from mtc_mujoco.studies.optimal.study import (
+    MOCO_MESH,
+    PROBLEMS,
+    SEARCH_MARGIN,
     SWEEP_MESH,
-    MocoComparison,
+    OptimalOptions,
+)
+from mtc_mujoco.studies.optimal.problem import RULES, standing_force_N
+from mtc_mujoco.studies.optimal.study import (
+    JobResult,
+    MocoTask,
     OptimalJob,
-    maximal_rise_mujoco_m,
-    study_task,
+    run_tasks,
+    tendon_label,
     tendon_sweep_params,
 )
 
 FIGURE_NAME = "optimal_jump"
 NOT_COLLECTED = ("computed by the main job, `mtc-mujoco reproduce` (minutes of optimisations "
                  "on every core)")
-MAIN_MESH = 100
-# Moco's cross-check: 50 Hermite-Simpson intervals (its take-off speed moves by 3e-5 relative
-# from 50 to 100, measured) against the package's collocation on as many
-MOCO_MESH = 50
-# The sweep's counter-movement start: the onset whose start reached the best optimum or
-# within 0.2 % of it in the report's main optimisations, one start per tendon
-SWEEP_ONSETS_S = (0.12,)
-# The sweep's counter-movements end contact by 0.6 s, one dip (the main optimum takes off at
-# about 0.41 s): with a longer contact the continuation from one tendon to the next found
-# optima of several dips, the body pumped up and down, contact times of 0.9-1.7 s (measured)
-SWEEP_MAX_TAKEOFF_S = 0.6
 
 
 def available() -> str | None:
@@ -52,243 +45,227 @@ def available() -> str | None:
 
 
 def _jobs(base: Parameters) -> list[OptimalJob]:
-    """The two main optimisations: standing and with the counter-movement allowed."""
-    return [OptimalJob("standing", base, OptimalProblem(mesh=MAIN_MESH), True, True),
-            OptimalJob("counter_movement", base,
-                       OptimalProblem(mesh=MAIN_MESH, allow_counter_movement=True), True, True)]
+    """The main optimisations (one per problem, with the mesh check and the replays), then
+    the sweep's (one per problem and tendon)."""
+    options = OptimalOptions()
+    main = [OptimalJob(label=problem, params=base, options=options.replace(problem=problem),
+                       mesh_check=True, replay=True) for problem in PROBLEMS]
+    sweep = [OptimalJob(label=f"{problem}|{tendon_label(tendon)}", params=tendon,
+                        options=options.replace(problem=problem,
+                                                mesh_intervals=SWEEP_MESH))
+             for problem in PROBLEMS for tendon in tendon_sweep_params(base)]
+    return [*main, *sweep]
 
 
-def _chains(base: Parameters) -> list[tuple[list[Parameters], OptimalProblem]]:
-    """The sweep's two chains over the tendons: standing, and the counter-movement allowed."""
-    tendons = tendon_sweep_params(base)
-    return [(tendons, OptimalProblem(mesh=SWEEP_MESH)),
-            (tendons, OptimalProblem(mesh=SWEEP_MESH, allow_counter_movement=True,
-                                     counter_movement_onsets_s=SWEEP_ONSETS_S,
-                                     max_takeoff_time_s=SWEEP_MAX_TAKEOFF_S))]
-
-
-def collect(progress=print) -> dict[str, Any]:
-    """Every optimisation of the section, on every core: {"main", "sweep", "sweep_mesh"} or
+def collect(progress: Callable[[str], None] | None = print) -> dict[str, Any]:
+    """Every optimisation of the section, on every core: {"main", "sweep", "moco"} or
     {"skipped": why}."""
     why = available()
     if why:
         return {"skipped": why}
-    base = Parameters(muscle_model="hill")
-    tasks: list[Any] = [*_jobs(base), *_chains(base)]
+    base = Parameters()
+    jobs = _jobs(base)
+    tasks: list[OptimalJob | MocoTask] = list(jobs)
     if importlib.util.find_spec("opensim") is not None:
-        tasks.append(MocoComparison(replace(base, hill_curves="degroote2016"), MOCO_MESH))
+        tasks.append(MocoTask(params=base.replace(hill_curves="degroote2016"), mesh=MOCO_MESH))
     if progress:
-        progress(f"[optimal] {len(tasks)} tasks: the standing and the counter-movement optimum, "
-                 "the tendon sweep, OpenSim Moco's cross-check ...")
-    results = map_apart(study_task, tasks, os.cpu_count() or 1)
-    main = {r.job.label: r for r in results[:2]}
-    chains = results[2:4]
-    sweep = []
-    for params, standing, cm in zip(tendon_sweep_params(base), *chains, strict=True):
-        row = {"tendon": standing["tendon"], "stiffness_kN_per_m": _stiffness_kN(params),
-               "maximal_rise_mm": maximal_rise_mujoco_m(params) * 1e3}
-        for key, r in (("standing", standing), ("counter_movement", cm)):
-            s = r["summary"] or {}
-            row[f"{key}_rise_mm"] = s.get("body_rise_peak_m", float("nan")) * 1e3
-            row[f"{key}_returned_J"] = s.get("tendon_energy_returned_J", float("nan"))
-            row[f"{key}_fibre_work_J"] = s.get("fibre_work_J", float("nan"))
-        sweep.append(row)
-    return {"main": main, "sweep": sweep, "sweep_mesh": SWEEP_MESH,
-            "moco": results[4] if len(results) > 4 else {"failure": "opensim is not installed"}}
+        progress(f"[optimal] {len(tasks)} tasks: the three problems, the tendon sweep per "
+                 "problem (each with its global search), OpenSim Moco's cross-check ...")
+    results = run_tasks(tasks)
+    main = {r.job.label: r for r in results[:len(PROBLEMS)]}
+    sweep = results[len(PROBLEMS):len(jobs)]
+    moco = results[len(jobs)] if len(results) > len(jobs) else "opensim is not installed"
+    return {"main": main, "sweep": sweep, "moco": moco, "sweep_mesh": SWEEP_MESH}
 
 
-def _stiffness_kN(params: Parameters) -> float:
-    from mtc_mujoco.core.tendon_law import tendon_law
-
-    law = tendon_law(params)
-    return float(law.stiffness(law.elongation(2600.0))) / 1e3
+def _mm(value_m: float | None) -> str:
+    return "–" if value_m is None or not math.isfinite(value_m) else f"{value_m * 1e3:.2f}"
 
 
-def _mm(value_m: float) -> str:
-    return f"{value_m * 1e3:.2f}"
+def _pct(value: float | None) -> str:
+    return "–" if value is None else f"{value * 100:+.3f}"
 
 
-def _main_table(main: dict) -> list[str]:
-    lines = ["| | standing start | counter-movement allowed |", "|---|---|---|"]
-    s, c = main["standing"], main["counter_movement"]
-    rows = (
-        ("rise of the body (the goal) [mm]", lambda r: _mm(r.jump.summary["body_rise_peak_m"])),
-        ("flight v²/(2g) [mm]", lambda r: _mm(r.jump.summary["jump_height_m"])),
-        ("take-off [ms]", lambda r: f"{r.jump.summary['takeoff_time_s'] * 1e3:.1f}"),
-        ("lowest plate angle [rad]", lambda r: f"{r.jump.summary['lowest_foot_angle_rad']:.3f}"),
-        ("peak tendon force [N]", lambda r: f"{r.jump.summary['peak_tendon_force_N']:.0f}"),
-        ("tendon energy stored / returned [J]",
-         lambda r: f"{r.jump.summary['tendon_energy_stored_J']:.2f} / "
-                   f"{r.jump.summary['tendon_energy_returned_J']:.2f}"),
-        ("fibre work [J]", lambda r: f"{r.jump.summary['fibre_work_J']:.2f}"),
-        ("maximal constant excitation: rise [mm]",
-         lambda r: _mm(r.maximal_excitation["body_rise_peak_m"])),
-        ("mesh check: goal on half the mesh, change [%]",
-         lambda r: f"{r.mesh_check['relative_change'] * 100:.3f}"),
-        ("replay, bond graph: take-off / rise / flight [%]", lambda r: _replay(r, "bondgraph")),
-        ("replay, MuJoCo: take-off / rise / flight [%]", lambda r: _replay(r, "mujoco")),
-    )
-    for label, cell in rows:
-        lines.append(f"| {label} | {cell(s)} | {cell(c)} |")
+def _replay(found: Found, engine: str) -> str:
+    for r in found.certificate.replays:
+        if r.replay_engine == engine:
+            if r.failure is not None:
+                return "refused (see below)"
+            rule = "" if r.path_rule_holds else " (rule broken)"
+            return f"{_pct(r.body_rise_peak_m_relative)} / {_pct(r.jump_height_m_relative)}{rule}"
+    return "–"
+
+
+ROWS: tuple[tuple[str, Callable[[Found], str]], ...] = (
+    ("rise of the body (the goal) [mm]", lambda f: _mm(f.jump.body_rise_peak_m)),
+    ("flight v²/(2g), jump_height_m [mm]", lambda f: _mm(f.jump.jump_height_m)),
+    ("take-off [ms], why", lambda f: f"{f.jump.takeoff_time_s * 1e3:.1f}, "
+                                     f"{f.jump.takeoff_reason.replace('_', ' ')}"),
+    ("lowest body height [mm]", lambda f: _mm(f.jump.lowest_body_height_m)),
+    ("peak tendon force [N]", lambda f: f"{f.jump.peak_tendon_force_N:.0f}"),
+    ("tendon energy stored / returned [J]",
+     lambda f: f"{f.jump.tendon_energy_stored_J:.2f} / "
+               f"{f.jump.tendon_energy_returned_J:.2f}"),
+    ("search: runs keeping the rule / run",
+     lambda f: f"{f.certificate.search_feasible_runs} / "
+               f"{f.certificate.search_runs}"),
+    ("search: best forward run [mm]", lambda f: _mm(f.certificate.best_search_value)),
+    ("best of u = a_min, then 1 (5 ms onsets) [mm]",
+     lambda f: _mm(f.certificate.best_counter_movement_family_value)),
+    ("best constant excitation [mm]",
+     lambda f: _mm(f.certificate.best_constant_excitation_value)),
+    ("starts converged / at the best (0.1 %) / tried",
+     lambda f: f"{f.certificate.starts_converged} / {f.certificate.starts_at_best}"
+               f" / {f.certificate.starts_tried}"),
+    ("mesh check: goal on half the mesh, change [%]",
+     lambda f: "–" if f.certificate.mesh_check is None else
+     f"{f.certificate.mesh_check.relative_change * 100:.3f}"),
+    ("replay on the search's engine against its best [%]",
+     lambda f: _pct(f.certificate.replay_against_search_relative)),
+    ("replay, bond graph: rise / flight [%]", lambda f: _replay(f, "bondgraph")),
+    ("replay, MuJoCo: rise / flight [%]", lambda f: _replay(f, "mujoco")),
+)
+
+
+def _main_table(main: dict[str, JobResult]) -> list[str]:
+    lines = ["| | " + " | ".join(PROBLEMS) + " |", "|---" * (len(PROBLEMS) + 1) + "|"]
+    found = [main[p].found for p in PROBLEMS]
+    if any(f is None for f in found):
+        return [f"- {p}: {main[p].failure}" for p in PROBLEMS if main[p].found is None]
+    for label, cell in ROWS:
+        lines.append(f"| {label} | " + " | ".join(cell(f) for f in found if f) + " |")
     return lines
 
 
-def _replay(result, engine: str) -> str:
-    r = result.replays[engine]
-    return " / ".join(f"{r[f'{key}_relative'] * 100:+.2f}" for key in (
-        "takeoff_time_s", "body_rise_peak_m", "jump_height_m"))
-
-
-def _sweep_table(sweep: list[dict]) -> list[str]:
-    lines = ["| tendon | maximal constant (MuJoCo): rise [mm] | optimum standing: rise [mm] | "
-             "optimum with counter-movement: rise [mm] | tendon energy returned, standing / "
-             "counter-movement [J] |", "|---|---|---|---|---|"]
-    for row in sweep:
-        lines.append(
-            f"| {row['tendon']} | {row['maximal_rise_mm']:.2f} | {row['standing_rise_mm']:.2f} "
-            f"| {row['counter_movement_rise_mm']:.2f} | {row['standing_returned_J']:.2f} / "
-            f"{row['counter_movement_returned_J']:.2f} |")
+def _refusals(main: dict[str, JobResult]) -> list[str]:
+    """The replays an engine refused, each with its reason (a line and a blank line each)."""
+    lines = []
+    for problem, result in main.items():
+        for r in result.found.certificate.replays if result.found else ():
+            if r.failure is not None:
+                lines += [f"The {r.replay_engine} replay of the {problem} optimum is refused: "
+                          f"{r.failure}.", ""]
     return lines
 
 
-def section(study: dict) -> str:
+def _sweep_table(sweep: list[JobResult]) -> list[str]:
+    tendons = list(dict.fromkeys(r.job.label.split("|", 1)[1] for r in sweep))
+    lines = ["| tendon | " + " | ".join(f"{p}: rise [mm]" for p in PROBLEMS) + " |",
+             "|---" * (len(PROBLEMS) + 1) + "|"]
+    for tendon in tendons:
+        cells = []
+        for problem in PROBLEMS:
+            r = next(r for r in sweep if r.job.label == f"{problem}|{tendon}")
+            cells.append("failed" if r.found is None else _mm(r.found.jump.body_rise_peak_m))
+        lines.append(f"| {tendon} | " + " | ".join(cells) + " |")
+    return lines
+
+
+def _trend_words(sweep: list[JobResult]) -> str:
+    """Whether each problem's column falls with the quadratic tendon's stiffness, and where
+    not, by how much."""
+    words = []
+    for problem in PROBLEMS:
+        rows = [r for r in sweep if r.job.label.startswith(f"{problem}|")
+                and r.job.params.tendon_law == "quadratic" and r.found is not None]
+        rises = [r.found.jump.body_rise_peak_m for r in rows if r.found is not None]
+        steps = np.diff(rises)
+        if len(rises) < 2:
+            words.append(f"{problem}: too few optima to tell")
+        elif np.all(steps <= 0):
+            words.append(f"{problem}: falls with stiffness at every step")
+        elif np.all(steps >= 0):
+            words.append(f"{problem}: rises with stiffness at every step")
+        else:
+            k = int(np.argmax(np.abs(np.diff(np.sign(steps)))))
+            words.append(f"{problem}: not monotone (it turns between the {k + 2}nd and "
+                         f"{k + 3}rd tendon, by {abs(steps[k + 1]) * 1e3:.2f} mm)")
+    return "; ".join(words) + "."
+
+
+def section(study: dict[str, Any]) -> str:
     """The section's markdown (the figure is `FIGURE_NAME`)."""
     if "skipped" in study:
         return f"Not in this report: {study['skipped']}."
-    main = study["main"]
-    s, c = (main[key].jump.summary for key in ("standing", "counter_movement"))
-    gain = c["body_rise_peak_m"] / s["body_rise_peak_m"] - 1.0
+    params, options = Parameters(), OptimalOptions()
+    rules = "; ".join(f"`{p}`: {RULES[p]}" for p in PROBLEMS)
     return "\n".join([
         "The excitation u(t) that maximises the rise of the body (its rise in contact plus the "
-        "flight v²/(2g)), by trapezoidal collocation with CasADi and IPOPT on "
-        f"{MAIN_MESH} intervals (`mtc-mujoco optimize`), MuJoCo's curves, the package's "
-        "parameters. From standing, the plate may not turn below its start; with the "
-        "counter-movement allowed it may, down to −π/4, and the optimiser starts from the "
-        "maximal-effort run and from runs that hold u at a_min until "
-        f"{_onsets_words()} s.",
+        "flight v²/(2g)), from quiet standing: the body at rest, the toe's reaction its "
+        f"weight, the muscle holding W l1 / (l2 − l1) = {standing_force_N(params):.0f} N. "
+        f"Three problems ({rules}), each with the toe loaded, the plate above −π/4 and the "
+        f"contact within {options.max_contact_s:g} s. Each optimum starts from a global "
+        f"search: {options.search_runs} piecewise-constant excitations of up to three switches "
+        "(levels in [a_min, 1], switches on a 5 ms grid, the single counter-movement family "
+        "u = a_min until an onset, then 1, and the constant excitations among them), run "
+        "forward as one batch of the collocation's equations; the best "
+        f"{options.starts} distinct runs that keep the rule start IPOPT (trapezoidal "
+        f"collocation with CasADi, {options.mesh_intervals} intervals, take-off where the "
+        "toe's reaction reaches zero and at the plantar-flexion limit both tried). The "
+        "optimum is the best converged solution; its replay on the search's engine must "
+        f"reach the search's best within {SEARCH_MARGIN * 100:g} %. MuJoCo's curves, the "
+        "package's parameters.",
         "",
-        *_main_table(main),
+        *_main_table(study["main"]),
         "",
-        f"From standing the optimal excitation stays at {_share_at_one(main['standing'])} % "
-        f"of the nodes at 1, and the optimum beats maximal constant excitation by "
-        f"{_pct(s, main['standing'])} %. {_counter_movement_words(main['counter_movement'])} "
-        f"The rise grows by {gain * 100:.1f} % over the standing optimum. The replays run the "
-        "optimal activation a(t) as a drive table (kind activation_1) through the forward "
-        "engines, which switch the activation's time constant by a step where the "
-        f"collocation smooths it over |u − a| < {ACTIVATION_SWITCH_WIDTH / 2:g}.",
+        *_refusals(study["main"]),
+        "The replays run the optimal activation a(t) as a drive table (kind activation_1) "
+        "through the forward engines, which switch the activation's time constant by a step "
+        f"where the collocation smooths it over |u − a| < {ACTIVATION_SWITCH_WIDTH / 2:g}; "
+        "MuJoCo's junction bead and soft loop closure make its flight differ from the bond "
+        "graph's under any drive.",
         "",
         *_moco_lines(study["moco"]),
         "",
         f"**Tendon stiffness** ({study['sweep_mesh']} intervals; the calibrated quadratic "
-        "tendon, 2 to 32 times its k2, and OpenSim's Thelen tendon; each optimisation starts "
-        "from the previous tendon's solution, the counter-movements' contact ends by "
-        f"{SWEEP_MAX_TAKEOFF_S:g} s):",
+        "tendon, 2 to 32 times its k2, and OpenSim's Thelen tendon; each optimum from its own "
+        "global search):",
         "",
         *_sweep_table(study["sweep"]),
         "",
-        f"The standing optimum stays within {_standing_gap_pct(study['sweep'])} % of maximal "
-        "constant excitation for every tendon (the two columns come from different engines: "
-        "the optimum from the collocation's massless junction, the bound from MuJoCo, which "
-        "runs every tendon to take-off). The "
-        "counter-movement column is less settled: started from the previous tendon's "
-        "solution, the optimiser lands on different dips (lowest plate angles from about "
-        "−0.1 to −0.6 rad) and the column does not fall steadily with stiffness, so its values "
-        "are local optima, lower bounds on each tendon's best counter-movement.",
+        "How each column follows the quadratic tendon's stiffness: " + _trend_words(
+            study["sweep"]),
         "",
         "Limits of the lumped model: one muscle–tendon unit on one joint, a plate that turns "
-        "only about the toe, a massless junction, activation dynamics of one time constant "
-        "pair; the counter-movement's gain comes from the fibres starting their shortening "
-        "longer (the force–length range limits the push from standing), which a model with "
-        "knee and hip would share with other muscles.",
+        "only about the toe, a massless junction, activation dynamics of one time-constant "
+        "pair; the any-path optimum pumps the body on the tendon before it pushes, which a "
+        "model with knee and hip would share with other muscles.",
         "",
         f"![{FIGURE_NAME}]({FIGURE_NAME}.png) ([SVG]({FIGURE_NAME}.svg))",
     ])
 
 
-def _moco_lines(moco: dict) -> list[str]:
+def _moco_lines(moco: MocoComparison | str) -> list[str]:
     """The cross-check with OpenSim Moco: the table and what differs."""
-    if "failure" in moco:
-        return [f"**OpenSim Moco**: not compared here ({moco['failure']})."]
+    if isinstance(moco, str):
+        return [f"**OpenSim Moco**: not compared here ({moco})."]
     rows = (("take-off speed [m/s]", "takeoff_velocity_m_per_s", 1.0, ".5f"),
             ("take-off [ms]", "takeoff_time_s", 1e3, ".2f"),
             ("peak tendon force [N]", "peak_tendon_force_N", 1.0, ".1f"))
     lines = [
         "**OpenSim Moco** (`--solver moco`): the problem both can state, the maximal body "
-        "speed when the plate reaches the plantar-flexion limit with the toe load checked "
-        "afterwards (Moco's output constraints take scalars only, the toe's reaction is a "
-        "spatial vector), De Groote's curves, solved by `MocoStudy` with `MocoCasADiSolver` "
-        f"on the exported model ({moco['mesh_intervals']} Hermite–Simpson intervals) and by "
-        f"the package's trapezoidal collocation on as many:",
+        "speed when the plate reaches the plantar-flexion limit from quiet standing, the toe's "
+        "load checked afterwards (Moco's output constraints take scalars only, the toe's "
+        "reaction is a spatial vector), De Groote's curves, solved by `MocoStudy` with "
+        f"`MocoCasADiSolver` on the exported model ({moco.mesh_intervals} Hermite–Simpson "
+        "intervals) and by the package's trapezoidal collocation on as many (problem squat: "
+        "its v ≥ 0 holds at Moco's optimum too, u = 1):",
         "",
         "| | OpenSim Moco | the package | Moco against the package [%] |",
         "|---|---|---|---|",
     ]
     for label, key, scale, fmt in rows:
-        lines.append(f"| {label} | {moco[f'moco_{key}'] * scale:{fmt}} | "
-                     f"{moco[f'own_{key}'] * scale:{fmt}} | {moco[f'{key}_relative'] * 100:+.3f} |")
+        lines.append(f"| {label} | {getattr(moco, f'moco_{key}') * scale:{fmt}} | "
+                     f"{getattr(moco, f'own_{key}') * scale:{fmt}} | "
+                     f"{getattr(moco, f'{key}_relative') * 100:+.3f} |")
     lines += [
-        f"| least toe reaction [N] | {moco['moco_least_toe_reaction_N']:.1f} | "
-        f"{moco['own_least_toe_reaction_N']:.1f} | |",
+        f"| least toe reaction [N] | {moco.moco_least_toe_reaction_N:.1f} | "
+        f"{moco.own_least_toe_reaction_N:.1f} | |",
         "",
         "What differs: Moco's model has the 0.05 kg junction bead as a body (the package's "
         "junction is massless), De Groote's activation dynamics switch by a tanh of steepness "
         f"{ACTIVATION_SMOOTHING:g} (the package's by MuJoCo's smoothstep over "
-        f"{ACTIVATION_SWITCH_WIDTH:g}), the loop closure is an OpenSim "
-        "constraint (Posa 2016) where the package eliminates it, and Moco leaves the fibre "
-        "length unbounded. " + _toe_words(moco),
+        f"{ACTIVATION_SWITCH_WIDTH:g}), the loop closure is an OpenSim constraint (Posa 2016) "
+        "where the package eliminates it, and Moco leaves the fibre length unbounded.",
     ]
     return lines
-
-
-def _toe_words(moco: dict) -> str:
-    """Whether the optima keep the toe loaded (then they solve the contact problem too)."""
-    if min(moco["moco_least_toe_reaction_N"], moco["own_least_toe_reaction_N"]) > 0.0:
-        return ("Both optima keep the toe loaded throughout, so they also solve the problem "
-                "with the contact constraint.")
-    return ("An optimum pulls the toe down somewhere (a negative reaction): it is not a "
-            "solution of the problem with the contact constraint.")
-
-
-def _onsets_words() -> str:
-    """The counter-movement starts' onsets [s] in words: "0.06, 0.12 and 0.2"."""
-    onsets = [f"{onset:g}" for onset in COUNTER_MOVEMENT_ONSETS_S if onset > 0.0]
-    return ", ".join(onsets[:-1]) + " and " + onsets[-1]
-
-
-def _standing_gap_pct(sweep: list[dict]) -> str:
-    """The largest |standing optimum / maximal constant - 1| over the sweep [%]."""
-    gaps = [abs(row["standing_rise_mm"] / row["maximal_rise_mm"] - 1.0) for row in sweep]
-    return f"{100.0 * max(gaps):.1f}"
-
-
-def _share_at_one(result) -> str:
-    """The share of the nodes with u > 0.99 [%]."""
-    u = result.jump.timeseries["excitation"]
-    return f"{100.0 * float((u > 0.99).mean()):.0f}"
-
-
-def _counter_movement_words(result) -> str:
-    """What the counter-movement optimum does, in numbers from its time series."""
-    s, ts = result.jump.summary, result.jump.timeseries
-    if s["lowest_foot_angle_rad"] > -1e-3:
-        return "Allowed a counter-movement, the optimiser does not choose one."
-    t_ms, u, h = ts["time_s"] * 1e3, ts["excitation"], ts["body_height_m"]
-    low = int(np.argmin(h))
-    rise = next((k for k in range(1, len(u)) if u[k] > 0.5 >= u[k - 1]), None)
-    first_rise = float(np.max(h[:low + 1]))
-    lift = (f"the body first rises {first_rise * 1e3:.1f} mm (the excitation starts at "
-            f"{float(u[0]):.2f}), then " if first_rise > 1e-3 else "")
-    words = (f"Allowed to, the optimiser chooses a counter-movement: the excitation falls to "
-             f"{float(np.min(u)):.2f}, {lift}the body sinks to {-h[low] * 1e3:.1f} mm below its "
-             f"start by "
-             f"{t_ms[low]:.0f} ms with the plate {-s['lowest_foot_angle_rad']:.3f} rad below its "
-             "start")
-    if rise is not None:
-        words += (f", and the excitation returns above 0.5 at {t_ms[rise]:.0f} ms, "
-                  + ("while the body is still sinking" if rise < low else "after the dip"))
-    return words + "."
-
-
-def _pct(summary: dict, result) -> str:
-    bound = result.maximal_excitation["body_rise_peak_m"]
-    return f"{(summary['body_rise_peak_m'] / bound - 1.0) * 100:.3f}"

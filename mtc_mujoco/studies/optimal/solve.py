@@ -1,67 +1,47 @@
-"""The optimal jump: the excitation u(t) that maximises the free jump with the Hill muscle, by
-direct collocation with CasADi and IPOPT.
+"""The optimal jump: the excitation u(t) that maximises the free jump with the Hill muscle, by a
+global search of forward runs and direct collocation with CasADi and IPOPT from its best.
 
-Problem (the equations: `studies.optimal.model`): states theta, omega (plate), l_f (fibre
-length), a (activation); control u in [a_min, 1]; the fibre velocity v_f an algebraic variable
-at every node, held by the implicit Hill law cos(alpha) F_max (a FL FV(v_f) + FP) = T; the
-activation dynamics `core.activation.activation_rate_of`, the function the forward engines use,
-with MuJoCo's smoothed switch between its time constants (`ACTIVATION_SWITCH_WIDTH`). Start: the
-package's isometric start from rest (`core.geometry.free_start`, activation at the holding
-level a0). Path: the toe's reaction R >= 0 and theta <= the plantar-flexion limit; theta >= its
-start, or >= -pi/4 with a counter-movement allowed. End: take-off at a free final time t_f, at
-or before the limit: the body's peak h + v^2/(2 g) grows at v R / (m g) in contact, never falls
-while the toe is loaded and moving up, so the optimum keeps contact to the limit, or to where
-the load reaches zero when a stiff tendon cannot carry the plate that far (the summary's
-takeoff_reason). IPOPT solves with theta(t_f) = limit first and, where that fails, with the
-take-off free up to it; goal takeoff_speed ends at the limit.
+Problem (the equations: `studies.optimal.model`; the problems and goals:
+`studies.optimal.options`): states theta, omega (plate), l_f (fibre length), a (activation);
+control u in [a_min, 1]; the fibre velocity v_f an algebraic variable at every node, held by
+the implicit Hill law cos(alpha) F_max (a FL FV(v_f) + FP) = T; the activation dynamics
+`core.activation.activation_rate_of` with MuJoCo's smoothed switch between its time constants
+(`options.ACTIVATION_SWITCH_WIDTH`). Start: quiet standing (`problem.standing_params`). Path: the
+toe's reaction R >= 0, the plate in [-pi/4, limit], the problem's rule on the body's speed.
+End: take-off at a free time t_f within the contact bound, where the plate reaches its
+plantar-flexion limit or where the toe's reaction reaches zero: both are solved from every
+start (`transcription.TAKEOFF_CONDITIONS`).
 
-Goals (`GOALS`):
-  jump_height    maximal rise of the body: its rise in contact h(t_f) - h(0) plus the flight
-                 v(t_f)^2 / (2 g) (the forward runs' body_rise_peak_m);
-  takeoff_speed  maximal body speed v(t_f) at the limit, without the toe-reaction constraint
-                 (its least value is reported afterwards): the problem OpenSim Moco can state
-                 too (`studies.optimal.moco`);
-  effort         minimal effort, the integral of u^2 dt, for a flight v(t_f)^2 / (2 g) of at
-                 least `target_jump_height_m` (default: half the maximal-effort forward run's).
-
-Transcription: trapezoidal collocation on a uniform mesh (`studies.optimal.transcription`).
-Start guesses: forward runs of the bond graph (`forward_run`): maximal excitation from t = 0 and,
-with a counter-movement allowed, also the excitation held at a_min until an onset
-(`COUNTER_MOVEMENT_ONSETS_S`), then maximal; the problem is not convex, so every start is solved
-and the best converged solution kept (all are listed in the solver's statistics).
+Starts: the global search's best distinct forward runs (`studies.optimal.search`). The problem
+is not convex, so every start is solved and the best converged solution kept; the certificate
+(`studies.optimal.study.optimal_jump`) holds it against the search's best.
 """
 
 from __future__ import annotations
 
+import logging
 import time
+from dataclasses import dataclass
 from typing import Any
-
-import numpy as np
 
 from mtc_mujoco.core.errors import MissingDependency, RunFailure
 from mtc_mujoco.core.isolation import run_apart
 from mtc_mujoco.core.parameters import Parameters
-from mtc_mujoco.studies.optimal.problem import (
-    ACTIVATION_SWITCH_WIDTH,
-    CONVERGED,
-    COUNTER_MOVEMENT_ONSETS_S,
-    GOALS,
-    GUESS_RUN_S,
-    IPOPT_MAX_ITERATIONS,
-    IPOPT_TOLERANCE,
-    MAX_MESH,
-    MIN_MESH,
-    Guess,
-    OptimalJump,
-    OptimalProblem,
-    forward_run,
-    maximal_effort_run,
-)
+from mtc_mujoco.studies.optimal.model import JumpModel
+from mtc_mujoco.studies.optimal.options import OptimalOptions
+from mtc_mujoco.studies.optimal.results import Guess, OptimalJump, StartOutcome
+from mtc_mujoco.studies.optimal.transcription import TAKEOFF_CONDITIONS
 
-__all__ = ["ACTIVATION_SWITCH_WIDTH", "CONVERGED", "COUNTER_MOVEMENT_ONSETS_S", "GOALS",
-           "GUESS_RUN_S", "IPOPT_MAX_ITERATIONS", "IPOPT_TOLERANCE", "MAX_MESH", "MIN_MESH",
-           "Guess", "OptimalJump", "OptimalProblem", "casadi_module", "forward_run",
-           "guess_from_jump", "guess_from_run", "maximal_effort_run", "solve"]
+LOG = logging.getLogger("mtc_mujoco.optimal")
+
+
+@dataclass(frozen=True, kw_only=True)
+class Solution:
+    """The best converged jump over every start, each start's outcome, the wall time [s]."""
+
+    jump: OptimalJump
+    starts: tuple[StartOutcome, ...]
+    wall_time_s: float
 
 
 def casadi_module() -> Any:
@@ -76,79 +56,66 @@ def casadi_module() -> Any:
     return casadi
 
 
-def guess_from_run(params: Parameters, mesh: int, onset_s: float) -> Guess:
-    """`forward_run` of ``onset_s`` resampled on ``mesh`` intervals up to its take-off."""
-    ts, summary = forward_run(params, onset_s)
-    t_f = float(summary.get("takeoff_time_s") or ts["time_s"][-1])
-    tau = np.linspace(0.0, t_f, mesh + 1)
-    pick = {"theta": "foot_angle_rad", "fibre": "fibre_length_m", "a": "activation",
-            "v_f": "fibre_velocity_m_per_s", "omega": "body_velocity_m_per_s"}
-    nodes = {key: np.interp(tau, ts["time_s"], ts[col]) for key, col in pick.items()}
-    nodes["omega"] = nodes["omega"] / (params.toe_to_ankle_m * np.cos(nodes["theta"]))
-    nodes["u"] = np.where(tau < onset_s, params.hill_minimum_activation, 1.0)
-    return Guess(t_f, nodes, f"forward run, onset {onset_s:g} s")
+def conditions(options: OptimalOptions, guess: Guess) -> tuple[str, ...]:
+    """The take-off conditions to solve from ``guess``: the start's own first (how its forward
+    run took off), then the other; the limit only for takeoff_speed, none (a fixed window)
+    for tracking."""
+    if options.goal == "takeoff_speed":
+        return ("plantarflexion_limit",)
+    if options.goal == "track":
+        return ("fixed",)
+    first = guess.takeoff_reason if guess.takeoff_reason in TAKEOFF_CONDITIONS else None
+    return tuple(sorted(TAKEOFF_CONDITIONS, key=lambda c: c != first))
 
 
-def guess_from_jump(jump: OptimalJump, mesh: int) -> Guess:
-    """A converged solution resampled on ``mesh`` intervals (the mesh check's start)."""
-    ts = jump.timeseries
-    t_f = float(ts["time_s"][-1])
-    tau = np.linspace(0.0, t_f, mesh + 1)
-    pick = {"theta": "foot_angle_rad", "omega": "foot_rate_rad_per_s", "fibre": "fibre_length_m",
-            "a": "activation", "v_f": "fibre_velocity_m_per_s", "u": "excitation"}
-    nodes = {key: np.interp(tau, ts["time_s"], ts[col]) for key, col in pick.items()}
-    return Guess(t_f, nodes, f"the {len(ts['time_s']) - 1}-interval solution")
+def solve(params: Parameters, options: OptimalOptions, guesses: tuple[Guess, ...],
+          track: Any = None) -> Solution:
+    """Solve the problem of ``params`` from every guess with each of its take-off conditions
+    (module docstring) and keep the best converged; in a fresh process when opensim is
+    loaded in this one (`core.isolation`). RunFailure when IPOPT converges from no start."""
+    return run_apart("casadi", _solve_here, params, options, guesses, track)
 
 
-def solve(params: Parameters, problem: OptimalProblem | None = None,
-          guesses: tuple[Guess, ...] | None = None) -> OptimalJump:
-    """Solve the optimal jump of ``params`` (module docstring): every start guess (default the
-    forward runs of `OptimalProblem.onsets_s`), the best converged solution kept. Runs in a
-    fresh process when opensim is loaded in this one (`core.isolation`).
-
-    Returns an `OptimalJump`; raises ArgumentError for a bad problem and RunFailure when IPOPT
-    converges from no start (the message says how far it got)."""
-    problem = problem or OptimalProblem()
-    problem.check(params)
-    return run_apart("casadi", _solve_here, params, problem, guesses)
-
-
-def _solve_here(params: Parameters, problem: OptimalProblem,
-                guesses: tuple[Guess, ...] | None) -> OptimalJump:
+def _solve_here(params: Parameters, options: OptimalOptions, guesses: tuple[Guess, ...],
+                track: Any) -> Solution:
     """`solve` in this process."""
-    from mtc_mujoco.studies.optimal.transcription import solve_from
+    from mtc_mujoco.studies.optimal.transcription import NodeFunction, solve_from
 
     ca = casadi_module()
-    if guesses is None:
-        guesses = tuple(guess_from_run(params, problem.mesh, onset)
-                        for onset in problem.onsets_s())
+    model = JumpModel(params)
+    node = NodeFunction(ca, model)
+    clock = time.perf_counter()
     best: OptimalJump | None = None
-    starts, failures = [], []
-    for guess in guesses:
-        clock = time.perf_counter()
-        try:
-            jump = solve_from(ca, params, problem, guess)
-        except RunFailure as failure:
-            starts.append({"start": guess.label, "converged": False,
-                           "wall_time_s": time.perf_counter() - clock})
-            failures.append(str(failure))
-            continue
-        starts.append({"start": guess.label, "converged": True,
-                       "goal_value": jump.summary["goal_value"],
-                       "iterations": jump.solver["iterations"],
-                       "wall_time_s": time.perf_counter() - clock})
-        if best is None or _better(problem.goal, jump, best):
-            best = jump
+    outcomes, failures = [], []
+    for n, guess in enumerate(guesses, 1):
+        start_clock, mine = time.perf_counter(), None
+        for condition in conditions(options, guess):
+            LOG.info("[optimal] solve %d of %d (%s, take-off %s) ...", n, len(guesses),
+                     guess.label, condition)
+            try:
+                jump = solve_from(ca, model, options, guess, condition, node, track)
+            except RunFailure as failure:
+                failures.append(str(failure))
+                continue
+            LOG.info("[optimal]   converged: goal %.6g in %d iterations", jump.goal_value,
+                     jump.solver_stats.iterations)
+            if mine is None or better(options.goal, jump, mine):
+                mine = jump
+        outcomes.append(StartOutcome(
+            start=guess.label, search_value=guess.search_value, converged=mine is not None,
+            goal_value=None if mine is None else mine.goal_value,
+            iterations=None if mine is None else mine.solver_stats.iterations,
+            wall_time_s=time.perf_counter() - start_clock))
+        if mine is not None and (best is None or better(options.goal, mine, best)):
+            best = mine
     if best is None:
         raise RunFailure(failures[0] if len(failures) == 1 else
-                         f"from none of {len(failures)} starts: {failures[0]}")
-    best.solver["starts"] = starts
-    best.solver["total_wall_time_s"] = sum(s.get("wall_time_s", 0.0) for s in starts)
-    return best
+                         f"from none of {len(guesses)} starts: {failures[0]}")
+    return Solution(jump=best, starts=tuple(outcomes), wall_time_s=time.perf_counter() - clock)
 
 
-def _better(goal: str, jump: OptimalJump, best: OptimalJump) -> bool:
-    """Whether ``jump``'s goal is better than ``best``'s (effort: lower; else higher)."""
-    if goal == "effort":
-        return jump.summary["goal_value"] < best.summary["goal_value"]
-    return jump.summary["goal_value"] > best.summary["goal_value"]
+def better(goal: str, jump: OptimalJump, best: OptimalJump) -> bool:
+    """Whether ``jump``'s goal is better than ``best``'s (effort, track: lower; else higher)."""
+    if goal in ("effort", "track"):
+        return jump.goal_value < best.goal_value
+    return jump.goal_value > best.goal_value

@@ -1,12 +1,10 @@
-"""The optimal jump (studies.optimal.solve*, studies.optimal.files, the ``optimize`` command): the
-model's equations against the package's numpy curves, MuJoCo's activation dynamics and the
-bond graph, the collocation's convergence, mesh check, replays, the counter-movement, the
-isolation from opensim, and bad input."""
+"""The optimal jump's model (studies.optimal.model): its equations against the package's numpy
+curves, MuJoCo's activation dynamics and the bond graph; the start from quiet standing; the
+isolation from opensim."""
 
 from __future__ import annotations
 
 import importlib.util
-import json
 import math
 import subprocess
 import sys
@@ -18,12 +16,11 @@ from numpy.testing import assert_allclose
 from mtc_mujoco import Parameters
 from mtc_mujoco.core import muscle_law
 from mtc_mujoco.core.activation import FLOAT_MATH, activation_rate, activation_rate_of
-from mtc_mujoco.core.errors import ArgumentError, RunFailure
 from mtc_mujoco.core.geometry import free_start, plate_inertia_about_toe_kg_m2
 from mtc_mujoco.core.isolation import run_apart
 from mtc_mujoco.core.tendon_law import tendon_law
-from mtc_mujoco.studies.optimal import solve as optimal
 from mtc_mujoco.studies.optimal.model import NUMPY, JumpModel
+from mtc_mujoco.studies.optimal.options import ACTIVATION_SWITCH_WIDTH, CONVERGED
 
 needs_casadi = pytest.mark.skipif(importlib.util.find_spec("casadi") is None,
                                   reason="casadi is not installed (the extra 'optimal')")
@@ -71,7 +68,7 @@ def test_smoothed_switch_is_mujocos_tausmooth():
     rng = np.random.default_rng(2)
     a = rng.uniform(0.0, 1.0, 300)
     u = np.clip(a + rng.uniform(-0.02, 0.02, 300), 0.0, 1.0)
-    width = optimal.ACTIVATION_SWITCH_WIDTH
+    width = ACTIVATION_SWITCH_WIDTH
     mine = [activation_rate_of(FLOAT_MATH, ui, ai, 0.01, 0.04, width)
             for ui, ai in zip(u, a, strict=True)]
     theirs = [mujoco.mju_muscleDynamics(ui, ai, np.array([0.01, 0.04, width]))
@@ -144,140 +141,56 @@ def test_model_mechanics_are_the_bond_graphs():
         free_start(params).tendon_elongation_m, rel=1e-12)
 
 
-@pytest.mark.parametrize(("options", "message"), [
-    ({"mesh": optimal.MIN_MESH - 1}, "mesh"),
-    ({"goal": "highest"}, "goal"),
-    ({"goal": "effort", "target_jump_height_m": -0.01}, "target_jump_height_m"),
-    ({"target_jump_height_m": 0.01}, "target_jump_height_m.*goal effort"),
-    ({"solver": "moco"}, "solver moco solves"),
-    ({"solver": "simplex"}, "solver"),
-    ({"curves": "degroote2016", "clip": True}, "clip"),
-    ({"max_iterations": 0}, "max_iterations"),
-])
-def test_bad_problems_are_refused_before_any_work(tmp_path, options, message):
-    from mtc_mujoco.outputs.study_clips import optimize
+def test_quiet_standing_is_at_rest_with_the_body_weight_on_the_toe():
+    """From quiet standing, holding the start force (u = a0) keeps the body still, the toe's
+    reaction the weight: the model's equations at rest, and MuJoCo's run."""
+    from mtc_mujoco.core.muscle_law import HillMuscle
+    from mtc_mujoco.studies.optimal.problem import standing_force_N, standing_params
 
-    out = tmp_path / "opt"
-    with pytest.raises(ArgumentError, match=message):
-        optimize(out, **options)
-    assert not out.exists()
+    params = standing_params(Parameters())
+    # W l1 / (l2 - l1): 400 N x 0.15 / 0.05 (exact in binary to 1e-12)
+    assert standing_force_N(params) == pytest.approx(1200.0, rel=1e-12)
+    model = JumpModel(params)
+    start = free_start(params)
+    tendon = float(model.tendon_force_N(NUMPY, start.tendon_elongation_m))
+    # the plate's balance and the toe's reaction at rest: exact but for rounding (1e-9)
+    alpha = float(model.plate_acceleration(NUMPY, 0.0, 0.0, tendon))
+    assert abs(alpha) < 1e-9
+    assert_allclose(float(model.toe_reaction_N(NUMPY, 0.0, 0.0, alpha)), params.body_weight_N,
+                    rtol=1e-12)
+    from mtc_mujoco.engines.mujoco.batch import run_plans
+    from mtc_mujoco.engines.registry import make_plan
 
-
-def test_cli_refuses_a_coarse_mesh_in_one_line(tmp_path, capsys):
-    from mtc_mujoco.cli import main
-
-    code = main(["optimize", "--mesh", "5", "--out", str(tmp_path / "o")])
-    err = capsys.readouterr().err.strip()
-    assert code == 2
-    assert len(err.splitlines()) == 1 and "--mesh" in err
-    assert not (tmp_path / "o").exists()
-
-
-@needs_casadi
-@pytest.mark.slow  # the maximal-effort guess run (~8 s)
-def test_a_solve_that_does_not_converge_is_a_run_failure_and_writes_nothing(tmp_path):
-    from mtc_mujoco.outputs.study_clips import optimize
-
-    out = tmp_path / "opt"
-    # an unreachable flight (1 m from a lever that gives millimetres), stopped after 5
-    # iterations: IPOPT's own non-convergence, reported with how far it got
-    with pytest.raises(RunFailure, match=r"IPOPT did not converge \(Maximum_Iterations_Exceeded"
-                                         r"\) after 5 iterations from the start"):
-        optimize(out, goal="effort", mesh=30, target_jump_height_m=1.0, replay=False,
-                 max_iterations=5, clip=False)
-    assert not out.exists() or not [p for p in out.iterdir() if not p.name.startswith(".")]
-
-
-@needs_casadi
-@pytest.mark.slow  # solves on 60 and 30 intervals, replays in both engines, a clip (~60 s)
-def test_optimal_jump_converges_replays_and_beats_maximal_excitation(tmp_path):
-    from mtc_mujoco.outputs.rendering import GLUnavailable, check_gl
-    from mtc_mujoco.outputs.study_clips import optimize
-    from mtc_mujoco.studies.optimal.files import optimal_files
-
-    try:
-        check_gl()
-        clip = True
-    except GLUnavailable:
-        clip = False
-    out = tmp_path / "opt"
-    s = optimize(out, mesh=60, clip=clip)
-    assert sorted(p.name for p in out.iterdir() if not p.name.startswith(".")) == sorted(
-        optimal_files(clip))
-    written = json.loads((out / "optimal.json").read_text())
-    assert written["solver"]["status"] in optimal.CONVERGED
-    assert written["solver"]["constraint_violation"] < 1e-6  # IPOPT's tolerance is 1e-8
-    # halving the mesh moves the goal by less than 0.5 % (the issue's criterion)
-    assert s["mesh_check"]["relative_change"] < 5e-3
-    # the sanity bound: at least as high as u = 1 throughout, within the forward run's own
-    # sampling of take-off (its last sample lies up to one 0.1 ms step past the event, at
-    # ~0.4 m/s: 4e-5 m of rise, 3e-4 relative)
-    bound = s["maximal_excitation"]["body_rise_peak_m"]
-    assert s["body_rise_peak_m"] >= bound * (1.0 - 3e-4)
-    bond, mj = s["replay"]["bondgraph"], s["replay"]["mujoco"]
-    # the replays take off when the collocation says and rise as high, within 1 % (the
-    # issue's criterion on the take-off and the goal)
-    for replay in (bond, mj):
-        assert replay["takeoff_reason"] == "plantarflexion_limit"
-        assert abs(replay["takeoff_time_s_relative"]) < 1e-2
-        assert abs(replay["body_rise_peak_m_relative"]) < 1e-2
-    # the flight v^2 / (2 g) alone, 15 times as sensitive as the rise: the bond graph (the
-    # collocation's own equations) within 1 %; MuJoCo's flight differs from the bond graph's
-    # under any drive (its junction bead has mass, its integrator a step), so its replay is
-    # held to 1 % after that gap, measured under maximal effort in both engines
-    assert abs(bond["jump_height_m_relative"]) < 1e-2
-    gap = _mujoco_maximal_flight_gap()
-    assert abs((1.0 + mj["jump_height_m_relative"]) / (1.0 + gap) - 1.0) < 1e-2
-
-
-def _mujoco_maximal_flight_gap() -> float:
-    """MuJoCo's flight against the bond graph's, both under maximal effort (relative)."""
-    from dataclasses import replace
-
-    from mtc_mujoco.engines.simulate import simulate
-
-    params = replace(HILL, hill_activation="maximal")
-    mj = simulate("free", "mujoco", params=params).summary["jump_height_m"]
-    bg = optimal.maximal_effort_run(HILL)[1]["jump_height_m"]
-    return mj / bg - 1.0
-
-
-@needs_casadi
-@pytest.mark.slow  # two forward runs and two solves (~40 s)
-def test_the_optimiser_chooses_a_counter_movement_that_beats_the_hand_made_one():
-    from mtc_mujoco.studies.optimal.study import counter_movement_runs
-
-    onset = 0.12
-    standing = optimal.solve(HILL, optimal.OptimalProblem(mesh=50))
-    cm = optimal.solve(HILL, optimal.OptimalProblem(
-        mesh=50, allow_counter_movement=True, counter_movement_onsets_s=(onset,)))
-    hand = counter_movement_runs(HILL, (onset,))[0]
-    # the optimiser's counter-movement dips below the start and rises above the standing
-    # optimum and above its own start guess (the hand-made counter-movement), within that
-    # run's take-off sampling (3e-4, as for the maximal-effort bound)
-    assert cm.summary["lowest_foot_angle_rad"] < -0.01
-    assert cm.summary["body_rise_peak_m"] > standing.summary["body_rise_peak_m"]
-    assert cm.summary["body_rise_peak_m"] >= hand["body_rise_peak_m"] * (1.0 - 3e-4)
-    # standing keeps to its start angle (IPOPT's bound, to its tolerance)
-    assert standing.summary["lowest_foot_angle_rad"] > -1e-6
+    a0 = HillMuscle(params).holding_activation()
+    held = params.replace(hill_activation="excitation", hill_excitation_initial=a0,
+                          hill_excitation=a0)
+    row = run_plans([make_plan("free", "mujoco", params=held, duration_s=0.2)],
+                    want_series=True)[0]
+    # MuJoCo holds still to its bead's and soft loop closure's settling: below 0.1 mm/s and
+    # 0.01 mm (measured 1.7e-5 m/s, 2e-6 m)
+    assert np.max(np.abs(row.timeseries["body_velocity_m_per_s"])) < 1e-4
+    assert np.max(np.abs(row.timeseries["body_height_m"])) < 1e-5
 
 
 @needs_casadi
 @pytest.mark.skipif(importlib.util.find_spec("opensim") is None, reason="opensim missing")
-@pytest.mark.slow  # a fresh interpreter, a spawned process and a 30-interval solve (~30 s)
+@pytest.mark.slow  # a fresh interpreter, a spawned process and a small solve (~30 s)
 def test_the_optimal_jump_solves_in_a_process_that_imported_opensim():
     # a fresh interpreter, so that opensim loads first whatever this one loaded
     script = (
         "import opensim, sys\n"
         "from mtc_mujoco import Parameters\n"
-        "from mtc_mujoco.studies.optimal import solve as optimal\n"
+        "from mtc_mujoco.studies.optimal.found import optimal_jump, problem_params\n"
+        "from mtc_mujoco.studies.optimal.options import OptimalOptions\n"
         "if __name__ == '__main__':\n"
-        "    jump = optimal.solve(Parameters(muscle_model='hill'),\n"
-        "                         optimal.OptimalProblem(mesh=30))\n"
-        "    print(jump.solver['status'], 'casadi' in sys.modules)\n"
+        "    options = OptimalOptions(problem='squat', mesh_intervals=40, search_runs=64,\n"
+        "                             starts=1)\n"
+        "    found = optimal_jump(problem_params(Parameters(), options), options,\n"
+        "                         replay=False, mesh_check=False)\n"
+        "    print(found.jump.solver_stats.status, 'casadi' in sys.modules)\n"
     )
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
                           timeout=600, check=True)
     status, casadi_here = done.stdout.split()[-2:]
-    assert status in optimal.CONVERGED
+    assert status in CONVERGED
     assert casadi_here == "False"  # solved in the spawned process, not beside opensim

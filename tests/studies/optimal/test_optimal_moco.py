@@ -59,23 +59,23 @@ def moco_and_forward(tmp_path_factory):
 @pytest.mark.slow  # a Moco solve on 25 intervals (about 90 s) and two forward OpenSim runs
 def test_moco_converges_to_a_take_off_at_the_limit(moco_and_forward):
     params, jump, leftovers, _, _ = moco_and_forward
-    assert jump["solver"]["status"] in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
-    assert jump["solver"]["mesh_intervals"] == MESH
-    assert jump["solver"]["transcription"] == "hermite-simpson"
+    assert jump.solver_stats.status in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+    assert jump.solver_stats.mesh_intervals == MESH
+    assert jump.solver_stats.transcription == "hermite-simpson"
     assert leftovers == []  # Moco's stop file went to a temporary folder
-    ts = jump["timeseries"]
+    ts = jump.timeseries
     # Hermite-Simpson: the mesh points and the interval midpoints
     assert all(len(ts[key]) == 2 * MESH + 1 for key in ts)
     # the final bound holds to IPOPT's constraint tolerance (1e-6 rad)
     assert abs(ts["foot_angle_rad"][-1] - params.plantarflexion_limit_rad) < 1e-5
-    assert ts["time_s"][-1] == pytest.approx(jump["takeoff_time_s"], abs=1e-12)
+    assert ts["time_s"][-1] == pytest.approx(jump.takeoff_time_s, abs=1e-12)
     # the control's bounds, to IPOPT's bound tolerance
     assert np.all(ts["excitation"] >= params.hill_minimum_activation - 1e-6)
     assert np.all(ts["excitation"] <= 1.0 + 1e-6)
     g = params.gravity_m_per_s2
-    v = jump["takeoff_velocity_m_per_s"]
-    assert jump["jump_height_m"] == pytest.approx(v * v / (2.0 * g), rel=1e-12)
-    assert np.isfinite(jump["min_toe_reaction_N"])
+    v = jump.takeoff_velocity_m_per_s
+    assert jump.jump_height_m == pytest.approx(v * v / (2.0 * g), rel=1e-12)
+    assert np.isfinite(jump.least_toe_reaction_N)
 
 
 # Hermite-Simpson's error in the take-off speed on 25 intervals: the optima on 25 and 50
@@ -93,12 +93,12 @@ SWITCH_MARGIN_M_PER_S = 1e-3
 @pytest.mark.slow  # shares the solve above
 def test_moco_optimum_is_at_least_the_maximal_constant_excitation(moco_and_forward):
     _, jump, _, same_model, engine = moco_and_forward
-    v = jump["takeoff_velocity_m_per_s"]
+    v = jump.takeoff_velocity_m_per_s
     # u = 1 from t = 0 is a feasible control of the same problem: the optimum reaches it
     assert v >= same_model["takeoff_velocity_m_per_s"] - MESH_MARGIN_M_PER_S
     # the optimum is that control (u = 1 but for its last, ineffective values: measured), so it
     # takes off when the forward run does, to the mesh's error (measured 4e-5 relative)
-    assert jump["takeoff_time_s"] == pytest.approx(same_model["takeoff_time_s"], rel=1e-3)
+    assert jump.takeoff_time_s == pytest.approx(same_model["takeoff_time_s"], rel=1e-3)
     # and the engine's maximal run, with the package's activation dynamics
     assert v >= engine["takeoff_velocity_m_per_s"] - SWITCH_MARGIN_M_PER_S
 

@@ -1,20 +1,19 @@
-"""The optimal jump's study (studies.optimal.study): the tendon sweep's tendons, its chain of
-optimisations by continuation against fresh solves, and the workers' order."""
+"""The optimal jump's study (studies.optimal.study): the tendon sweep's tendons, a job in a
+worker, and the workers' order."""
 
 from __future__ import annotations
 
 import importlib.util
-from dataclasses import replace
 
 import pytest
 
 from mtc_mujoco import Parameters
 from mtc_mujoco.core.isolation import map_apart
 from mtc_mujoco.core.tendon_law import tendon_law
-from mtc_mujoco.studies.optimal import solve as optimal
+from mtc_mujoco.studies.optimal.options import K2_FACTORS, SEARCH_MARGIN, OptimalOptions
 from mtc_mujoco.studies.optimal.study import (
-    K2_FACTORS,
-    sweep_chain,
+    OptimalJob,
+    run_tasks,
     tendon_label,
     tendon_sweep_params,
 )
@@ -48,17 +47,15 @@ def test_workers_return_in_the_items_order():
 
 
 @pytest.mark.skipif(importlib.util.find_spec("casadi") is None, reason="casadi missing")
-@pytest.mark.slow  # three 30-interval solves and two forward runs (~40 s)
-def test_continuation_finds_the_optimum_a_fresh_start_finds():
-    stiffer = replace(HILL, tendon_quadratic_stiffness_N_per_m2=2.0
-                      * HILL.tendon_quadratic_stiffness_N_per_m2)
-    problem = optimal.OptimalProblem(mesh=30)
-    rows = sweep_chain(([HILL, stiffer], problem))
-    assert [row["failure"] for row in rows] == [None, None]
-    fresh = optimal.solve(stiffer, problem).summary
-    # one optimum from two starts (the previous tendon's solution, the maximal-effort run):
-    # equal to IPOPT's tolerance on the goal (1e-8), held to 1e-6 relative
-    assert rows[1]["summary"]["goal_value"] == pytest.approx(fresh["goal_value"], rel=1e-6)
-    # a stiffer tendon returns less energy here (it stores less at the same forces)
-    assert (rows[1]["summary"]["tendon_energy_stored_J"]
-            < rows[0]["summary"]["tendon_energy_stored_J"])
+@pytest.mark.slow  # two searches and solves in spawned workers, the stiffest tendon (~1 min)
+def test_a_stiff_tendons_optimum_is_found_in_a_worker():
+    stiff = tendon_sweep_params(HILL)[-2]  # 32 times the calibrated k2
+    options = OptimalOptions(problem="squat", search_runs=256, starts=2, mesh_intervals=100)
+    jobs = [OptimalJob(label=f"{t.tendon_quadratic_stiffness_N_per_m2:g}", params=t,
+                       options=options) for t in (HILL, stiff)]
+    results = run_tasks(jobs, workers=2)
+    assert [r.failure for r in results] == [None, None]
+    for r in results:
+        c = r.found.certificate
+        assert c.replay_against_search_relative >= -SEARCH_MARGIN
+    assert results[1].stiffness_kN_per_m > results[0].stiffness_kN_per_m
