@@ -87,9 +87,11 @@ SWEEP_MESH = 50
 K2_FACTORS = (1.0, 2.0, 4.0, 8.0, 16.0, 32.0)
 # The tracking goal's effort weight: the integral of u^2 dt [s] weighed against the mean
 # squared toe-reaction residual in body weights; small, so that it only picks among
-# excitations the trace cannot tell apart (a residual of 1 % of the weight costs as much as
-# u^2 = 1 held for 0.1 s)
-TRACK_EFFORT_WEIGHT = 1e-3
+# excitations the trace cannot tell apart (a residual of 0.1 % of the weight costs as much as
+# u^2 = 1 held for 0.1 s): the last 20 ms before take-off, which the toe's reaction no longer
+# shows through the activation's lag (at 1e-3 the effort pulled the excitation of the last
+# 60 ms down, at 1e-5 that of the last 20 ms)
+TRACK_EFFORT_WEIGHT = 1e-5
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -36,8 +36,9 @@ ONSET_SD = 5.0  # jumpmetrics' unweighting threshold, in standard deviations of 
 ONSET_MIN_N = 10.0  # ... at least this far from the weight [N] (a noiseless trace)
 TAKEOFF_FRACTION = 0.02  # take-off: the force below this share of the weight
 LEAD_S = 0.05  # quiet stance kept before the onset [s]
-TRACK_MESH = 80  # the tracking's mesh intervals (a 5 ms mesh over a 0.4 s window)
-TRACK_STARTS = 3
+TRACK_MESH = 100  # the tracking's mesh intervals (a 4 ms mesh over a 0.4 s window)
+CONTROL_KNOT_S = 0.01  # the excitation's knots (`TrackingGoal`)
+TRACK_STARTS = 2
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -94,23 +95,40 @@ def interpolation_matrix(nodes_s: np.ndarray, samples_s: np.ndarray) -> np.ndarr
     return out
 
 
+def node_means(nodes_s: np.ndarray, samples_s: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """The mean of the samples within half an interval of each node (the trace on the mesh:
+    its noise averaged over the interval, each node's residual then its own)."""
+    edges = np.concatenate([[-np.inf], 0.5 * (nodes_s[1:] + nodes_s[:-1]), [np.inf]])
+    which = np.searchsorted(edges, samples_s, side="right") - 1
+    sums = np.bincount(which, weights=values, minlength=len(nodes_s))
+    counts = np.bincount(which, minlength=len(nodes_s))
+    return np.where(counts > 0, sums / np.maximum(counts, 1),
+                    np.interp(nodes_s, samples_s, values))
+
+
 class TrackingGoal:
     """The tracking goal as a function of the transcription's reactions / W, node times and
-    effort (`transcription.Transcription`): the node times are fixed (a fixed window), so
-    the interpolation to the samples is a constant matrix."""
+    effort (`transcription.Transcription`): the window is fixed, so the trace's mean about each
+    node is a constant (`node_means`), and the residual is the mean of the nodes' squares.
+    The excitation is joined linearly between knots `CONTROL_KNOT_S` apart
+    (``control_matrix``, nodes x knots): finer than the activation's time constant, coarser
+    than the mesh, whose node-to-node excitation the trace cannot tell."""
 
     def __init__(self, recording: Recording, mesh: int) -> None:
         duration = float(recording.time_s[-1])
-        self.matrix = interpolation_matrix(np.linspace(0.0, duration, mesh + 1),
-                                           recording.time_s)
+        self.nodes_s = np.linspace(0.0, duration, mesh + 1)
+        knots = np.linspace(0.0, duration, max(2, int(round(duration / CONTROL_KNOT_S)) + 1))
+        self.control_matrix = interpolation_matrix(knots, self.nodes_s)
+        self.matrix = interpolation_matrix(self.nodes_s, recording.time_s)
         self.target = recording.force_N / recording.weight_N
+        self.on_nodes = node_means(self.nodes_s, recording.time_s, self.target)
 
     def __call__(self, reaction: Any, times: Any, effort: Any) -> Any:
         """The goal's CasADi expression."""
         import casadi as ca
 
-        residual = ca.mtimes(ca.DM(self.matrix), ca.vec(reaction)) - ca.DM(self.target)
-        return ca.sumsqr(residual) / len(self.target) + TRACK_EFFORT_WEIGHT * effort
+        residual = ca.vec(reaction) - ca.DM(self.on_nodes)
+        return ca.sumsqr(residual) / len(self.on_nodes) + TRACK_EFFORT_WEIGHT * effort
 
     def residual_rms_N(self, reaction_N: np.ndarray, weight_N: float) -> float:
         """The RMS of the model's reaction (nodes joined linearly) against the samples [N]."""

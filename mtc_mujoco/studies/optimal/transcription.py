@@ -105,7 +105,15 @@ class Transcription:
         self.meshes = guess.phase_meshes
         n = sum(self.meshes) + 1
         self.X, self.Z = opti.variable(4, n), opti.variable(1, n)
-        self.U, self.T = opti.variable(1, n), opti.variable(len(self.meshes))
+        self.T = opti.variable(len(self.meshes))
+        # the excitation at every node, or joined linearly between coarser knots (a tracking
+        # goal's `control_matrix`, nodes x knots)
+        self.knots = getattr(track, "control_matrix", None)
+        if self.knots is None:
+            self.U = self.free_U = opti.variable(1, n)
+        else:
+            self.free_U = opti.variable(1, self.knots.shape[1])
+            self.U = ca.mtimes(self.free_U, ca.DM(self.knots.T))
         out = node.mapped(n)(self.X, self.Z, self.U)
         self.rates, self.residual, self.reaction, self.speed, self.height = out
         steps = [ca.repmat(self.T[i] / mesh, 1, mesh) for i, mesh in enumerate(self.meshes)]
@@ -141,7 +149,7 @@ class Transcription:
             opti.subject_to(self.T == list(self.guess.phase_durations_s))
         opti.subject_to(opti.bounded(-MAX_INITIAL_DORSIFLEXION_RAD, X[0, :],
                                      p.plantarflexion_limit_rad))
-        opti.subject_to(opti.bounded(p.hill_minimum_activation, self.U, 1.0))
+        opti.subject_to(opti.bounded(p.hill_minimum_activation, self.free_U, 1.0))
         opti.subject_to(opti.bounded(p.hill_minimum_activation, X[3, :], 1.0))
         # MuJoCo's FV is flat beyond fvmax - 1: v_f there is left undetermined by the Hill law
         top = 1.0 if m.degroote else min(1.0, m.fvmax - 1.0)
@@ -214,7 +222,10 @@ class Transcription:
         opti.set_initial(self.X, np.vstack([g["theta"], g["omega"] / OMEGA_SCALE_RAD_PER_S,
                                             g["fibre"] / m.l_opt_m, g["a"]]))
         opti.set_initial(self.Z, g["v_f"][None, :] / m.v_max_m_per_s)
-        opti.set_initial(self.U, g["u"][None, :])
+        if self.knots is None:
+            opti.set_initial(self.U, g["u"][None, :])
+        else:  # the guess's excitation at the knots (each knot's node of largest weight)
+            opti.set_initial(self.free_U, g["u"][np.argmax(self.knots, axis=0)][None, :])
         opti.set_initial(self.T, list(self.guess.phase_durations_s))
 
 
