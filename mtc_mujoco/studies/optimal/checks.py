@@ -28,6 +28,9 @@ TABLE_SAMPLES_PER_INTERVAL = 8
 # How far past the optimum's take-off a replay runs (a fraction of the contact), so that a
 # forward run reaches its own take-off
 REPLAY_MARGIN = 0.2
+# The replays' steps [s]: MuJoCo's of the search's excitations (its default step for an
+# activation table, 0.8 ms, diverged where a pumping optimum slackens the tendon)
+REPLAY_STEP_S = {"mujoco": 1e-4}
 # The replays' quantities: (the optimum's key, the engine summary's key)
 REPLAYED = (("takeoff_time_s", "takeoff_event_time_s"), ("jump_height_m", "jump_height_m"),
             ("body_rise_peak_m", "body_rise_peak_m"),
@@ -73,7 +76,7 @@ def mesh_check(params: Parameters, options: OptimalOptions, jump: OptimalJump) -
     its take-off condition (so it measures the discretisation, not another local optimum)."""
     coarse_mesh = max(options.mesh_intervals // 2, MIN_MESH)
     coarse = solve(params, options.replace(mesh_intervals=coarse_mesh),
-                   (phased_guess(jump, options, coarse_mesh),)).jump
+                   (phased_guess(jump, options, coarse_mesh),), both=False).jump
     fine = jump.goal_value
     return MeshCheck(mesh_intervals=options.mesh_intervals, coarse_mesh_intervals=coarse_mesh,
                      goal_value=fine, coarse_goal_value=coarse.goal_value,
@@ -118,7 +121,8 @@ def replay_run(params: Parameters, jump: OptimalJump, engine: str) -> Result:
     # its own; the reads are the optimal jump's (`problem.check_fixed`)
     plan = make_plan("free", engine, params=params.replace(hill_activation="derived"),
                      drive=table, hill_curves=params.hill_curves,
-                     duration_s=float(table.time_s[-2]), check_reads=False)
+                     duration_s=float(table.time_s[-2]), check_reads=False,
+                     timestep_s=REPLAY_STEP_S.get(engine))
     return run_plan(plan)
 
 

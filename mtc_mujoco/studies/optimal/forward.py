@@ -33,6 +33,7 @@ from mtc_mujoco.studies.optimal.schedules import Schedules
 # The fixed step [s]: the rise of a counter-movement moves by < 1e-5 relative from 0.25 ms to
 # 0.125 ms (`tests/studies/optimal/test_forward.py`), far below the search's 0.1 % margin
 STEP_S = 5e-4
+ADVANCE_EVERY = 20  # steps between two calls of a batch's ``advance``
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -129,11 +130,14 @@ def start_state(model: JumpModel, count: int) -> np.ndarray:
 
 
 def run_batch(model: JumpModel, schedules: Schedules, duration_s: float,
-              step_s: float = STEP_S, states: bool = False) -> ForwardRuns:
+              step_s: float = STEP_S, states: bool = False,
+              advance: Callable[[float], None] | None = None) -> ForwardRuns:
     """Every excitation of ``schedules`` from the start to its take-off or ``duration_s``
     (module docstring); switch times lie on the grid. ``states``: keep every state. A run
-    that leaves the Hill law's range (`within_hill_law`) has no take-off (NaN)."""
-    return run_controls(model, schedules.at, len(schedules), duration_s, step_s, states)
+    that leaves the Hill law's range (`within_hill_law`) has no take-off (NaN). ``advance``:
+    told the simulated time [s] at intervals (a progress bar)."""
+    return run_controls(model, schedules.at, len(schedules), duration_s, step_s, states,
+                        advance=advance)
 
 
 def run_activation(model: JumpModel, time_s: np.ndarray, activation: np.ndarray,
@@ -147,8 +151,8 @@ def run_activation(model: JumpModel, time_s: np.ndarray, activation: np.ndarray,
 
 
 def run_controls(model: JumpModel, control: Control, count: int, duration_s: float,
-                 step_s: float = STEP_S, states: bool = False,
-                 prescribed: bool = False) -> ForwardRuns:
+                 step_s: float = STEP_S, states: bool = False, prescribed: bool = False,
+                 advance: Callable[[float], None] | None = None) -> ForwardRuns:
     """``count`` runs under ``control(t)`` (B,): excitations, or with ``prescribed`` the
     activations themselves (`run_batch`, `run_activation`)."""
     p = model.params
@@ -181,6 +185,8 @@ def run_controls(model: JumpModel, control: Control, count: int, duration_s: flo
             _takeoffs(model, out, live[off], state[:, off], new[:, off],
                       [m[off] for m in margins], keep, k, times[k - 1], step_s)
         state, live = new[:, ~off], live[~off]
+        if advance is not None and k % ADVANCE_EVERY == 0:
+            advance(ADVANCE_EVERY * step_s)
         if not live.size:
             break
     out["t"] = np.where(valid, out["t"], np.nan)  # a search run that left the Hill law

@@ -132,9 +132,12 @@ def _model_runs(params: Parameters, schedules: Schedules,
                 options: OptimalOptions) -> tuple[np.ndarray, ...]:
     """The batch on the collocation's equations run forward (`forward.run_batch`)."""
     model = JumpModel(params)
-    with tqdm(total=len(schedules), desc="search", unit="run", disable=_no_bar()) as bar:
-        runs = forward.run_batch(model, schedules, options.max_contact_s)
-        bar.update(len(schedules))
+    total_ms = round(options.max_contact_s * 1e3)
+    with tqdm(total=total_ms, desc=f"search ({len(schedules)} runs)", unit="ms",
+              disable=_no_bar()) as bar:
+        runs = forward.run_batch(model, schedules, options.max_contact_s,
+                                 advance=lambda s: bar.update(round(s * 1e3)))
+        bar.update(max(total_ms - bar.n, 0))
     reasons = np.array(["toe_reaction_zero", "plantarflexion_limit", "none"])[runs.reason]
     values = _goal_values(options, schedules, runs.rise_m, runs.takeoff_velocity_m_per_s,
                           runs.takeoff_time_s, reasons, params.gravity_m_per_s2)

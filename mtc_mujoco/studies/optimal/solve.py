@@ -9,8 +9,8 @@ the implicit Hill law cos(alpha) F_max (a FL FV(v_f) + FP) = T; the activation d
 (`options.ACTIVATION_SWITCH_WIDTH`). Start: quiet standing (`problem.standing_params`). Path: the
 toe's reaction R >= 0, the plate in [-pi/4, limit], the problem's rule on the body's speed.
 End: take-off at a free time t_f within the contact bound, where the plate reaches its
-plantar-flexion limit or where the toe's reaction reaches zero: both are solved from every
-start (`transcription.TAKEOFF_CONDITIONS`).
+plantar-flexion limit or where the toe's reaction reaches zero: both are solved from the best
+start, each other start with its own forward run's (`transcription.TAKEOFF_CONDITIONS`).
 
 Starts: the global search's best distinct forward runs (`studies.optimal.search`). The problem
 is not convex, so every start is solved and the best converged solution kept; the certificate
@@ -56,28 +56,32 @@ def casadi_module() -> Any:
     return casadi
 
 
-def conditions(options: OptimalOptions, guess: Guess) -> tuple[str, ...]:
-    """The take-off conditions to solve from ``guess``: the start's own first (how its forward
-    run took off), then the other; the limit only for takeoff_speed, none (a fixed window)
-    for tracking."""
+def conditions(options: OptimalOptions, guess: Guess, best: bool = True) -> tuple[str, ...]:
+    """The take-off conditions to solve from ``guess``: the start's own (how its forward run
+    took off), and, from the best start (``best``), the other too; the limit only for
+    takeoff_speed, none (a fixed window) for tracking. (From the other starts the second
+    condition reached the same optimum as from the best, measured: 0.165467 m from each of a
+    counter-movement's four starts.)"""
     if options.goal == "takeoff_speed":
         return ("plantarflexion_limit",)
     if options.goal == "track":
         return ("fixed",)
-    first = guess.takeoff_reason if guess.takeoff_reason in TAKEOFF_CONDITIONS else None
-    return tuple(sorted(TAKEOFF_CONDITIONS, key=lambda c: c != first))
+    own = guess.takeoff_reason if guess.takeoff_reason in TAKEOFF_CONDITIONS else None
+    ordered = tuple(sorted(TAKEOFF_CONDITIONS, key=lambda c: c != own))
+    return ordered if best or own is None else ordered[:1]
 
 
 def solve(params: Parameters, options: OptimalOptions, guesses: tuple[Guess, ...],
-          track: Any = None) -> Solution:
-    """Solve the problem of ``params`` from every guess with each of its take-off conditions
-    (module docstring) and keep the best converged; in a fresh process when opensim is
-    loaded in this one (`core.isolation`). RunFailure when IPOPT converges from no start."""
-    return run_apart("casadi", _solve_here, params, options, guesses, track)
+          track: Any = None, both: bool = True) -> Solution:
+    """Solve the problem of ``params`` from every guess with its take-off conditions (module
+    docstring; ``both`` False: each start's own only, as the mesh check's) and keep the best
+    converged; in a fresh process when opensim is loaded in this one (`core.isolation`).
+    RunFailure when IPOPT converges from no start."""
+    return run_apart("casadi", _solve_here, params, options, guesses, track, both)
 
 
 def _solve_here(params: Parameters, options: OptimalOptions, guesses: tuple[Guess, ...],
-                track: Any) -> Solution:
+                track: Any, both: bool) -> Solution:
     """`solve` in this process."""
     from mtc_mujoco.studies.optimal.transcription import NodeFunction, solve_from
 
@@ -89,7 +93,7 @@ def _solve_here(params: Parameters, options: OptimalOptions, guesses: tuple[Gues
     outcomes, failures = [], []
     for n, guess in enumerate(guesses, 1):
         start_clock, mine = time.perf_counter(), None
-        for condition in conditions(options, guess):
+        for condition in conditions(options, guess, best=both and n == 1):
             LOG.info("[optimal] solve %d of %d (%s, take-off %s) ...", n, len(guesses),
                      guess.label, condition)
             try:

@@ -47,6 +47,10 @@ TAKEOFF_CONDITIONS = ("plantarflexion_limit", "toe_reaction_zero")
 SHORTEST_PHASE_S = 5e-3
 # How often IPOPT's progress is logged [s of wall time]
 PROGRESS_EVERY_S = 2.0
+# The longest one solve may take [s of wall time]: a start IPOPT converges from takes seconds
+# (at most 20 s here with both cores busy); one whose regularisation grows without bound takes
+# minutes an iteration, and is recorded as not converged
+SOLVE_WALL_LIMIT_S = 120.0
 LOG = logging.getLogger("mtc_mujoco.optimal")
 
 
@@ -180,9 +184,13 @@ class Transcription:
         if problem == "squat":
             opti.subject_to(v >= 0)
         elif problem == "counter-movement":
+            # down, at rest at the boundary (one equality: the two inequalities v <= 0 and
+            # v >= 0 there would be active with opposite gradients, which IPOPT's steps
+            # cannot resolve), then up
             low = self.meshes[0]
-            opti.subject_to(v[: low + 1] <= 0)
-            opti.subject_to(v[low:] >= 0)
+            opti.subject_to(v[:low] <= 0)
+            opti.subject_to(v[low] == 0)
+            opti.subject_to(v[low + 1:] >= 0)
             opti.subject_to(self.height[low] - self.height[0] <= -COUNTER_MOVEMENT_DIP_M)
 
     def _goal(self, track: Callable[[Any, Any, Any], Any] | None) -> None:
@@ -241,7 +249,8 @@ def solve_from(ca: Any, model: JumpModel, options: OptimalOptions, guess: Guess,
     opti = problem.opti
     opti.solver("ipopt", {"print_time": False},
                 {"print_level": 0, "tol": IPOPT_TOLERANCE,
-                 "max_iter": int(options.max_iterations), "sb": "yes"})
+                 "max_iter": int(options.max_iterations), "max_wall_time": SOLVE_WALL_LIMIT_S,
+                 "sb": "yes"})
     clock = time.perf_counter()
     opti.callback(_progress(opti, problem, guess.label, clock))
     try:

@@ -56,7 +56,7 @@ def test_the_batch_is_the_bond_graphs_jump(curves):
     from mtc_mujoco.engines.simulate import simulate
 
     params = standing_params(Parameters(muscle_model="hill", hill_curves=curves))
-    schedules = _family(params).take(np.array([2]))  # onset 0.2 s
+    schedules = _family(params).take(np.array([1]))  # onset 0.2 s
     runs = forward.run_batch(JumpModel(params), schedules, 0.5)
     graph = simulate("free", "bondgraph", params=params.replace(hill_activation="excitation"),
                      drive=schedules.table(0, 0.5), duration_s=0.5).summary
