@@ -40,7 +40,7 @@ Where the problem differs from the package's (`studies.optimal.solve`):
     slows the last rise (by 1e-3 of activation at most), and with the default parameters this
     model takes off at 0.74615 m/s (`maximal_excitation_forward`) where the OpenSim engine's
     maximal run does at 0.74640 m/s (measured);
-  - the coordinates are bounded only loosely (`_state_bounds`); the package keeps the fibre
+  - the coordinates are bounded only loosely (`state_bounds`); the package keeps the fibre
     inside its active range;
   - the loop closure is OpenSim's constraint (Posa2016), the package's is eliminated
     (h = l1 sin theta), and the transcriptions differ (Hermite-Simpson here, trapezoidal there).
@@ -234,7 +234,7 @@ def _solve_moco_job(job: tuple[Parameters, int, int]) -> MocoJump:
     return _solve_moco_here(*job)
 
 
-def _osim() -> Any:
+def osim_module() -> Any:
     try:
         from mtc_mujoco.engines.opensim.quiet import osim
     except ModuleNotFoundError:
@@ -247,14 +247,14 @@ def _osim() -> Any:
 
 def _solve_moco_here(params: Parameters, mesh: int, max_iterations: int) -> MocoJump:
     """`solve_moco` in this process (opensim loadable here)."""
-    osim = _osim()
+    osim = osim_module()
     model = moco_model(params)
     check_activation_dynamics(model, params)
     study = osim.MocoStudy()
     study.setName("mtc_takeoff_speed")
     _pose(study.updProblem(), model, params)
     solver = study.initCasADiSolver()
-    _configure(solver, mesh, max_iterations)
+    configure_solver(solver, mesh, max_iterations)
     solver.setGuess(_guess(solver, params))
     clock = time.perf_counter()
     with tempfile.TemporaryDirectory() as folder, contextlib.chdir(folder):
@@ -284,7 +284,7 @@ def moco_model(params: Parameters) -> Any:
     PrescribedController removed, the muscle's activation dynamics on (De Groote's, with the
     package's time constants, `ACTIVATION_SMOOTHING`, default activation a0) and its control
     bounded to [hill_minimum_activation, 1]."""
-    osim = _osim()
+    osim = osim_module()
     from mtc_mujoco.core.muscle_law import HillMuscle
     from mtc_mujoco.engines.opensim.model import build_model
 
@@ -326,7 +326,7 @@ def check_activation_dynamics(model: Any, params: Parameters) -> None:
     smoothing of the first such muscle whose activation dynamics a process evaluates (in
     function-level statics), so a second solve with other constants in the same process
     would silently use the first one's."""
-    osim = _osim()
+    osim = osim_module()
     muscle = osim.DeGrooteFregly2016Muscle.safeDownCast(
         model.getForceSet().get(MUSCLE_PATH.rsplit("/", 1)[1]))
     state = model.initSystem()
@@ -348,11 +348,11 @@ def check_activation_dynamics(model: Any, params: Parameters) -> None:
             )
 
 
-def _coordinate(name: str) -> str:
+def coordinate_path(name: str) -> str:
     return f"/jointset/{JOINT_OF[name]}/{name}"
 
 
-def _state_bounds(params: Parameters) -> dict[str, tuple[float, float]]:
+def state_bounds(params: Parameters) -> dict[str, tuple[float, float]]:
     """Loose bounds on every coordinate value and speed (m, rad, m/s, rad/s), wide of any
     state a take-off reaches (the forward runs'), so that none is active at the optimum."""
     from mtc_mujoco.core.geometry import free_start
@@ -388,7 +388,7 @@ def multiplier_bound_N(params: Parameters) -> float:
 
 def _pose(problem: Any, model: Any, params: Parameters) -> None:
     """Model, time, state and control bounds, and the goal (module docstring)."""
-    osim = _osim()
+    osim = osim_module()
     from mtc_mujoco.core.geometry import free_start
     from mtc_mujoco.core.muscle_law import HillMuscle
 
@@ -401,9 +401,9 @@ def _pose(problem: Any, model: Any, params: Parameters) -> None:
                "junction_ty/value": start.junction_xz_m[1],
                "junction_tx/speed": start.junction_velocity_xz_m_per_s[0],
                "junction_ty/speed": start.junction_velocity_xz_m_per_s[1]}
-    for key, (low, high) in _state_bounds(params).items():
+    for key, (low, high) in state_bounds(params).items():
         name, kind = key.split("/")
-        path = f"{_coordinate(name)}/{kind}"
+        path = f"{coordinate_path(name)}/{kind}"
         args = [osim.MocoBounds(low, high)]
         if key in initial:
             args.append(osim.MocoInitialBounds(initial[key]))
@@ -424,7 +424,7 @@ def _pose(problem: Any, model: Any, params: Parameters) -> None:
     problem.addGoal(goal)
 
 
-def _configure(solver: Any, mesh: int, max_iterations: int) -> None:
+def configure_solver(solver: Any, mesh: int, max_iterations: int) -> None:
     """Moco's CasADi solver: the mesh, transcription, constraint method, tolerances, quiet."""
     solver.set_num_mesh_intervals(mesh)
     solver.set_transcription_scheme(TRANSCRIPTION)
@@ -455,8 +455,8 @@ def _guess(solver: Any, params: Parameters) -> Any:
     guess.setTime(t)
     for name, column in GUESS_COLUMNS.items():
         rate = np.gradient(ts[column], ts["time_s"])
-        guess.setState(f"{_coordinate(name)}/value", np.interp(t, ts["time_s"], ts[column]))
-        guess.setState(f"{_coordinate(name)}/speed", np.interp(t, ts["time_s"], rate))
+        guess.setState(f"{coordinate_path(name)}/value", np.interp(t, ts["time_s"], ts[column]))
+        guess.setState(f"{coordinate_path(name)}/speed", np.interp(t, ts["time_s"], rate))
     guess.setState(f"{MUSCLE_PATH}/activation", np.interp(t, ts["time_s"], ts["activation"]))
     guess.setControl(MUSCLE_PATH, np.ones_like(t))
     return guess
@@ -508,7 +508,7 @@ def maximal_excitation_forward(params: Parameters | None = None) -> dict[str, fl
 
 def _forward_here(params: Parameters) -> dict[str, float]:
     """`maximal_excitation_forward` in this process."""
-    osim = _osim()
+    osim = osim_module()
     from mtc_mujoco.core.run_options import time_grid
     from mtc_mujoco.engines.opensim.engine import INTEGRATOR_ACCURACY, Handles, run_rows
 

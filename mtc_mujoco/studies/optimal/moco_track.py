@@ -26,13 +26,13 @@ from mtc_mujoco.core.isolation import run_apart
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.studies.optimal.moco import (
     MUSCLE_PATH,
-    _configure,
-    _coordinate,
-    _osim,
-    _state_bounds,
     check_activation_dynamics,
+    configure_solver,
+    coordinate_path,
     moco_model,
     multiplier_bound_N,
+    osim_module,
+    state_bounds,
 )
 from mtc_mujoco.studies.optimal.options import TRACK_EFFORT_WEIGHT
 
@@ -63,7 +63,7 @@ def track_moco(params: Parameters, time_s: np.ndarray, force_N: np.ndarray, weig
 
 def _track_here(params: Parameters, time_s: np.ndarray, force_N: np.ndarray, weight_N: float,
                 guess: dict[str, np.ndarray], mesh: int) -> MocoTrack:
-    osim = _osim()
+    osim = osim_module()
     model = moco_model(params)
     check_activation_dynamics(model, params)
     study = osim.MocoStudy()
@@ -86,7 +86,7 @@ def _track_here(params: Parameters, time_s: np.ndarray, force_N: np.ndarray, wei
     bound = multiplier_bound_N(params)
     problem.setMultiplierBounds(osim.MocoBounds(-bound, bound))
     solver = study.initCasADiSolver()
-    _configure(solver, mesh, 1000)
+    configure_solver(solver, mesh, 1000)
     solver.setGuess(_guess(solver, params, guess))
     clock = time.perf_counter()
     with tempfile.TemporaryDirectory() as folder, contextlib.chdir(folder):
@@ -101,19 +101,19 @@ def _track_here(params: Parameters, time_s: np.ndarray, force_N: np.ndarray, wei
 
 
 def _states(osim: Any, problem: Any, params: Parameters, guess: dict[str, np.ndarray]) -> None:
-    """The states' bounds (`moco._state_bounds`), the start from the guess's first values."""
+    """The states' bounds (`moco.state_bounds`), the start from the guess's first values."""
     from mtc_mujoco.core.muscle_law import HillMuscle
     from mtc_mujoco.core.parameters import MAX_INITIAL_DORSIFLEXION_RAD
 
     start = _coordinates(params, guess)
-    bounds = _state_bounds(params)
+    bounds = state_bounds(params)
     # the plate may turn below its start, down to -pi/4, as the package's problems let it
     bounds["toe_plantarflexion/value"] = (-MAX_INITIAL_DORSIFLEXION_RAD,
                                           params.plantarflexion_limit_rad)
     for key, (low, high) in bounds.items():
         name, kind = key.split("/")
         first = float(np.clip(start[f"{name}/{kind}"][0], low, high))
-        problem.setStateInfo(f"{_coordinate(name)}/{kind}", osim.MocoBounds(low, high),
+        problem.setStateInfo(f"{coordinate_path(name)}/{kind}", osim.MocoBounds(low, high),
                              osim.MocoInitialBounds(first))
     a_min = params.hill_minimum_activation
     problem.setStateInfo(f"{MUSCLE_PATH}/activation", osim.MocoBounds(a_min, 1.0),
@@ -151,7 +151,7 @@ def _guess(solver: Any, params: Parameters, guess: dict[str, np.ndarray]) -> Any
     moco_guess.setTime(t)
     for key, value in _coordinates(params, guess).items():
         name, kind = key.split("/")
-        moco_guess.setState(f"{_coordinate(name)}/{kind}", np.interp(t, guess["time_s"], value))
+        moco_guess.setState(f"{coordinate_path(name)}/{kind}", np.interp(t, guess["time_s"], value))
     moco_guess.setState(f"{MUSCLE_PATH}/activation",
                         np.interp(t, guess["time_s"], guess["activation"]))
     moco_guess.setControl(MUSCLE_PATH, np.interp(t, guess["time_s"], guess["excitation"]))

@@ -85,6 +85,11 @@ SWEEP_MESH = 50
 # The sweep's quadratic tendons: the calibrated k2 times these factors (stiffness at a given
 # force grows as sqrt(k2): up to 5.7 times the calibrated law's), then OpenSim's Thelen tendon
 K2_FACTORS = (1.0, 2.0, 4.0, 8.0, 16.0, 32.0)
+# The sweep's curves: De Groote's, whose force-length curve reaches 0.2 l_opt. Under MuJoCo's
+# the fibres of the tendons from 8 times k2 reach the end of its active range (0.5 l_opt)
+# before the plate its limit, where the massless junction's Hill law leaves v_f undetermined:
+# none of their forward runs is valid (u = 1 leaves it at 0.51 l_opt after 0.13-0.15 s)
+SWEEP_CURVES = "degroote2016"
 # The tracking goal's effort weight: the integral of u^2 dt [s] weighed against the mean
 # squared toe-reaction residual in body weights; small, so that it only picks among
 # excitations the trace cannot tell apart (a residual of 0.1 % of the weight costs as much as

@@ -19,6 +19,7 @@ from mtc_mujoco.studies.optimal.options import (
     MOCO_MESH,
     PROBLEMS,
     SEARCH_MARGIN,
+    SWEEP_CURVES,
     SWEEP_MESH,
     OptimalOptions,
 )
@@ -51,7 +52,7 @@ def _jobs(base: Parameters) -> list[OptimalJob]:
     main = [OptimalJob(label=problem, params=base, options=options.replace(problem=problem),
                        mesh_check=True, replay=True) for problem in PROBLEMS]
     sweep = [OptimalJob(label=f"{problem}|{tendon_label(tendon)}", params=tendon,
-                        options=options.replace(problem=problem,
+                        options=options.replace(problem=problem, hill_curves=SWEEP_CURVES,
                                                 mesh_intervals=SWEEP_MESH))
              for problem in PROBLEMS for tendon in tendon_sweep_params(base)]
     return [*main, *sweep]
@@ -219,7 +220,10 @@ def section(study: dict[str, Any]) -> str:
         "",
         f"**Tendon stiffness** ({study['sweep_mesh']} intervals; the calibrated quadratic "
         "tendon, 2 to 32 times its k2, and OpenSim's Thelen tendon; each optimum from its own "
-        "global search):",
+        "global search; De Groote's curves: under MuJoCo's the fibres of the tendons from 8 "
+        "times k2 reach the end of their active range, 0.5 l_opt, before the plate reaches "
+        "its limit, where the massless junction's Hill law leaves the fibre velocity "
+        "undetermined, so that no forward run of them is valid):",
         "",
         *_sweep_table(study["sweep"]),
         "",

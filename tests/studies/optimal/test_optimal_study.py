@@ -10,7 +10,12 @@ import pytest
 from mtc_mujoco import Parameters
 from mtc_mujoco.core.isolation import map_apart
 from mtc_mujoco.core.tendon_law import tendon_law
-from mtc_mujoco.studies.optimal.options import K2_FACTORS, SEARCH_MARGIN, OptimalOptions
+from mtc_mujoco.studies.optimal.options import (
+    K2_FACTORS,
+    SEARCH_MARGIN,
+    SWEEP_CURVES,
+    OptimalOptions,
+)
 from mtc_mujoco.studies.optimal.study import (
     OptimalJob,
     run_tasks,
@@ -50,7 +55,8 @@ def test_workers_return_in_the_items_order():
 @pytest.mark.slow  # two searches and solves in spawned workers, the stiffest tendon (~1 min)
 def test_a_stiff_tendons_optimum_is_found_in_a_worker():
     stiff = tendon_sweep_params(HILL)[-2]  # 32 times the calibrated k2
-    options = OptimalOptions(problem="squat", search_runs=256, starts=2, mesh_intervals=100)
+    options = OptimalOptions(problem="squat", search_runs=256, starts=2, mesh_intervals=100,
+                             hill_curves=SWEEP_CURVES)  # the sweep's curves
     jobs = [OptimalJob(label=f"{t.tendon_quadratic_stiffness_N_per_m2:g}", params=t,
                        options=options) for t in (HILL, stiff)]
     results = run_tasks(jobs, workers=2)
