@@ -105,7 +105,7 @@ def _states(osim: Any, problem: Any, params: Parameters, guess: dict[str, np.nda
     from mtc_mujoco.core.muscle_law import HillMuscle
     from mtc_mujoco.core.parameters import MAX_INITIAL_DORSIFLEXION_RAD
 
-    start = _coordinates(params, guess)
+    start = guess_coordinates(params, guess)
     bounds = state_bounds(params)
     # the plate may turn below its start, down to -pi/4, as the package's problems let it
     bounds["toe_plantarflexion/value"] = (-MAX_INITIAL_DORSIFLEXION_RAD,
@@ -121,7 +121,7 @@ def _states(osim: Any, problem: Any, params: Parameters, guess: dict[str, np.nda
     problem.setControlInfo(MUSCLE_PATH, osim.MocoBounds(a_min, 1.0))
 
 
-def _coordinates(params: Parameters, guess: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+def guess_coordinates(params: Parameters, guess: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     """The model's coordinates and speeds along the guess: the plate's angle, the body's height
     and the pin's travel from it (the loop closure), the junction on the heel-knee line at the
     tendon's slack length plus its elongation from the heel."""
@@ -149,7 +149,7 @@ def _guess(solver: Any, params: Parameters, guess: dict[str, np.ndarray]) -> Any
     moco_guess = solver.createGuess()
     t = np.linspace(0.0, float(guess["time_s"][-1]), moco_guess.getNumTimes())
     moco_guess.setTime(t)
-    for key, value in _coordinates(params, guess).items():
+    for key, value in guess_coordinates(params, guess).items():
         name, kind = key.split("/")
         moco_guess.setState(f"{coordinate_path(name)}/{kind}", np.interp(t, guess["time_s"], value))
     moco_guess.setState(f"{MUSCLE_PATH}/activation",
