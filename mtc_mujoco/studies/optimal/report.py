@@ -162,14 +162,20 @@ def _sweep_table(sweep: list[JobResult]) -> list[str]:
     return lines
 
 
+def _ordinal(n: int) -> str:
+    return f"{n}{ {1: 'st', 2: 'nd', 3: 'rd'}.get(n if n < 20 else n % 10, 'th')}"
+
+
 def _trend_words(sweep: list[JobResult]) -> str:
     """Whether each problem's column falls with the quadratic tendon's stiffness, and where
-    not, by how much."""
+    not, by how much and whether the search's best forward runs turn there too (then the turn
+    is the model's, not a local optimum's)."""
     words = []
     for problem in PROBLEMS:
-        rows = [r for r in sweep if r.job.label.startswith(f"{problem}|")
-                and r.job.params.tendon_law == "quadratic" and r.found is not None]
-        rises = [r.found.jump.body_rise_peak_m for r in rows if r.found is not None]
+        founds = [r.found for r in sweep if r.job.label.startswith(f"{problem}|")
+                  and r.job.params.tendon_law == "quadratic" and r.found is not None]
+        rises = np.array([f.jump.body_rise_peak_m for f in founds])
+        searched = np.array([f.certificate.best_search_value for f in founds])
         steps = np.diff(rises)
         if len(rises) < 2:
             words.append(f"{problem}: too few optima to tell")
@@ -179,8 +185,12 @@ def _trend_words(sweep: list[JobResult]) -> str:
             words.append(f"{problem}: rises with stiffness at every step")
         else:
             k = int(np.argmax(np.abs(np.diff(np.sign(steps)))))
-            words.append(f"{problem}: not monotone (it turns between the {k + 2}nd and "
-                         f"{k + 3}rd tendon, by {abs(steps[k + 1]) * 1e3:.2f} mm)")
+            same = np.array_equal(np.sign(steps), np.sign(np.diff(searched)))
+            words.append(f"{problem}: not monotone (it turns at the {_ordinal(k + 2)} "
+                         f"tendon: {steps[k] * 1e3:+.2f} mm to it, {steps[k + 1] * 1e3:+.2f} "
+                         "mm from it; the search's best forward runs " + (
+                             "turn at the same tendons, so the turn is the model's)" if same
+                             else "do not turn with it)"))
     return "; ".join(words) + "."
 
 
