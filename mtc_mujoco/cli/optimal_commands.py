@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from mtc_mujoco.cli.run_args import add_flag, add_grammar, refuse_param
+from mtc_mujoco.cli.run_args import add_flag, add_grammar, add_preset, refuse_param
 from mtc_mujoco.core.muscle_law import HILL_CURVES
 from mtc_mujoco.core.parameters import TENDON_LAWS
 
@@ -40,6 +40,7 @@ def add_optimize_parser(subparsers) -> None:
                    "the exported model (goal takeoff_speed, curves degroote2016)")
     p.add_argument("--tendon", choices=TENDON_LAWS, default=None,
                    help="tendon law (default quadratic, k2 calibrated on 2600 N at 25.8 mm)")
+    add_preset(p)
     add_grammar(p, "--set", "fixed")
     refuse_param(p, "--set")
     add_flag(p, "--replay", "the replays of the optimal activation in the bond graph and MuJoCo",
@@ -55,11 +56,13 @@ def add_optimize_parser(subparsers) -> None:
 
 def cmd_optimize(args) -> int:
     """``optimize``: solve, check, write; print the goal, mesh check and replays; returns 0."""
-    from mtc_mujoco.cli.run_args import run_overrides
+    from mtc_mujoco.cli.run_args import preset_choice, run_overrides
     from mtc_mujoco.core.parameters import Parameters
     from mtc_mujoco.outputs.study_clips import optimize
 
-    params = Parameters(**{"muscle_model": "hill", **run_overrides(args)})
+    overrides = run_overrides(args)
+    base = preset_choice(args, overrides).get("params", Parameters())
+    params = base.replace(**{"muscle_model": "hill", **overrides})
     s = optimize(args.out, goal=args.goal, curves=args.curves, mesh=args.mesh, force=args.force,
                  replay=args.replay, params=params,
                  target_jump_height_m=args.target_jump_height,

@@ -1,9 +1,10 @@
 """The run-defining options every running command shares, defined once, and the plan they make.
 
 `add_run_options` adds --scenario, --engine and --pivot (where the command offers a choice),
---muscle, --hill-activation, --tendon, --counter-movement, the fixed field assignments
-(--set NAME=VALUE), the muscle's drive (--drive FILE, with --drive-column and --drive-kind
-where the file's names do not say), --duration and --timestep. The grammar is one for every
+--muscle, --hill-activation, --tendon, --counter-movement, a named parameter set (--preset
+NAME), the fixed field assignments applied after it (--set NAME=VALUE), the muscle's drive
+(--drive FILE, with --drive-column and --drive-kind where the file's names do not say),
+--duration and --timestep. The grammar is one for every
 command (`GRAMMAR`): --set fixes a field, --grid gives a sweep's values, --range a fit's or a
 sensitivity analysis's bounds; --param is refused, naming the option meant.
 `run_choices(args)` turns them into `make_plan`'s arguments; `plan_from_args` makes the plan.
@@ -12,6 +13,7 @@ sensitivity analysis's bounds; --param is refused, naming the option meant.
 from __future__ import annotations
 
 import argparse
+import logging
 from pathlib import Path
 
 from mtc_mujoco.core.drive_kinds import KINDS
@@ -85,6 +87,18 @@ def add_flag(parser: argparse.ArgumentParser, flag: str, help: str,
     parser.add_argument(flag, action=argparse.BooleanOptionalAction, default=default, help=help)
 
 
+def add_preset(parser: argparse.ArgumentParser, repeatable: bool = False,
+               default: object = None, help: str | None = None) -> None:
+    """Add ``--preset NAME``: a named parameter set (`core.presets`), which --set and the
+    muscle and tendon options change after it (``repeatable``: several, as a list)."""
+    from mtc_mujoco.core.presets import PRESET_NAMES
+
+    text = help or (f"a named parameter set: {', '.join(PRESET_NAMES)} (default the paper's "
+                    "Table 1 and Eq. 1); --set applies after it")
+    parser.add_argument("--preset", action="append" if repeatable else "store", default=default,
+                        metavar="NAME", help=text)
+
+
 def refuse_param(parser: argparse.ArgumentParser, meant: str = "--set") -> None:
     """Refuse --param in one line naming ``meant``, this command's option for what it meant."""
     parser.add_argument("--param", action=_Refused, meant=meant, dest="refused_param")
@@ -136,6 +150,7 @@ def add_run_options(
         help="tendon law (default quadratic, k2 calibrated on 2600 N at 25.8 mm)",
     )
     add_flag(parser, "--counter-movement", _spec_help("counter_movement"))
+    add_preset(parser)
     add_grammar(parser, "--set", "fixed")
     refuse_param(parser, param_means)
     parser.add_argument(
@@ -184,9 +199,33 @@ def run_overrides(args) -> dict:
     return overrides
 
 
-def run_choices(args, engine: str | None = None) -> dict:
+# the option that sets a Parameters field besides --set (for the preset's log lines)
+_FIELD_FLAGS = {"tendon_law": "--tendon", "muscle_model": "--muscle",
+                "hill_activation": "--hill-activation"}
+
+
+def preset_choice(args, overrides: dict, named: bool = False) -> dict:
+    """The --preset of ``args`` as run choices: {"preset": NAME} (``named``: the plan records
+    it) or {"params": its Parameters}, {} without one; a field that ``overrides`` gives and the
+    preset sets too is named in a log line saying which wins (the given one)."""
+    name = getattr(args, "preset", None)
+    if name is None:
+        return {}
+    from mtc_mujoco.core.parameters import Parameters
+    from mtc_mujoco.core.presets import overlap_lines
+
+    params = Parameters.preset(name)  # an unknown name is refused here, listing the presets
+    given_flags = {field: flag for field, flag in _FIELD_FLAGS.items()
+                   if getattr(args, flag[2:].replace("-", "_"), None) is not None}
+    for line in overlap_lines(name, overrides, given_flags):
+        logging.getLogger(__name__).info(line)
+    return {"preset": name} if named else {"params": params}
+
+
+def run_choices(args, engine: str | None = None, named_preset: bool = False) -> dict:
     """`make_plan`'s keyword arguments from the options (``engine`` for a command without
-    --engine): scenario, engine, pivot, duration_s, timestep_s, counter_movement and the
+    --engine): scenario, engine, pivot, duration_s, timestep_s, counter_movement, the preset
+    (`preset_choice`: its name where ``named_preset``, else its parameters) and the
     Parameters overrides."""
     overrides = run_overrides(args)
     explicit = sorted(set(COUNTER_MOVEMENT_START) & set(overrides))
@@ -202,6 +241,7 @@ def run_choices(args, engine: str | None = None) -> dict:
         "duration_s": getattr(args, "duration", None),
         "timestep_s": getattr(args, "timestep", None),
         "counter_movement": args.counter_movement,
+        **preset_choice(args, overrides, named_preset),
         **overrides,
     }
     drive = drive_from_args(args)
@@ -229,7 +269,7 @@ def plan_from_args(args, engine: str | None = None) -> RunPlan:
     """The run plan the options describe (`registry.make_plan`, every choice checked)."""
     from mtc_mujoco.engines.registry import make_plan
 
-    return make_plan(**run_choices(args, engine))
+    return make_plan(**run_choices(args, engine, named_preset=True))
 
 
 def add_allow_long(parser: argparse.ArgumentParser, what: str = "a run") -> None:

@@ -273,6 +273,15 @@ class Parameters:
                 f"got {self.shank_length_m}"
             )
 
+    @classmethod
+    def preset(cls, name: str) -> Parameters:
+        """The named parameter set ``name`` (`core.presets`): "paper" (these defaults) or
+        "in-vivo" (the Hill muscle scaled to the in-vivo maximal Achilles tendon force);
+        an unknown name is refused in one line listing the presets."""
+        from mtc_mujoco.core.presets import preset_parameters
+
+        return preset_parameters(name)
+
     def _resolve_weight(self) -> None:
         """W = m g: fill in whichever of body_weight_N and gravity_m_per_s2 is None, check both
         when both are given, and remember which were given (for `replace`)."""

@@ -106,7 +106,8 @@ class RunPlan:
     the output grid of the others); backend: how MuJoCo steps ("cpu" or "warp");
     stability_limit_s: MuJoCo's largest accepted step [s] (None for the other engines);
     duration_given / timestep_given: whether the caller set them (else defaults); drive:
-    what the muscle is given (`core.drive`: Eq. 1 from the parameters, or a table).
+    what the muscle is given (`core.drive`: Eq. 1 from the parameters, or a table); preset:
+    the named parameter set the parameters started from (`core.presets`), or None.
     """
 
     scenario: str
@@ -120,6 +121,7 @@ class RunPlan:
     duration_given: bool = False
     timestep_given: bool = False
     drive: Drive = EQUATION_ONE
+    preset: str | None = None
 
     @property
     def times(self) -> np.ndarray:
@@ -156,6 +158,8 @@ class RunPlan:
         drive = self.drive.to_dict()
         if drive is not None:  # Eq. 1 is the default, its constants are the parameters'
             out["drive"] = drive
+        if self.preset is not None:  # the named set the parameters started from
+            out["preset"] = self.preset
         return out
 
     @classmethod
@@ -176,5 +180,10 @@ class RunPlan:
                 f"the plan names a drive table ({plan['drive'].get('source')}), kept beside "
                 "summary.json as drive.csv; load the folder (load) or give the table"
             )
-        return cls(params=Parameters(**values), drive=drive or EQUATION_ONE,
+        preset = plan.get("preset")
+        if preset is not None:
+            from mtc_mujoco.core.presets import check_preset
+
+            check_preset(preset)
+        return cls(params=Parameters(**values), drive=drive or EQUATION_ONE, preset=preset,
                    **{name: plan[name] for name in names})

@@ -51,6 +51,9 @@ class RunSpec(Options):
                                     "say", cli=False)
     params: Parameters | None = option(None, "the model's numbers and choices (default Table "
                                        "1 and Eq. 1); `overrides` change them", cli=False)
+    preset: str | None = option(None, "a named parameter set (`Parameters.preset`: paper or "
+                                "in-vivo) in place of `params`; `overrides` apply after it",
+                                cli=False)
     overrides: Mapping[str, Any] = option(
         default_factory=dict, doc="Parameters fields this call sets (refused where the run "
         "does not read them)", cli=False)

@@ -104,6 +104,7 @@ def make_plan(spec: RunSpec | str | None = None, engine: str | None = None, /, *
     # studies and compare do), so what it holds is not held against this run.
     given = set(overrides)
     table = read_drive(s.drive, s.drive_column, s.drive_kind)
+    params = preset_base(s.preset, params)
     params = run_parameters(scenario, params, dict(overrides), s.counter_movement)
     capabilities = REGISTRY[engine].capabilities
     params = engine_curves(capabilities.hill_curves, params, given)
@@ -112,8 +113,19 @@ def make_plan(spec: RunSpec | str | None = None, engine: str | None = None, /, *
         check_fields_read(capabilities.reads, capabilities.label, scenario, params, given, table)
     check_plan(engine, scenario, params, table)
     base = RunPlan(scenario, engine, params, duration_s or 0.0, timestep_s or 0.0, pivot,
-                   backend, None, duration_s is not None, timestep_s is not None, table)
+                   backend, None, duration_s is not None, timestep_s is not None, table,
+                   s.preset)
     return plan_variant(base, params)
+
+
+def preset_base(preset: str | None, params: Parameters | None) -> Parameters | None:
+    """The run's base parameters: the named ``preset``'s (`Parameters.preset`), else
+    ``params``; both at once are refused."""
+    if preset is None:
+        return params
+    if params is not None:
+        raise ArgumentError("<preset> and <params> both give the run's parameters; give one")
+    return Parameters.preset(preset)
 
 
 def run_parameters(scenario: str, params: Parameters | None, overrides: dict,
@@ -224,6 +236,7 @@ def plan_variant(base: RunPlan, params: Parameters) -> RunPlan:
         duration_given=base.duration_given,
         timestep_given=base.timestep_given,
         drive=drive,
+        preset=base.preset,
     )
 
 
