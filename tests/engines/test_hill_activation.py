@@ -162,15 +162,33 @@ def test_the_conductance_form_refuses_where_it_has_no_value():
     l_opt = muscle.l_opt_m
     isometric = OPENSIM_MINIMUM_ACTIVATION * muscle.F_max_N
     assert law.flow(isometric, 0.0, {"q_C_passive": l_opt}) == 0.0  # held: still
-    for force, length, what in ((1.5 * isometric, l_opt, "above fvmax"),
-                                (100.0, 0.4 * l_opt, "no isometric force")):
-        with pytest.raises(FloatingPointError, match=f"at t = 0.1230 s.*{what}"):
-            law.flow(force, 0.123, {"q_C_passive": length})
+    with pytest.raises(FloatingPointError, match="at t = 0.1230 s.*no isometric force"):
+        law.flow(100.0, 0.123, {"q_C_passive": 0.4 * l_opt})
     try:
-        law.flow(1.5 * isometric, 0.123, {"q_C_passive": l_opt})
+        law.flow(100.0, 0.123, {"q_C_passive": 0.4 * l_opt})
     except FloatingPointError as error:
         failure = no_solution(error)
     assert isinstance(failure, SimulationDiverged) and "massless junction" in str(failure)
+
+
+def test_past_the_eccentric_plateau_the_fibres_give_way():
+    # MuJoCo's FV is flat from V = fvmax - 1 on: at and past fvmax times the isometric force
+    # the fibres lengthen by the slip continuation FV = fvmax + SLIP_SLOPE (V - (fvmax - 1)),
+    # continuous at the plateau and inverse to the law's effort (1e-12: round-off)
+    from mtc_mujoco.engines.graphs.hill_graphs import SLIP_SLOPE, ContractileLaw
+
+    muscle = muscle_law.HillMuscle(MAXIMAL)
+    law = ContractileLaw(muscle, lambda t: 0.3)
+    states = {"q_C_passive": muscle.l_opt_m}
+    isometric, y = 0.3 * muscle.F_max_N, muscle.fvmax - 1.0
+    below = law.flow((muscle.fvmax - 1e-9) * isometric, 0.0, states) / muscle.v_max_m_per_s
+    at = law.flow(muscle.fvmax * isometric, 0.0, states) / muscle.v_max_m_per_s
+    past = law.flow((muscle.fvmax + 0.01) * isometric, 0.0, states) / muscle.v_max_m_per_s
+    assert_allclose([below, at], y, rtol=1e-4)  # sqrt near the plateau: 1e-9 of force -> 1e-4
+    assert_allclose(past, y + 0.01 / SLIP_SLOPE, rtol=1e-12)
+    for ratio in (1.2, muscle.fvmax, muscle.fvmax + 0.01):
+        v = law.flow(ratio * isometric, 0.0, states)
+        assert_allclose(law.effort(v, 0.0, states), ratio * isometric, rtol=1e-12)
 
 
 def test_mujocos_activation_state_is_read_back_from_its_force():

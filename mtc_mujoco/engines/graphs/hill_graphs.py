@@ -42,22 +42,48 @@ from mtc_mujoco.core.takeoff import find_takeoff
 from mtc_mujoco.core.tendon_law import tendon_law
 
 
+# The massless junction past MuJoCo's eccentric plateau: where the tendon asks the contractile
+# element for at least fvmax times its isometric force, FV is flat (V >= fvmax - 1) and no fibre
+# velocity holds the force; the fibres give way, in the massless limit at whatever rate keeps
+# the force at the plateau. The graph follows that limit through a steep continuation of FV,
+# FV = fvmax + SLIP_SLOPE (V - (fvmax - 1)): the fibres lengthen at V = fvmax - 1 + (f -
+# fvmax) / SLIP_SLOPE. Ten times steeper (0.001) changes Kawakami's CM peak force by 1e-5
+# (docs/model/hill-muscle.md), so the result is the limit's, not the slope's; MuJoCo's bead
+# mass regularises the same limit its own way. Nothing below the plateau changes.
+SLIP_SLOPE = 0.01
+
+
 class ContractileLaw:
     """MR law of the contractile element: flow(F_CE, t, s) = v_f, effort(v_f, t, s) = F_CE.
 
-    ``s["q_C_passive"]`` is the fibre length [m]; activation a(t) from `activation`.
+    ``s["q_C_passive"]`` is the fibre length [m]; activation a(t) from `activation`. Past
+    MuJoCo's eccentric plateau the fibres give way (`SLIP_SLOPE`).
     """
 
     def __init__(self, muscle: muscle_law.HillMuscle, activation):
         self.muscle, self.activation = muscle, activation
 
+    def _plateau(self, t, states) -> float | None:
+        """The force at MuJoCo's eccentric plateau, fvmax a F_max FL [N] (None: De Groote's
+        curves, whose FV has no plateau, or no isometric force)."""
+        m = self.muscle
+        if m.degroote:
+            return None
+        isometric = float(self.activation(t)) * m.F_max_N * float(m.fl(states["q_C_passive"]))
+        return m.fvmax * isometric if isometric > 0.0 else None
+
     def flow(self, force_N, t, states):
         """Fibre velocity [m/s] at contractile force ``force_N`` [N], time ``t`` [s], ``states``.
 
-        The conductance form has no value where the isometric force a F_max FL is zero (the
-        activation is floored at hill_minimum_activation in the excitation modes, so only FL,
-        fibres outside (lmin, lmax), can take it there) or where the force exceeds fvmax times
-        it (FV flat: the fibres would lengthen without bound); FloatingPointError naming t."""
+        At or past the eccentric plateau, the slip continuation (`SLIP_SLOPE`). The conductance
+        form has no value where the isometric force a F_max FL is zero (the activation is
+        floored at hill_minimum_activation in the excitation modes, so only FL, fibres outside
+        (lmin, lmax), can take it there); FloatingPointError naming t."""
+        plateau = self._plateau(t, states)
+        if plateau is not None and force_N >= plateau:
+            m = self.muscle
+            over = (float(force_N) / plateau - 1.0) * m.fvmax
+            return m.v_max_m_per_s * ((m.fvmax - 1.0) + over / SLIP_SLOPE)
         try:
             return self.muscle.fibre_velocity_m_per_s(
                 force_N, float(self.activation(t)), states["q_C_passive"]
@@ -66,11 +92,16 @@ class ContractileLaw:
             raise FloatingPointError(f"at t = {float(t):.4f} s {error}") from None
 
     def effort(self, velocity_m_per_s, t, states):
-        """Contractile force [N] at fibre velocity [m/s], time ``t`` [s] and the states."""
+        """Contractile force [N] at fibre velocity [m/s], time ``t`` [s] and the states (past
+        the plateau's velocity, the slip continuation, `SLIP_SLOPE`)."""
+        m = self.muscle
+        plateau = self._plateau(t, states)
+        past = float(velocity_m_per_s) / m.v_max_m_per_s - (m.fvmax - 1.0)
+        if plateau is not None and past > 0.0:
+            return plateau * (1.0 + SLIP_SLOPE * past / m.fvmax)
         return float(
-            self.muscle.contractile_force_N(
-                float(self.activation(t)), states["q_C_passive"], velocity_m_per_s
-            )
+            m.contractile_force_N(float(self.activation(t)), states["q_C_passive"],
+                                  velocity_m_per_s)
         )
 
 
@@ -142,12 +173,12 @@ def belly_length_m(muscle: muscle_law.HillMuscle, fibre_length_m):
 
 
 def no_solution(error: FloatingPointError) -> SimulationDiverged:
-    """The run's failure when the contractile element's conductance form has no value."""
+    """The run's failure when the contractile element's conductance form has no value (no
+    isometric force: fibres outside the active range)."""
     return SimulationDiverged(
         f"the Hill muscle's contractile element cannot carry the tendon's force {error}: the "
-        "bond graph's massless junction has no fibre velocity there; raise the excitation "
-        "(hill_excitation, hill_excitation_initial) or hill_minimum_activation, or run "
-        "<engine> mujoco, whose junction bead moves freely where FV is flat"
+        "bond graph's massless junction has no fibre velocity there; keep the fibres inside "
+        "(hill_lmin, hill_lmax), or run <engine> mujoco, whose junction bead moves freely"
     )
 
 
