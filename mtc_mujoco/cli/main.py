@@ -15,7 +15,13 @@ import sys
 import warnings
 from pathlib import Path
 
-from mtc_mujoco.cli import fit_commands, optimal_commands, outputs_commands, studies_commands
+from mtc_mujoco.cli import (
+    fit_commands,
+    kawakami_commands,
+    optimal_commands,
+    outputs_commands,
+    studies_commands,
+)
 from mtc_mujoco.cli.failures import error_report, route_warnings
 from mtc_mujoco.cli.run_args import (
     Parser,
@@ -50,6 +56,7 @@ EXTENSIONS = (
     fit_commands.add_estimate_parser,
     studies_commands.add_hill_step_study_parser,
     optimal_commands.add_optimize_parser,
+    kawakami_commands.add_kawakami_parser,
 )
 
 

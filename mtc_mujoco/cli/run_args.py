@@ -13,11 +13,15 @@ sensitivity analysis's bounds; --param is refused, naming the option meant.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import logging
+import typing
 from pathlib import Path
+from typing import Any
 
 from mtc_mujoco.core.drive_kinds import KINDS
 from mtc_mujoco.core.errors import ArgumentError
+from mtc_mujoco.core.options import Options
 from mtc_mujoco.core.parameters import (
     COUNTER_MOVEMENT_START,
     HILL_ACTIVATIONS,
@@ -27,6 +31,8 @@ from mtc_mujoco.core.parameters import (
 )
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.run_options import ENGINES, PIVOTS, SCENARIOS
+
+OptionsT = typing.TypeVar("OptionsT", bound=Options)
 
 
 class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
@@ -97,6 +103,55 @@ def add_preset(parser: argparse.ArgumentParser, repeatable: bool = False,
                     "Table 1 and Eq. 1); --set applies after it")
     parser.add_argument("--preset", action="append" if repeatable else "store", default=default,
                         metavar="NAME", help=text)
+
+
+def add_options(parser: argparse.ArgumentParser, cls: type[Options],
+                skip: tuple[str, ...] = ()) -> None:
+    """Add the fields of an options class (`core.options`) as options: the field's flag, its
+    documentation as the help, its default stated from the class (the one place it is written)
+    and parsed as its type (a tuple field repeatable, a bool --name/--no-name). An option not
+    given leaves its field to the class (dest None; `options_from_args`)."""
+    hints = typing.get_type_hints(cls)
+    for f in dataclasses.fields(cls):  # type: ignore[arg-type]
+        meta = f.metadata
+        if not meta.get("cli", True) or f.name in skip:
+            continue
+        flag = meta.get("flag") or "--" + f.name.replace("_", "-")
+        default = cls.default(f.name)
+        kind = _field_type(hints[f.name])
+        shown = " ".join(default) if isinstance(default, tuple) else default
+        text = str(meta.get("doc", ""))
+        if "default" not in text:
+            text += f" (default: {shown})"
+        text = text.replace("%", "%%")  # argparse formats the help with %
+        if kind is bool:
+            parser.add_argument(flag, dest=f.name, action=argparse.BooleanOptionalAction,
+                                default=None, help=text)
+            continue
+        parsed: dict[str, Any] = {} if kind in (tuple, str) else {"type": kind}
+        parser.add_argument(flag, dest=f.name, default=None, help=text,
+                            metavar=meta.get("metavar"), choices=meta.get("choices"),
+                            action="append" if kind is tuple else "store", **parsed)
+
+
+def _field_type(hint: object) -> type:
+    """The type a field's value is parsed as: its annotation without None (tuple for tuples)."""
+    if typing.get_origin(hint) is tuple:
+        return tuple
+    args = [a for a in typing.get_args(hint) if a is not type(None)]
+    if args:
+        return _field_type(args[0])
+    return hint if isinstance(hint, type) else str
+
+
+def options_from_args(args: argparse.Namespace, cls: type[OptionsT]) -> OptionsT:
+    """The options the command line gave: the class's defaults with each given option."""
+    given = {}
+    for name in cls.field_names():
+        value = getattr(args, name, None)
+        if value is not None:
+            given[name] = tuple(value) if isinstance(value, list) else value
+    return cls.make(None, **given)
 
 
 def refuse_param(parser: argparse.ArgumentParser, meant: str = "--set") -> None:
@@ -212,12 +267,12 @@ def preset_choice(args, overrides: dict, named: bool = False) -> dict:
     if name is None:
         return {}
     from mtc_mujoco.core.parameters import Parameters
-    from mtc_mujoco.core.presets import overlap_lines
+    from mtc_mujoco.core.presets import get_preset, overlap_lines
 
     params = Parameters.preset(name)  # an unknown name is refused here, listing the presets
     given_flags = {field: flag for field, flag in _FIELD_FLAGS.items()
                    if getattr(args, flag[2:].replace("-", "_"), None) is not None}
-    for line in overlap_lines(name, overrides, given_flags):
+    for line in overlap_lines(get_preset(name, Parameters()), overrides, given_flags):
         logging.getLogger(__name__).info(line)
     return {"preset": name} if named else {"params": params}
 

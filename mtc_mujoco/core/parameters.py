@@ -275,12 +275,11 @@ class Parameters:
 
     @classmethod
     def preset(cls, name: str) -> Parameters:
-        """The named parameter set ``name`` (`core.presets`): "paper" (these defaults) or
-        "in-vivo" (the Hill muscle scaled to the in-vivo maximal Achilles tendon force);
+        """The named parameter set ``name`` (`core.presets`: "paper", the defaults, "in-vivo");
         an unknown name is refused in one line listing the presets."""
-        from mtc_mujoco.core.presets import preset_parameters
+        from mtc_mujoco.core.presets import get_preset
 
-        return preset_parameters(name)
+        return cls().replace(**get_preset(name, cls()).assignments())
 
     def _resolve_weight(self) -> None:
         """W = m g: fill in whichever of body_weight_N and gravity_m_per_s2 is None, check both

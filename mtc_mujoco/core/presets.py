@@ -16,10 +16,12 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Hashable
 from dataclasses import dataclass
+from typing import Protocol
 
 from mtc_mujoco.core.errors import ArgumentError
-from mtc_mujoco.core.parameters import Parameters
+from mtc_mujoco.core.muscle_law import HillFields
 
 PRESET_NAMES = ("paper", "in-vivo")
 
@@ -52,16 +54,26 @@ class Preset:
     values: tuple[PresetValue, ...] = ()
     kept: tuple[PresetValue, ...] = ()
 
-    def parameters(self) -> Parameters:
-        """The preset's `Parameters`: the defaults with its values."""
-        return Parameters().replace(**{v.field: v.value for v in self.values})
+    def assignments(self) -> dict[str, float | str]:
+        """The fields the preset sets and their values (`Parameters.preset` applies them to the
+        defaults)."""
+        return {v.field: v.value for v in self.values}
 
     def fields(self) -> frozenset[str]:
         """The names of the fields the preset sets."""
         return frozenset(v.field for v in self.values)
 
 
-def isometric_line_force_per_newton(params: Parameters) -> float:
+class PresetBase(HillFields, Hashable, Protocol):
+    """The fields of the defaults a preset is derived from (a protocol: `Parameters` passes
+    itself, so this module does not import it; frozen, so the presets are made once)."""
+
+    @property
+    def tendon_quadratic_stiffness_N_per_m2(self) -> float:
+        """k2 of the paper's tendon law [N/m^2]."""
+
+
+def isometric_line_force_per_newton(params: HillFields) -> float:
     """The line force [N] per newton of F_max of the fully active muscle held at its start
     fibre length, cos(alpha) (FL + FP) there (dimensionless): the factor between a muscle's
     maximal isometric force and the force it pulls the tendon with."""
@@ -72,17 +84,16 @@ def isometric_line_force_per_newton(params: Parameters) -> float:
     return line / params.hill_max_isometric_force_N
 
 
-def paper_tangent_stiffness_N_per_m(params: Parameters, force_N: float) -> float:
+def paper_tangent_stiffness_N_per_m(params: PresetBase, force_N: float) -> float:
     """The paper's quadratic tendon law's tangent stiffness at ``force_N`` [N]: d(k2 x^2)/dx at
     x = sqrt(F / k2), 2 sqrt(k2 F) [N/m]."""
     return 2.0 * math.sqrt(params.tendon_quadratic_stiffness_N_per_m2 * force_N)
 
 
 @functools.cache
-def presets() -> dict[str, Preset]:
-    """Every preset by name (made once: the in-vivo F_max is derived from the defaults)."""
-    paper = Parameters()
-    factor = isometric_line_force_per_newton(paper.replace(muscle_model="hill"))
+def presets(paper: PresetBase) -> dict[str, Preset]:
+    """Every preset by name, derived from the defaults ``paper`` (`Parameters()`; made once)."""
+    factor = isometric_line_force_per_newton(paper)
     f_max = PELTONEN_MAX_TENDON_FORCE_N / factor
     k_paper = paper_tangent_stiffness_N_per_m(paper, PELTONEN_MAX_TENDON_FORCE_N)
     pennation = math.degrees(paper.hill_pennation_rad)
@@ -127,26 +138,22 @@ def check_preset(name: object) -> str:
     return str(name)
 
 
-def get_preset(name: str) -> Preset:
-    """The preset called ``name`` (ArgumentError listing the presets otherwise)."""
-    return presets()[check_preset(name)]
+def get_preset(name: str, paper: PresetBase) -> Preset:
+    """The preset called ``name``, derived from the defaults ``paper`` (ArgumentError listing
+    the presets for an unknown name)."""
+    return presets(paper)[check_preset(name)]
 
 
-def preset_parameters(name: str) -> Parameters:
-    """The `Parameters` of the preset called ``name``."""
-    return get_preset(name).parameters()
-
-
-def overlap_lines(name: str, given: dict[str, object], flags: dict[str, str]) -> list[str]:
-    """One line for each field of ``given`` that the preset also sets, saying that the given
+def overlap_lines(preset: Preset, given: dict[str, object], flags: dict[str, str]) -> list[str]:
+    """One line for each field of ``given`` that ``preset`` also sets, saying that the given
     value wins (it applies after the preset); ``flags`` names the option that gave each."""
-    own = {v.field: v.value for v in get_preset(name).values}
+    own = preset.assignments()
     lines = []
     for field in sorted(set(given) & set(own)):
         flag = flags.get(field)
         option = f"{flag} {_text(given[field])}" if flag else f"--set {field}={_text(given[field])}"
-        lines.append(f"{option} wins over the {name} preset's {field} = {_text(own[field])} "
-                     "(it applies after the preset)")
+        lines.append(f"{option} wins over the {preset.name} preset's {field} = "
+                     f"{_text(own[field])} (it applies after the preset)")
     return lines
 
 

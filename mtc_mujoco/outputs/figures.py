@@ -60,6 +60,7 @@ FIGURE_NAMES = (
     "free_vs_paper",
     "hill_cm_nocm",
     "hill_curves",
+    "kawakami",
     "optimal_jump",
 )
 FORMATS = ("png", "svg", "pdf")
@@ -325,6 +326,7 @@ DRAWERS = {
     "free_vs_paper": (_free, (10.0, 7.0)),
     "hill_cm_nocm": (lambda results, fig: _hill(results, fig), (8.0, 9.0)),
     "hill_curves": (lambda results, fig: _hill_curves(results, fig), (9.0, 7.0)),
+    "kawakami": (lambda results, fig: _kawakami(results, fig), (10.0, 6.0)),
     "optimal_jump": (lambda results, fig: _optimal(results, fig), (8.0, 10.0)),
 }
 
@@ -342,7 +344,13 @@ def _optimal(results, fig):
 def _hill_curves(results, fig):
     from mtc_mujoco.studies.hill import curves as hill_curves_report
 
-    hill_curves_report.draw(results["hill"]["curves"], fig)
+    hill_curves_report.draw(results["hill"].curves, fig)
+
+
+def _kawakami(results, fig):
+    from mtc_mujoco.studies.kawakami.files import draw
+
+    draw(results["hill"].kawakami, fig)
 
 
 def _hill(results, fig):

@@ -22,7 +22,7 @@ from mtc_mujoco.core.presets import (
 
 def test_paper_is_the_defaults():
     assert Parameters.preset("paper") == Parameters()
-    assert presets()["paper"].values == ()
+    assert presets(Parameters())["paper"].values == ()
 
 
 def test_in_vivo_pulls_the_tendon_with_peltonen_force_at_its_start_length():
@@ -38,7 +38,7 @@ def test_in_vivo_pulls_the_tendon_with_peltonen_force_at_its_start_length():
 
 
 def test_in_vivo_changes_only_the_values_it_names():
-    preset = presets()["in-vivo"]
+    preset = presets(Parameters())["in-vivo"]
     changed = Parameters.preset("in-vivo").changed_fields()
     assert set(changed) == preset.fields()
     for value in preset.kept:  # named as kept: the paper's value
@@ -51,13 +51,14 @@ def test_the_tendon_keeps_the_paper_law():
     # newton per millimetre: half a unit, 0.5e3 N/m)
     params = Parameters.preset("in-vivo")
     assert params.tendon_law == "quadratic"
-    assert params.tendon_quadratic_stiffness_N_per_m2 == Parameters().tendon_quadratic_stiffness_N_per_m2
+    paper = Parameters()
+    assert params.tendon_quadratic_stiffness_N_per_m2 == paper.tendon_quadratic_stiffness_N_per_m2
     assert abs(paper_tangent_stiffness_N_per_m(params, 2600.0) - 202e3) < 0.5e3
     assert abs(paper_tangent_stiffness_N_per_m(params, 3500.0) - 234e3) < 0.5e3
 
 
 def test_every_value_names_its_source():
-    for preset in presets().values():
+    for preset in presets(Parameters()).values():
         for value in (*preset.values, *preset.kept):
             # a source is a citation (a year in parentheses) or the paper's own value
             assert "(20" in value.source or "(19" in value.source or "paper" in value.source, (

@@ -113,12 +113,14 @@ def test_print_figures_pdf_at_300_dpi(runs, tmp_path):
 
 def test_figures_in_words_and_one_time_unit(written):
     # Legends and axes in words: no summary token (plantarflexion_limit) and no upper-cased
-    # jump names (NOCM); time in ms in every figure.
+    # jump names (NOCM); time in ms in every figure with a time axis (Kawakami's peaks have
+    # none: they are peaks over the run, per movement).
     _, paths = written
     for path in (p for p in _plotted(paths) if p.suffix == ".svg"):
         text = path.read_text()
         assert "plantarflexion_limit" not in text and "NOCM" not in text, path.name
-        assert "time [s]" not in text and "time [ms]" in text, path.name
+        assert "time [s]" not in text, path.name
+        assert ("time [ms]" in text) != (path.stem == "kawakami"), path.name
 
 
 @pytest.mark.parametrize("option, message", [

@@ -41,7 +41,6 @@ from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.takeoff import find_takeoff
 from mtc_mujoco.core.tendon_law import tendon_law
 
-
 # The massless junction past MuJoCo's eccentric plateau: where the tendon asks the contractile
 # element for at least fvmax times its isometric force, FV is flat (V >= fvmax - 1) and no fibre
 # velocity holds the force; the fibres give way, in the massless limit at whatever rate keeps

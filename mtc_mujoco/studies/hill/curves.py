@@ -9,9 +9,16 @@ table gives each result under both and the change the curve choice makes.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
+from typing import Any
+
 import numpy as np
 
 from mtc_mujoco.core import muscle_law
+from mtc_mujoco.core.results import Result
+
+# the runs by (scenario, counter-movement, curve set)
+CurveRuns = dict[tuple[str, bool, str], Result]
 
 FIGURE_NAME = "hill_curves"
 SAMPLE_S = 1e-3  # the output grid of the runs (the solver picks its own steps)
@@ -25,11 +32,11 @@ RUN_LABELS = {
 }
 
 
-def collect(progress=None) -> dict:
+def collect(progress: Callable[[str], Any] | None = None) -> CurveRuns:
     """The bond graph's Hill runs under both curve sets: {(scenario, cm, curves): Result}."""
     from mtc_mujoco.engines.simulate import simulate
 
-    runs = {}
+    runs: CurveRuns = {}
     for scenario, cm in RUNS:
         for curves in CURVE_SETS:
             if progress:
@@ -41,13 +48,13 @@ def collect(progress=None) -> dict:
     return runs
 
 
-def _rise_mm(result) -> float:
+def _rise_mm(result: Result) -> float:
     height = result.timeseries["body_height_m"]
     return float(np.max(height) - height[0]) * 1e3
 
 
 # (label, value of a Result or None where it does not apply, format)
-QUANTITIES = (
+QUANTITIES: tuple[tuple[str, Callable[[Result], float | None], str], ...] = (
     ("peak tendon force [N]", lambda r: r.summary["tendon_force_peak_N"], "{:.1f}"),
     ("its time [s]", lambda r: r.summary["tendon_force_peak_time_s"], "{:.4f}"),
     ("peak tendon elongation [mm]", lambda r: r.summary["tendon_elongation_peak_mm"], "{:.2f}"),
@@ -57,14 +64,14 @@ QUANTITIES = (
      lambda r: -float(np.min(r.timeseries["fibre_velocity_m_per_s"])), "{:.4f}"),
     ("peak contractile power [W]",
      lambda r: float(np.max(r.timeseries["contractile_power_W"])), "{:.1f}"),
-    ("highest body rise [mm]", lambda r: _rise_mm(r) if r.plan.scenario == "free" else None,
+    ("highest body rise [mm]", lambda r: _rise_mm(r) if r.summary["scenario"] == "free" else None,
      "{:.2f}"),
     ("contractile work [J]", lambda r: r.summary.get("muscle_work_J"), "{:.3f}"),
     ("take-off time [s]", lambda r: r.summary.get("takeoff_time_s"), "{:.4f}"),
 )
 
 
-def table(runs: dict) -> str:
+def table(runs: CurveRuns) -> str:
     """Each result under MuJoCo's and De Groote's curves, and the change, as markdown."""
     lines = [
         "| run | quantity | MuJoCo's curves | De Groote's curves | change |",
@@ -89,11 +96,13 @@ def table(runs: dict) -> str:
     return "\n".join(lines)
 
 
-def draw(runs: dict, fig) -> None:
+def draw(runs: CurveRuns, fig: Any) -> None:
     """The two curve sets (active and passive force-length, force-velocity) and the paper
     scenario's tendon force under each."""
     axes = fig.subplots(2, 2).ravel()
-    params = runs["paper", False, "mujoco"].plan.params
+    from mtc_mujoco.core.parameters import Parameters
+
+    params = Parameters(**runs["paper", False, "mujoco"].summary["parameters"])
     mj = muscle_law.HillMuscle(params)
     L = np.linspace(0.4, 1.7, 400)
     V = np.linspace(-1.0, 1.0, 400)
@@ -132,7 +141,7 @@ def draw(runs: dict, fig) -> None:
     fig.suptitle("The Hill muscle's two curve sets (bond graph, activation derived from Eq. 1)")
 
 
-def opensim_sentence(rows) -> str:
+def opensim_sentence(rows: Sequence[Any]) -> str:
     """How OpenSim's Hill muscle (De Groote's curves) compares with the bond graph's, from the
     paper scenario's deviation rows ("" when OpenSim was not run)."""
     ours = [r for r in rows if r.engine == "opensim"]
@@ -147,7 +156,7 @@ def opensim_sentence(rows) -> str:
     )
 
 
-def section(runs: dict, rows=()) -> str:
+def section(runs: CurveRuns, rows: Sequence[Any] = ()) -> str:
     """The markdown of the curve comparison: what is compared, the figure and the table, and
     OpenSim's agreement from the paper scenario's deviation ``rows``."""
     return "\n".join(

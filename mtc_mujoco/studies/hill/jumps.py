@@ -6,10 +6,18 @@ limit does to the flight."""
 from __future__ import annotations
 
 import math
+from collections import Counter
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from mtc_mujoco.core.parameters import DEFAULT_PLANTARFLEXION_LIMIT_RAD
+from mtc_mujoco.core.results import Result
+
+if TYPE_CHECKING:  # imported where used: compare imports the engines
+    from mtc_mujoco.studies.compare.engines import Comparison
 
 # plantar-flexion limits [deg] run beside the default 50 deg (the take-off rule's effect)
 OTHER_LIMITS_DEG = (30.0, 40.0)
@@ -31,13 +39,35 @@ SENSITIVITY_OUTPUTS = ("body_rise_peak_m", "tendon_force_peak_N")
 SENSITIVITY_TRAJECTORIES = 16
 
 
-def run_choices_sensitivity() -> dict:
-    """Morris over SENSITIVITY_RANGES for the maximal effort from rest (MuJoCo): the index rows,
-    how the design's points take off (reason: count) and their flights [m]; the Thelen tendon
-    in place of the quadratic law, from rest and with the counter-movement."""
+@dataclass(frozen=True, kw_only=True)
+class ChoicesSensitivity:
+    """The Morris design over SENSITIVITY_RANGES: its index rows (sensitivity.csv's), how its
+    points take off (reason: count), their flights and highest points [m], and the Thelen
+    tendon's maximal efforts by start."""
+
+    rows: list[dict[str, Any]]
+    reasons: Counter[str]
+    flights_m: list[float]
+    rises_m: list[float]
+    thelen: dict[str, Result]
+
+
+@dataclass(frozen=True, kw_only=True)
+class MaximalJumps:
+    """The maximal-effort runs: MuJoCo against the bond graph by start ("rest",
+    "counter-movement"), MuJoCo at the other plantar-flexion limits by (start, limit in deg),
+    and the sensitivity of the jump to the Hill choices."""
+
+    comparisons: dict[str, Comparison]
+    limits: dict[tuple[str, float], Result]
+    sensitivity: ChoicesSensitivity
+
+
+def run_choices_sensitivity() -> ChoicesSensitivity:
+    """Morris over SENSITIVITY_RANGES for the maximal effort from rest (MuJoCo), and the Thelen
+    tendon in place of the quadratic law, from rest and with the counter-movement."""
     import csv
     import tempfile
-    from collections import Counter
     from pathlib import Path
 
     from mtc_mujoco.engines.simulate import simulate
@@ -49,51 +79,50 @@ def run_choices_sensitivity() -> dict:
                                  progress=False, muscle_model="hill", hill_activation="maximal")
         with open(Path(folder) / "sweep.csv", newline="") as handle:
             points = list(csv.DictReader(handle))
-    return {
-        "rows": report.rows,
-        "reasons": Counter(row["takeoff_reason"] for row in points),
-        "flights_m": [float(row["jump_height_m"]) for row in points if row["jump_height_m"]],
-        "rises_m": [float(row["body_rise_peak_m"]) for row in points],
-        "thelen": {name: simulate("free", "mujoco", muscle_model="hill",
-                                  hill_activation="maximal", tendon_law="thelen",
-                                  counter_movement=cm) for name, cm in STARTS},
-    }
+    return ChoicesSensitivity(
+        rows=report.rows,
+        reasons=Counter(row["takeoff_reason"] for row in points),
+        flights_m=[float(row["jump_height_m"]) for row in points if row["jump_height_m"]],
+        rises_m=[float(row["body_rise_peak_m"]) for row in points],
+        thelen={name: simulate("free", "mujoco", muscle_model="hill", hill_activation="maximal",
+                               tendon_law="thelen", counter_movement=cm) for name, cm in STARTS},
+    )
 
 
-def collect(progress=None) -> dict:
+def collect(progress: Callable[[str], Any] | None = None) -> MaximalJumps:
     """The maximal-effort runs: compare (MuJoCo and the graph on one grid) from rest and with
     the counter-movement, MuJoCo at the other plantar-flexion limits, and the sensitivity of
     the jump to the Hill choices."""
     from mtc_mujoco.engines.simulate import simulate
     from mtc_mujoco.studies.compare.engines import compare
 
-    out: dict = {}
+    comparisons, limits = {}, {}
     for name, cm in STARTS:
         if progress:
             progress(f"[hill] compare: maximal effort, {name} ...")
-        out[name] = compare("free", muscle_model="hill", hill_activation="maximal",
-                            counter_movement=cm)
+        comparisons[name] = compare("free", muscle_model="hill", hill_activation="maximal",
+                                    counter_movement=cm)
         for limit in OTHER_LIMITS_DEG:
-            out[(name, limit)] = simulate("free", "mujoco", muscle_model="hill",
-                                          hill_activation="maximal", counter_movement=cm,
-                                          plantarflexion_limit_rad=math.radians(limit))
+            limits[(name, limit)] = simulate("free", "mujoco", muscle_model="hill",
+                                             hill_activation="maximal", counter_movement=cm,
+                                             plantarflexion_limit_rad=math.radians(limit))
     if progress:
         progress("[hill] Morris sensitivity of the maximal-effort jump to the Hill choices ...")
-    out["sensitivity"] = run_choices_sensitivity()
-    return out
+    return MaximalJumps(comparisons=comparisons, limits=limits,
+                        sensitivity=run_choices_sensitivity())
 
 
-def highest_point_m(result) -> float:
+def highest_point_m(result: Result) -> float:
     """The body's highest point above its start [m] (`body_rise_peak_m`: its rise in contact
     plus the flight)."""
     return result.summary["body_rise_peak_m"]
 
 
-def _change_mm(ts: dict, column: str) -> float:
+def _change_mm(ts: dict[str, np.ndarray], column: str) -> float:
     return float(ts[column][-1] - ts[column][0]) * 1e3
 
 
-def _cells(result) -> dict[str, str]:
+def _cells(result: Result) -> dict[str, str]:
     """One run's column of the jump table (text cells by row label)."""
     s, ts = result.summary, result.timeseries
     hill = "fibre_length_m" in ts
@@ -118,9 +147,9 @@ def _cells(result) -> dict[str, str]:
     }
 
 
-def jump_table(results: dict) -> str:
+def jump_table(results: dict[str, Any]) -> str:
     """Eq. 1's jump and the maximal-effort jump side by side (MuJoCo, and the graph beside)."""
-    jumps = results["hill"]["jumps"]
+    jumps = results["hill"].jumps.comparisons
     columns = (
         ("Eq. 1, rest (MuJoCo)", results["mujoco_free"]),
         ("Eq. 1, CM (MuJoCo)", results["mujoco_free_cm"]),
@@ -137,13 +166,13 @@ def jump_table(results: dict) -> str:
     return "\n".join(lines)
 
 
-def agreement_table(results: dict) -> str:
+def agreement_table(results: dict[str, Any]) -> str:
     """MuJoCo against the graph for the maximal-effort jumps: the jump's held rows."""
     lines = ["| start | output | MuJoCo | bond graph | deviation | tolerance | result |",
              "|---|---|---:|---:|---:|---:|---|"]
     keys = ("takeoff_time_s", "tendon_force_peak_N", "jump_height_m")
     for name, _ in STARTS:
-        comparison = results["hill"]["jumps"][name]
+        comparison = results["hill"].jumps.comparisons[name]
         rows = {r.column: r for r in comparison.rows}
         for key in keys:
             r = rows[key]
@@ -154,15 +183,15 @@ def agreement_table(results: dict) -> str:
     return "\n".join(lines)
 
 
-def limit_table(results: dict) -> str:
+def limit_table(results: dict[str, Any]) -> str:
     """The maximal-effort jump (MuJoCo) under plantar-flexion limits of 30, 40 and 50 deg."""
-    jumps = results["hill"]["jumps"]
+    jumps = results["hill"].jumps
     limits = (*OTHER_LIMITS_DEG, math.degrees(DEFAULT_PLANTARFLEXION_LIMIT_RAD))
     lines = ["| limit [deg] | start | take-off [s] (reason) | take-off speed [m/s] | "
              "flight [mm] | highest point above the start [mm] |", "|---|---|---:|---:|---:|---:|"]
     for limit in limits:
         for name, _ in STARTS:
-            run = jumps.get((name, limit)) or jumps[name].results["mujoco"]
+            run = jumps.limits.get((name, limit)) or jumps.comparisons[name].results["mujoco"]
             c = _cells(run)
             lines.append(f"| {limit:.0f} | {name} | {c['take-off time [s] (reason)']} | "
                          f"{c['take-off speed [m/s]']} | {c['flight v^2/2g [mm]']} | "
@@ -170,12 +199,12 @@ def limit_table(results: dict) -> str:
     return "\n".join(lines)
 
 
-def _rule_paragraph(results: dict) -> str:
+def _rule_paragraph(results: dict[str, Any]) -> str:
     """What the plantar-flexion limit does to the maximal-effort flight, from the runs."""
-    jumps = results["hill"]["jumps"]
-    rest, cm = (jumps[n].results["mujoco"] for n, _ in STARTS)
+    jumps = results["hill"].jumps
+    rest, cm = (jumps.comparisons[n].results["mujoco"] for n, _ in STARTS)
     low = OTHER_LIMITS_DEG[0]
-    rest_low, cm_low = jumps[("rest", low)], jumps[("counter-movement", low)]
+    rest_low, cm_low = jumps.limits[("rest", low)], jumps.limits[("counter-movement", low)]
     flights = [r.summary["jump_height_m"] for r in (rest, cm, rest_low, cm_low)]
     lower = flights[1] < flights[0]
     return (
@@ -201,11 +230,11 @@ def _rule_paragraph(results: dict) -> str:
     )
 
 
-def sensitivity_section(results: dict) -> str:
+def sensitivity_section(results: dict[str, Any]) -> str:
     """The Morris table (mu*, the mean |elementary effect| over a range's width, with its 95 %
     half-width) and what it says about a jump-height claim."""
-    sens = results["hill"]["jumps"]["sensitivity"]
-    by = {(r["output"], r["parameter"]): r for r in sens["rows"]}
+    sens: ChoicesSensitivity = results["hill"].jumps.sensitivity
+    by = {(r["output"], r["parameter"]): r for r in sens.rows}
     lines = ["| choice | range | highest point: mu* [mm] | peak tendon force: mu* [N] |",
              "|---|---|---:|---:|"]
     for name, low, high in SENSITIVITY_RANGES:
@@ -216,9 +245,9 @@ def sensitivity_section(results: dict) -> str:
             f"| {name} | {span} | {float(rise['mu_star']) * 1e3:.1f} ± "
             f"{float(rise['mu_star_conf']) * 1e3:.1f} | {float(force['mu_star']):.0f} ± "
             f"{float(force['mu_star_conf']):.0f} |")
-    reasons, flights, rises = sens["reasons"], sens["flights_m"], sens["rises_m"]
+    reasons, flights, rises = sens.reasons, sens.flights_m, sens.rises_m
     total = sum(reasons.values())
-    thelen = {k: r.summary for k, r in sens["thelen"].items()}
+    thelen = {k: r.summary for k, r in sens.thelen.items()}
     ranked = sorted(SENSITIVITY_RANGES, key=lambda r: -float(
         by[("body_rise_peak_m", r[0])]["mu_star"]))
     return "\n".join([
@@ -244,9 +273,9 @@ def sensitivity_section(results: dict) -> str:
     ])
 
 
-def section(results: dict) -> str:
+def section(results: dict[str, Any]) -> str:
     """The markdown of the maximal-effort subsection (inside the Hill section)."""
-    step = results["hill"]["jumps"]["rest"].results["mujoco"].summary["timestep_s"]
+    step = results["hill"].jumps.comparisons["rest"].results["mujoco"].summary["timestep_s"]
     return "\n".join([
         "**Maximal effort** (`hill_activation=\"maximal\"`): the excitation u = 1 from t = 0 "
         "through the first-order activation dynamics (10 ms / 40 ms), from the activation that "

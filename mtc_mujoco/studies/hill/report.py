@@ -3,20 +3,49 @@ the plantar-flexion table, and jump height and take-off time under each muscle m
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
 import numpy as np
 
 from mtc_mujoco.core.palette import OKABE_ITO
+from mtc_mujoco.core.results import Result
 from mtc_mujoco.studies.hill import curves as hill_curves_report
+from mtc_mujoco.studies.hill.jumps import MaximalJumps
 from mtc_mujoco.studies.hill.jumps import section as jump_section
-from mtc_mujoco.studies.kawakami.protocol import KAWAKAMI_2002_FINDINGS, plantar_flexion_phase
+from mtc_mujoco.studies.kawakami.measured import FORCE
+from mtc_mujoco.studies.kawakami.protocol import (
+    KAWAKAMI_2002_FINDINGS,
+    PlantarFlexionPhase,
+    plantar_flexion_phase,
+)
 from mtc_mujoco.studies.kawakami.report import section as kawakami_section
+from mtc_mujoco.studies.kawakami.study import KawakamiStudy
 
 FIGURE_NAME = "hill_cm_nocm"
 
 
-def collect(progress=print) -> dict:
+@dataclass(frozen=True, kw_only=True)
+class HillResults:
+    """The Hill section's runs: the paper scenario's MuJoCo-against-graph rows and results by
+    engine, the free pair under Eq. 1's derived activation (NoCM, CM), the maximal-effort
+    jumps, Kawakami's protocol and the curve comparison's runs."""
+
+    rows: list[Any]
+    paper: dict[str, Result]
+    nocm: Result
+    cm: Result
+    jumps: MaximalJumps
+    kawakami: KawakamiStudy
+    curves: dict[tuple[str, bool, str], Result]
+
+
+def collect(progress: Callable[[str], Any] | None = print) -> HillResults:
     """The Hill runs of the report: the paper scenario's engine comparison and the free pair."""
     from mtc_mujoco.studies.compare.engines import compare
+    from mtc_mujoco.studies.hill import jumps as jump_report
+    from mtc_mujoco.studies.kawakami import report as kawakami_report
     from mtc_mujoco.studies.kawakami.protocol import run_pair
 
     if progress:
@@ -25,17 +54,14 @@ def collect(progress=print) -> dict:
     if progress:
         progress("[hill] MuJoCo, free scenario, Hill muscle, NoCM and CM ...")
     pair = run_pair("mujoco")
-    from mtc_mujoco.studies.hill import jumps as jump_report
-    from mtc_mujoco.studies.kawakami import report as kawakami_report
-
     jumps, kawakami = jump_report.collect(progress), kawakami_report.collect(progress)
     if progress:
         progress("[hill] bond graph, MuJoCo's curves against De Groote's ...")
-    return {"rows": rows, "paper": paper, **pair, "jumps": jumps, "kawakami": kawakami,
-            "curves": hill_curves_report.collect()}
+    return HillResults(rows=rows, paper=paper, nocm=pair["nocm"], cm=pair["cm"], jumps=jumps,
+                       kawakami=kawakami, curves=hill_curves_report.collect())
 
 
-def draw(results: dict, fig) -> None:
+def draw(results: dict[str, Any], fig: Any) -> None:
     """Fascicle length and velocity, tendon elongation and MTU length against time, CM and NoCM."""
     hill = results["hill"]
     axes = fig.subplots(4, 1, sharex=True)
@@ -49,54 +75,58 @@ def draw(results: dict, fig) -> None:
     jumps = (("nocm", "NoCM, from rest", "-", OKABE_ITO["blue"]),
              ("cm", "CM, counter-movement", "--", OKABE_ITO["vermillion"]))
     for key, label_text, style, colour in jumps:
-        ts = hill[key].timeseries
-        phase = plantar_flexion_phase(hill[key])
+        run = getattr(hill, key)
+        ts = run.timeseries
+        phase = plantar_flexion_phase(run)
         for ax, (column, scale, label) in zip(axes, panels, strict=True):
             ax.plot(ts["time_s"] * 1e3, ts[column] * scale, style, color=colour, label=label_text)
             ax.set_ylabel(label)
-            ax.axvline(phase["phase_start_s"] * 1e3, color=colour, lw=0.6, alpha=0.6)
+            ax.axvline(phase.phase_start_s * 1e3, color=colour, lw=0.6, alpha=0.6)
     axes[0].legend(loc="best")
     axes[0].set_title("Hill muscle, free jump, NoCM and CM (thin lines: plantar flexion starts)")
     axes[-1].set_xlabel("time [ms]")
 
 
-def _phase_table(hill: dict) -> str:
+def _phase_table(hill: HillResults) -> tuple[str, dict[str, PlantarFlexionPhase]]:
+    """The plantar-flexion table of the free pair (NoCM, CM) beside Kawakami's statements, and
+    the phases it is made of."""
     rows = (
-        ("plantar-flexion phase [s]", lambda p: f"{p['phase_start_s']:.3f}-{p['phase_end_s']:.3f}"),
-        ("peak Achilles tendon force [N]", lambda p: f"{p['peak_achilles_force_N']:.1f}"),
+        ("plantar-flexion phase [s]", lambda p: f"{p.phase_start_s:.3f}-{p.phase_end_s:.3f}"),
+        ("peak Achilles tendon force [N]", lambda p: f"{p.peak_achilles_force_N:.1f}"),
         (
             "average power of the whole MTU, T x its shortening rate [W]",
-            lambda p: f"{p['mtu_average_power_W']:.2f}",
+            lambda p: f"{p.mtu_average_power_W:.2f}",
         ),
-        ("work of the whole MTU [J]", lambda p: f"{p['mtu_work_J']:.2f}"),
+        ("work of the whole MTU [J]", lambda p: f"{p.mtu_work_J:.2f}"),
         (
             "average power of the tendon into the foot, T u . v_heel [W]",
-            lambda p: f"{p['foot_average_power_W']:.2f}",
+            lambda p: f"{p.foot_average_power_W:.2f}",
         ),
-        ("work of the tendon into the foot [J]", lambda p: f"{p['foot_work_J']:.2f}"),
+        ("work of the tendon into the foot [J]", lambda p: f"{p.foot_work_J:.2f}"),
         (
             "fascicle length at the onset of plantar flexion [mm]",
-            lambda p: f"{p['fascicle_length_at_onset_mm']:.2f}",
+            lambda p: f"{p.fascicle_length_at_onset_mm:.2f}",
         ),
         (
             "before it: fascicle / tendon / MTU length change [mm]",
             lambda p: (
-                f"{p['fascicle_change_before_phase_mm']:+.2f} / "
-                f"{p['tendon_change_before_phase_mm']:+.2f} / "
-                f"{p['mtu_change_before_phase_mm']:+.2f}"
+                f"{p.fascicle_change_before_phase_mm:+.2f} / "
+                f"{p.tendon_change_before_phase_mm:+.2f} / "
+                f"{p.mtu_change_before_phase_mm:+.2f}"
             ),
         ),
         (
             "during it: fascicle length change [mm]",
-            lambda p: f"{p['fascicle_change_in_phase_mm']:+.2f}",
+            lambda p: f"{p.fascicle_change_in_phase_mm:+.2f}",
         ),
     )
-    phases = {k: plantar_flexion_phase(hill[k]) for k in ("nocm", "cm")}
+    phases = {k: plantar_flexion_phase(getattr(hill, k)) for k in ("nocm", "cm")}
     lines = ["| | NoCM (model) | CM (model) | Kawakami 2002 |", "|---|---:|---:|---|"]
-    greater = "CM > NoCM (significant); values not in the abstract"
+    greater = "CM > NoCM (significant)"
     experiment = {
         0: "-",
-        1: greater,
+        1: f"{greater}; {FORCE.spread} as the paper quotes (movement not stated; the "
+        "protocol below)",
         2: greater + " (power at the Achilles tendon)",
         3: greater + " (work at the Achilles tendon)",
         4: "-",
@@ -112,12 +142,12 @@ def _phase_table(hill: dict) -> str:
     return "\n".join(lines), phases
 
 
-def _jump_table(results: dict) -> str:
+def _jump_table(results: dict[str, Any]) -> str:
     runs = (
         ("Eq. 1, from rest", results["mujoco_free"]),
         ("Eq. 1, counter-movement", results["mujoco_free_cm"]),
-        ("Hill, from rest (NoCM)", results["hill"]["nocm"]),
-        ("Hill, counter-movement (CM)", results["hill"]["cm"]),
+        ("Hill, from rest (NoCM)", results["hill"].nocm),
+        ("Hill, counter-movement (CM)", results["hill"].cm),
     )
     lines = [
         "| MuJoCo, free scenario | take-off time [s] | jump height v^2/2g [mm] | "
@@ -135,7 +165,7 @@ def _jump_table(results: dict) -> str:
     return "\n".join(lines)
 
 
-def _strain_sentence(results: dict) -> str:
+def _strain_sentence(results: dict[str, Any]) -> str:
     """The strain the paper's tendon law implies, against Thelen's at the same force."""
     from mtc_mujoco.core.parameters import Parameters
     from mtc_mujoco.core.tendon_law import paper_law_strain, tendon_law
@@ -154,7 +184,7 @@ def _strain_sentence(results: dict) -> str:
     )
 
 
-def section(results: dict, deviation_table) -> str:
+def section(results: dict[str, Any], deviation_table: Callable[[Any], str]) -> str:
     """The markdown of the Hill-muscle section; deviation_table formats compare's rows."""
     hill = results["hill"]
     table, phases = _phase_table(hill)
@@ -164,10 +194,10 @@ def section(results: dict, deviation_table) -> str:
             "",
             _paper_paragraph(hill, results["mujoco"].summary),
             "",
-            deviation_table(hill["rows"]),
+            deviation_table(hill.rows),
             "",
             "**Free scenario, NoCM and CM (Kawakami 2002).** MuJoCo at its Hill step "
-            f"({hill['nocm'].summary['timestep_s']:g} s); `mtc-mujoco compare --muscle hill "
+            f"({hill.nocm.summary['timestep_s']:g} s); `mtc-mujoco compare --muscle hill "
             "--scenario free [--counter-movement]` holds it against the Hill bond graph.",
             "",
             f"![Hill muscle, CM and NoCM]({FIGURE_NAME}.png) ([SVG]({FIGURE_NAME}.svg))",
@@ -180,13 +210,13 @@ def section(results: dict, deviation_table) -> str:
             "",
             _jump_table(results),
             "",
-            _findings(phases["cm"], phases["nocm"], hill["paper"]["mujoco"].timeseries),
+            _findings(phases["cm"], phases["nocm"], hill.paper["mujoco"].timeseries),
             "",
             jump_section(results),
             "",
             kawakami_section(results),
             "",
-            hill_curves_report.section(hill["curves"], hill["rows"]),
+            hill_curves_report.section(hill.curves, hill.rows),
         ]
     )
 
@@ -200,12 +230,12 @@ _INTRO = (
 )
 
 
-def _paper_paragraph(hill: dict, eq1: dict) -> str:
+def _paper_paragraph(hill: HillResults, eq1: dict[str, Any]) -> str:
     """The paper scenario (plate held): the Hill muscle's peak force [N] and elongation [mm]
     against Eq. 1's, and how many outputs MuJoCo holds against the Hill bond graph."""
-    paper = hill["paper"]["mujoco"].summary
-    ts = hill["paper"]["mujoco"].timeseries
-    held = [r for r in hill["rows"] if r.engine == "mujoco"]
+    paper = hill.paper["mujoco"].summary
+    ts = hill.paper["mujoco"].timeseries
+    held = [r for r in hill.rows if r.engine == "mujoco"]
     return (
         "**Paper scenario (plate held).** Peak tendon force "
         f"{paper['tendon_force_peak_N']:.1f} N at {paper['tendon_force_peak_time_s']:.4f} s "
@@ -219,7 +249,8 @@ def _paper_paragraph(hill: dict, eq1: dict) -> str:
     )
 
 
-def _findings(cm: dict, nocm: dict, ts: dict) -> str:
+def _findings(cm: PlantarFlexionPhase, nocm: PlantarFlexionPhase,
+              ts: dict[str, np.ndarray]) -> str:
     """What the model reproduces of Kawakami (2002) in CM and NoCM, and what it does not."""
     greater = [
         name
@@ -228,10 +259,10 @@ def _findings(cm: dict, nocm: dict, ts: dict) -> str:
             ("average power", "mtu_average_power_W"),
             ("work", "mtu_work_J"),
         )
-        if cm[key] > nocm[key]
+        if getattr(cm, key) > getattr(nocm, key)
     ]
-    nearly_isometric = abs(cm["fascicle_change_before_phase_mm"]) < 0.5 * abs(
-        cm["mtu_change_before_phase_mm"]
+    nearly_isometric = abs(cm.fascicle_change_before_phase_mm) < 0.5 * abs(
+        cm.mtu_change_before_phase_mm
     )
     return (
         "What the model reproduces: "
@@ -241,10 +272,10 @@ def _findings(cm: dict, nocm: dict, ts: dict) -> str:
             else "none of the experiment's CM > NoCM differences"
         )
         + "; in CM, before plantar flexion, the unit lengthens by "
-        f"{cm['mtu_change_before_phase_mm']:+.2f} mm, the tendon by "
-        f"{cm['tendon_change_before_phase_mm']:+.2f} mm and the fascicle by "
-        f"{cm['fascicle_change_before_phase_mm']:+.2f} mm ("
-        f"{cm['fascicle_change_before_phase_mm'] / cm['mtu_change_before_phase_mm']:.0%} of "
+        f"{cm.mtu_change_before_phase_mm:+.2f} mm, the tendon by "
+        f"{cm.tendon_change_before_phase_mm:+.2f} mm and the fascicle by "
+        f"{cm.fascicle_change_before_phase_mm:+.2f} mm ("
+        f"{cm.fascicle_change_before_phase_mm / cm.mtu_change_before_phase_mm:.0%} of "
         "the unit's change along the fibres): "
         + (
             "the fascicle lengthens a little and the tendon takes up most of the stretch, "
@@ -254,11 +285,11 @@ def _findings(cm: dict, nocm: dict, ts: dict) -> str:
             "experiment"
         )
         + "; in NoCM the fascicle shortens throughout "
-        f"({nocm['fascicle_change_in_phase_mm']:+.2f} mm during plantar flexion), as in the "
+        f"({nocm.fascicle_change_in_phase_mm:+.2f} mm during plantar flexion), as in the "
         "experiment. What it does not: the fascicle at the onset of plantar flexion is "
         + (
             "longer in NoCM than in CM, as the experiment found"
-            if nocm["fascicle_length_at_onset_mm"] > cm["fascicle_length_at_onset_mm"]
+            if nocm.fascicle_length_at_onset_mm > cm.fascicle_length_at_onset_mm
             else "longer in CM than in NoCM, the opposite of the experiment: both of the "
             "model's starts put the fibres at the same l_opt and the counter-movement can "
             "only stretch them"

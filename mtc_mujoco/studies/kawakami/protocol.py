@@ -1,20 +1,28 @@
-"""Kawakami et al. (2002) in the model: the Hill muscle's free jump without (NoCM) and with (CM)
-a counter-movement, and the plantar-flexion phase's peak Achilles force, average power and work.
+"""Kawakami et al. (2002)'s protocol in the model, and what a run of it reads: the sledge's load
+at a fraction of the model's maximal force at the foot, maximal effort without (NoCM) and with
+(CM) a counter-movement; the plantar-flexion phase's peak Achilles force, power and work, and
+the fascicle's length changes before and in it.
 
-Experiment (Kawakami, Muraoka, Ito, Kanehisa, Fukunaga 2002, "In vivo muscle fibre behaviour
-and tendon elasticity of human gastrocnemius during the counter-movement and non-counter-movement
-plantar flexions", J Physiol 540:635-646; only its abstract was available to us): six men, supine,
-maximal plantar flexion against a sliding table loaded to 40 % of maximal voluntary force. The
-abstract's findings are quoted in `KAWAKAMI_2002_FINDINGS`; it gives no numbers for the phase's
-force, power or work, so none are tabled here.
+Experiment (Kawakami, Muraoka, Ito, Kanehisa, Fukunaga 2002, J Physiol 540:635-646): six men,
+supine, maximal plantar flexion against a sliding table loaded to 40 % of maximal voluntary
+force; its abstract's findings are quoted in `KAWAKAMI_2002_FINDINGS`, its measured values as
+the paper quotes them in `studies.kawakami.measured`.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import Any
+
 import numpy as np
 
-from mtc_mujoco.core.parameters import COUNTER_MOVEMENT_START
+from mtc_mujoco.core.errors import RunFailure
+from mtc_mujoco.core.parameters import COUNTER_MOVEMENT_START, Parameters
+from mtc_mujoco.core.plan import RunPlan
+from mtc_mujoco.core.results import Result
+from mtc_mujoco.studies.kawakami.options import KawakamiOptions
 
+KAWAKAMI_2002 = "Kawakami et al. (2002), J Physiol 540:635-646"
 KAWAKAMI_2002_FINDINGS = {
     "cm_fascicle": (
         'CM: fascicle length "initially increased with little electromyographic activity, then '
@@ -30,10 +38,49 @@ KAWAKAMI_2002_FINDINGS = {
         'plantar flexion phase in CM were significantly greater than those in NoCM"'
     ),
 }
+MOVEMENTS = ("nocm", "cm")
+MOVEMENT_LABELS = {"nocm": "NoCM", "cm": "CM"}
 
 
-def run_pair(engine: str = "mujoco", **overrides) -> dict:
-    """The Hill muscle's free jump from rest (NoCM) and from the counter-movement start (CM)."""
+@dataclass(frozen=True, kw_only=True)
+class PlantarFlexionPhase:
+    """The phase from the foot angle's minimum (plantar flexion starts) to its maximum or the
+    run's end: its span [s], peak Achilles force and tendon elongation, the work and average
+    power of the whole unit (T times its shortening speed) and of the tendon into the foot,
+    and the fascicle's, tendon's and unit's length changes before and in it [mm]."""
+
+    phase_start_s: float
+    phase_end_s: float
+    duration_s: float
+    peak_achilles_force_N: float
+    peak_tendon_elongation_mm: float
+    mtu_work_J: float
+    mtu_average_power_W: float
+    foot_work_J: float
+    foot_average_power_W: float
+    fascicle_change_before_phase_mm: float
+    mtu_change_before_phase_mm: float
+    tendon_change_before_phase_mm: float
+    fascicle_change_in_phase_mm: float
+    fascicle_length_at_onset_mm: float
+
+
+@dataclass(frozen=True, kw_only=True)
+class DorsiflexionPhases:
+    """CM before plantar flexion [mm]: the fascicle's and the unit's change while the
+    excitation is low (to the onset) and from the onset to plantar flexion; the lowest foot
+    angle [deg]."""
+
+    fascicle_change_low_excitation_mm: float
+    mtu_change_low_excitation_mm: float
+    fascicle_change_onset_to_plantar_flexion_mm: float
+    mtu_change_onset_to_plantar_flexion_mm: float
+    lowest_foot_angle_deg: float
+
+
+def run_pair(engine: str = "mujoco", **overrides: Any) -> dict[str, Result]:
+    """The Hill muscle's free jump from rest (NoCM) and from the counter-movement start (CM),
+    activation derived from Eq. 1 (the Hill section's pair, not Kawakami's protocol)."""
     from mtc_mujoco.engines.simulate import simulate
 
     base = {"muscle_model": "hill", **overrides}
@@ -43,7 +90,7 @@ def run_pair(engine: str = "mujoco", **overrides) -> dict:
     }
 
 
-def foot_power_W(result) -> np.ndarray:
+def foot_power_W(result: Result) -> np.ndarray:
     """The power the Achilles tendon delivers into the foot [W]: T u . v_heel, u the unit
     vector from the heel to the knee and v_heel = l2 omega (sin theta, cos theta) the heel's
     velocity as the plate turns about the toe (omega from the foot angle). The unit's own
@@ -56,63 +103,50 @@ def foot_power_W(result) -> np.ndarray:
     line = np.stack([-l2 + l2 * np.cos(theta), shank + l1 * np.sin(theta) - l2 * np.sin(theta)])
     unit = line / np.hypot(*line)
     heel_velocity = l2 * omega * np.stack([np.sin(theta), np.cos(theta)])
-    return ts["tendon_force_N"] * np.sum(unit * heel_velocity, axis=0)
+    return np.asarray(ts["tendon_force_N"] * np.sum(unit * heel_velocity, axis=0))
 
 
-def plantar_flexion_phase(result) -> dict:
-    """The phase from the foot angle's minimum (plantar flexion starts) to its maximum or the
-    series' end (take-off): duration, peak Achilles force, the work and average power of the
-    whole muscle-tendon unit (T times its shortening speed, -dL_MTU/dt: what it delivers at
-    both ends, heel and knee) and of the tendon into the foot (`foot_power_W`)."""
-    ts = result.timeseries
-    t, angle = ts["time_s"], ts["foot_angle_rad"]
-    start = int(np.argmin(angle[: int(np.argmax(angle)) + 1]))
+def _phase_span(result: Result) -> tuple[int, int]:
+    """The samples where plantar flexion starts (the foot angle's minimum before its maximum)
+    and ends (its maximum); RunFailure where the foot never rises."""
+    angle = result.timeseries["foot_angle_rad"]
     end = int(np.argmax(angle))
+    start = int(np.argmin(angle[: end + 1]))
     if end <= start:
-        raise ValueError("the run has no plantar-flexion phase (the foot angle never rises)")
+        raise RunFailure("the run has no plantar-flexion phase (the foot angle never rises)")
+    return start, end
+
+
+def plantar_flexion_phase(result: Result) -> PlantarFlexionPhase:
+    """The plantar-flexion phase of a free run (`PlantarFlexionPhase`)."""
+    ts = result.timeseries
+    t = ts["time_s"]
+    start, end = _phase_span(result)
     span = slice(start, end + 1)
     force = ts["tendon_force_N"][span]
     shortening = -np.gradient(ts["muscle_tendon_length_m"], t)[span]
     work = float(np.trapezoid(force * shortening, t[span]))
     foot_work = float(np.trapezoid(foot_power_W(result)[span], t[span]))
     duration = float(t[end] - t[start])
-    return {
-        "phase_start_s": float(t[start]),
-        "phase_end_s": float(t[end]),
-        "duration_s": duration,
-        "peak_achilles_force_N": float(np.max(force)),
-        "mtu_work_J": work,
-        "mtu_average_power_W": work / duration,
-        "foot_work_J": foot_work,
-        "foot_average_power_W": foot_work / duration,
-        "fascicle_change_before_phase_mm": float(
-            (ts["fibre_length_m"][start] - ts["fibre_length_m"][0]) * 1e3
-        ),
-        "mtu_change_before_phase_mm": float(
-            (ts["muscle_tendon_length_m"][start] - ts["muscle_tendon_length_m"][0]) * 1e3
-        ),
-        "tendon_change_before_phase_mm": float(
-            (ts["tendon_elongation_m"][start] - ts["tendon_elongation_m"][0]) * 1e3
-        ),
-        "fascicle_change_in_phase_mm": float(
-            (ts["fibre_length_m"][end] - ts["fibre_length_m"][start]) * 1e3
-        ),
-        "fascicle_length_at_onset_mm": float(ts["fibre_length_m"][start] * 1e3),
-    }
+
+    def change_mm(column: str, first: int, last: int) -> float:
+        return float((ts[column][last] - ts[column][first]) * 1e3)
+
+    return PlantarFlexionPhase(
+        phase_start_s=float(t[start]), phase_end_s=float(t[end]), duration_s=duration,
+        peak_achilles_force_N=float(np.max(force)),
+        peak_tendon_elongation_mm=float(np.max(ts["tendon_elongation_m"][span]) * 1e3),
+        mtu_work_J=work, mtu_average_power_W=work / duration,
+        foot_work_J=foot_work, foot_average_power_W=foot_work / duration,
+        fascicle_change_before_phase_mm=change_mm("fibre_length_m", 0, start),
+        mtu_change_before_phase_mm=change_mm("muscle_tendon_length_m", 0, start),
+        tendon_change_before_phase_mm=change_mm("tendon_elongation_m", 0, start),
+        fascicle_change_in_phase_mm=change_mm("fibre_length_m", start, end),
+        fascicle_length_at_onset_mm=float(ts["fibre_length_m"][start] * 1e3),
+    )
 
 
-# --- their protocol in the model ---------------------------------------------------------------
-# The sledge's load: 40 % of the maximal voluntary force (Kawakami et al. 2002, abstract), here
-# of the model's largest isometric force at the foot.
-LOAD_FRACTION = 0.40
-# CM: the load dorsiflexes the foot while the excitation is low ("little electromyographic
-# activity"), then the maximal effort. The level and the onset are this model's choices (the
-# abstract gives neither): 0.05 and 80 ms, a dorsiflexion of about 9 deg.
-CM_LOW_EXCITATION = 0.05
-CM_ONSET_S = 0.08
-
-
-def maximal_foot_force_N(params) -> float:
+def maximal_foot_force_N(params: Parameters) -> float:
     """The model's largest isometric plantar-flexion force at the foot [N]: the toe's reaction
     when the muscle, fully active at its start fibre length, holds the plate flat, T_max
     (l2 - l1) / l1 (moments about the ankle), T_max = cos(alpha) F_max (FL + FP)."""
@@ -124,45 +158,71 @@ def maximal_foot_force_N(params) -> float:
     return t_max * (l2 - l1) / l1
 
 
-def protocol_overrides(params, counter_movement: bool) -> dict:
+def protocol_overrides(params: Parameters, counter_movement: bool,
+                       options: KawakamiOptions | None = None) -> dict[str, float | str]:
     """The Parameters of Kawakami's protocol: the body's weight (the sledge's load, its mass
-    W / g) at LOAD_FRACTION of `maximal_foot_force_N`, the start force F(0) that holds it
-    still, T = W l1 / (l2 - l1); NoCM the maximal effort from there, CM the low excitation
-    first (the load dorsiflexes the foot) and the maximal effort from CM_ONSET_S."""
-    load = LOAD_FRACTION * maximal_foot_force_N(params)
+    W / g) at the options' load fraction of `maximal_foot_force_N`, the start force F(0) that
+    holds it still, T = W l1 / (l2 - l1); NoCM the maximal effort from there, CM the low
+    excitation first (the load dorsiflexes the foot) and the maximal effort from the onset."""
+    options = options or KawakamiOptions()
+    load = options.load_fraction * maximal_foot_force_N(params)
     l1, l2 = params.toe_to_ankle_m, params.toe_to_heel_m
-    out = {"muscle_model": "hill", "body_mass_kg": load / params.gravity_m_per_s2,
-           "force_offset_N": load * l1 / (l2 - l1)}
+    start_N = load * l1 / (l2 - l1)
+    out: dict[str, float | str] = {
+        "muscle_model": "hill", "body_mass_kg": load / params.gravity_m_per_s2,
+        "force_offset_N": start_N}
+    if start_N < params.force_amplitude_N:
+        # Eq. 1's amplitude, which the maximal and step excitations do not read, lowered to
+        # the start force so that the parameters stay Eq. 1's valid ones (F(t) >= 0)
+        out["force_amplitude_N"] = start_N
     if counter_movement:
-        return out | {"hill_activation": "excitation", "hill_excitation_initial": CM_LOW_EXCITATION,
-                      "hill_excitation": 1.0, "hill_excitation_onset_s": CM_ONSET_S}
+        return out | {"hill_activation": "excitation",
+                      "hill_excitation_initial": options.cm_low_excitation,
+                      "hill_excitation": 1.0, "hill_excitation_onset_s": options.cm_onset_s}
     return out | {"hill_activation": "maximal"}
 
 
+def preset_muscle(preset: str) -> Parameters:
+    """The preset's parameters with the Hill muscle (the protocol's muscle)."""
+    return Parameters.preset(preset).replace(muscle_model="hill")
+
+
+def protocol_plan(preset: str, movement: str, engine: str = "mujoco",
+                  options: KawakamiOptions | None = None, timestep_s: float | None = None,
+                  **fields: float) -> RunPlan:
+    """The plan of one movement ("nocm" or "cm") of the protocol on ``preset``'s muscle, with
+    Parameters ``fields`` changed first (the band's draws); the plan records the preset."""
+    from mtc_mujoco.engines.registry import make_plan
+
+    params = preset_muscle(preset).replace(**fields) if fields else preset_muscle(preset)
+    overrides = protocol_overrides(params, movement == "cm", options)
+    # every field set is read, but the amplitude a weak draw lowers (`protocol_overrides`)
+    return make_plan("free", engine, preset=preset, timestep_s=timestep_s,
+                     check_reads="force_amplitude_N" not in overrides, **{**fields, **overrides})
+
+
 def run_protocol(engine: str = "mujoco", timestep_s: float | None = None,
-                 keys: tuple[str, ...] = ("nocm", "cm")) -> dict:
-    """NoCM and CM (``keys``) under Kawakami's protocol (`protocol_overrides`) on one engine,
-    at its default step or ``timestep_s`` [s]."""
-    from mtc_mujoco.core.parameters import Parameters
-    from mtc_mujoco.engines.simulate import simulate
+                 keys: tuple[str, ...] = MOVEMENTS, *, preset: str = "paper",
+                 options: KawakamiOptions | None = None) -> dict[str, Result]:
+    """The movements ``keys`` (NoCM, CM) under Kawakami's protocol on ``preset``'s muscle and
+    one engine, at its default step or ``timestep_s`` [s]."""
+    from mtc_mujoco.engines.simulate import run_plan
 
-    params = Parameters(muscle_model="hill")
-    return {key: simulate("free", engine, timestep_s=timestep_s,
-                          **protocol_overrides(params, key == "cm")) for key in keys}
+    return {key: run_plan(protocol_plan(preset, key, engine, options, timestep_s))
+            for key in keys}
 
 
-def dorsiflexion_phases(result) -> dict:
-    """CM's phases before plantar flexion [mm]: the fascicle's change while the excitation is
-    low (to the onset), and from the onset to the start of plantar flexion, with the MTU's."""
+def dorsiflexion_phases(result: Result) -> DorsiflexionPhases:
+    """CM's phases before plantar flexion (`DorsiflexionPhases`)."""
     ts = result.timeseries
     t = ts["time_s"]
     onset = int(np.searchsorted(t, result.summary["parameters"]["hill_excitation_onset_s"]))
-    start = int(plantar_flexion_phase(result)["phase_start_s"] / (t[1] - t[0]) + 0.5)
+    start, _ = _phase_span(result)
     fibre, mtu = ts["fibre_length_m"] * 1e3, ts["muscle_tendon_length_m"] * 1e3
-    return {
-        "fascicle_change_low_excitation_mm": float(fibre[onset] - fibre[0]),
-        "mtu_change_low_excitation_mm": float(mtu[onset] - mtu[0]),
-        "fascicle_change_onset_to_plantar_flexion_mm": float(fibre[start] - fibre[onset]),
-        "mtu_change_onset_to_plantar_flexion_mm": float(mtu[start] - mtu[onset]),
-        "lowest_foot_angle_deg": float(np.degrees(np.min(ts["foot_angle_rad"]))),
-    }
+    return DorsiflexionPhases(
+        fascicle_change_low_excitation_mm=float(fibre[onset] - fibre[0]),
+        mtu_change_low_excitation_mm=float(mtu[onset] - mtu[0]),
+        fascicle_change_onset_to_plantar_flexion_mm=float(fibre[start] - fibre[onset]),
+        mtu_change_onset_to_plantar_flexion_mm=float(mtu[start] - mtu[onset]),
+        lowest_foot_angle_deg=float(np.degrees(np.min(ts["foot_angle_rad"]))),
+    )

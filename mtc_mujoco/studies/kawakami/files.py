@@ -1,0 +1,195 @@
+"""The Kawakami study's files: kawakami.json (every reading, the measured values with their
+source), kawakami.png (the model's band and the presets beside the measured mean +- SD) and the
+printed table; written as one output set (`core.transactions.OutputSet`)."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+from mtc_mujoco.core.palette import OKABE_ITO
+from mtc_mujoco.core.presets import PELTONEN_2010
+from mtc_mujoco.core.transactions import OutputSet
+from mtc_mujoco.studies.kawakami.measured import ELONGATION, FORCE, MEASURED, MeasuredBand
+from mtc_mujoco.studies.kawakami.protocol import MOVEMENT_LABELS, MOVEMENTS
+from mtc_mujoco.studies.kawakami.study import (
+    PEAKS,
+    KawakamiStudy,
+    MovementReading,
+    PresetRun,
+    preset_values,
+)
+
+JSON_NAME = "kawakami.json"
+FIGURE_NAME = "kawakami"
+FILES = [JSON_NAME, f"{FIGURE_NAME}.png"]
+
+
+def _movement_dict(reading: MovementReading) -> dict[str, Any]:
+    out: dict[str, Any] = {
+        "tendon_force_peak_N": reading.tendon_force_peak_N,
+        "tendon_elongation_peak_mm": reading.tendon_elongation_peak_mm,
+        "plantar_flexion": dataclasses.asdict(reading.phase),
+        "inside_measured_band": {peak: dataclasses.asdict(inside)
+                                 for peak, inside in reading.inside_measured_band.items()},
+    }
+    if reading.dorsiflexion is not None:
+        out["before_plantar_flexion"] = dataclasses.asdict(reading.dorsiflexion)
+    return out
+
+
+def _run_dict(run: PresetRun) -> dict[str, Any]:
+    return {
+        "engine": run.engine,
+        "parameters_set": preset_values(run.preset),
+        "maximal_foot_force_N": run.maximal_foot_force_N,
+        "load_N": run.load_N,
+        "movements": {m: _movement_dict(r) for m, r in run.movements.items()},
+        "not_run": run.failures,
+    }
+
+
+def _measured_dict(band: MeasuredBand) -> dict[str, Any]:
+    return {"key": band.key, "value": band.value, "low": band.low, "high": band.high,
+            "spread": band.spread, "source": band.source}
+
+
+def study_dict(study: KawakamiStudy) -> dict[str, Any]:
+    """kawakami.json's content: the options, the measured values, which peaks, each preset's
+    movements (the options' engine and the bond graph's), the band."""
+    out: dict[str, Any] = {
+        "options": study.options.as_dict(),
+        "measured": {name: _measured_dict(band) for name, band in MEASURED.items()},
+        "peaks": PEAKS,
+        "presets": {name: _run_dict(run) for name, run in study.runs.items()},
+    }
+    if study.graph:
+        out["bondgraph"] = {name: _run_dict(run) for name, run in study.graph.items()}
+    if study.band is not None:
+        out["band"] = dataclasses.asdict(study.band) | {"source": PELTONEN_2010,
+                                                        "peaks": "over_the_run"}
+    return out
+
+
+def study_json(study: KawakamiStudy) -> str:
+    """kawakami.json's text (no NaN: a reading that is not a number is refused)."""
+    return json.dumps(study_dict(study), indent=2, allow_nan=False) + "\n"
+
+
+def _cell(reading: MovementReading | None, peak: str) -> tuple[str, str, str, str]:
+    if reading is None:
+        return "not run", "not run", "not run", "not run"
+    inside = reading.inside_measured_band[peak]
+    if peak == "over_the_run":
+        force, elongation = reading.tendon_force_peak_N, reading.tendon_elongation_peak_mm
+    else:
+        force = reading.phase.peak_achilles_force_N
+        elongation = reading.phase.peak_tendon_elongation_mm
+    yes = {True: "yes", False: "no"}
+    return f"{force:.0f}", f"{elongation:.1f}", yes[inside.force], yes[inside.elongation]
+
+
+def format_table(study: KawakamiStudy) -> str:
+    """The printed table: each preset and movement's peaks over the run and in plantar flexion,
+    whether they lie in the measured bands, the model's band and the measured values."""
+    lines = [
+        f"Kawakami's protocol ({study.options.engine}); peaks over the run (its window, "
+        "pi/omega) and in plantar flexion (foot angle's minimum to maximum)",
+        f"{'preset':9} {'movement':8} {'peak':19} {'force [N]':>9} {'elongation [mm]':>15} "
+        f"{'force in band':>13} {'elongation in band':>18}",
+    ]
+    for name, run in study.runs.items():
+        for movement in MOVEMENTS:
+            reading = run.movements.get(movement)
+            for peak, words in (("over_the_run", "over the run"),
+                                ("in_plantar_flexion", "in plantar flexion")):
+                force, elongation, in_f, in_e = _cell(reading, peak)
+                lines.append(f"{name:9} {MOVEMENT_LABELS[movement]:8} {words:19} {force:>9} "
+                             f"{elongation:>15} {in_f:>13} {in_e:>18}")
+    band = study.band
+    if band is not None:
+        for movement in MOVEMENTS:
+            f, e = band.force_N[movement], band.elongation_mm[movement]
+            lines.append(f"{'band':9} {MOVEMENT_LABELS[movement]:8} {'over the run':19} "
+                         f"{f.p16:>4.0f}-{f.p84:<4.0f} {e.p16:>9.1f}-{e.p84:<5.1f}   "
+                         f"(in-vivo sources, {band.samples - band.failed} draws, 16-84 %)")
+    lines.append(f"measured: peak tendon force {FORCE.spread}; peak tendon elongation "
+                 f"{ELONGATION.spread} ({FORCE.source})")
+    return "\n".join(lines)
+
+
+def draw(study: KawakamiStudy, fig: Any) -> None:
+    """Peak tendon force and elongation over the run, NoCM and CM: the measured mean +- SD (a
+    shaded band, the same for both movements: the paper does not say which), the model's band
+    (16-84 %, median marked) and each preset's run (filled: the options' engine; open: the
+    bond graph)."""
+    axes = fig.subplots(1, 2)
+    colours = [OKABE_ITO[c] for c in ("blue", "vermillion", "bluish_green", "reddish_purple")]
+    for ax, measured, key, band_of, label in (
+        (axes[0], FORCE, "tendon_force_peak_N", "force_N", "peak tendon force over the run [N]"),
+        (axes[1], ELONGATION, "tendon_elongation_peak_mm", "elongation_mm",
+         "peak tendon elongation over the run [mm]"),
+    ):
+        ax.axhspan(measured.low, measured.high, color=OKABE_ITO["sky_blue"], alpha=0.25,
+                   label=f"Kawakami et al. 2002: {measured.spread}")
+        ax.axhline(measured.value, color=OKABE_ITO["sky_blue"], lw=1.2)
+        for x, movement in enumerate(MOVEMENTS):
+            if study.band is not None:
+                stats = getattr(study.band, band_of)[movement]
+                ax.errorbar([x - 0.2], [stats.p50], yerr=[[stats.p50 - stats.p16],
+                                                          [stats.p84 - stats.p50]],
+                            fmt="s", color=OKABE_ITO["black"], capsize=5,
+                            label="model's band, in-vivo sources (16-84 %)" if x == 0 else None)
+            for k, (name, run) in enumerate(study.runs.items()):
+                _mark(ax, x + 0.1 * k, run, movement, key, colours[k % 4], True, x == 0)
+                if name in study.graph:
+                    _mark(ax, x + 0.1 * k + 0.05, study.graph[name], movement, key,
+                          colours[k % 4], False, x == 0)
+        ax.set_xticks(range(len(MOVEMENTS)), [MOVEMENT_LABELS[m] for m in MOVEMENTS])
+        ax.set_xlim(-0.6, len(MOVEMENTS) - 0.4)
+        ax.set_ylabel(label)
+        ax.grid(axis="y", alpha=0.3)
+        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.08), ncol=2)
+    fig.suptitle(f"Kawakami's protocol: the model ({study.options.engine}) beside the "
+                 "measured values")
+
+
+def _mark(ax: Any, x: float, run: PresetRun, movement: str, key: str, colour: str,
+          filled: bool, label: bool) -> None:
+    reading = run.movements.get(movement)
+    if reading is None:
+        return
+    value = getattr(reading, key)
+    text = f"{run.preset} ({'bond graph' if run.engine == 'bondgraph' else run.engine})"
+    ax.plot([x], [value], "o", color=colour, mfc=colour if filled else "none",
+            label=text if label else None)
+
+
+def write_figure(study: KawakamiStudy, path: Path) -> None:
+    """kawakami.png at ``path``."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(10.0, 6.0), dpi=110)
+    FigureCanvasAgg(fig)
+    draw(study, fig)
+    fig.tight_layout()
+    fig.savefig(path, format="png", metadata={"Software": None})
+
+
+def write_files(study: KawakamiStudy, outputs: OutputSet) -> list[Path]:
+    """kawakami.json and kawakami.png through ``outputs`` (declared with `FILES` before the
+    runs); their paths."""
+    text = study_json(study)  # a NaN is refused before anything is written
+    with outputs as staging:
+        (staging / JSON_NAME).write_text(text, encoding="utf-8")
+        write_figure(study, staging / f"{FIGURE_NAME}.png")
+    return [outputs.folder / name for name in FILES]
+
+
+def declare(folder: str | os.PathLike, force: bool = False) -> OutputSet:
+    """The study's output set in ``folder``, checked now (nothing written yet)."""
+    return OutputSet(folder, FILES, force, owner="kawakami")
