@@ -162,16 +162,16 @@ def test_kawakami_cm_exceeds_nocm():
     pair = run_pair("mujoco")
     cm, nocm = (plantar_flexion_phase(pair[k]) for k in ("cm", "nocm"))
     for key in ("peak_achilles_force_N", "mtu_average_power_W", "mtu_work_J"):
-        assert cm[key] > nocm[key], key
+        assert getattr(cm, key) > getattr(nocm, key), key
     # the unit's work is the tendon's into the foot at the heel less what it takes from the
     # body at the knee; for a vertical line the heel rises l2 / l1 times as fast as the knee,
     # so the foot's work is about l2 / (l2 - l1) = 4 times the unit's (3.5-4.5: the line tilts)
     for phase in (cm, nocm):
-        assert 3.5 < phase["foot_work_J"] / phase["mtu_work_J"] < 4.5
+        assert 3.5 < phase.foot_work_J / phase.mtu_work_J < 4.5
     # before plantar flexion the unit lengthens and the tendon takes most of it
-    assert cm["mtu_change_before_phase_mm"] > 0
-    assert cm["tendon_change_before_phase_mm"] > cm["fascicle_change_before_phase_mm"] > 0
-    assert nocm["fascicle_change_in_phase_mm"] < 0
+    assert cm.mtu_change_before_phase_mm > 0
+    assert cm.tendon_change_before_phase_mm > cm.fascicle_change_before_phase_mm > 0
+    assert nocm.fascicle_change_in_phase_mm < 0
     assert COUNTER_MOVEMENT_START["initial_body_velocity_m_per_s"] < 0
 
 

@@ -121,6 +121,9 @@ def format_table(study: KawakamiStudy) -> str:
     return "\n".join(lines)
 
 
+ENGINE_WORDS = {"mujoco": "MuJoCo", "bondgraph": "bond graph"}
+
+
 def draw(study: KawakamiStudy, fig: Any) -> None:
     """Peak tendon force and elongation over the run, NoCM and CM: the measured mean +- SD (a
     shaded band, the same for both movements: the paper does not say which), the model's band
@@ -133,39 +136,38 @@ def draw(study: KawakamiStudy, fig: Any) -> None:
         (axes[1], ELONGATION, "tendon_elongation_peak_mm", "elongation_mm",
          "peak tendon elongation over the run [mm]"),
     ):
-        ax.axhspan(measured.low, measured.high, color=OKABE_ITO["sky_blue"], alpha=0.25,
-                   label=f"Kawakami et al. 2002: {measured.spread}")
+        ax.axhspan(measured.low, measured.high, color=OKABE_ITO["sky_blue"], alpha=0.25)
         ax.axhline(measured.value, color=OKABE_ITO["sky_blue"], lw=1.2)
+        ax.set_title(f"shaded: Kawakami et al. 2002, {measured.spread}", fontsize=9)
         for x, movement in enumerate(MOVEMENTS):
             if study.band is not None:
                 stats = getattr(study.band, band_of)[movement]
                 ax.errorbar([x - 0.2], [stats.p50], yerr=[[stats.p50 - stats.p16],
                                                           [stats.p84 - stats.p50]],
                             fmt="s", color=OKABE_ITO["black"], capsize=5,
-                            label="model's band, in-vivo sources (16-84 %)" if x == 0 else None)
+                            label="the model's band, in-vivo sources (16-84 %, median)")
             for k, (name, run) in enumerate(study.runs.items()):
-                _mark(ax, x + 0.1 * k, run, movement, key, colours[k % 4], True, x == 0)
+                _mark(ax, x + 0.1 * k, run, movement, key, colours[k % 4], True)
                 if name in study.graph:
                     _mark(ax, x + 0.1 * k + 0.05, study.graph[name], movement, key,
-                          colours[k % 4], False, x == 0)
+                          colours[k % 4], False)
         ax.set_xticks(range(len(MOVEMENTS)), [MOVEMENT_LABELS[m] for m in MOVEMENTS])
         ax.set_xlim(-0.6, len(MOVEMENTS) - 0.4)
         ax.set_ylabel(label)
         ax.grid(axis="y", alpha=0.3)
-        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.08), ncol=2)
-    fig.suptitle(f"Kawakami's protocol: the model ({study.options.engine}) beside the "
-                 "measured values")
+    handles, labels = axes[0].get_legend_handles_labels()
+    unique = dict(zip(labels, handles, strict=True))  # one entry per run, not per movement
+    fig.legend(list(unique.values()), list(unique), loc="lower center", ncol=3, fontsize=8)
+    fig.suptitle("Kawakami's protocol: the model beside the measured values")
 
 
 def _mark(ax: Any, x: float, run: PresetRun, movement: str, key: str, colour: str,
-          filled: bool, label: bool) -> None:
+          filled: bool) -> None:
     reading = run.movements.get(movement)
     if reading is None:
         return
-    value = getattr(reading, key)
-    text = f"{run.preset} ({'bond graph' if run.engine == 'bondgraph' else run.engine})"
-    ax.plot([x], [value], "o", color=colour, mfc=colour if filled else "none",
-            label=text if label else None)
+    ax.plot([x], [getattr(reading, key)], "o", color=colour, mfc=colour if filled else "none",
+            label=f"{run.preset} preset ({ENGINE_WORDS.get(run.engine, run.engine)})")
 
 
 def write_figure(study: KawakamiStudy, path: Path) -> None:
@@ -176,7 +178,7 @@ def write_figure(study: KawakamiStudy, path: Path) -> None:
     fig = Figure(figsize=(10.0, 6.0), dpi=110)
     FigureCanvasAgg(fig)
     draw(study, fig)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0.0, 0.1, 1.0, 1.0))  # room for the legend below
     fig.savefig(path, format="png", metadata={"Software": None})
 
 

@@ -189,16 +189,18 @@ def preset_muscle(preset: str) -> Parameters:
 
 def protocol_plan(preset: str, movement: str, engine: str = "mujoco",
                   options: KawakamiOptions | None = None, timestep_s: float | None = None,
-                  **fields: float) -> RunPlan:
+                  duration_s: float | None = None, **fields: float) -> RunPlan:
     """The plan of one movement ("nocm" or "cm") of the protocol on ``preset``'s muscle, with
-    Parameters ``fields`` changed first (the band's draws); the plan records the preset."""
+    Parameters ``fields`` changed first (the band's draws), over the window ``duration_s``
+    (default pi/omega); the plan records the preset."""
     from mtc_mujoco.engines.registry import make_plan
 
     params = preset_muscle(preset).replace(**fields) if fields else preset_muscle(preset)
     overrides = protocol_overrides(params, movement == "cm", options)
     # every field set is read, but the amplitude a weak draw lowers (`protocol_overrides`)
     return make_plan("free", engine, preset=preset, timestep_s=timestep_s,
-                     check_reads="force_amplitude_N" not in overrides, **{**fields, **overrides})
+                     duration_s=duration_s, check_reads="force_amplitude_N" not in overrides,
+                     **{**fields, **overrides})
 
 
 def run_protocol(engine: str = "mujoco", timestep_s: float | None = None,
