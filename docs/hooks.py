@@ -9,6 +9,7 @@ cannot fall behind it:
 - ``timeseries-columns``: the time-series columns (`core.schema.COLUMN_SCHEMA`);
 - ``sensitivity-columns``: `sensitivity.csv`'s columns per method;
 - ``api-names``: the names of `mtc_mujoco.__all__`, each linked to its entry on the API page;
+- ``presets``: every named parameter set's values, each with its source (`core.presets`);
 - ``sample TITLE``: the section TITLE of the committed sample's `renders/report.md` or
   `renders/reproduction.md`, as `reproduce` wrote it (its figure links pointed at renders/).
 
@@ -117,6 +118,24 @@ def sample_section(title: str, depth: int) -> str:
     raise KeyError(f"no section {title!r} in renders/report.md or renders/reproduction.md")
 
 
+def preset_table() -> str:
+    """Every preset's values (those it sets, and those it keeps on purpose), each with its
+    source."""
+    from mtc_mujoco.core.parameters import Parameters
+    from mtc_mujoco.core.presets import presets
+
+    lines = ["| preset | field | value | source |", "|---|---|---|---|"]
+    for preset in presets(Parameters()).values():
+        if not preset.values:
+            lines.append(f"| `{preset.name}` | every field | the defaults | {preset.summary} |")
+        for kind, values in (("", preset.values), (" (kept)", preset.kept)):
+            for v in values:
+                value = f"{v.value:.6g}" if isinstance(v.value, float) else v.value
+                lines.append(f"| `{preset.name}` | `{v.field}`{kind} | {value} | "
+                             f"{_cell(v.source)} |")
+    return "\n".join(lines)
+
+
 def _cell(text: str) -> str:
     return text.replace("|", "\\|")
 
@@ -127,6 +146,7 @@ PARTS = {
     "timeseries-columns": timeseries_columns,
     "sensitivity-columns": sensitivity_columns,
     "api-names": api_names,
+    "presets": preset_table,
 }
 
 

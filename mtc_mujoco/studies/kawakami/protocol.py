@@ -228,3 +228,19 @@ def dorsiflexion_phases(result: Result) -> DorsiflexionPhases:
         mtu_change_onset_to_plantar_flexion_mm=float(mtu[start] - mtu[onset]),
         lowest_foot_angle_deg=float(np.degrees(np.min(ts["foot_angle_rad"]))),
     )
+
+
+def plateau_span_s(result: Result) -> tuple[float, float] | None:
+    """The first and last time [s] at which the contractile element carries at least fvmax
+    times its isometric force (MuJoCo's eccentric plateau, where the bond graph's fibres give
+    way), or None if the run never reaches it (De Groote's curves have no plateau)."""
+    from mtc_mujoco.core.muscle_law import HillMuscle
+
+    muscle = HillMuscle(result.plan.params) if result.plan is not None else None
+    if muscle is None or muscle.degroote:
+        return None
+    ts = result.timeseries
+    isometric = ts["activation"] * muscle.F_max_N * muscle.fl(ts["fibre_length_m"])
+    # 1e-9: the plateau's force itself, reached to round-off
+    at = np.flatnonzero(ts["contractile_force_N"] >= muscle.fvmax * isometric * (1 - 1e-9))
+    return (float(ts["time_s"][at[0]]), float(ts["time_s"][at[-1]])) if len(at) else None

@@ -115,20 +115,23 @@ def graph_table(study: KawakamiStudy) -> str:
     """MuJoCo against the bond graph: each preset and movement's peaks over the run, and the
     movements the graph does not run."""
     lines = ["| preset | movement | peak force MuJoCo / bond graph [N] | apart | peak elongation "
-             "MuJoCo / bond graph [mm] | apart |", "|---|---|---:|---:|---:|---:|"]
+             "MuJoCo / bond graph [mm] | apart | the graph past the eccentric plateau |",
+             "|---|---|---:|---:|---:|---:|---|"]
     for name, graph in study.graph.items():
         for movement in MOVEMENTS:
             mj, bg = study.runs[name].movements.get(movement), graph.movements.get(movement)
             if mj is None or bg is None:
                 why = graph.failures.get(movement, "not run")
-                lines.append(f"| {name} | {MOVEMENT_LABELS[movement]} | not run: {why} | | | |")
+                lines.append(f"| {name} | {MOVEMENT_LABELS[movement]} | not run: {why} | | | | |")
                 continue
+            span = protocol.plateau_span_s(bg.result)
+            slip = "never" if span is None else f"{span[0] * 1e3:.0f}-{span[1] * 1e3:.0f} ms"
             df = bg.tendon_force_peak_N / mj.tendon_force_peak_N - 1.0
             de = bg.tendon_elongation_peak_mm / mj.tendon_elongation_peak_mm - 1.0
             lines.append(f"| {name} | {MOVEMENT_LABELS[movement]} | {mj.tendon_force_peak_N:.1f} "
                          f"/ {bg.tendon_force_peak_N:.1f} | {df:+.2%} | "
                          f"{mj.tendon_elongation_peak_mm:.2f} / {bg.tendon_elongation_peak_mm:.2f}"
-                         f" | {de:+.2%} |")
+                         f" | {de:+.2%} | {slip} |")
     return "\n".join(lines)
 
 
