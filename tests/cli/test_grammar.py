@@ -49,6 +49,14 @@ def test_every_command_with_fixed_fields_spells_them_set():
             assert name in MEANT, f"{name} takes --set; the refusal of --param needs its entry"
 
 
+def test_every_command_with_fixed_fields_takes_a_preset():
+    # --preset NAME: the named parameter set the --set fields apply after
+    for name, sub in _subparsers().items():
+        flags = {s for a in sub._actions for s in a.option_strings}
+        if "--set" in flags:
+            assert "--preset" in flags, name
+
+
 def test_every_flag_is_name_and_no_name():
     # a boolean option without its negation (store_true/store_false) breaks the one pattern
     for name, sub in _subparsers().items():

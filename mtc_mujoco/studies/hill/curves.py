@@ -16,12 +16,12 @@ import numpy as np
 
 from mtc_mujoco.core import muscle_law
 from mtc_mujoco.core.results import Result
+from mtc_mujoco.studies.hill.options import HillOptions
 
 # the runs by (scenario, counter-movement, curve set)
 CurveRuns = dict[tuple[str, bool, str], Result]
 
 FIGURE_NAME = "hill_curves"
-SAMPLE_S = 1e-3  # the output grid of the runs (the solver picks its own steps)
 CURVE_SETS = ("mujoco", "degroote2016")
 CURVE_LABELS = {"mujoco": "MuJoCo's", "degroote2016": "De Groote's"}
 RUNS = (("paper", False), ("free", False), ("free", True))  # (scenario, counter-movement)
@@ -32,17 +32,19 @@ RUN_LABELS = {
 }
 
 
-def collect(progress: Callable[[str], Any] | None = None) -> CurveRuns:
+def collect(progress: Callable[[str], Any] | None = None,
+            options: HillOptions | None = None) -> CurveRuns:
     """The bond graph's Hill runs under both curve sets: {(scenario, cm, curves): Result}."""
     from mtc_mujoco.engines.simulate import simulate
 
+    step = (options or HillOptions()).curve_sample_s
     runs: CurveRuns = {}
     for scenario, cm in RUNS:
         for curves in CURVE_SETS:
             if progress:
                 progress(f"[hill curves] bond graph, {RUN_LABELS[scenario, cm]}, {curves} ...")
             runs[scenario, cm, curves] = simulate(
-                scenario, "bondgraph", timestep_s=SAMPLE_S, counter_movement=cm,
+                scenario, "bondgraph", timestep_s=step, counter_movement=cm,
                 muscle_model="hill", hill_curves=curves,
             )
     return runs
@@ -159,13 +161,14 @@ def opensim_sentence(rows: Sequence[Any]) -> str:
 def section(runs: CurveRuns, rows: Sequence[Any] = ()) -> str:
     """The markdown of the curve comparison: what is compared, the figure and the table, and
     OpenSim's agreement from the paper scenario's deviation ``rows``."""
+    step = runs["paper", False, "mujoco"].summary["timestep_s"]  # the runs' output grid
     return "\n".join(
         [
             "**MuJoCo's curves against De Groote's** (`hill_curves`). MuJoCo's muscle evaluates "
             "its own piecewise-quadratic curves; OpenSim's DeGrooteFregly2016Muscle and optimal "
             "control use De Groote et al.'s (2016) smooth ones (three Gaussians, an exponential "
             "passive curve, the inverse-sinh force-velocity curve). The bond graph runs both, "
-            f"everything else the same (output grid {SAMPLE_S:g} s): the change is the curve "
+            f"everything else the same (output grid {step:g} s): the change is the curve "
             "choice alone.",
             "",
             f"![MuJoCo's and De Groote's curves]({FIGURE_NAME}.png) ([SVG]({FIGURE_NAME}.svg))",

@@ -15,33 +15,17 @@ import numpy as np
 
 from mtc_mujoco.core.parameters import DEFAULT_PLANTARFLEXION_LIMIT_RAD
 from mtc_mujoco.core.results import Result
+from mtc_mujoco.studies.hill.options import HillOptions
 
 if TYPE_CHECKING:  # imported where used: compare imports the engines
     from mtc_mujoco.studies.compare.engines import Comparison
 
-# plantar-flexion limits [deg] run beside the default 50 deg (the take-off rule's effect)
-OTHER_LIMITS_DEG = (30.0, 40.0)
 STARTS = (("rest", False), ("counter-movement", True))
-
-
-# The Hill choices behind a maximal-effort jump-height claim, 10 % either side of the defaults
-# (the plantar-flexion limit 45-55 deg, the start fibre length 0.95-1.05 l_opt): Morris
-# elementary effects (SALib), 16 trajectories, 112 MuJoCo runs.
-SENSITIVITY_RANGES = (
-    ("hill_max_isometric_force_N", 9800.0, 12000.0),
-    ("hill_optimal_fibre_length_m", 0.0433, 0.0530),
-    ("hill_max_contraction_velocity_per_s", 9.0, 11.0),
-    ("tendon_quadratic_stiffness_N_per_m2", 3.5e6, 4.3e6),
-    ("hill_start_fibre_length_per_optimal", 0.95, 1.05),
-    ("plantarflexion_limit_rad", math.radians(45.0), math.radians(55.0)),
-)
-SENSITIVITY_OUTPUTS = ("body_rise_peak_m", "tendon_force_peak_N")
-SENSITIVITY_TRAJECTORIES = 16
 
 
 @dataclass(frozen=True, kw_only=True)
 class ChoicesSensitivity:
-    """The Morris design over SENSITIVITY_RANGES: its index rows (sensitivity.csv's), how its
+    """The Morris design over the options' ranges: its index rows (sensitivity.csv's), how its
     points take off (reason: count), their flights and highest points [m], and the Thelen
     tendon's maximal efforts by start."""
 
@@ -56,16 +40,17 @@ class ChoicesSensitivity:
 class MaximalJumps:
     """The maximal-effort runs: MuJoCo against the bond graph by start ("rest",
     "counter-movement"), MuJoCo at the other plantar-flexion limits by (start, limit in deg),
-    and the sensitivity of the jump to the Hill choices."""
+    the sensitivity of the jump to the Hill choices, and the options they ran under."""
 
+    options: HillOptions
     comparisons: dict[str, Comparison]
     limits: dict[tuple[str, float], Result]
     sensitivity: ChoicesSensitivity
 
 
-def run_choices_sensitivity() -> ChoicesSensitivity:
-    """Morris over SENSITIVITY_RANGES for the maximal effort from rest (MuJoCo), and the Thelen
-    tendon in place of the quadratic law, from rest and with the counter-movement."""
+def run_choices_sensitivity(options: HillOptions) -> ChoicesSensitivity:
+    """Morris over the options' ranges for the maximal effort from rest (MuJoCo), and the
+    Thelen tendon in place of the quadratic law, from rest and with the counter-movement."""
     import csv
     import tempfile
     from pathlib import Path
@@ -74,8 +59,9 @@ def run_choices_sensitivity() -> ChoicesSensitivity:
     from mtc_mujoco.studies.sensitivity.analysis import run_sensitivity
 
     with tempfile.TemporaryDirectory() as folder:
-        report = run_sensitivity("free", "mujoco", "morris", list(SENSITIVITY_RANGES),
-                                 SENSITIVITY_TRAJECTORIES, list(SENSITIVITY_OUTPUTS), folder,
+        report = run_sensitivity("free", "mujoco", "morris", list(options.sensitivity_ranges),
+                                 options.sensitivity_trajectories,
+                                 list(options.sensitivity_outputs), folder,
                                  progress=False, muscle_model="hill", hill_activation="maximal")
         with open(Path(folder) / "sweep.csv", newline="") as handle:
             points = list(csv.DictReader(handle))
@@ -89,10 +75,12 @@ def run_choices_sensitivity() -> ChoicesSensitivity:
     )
 
 
-def collect(progress: Callable[[str], Any] | None = None) -> MaximalJumps:
+def collect(progress: Callable[[str], Any] | None = None,
+            options: HillOptions | None = None) -> MaximalJumps:
     """The maximal-effort runs: compare (MuJoCo and the graph on one grid) from rest and with
     the counter-movement, MuJoCo at the other plantar-flexion limits, and the sensitivity of
     the jump to the Hill choices."""
+    options = options or HillOptions()
     from mtc_mujoco.engines.simulate import simulate
     from mtc_mujoco.studies.compare.engines import compare
 
@@ -102,14 +90,14 @@ def collect(progress: Callable[[str], Any] | None = None) -> MaximalJumps:
             progress(f"[hill] compare: maximal effort, {name} ...")
         comparisons[name] = compare("free", muscle_model="hill", hill_activation="maximal",
                                     counter_movement=cm)
-        for limit in OTHER_LIMITS_DEG:
+        for limit in options.other_limits_deg:
             limits[(name, limit)] = simulate("free", "mujoco", muscle_model="hill",
                                              hill_activation="maximal", counter_movement=cm,
                                              plantarflexion_limit_rad=math.radians(limit))
     if progress:
         progress("[hill] Morris sensitivity of the maximal-effort jump to the Hill choices ...")
-    return MaximalJumps(comparisons=comparisons, limits=limits,
-                        sensitivity=run_choices_sensitivity())
+    return MaximalJumps(options=options, comparisons=comparisons, limits=limits,
+                        sensitivity=run_choices_sensitivity(options))
 
 
 def highest_point_m(result: Result) -> float:
@@ -186,7 +174,7 @@ def agreement_table(results: dict[str, Any]) -> str:
 def limit_table(results: dict[str, Any]) -> str:
     """The maximal-effort jump (MuJoCo) under plantar-flexion limits of 30, 40 and 50 deg."""
     jumps = results["hill"].jumps
-    limits = (*OTHER_LIMITS_DEG, math.degrees(DEFAULT_PLANTARFLEXION_LIMIT_RAD))
+    limits = (*jumps.options.other_limits_deg, math.degrees(DEFAULT_PLANTARFLEXION_LIMIT_RAD))
     lines = ["| limit [deg] | start | take-off [s] (reason) | take-off speed [m/s] | "
              "flight [mm] | highest point above the start [mm] |", "|---|---|---:|---:|---:|---:|"]
     for limit in limits:
@@ -203,7 +191,7 @@ def _rule_paragraph(results: dict[str, Any]) -> str:
     """What the plantar-flexion limit does to the maximal-effort flight, from the runs."""
     jumps = results["hill"].jumps
     rest, cm = (jumps.comparisons[n].results["mujoco"] for n, _ in STARTS)
-    low = OTHER_LIMITS_DEG[0]
+    low = jumps.options.other_limits_deg[0]
     rest_low, cm_low = jumps.limits[("rest", low)], jumps.limits[("counter-movement", low)]
     flights = [r.summary["jump_height_m"] for r in (rest, cm, rest_low, cm_low)]
     lower = flights[1] < flights[0]
@@ -234,10 +222,11 @@ def sensitivity_section(results: dict[str, Any]) -> str:
     """The Morris table (mu*, the mean |elementary effect| over a range's width, with its 95 %
     half-width) and what it says about a jump-height claim."""
     sens: ChoicesSensitivity = results["hill"].jumps.sensitivity
+    options: HillOptions = results["hill"].jumps.options
     by = {(r["output"], r["parameter"]): r for r in sens.rows}
     lines = ["| choice | range | highest point: mu* [mm] | peak tendon force: mu* [N] |",
              "|---|---|---:|---:|"]
-    for name, low, high in SENSITIVITY_RANGES:
+    for name, low, high in options.sensitivity_ranges:
         rise, force = by[("body_rise_peak_m", name)], by[("tendon_force_peak_N", name)]
         span = (f"{math.degrees(low):.0f}-{math.degrees(high):.0f} deg"
                 if name.endswith("_rad") else f"{low:.6g}-{high:.6g}")
@@ -248,11 +237,12 @@ def sensitivity_section(results: dict[str, Any]) -> str:
     reasons, flights, rises = sens.reasons, sens.flights_m, sens.rises_m
     total = sum(reasons.values())
     thelen = {k: r.summary for k, r in sens.thelen.items()}
-    ranked = sorted(SENSITIVITY_RANGES, key=lambda r: -float(
+    ranked = sorted(options.sensitivity_ranges, key=lambda r: -float(
         by[("body_rise_peak_m", r[0])]["mu_star"]))
     return "\n".join([
         "**Which Hill choices matter for a jump-height claim** (Morris, "
-        f"{SENSITIVITY_TRAJECTORIES} trajectories, {total} MuJoCo runs of the maximal effort from "
+        f"{options.sensitivity_trajectories} trajectories, {total} MuJoCo runs of the maximal "
+        "effort from "
         "rest, each choice 10 % either side of its default): of the design's points "
         f"{reasons.get('plantarflexion_limit', 0)} take off at the plantar-flexion limit, "
         f"{reasons.get('toe_reaction_zero', 0)} when the toe unloads and "

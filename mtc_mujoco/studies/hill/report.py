@@ -14,6 +14,7 @@ from mtc_mujoco.core.results import Result
 from mtc_mujoco.studies.hill import curves as hill_curves_report
 from mtc_mujoco.studies.hill.jumps import MaximalJumps
 from mtc_mujoco.studies.hill.jumps import section as jump_section
+from mtc_mujoco.studies.hill.options import HillOptions
 from mtc_mujoco.studies.kawakami.measured import FORCE
 from mtc_mujoco.studies.kawakami.protocol import (
     KAWAKAMI_2002_FINDINGS,
@@ -41,8 +42,10 @@ class HillResults:
     curves: dict[tuple[str, bool, str], Result]
 
 
-def collect(progress: Callable[[str], Any] | None = print) -> HillResults:
-    """The Hill runs of the report: the paper scenario's engine comparison and the free pair."""
+def collect(progress: Callable[[str], Any] | None = print,
+            options: HillOptions | None = None) -> HillResults:
+    """The Hill runs of the report: the paper scenario's engine comparison, the free pair, the
+    maximal-effort jumps, Kawakami's protocol and the curve comparison."""
     from mtc_mujoco.studies.compare.engines import compare
     from mtc_mujoco.studies.hill import jumps as jump_report
     from mtc_mujoco.studies.kawakami import report as kawakami_report
@@ -54,11 +57,12 @@ def collect(progress: Callable[[str], Any] | None = print) -> HillResults:
     if progress:
         progress("[hill] MuJoCo, free scenario, Hill muscle, NoCM and CM ...")
     pair = run_pair("mujoco")
-    jumps, kawakami = jump_report.collect(progress), kawakami_report.collect(progress)
+    options = options or HillOptions()
+    jumps, kawakami = jump_report.collect(progress, options), kawakami_report.collect(progress)
     if progress:
         progress("[hill] bond graph, MuJoCo's curves against De Groote's ...")
     return HillResults(rows=rows, paper=paper, nocm=pair["nocm"], cm=pair["cm"], jumps=jumps,
-                       kawakami=kawakami, curves=hill_curves_report.collect())
+                       kawakami=kawakami, curves=hill_curves_report.collect(None, options))
 
 
 def draw(results: dict[str, Any], fig: Any) -> None:
