@@ -79,45 +79,53 @@ def study_json(study: KawakamiStudy) -> str:
     return json.dumps(study_dict(study), indent=2, allow_nan=False) + "\n"
 
 
-def _cell(reading: MovementReading | None, peak: str) -> tuple[str, str, str, str]:
-    if reading is None:
-        return "not run", "not run", "not run", "not run"
-    inside = reading.inside_measured_band[peak]
-    if peak == "over_the_run":
-        force, elongation = reading.tendon_force_peak_N, reading.tendon_elongation_peak_mm
-    else:
-        force = reading.phase.peak_achilles_force_N
-        elongation = reading.phase.peak_tendon_elongation_mm
-    yes = {True: "yes", False: "no"}
-    return f"{force:.0f}", f"{elongation:.1f}", yes[inside.force], yes[inside.elongation]
+TABLE_HEAD = ("preset", "movement", "peak force, run [N]", "peak force, PF [N]",
+              "peak elongation, run [mm]", "peak elongation, PF [mm]",
+              "force in the measured band, run / PF", "elongation in it, run / PF")
+PEAKS_LINE = ("run: the peak over the run (its window, pi/omega); PF: in plantar flexion (the "
+              "foot angle's minimum to its maximum)")
+YES = {True: "yes", False: "no"}
+
+
+def table_rows(study: KawakamiStudy) -> list[tuple[str, ...]]:
+    """The peaks' table (`TABLE_HEAD`'s columns): each preset and movement, the band's rows
+    and the measured values' row; the command prints it, the report writes it as markdown."""
+    rows: list[tuple[str, ...]] = []
+    for name, run in study.runs.items():
+        for movement in MOVEMENTS:
+            r = run.movements.get(movement)
+            if r is None:
+                rows.append((name, MOVEMENT_LABELS[movement], "not run", "", "", "", "", ""))
+                continue
+            over, inside = (r.inside_measured_band[k] for k in ("over_the_run",
+                                                                "in_plantar_flexion"))
+            rows.append((name, MOVEMENT_LABELS[movement], f"{r.tendon_force_peak_N:.0f}",
+                         f"{r.phase.peak_achilles_force_N:.0f}",
+                         f"{r.tendon_elongation_peak_mm:.1f}",
+                         f"{r.phase.peak_tendon_elongation_mm:.1f}",
+                         f"{YES[over.force]} / {YES[inside.force]}",
+                         f"{YES[over.elongation]} / {YES[inside.elongation]}"))
+    band = study.band
+    if band is not None:
+        for m in MOVEMENTS:
+            f, e = band.force_N[m], band.elongation_mm[m]
+            rows.append((f"band, in-vivo sources ({band.samples - band.failed} draws, 16-84 %)",
+                         MOVEMENT_LABELS[m],
+                         f"{f.p16:.0f}-{f.p84:.0f} (median {f.p50:.0f})", "",
+                         f"{e.p16:.1f}-{e.p84:.1f} (median {e.p50:.1f})", "", "", ""))
+    rows.append(("Kawakami et al. 2002, as the paper quotes", "not stated", FORCE.spread, "",
+                 ELONGATION.spread, "", "", ""))
+    return rows
 
 
 def format_table(study: KawakamiStudy) -> str:
-    """The printed table: each preset and movement's peaks over the run and in plantar flexion,
-    whether they lie in the measured bands, the model's band and the measured values."""
-    lines = [
-        f"Kawakami's protocol ({study.options.engine}); peaks over the run (its window, "
-        "pi/omega) and in plantar flexion (foot angle's minimum to maximum)",
-        f"{'preset':9} {'movement':8} {'peak':19} {'force [N]':>9} {'elongation [mm]':>15} "
-        f"{'force in band':>13} {'elongation in band':>18}",
-    ]
-    for name, run in study.runs.items():
-        for movement in MOVEMENTS:
-            reading = run.movements.get(movement)
-            for peak, words in (("over_the_run", "over the run"),
-                                ("in_plantar_flexion", "in plantar flexion")):
-                force, elongation, in_f, in_e = _cell(reading, peak)
-                lines.append(f"{name:9} {MOVEMENT_LABELS[movement]:8} {words:19} {force:>9} "
-                             f"{elongation:>15} {in_f:>13} {in_e:>18}")
-    band = study.band
-    if band is not None:
-        for movement in MOVEMENTS:
-            f, e = band.force_N[movement], band.elongation_mm[movement]
-            lines.append(f"{'band':9} {MOVEMENT_LABELS[movement]:8} {'over the run':19} "
-                         f"{f.p16:>4.0f}-{f.p84:<4.0f} {e.p16:>9.1f}-{e.p84:<5.1f}   "
-                         f"(in-vivo sources, {band.samples - band.failed} draws, 16-84 %)")
-    lines.append(f"measured: peak tendon force {FORCE.spread}; peak tendon elongation "
-                 f"{ELONGATION.spread} ({FORCE.source})")
+    """The printed table (`table_rows`), aligned, under a line saying which peaks and engine."""
+    rows = [TABLE_HEAD, *table_rows(study)]
+    widths = [max(len(row[k]) for row in rows) for k in range(len(TABLE_HEAD))]
+    lines = [f"Kawakami's protocol, {ENGINE_WORDS.get(study.options.engine)}. {PEAKS_LINE}. "
+             f"Measured: {FORCE.source}."]
+    lines += ["  ".join(cell.ljust(w) for cell, w in zip(row, widths, strict=True)).rstrip()
+              for row in rows]
     return "\n".join(lines)
 
 

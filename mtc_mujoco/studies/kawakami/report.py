@@ -16,7 +16,13 @@ from mtc_mujoco.core.presets import (
     paper_tangent_stiffness_N_per_m,
 )
 from mtc_mujoco.studies.kawakami import protocol
-from mtc_mujoco.studies.kawakami.files import FIGURE_NAME
+from mtc_mujoco.studies.kawakami.files import (
+    FIGURE_NAME,
+    PEAKS_LINE,
+    TABLE_HEAD,
+    YES,
+    table_rows,
+)
 from mtc_mujoco.studies.kawakami.measured import ELONGATION, FORCE
 from mtc_mujoco.studies.kawakami.options import KawakamiOptions
 from mtc_mujoco.studies.kawakami.protocol import MOVEMENT_LABELS, MOVEMENTS
@@ -29,7 +35,6 @@ from mtc_mujoco.studies.kawakami.study import (
 
 # the report's study: both presets on MuJoCo, the bond graph beside, the default band
 REPORT_OPTIONS = KawakamiOptions(graph=True)
-YES = {True: "yes", False: "no"}
 
 
 def collect(progress: Callable[[str], Any] | None = None) -> KawakamiStudy:
@@ -39,30 +44,12 @@ def collect(progress: Callable[[str], Any] | None = None) -> KawakamiStudy:
     return run_study(REPORT_OPTIONS, progress=False)
 
 
-def _numbers_rows(study: KawakamiStudy) -> list[str]:
-    """Each preset and movement's peaks (MuJoCo), the band's and the measured values."""
-    lines = ["| preset | movement | peak force over the run [N] | in plantar flexion [N] | "
-             "peak elongation over the run [mm] | in plantar flexion [mm] | force in the "
-             "measured band | elongation in it |", "|---|---|---:|---:|---:|---:|---|---|"]
-    for name, run in study.runs.items():
-        for movement, r in run.movements.items():
-            over, phase = r.inside_measured_band["over_the_run"], r.phase
-            inside = r.inside_measured_band["in_plantar_flexion"]
-            lines.append(
-                f"| {name} | {MOVEMENT_LABELS[movement]} | {r.tendon_force_peak_N:.0f} | "
-                f"{phase.peak_achilles_force_N:.0f} | {r.tendon_elongation_peak_mm:.1f} | "
-                f"{phase.peak_tendon_elongation_mm:.1f} | {YES[over.force]} / "
-                f"{YES[inside.force]} | {YES[over.elongation]} / {YES[inside.elongation]} |")
-    band = study.band
-    if band is not None:
-        for m in MOVEMENTS:
-            f, e = band.force_N[m], band.elongation_mm[m]
-            lines.append(f"| band (in-vivo sources) | {MOVEMENT_LABELS[m]} | {f.p16:.0f}-"
-                         f"{f.p84:.0f} (median {f.p50:.0f}) | - | {e.p16:.1f}-{e.p84:.1f} "
-                         f"(median {e.p50:.1f}) | - | - | - |")
-    lines.append(f"| Kawakami et al. 2002, as the paper quotes | not stated | {FORCE.spread} | "
-                 f"| {ELONGATION.spread} | | | |")
-    return lines
+def numbers_table(study: KawakamiStudy) -> str:
+    """The peaks' table (`files.table_rows`) as markdown, under what its peaks are."""
+    lines = [f"{PEAKS_LINE[0].upper()}{PEAKS_LINE[1:]}:", "", "| " + " | ".join(TABLE_HEAD) + " |",
+             "|---|---|" + "---:|" * 4 + "---|---|"]
+    lines += ["| " + " | ".join(row) + " |" for row in table_rows(study)]
+    return "\n".join(lines)
 
 
 def _statements(nocm: MovementReading, cm: MovementReading) -> list[tuple[str, str, bool]]:
@@ -164,7 +151,7 @@ def _intro(study: KawakamiStudy) -> str:
 def section(results: dict[str, Any]) -> str:
     """The markdown of the protocol's numbers, statements, band and engines."""
     study: KawakamiStudy = results["hill"].kawakami
-    parts = [_intro(study), "", "\n".join(_numbers_rows(study)), "",
+    parts = [_intro(study), "", numbers_table(study), "",
              f"![Kawakami's protocol beside the measured values]({FIGURE_NAME}.png) "
              f"([SVG]({FIGURE_NAME}.svg))", "",
              _band_paragraph(study), "", "The abstract's statements (MuJoCo, NoCM / CM):", "",
