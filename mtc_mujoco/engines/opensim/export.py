@@ -2,11 +2,12 @@
 
 The toe hinge is a pin to the ground: it holds the toe down with whatever force it takes, where a
 foot on a force plate leaves it (take-off, the toe reaction reaching zero) or stops at the end of
-the plantar-flexion range (the package's runs end there, `core.takeoff`). A forward run of the
-free model in OpenSim goes on past that moment as if nothing happened. So the free model's
-description (its `credits`, shown with its properties in the GUI) names the take-off time of
-these parameters, found by the OpenSim engine's own run of the same model; the paper scenario's
-held plate has no take-off, and its description says so.
+the plantar-flexion range (the package's runs end there, `core.takeoff`). The written model
+stops the plate at that end (its CoordinateLimitForce, `limits`), but a forward run in OpenSim
+goes on past take-off with the toe still held. So the free model's description (its `credits`,
+shown with its properties in the GUI) names the take-off time of these parameters, found by the
+OpenSim engine's own run of the same model; the paper scenario's held plate has no take-off, and
+its description says so.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from pathlib import Path
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.provenance import package_version
 from mtc_mujoco.engines.opensim.engine import simulate_opensim
+from mtc_mujoco.engines.opensim.limits import LIMIT_NAME
 from mtc_mujoco.engines.opensim.model import write_osim
 
 TAKEOFF_WORDS = {
@@ -69,7 +71,8 @@ def describe(plan: RunPlan, validity_text: str) -> str:
         f"Written by mtc_mujoco {package_version()}: the toe-pivot muscle-tendon model, "
         f"{plan.scenario} scenario, {p.tendon_law} Achilles tendon, {muscle}. Y up; the body "
         f"weight {p.body_weight_N:g} N is the PrescribedForce body_weight along -Y (gravity "
-        f"zero). {validity_text}"
+        f"zero). The CoordinateLimitForce {LIMIT_NAME} stops the plate at the plantar-flexion "
+        f"limit, {math.degrees(p.plantarflexion_limit_rad):g} deg. {validity_text}"
     )
 
 

@@ -43,8 +43,11 @@ Scenario `paper` adds the force plate's inertia (Table 1, 1e8 kg m^2) to the pla
 Z (and Y, so the inertia stays physically valid), the analogue of MuJoCo's armature: the lever is
 held. `free` leaves the 0.1 kg box's own. The start (`core.geometry.free_start`, MuJoCo's keyframe)
 is stored as the coordinates' default values and speeds, so a printed .osim starts there too. The
-toe hinge holds the toe to the ground: a free model is valid up to take-off, which its
-description states (`write_osim`).
+coordinates' ranges are the states the mechanism reaches over the plate's range
+(`limits.coordinate_ranges`). The toe hinge holds the toe to the ground: a free model is valid up
+to take-off, which its description states; the model written (`write_osim`) also carries the
+plantar-flexion limit as a CoordinateLimitForce (`limits`), which the engine's own runs, stopped
+at the limit, leave out.
 """
 
 from __future__ import annotations
@@ -61,6 +64,7 @@ from mtc_mujoco.core.errors import UnsupportedRun
 from mtc_mujoco.core.files import replacing
 from mtc_mujoco.core.geometry import FOOT_PLATE_HALF_THICKNESS_M, FreeStart, free_start
 from mtc_mujoco.core.parameters import Parameters
+from mtc_mujoco.engines.opensim.limits import add_plantarflexion_limit, coordinate_ranges
 from mtc_mujoco.engines.opensim.quiet import osim
 
 SCENARIOS = ("paper", "free")
@@ -344,15 +348,16 @@ def set_default_start(model: osim.Model, params: Parameters, scenario: str,
         "junction_ty": (start.junction_xz_m[1], start.junction_velocity_xz_m_per_s[1]),
     }
     coordinates = model.updCoordinateSet()
+    ranges = coordinate_ranges(params)
     for name, (value, speed) in values.items():
         coordinate = coordinates.get(name)
         coordinate.setDefaultValue(float(value))
         coordinate.setDefaultSpeedValue(float(speed))
         coordinate.setDefaultClamped(False)
-        # OpenSim's default ranges (+-pi/2 rad, +-1 m) are not enforced unclamped; widen them so
-        # that the GUI's sliders cover every state.
-        coordinate.setRangeMin(-10.0)
-        coordinate.setRangeMax(10.0)
+        # the states the mechanism reaches over the plate's range (the GUI's sliders); not
+        # enforced unclamped
+        coordinate.setRangeMin(ranges[name][0])
+        coordinate.setRangeMax(ranges[name][1])
 
 
 def build_model(params: Parameters | None = None, scenario: str = "paper",
@@ -381,10 +386,13 @@ def write_osim(
     params: Parameters, scenario: str, path: str | Path, credits: str | None = None,
     duration_s: float | None = None, drive: Drive = EQUATION_ONE,
 ) -> Path:
-    """Write the scenario's model under ``drive`` as an .osim file (atomically), with
-    ``credits`` (the model's description: what it is and how long it is valid) and the
-    publications it reproduces; duration_s as for `build_model`. Returns the path."""
+    """Write the scenario's model under ``drive`` as an .osim file (atomically), with the
+    plantar-flexion limit (`limits.add_plantarflexion_limit`), ``credits`` (the model's
+    description: what it is and how long it is valid) and the publications it reproduces;
+    duration_s as for `build_model`. Returns the path."""
     model = build_model(params, scenario, drive, duration_s)
+    add_plantarflexion_limit(model, params)
+    model.finalizeConnections()
     if credits is not None:
         model.set_credits(credits)
     model.set_publications(publications(params))
