@@ -84,8 +84,9 @@ def _add_run_parsers(sub) -> None:
         "--format",
         choices=("csv", "sto", "both"),
         default=None,
-        help="time-series files in --out: timeseries.csv; OpenSim's timeseries.sto and "
-        "coordinates.mot (degrees); or both (default)",
+        help="time-series files in --out: timeseries.csv; OpenSim's timeseries.sto, "
+        "coordinates.mot (degrees) and the force plate as grf.mot with external_loads.xml; or "
+        "both (default)",
     )
     p.add_argument("--force", action="store_true", help="overwrite existing results in --out")
 

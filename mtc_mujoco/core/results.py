@@ -24,7 +24,14 @@ from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.provenance import provenance
 from mtc_mujoco.core.schema import SCHEMA
-from mtc_mujoco.core.storage_files import mot_text, sto_text
+from mtc_mujoco.core.storage_files import (
+    EXTERNAL_LOADS_FILE,
+    GRF_FILE,
+    external_loads_text,
+    grf_text,
+    mot_text,
+    sto_text,
+)
 
 if TYPE_CHECKING:  # pandas is imported on use
     import pandas as pd
@@ -104,8 +111,9 @@ class Result:
         self, out_dir: str | os.PathLike, formats: tuple[str, ...] = ("csv",), force: bool = True
     ) -> Path:
         """Write summary.json (with the versions that made it, under `provenance`), the time
-        series in `formats` (FORMATS: timeseries.csv; OpenSim's timeseries.sto and
-        coordinates.mot) and, for a run under a drive table, that table (drive.csv, so that
+        series in `formats` (FORMATS: timeseries.csv; OpenSim's timeseries.sto, coordinates.mot
+        and the force plate as grf.mot with its external_loads.xml, `core.storage_files`) and,
+        for a run under a drive table, that table (drive.csv, so that
         `load` repeats the run) into `out_dir` as one output set (`transactions.OutputSet`, owner
         "simulate"): all are complete before any is renamed, and a result written there before
         in other formats loses the files these formats do not have. `force=False` refuses a
@@ -143,6 +151,8 @@ class Result:
         if "sto" in formats:
             texts["timeseries.sto"] = sto_text(self.timeseries, _columns(self.timeseries))
             texts["coordinates.mot"] = mot_text(self.timeseries, self.summary["parameters"])
+            texts[GRF_FILE] = grf_text(self.timeseries)
+            texts[EXTERNAL_LOADS_FILE] = external_loads_text()
         if isinstance(drive, TableDrive):
             texts[DRIVE_FILE] = drive_csv_text(drive)
         return texts
@@ -209,7 +219,10 @@ def load(run_dir: str | os.PathLike) -> Result:
 RESULT_FILES = ["summary.json", "timeseries.csv"]
 DRIVE_FILE = "drive.csv"  # a drive table's samples beside summary.json (`core.drive`)
 # --format choices -> the files they write besides summary.json
-FORMAT_FILES = {"csv": ["timeseries.csv"], "sto": ["timeseries.sto", "coordinates.mot"]}
+FORMAT_FILES = {
+    "csv": ["timeseries.csv"],
+    "sto": ["timeseries.sto", "coordinates.mot", GRF_FILE, EXTERNAL_LOADS_FILE],
+}
 FORMATS = {"csv": ("csv",), "sto": ("sto",), "both": ("csv", "sto")}
 
 

@@ -11,6 +11,17 @@ and its plotter):
   coordinates.mot: every coordinate of the OpenSim model (`engines.opensim.model`, the same
                   names), the toe angle in degrees, the translations in metres; `inDegrees=yes`,
                   so the GUI plays it on the exported model (`mtc-mujoco export-osim`).
+  grf.mot:        the force plate as OpenSim's ground reaction files hold one, in the model's
+                  ground frame (Y up): ground_force_vx/vy/vz [N], the force the ground exerts on
+                  the foot (vy: the run's toe reaction; the paper's force plate reads the vertical
+                  force, so vx and vz are zero), ground_force_px/py/pz [m], its point (the toe,
+                  the ground's origin), and ground_torque_x/y/z [N m], the moment the ground
+                  exerts on the foot about that point: zero at a free hinge, the held plate's
+                  toe moment about +Z in the paper scenario (plantar flexion turns the plate about
+                  -Z, and the ground resists it).
+  external_loads.xml: OpenSim's ExternalLoads with one ExternalForce `toe_reaction` applied to
+                  the model's `foot`, force and point expressed in ground, reading grf.mot (named
+                  relative to the .xml, so the two stay together).
 """
 
 from __future__ import annotations
@@ -101,3 +112,61 @@ def mot_text(ts: dict[str, np.ndarray], geometry: dict[str, float],
     return _storage_text(
         name, ["time", *coordinates], [ts["time_s"], *coordinates.values()], degrees=True
     )
+
+
+GRF_FILE = "grf.mot"
+EXTERNAL_LOADS_FILE = "external_loads.xml"
+# The OpenSim model's plate body (engines.opensim.model names it so), which the force acts on.
+FORCE_PLATE_BODY = "foot"
+# OpenSim's column prefixes for a force plate: each names three columns ending in x, y, z.
+FORCE_PREFIX, POINT_PREFIX, TORQUE_PREFIX = "ground_force_v", "ground_force_p", "ground_torque_"
+# OpenSim's XML document version; 4.0's format, which every 4.x release reads.
+OPENSIM_DOCUMENT_VERSION = 40000
+
+
+def grf_columns(ts: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """The force plate of a run in OpenSim's ground frame (Y up), by grf.mot column: the toe
+    reaction along Y at the toe (the origin), the toe moment about +Z (see the module)."""
+    zero = np.zeros_like(np.asarray(ts["time_s"], dtype=float))
+    vertical = np.asarray(ts["toe_reaction_force_N"], dtype=float)
+    moment = np.asarray(ts["toe_moment_Nm"], dtype=float)
+    columns = {}
+    for prefix, (x, y, z) in (
+        (FORCE_PREFIX, (zero, vertical, zero)),
+        (POINT_PREFIX, (zero, zero, zero)),
+        (TORQUE_PREFIX, (zero, zero, moment)),
+    ):
+        columns.update({f"{prefix}x": x, f"{prefix}y": y, f"{prefix}z": z})
+    return columns
+
+
+def grf_text(ts: dict[str, np.ndarray], name: str = "grf") -> str:
+    """The run's force plate as grf.mot (`grf_columns`), `inDegrees=no`."""
+    columns = grf_columns(ts)
+    return _storage_text(
+        name, ["time", *columns], [ts["time_s"], *columns.values()], degrees=False
+    )
+
+
+def external_loads_text(datafile: str = GRF_FILE, source: str = "grf") -> str:
+    """OpenSim's ExternalLoads for grf.mot: the ExternalForce `toe_reaction` on the foot, its
+    force and point in ground (`source`: the Storage name grf.mot's header gives)."""
+    return f"""<?xml version="1.0" encoding="UTF-8" ?>
+<OpenSimDocument Version="{OPENSIM_DOCUMENT_VERSION}">
+	<ExternalLoads name="external_loads">
+		<objects>
+			<ExternalForce name="toe_reaction">
+				<applied_to_body>{FORCE_PLATE_BODY}</applied_to_body>
+				<force_expressed_in_body>ground</force_expressed_in_body>
+				<point_expressed_in_body>ground</point_expressed_in_body>
+				<force_identifier>{FORCE_PREFIX}</force_identifier>
+				<point_identifier>{POINT_PREFIX}</point_identifier>
+				<torque_identifier>{TORQUE_PREFIX}</torque_identifier>
+				<data_source_name>{source}</data_source_name>
+			</ExternalForce>
+		</objects>
+		<groups />
+		<datafile>{datafile}</datafile>
+	</ExternalLoads>
+</OpenSimDocument>
+"""

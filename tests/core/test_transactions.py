@@ -37,9 +37,11 @@ def test_a_set_replaces_only_what_its_owner_wrote(tmp_path):
     (out / "notes.txt").write_text("mine")
     assert main([*args, "--format", "sto", "--force"]) == 0
     # the earlier run's timeseries.csv is gone with its set; the user's file stays
-    assert _visible(out) == ["coordinates.mot", "notes.txt", "summary.json", "timeseries.sto"]
+    assert _visible(out) == ["coordinates.mot", "external_loads.xml", "grf.mot", "notes.txt",
+                             "summary.json", "timeseries.sto"]
     assert read_manifest(out) == {
-        "simulate": ["coordinates.mot", "summary.json", "timeseries.sto"]
+        "simulate": ["coordinates.mot", "external_loads.xml", "grf.mot", "summary.json",
+                     "timeseries.sto"]
     }
     assert (out / "notes.txt").read_text() == "mine"
 
@@ -110,7 +112,8 @@ def test_staging_sits_inside_the_target_so_a_read_only_parent_works(tmp_path):
 
         assert _in_child_without_write_rights(parent_refused_then_simulate) == 0
         assert sorted(p.name for p in parent.iterdir()) == ["volume"]
-        written = ["coordinates.mot", "summary.json", "timeseries.csv", "timeseries.sto"]
+        written = ["coordinates.mot", "external_loads.xml", "grf.mot", "summary.json",
+                   "timeseries.csv", "timeseries.sto"]
         assert _visible(out) == written
         assert not [p for p in out.iterdir() if p.name.startswith(STAGING_PREFIX)]
     finally:

@@ -192,6 +192,8 @@ def test_format_chooses_the_files_and_is_checked_before_work(tmp_path):
     assert sorted(p.name for p in out.iterdir()) == [
         ".mtc_mujoco-outputs.json",
         "coordinates.mot",
+        "external_loads.xml",
+        "grf.mot",
         "summary.json",
         "timeseries.sto",
     ]
