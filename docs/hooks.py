@@ -8,6 +8,8 @@ cannot fall behind it:
 - ``summary-schema``: every `summary.json` key with its unit and meaning (`SUMMARY_SCHEMA`);
 - ``timeseries-columns``: the time-series columns (`core.schema.COLUMN_SCHEMA`);
 - ``sensitivity-columns``: `sensitivity.csv`'s columns per method;
+- ``muscle-analysis``: how OpenSim's MuscleAnalysis outputs read against the time-series columns
+  (`core.schema.MUSCLE_ANALYSIS_READINGS`);
 - ``api-names``: the names of `mtc_mujoco.__all__`, each linked to its entry on the API page;
 - ``sample TITLE``: the section TITLE of the committed sample's `renders/report.md` or
   `renders/reproduction.md`, as `reproduce` wrote it (its figure links pointed at renders/).
@@ -85,6 +87,24 @@ def timeseries_columns() -> str:
     return "\n".join(lines)
 
 
+def muscle_analysis() -> str:
+    """How each output of OpenSim's MuscleAnalysis reads against the package's columns."""
+    from mtc_mujoco.core.schema import MUSCLE_ANALYSIS_READINGS
+
+    symbols = {"cos_alpha": "cos α", "l_opt_m": "l_opt", "v_max_m_per_s": "v_max l_opt"}
+    lines = ["| MuscleAnalysis output | the package's column | reads as |", "|---|---|---|"]
+    for reading in MUSCLE_ANALYSIS_READINGS:
+        if reading.column:
+            name = reading.factor.removeprefix("1/")
+            factor = "" if name == "1" else f" {'/' if name != reading.factor else '·'} "
+            factor += symbols.get(name, "")
+            column = f"`{reading.column}` = `{reading.output}`{factor}"
+        else:
+            column = "–"
+        lines.append(f"| `{reading.output}` | {column} | {_cell(reading.meaning)} |")
+    return "\n".join(lines)
+
+
 def sensitivity_columns() -> str:
     """`sensitivity.csv`'s columns for each method."""
     from mtc_mujoco.studies.sensitivity.analysis import COLUMNS
@@ -126,6 +146,7 @@ PARTS = {
     "summary-schema": summary_schema,
     "timeseries-columns": timeseries_columns,
     "sensitivity-columns": sensitivity_columns,
+    "muscle-analysis": muscle_analysis,
     "api-names": api_names,
 }
 

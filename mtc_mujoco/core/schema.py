@@ -14,6 +14,9 @@ Groups:
   opensim   OpenSim runs: integrator, accuracy, version, loop closure
   free      free-scenario runs: the jump (take-off keys are absent without a take-off)
   graph_free  free runs of the bond graph: its own check of the geometry
+
+`COLUMN_SCHEMA` is the same for the time-series columns; `MUSCLE_ANALYSIS_READINGS` says how each
+output of OpenSim's MuscleAnalysis on the exported Hill model reads against them.
 """
 
 from __future__ import annotations
@@ -232,12 +235,76 @@ COLUMN_SCHEMA: tuple[Column, ...] = (
     Column("muscle_work_J", "J", "the contractile element's work from the start", _FREE),
     Column("tendon_geometry_error_m", "m", "integrated stretch against the geometry's",
            "free bond graph"),
-    Column("fibre_length_m", "m", "muscle fibre length", _HILL),
-    Column("fibre_velocity_m_per_s", "m/s", "fibre velocity (positive: lengthening)", _HILL),
-    Column("contractile_force_N", "N", "contractile element's force along the fibres", _HILL),
+    Column("fibre_length_m", "m", "muscle fibre length, along the pennate fibre (OpenSim's "
+           "MuscleAnalysis FiberLength times cos(alpha))", _HILL),
+    Column("fibre_velocity_m_per_s", "m/s", "fibre velocity (positive: lengthening; OpenSim's "
+           "FiberVelocity times cos(alpha))", _HILL),
+    Column("contractile_force_N", "N", "contractile element's force along the fibres (OpenSim's "
+           "ActiveFiberForce over cos(alpha))", _HILL),
     Column("activation", "", "muscle activation a(t), 0 to 1", _HILL),
     Column("muscle_tendon_length_m", "m", "slack + elongation + the belly's length along the "
            "line", _HILL),
     Column("contractile_power_W", "W", "power delivered by the contractile element (positive "
            "while it shortens)", _HILL),
 )
+
+
+@dataclass(frozen=True)
+class MuscleAnalysisReading:
+    """How one output of OpenSim's MuscleAnalysis reads against the package's time series, on
+    the exported Hill model (`export-osim --muscle hill`, a DeGrooteFregly2016Muscle without
+    pennation standing for the package's rigidly pennate muscle) and a run's coordinates.mot:
+    ``column`` = OpenSim's value times ``factor``, a `core.muscle_law.HillMuscle` attribute
+    (cos_alpha, l_opt_m, v_max_m_per_s; "1/" before it divides, "1" is none). ``column`` is ""
+    where the package has no such column."""
+
+    output: str
+    column: str
+    factor: str
+    meaning: str
+
+
+MUSCLE_ANALYSIS_READINGS: tuple[MuscleAnalysisReading, ...] = (
+    MuscleAnalysisReading("TendonForce", "muscle_force_N", "1", "the force along the muscle's "
+                          "line (its own tendon is rigid); the Achilles tension tendon_force_N "
+                          "differs from it by the junction bead's inertia"),
+    MuscleAnalysisReading("FiberForce", "muscle_force_N", "1", "active plus passive fibre force, "
+                          "the same line force: the export's fibre lies along the line"),
+    MuscleAnalysisReading("ActiveFiberForce", "contractile_force_N", "1/cos_alpha",
+                          "cos(alpha) F_CE: the package's contractile force acts along the "
+                          "pennate fibres, OpenSim's along the line"),
+    MuscleAnalysisReading("ActiveFiberForceAlongTendon", "contractile_force_N", "1/cos_alpha",
+                          "the same as ActiveFiberForce (no pennation)"),
+    MuscleAnalysisReading("PassiveFiberForce", "", "", "cos(alpha) F_PE: muscle_force_N less "
+                          "cos(alpha) contractile_force_N; PassiveFiberForceAlongTendon the same"),
+    MuscleAnalysisReading("FiberLength", "fibre_length_m", "cos_alpha", "the export's "
+                          "zero-pennation fibre, the package's fibre over cos(alpha): longer "
+                          "by that factor"),
+    MuscleAnalysisReading("NormalizedFiberLength", "fibre_length_m", "l_opt_m", "the package's "
+                          "own normalised length l_f / l_opt (OpenSim's optimal fibre length is "
+                          "l_opt / cos(alpha), its fibre as much longer)"),
+    MuscleAnalysisReading("FiberVelocity", "fibre_velocity_m_per_s", "cos_alpha",
+                          "the export's fibre's rate, the package's over cos(alpha)"),
+    MuscleAnalysisReading("NormFiberVelocity", "fibre_velocity_m_per_s", "v_max_m_per_s",
+                          "the package's own normalised velocity v_f / v_max"),
+    MuscleAnalysisReading("FiberActivePower", "contractile_power_W", "1", "the contractile "
+                          "element's power, positive while it shortens, the same in both"),
+    MuscleAnalysisReading("FiberPassivePower", "", "", "the passive element's power"),
+    MuscleAnalysisReading("PennationAngle", "", "", "0: the export has no pennation, the "
+                          "package's hill_pennation_rad is folded into its properties; "
+                          "PennationAngularVelocity 0 too"),
+    MuscleAnalysisReading("TendonLength", "", "", "constant: the export's rigid "
+                          "tendon_slack_length, the line beyond the fibre; the Achilles tendon is "
+                          "the model's force `achilles`, and TendonPower is 0"),
+    MuscleAnalysisReading("Length", "", "", "the junction-knee line, the export's muscle path; "
+                          "MuscleActuatorPower its force times its shortening rate"),
+)
+
+
+def muscle_analysis_factor(factor: str, muscle: object) -> float:
+    """The number a `MuscleAnalysisReading.factor` names, from a `muscle_law.HillMuscle`."""
+    if factor == "1":
+        return 1.0
+    if factor.startswith("1/"):
+        return 1.0 / float(getattr(muscle, factor[2:]))
+    return float(getattr(muscle, factor))
