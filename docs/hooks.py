@@ -11,6 +11,10 @@ cannot fall behind it:
 - ``muscle-analysis``: how OpenSim's MuscleAnalysis outputs read against the time-series columns
   (`core.schema.MUSCLE_ANALYSIS_READINGS`);
 - ``api-names``: the names of `mtc_mujoco.__all__`, each linked to its entry on the API page;
+- ``architecture``: every module of the package by layer, with the first sentence of its
+  docstring (read from the source, nothing imported);
+- ``extras``: the optional extras of `pyproject.toml`, each with what it adds
+  (`[tool.mtc_mujoco.extras]`) and its packages;
 - ``sample TITLE``: the section TITLE of the committed sample's `renders/report.md` or
   `renders/reproduction.md`, as `reproduce` wrote it (its figure links pointed at renders/).
 
@@ -137,6 +141,52 @@ def sample_section(title: str, depth: int) -> str:
     raise KeyError(f"no section {title!r} in renders/report.md or renders/reproduction.md")
 
 
+# The layers from the top down, as `pyproject.toml`'s import-linter contract orders them
+LAYERS = ("cli", "outputs", "studies", "engines", "bondgraph", "core")
+
+
+def _first_sentence(path: Path) -> str:
+    """The first sentence of a module's docstring (its first paragraph up to a full stop)."""
+    import ast
+
+    doc = ast.get_docstring(ast.parse(path.read_text())) or ""
+    paragraph = " ".join(doc.split("\n\n")[0].split())
+    found = re.match(r"(.+?\.)(\s|$)", paragraph)
+    return (found.group(1) if found else paragraph).rstrip(".")
+
+
+def architecture() -> str:
+    """Every module of the package, by layer (top down) and folder, with what it holds."""
+    package = ROOT / "mtc_mujoco"
+    lines = ["| layer | package | module | what it holds |", "|---|---|---|---|"]
+    for layer in ("(package)", *LAYERS):
+        base = package if layer == "(package)" else package / layer
+        paths = sorted(base.glob("*.py")) if layer == "(package)" else sorted(
+            base.rglob("*.py"), key=lambda p: (p.parent != base, p.parent, p.name))
+        shown_layer = layer if layer == "(package)" else f"`{layer}/`"
+        last = None
+        for path in paths:
+            folder = path.parent.relative_to(base).as_posix()
+            cell = f"`{folder}/`" if folder != "." and folder != last else ""
+            lines.append(f"| {shown_layer} | {cell} | `{path.name}` | "
+                         f"{_cell(_first_sentence(path))} |")
+            shown_layer, last = "", folder
+    return "\n".join(lines)
+
+
+def extras() -> str:
+    """The optional extras: what each adds, and its packages (pyproject.toml)."""
+    import tomllib
+
+    pyproject = tomllib.loads((ROOT / "pyproject.toml").read_text())
+    described = pyproject["tool"]["mtc_mujoco"]["extras"]
+    lines = ["| extra | what it adds | packages |", "|---|---|---|"]
+    for name, packages in pyproject["project"]["optional-dependencies"].items():
+        cells = ", ".join(f"`{p}`" for p in packages)
+        lines.append(f"| `{name}` | {_cell(described[name])} | {cells} |")
+    return "\n".join(lines)
+
+
 def _cell(text: str) -> str:
     return text.replace("|", "\\|")
 
@@ -148,6 +198,8 @@ PARTS = {
     "sensitivity-columns": sensitivity_columns,
     "muscle-analysis": muscle_analysis,
     "api-names": api_names,
+    "architecture": architecture,
+    "extras": extras,
 }
 
 

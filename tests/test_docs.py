@@ -102,3 +102,24 @@ def test_product_text_names_no_development_history():
                 if HISTORY.search(line):
                     found.append(f"{path.relative_to(ROOT)}:{number}: {line.strip()}")
     assert not found, "\n".join(found)
+
+
+def test_the_architecture_page_lists_every_module_with_its_docstring(site):
+    page = (site / "development" / "index.html").read_text()
+    for path in sorted((ROOT / "mtc_mujoco").rglob("*.py")):
+        assert f"<code>{path.name}</code>" in page, path
+    # the first sentence of a module's docstring is what the page says it holds
+    first = "The run plan: every choice of one run, resolved and checked once, then handed down"
+    assert first in (ROOT / "mtc_mujoco" / "core" / "plan.py").read_text()
+    assert first in page
+
+
+def test_every_extra_says_what_it_adds_on_the_install_page(site):
+    import tomllib
+
+    pyproject = tomllib.loads((ROOT / "pyproject.toml").read_text())
+    described = pyproject["tool"]["mtc_mujoco"]["extras"]
+    page = (site / "getting-started" / "index.html").read_text()
+    for name in pyproject["project"]["optional-dependencies"]:
+        assert described.get(name), f"[tool.mtc_mujoco.extras] has no line for {name}"
+        assert f"<code>{name}</code>" in page, name

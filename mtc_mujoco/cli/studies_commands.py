@@ -49,9 +49,10 @@ def add_sweep_parser(subparsers) -> None:
     p.add_argument(
         "--plot",
         nargs="+",
-        default=list(SWEEP_DEFAULT_PLOTS),
+        action="extend",
+        default=None,
         metavar="COLUMN",
-        help=f"outputs to plot (default {' '.join(SWEEP_DEFAULT_PLOTS)})",
+        help=f"outputs to plot, repeatable (default {' '.join(SWEEP_DEFAULT_PLOTS)})",
     )
     p.add_argument(
         "--out",
@@ -98,7 +99,7 @@ def cmd_sweep(args) -> int:
         out=args.out,
         threads=args.threads,
         batch=args.batch,
-        plots=args.plot,
+        plots=args.plot or list(SWEEP_DEFAULT_PLOTS),
         dask=args.dask,
         backend=args.backend,
         **choices,

@@ -164,7 +164,7 @@ def mujoco_activation(params: Parameters, times_s: np.ndarray,
 
 
 def hill_measurements(params: Parameters, ts: dict, length, velocity, actuator_force, free: bool,
-                      drive: Drive = EQUATION_ONE):
+                      drive: Drive = EQUATION_ONE, grid_s: np.ndarray | None = None):
     # (the free flag also picks the start's muscle length, see muscle_line_at_start_m)
     """The Hill columns from MuJoCo's sensors, and the muscle's entries of the free scenario's
     energy bookkeeping, replacing Eq. 1's.
@@ -183,10 +183,13 @@ def hill_measurements(params: Parameters, ts: dict, length, velocity, actuator_f
     fibre = muscle.start_fibre_length_m + c * (length - line0)
     fibre_velocity = c * velocity
     ce = -actuator_force - muscle.passive_force_N(fibre)
+    # A table is read where its controls were, on the plan's grid k dt: MuJoCo's clock gathers
+    # rounding over the steps (9e-15 s after 750), past the table's end at its last sample.
+    times = ts["time_s"] if grid_s is None else grid_s[: len(ts["time_s"])]
     if params.hill_activation in EXCITATION_MODES:
-        activation = mujoco_activation(params, ts["time_s"], drive)
+        activation = mujoco_activation(params, times, drive)
     else:
-        activation = drive.hill_control(params, ts["time_s"])
+        activation = drive.hill_control(params, times)
     out = hill_columns(
         params,
         muscle,

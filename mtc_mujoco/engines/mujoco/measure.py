@@ -319,6 +319,7 @@ def finish(plan: RunPlan, model: mujoco.MjModel, sensordata: np.ndarray, takeoff
             _sensor(model, sensordata, "contractile_force")[:, 0],
             plan.scenario == "free",
             plan.drive,
+            plan.times if plan.drive.is_table else None,
         ))
         bead = float(model.body_mass[model.body("junction").id])
         check_bead_mode(params, ts, float(model.opt.timestep), bead)

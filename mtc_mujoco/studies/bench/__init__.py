@@ -1,1 +1,3 @@
-"""bench."""
+"""The speed benchmarks of `mtc-mujoco bench`: each figure a ratio of timings taken in one
+process.
+"""

@@ -1,1 +1,3 @@
-"""compare."""
+"""The engines side by side: every engine's outputs against the bond graph, with stated
+tolerances.
+"""
