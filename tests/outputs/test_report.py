@@ -44,7 +44,7 @@ def test_report_and_its_files_are_written(written):
     path, text, make_clip = written
     names = {p.name for p in path.parent.iterdir()}
     assert "report.md" in names
-    for name in ("fig8_ankle_pivot", "fig15a_force_elongation", "free_vs_paper"):
+    for name in ("fig8_ankle_pivot", "fig15a_force_elongation", "free_vs_paper", "kawakami"):
         assert f"{name}.png" in names and f"{name}.svg" in names and f"({name}.png)" in text
     if make_clip:
         assert "clip_free.gif" in names and "(clip_free.gif)" in text
