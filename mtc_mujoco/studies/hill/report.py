@@ -91,39 +91,42 @@ def draw(results: dict[str, Any], fig: Any) -> None:
     axes[-1].set_xlabel("time [ms]")
 
 
+# the plantar-flexion table's rows: (label, the cell of a phase)
+PHASE_ROWS: tuple[tuple[str, Callable[[PlantarFlexionPhase], str]], ...] = (
+    ("plantar-flexion phase [s]", lambda p: f"{p.phase_start_s:.3f}-{p.phase_end_s:.3f}"),
+    ("peak Achilles tendon force [N]", lambda p: f"{p.peak_achilles_force_N:.1f}"),
+    (
+        "average power of the whole MTU, T x its shortening rate [W]",
+        lambda p: f"{p.mtu_average_power_W:.2f}",
+    ),
+    ("work of the whole MTU [J]", lambda p: f"{p.mtu_work_J:.2f}"),
+    (
+        "average power of the tendon into the foot, T u . v_heel [W]",
+        lambda p: f"{p.foot_average_power_W:.2f}",
+    ),
+    ("work of the tendon into the foot [J]", lambda p: f"{p.foot_work_J:.2f}"),
+    (
+        "fascicle length at the onset of plantar flexion [mm]",
+        lambda p: f"{p.fascicle_length_at_onset_mm:.2f}",
+    ),
+    (
+        "before it: fascicle / tendon / MTU length change [mm]",
+        lambda p: (
+            f"{p.fascicle_change_before_phase_mm:+.2f} / "
+            f"{p.tendon_change_before_phase_mm:+.2f} / "
+            f"{p.mtu_change_before_phase_mm:+.2f}"
+        ),
+    ),
+    (
+        "during it: fascicle length change [mm]",
+        lambda p: f"{p.fascicle_change_in_phase_mm:+.2f}",
+    ),
+)
+
+
 def _phase_table(hill: HillResults) -> tuple[str, dict[str, PlantarFlexionPhase]]:
     """The plantar-flexion table of the free pair (NoCM, CM) beside Kawakami's statements, and
     the phases it is made of."""
-    rows = (
-        ("plantar-flexion phase [s]", lambda p: f"{p.phase_start_s:.3f}-{p.phase_end_s:.3f}"),
-        ("peak Achilles tendon force [N]", lambda p: f"{p.peak_achilles_force_N:.1f}"),
-        (
-            "average power of the whole MTU, T x its shortening rate [W]",
-            lambda p: f"{p.mtu_average_power_W:.2f}",
-        ),
-        ("work of the whole MTU [J]", lambda p: f"{p.mtu_work_J:.2f}"),
-        (
-            "average power of the tendon into the foot, T u . v_heel [W]",
-            lambda p: f"{p.foot_average_power_W:.2f}",
-        ),
-        ("work of the tendon into the foot [J]", lambda p: f"{p.foot_work_J:.2f}"),
-        (
-            "fascicle length at the onset of plantar flexion [mm]",
-            lambda p: f"{p.fascicle_length_at_onset_mm:.2f}",
-        ),
-        (
-            "before it: fascicle / tendon / MTU length change [mm]",
-            lambda p: (
-                f"{p.fascicle_change_before_phase_mm:+.2f} / "
-                f"{p.tendon_change_before_phase_mm:+.2f} / "
-                f"{p.mtu_change_before_phase_mm:+.2f}"
-            ),
-        ),
-        (
-            "during it: fascicle length change [mm]",
-            lambda p: f"{p.fascicle_change_in_phase_mm:+.2f}",
-        ),
-    )
     phases = {k: plantar_flexion_phase(getattr(hill, k)) for k in ("nocm", "cm")}
     lines = ["| | NoCM (model) | CM (model) | Kawakami 2002 |", "|---|---:|---:|---|"]
     greater = "CM > NoCM (significant)"
@@ -139,7 +142,7 @@ def _phase_table(hill: HillResults) -> tuple[str, dict[str, PlantarFlexionPhase]
         7: "CM: fascicle up a little, then constant while the MTU lengthens",
         8: "shortens (both)",
     }
-    for i, (label, cell) in enumerate(rows):
+    for i, (label, cell) in enumerate(PHASE_ROWS):
         lines.append(
             f"| {label} | {cell(phases['nocm'])} | {cell(phases['cm'])} | {experiment[i]} |"
         )
