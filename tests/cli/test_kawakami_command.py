@@ -91,6 +91,7 @@ def test_its_options_are_the_options_objects_fields():
     (["--samples", "1"], "--samples 1 gives no spread"),
     (["--samples", "-2"], "--samples must be a whole number >= 0"),
     (["--load-fraction", "1.5"], "--load-fraction must lie in (0, 1)"),
+    (["--threads", "0"], "--threads"),
 ])
 def test_bad_input_is_refused_in_one_line_before_any_run(tmp_path, capsys, argv, message):
     out = tmp_path / "k"

@@ -122,6 +122,10 @@ def check_options(options: KawakamiOptions) -> KawakamiOptions:
             raise ArgumentError(f"<{name}> must be a whole number >= 0, got {value!r}")
     if options.samples == 1:
         raise ArgumentError("<samples> 1 gives no spread; give 0 (no band) or at least 2")
+    if options.threads is not None:
+        from mtc_mujoco.studies.sweep.workers import check_workers
+
+        check_workers("threads", options.threads)
     return options
 
 
