@@ -15,6 +15,7 @@ as drive.csv.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -109,13 +110,13 @@ class RunPlan:
     what the muscle is given (`core.drive`: Eq. 1 from the parameters, or a table).
     """
 
-    scenario: str
-    engine: str
+    scenario: Scenario
+    engine: EngineName
     params: Parameters
     duration_s: float
     timestep_s: float
-    pivot: str = "toe"
-    backend: str = "cpu"
+    pivot: Pivot = "toe"
+    backend: Backend = "cpu"
     stability_limit_s: float | None = None
     duration_given: bool = False
     timestep_given: bool = False
@@ -137,10 +138,10 @@ class RunPlan:
         p = self.params
         return all(getattr(p, name) == value for name, value in COUNTER_MOVEMENT_START.items())
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         """The plan as JSON-ready values (the parameters travel beside it, as "parameters"; a
         table drive is named under "drive", its samples written apart as drive.csv)."""
-        out = {
+        out: dict[str, Any] = {
             "scenario": self.scenario,
             "engine": self.engine,
             "pivot": self.pivot,
