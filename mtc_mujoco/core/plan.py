@@ -15,6 +15,7 @@ as drive.csv.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -110,13 +111,13 @@ class RunPlan:
     the named parameter set the parameters started from (`core.presets`), or None.
     """
 
-    scenario: str
-    engine: str
+    scenario: Scenario
+    engine: EngineName
     params: Parameters
     duration_s: float
     timestep_s: float
-    pivot: str = "toe"
-    backend: str = "cpu"
+    pivot: Pivot = "toe"
+    backend: Backend = "cpu"
     stability_limit_s: float | None = None
     duration_given: bool = False
     timestep_given: bool = False
@@ -139,10 +140,10 @@ class RunPlan:
         p = self.params
         return all(getattr(p, name) == value for name, value in COUNTER_MOVEMENT_START.items())
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         """The plan as JSON-ready values (the parameters travel beside it, as "parameters"; a
         table drive is named under "drive", its samples written apart as drive.csv)."""
-        out = {
+        out: dict[str, Any] = {
             "scenario": self.scenario,
             "engine": self.engine,
             "pivot": self.pivot,
