@@ -78,7 +78,7 @@ def test_its_options_are_the_options_objects_fields():
                and "kawakami" in a.choices).choices["kawakami"]
     actions = {a.dest: a for a in sub._actions}
     for name in ("presets", "engine", "load_fraction", "cm_low_excitation", "cm_onset_s",
-                 "samples", "seed", "threads", "graph"):
+                 "band", "samples", "seed", "threads", "graph"):
         assert name in actions, name
         assert actions[name].default is None  # the default is the class's, not the parser's
     assert f"(default: {KawakamiOptions.default('samples')})" in actions["samples"].help
@@ -88,8 +88,11 @@ def test_its_options_are_the_options_objects_fields():
 @pytest.mark.parametrize("argv, message", [
     (["--preset", "invivo"], "unknown --preset 'invivo'; the presets: paper, in-vivo"),
     (["--preset", "paper", "--preset", "paper"], "a preset is given twice"),
-    (["--samples", "1"], "--samples 1 gives no spread"),
-    (["--samples", "-2"], "--samples must be a whole number >= 0"),
+    (["--samples", "1"], "--samples must be a whole number >= 2, got 1"),
+    (["--samples", "0"], "--samples must be a whole number >= 2, got 0"),
+    (["--samples", "100000"], "--samples 100000 is more than 50000 draws"),
+    (["--cm-onset", "0.6"], "--cm-onset must lie in [0, 0.5712) s"),
+    (["--load-fraction", "5e-324"], "--load-fraction 5e-324 gives the paper preset's protocol"),
     (["--load-fraction", "1.5"], "--load-fraction must lie in (0, 1)"),
     (["--threads", "0"], "--threads"),
 ])

@@ -49,6 +49,7 @@ BASE = {
     "optimize": ["--no-replay", "--no-clip", "--out", "{out}"],
     "estimate": ["--data", "{data}", "--column", "toe_reaction_force_N", "--engine",
                  "analytic", "--scenario", "paper", "--starts=0", "--out", "{out}"],
+    "kawakami": ["--preset", "in-vivo", "--no-band", "--out", "{out}"],
 }
 # A drive table: Eq. 1's force every 10 ms over its half period
 DRIVE = "time_s,muscle_force_N\n" + "".join(
@@ -80,6 +81,7 @@ TEXT_VALUES = {
     "--window": ("1:0", "x", "0:1e300"),
     "--format": ("tiff", ","),
     "--drive-column": ("no_such_column",),
+    "--preset": ("invivo",),
 }
 # An option whose bad value is a file or folder in the wrong place, made by the test
 PATH_OPTIONS = ("--out", "--data", "--fit", "--drive")
@@ -87,13 +89,15 @@ PATH_OPTIONS = ("--out", "--data", "--fit", "--drive")
 FLAGS_AND_COMBINED = {"--set", "--grid", "--range", "--counter-movement", "--force",
                       "--allow-long", "--latex", "--overlay", "--clip", "--close-at-end",
                       "--quick", "--seed", "--start", "--flip-sign", "--replay",
-                      "--allow-counter-movement",
+                      "--allow-counter-movement", "--band", "--graph",
                       "--param"}  # refused on every command: test_grammar.py
 # Values valid for an option and so not bad: a seed of 0 is the default
 VALID = {"--seed": {"0", "1" + "0" * 400}, "--batch": {"1" + "0" * 400},
          "--starts": {"0"}, "--max-evaluations": {"1" + "0" * 400},
          "--time-zero": {"-1", "0", "5e-324"}, "--window": {"0:1e300"},
-         "--platform": {"-1", "0", "1" + "0" * 400}}  # the CSV here has no platforms
+         "--platform": {"-1", "0", "1" + "0" * 400},  # the CSV here has no platforms
+         # an excitation floored at the minimum activation; an onset from the start on
+         "--cm-low-excitation": {"0", "5e-324"}, "--cm-onset": {"0", "5e-324"}}
 
 # Refusals that need more than one bad value: (subcommand, extra arguments)
 CASES = [

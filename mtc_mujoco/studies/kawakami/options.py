@@ -31,9 +31,11 @@ class KawakamiOptions(Options):
     cm_onset_s: float = option(
         0.08, "CM: the onset of the maximal effort in s (the model's choice: the load "
         "dorsiflexes the foot about 9 deg by then)", flag="--cm-onset")
+    band: bool = option(True, "the model's band: the in-vivo sources' spreads drawn and run "
+                        "through the protocol on MuJoCo")
     samples: int = option(
-        256, "Monte Carlo draws of the sources' spreads (3.5 +- 0.6 kN, 430 +- 200 N/mm) for "
-        "the model's band, run on MuJoCo; 0: no band")
+        256, "the band's Monte Carlo draws of the sources' spreads (3.5 +- 0.6 kN, 430 +- 200 "
+        "N/mm), at least 2")
     seed: int = option(0, "the Monte Carlo's seed")
     threads: int | None = option(None, "worker processes of the band's runs (default: every "
                                  "core)")

@@ -167,7 +167,7 @@ def section(results: dict[str, Any]) -> str:
 def _band_paragraph(study: KawakamiStudy) -> str:
     band = study.band
     if band is None:
-        return "No band: the study ran without draws (`--samples 0`)."
+        return "No band: the study ran without it (`--no-band`)."
     failed = f"; {band.failed} did not run ({band.first_error})" if band.failed else ""
     return (
         f"**The model's band.** {band.samples} seeded draws (seed {band.seed}) of the in-vivo "

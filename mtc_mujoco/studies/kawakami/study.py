@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from mtc_mujoco.core.errors import ArgumentError, SimulationDiverged
 from mtc_mujoco.core.presets import check_preset, get_preset
 from mtc_mujoco.core.results import Result
+from mtc_mujoco.core.validation import count_text
 from mtc_mujoco.studies.kawakami import protocol
 from mtc_mujoco.studies.kawakami.band import ModelBand, run_band
 from mtc_mujoco.studies.kawakami.measured import ELONGATION, FORCE
@@ -26,6 +27,8 @@ from mtc_mujoco.studies.kawakami.protocol import (
     PlantarFlexionPhase,
 )
 
+# the band's draws at most: two runs each, within a sweep's variants (`studies.sweep`)
+MAX_SAMPLES = 50_000
 PEAKS = {
     "over_the_run": "the largest over the protocol's whole window (pi/omega), as a run's "
     "summary reads it",
@@ -91,7 +94,8 @@ class PresetRun:
 @dataclass(frozen=True, kw_only=True)
 class KawakamiStudy:
     """The study: its options, each preset's run on the options' engine, the bond graph's
-    (with ``options.graph``), the model's band (None with 0 samples) and its wall time [s]."""
+    (with ``options.graph``), the model's band (None without ``options.band``) and its wall
+    time [s]."""
 
     options: KawakamiOptions
     runs: dict[str, PresetRun]
@@ -116,12 +120,25 @@ def check_options(options: KawakamiOptions) -> KawakamiOptions:
     if not 0.0 <= options.cm_low_excitation <= 1.0:
         raise ArgumentError(
             f"<cm_low_excitation> must lie in [0, 1], got {options.cm_low_excitation!r}")
-    for name in ("samples", "seed"):
+    for name, least in (("samples", 2), ("seed", 0)):
         value = getattr(options, name)
-        if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-            raise ArgumentError(f"<{name}> must be a whole number >= 0, got {value!r}")
-    if options.samples == 1:
-        raise ArgumentError("<samples> 1 gives no spread; give 0 (no band) or at least 2")
+        if isinstance(value, bool) or not isinstance(value, int) or value < least:
+            raise ArgumentError(f"<{name}> must be a whole number >= {least}, got "
+                                f"{count_text(value) if isinstance(value, int) else repr(value)}")
+    if options.samples > MAX_SAMPLES:
+        raise ArgumentError(f"<samples> {count_text(options.samples)} is more than "
+                            f"{MAX_SAMPLES} draws "
+                            f"({len(MOVEMENTS)} runs each); give fewer")
+    window_s = protocol.preset_muscle("paper").half_period_s
+    if not 0.0 <= options.cm_onset_s < window_s:
+        raise ArgumentError(f"<cm_onset_s> must lie in [0, {window_s:.4g}) s, the protocol's "
+                            f"window pi/omega, got {options.cm_onset_s!r}")
+    for name in options.presets:  # the load each preset's body is given: a valid body
+        try:
+            protocol.protocol_plan(name, "nocm", options=options)
+        except ArgumentError as error:
+            raise ArgumentError(f"<load_fraction> {options.load_fraction!r} gives the {name} "
+                                f"preset's protocol no valid body: {error.template}") from None
     if options.threads is not None:
         from mtc_mujoco.studies.sweep.workers import check_workers
 
@@ -133,7 +150,7 @@ def run_count(options: KawakamiOptions) -> int:
     """How many runs the study makes (its progress bar's total)."""
     presets = len(options.presets) * len(MOVEMENTS)
     graph = presets if options.graph and options.engine != "bondgraph" else 0
-    return presets + graph + options.samples * len(MOVEMENTS)
+    return presets + graph + (options.samples * len(MOVEMENTS) if options.band else 0)
 
 
 def run_preset(preset: str, engine: str, options: KawakamiOptions,
@@ -172,7 +189,7 @@ def run_study(options: KawakamiOptions | None = None, progress: bool = True) -> 
         if options.graph and options.engine != "bondgraph":
             graph = {p: run_preset(p, "bondgraph", options, bar.update)
                      for p in options.presets}
-        band = run_band(options, bar.update) if options.samples else None
+        band = run_band(options, bar.update) if options.band else None
     finally:
         bar.close()
     return KawakamiStudy(options=options, runs=runs, graph=graph, band=band,
