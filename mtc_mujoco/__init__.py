@@ -40,7 +40,7 @@ matplotlib) are loaded on first use.
 from __future__ import annotations
 
 import importlib
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from mtc_mujoco.core.drive import EquationOneDrive, TableDrive
 from mtc_mujoco.core.drive_files import read_drive
@@ -130,7 +130,7 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str):
+def __getattr__(name: str) -> Any:
     """Load a name that imports mujoco on first use and keep it in the package's namespace."""
     if name not in _LAZY:
         raise AttributeError(f"module 'mtc_mujoco' has no attribute {name!r}")

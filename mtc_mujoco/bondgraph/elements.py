@@ -24,6 +24,10 @@ _FD_STEP = np.finfo(float).eps ** (1.0 / 3.0)  # optimal relative step of a cent
 # name, and per method name ``f(x, p)`` giving a sympy expression (sympy has no type information).
 SympyLaw: TypeAlias = tuple[dict[str, float], dict[str, Callable[[Any, dict[str, Any]], Any]]]
 
+# A source's value as a function of time t [s]: called with a float by the numeric engine, with
+# an array of times by the generated code, and with a sympy symbol when the library traces it.
+TimeSource: TypeAlias = Callable[[Any], float | np.ndarray]
+
 
 class CausalityError(Exception):
     """Raised for causality conflicts and for derivative causality the library cannot resolve."""
@@ -216,11 +220,11 @@ class Element:
     name: str
     kind: str
     law: object | None = None
-    source: float | Callable[[float], float] | None = None
+    source: float | TimeSource | None = None
     modulus: float | Callable | None = None
     bonds: list[Bond] = field(default_factory=list)
     symbolic: Symbolic | None = None  # symbolic form of a callable source / modulus
-    rate: Callable | None = None  # a callable source's exact time derivative, if given
+    rate: TimeSource | None = None  # a callable source's exact time derivative, if given
     # An MR: an R (kind "R") whose law also reads time and the states (see Law).
     modulated: bool = False
 

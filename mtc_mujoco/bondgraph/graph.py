@@ -15,6 +15,7 @@ from mtc_mujoco.bondgraph.elements import (
     Bond,
     Element,
     Symbolic,
+    TimeSource,
     _has_method,
 )
 from mtc_mujoco.bondgraph.equations import Model
@@ -63,9 +64,9 @@ class BondGraph:
         self,
         name: str,
         kind: str,
-        value: float | Callable[[float], float],
+        value: float | TimeSource,
         symbolic: Symbolic | None,
-        rate: Callable[[float], float] | None = None,
+        rate: TimeSource | None = None,
     ) -> Element:
         if rate is not None and (not callable(value) or not callable(rate)):
             raise ValueError(f"source '{name}': a rate is the time derivative of a callable(t)")
@@ -82,9 +83,9 @@ class BondGraph:
     def Se(
         self,
         name: str,
-        effort: float | Callable[[float], float],
+        effort: float | TimeSource,
         symbolic: Symbolic | None = None,
-        rate: Callable[[float], float] | None = None,
+        rate: TimeSource | None = None,
     ) -> Element:
         """Effort source; ``effort`` is a constant or ``callable(t)`` (with, optionally, its
         :class:`Symbolic` form ``expr(t, p)`` for the compiled path, or, for a callable with no
@@ -95,7 +96,7 @@ class BondGraph:
     def Sf(
         self,
         name: str,
-        flow: float | Callable[[float], float],
+        flow: float | TimeSource,
         symbolic: Symbolic | None = None,
     ) -> Element:
         """Flow source; ``flow`` is a constant or ``callable(t)`` (optionally with its

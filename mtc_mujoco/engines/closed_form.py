@@ -41,8 +41,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import numpy.typing as npt
 
 from mtc_mujoco.core import reads
+from mtc_mujoco.core.arrays import Real
 from mtc_mujoco.core.drive import EQUATION_ONE, Drive
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.plan import Capabilities, RunPlan
@@ -51,7 +53,8 @@ from mtc_mujoco.core.run_options import DEFAULT_SAMPLE_S, PIVOTS
 from mtc_mujoco.core.tendon_law import QuadraticTendon, ThelenTendon, tendon_law
 
 
-def tendon_elongation_m(params: Parameters, t, drive: Drive = EQUATION_ONE):
+def tendon_elongation_m(params: Parameters, t: npt.ArrayLike,
+                        drive: Drive = EQUATION_ONE) -> Real:
     """Tendon elongation [m] at times ``t`` [s] with the foot held, under ``drive``.
 
     Solves g(x) + k_m x = F(t) + k_m x0 for the tendon law g: quadratic and linear in closed
@@ -68,7 +71,7 @@ def tendon_elongation_m(params: Parameters, t, drive: Drive = EQUATION_ONE):
     return rhs / (1.0 / law.compliance_m_per_N + k_m)
 
 
-def _solve_monotone(law, k_m: float, rhs: np.ndarray) -> np.ndarray:
+def _solve_monotone(law: ThelenTendon, k_m: float, rhs: np.ndarray) -> np.ndarray:
     """x with g(x) + k_m x = rhs for a monotone tendon law g (Thelen), by Newton from the
     tendon-only elongation (g' > 0 beyond slack), to 1e-15 m."""
     x = np.asarray(law.elongation(rhs), dtype=float)
@@ -87,10 +90,11 @@ def solve(params: Parameters, t: np.ndarray, pivot: str = "toe",
     t = np.asarray(t, dtype=float)
     law = tendon_law(params)
     k_m = params.muscle_stiffness_N_per_m
-    x = tendon_elongation_m(params, t, drive)
-    muscle_force = drive.force_N(params, t)
+    # the laws return an array for an array of times (asarray only says so: no copy)
+    x = np.asarray(tendon_elongation_m(params, t, drive))
+    muscle_force = np.asarray(drive.force_N(params, t))
     force = muscle_force - k_m * (x - drive.start_elongation_m(params))
-    velocity = drive.force_rate_N_per_s(params, t) / (law.stiffness(x) + k_m)
+    velocity = np.asarray(drive.force_rate_N_per_s(params, t) / (law.stiffness(x) + k_m))
     l1, l2, weight = params.toe_to_ankle_m, params.toe_to_heel_m, params.body_weight_N
     if pivot == "toe":
         toe_reaction = np.full_like(t, weight)
@@ -109,7 +113,7 @@ def solve(params: Parameters, t: np.ndarray, pivot: str = "toe",
         "toe_moment_Nm": toe_moment,
         "body_height_m": np.zeros_like(t),
         "foot_angle_rad": np.zeros_like(t),
-        "tendon_energy_J": law.energy(x),
+        "tendon_energy_J": np.asarray(law.energy(x)),
     }
 
 

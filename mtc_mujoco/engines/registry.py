@@ -15,7 +15,7 @@ it when it runs.
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, cast
 
 from mtc_mujoco.core.drive import EQUATION_ONE, Drive, check_drive
 from mtc_mujoco.core.drive_files import read_drive
@@ -23,7 +23,7 @@ from mtc_mujoco.core.engine import Engine
 from mtc_mujoco.core.errors import ArgumentError, MissingDependency, UnsupportedRun, either
 from mtc_mujoco.core.invariants import check_activation_window, check_plan
 from mtc_mujoco.core.parameters import COUNTER_MOVEMENT_START, Parameters, check_scenario_fields
-from mtc_mujoco.core.plan import RunPlan
+from mtc_mujoco.core.plan import Backend, EngineName, Pivot, RunPlan, Scenario
 from mtc_mujoco.core.reads import check_fields_read
 from mtc_mujoco.core.run_options import (
     BACKENDS,
@@ -112,9 +112,11 @@ def make_plan(spec: RunSpec | str | None = None, engine: str | None = None, /, *
     if check_reads:
         check_fields_read(capabilities.reads, capabilities.label, scenario, params, given, table)
     check_plan(engine, scenario, params, table)
-    base = RunPlan(scenario, engine, params, duration_s or 0.0, timestep_s or 0.0, pivot,
-                   backend, None, duration_s is not None, timestep_s is not None, table,
-                   s.preset)
+    # the four choices are among their Literals: `_checked_choices` refused anything else
+    base = RunPlan(cast(Scenario, scenario), cast(EngineName, engine), params,
+                   duration_s or 0.0, timestep_s or 0.0, cast(Pivot, pivot),
+                   cast(Backend, backend), None, duration_s is not None,
+                   timestep_s is not None, table, s.preset)
     return plan_variant(base, params)
 
 
@@ -128,7 +130,7 @@ def preset_base(preset: str | None, params: Parameters | None) -> Parameters | N
     return Parameters.preset(preset)
 
 
-def run_parameters(scenario: str, params: Parameters | None, overrides: dict,
+def run_parameters(scenario: str, params: Parameters | None, overrides: dict[str, Any],
                    counter_movement: bool = False) -> Parameters:
     """The run's Parameters: ``params`` (or the defaults) with ``overrides`` and the
     counter-movement start, checked (a junction bead the scenario does not read is refused)."""

@@ -29,15 +29,19 @@ TF_heel = 1/(l2 - l1) and the toe through TF_toe = l1 on the force plate I_force
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from mtc_mujoco.bondgraph import BondGraph, LinearC, LinearI, Symbolic
+from mtc_mujoco.bondgraph.elements import Element
+from mtc_mujoco.bondgraph.simulation import SimulationResult
 from mtc_mujoco.core.drive import EQUATION_ONE, Drive
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.tendon_law import tendon_law
 
 
-def _eq1(t, p):
+def _eq1(t: Any, p: dict[str, Any]) -> Any:  # sympy's expressions: untyped
     import sympy as sp  # only the compiled path builds the symbolic form
 
     return p["F_C"] + p["F_A"] * sp.sin(p["omega_F"] * t)
@@ -56,7 +60,7 @@ def muscle_force_symbolic(params: Parameters) -> Symbolic:
     )
 
 
-def muscle_source(g: BondGraph, params: Parameters, drive: Drive = EQUATION_ONE):
+def muscle_source(g: BondGraph, params: Parameters, drive: Drive = EQUATION_ONE) -> Element:
     """Se_muscle, the drive's force F(t): Eq. 1 with its symbolic form (one derivation for
     every Eq. 1), or a table's spline with its derivative as the exact rate."""
     if not drive.is_table:
@@ -72,7 +76,7 @@ def muscle_source(g: BondGraph, params: Parameters, drive: Drive = EQUATION_ONE)
     )
 
 
-def _muscle_tendon(g: BondGraph, params: Parameters, drive: Drive = EQUATION_ONE):
+def _muscle_tendon(g: BondGraph, params: Parameters, drive: Drive = EQUATION_ONE) -> Element:
     """Se_muscle and C_muscle on J1_muscle, in series with C_tendon on J0_mtc."""
     se = muscle_source(g, params, drive)
     j1_muscle = g.one("J1_muscle")  # common flow: the muscle's shortening speed
@@ -86,7 +90,7 @@ def _muscle_tendon(g: BondGraph, params: Parameters, drive: Drive = EQUATION_ONE
     return j0
 
 
-def attach_lever(g: BondGraph, params: Parameters, pivot: str, j0) -> list[str]:
+def attach_lever(g: BondGraph, params: Parameters, pivot: str, j0: Element) -> list[str]:
     """The lever of a pivot (Fig. 12 toe, Fig. 7 ankle) on the muscle-tendon 0-junction j0;
     returns the preferred causality order of its storage elements and the tendon's."""
     if pivot == "toe":
@@ -168,7 +172,8 @@ def describe(g: BondGraph) -> str:
     )
 
 
-def lever_outputs(params: Parameters, v: dict, pivot: str, t: np.ndarray):
+def lever_outputs(params: Parameters, v: dict[str, np.ndarray], pivot: str,
+                  t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Toe reaction [N], toe moment [N m] and body height [m] from a paper graph's variables."""
     if pivot == "toe":
         # Vertical balance of the massless plate: T (heel) + e_ankle (ankle) + R (toe) = 0.
@@ -180,7 +185,7 @@ def lever_outputs(params: Parameters, v: dict, pivot: str, t: np.ndarray):
 
 
 def solve(params: Parameters, times: np.ndarray, pivot: str = "toe", compiled: bool = True,
-          drive: Drive = EQUATION_ONE):
+          drive: Drive = EQUATION_ONE) -> tuple[dict[str, np.ndarray], BondGraph]:
     """Integrate a paper graph from the equilibrium at F(0) under ``drive`` and return the
     schema's columns.
 
@@ -200,10 +205,11 @@ def solve(params: Parameters, times: np.ndarray, pivot: str = "toe", compiled: b
         scales={"q_C_tendon": x0_m},
         compiled=compiled,
     )
-    return lever_timeseries(params, sim, pivot, drive.force_N(params, sim.t)), g
+    return lever_timeseries(params, sim, pivot, np.asarray(drive.force_N(params, sim.t))), g
 
 
-def lever_timeseries(params: Parameters, sim, pivot: str, muscle_force_N) -> dict:
+def lever_timeseries(params: Parameters, sim: SimulationResult, pivot: str,
+                     muscle_force_N: np.ndarray) -> dict[str, np.ndarray]:
     """The schema's columns of a paper graph's run (`sim`: its SimulationResult), with the
     muscle's force [N] over the samples as given (Eq. 1's F(t), or the Hill muscle's)."""
     v = sim.values
@@ -220,5 +226,5 @@ def lever_timeseries(params: Parameters, sim, pivot: str, muscle_force_N) -> dic
         "toe_moment_Nm": toe_moment,
         "body_height_m": height,
         "foot_angle_rad": v["foot_angle"],
-        "tendon_energy_J": tendon_law(params).energy(v["q_C_tendon"]),
+        "tendon_energy_J": np.asarray(tendon_law(params).energy(v["q_C_tendon"])),
     }

@@ -41,7 +41,7 @@ class Reduction:
 def compiled(params: Parameters, pivot: str = "toe") -> CompiledGraph:
     """The compiled (symbolic) form of a paper graph."""
     g = paper_graphs.build(params, pivot)
-    return g.compile_symbolic(scales={"q_C_tendon": params.initial_elongation_m})
+    return g.compile_symbolic(scales={"q_C_tendon": float(params.initial_elongation_m)})
 
 
 def _taut(expr: sp.Expr) -> sp.Expr:
