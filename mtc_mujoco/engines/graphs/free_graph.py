@@ -35,12 +35,16 @@ R = m_plate a_com,z + F_ankle,z - T u_tz (the plate is gravity-compensated, as i
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any, TypeAlias
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from mtc_mujoco.bondgraph import BondGraph, LinearC, LinearI, Symbolic
+from mtc_mujoco.bondgraph.elements import Element
 from mtc_mujoco.bondgraph.simulation import outputs_over_samples
+from mtc_mujoco.core.arrays import Real
 from mtc_mujoco.core.drive import EQUATION_ONE, Drive
 from mtc_mujoco.core.energy import cumulative_trapezoid
 from mtc_mujoco.core.geometry import (
@@ -50,24 +54,23 @@ from mtc_mujoco.core.geometry import (
     plate_inertia_about_toe_kg_m2,
 )
 from mtc_mujoco.core.parameters import Parameters
-from mtc_mujoco.core.takeoff import Takeoff, find_takeoff, takeoff_margins
+from mtc_mujoco.core.takeoff import Takeoff, find_takeoff
 from mtc_mujoco.core.tendon_law import tendon_law
 from mtc_mujoco.engines.graphs.paper_graphs import muscle_source
+from mtc_mujoco.engines.graphs.takeoff_ivp import Rhs, integrate_to_takeoff
 
 PREFERRED_ORDER = ["I_plate", "I_bead_x", "I_bead_z", "C_tendon", "C_muscle"]
-RTOL, ATOL = 1e-9, 1e-12
-METHOD = "DOP853"
 
 
 class _Lines:
     """Direction cosines of the tendon and muscle lines from the states (memoised per dict)."""
 
-    def __init__(self, params: Parameters):
+    def __init__(self, params: Parameters) -> None:
         self.params = params
-        self._key = None
-        self._value = None
+        self._key: tuple[float, float, float] | None = None  # None matches no states
+        self._value = (0.0, 0.0, 0.0, 0.0)
 
-    def __call__(self, s: dict) -> tuple[float, float, float, float]:
+    def __call__(self, s: dict[str, float]) -> tuple[float, float, float, float]:
         theta, jx, jz = s["foot_angle"], s["junction_x"], s["junction_z"]
         key = (theta, jx, jz)
         if key != self._key:
@@ -82,7 +85,7 @@ class _Lines:
         return self._value
 
 
-def _lines_symbolic(s: dict, p: dict) -> tuple:
+def _lines_symbolic(s: dict[str, Any], p: dict[str, Any]) -> tuple[Any, Any, Any, Any]:
     """`_Lines` in sympy: (u_tx, u_tz, u_mx, u_mz) of the states' symbols ``s``."""
     import sympy as sp  # only the compiled path builds the symbolic forms
 
@@ -107,7 +110,7 @@ def _symbolic_moduli(params: Parameters) -> dict[str, Symbolic]:
         "L_shank": params.shank_length_m,
     }
 
-    def heel(s, p):
+    def heel(s: dict[str, Any], p: dict[str, Any]) -> Any:  # sympy: untyped
         utx, utz, _, _ = _lines_symbolic(s, p)
         th = s["foot_angle"]
         return -p["l2"] * (utx * sp.sin(th) + utz * sp.cos(th))
@@ -128,7 +131,8 @@ def _symbolic_moduli(params: Parameters) -> dict[str, Symbolic]:
     }
 
 
-def attach_plate_and_body(g: BondGraph, params: Parameters, symbolic=None):
+def attach_plate_and_body(g: BondGraph, params: Parameters,
+                          symbolic: dict[str, Symbolic] | None = None) -> tuple[Element, Element]:
     """The plate about the toe, the tibia with the body and the pin in its slot (the rigid loop
     closure); returns the plate's and the body's 1-junctions. ``symbolic``: the MTFs' symbolic
     moduli (`_symbolic_moduli`), for the compiled path."""
@@ -184,7 +188,7 @@ def build(params: Parameters, drive: Drive = EQUATION_ONE) -> BondGraph:
     # Tendon: heel to bead; its lengthening rate u_t . (v_J - v_C).
     j0_t = g.zero("J0_tendon")
 
-    def heel_projection(t, s):
+    def heel_projection(t: float, s: dict[str, float]) -> float:
         utx, utz, _, _ = lines(s)
         th = s["foot_angle"]
         return -l2 * (utx * math.sin(th) + utz * math.cos(th))
@@ -232,14 +236,15 @@ def initial_states(params: Parameters, start: FreeStart,
         "p_I_bead_x": m_bead * vx,
         "p_I_bead_z": m_bead * vz,
         "q_C_tendon": start.tendon_elongation_m,
-        "q_C_muscle": drive.muscle_rest_length_m(params) - start.muscle_length_m,
+        "q_C_muscle": float(drive.muscle_rest_length_m(params) - start.muscle_length_m),
         "foot_angle": start.foot_angle_rad,
         "junction_x": start.junction_xz_m[0],
         "junction_z": start.junction_xz_m[1],
     }
 
 
-def _reaction(params: Parameters, theta, jx, jz, v: dict):
+def _reaction(params: Parameters, theta: Real, jx: Real, jz: Real,
+              v: Mapping[str, Real]) -> tuple[Real, Real]:
     """The toe reaction (plate's vertical balance) and the tendon's length, on arrays or floats.
 
     m a_com,z = R + (-F_ankle,z) + T u_tz, where F_ankle,z is the force the plate exerts up on
@@ -258,8 +263,8 @@ def _reaction(params: Parameters, theta, jx, jz, v: dict):
     return reaction, tendon_length
 
 
-def _columns(params: Parameters, names: list[str], t, x, v: dict,
-             drive: Drive = EQUATION_ONE) -> dict[str, np.ndarray]:
+def _columns(params: Parameters, names: list[str], t: np.ndarray, x: np.ndarray,
+             v: dict[str, np.ndarray], drive: Drive = EQUATION_ONE) -> dict[str, Real]:
     """The schema's columns (and the energy terms) over all samples: states ``x`` (n_states x
     n_samples) and the graph's variables ``v`` (arrays over the samples)."""
     s = dict(zip(names, x, strict=True))
@@ -302,102 +307,35 @@ def _columns(params: Parameters, names: list[str], t, x, v: dict,
 _EVENT_VARIABLES = ["f_I_plate", "e_I_plate", "e_C_tendon", "e_b_ankle_z"]
 
 
-def _system(params: Parameters, compiled: bool, drive: Drive = EQUATION_ONE):
+_Variables: TypeAlias = Callable[[float, np.ndarray], Mapping[str, float]]
+_Outputs: TypeAlias = Callable[[np.ndarray, np.ndarray], dict[str, np.ndarray]]
+
+
+def _system(params: Parameters, compiled: bool,
+            drive: Drive = EQUATION_ONE) -> tuple[BondGraph, Rhs, list[str], _Variables, _Outputs]:
     """(graph, rhs, state names, event variables (t, x) -> dict, all variables over samples)."""
     g = build(params, drive)
     # The tendon's finite-difference scale follows its stretch (nanometres for a stiff tendon).
-    scales = {"q_C_tendon": drive.start_elongation_m(params)}
+    scales = {"q_C_tendon": float(drive.start_elongation_m(params))}
     if compiled:
         system = g.compile_symbolic(scales)
         return g, system.rhs, system.state_names, system.evaluator(_EVENT_VARIABLES), (
             system.outputs
         )
-    system = g.compile(scales)
+    numeric = g.compile(scales)
 
-    def outputs(t, x):
-        return outputs_over_samples(system, t, x)
+    def outputs(t: np.ndarray, x: np.ndarray) -> dict[str, np.ndarray]:
+        return outputs_over_samples(numeric, t, x)
 
-    return g, system.rhs, system.state_names, system.variables, outputs
-
-
-def integrate_to_takeoff(params: Parameters, system, x0: dict[str, float], times, columns,
-                         stretch_m: float | None = None):
-    """solve_ivp of a free graph's system (``.rhs``, ``.state_names``) on `times`, stopped at
-    take-off.
-
-    The integration stops at the first zero of the take-off margins (solver events on
-    `takeoff_margins`, the toe reaction and foot angle read from ``columns(t, x)``), then steps
-    on to the next sample of `times`, so the series ends, as MuJoCo's does, at the first sample
-    at or past take-off (`find_takeoff`). ``stretch_m``: the tendon's start stretch, which
-    scales its tolerance (default Eq. 1's, `Parameters.initial_elongation_m`). Returns (sample
-    times, sample state vectors, event time or None).
-    """
-    names = system.state_names
-    x_start = np.zeros(len(names))
-    for name, value in x0.items():
-        x_start[names.index(name)] = value
-    angle_index = names.index("foot_angle")
-    # Per-state absolute tolerance: the tendon's scaled to its own stretch (a stiff tendon
-    # stretches by nanometres), the rest at ATOL.
-    atol = np.full(len(names), ATOL)
-    stretch = params.initial_elongation_m if stretch_m is None else stretch_m
-    atol[names.index("q_C_tendon")] = min(ATOL, 1e-10 * stretch)
-
-    toe_event, limit_event = events = _takeoff_events(params, columns, angle_index)
-    times = np.asarray(times, dtype=float)
-    if min(toe_event(0.0, x_start), limit_event(0.0, x_start)) <= 0.0:
-        # Past take-off at t = 0 (no stance phase): the terminal events see only crossings, so
-        # the whole window would be integrated for nothing; the first two samples settle it.
-        times = times[:2]
-    sol = solve_ivp(
-        system.rhs,
-        (0.0, float(times[-1])),
-        x_start,
-        method=METHOD,
-        t_eval=times,
-        events=events,
-        rtol=RTOL,
-        atol=atol,
-    )
-    if not sol.success:
-        raise RuntimeError(f"integration of the free graph failed: {sol.message}")
-    samples_t, samples_x = list(sol.t), list(sol.y.T)
-    t_event = None
-    if sol.status == 1 and len(sol.t) < len(times):  # stopped at take-off: one sample past it
-        t_event = float(next(te[0] for te in sol.t_events if len(te)))
-        x_event = next(ye[0] for ye in sol.y_events if len(ye))
-        t_next = float(times[len(sol.t)])
-        step = solve_ivp(
-            system.rhs, (t_event, t_next), x_event, method=METHOD, rtol=RTOL, atol=atol
-        )
-        samples_t.append(t_next)
-        samples_x.append(step.y[:, -1])
-    return samples_t, samples_x, t_event
+    return g, numeric.rhs, numeric.state_names, numeric.variables, outputs
 
 
-def _takeoff_events(params: Parameters, columns, angle_index: int) -> list:
-    """solve_ivp's terminal events of take-off: the toe reaction and the plantar-flexion
-    margin (`takeoff_margins`) falling through zero."""
-
-    def toe_event(t, x):
-        c = columns(t, x)
-        return float(takeoff_margins(params, c["toe_reaction_force_N"], c["foot_angle_rad"])[0])
-
-    def limit_event(t, x):
-        return float(takeoff_margins(params, 0.0, x[angle_index])[1])
-
-    events = [toe_event, limit_event]
-    for event in events:
-        event.terminal = True
-        event.direction = -1
-    return events
-
-
+@dataclass(frozen=True)
 class _System:
     """The (rhs, state names) pair `integrate_to_takeoff` reads, for the compiled path."""
 
-    def __init__(self, rhs, state_names):
-        self.rhs, self.state_names = rhs, state_names
+    rhs: Rhs
+    state_names: list[str]
 
 
 def solve(
@@ -406,7 +344,7 @@ def solve(
     start: FreeStart | None = None,
     compiled: bool = True,
     drive: Drive = EQUATION_ONE,
-):
+) -> tuple[dict[str, np.ndarray], Takeoff, BondGraph]:
     """Integrate the free graph on `times` under ``drive`` until take-off; return (time series,
     takeoff, graph).
 
@@ -417,17 +355,17 @@ def solve(
     g, rhs, names, event_variables, outputs = _system(params, compiled, drive)
     i_theta, i_jx, i_jz = (names.index(n) for n in ("foot_angle", "junction_x", "junction_z"))
 
-    def columns(t, x):
+    def columns(t: float, x: np.ndarray) -> dict[str, Real]:
         reaction, _ = _reaction(params, x[i_theta], x[i_jx], x[i_jz], event_variables(t, x))
         return {"toe_reaction_force_N": reaction, "foot_angle_rad": x[i_theta]}
 
     samples_t, samples_x, t_event = integrate_to_takeoff(
         params, _System(rhs, names), initial_states(params, start, drive), times, columns,
-        drive.start_elongation_m(params),
+        float(drive.start_elongation_m(params)),
     )
-    samples_t, samples_x = np.asarray(samples_t, dtype=float), np.column_stack(samples_x)
-    ts = _columns(params, names, samples_t, samples_x, outputs(samples_t, samples_x), drive)
-    ts = {key: np.asarray(col, dtype=float) for key, col in ts.items()}
+    times_s, states = np.asarray(samples_t, dtype=float), np.column_stack(samples_x)
+    columns_out = _columns(params, names, times_s, states, outputs(times_s, states), drive)
+    ts = {key: np.asarray(col, dtype=float) for key, col in columns_out.items()}
     ts["muscle_work_J"] = cumulative_trapezoid(
         ts["muscle_force_N"] * ts["muscle_shortening_speed_m_per_s"], ts["time_s"]
     )
@@ -439,7 +377,8 @@ def solve(
 
 
 def run(params: Parameters, times: np.ndarray, compiled: bool = True,
-        drive: Drive = EQUATION_ONE):
+        drive: Drive = EQUATION_ONE
+        ) -> tuple[dict[str, np.ndarray], dict[str, float | str | None], BondGraph]:
     """`solve` under ``drive``, plus the summary entries of the jump: (time series, summary,
     graph)."""
     start = free_start(params, drive)

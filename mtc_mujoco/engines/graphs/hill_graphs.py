@@ -30,9 +30,13 @@ import functools
 import math
 
 import numpy as np
+import numpy.typing as npt
 
 from mtc_mujoco.bondgraph import BondGraph
+from mtc_mujoco.bondgraph.elements import Element
+from mtc_mujoco.bondgraph.simulation import CompiledSystem
 from mtc_mujoco.core import muscle_law
+from mtc_mujoco.core.arrays import Real
 from mtc_mujoco.core.drive import EQUATION_ONE, Drive
 from mtc_mujoco.core.energy import cumulative_trapezoid
 from mtc_mujoco.core.errors import SimulationDiverged
@@ -59,10 +63,11 @@ class ContractileLaw:
     MuJoCo's eccentric plateau the fibres give way (`SLIP_SLOPE`).
     """
 
-    def __init__(self, muscle: muscle_law.HillMuscle, activation):
+    def __init__(self, muscle: muscle_law.HillMuscle, activation: muscle_law.TimeFunction
+                 ) -> None:
         self.muscle, self.activation = muscle, activation
 
-    def _plateau(self, t, states) -> float | None:
+    def _plateau(self, t: float, states: dict[str, float]) -> float | None:
         """The force at MuJoCo's eccentric plateau, fvmax a F_max FL [N] (None: De Groote's
         curves, whose FV has no plateau, or no isometric force)."""
         m = self.muscle
@@ -71,7 +76,7 @@ class ContractileLaw:
         isometric = float(self.activation(t)) * m.F_max_N * float(m.fl(states["q_C_passive"]))
         return m.fvmax * isometric if isometric > 0.0 else None
 
-    def flow(self, force_N, t, states):
+    def flow(self, force_N: float, t: float, states: dict[str, float]) -> Real:
         """Fibre velocity [m/s] at contractile force ``force_N`` [N], time ``t`` [s], ``states``.
 
         At or past the eccentric plateau, the slip continuation (`SLIP_SLOPE`). The conductance
@@ -90,7 +95,7 @@ class ContractileLaw:
         except FloatingPointError as error:
             raise FloatingPointError(f"at t = {float(t):.4f} s {error}") from None
 
-    def effort(self, velocity_m_per_s, t, states):
+    def effort(self, velocity_m_per_s: float, t: float, states: dict[str, float]) -> float:
         """Contractile force [N] at fibre velocity [m/s], time ``t`` [s] and the states (past
         the plateau's velocity, the slip continuation, `SLIP_SLOPE`)."""
         m = self.muscle
@@ -107,20 +112,21 @@ class ContractileLaw:
 class PassiveLaw:
     """C law of the parallel passive element; q is the fibre length [m]."""
 
-    def __init__(self, muscle: muscle_law.HillMuscle):
+    def __init__(self, muscle: muscle_law.HillMuscle) -> None:
         self.muscle = muscle
 
-    def effort(self, q):
+    def effort(self, q: float) -> float:
         """Passive force [N] at fibre length ``q`` [m]."""
         return float(self.muscle.passive_force_N(q))
 
-    def energy(self, q):
+    def energy(self, q: float) -> float:
         """Strain energy [J] of the passive element at fibre length ``q`` [m]."""
         return float(self.muscle.passive_energy_J(q))
 
 
-def attach_muscle(g: BondGraph, params: Parameters, j0, duration_s: float, sign: float = 1.0,
-                  drive: Drive = EQUATION_ONE):
+def attach_muscle(g: BondGraph, params: Parameters, j0: Element, duration_s: float,
+                  sign: float = 1.0, drive: Drive = EQUATION_ONE
+                  ) -> tuple[muscle_law.HillMuscle, muscle_law.TimeFunction]:
     """The Hill muscle on the 0-junction j0 whose bond out to it carries the line's lengthening
     rate times `sign` (sign -1 where j0's effort is minus the tension), activated by
     ``drive`` (`Drive.activation_function`)."""
@@ -136,7 +142,8 @@ def attach_muscle(g: BondGraph, params: Parameters, j0, duration_s: float, sign:
 
 
 def build_paper(params: Parameters, pivot: str, duration_s: float,
-                drive: Drive = EQUATION_ONE) -> tuple[BondGraph, tuple]:
+                drive: Drive = EQUATION_ONE
+                ) -> tuple[BondGraph, tuple[muscle_law.HillMuscle, muscle_law.TimeFunction]]:
     """The toe- or ankle-pivot graph of `paper_graphs` with the Hill muscle."""
     from mtc_mujoco.engines.graphs import paper_graphs
     g = BondGraph(f"{pivot}_pivot_hill")
@@ -148,7 +155,10 @@ def build_paper(params: Parameters, pivot: str, duration_s: float,
     return g, muscle
 
 
-def hill_columns(params, muscle, activation, t, fibre_length, fibre_velocity, force_ce, x):
+def hill_columns(params: Parameters, muscle: muscle_law.HillMuscle,
+                 activation: muscle_law.TimeFunction, t: np.ndarray, fibre_length: np.ndarray,
+                 fibre_velocity: np.ndarray, force_ce: np.ndarray,
+                 x: np.ndarray) -> dict[str, np.ndarray]:
     """The Hill columns of the time series (every engine hands in the same arrays)."""
     a = np.asarray(activation(t), dtype=float) * np.ones_like(t)
     return {
@@ -164,7 +174,7 @@ def hill_columns(params, muscle, activation, t, fibre_length, fibre_velocity, fo
     }
 
 
-def belly_length_m(muscle: muscle_law.HillMuscle, fibre_length_m):
+def belly_length_m(muscle: muscle_law.HillMuscle, fibre_length_m: npt.ArrayLike) -> Real:
     """The muscle's length along the line: l_start cos(alpha) at the start, then changing by
     the fibre's change / cos(alpha) (rigid pennation: v_line = v_f / cos(alpha))."""
     l0 = muscle.start_fibre_length_m
@@ -182,7 +192,7 @@ def no_solution(error: FloatingPointError) -> SimulationDiverged:
 
 
 def solve_paper(params: Parameters, times: np.ndarray, pivot: str = "toe",
-                drive: Drive = EQUATION_ONE):
+                drive: Drive = EQUATION_ONE) -> tuple[dict[str, np.ndarray], BondGraph]:
     """Integrate a paper graph with the Hill muscle from the isometric start at F(0)."""
     g, (muscle, activation) = build_paper(params, pivot, float(times[-1]), drive)
     x0_m = drive.start_elongation_m(params)
@@ -226,14 +236,15 @@ def _line(params: Parameters, theta: float) -> tuple[float, float, float]:
     return dx / d, dz / d, d
 
 
-def build_free(params: Parameters, duration_s: float, drive: Drive = EQUATION_ONE):
+def build_free(params: Parameters, duration_s: float, drive: Drive = EQUATION_ONE
+               ) -> tuple[BondGraph, tuple[muscle_law.HillMuscle, muscle_law.TimeFunction]]:
     """The free graph with a massless junction and the Hill muscle (see the module docstring)."""
     from mtc_mujoco.engines.graphs import free_graph
     l2 = params.toe_to_heel_m
     g = BondGraph("free_reading_hill")
     j_plate, j_body = free_graph.attach_plate_and_body(g, params)
 
-    def heel_modulus(t, s):
+    def heel_modulus(t: float, s: dict[str, float]) -> float:
         ux, uz, _ = _line(params, s["foot_angle"])
         th = s["foot_angle"]
         return -l2 * (ux * math.sin(th) + uz * math.cos(th))
@@ -252,7 +263,8 @@ def build_free(params: Parameters, duration_s: float, drive: Drive = EQUATION_ON
     return g, muscle
 
 
-def _free_columns(params, system, muscle, t, x, drive: Drive = EQUATION_ONE) -> dict[str, float]:
+def _free_columns(params: Parameters, system: CompiledSystem, muscle: muscle_law.HillMuscle,
+                  t: float, x: np.ndarray, drive: Drive = EQUATION_ONE) -> dict[str, float]:
     v = dict(zip(system.state_names, map(float, x), strict=True)) | system.variables(t, x)
     l1, l2 = params.toe_to_ankle_m, params.toe_to_heel_m
     theta, omega = float(v["foot_angle"]), float(v["f_I_plate"])
@@ -302,19 +314,21 @@ def _free_columns(params, system, muscle, t, x, drive: Drive = EQUATION_ONE) -> 
 
 
 @functools.lru_cache(maxsize=8)
-def _belly_offset(params, muscle, drive: Drive = EQUATION_ONE) -> float:
+def _belly_offset(params: Parameters, muscle: muscle_law.HillMuscle,
+                  drive: Drive = EQUATION_ONE) -> float:
     """The free start's muscle line (heel-knee distance less slack and x0) minus the belly's
     l_start cos(alpha): the MJCF's line is longer than the muscle belly it stands for."""
     line = free_start(params, drive).muscle_length_m
     return line - muscle.start_fibre_length_m * muscle.cos_alpha
 
 
-def solve_free(params: Parameters, times: np.ndarray, drive: Drive = EQUATION_ONE):
+def solve_free(params: Parameters, times: np.ndarray, drive: Drive = EQUATION_ONE
+               ) -> tuple[dict[str, np.ndarray], dict[str, float | str | None], BondGraph]:
     """Integrate the free Hill graph on `times` until take-off: (time series, summary, graph)."""
-    from mtc_mujoco.engines.graphs import free_graph
+    from mtc_mujoco.engines.graphs.takeoff_ivp import integrate_to_takeoff
     start = free_start(params, drive)
     g, (muscle, activation) = build_free(params, float(times[-1]), drive)
-    stretch = drive.start_elongation_m(params)
+    stretch = float(drive.start_elongation_m(params))
     system = g.compile(scales={"q_C_tendon": stretch})
     x0 = {
         "p_I_plate": plate_inertia_about_toe_kg_m2(params) * start.foot_rate_rad_per_s,
@@ -323,7 +337,7 @@ def solve_free(params: Parameters, times: np.ndarray, drive: Drive = EQUATION_ON
         "foot_angle": start.foot_angle_rad,
     }
     try:
-        samples_t, samples_x, t_event = free_graph.integrate_to_takeoff(
+        samples_t, samples_x, t_event = integrate_to_takeoff(
             params, system, x0, times,
             lambda t, x: _free_columns(params, system, muscle, t, x, drive), stretch,
         )
