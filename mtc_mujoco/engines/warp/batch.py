@@ -33,7 +33,10 @@ import dataclasses
 import functools
 import os
 import time
+from collections.abc import Sequence
 from pathlib import Path
+from types import ModuleType
+from typing import Any, TypeAlias
 
 import numpy as np
 
@@ -70,7 +73,7 @@ def kernel_cache_dir() -> Path:
 
 
 @functools.cache
-def load_warp():
+def load_warp() -> tuple[ModuleType, ModuleType]:
     """(warp, mujoco_warp), initialised once with the kernel cache; one-line error if absent."""
     try:
         import warp as wp
@@ -109,7 +112,7 @@ def check_device(device: str) -> None:
         )
 
 
-def _kernels():
+def _kernels() -> tuple[Any, Any, Any]:
     """The per-step kernels (their module imports warp, an optional extra)."""
     load_warp()
     from mtc_mujoco.engines.warp import kernels as warp_kernels
@@ -119,9 +122,10 @@ def _kernels():
 # --------------------------------------------------------------------------------------------
 # Which model fields differ between variants
 # --------------------------------------------------------------------------------------------
-def _spec_fields(cls) -> tuple[set[str], set[str]]:
+def _spec_fields(cls: Any) -> tuple[set[str], set[str]]:
     """(array fields of a mujoco_warp dataclass, those with a per-world leading dimension '*')."""
-    arrays, batched = set(), set()
+    arrays: set[str] = set()
+    batched: set[str] = set()
     for f in dataclasses.fields(cls):
         shape = getattr(f.type, "shape", None)
         if isinstance(shape, tuple) and shape:
@@ -140,7 +144,8 @@ def differing_fields(models: list[mujoco.MjModel]) -> tuple[list[str], list[str]
     arrays, batched = _spec_fields(mjw.Model)
     _, opt_batched = _spec_fields(mjw.Option)
     base = models[0]
-    model_out, refused = [], []
+    model_out: list[str] = []
+    refused: list[str] = []
     for name in sorted(arrays):
         value = getattr(base, name, None)
         # Keyframes are not used on the device: each world's start state is uploaded itself.
@@ -148,7 +153,7 @@ def differing_fields(models: list[mujoco.MjModel]) -> tuple[list[str], list[str]
             continue
         if any(not np.array_equal(getattr(m, name), value) for m in models[1:]):
             (model_out if name in batched else refused).append(name)
-    opt_out = []
+    opt_out: list[str] = []
     for name in ("timestep", "gravity", "wind", "magnetic", "density", "viscosity"):
         value = getattr(base.opt, name)
         if any(not np.array_equal(getattr(m.opt, name), value) for m in models[1:]):
@@ -161,7 +166,7 @@ def differing_fields(models: list[mujoco.MjModel]) -> tuple[list[str], list[str]
     return model_out, opt_out
 
 
-def put_model_checked(mjm: mujoco.MjModel, nworld: int = 1, fields: list[str] = ()):
+def put_model_checked(mjm: mujoco.MjModel, nworld: int = 1, fields: Sequence[str] = ()) -> Any:
     """`mujoco_warp.put_model` with `fields` per world; its NotImplementedError (a feature
     MuJoCo Warp lacks) becomes a one-line WarpUnsupported naming the feature."""
     _, mjw = load_warp()
@@ -221,8 +226,15 @@ class WarpRollout:
     takeoff: Takeoff
     error: str | None = None
 
+    @property
+    def recorded(self) -> np.ndarray:
+        """The sensors of a rollout that did not diverge (``error`` None)."""
+        assert self.sensordata is not None, self.error  # None only beside an error
+        return self.sensordata
 
-def _per_world_arrays(wp, m, models, index, fields, opt_fields, check):
+
+def _per_world_arrays(wp: ModuleType, m: Any, models: list[mujoco.MjModel], index: np.ndarray,
+                      fields: list[str], opt_fields: list[str], check: Any) -> None:
     """Upload every differing field with one value per world; refuse fields put_model changes."""
     for name in fields:
         target = getattr(m, name)
@@ -251,7 +263,7 @@ class WarpLaunch:
     `sensors(a, b)` returns the recorded samples a..b-1, (worlds, b - a, nsensordata).
     """
 
-    def __init__(self, setups, index, device: str):
+    def __init__(self, setups: list[WarpWorld], index: np.ndarray, device: str) -> None:
         wp, mjw = load_warp()
         self.wp, self.mjw, self.device = wp, mjw, device
         models = [s.model for s in setups]
@@ -276,9 +288,9 @@ class WarpLaunch:
             self.counter = wp.zeros(1, dtype=int)
             self.record = wp.zeros((self.nsample, n, mjm.nsensordata), dtype=float)
         self.m, self.d = m, d
-        self.graph = None
+        self.graph: Any = None  # the captured step (warp's Graph), once `steps` has run
 
-    def _one_step(self):
+    def _one_step(self) -> None:
         set_ctrl, record, advance = _kernels()
         wp, m, d = self.wp, self.m, self.d
         wp.launch(set_ctrl, dim=(d.nworld, m.nu), inputs=[self.table, self.counter, d.ctrl])
@@ -314,7 +326,7 @@ class WarpLaunch:
         return np.transpose(out, (1, 0, 2))
 
 
-def _check_world(setup, times, sensordata) -> str | None:
+def _check_world(setup: WarpWorld, times: np.ndarray, sensordata: np.ndarray) -> str | None:
     """The C path's divergence check for float32 data: finite, clock within half a step."""
     clock = sensordata[:, setup.model.sensor("clock").adr[0]]
     step = float(setup.model.opt.timestep)
@@ -328,12 +340,13 @@ def _check_world(setup, times, sensordata) -> str | None:
     )
 
 
-def _add(timings: dict | None, key: str, start: float) -> None:
+def _add(timings: dict[str, float] | None, key: str, start: float) -> None:
     if timings is not None:
         timings[key] = timings.get(key, 0.0) + time.perf_counter() - start
 
 
-def _run_launch(setups, index, scenario, device, timings=None) -> list[WarpRollout]:
+def _run_launch(setups: list[WarpWorld], index: np.ndarray, scenario: str, device: str,
+                timings: dict[str, float] | None = None) -> list[WarpRollout]:
     """Roll out one launch's worlds; one WarpRollout per world."""
     start_s = time.perf_counter()
     launch = WarpLaunch(setups, index, device)
@@ -372,16 +385,17 @@ def _run_launch(setups, index, scenario, device, timings=None) -> list[WarpRollo
             pieces[w].append(data[: found + 1])
             takeoff = Takeoff(float(span[found]), reason, start + found)
             out[w] = WarpRollout(setup, np.concatenate(pieces[w]), takeoff)
-    for w, setup in enumerate(worlds):
-        if out[w] is None:
-            out[w] = WarpRollout(setup, np.concatenate(pieces[w]), Takeoff(float("nan"), "none"))
-    return out
+    return [  # the worlds still in contact at the window's end
+        r if r is not None
+        else WarpRollout(setup, np.concatenate(pieces[w]), Takeoff(float("nan"), "none"))
+        for w, (r, setup) in enumerate(zip(out, worlds, strict=True))
+    ]
 
 
 def rollout_warp_batch(
     plans: list[RunPlan],
     device: str = "cpu",
-    timings: dict | None = None,
+    timings: dict[str, float] | None = None,
 ) -> list[WarpRollout]:
     """Recorded sensors of each plan (in order) from batched MuJoCo Warp runs.
 
@@ -427,7 +441,10 @@ def rollout_warp_batch(
 # --------------------------------------------------------------------------------------------
 # Results in the C path's form
 # --------------------------------------------------------------------------------------------
-def measured(world: WarpWorld, sensordata: np.ndarray, takeoff: Takeoff):
+Measured: TypeAlias = tuple[dict[str, np.ndarray], dict[str, Any]]
+
+
+def measured(world: WarpWorld, sensordata: np.ndarray, takeoff: Takeoff) -> Measured | str:
     """(time series, summary) of a finished rollout's sensor data by the C path's own
     `measure.finish` and `mujoco_summary`, or the error text of a diverged run. Shared by the
     warp batch and the C rollout in `studies.bench.backends`."""
@@ -448,17 +465,17 @@ def summary_row(world: WarpWorld, sensordata: np.ndarray, takeoff: Takeoff) -> B
     return BatchRow(world.plan, summary=out[1])
 
 
-def simulate_warp_batch(plans: list[RunPlan], device: str = "cpu") -> list:
+def simulate_warp_batch(plans: list[RunPlan], device: str = "cpu") -> list[Measured | str]:
     """Per plan, (time series, summary) as the C path gives them (from the same measurement
     functions), or the error text of a diverged variant."""
     out = []
     for r in rollout_warp_batch(plans, device):
-        out.append(r.error if r.error is not None else measured(r.setup, r.sensordata, r.takeoff))
+        out.append(r.error if r.error is not None else measured(r.setup, r.recorded, r.takeoff))
     return out
 
 
 def run_warp_batch(
-    plans: list[RunPlan], device: str = "cpu", timings: dict | None = None
+    plans: list[RunPlan], device: str = "cpu", timings: dict[str, float] | None = None
 ) -> list[BatchRow]:
     """Per plan, the row `simulate(...)` reports (its summary less "parameters": a sweep row's
     output columns), computed from a MuJoCo Warp batch, or the error of a diverged variant.
@@ -467,6 +484,6 @@ def run_warp_batch(
     rolled = rollout_warp_batch(plans, device, timings)
     return [
         BatchRow.failed(r.setup.plan, r.error) if r.error is not None
-        else summary_row(r.setup, r.sensordata, r.takeoff)
+        else summary_row(r.setup, r.recorded, r.takeoff)
         for r in rolled
     ]
