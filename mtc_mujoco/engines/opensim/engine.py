@@ -24,6 +24,7 @@ and its tendon force (the force along the line).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -76,7 +77,7 @@ class Handles:
     tibia: osim.Body
     ankle_pin: osim.Body
     toe: osim.Joint
-    coordinates: dict
+    coordinates: dict[str, osim.Coordinate]
     achilles: osim.ExpressionBasedPointToPointForce
     actuator: osim.PointToPointActuator | None  # Eq. 1's force source
     muscle: osim.DeGrooteFregly2016Muscle | None  # the Hill muscle
@@ -106,16 +107,17 @@ class Handles:
         )
 
 
-def _find(forces, name: str, kind):
+def _find(forces: osim.ForceSet, name: str, kind: Any) -> Any:
     """The force ``name`` of the model's ForceSet as ``kind``, or None if the model has none."""
     return kind.safeDownCast(forces.get(name)) if forces.contains(name) else None
 
 
-def _np(v) -> np.ndarray:
+def _np(v: osim.Vec3) -> np.ndarray:
     return np.array([v.get(0), v.get(1), v.get(2)])
 
 
-def _line(body_a, point_a, body_b, point_b, state) -> tuple[float, float]:
+def _line(body_a: osim.Body, point_a: osim.Vec3, body_b: osim.Body, point_b: osim.Vec3,
+          state: osim.State) -> tuple[float, float]:
     """Length (m) and lengthening rate (m/s) of the line from a point on a to a point on b."""
     pa = body_a.findStationLocationInGround(state, point_a)
     pb = body_b.findStationLocationInGround(state, point_b)
@@ -161,7 +163,8 @@ def measure(h: Handles, state: osim.State) -> dict[str, float]:
         "tendon_energy_J": float(tendon_law(p).energy(elongation)),
     }
     if h.muscle is not None:
-        return row | _hill_row(h, state, elongation)
+        return row | _hill_row(h, h.muscle, state, elongation)
+    assert h.actuator is not None, "the model has neither the Hill muscle nor Eq. 1's source"
     force = -float(h.actuator.getActuation(state))  # a tension pulls: a negative actuation
     stretch = muscle_length - h.muscle_rest_length_m
     return row | {
@@ -171,12 +174,13 @@ def measure(h: Handles, state: osim.State) -> dict[str, float]:
     }
 
 
-def _hill_row(h: Handles, state: osim.State, elongation_m: float) -> dict[str, float]:
+def _hill_row(h: Handles, muscle: osim.DeGrooteFregly2016Muscle, state: osim.State,
+             elongation_m: float) -> dict[str, float]:
     """The Hill muscle's columns (those of the bond graph's Hill muscle) from OpenSim's muscle,
     in the package's rigidly pennate terms (see the module docstring)."""
     from mtc_mujoco.engines.graphs.hill_graphs import belly_length_m
 
-    muscle, m = h.muscle, muscle_law.HillMuscle(h.params)
+    m = muscle_law.HillMuscle(h.params)
     fibre = float(muscle.getNormalizedFiberLength(state)) * m.l_opt_m
     fibre_velocity = float(muscle.getNormalizedFiberVelocity(state)) * m.v_max_m_per_s
     contractile = float(muscle.getActiveFiberForce(state)) / m.cos_alpha
@@ -209,7 +213,8 @@ def _manager(model: osim.Model, state: osim.State, accuracy: float) -> osim.Mana
     return manager
 
 
-def run_rows(h: Handles, scenario: str, times: np.ndarray, accuracy: float):
+def run_rows(h: Handles, scenario: str, times: np.ndarray,
+             accuracy: float) -> tuple[list[dict[str, float]], Takeoff]:
     """Integrate sample by sample; (rows, take-off). The free run stops at take-off."""
     model = h.model
     state = model.initSystem()
@@ -239,7 +244,7 @@ def simulate_opensim(
     plan: RunPlan,
     model: osim.Model | None = None,
     accuracy: float = INTEGRATOR_ACCURACY,
-) -> tuple[dict[str, np.ndarray], dict, dict]:
+) -> tuple[dict[str, np.ndarray], dict[str, Any], dict[str, Any]]:
     """(time series, engine summary entries, extras) on the plan's grid 0, dt, ..., like the
     bond graph (the plan's step is the output grid; the integrator chooses its own steps).
 

@@ -55,6 +55,7 @@ from __future__ import annotations
 import math
 import re
 import tempfile
+from collections.abc import Iterable
 from pathlib import Path
 
 import numpy as np
@@ -226,7 +227,7 @@ def drive_function(p: Parameters, drive: Drive) -> osim.Function:
     return natural_spline(drive.time_s, -drive.values)
 
 
-def _numbers(values) -> str:
+def _numbers(values: Iterable[float]) -> str:
     # repr: the shortest text that reads back to the same double
     return " " + " ".join(repr(float(v)) for v in values)
 
