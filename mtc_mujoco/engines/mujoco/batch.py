@@ -24,6 +24,7 @@ from __future__ import annotations
 import copy
 import functools
 import threading
+from typing import Any
 
 import numpy as np
 from mujoco import rollout
@@ -37,6 +38,7 @@ from mtc_mujoco.engines.mujoco import measure
 from mtc_mujoco.engines.mujoco.controller import control_sequence
 from mtc_mujoco.engines.mujoco.model import apply_batch, model_index, structure, template
 from mtc_mujoco.engines.mujoco.quiet import mujoco
+from mtc_mujoco.engines.mujoco.variant_fields import ModelIndex
 
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
 CHUNK_S = 0.01  # the free scenario is rolled out in chunks of this length to stop at take-off
@@ -65,7 +67,7 @@ class BatchRunner:
     """A pool of model copies per structure, one MjData each and a serial Rollout, for one
     thread."""
 
-    def __init__(self):
+    def __init__(self) -> None:
         self.pools: dict[tuple, list[mujoco.MjModel]] = {}
         self.datas: dict[tuple, mujoco.MjData] = {}
         self.runner = rollout.Rollout(nthread=0)
@@ -83,7 +85,8 @@ class BatchRunner:
             pool.append(copy.copy(template(key)))  # 0.2-0.5 ms each, once per thread
         return pool[:count]
 
-    def initial_states(self, models, plans: list[RunPlan], key: tuple) -> np.ndarray:
+    def initial_states(self, models: list[mujoco.MjModel], plans: list[RunPlan],
+                       key: tuple) -> np.ndarray:
         """Write each plan into its model; (B, nstate) FULLPHYSICS states at the keyframe."""
         data = self.data(key)
         out = np.empty((len(models), mujoco.mj_stateSize(models[0], STATE_SPEC)))
@@ -94,7 +97,8 @@ class BatchRunner:
             mujoco.mj_getState(model, data, out[i], STATE_SPEC)
         return out
 
-    def roll(self, models, initial, ctrl, key: tuple, want_states: bool = False):
+    def roll(self, models: list[mujoco.MjModel], initial: np.ndarray, ctrl: np.ndarray, key: tuple,
+             want_states: bool = False) -> tuple[np.ndarray, np.ndarray | None]:
         """One rollout of len(ctrl[0]) steps: (sensordata (B, n, ns), states or None)."""
         count, nstep = ctrl.shape[:2]
         sensordata = np.empty((count, nstep, models[0].nsensordata))
@@ -118,7 +122,7 @@ def thread_runner() -> BatchRunner:
 
 
 @functools.lru_cache(maxsize=32)
-def _prepared(plan: RunPlan, key: tuple):
+def _prepared(plan: RunPlan, key: tuple) -> tuple[mujoco.MjModel, np.ndarray, np.ndarray]:
     """A single run's own model (not a pool's), start state and controls, kept for reruns of
     the same plan (what `BatchRunner.initial_states` and `controls` give for a batch of one)."""
     model = copy.copy(template(key))
@@ -144,7 +148,8 @@ class Rolled:
         self.qpos: list[list[np.ndarray]] = [[] for _ in range(count)]
 
 
-def roll_group(runner, models, initial, plans: list[RunPlan], key, want_states=False,
+def roll_group(runner: BatchRunner, models: list[mujoco.MjModel], initial: np.ndarray,
+               plans: list[RunPlan], key: tuple, want_states: bool = False,
                ctrl: np.ndarray | None = None) -> Rolled:
     """Roll a group (one structure, sample count and step) out: the paper scenario in one chunk
     over the window, the free scenario in CHUNK_S chunks, each variant dropped at its take-off
@@ -159,9 +164,9 @@ def roll_group(runner, models, initial, plans: list[RunPlan], key, want_states=F
         sd, st = runner.roll(models, initial, ctrl, key, want_states)
         out.sensordata = sd
         _check_chunk(out, models, sd, times, ix, np.arange(count))
-        if want_states:
-            for i in range(count):  # positions at t_k: the state before each step
-                out.qpos[i].append(np.concatenate([initial[i][None], st[i, :-1]])[:, 1 : 1 + nq])
+        if st is not None:  # want_states
+            for b in range(count):  # positions at t_k: the state before each step
+                out.qpos[b].append(np.concatenate([initial[b][None], st[b, :-1]])[:, 1 : 1 + nq])
         return out
     state = np.array(initial)
     out.sensordata = np.zeros((count, len(times), models[0].nsensordata))
@@ -175,18 +180,20 @@ def roll_group(runner, models, initial, plans: list[RunPlan], key, want_states=F
         span = times[start : start + chunk]
         sub = [models[i] for i in live]
         sd, st = runner.roll(sub, state[live], ctrl[live, start : start + len(span)], key, True)
+        assert st is not None  # asked for: the chunk's last state starts the next
         good = _check_chunk(out, models, sd, span, ix, live)
         hit = np.any((sd[:, :, toe_z] <= 0.0) | (flex_limit[live] - sd[:, :, angle] <= 0.0),
                      axis=1)
         if want_states:
-            for j, i in enumerate(live):  # positions at t_k: the state before each step
-                full = np.concatenate([state[i][None], st[j, :-1]])
+            for w, i in enumerate(live):  # positions at t_k: the state before each step
+                full = np.concatenate([state[i][None], st[w, :-1]])
                 out.qpos[i].append(full[:, 1 : 1 + nq])
         state[live] = st[:, -1]
         out.sensordata[live, start : start + len(span)] = sd
         for j in np.flatnonzero(good & hit):  # cut at take-off
             i = live[j]
             index, reason = measure.takeoff_index(plans[i].params, models[i], sd[j])
+            assert index is not None  # the row hit a margin in this chunk
             out.takeoffs[i] = Takeoff(float(span[index]), reason, start + index)
             out.ends[i] = start + index + 1
             if want_states:
@@ -195,7 +202,8 @@ def roll_group(runner, models, initial, plans: list[RunPlan], key, want_states=F
     return out
 
 
-def _check_chunk(out: Rolled, models, sd: np.ndarray, span: np.ndarray, ix, live) -> np.ndarray:
+def _check_chunk(out: Rolled, models: list[mujoco.MjModel], sd: np.ndarray, span: np.ndarray,
+                 ix: ModelIndex, live: np.ndarray) -> np.ndarray:
     """Which rows of a chunk ran: every sensor value finite (a sum of finite values is finite,
     barring overflow) and the clock on the grid (MuJoCo resets a diverged state, so its clock
     jumps back); the others get their error text in ``out``. Returns the (len(live),) mask."""
@@ -209,7 +217,7 @@ def _check_chunk(out: Rolled, models, sd: np.ndarray, span: np.ndarray, ix, live
     return good
 
 
-def _diverged_text(model, times, clock) -> str:
+def _diverged_text(model: mujoco.MjModel, times: np.ndarray, clock: np.ndarray) -> str:
     """The diverged run's message: MuJoCo resets a diverged state, so its clock jumps back
     there (the first sample off the grid); a run that went non-finite on the grid is dated at
     its end."""
@@ -221,7 +229,8 @@ def _diverged_text(model, times, clock) -> str:
 # --------------------------------------------------------------------------------------------
 # Summaries
 # --------------------------------------------------------------------------------------------
-def mujoco_summary(plan: RunPlan, ts: dict, entries: dict) -> dict:
+def mujoco_summary(plan: RunPlan, ts: dict[str, np.ndarray],
+                   entries: dict[str, Any]) -> dict[str, Any]:
     """A MuJoCo run's summary from its time series and engine entries: the header (from the
     plan), the schema's common keys (`summarize`), then the engine's entries."""
     summary = summarize(ts, **header(plan, float(ts["time_s"][1] - ts["time_s"][0])))
@@ -229,7 +238,7 @@ def mujoco_summary(plan: RunPlan, ts: dict, entries: dict) -> dict:
     return summary
 
 
-def header(plan: RunPlan, timestep_s: float) -> dict:
+def header(plan: RunPlan, timestep_s: float) -> dict[str, Any]:
     """The summary's header keys (`schema.HEADER_KEYS`) of a plan run at ``timestep_s`` [s]
     (the step its clock shows)."""
     return {
@@ -277,7 +286,8 @@ _EXTREMA = (
 )
 
 
-def paper_summaries(models, plans: list[RunPlan], columns: dict) -> list:
+def paper_summaries(models: list[mujoco.MjModel], plans: list[RunPlan],
+                    columns: dict[str, np.ndarray]) -> list[dict[str, Any]]:
     """Each paper variant's summary (the keys of `results.summarize` + the MuJoCo entries) from
     its `measure.columns` (B, n): the operations of `results.summarize`, over the batch (a
     sweep's fast path; `summarize` is its reference, and a test holds them equal)."""
@@ -302,15 +312,18 @@ def paper_summaries(models, plans: list[RunPlan], columns: dict) -> list:
     return results
 
 
-def measure_group(models, plans: list[RunPlan], rolled: Rolled, data, want_series: bool):
+def measure_group(models: list[mujoco.MjModel], plans: list[RunPlan], rolled: Rolled,
+                  data: mujoco.MjData, want_series: bool) -> list[BatchRow]:
     """The group's rows: a summary (and, if asked, the time series and positions) or an error."""
     vectorised = plans[0].scenario == "paper" and plans[0].params.muscle_model == "eq1"
+    assert rolled.sensordata is not None  # set by roll_group
     cols = measure.columns(models, rolled.sensordata)
     summaries = paper_summaries(models, plans, cols) if vectorised else None
     rows = []
     for i, plan in enumerate(plans):
-        if rolled.errors[i] is not None:
-            rows.append(BatchRow.failed(plan, rolled.errors[i]))
+        error = rolled.errors[i]
+        if error is not None:
+            rows.append(BatchRow.failed(plan, error))
             continue
         end = rolled.ends[i]
         ts = None
@@ -328,11 +341,11 @@ def measure_group(models, plans: list[RunPlan], rolled: Rolled, data, want_serie
                     plan, models[i], rolled.sensordata[i, :end], rolled.takeoffs[i], data, ts
                 )
                 summary = mujoco_summary(plan, ts, entries)
-        except SimulationDiverged as error:
-            rows.append(BatchRow.failed(plan, error.template))
+        except SimulationDiverged as diverged:
+            rows.append(BatchRow.failed(plan, diverged.template))
             continue
-        except FloatingPointError as error:
-            rows.append(BatchRow.failed(plan, str(error)))
+        except FloatingPointError as failed:
+            rows.append(BatchRow.failed(plan, str(failed)))
             continue
         rows.append(BatchRow(plan, summary=summary, timeseries=ts if want_series else None,
                              arrays={"qpos": qpos} if want_series else None))

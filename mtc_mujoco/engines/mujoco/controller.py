@@ -7,10 +7,15 @@ once: no Python call per step.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from mtc_mujoco.core.drive import EQUATION_ONE, Drive
 from mtc_mujoco.core.parameters import Parameters
+
+if TYPE_CHECKING:
+    from mtc_mujoco.engines.mujoco.quiet import mujoco
 
 
 def control_sequence(params: Parameters, times_s: np.ndarray,
@@ -34,7 +39,7 @@ class EquationOneController:
         self.actuator_id = actuator_id
         self.drive = drive
 
-    def __call__(self, model, data) -> None:
+    def __call__(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
         """Set the actuator's control to the drive (or the Hill activation) at ``data.time``."""
         # the same law as the rollouts' controls (the tension, or the Hill muscle's activation)
         now = np.array([data.time])

@@ -17,15 +17,20 @@ copies.
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
 from mtc_mujoco.core import muscle_law
 from mtc_mujoco.core.activation import EXCITATION_MODES
+from mtc_mujoco.core.arrays import Real
 from mtc_mujoco.core.drive import EQUATION_ONE, Drive, TableDrive
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.engines.mujoco.quiet import mujoco
+
+if TYPE_CHECKING:
+    from mtc_mujoco.engines.mujoco.variant_fields import ModelIndex
 
 # The model arrays `write_hill_fields` writes, beyond the Eq. 1 model's (`model.WRITTEN_FIELDS`).
 HILL_FIELDS = ("actuator_gainprm", "actuator_biasprm", "actuator_gear", "actuator_lengthrange")
@@ -42,7 +47,7 @@ def muscle_line_at_start_m(params: Parameters, scenario: str,
         from mtc_mujoco.core.geometry import free_start
 
         return free_start(params, drive).muscle_length_m
-    return drive.muscle_rest_length_m(params)
+    return float(drive.muscle_rest_length_m(params))  # a float, typed as the laws' Real
 
 
 class HillActuator(NamedTuple):
@@ -115,7 +120,9 @@ def apply_hill(spec: mujoco.MjSpec, params: Parameters, scenario: str,
     spec.key("start").ctrl = [hill.control]
 
 
-def write_hill_fields(fields: dict, index, params_list, scenario: str, drives=None) -> None:
+def write_hill_fields(fields: dict[str, np.ndarray], index: ModelIndex,
+                      params_list: Sequence[Parameters], scenario: str,
+                      drives: Sequence[Drive] | None = None) -> None:
     """`apply_hill`'s numbers into (B, ...) arrays of the model fields (`apply_batch`), over the
     Eq. 1 values written before: the actuator's parameters, its control range and the
     keyframe's control (and activation), the muscle tendon's spring removed. ``drives``: each
@@ -163,8 +170,10 @@ def mujoco_activation(params: Parameters, times_s: np.ndarray,
     return np.asarray(act)
 
 
-def hill_measurements(params: Parameters, ts: dict, length, velocity, actuator_force, free: bool,
-                      drive: Drive = EQUATION_ONE, grid_s: np.ndarray | None = None):
+def hill_measurements(params: Parameters, ts: dict[str, np.ndarray], length: np.ndarray,
+                      velocity: np.ndarray, actuator_force: np.ndarray, free: bool,
+                      drive: Drive = EQUATION_ONE,
+                      grid_s: np.ndarray | None = None) -> dict[str, np.ndarray]:
     # (the free flag also picks the start's muscle length, see muscle_line_at_start_m)
     """The Hill columns from MuJoCo's sensors, and the muscle's entries of the free scenario's
     energy bookkeeping, replacing Eq. 1's.
@@ -187,7 +196,7 @@ def hill_measurements(params: Parameters, ts: dict, length, velocity, actuator_f
     # rounding over the steps (9e-15 s after 750), past the table's end at its last sample.
     times = ts["time_s"] if grid_s is None else grid_s[: len(ts["time_s"])]
     if params.hill_activation in EXCITATION_MODES:
-        activation = mujoco_activation(params, times, drive)
+        activation: Real = mujoco_activation(params, times, drive)
     else:
         activation = drive.hill_control(params, times)
     out = hill_columns(
@@ -202,7 +211,7 @@ def hill_measurements(params: Parameters, ts: dict, length, velocity, actuator_f
     )
     out["muscle_force_N"] = -c * actuator_force  # the muscle's force along the line
     if free:
-        energy = (
+        energy = np.asarray(  # an array over the samples (asarray only says so: no copy)
             muscle.F_max_N
             * muscle.l_opt_m
             * muscle_law.passive_energy(fibre / muscle.l_opt_m, muscle.lmax, muscle.fpmax)
@@ -236,7 +245,8 @@ def check_bead_mode(params: Parameters, ts: dict, timestep_s: float, bead_kg: fl
     fibre = ts["fibre_length_m"]
     stiffness = bead_stiffness_N_per_m(params, np.maximum(ts["tendon_force_N"], 0.0))
     stiffness = stiffness + muscle.passive_stiffness_N_per_m(fibre)
-    damping = muscle.damping_N_s_per_m(ts["activation"], fibre, ts["fibre_velocity_m_per_s"])
+    damping = np.asarray(  # over the samples (asarray only says so: no copy)
+        muscle.damping_N_s_per_m(ts["activation"], fibre, ts["fibre_velocity_m_per_s"]))
     stable = damped_bead_stable(timestep_s, bead_kg, stiffness, damping)
     if np.all(stable):
         return

@@ -96,7 +96,7 @@ def _sensor(model: mujoco.MjModel, sensordata: np.ndarray, name: str) -> np.ndar
     return sensordata[:, adr : adr + dim]
 
 
-def _achilles_pieces(model: mujoco.MjModel):
+def _achilles_pieces(model: mujoco.MjModel) -> list[tuple[float, float, float, float]]:
     """(dead band, a, b, c) of each piece of the Achilles tendon: the MJCF's "achilles" and,
     for the Thelen law, its spline pieces "achilles_spline_<k>" (same sites, same length)."""
     ids = _ACHILLES_IDS.get(model)
@@ -135,7 +135,8 @@ def _tendon_energy(model: mujoco.MjModel, length: np.ndarray) -> np.ndarray:
     return energy
 
 
-def takeoff_index(params, model, sensordata) -> tuple[int | None, str]:
+def takeoff_index(params: Parameters, model: mujoco.MjModel,
+                  sensordata: np.ndarray) -> tuple[int | None, str]:
     """First sample at or past take-off, by the shared rule in `mtc_mujoco.core.takeoff`."""
     reaction = _sensor(model, sensordata, "toe_force")[:, 2]
     angle = _sensor(model, sensordata, "foot_angle")[:, 0]
@@ -195,7 +196,8 @@ def _gradient(x: np.ndarray, f: np.ndarray) -> np.ndarray:
 
 
 def free_measurements(
-    model, sensordata, params: Parameters, data=None, tendon_force_N=None
+    model: mujoco.MjModel, sensordata: np.ndarray, params: Parameters,
+    data: mujoco.MjData | None = None, tendon_force_N: np.ndarray | None = None,
 ) -> dict[str, np.ndarray]:
     """Energy-bookkeeping columns of the free scenario, from MuJoCo's sensors and model.
 
@@ -242,7 +244,7 @@ def _sensor_rows(table: dict, by_sensor: np.ndarray, name: str) -> np.ndarray:
     return by_sensor[adr : adr + dim]
 
 
-def columns(models, sensordata: np.ndarray) -> dict[str, np.ndarray]:
+def columns(models: list[mujoco.MjModel], sensordata: np.ndarray) -> dict[str, np.ndarray]:
     """The schema's columns and MuJoCo's extras, each (B, n), from (B, n, ns) sensor data of B
     variants of one structure (one row each, sampled at t_k before step k).
 

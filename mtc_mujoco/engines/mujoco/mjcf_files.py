@@ -29,7 +29,9 @@ def mjcf_dir() -> Path:
         # mtc_mujoco.mjcf has no __init__.py, so an installed one is a namespace package and
         # files() gives a MultiplexedPath, whose str() is its repr, not a path; joining a name
         # gives a real pathlib.Path in the package's folder.
-        candidate = Path(os.fspath(root.joinpath(MODEL_FILE))).parent
+        joined = root.joinpath(MODEL_FILE)  # a Traversable: fspath refuses all but paths
+        candidate = Path(os.fspath(joined)).parent if isinstance(joined, os.PathLike) else (
+            _SOURCE_TREE)
     except (ModuleNotFoundError, TypeError):
         candidate = _SOURCE_TREE
     if not (candidate / MODEL_FILE).is_file() and (_SOURCE_TREE / MODEL_FILE).is_file():

@@ -15,6 +15,7 @@ from __future__ import annotations
 import copy
 import functools
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -74,7 +75,7 @@ def build_spec(
     timestep_s: float | None = None,
     *,
     drive: object = None,
-    **overrides,
+    **overrides: Any,
 ) -> mujoco.MjSpec:
     """The MJCF with every parameter-dependent value written in, as a `mujoco.MjSpec`.
 
@@ -167,13 +168,15 @@ def _set_tibia(spec: mujoco.MjSpec, params: Parameters, scenario: str, drive: Dr
 
 def _set_tendons(spec: mujoco.MjSpec, params: Parameters, drive: Drive) -> None:
     """The Achilles tendon's law (polynomial or Thelen spline) and the muscle's spring [N/m]."""
-    from mtc_mujoco.core.tendon_law import tendon_law
+    from mtc_mujoco.core.tendon_law import ThelenTendon, tendon_law
 
     achilles = spec.tendon("achilles")
     if params.tendon_law == "thelen":
         from mtc_mujoco.engines.mujoco.thelen_spline import apply_thelen
 
-        apply_thelen(spec, tendon_law(params))
+        law = tendon_law(params)
+        assert isinstance(law, ThelenTendon)  # tendon_law "thelen"
+        apply_thelen(spec, law)
     else:
         achilles.stiffness = list(tendon_law(params).polynomial())
         achilles.springlength = [0.0, params.tendon_slack_length_m]  # dead band: slack below L0
@@ -241,7 +244,7 @@ def build_model(
     timestep_s: float | None = None,
     *,
     drive: object = None,
-    **overrides,
+    **overrides: Any,
 ) -> mujoco.MjModel:
     """The compiled model of `build_spec` (the same arguments), a `mujoco.MjModel`."""
     return build_spec(scenario, params, scene, timestep_s, drive=drive, **overrides).compile()
@@ -303,7 +306,7 @@ def apply_parameters(model: mujoco.MjModel, data: mujoco.MjData, plan: RunPlan) 
     apply_batch([model], data, [plan])
 
 
-def apply_batch(models, data: mujoco.MjData, plans: list[RunPlan]) -> None:
+def apply_batch(models: list[mujoco.MjModel], data: mujoco.MjData, plans: list[RunPlan]) -> None:
     """`apply_parameters` for each (model, plan) pair: every written field's values for all
     the variants computed at once in numpy (the operations of a one-by-one write, so the same
     bits), then one whole-row write per field and model, `mj_setConst`, and the statistics.
@@ -339,7 +342,8 @@ def apply_batch(models, data: mujoco.MjData, plans: list[RunPlan]) -> None:
         m.stat.meanmass = float(np.sum(m.body_mass[1:])) / (m.nbody - 1)
 
 
-def _check_copies(models, data: mujoco.MjData, base: mujoco.MjModel) -> None:
+def _check_copies(models: list[mujoco.MjModel], data: mujoco.MjData,
+                  base: mujoco.MjModel) -> None:
     # Every model a copy of the structure's template (a Hill variant written into an Eq. 1 copy
     # would keep the force actuator's gain type) and the scratch data of its sizes (mj_setConst
     # does not check them): refused before any write, not silently rewritten.
@@ -354,8 +358,8 @@ def _signature(model: mujoco.MjModel) -> tuple:
     return model.na, model.ntendon, model.actuator_gaintype.tobytes()
 
 
-def _variant_scalars(params_list, scenario: str, key: Structure,
-                     drives: list[Drive]) -> dict[str, np.ndarray]:
+def _variant_scalars(params_list: list[Parameters], scenario: str, key: Structure,
+                     drives: list[Drive]) -> dict[str, Any]:
     """(B,) arrays of the numbers the writes use: lengths [m], masses [kg], the tendon law's
     polynomial (not the Thelen law's: its spline is written apart) and the stretch x0 [m]
     carrying the drive's F(0)."""
@@ -364,7 +368,7 @@ def _variant_scalars(params_list, scenario: str, key: Structure,
     laws = [tendon_law(p) for p in params_list]
     x0 = [law.elongation(d.start_force_N(p))
           for law, p, d in zip(laws, params_list, drives, strict=True)]
-    column = {
+    column: dict[str, Any] = {  # the arrays, and the laws
         name: np.array([getattr(p, name) for p in params_list], dtype=float)
         for name in ("toe_to_ankle_m", "toe_to_heel_m", "shank_length_m", "foot_mass_kg",
                      "body_mass_kg", "ankle_slot_mass_kg", "force_plate_inertia_kg_m2",
@@ -378,8 +382,8 @@ def _variant_scalars(params_list, scenario: str, key: Structure,
     return column
 
 
-def _write_keyframe(f: dict, ix: ModelIndex, params_list, v: dict, key: Structure,
-                    drives: list[Drive]) -> None:
+def _write_keyframe(f: dict, ix: ModelIndex, params_list: list[Parameters], v: dict,
+                    key: Structure, drives: list[Drive]) -> None:
     """The keyframe ``start`` (state and control at t = 0) and the control range [N] (the
     drive's; the Hill muscle's are written over them by `write_hill_fields`)."""
     k, hill = ix.key, key.muscle_model == "hill"

@@ -35,6 +35,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import numpy.typing as npt
 
 from mtc_mujoco.core.drive import EQUATION_ONE, Drive, TableDrive
 from mtc_mujoco.core.parameters import Parameters, junction_field
@@ -82,7 +83,7 @@ def bound_force_N(params: Parameters, drive: Drive = EQUATION_ONE) -> float:
     return drive.peak_force_N(params)
 
 
-def bead_stiffness_N_per_m(params: Parameters, force_N) -> np.ndarray:
+def bead_stiffness_N_per_m(params: Parameters, force_N: npt.ArrayLike) -> np.ndarray:
     """The bead's spring stiffness [N/m] at tendon force ``force_N``: the tendon's g'(x(F)), and
     Eq. 1's muscle spring k_m (the Hill muscle's passive element is added by the caller, at its
     fibre length)."""
@@ -104,7 +105,8 @@ def stability_limit_s(params: Parameters, scenario: str = "paper",
     return 2.0 * BOUND_FRACTION / math.sqrt(stiffness / junction_mass_kg(params, scenario))
 
 
-def damped_bead_stable(timestep_s: float, bead_kg: float, stiffness_N_per_m, damping_N_s_per_m):
+def damped_bead_stable(timestep_s: float, bead_kg: float, stiffness_N_per_m: npt.ArrayLike,
+                       damping_N_s_per_m: npt.ArrayLike) -> np.ndarray:
     """Whether implicitfast's step is stable for the bead between a spring (explicit) and a
     damper (implicit): h^2 k < 4 m + 2 h c (the Jury condition of the scheme's 2x2 update,
     v' = (m v - h k x) / (m + h c), x' = x + h v'); with c = 0 it is h < 2 sqrt(m / k)."""

@@ -11,7 +11,8 @@ it is one structure). `model.template(key)` is compiled once per key.
 from __future__ import annotations
 
 import functools
-from typing import NamedTuple
+from collections.abc import Sequence
+from typing import Any, NamedTuple
 
 from mtc_mujoco.core.activation import EXCITATION_MODES
 from mtc_mujoco.core.parameters import Parameters
@@ -42,7 +43,7 @@ def default_structure(scenario: str = "paper") -> Structure:
 
 def representative(key: Structure) -> Parameters:
     """The default Parameters with the structure's choice fields set (its template's numbers)."""
-    choices = {"muscle_model": key.muscle_model}
+    choices: dict[str, Any] = {"muscle_model": key.muscle_model}
     if key.activation_dynamics:
         choices["hill_activation"] = "dynamics"
     if key.thelen_tendon:
@@ -50,7 +51,7 @@ def representative(key: Structure) -> Parameters:
     return Parameters(**choices)
 
 
-def batch_structure(params_list, scenario: str) -> Structure:
+def batch_structure(params_list: Sequence[Parameters], scenario: str) -> Structure:
     """The one structure of a batch's variants (ValueError naming the first that differs)."""
     key = structure(params_list[0], scenario)
     for i, params in enumerate(params_list):

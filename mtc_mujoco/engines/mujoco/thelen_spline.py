@@ -14,11 +14,16 @@ same numbers (`pieces`, one arithmetic for both) into a compiled Thelen template
 from __future__ import annotations
 
 import functools
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from mtc_mujoco.core.tendon_law import THELEN_TOE_FORCE, ThelenTendon
 from mtc_mujoco.engines.mujoco.quiet import mujoco
+
+if TYPE_CHECKING:
+    from mtc_mujoco.engines.mujoco.variant_fields import ModelIndex
 
 KNOTS_PER_TOE = (0.0, 0.25, 0.5, 0.75, 1.0)
 _POWERS = (1, 2, 3)
@@ -42,7 +47,7 @@ def _fit_for_strain(strain_at_max_force: float) -> tuple[np.ndarray, np.ndarray]
     basis = np.stack([np.maximum(u - knots[k], 0.0) ** p for k, p in names], axis=1)
     target = law._normalised(u * etoe)
 
-    def derivative_row(order):
+    def derivative_row(order: int) -> list[float]:
         row = []
         for k, p in names:
             z = 1.0 - knots[k]
@@ -87,7 +92,8 @@ def apply_thelen(spec: mujoco.MjSpec, law: ThelenTendon) -> None:
         tendon.springlength = springlength
 
 
-def write_thelen_fields(fields: dict, index, laws) -> None:
+def write_thelen_fields(fields: dict[str, np.ndarray], index: ModelIndex,
+                        laws: Sequence[ThelenTendon]) -> None:
     """The spline of each law into (B, ...) arrays of the model fields (`apply_batch`): piece k
     is tendon index.t_achilles_pieces[k] (MuJoCo 4 keeps the linear coefficient in
     tendon_stiffness, the others in tendon_stiffnesspoly)."""

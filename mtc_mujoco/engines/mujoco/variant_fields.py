@@ -19,7 +19,22 @@ SHAFT_BOTTOM_M = 0.02  # the tibia_shaft capsule starts this far above the ankle
 class ModelIndex:
     """Ids of everything `apply_parameters` writes, looked up once per template."""
 
-    def __init__(self, model: mujoco.MjModel):
+    # the geoms' (g_), bodies' (b_) and sites' (s_) ids, set by name below
+    g_foot_plate: int
+    g_tibia_shaft: int
+    g_knee_arm: int
+    g_body_mass: int
+    g_ankle_slot_pin: int
+    g_junction_bead: int
+    b_foot: int
+    b_tibia: int
+    b_ankle_slot: int
+    b_junction: int
+    s_ankle: int
+    s_heel: int
+    s_knee: int
+
+    def __init__(self, model: mujoco.MjModel) -> None:
         for name in ("foot_plate", "tibia_shaft", "knee_arm", "body_mass", "ankle_slot_pin",
                      "junction_bead"):
             setattr(self, "g_" + name, model.geom(name).id)
