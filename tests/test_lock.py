@@ -148,4 +148,5 @@ def test_quick_start_installs_from_the_locks():
     assert len(lines) == 2  # .ci/run runs the second
     for line, lock in zip(lines, LOCKS, strict=True):
         assert f"--require-hashes -r requirements/{lock}" in line, line
-        assert "install -q --no-deps -e ." in line, line
+        # The package itself from the checkout, its dependencies only from the lock above.
+        assert re.search(r"install -q (--python \S+ )?--no-deps -e \.", line), line
