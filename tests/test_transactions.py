@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import shutil
@@ -132,14 +133,16 @@ def _killed_mid_swap(out, moved):
     (out / "a.txt").write_text("old a")
     (out / "b.txt").write_text("old b")
     (out / "stale.txt").write_text("old set's file")
-    (out / MANIFEST).write_text(json.dumps({"owners": {"job": ["a.txt", "b.txt", "stale.txt"]}}))
+    stale = hashlib.sha256(b"old set's file").hexdigest()
+    (out / MANIFEST).write_text(json.dumps({"owners": {"job": ["a.txt", "b.txt", "stale.txt"]},
+                                            "sha256": {"stale.txt": stale}}))
     staging = out / f"{STAGING_PREFIX}999999999-dead"
     staging.mkdir()
     (staging / "a.txt").write_text("new a")
     (staging / "b.txt").write_text("new b")
     (staging / MANIFEST).write_text(json.dumps({"owners": {"job": ["a.txt", "b.txt"]}}))
     install = ["a.txt", "b.txt", MANIFEST]
-    journal = {"staging": staging.name, "install": install, "remove": ["stale.txt"]}
+    journal = {"staging": staging.name, "install": install, "remove": {"stale.txt": stale}}
     (out / JOURNAL).write_text(json.dumps(journal))
     for name in install[:moved]:
         os.replace(staging / name, out / name)

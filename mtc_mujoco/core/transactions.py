@@ -13,31 +13,48 @@
   a journal (`JOURNAL`, in `folder`) lists them first; a swap stopped part-way, even by SIGKILL,
   is rolled forward by the next `OutputSet` on that folder, and a staging folder left without a
   journal (a killed process's) is removed: either way one whole set remains.
-- A set with an `owner` records its files in the folder's manifest (`MANIFEST`). The next set of
-  the same owner replaces those files and removes the ones it no longer writes (another
-  `--format`); a file no set owns is never removed.
+- A set with an `owner` records its files, each with its sha256, in the folder's manifest
+  (`MANIFEST`). The next set of the same owner replaces those files and removes the ones it no
+  longer writes (another `--format`) while they still hold what it wrote; a file no set owns,
+  or one changed since, is never removed. The journal and the manifest are checked before use
+  (`set_records`): one naming anything outside the folder is refused and nothing is touched.
+- One writer per folder (`folder_lock`): a second command writing into it is refused in one
+  line. A reader (`read_set_files`, which `results.load` uses) finishes a stopped swap first
+  and reads again if a swap replaced a file while it read, so it never mixes two sets.
 - SIGTERM inside the block raises `Terminated`, so the staging folder is removed as for Ctrl-C or
   a failure, and the earlier set stays as it was. A SIGTERM during the swap itself waits for it.
 """
 
 from __future__ import annotations
 
-import json
 import os
 import shutil
 import signal
 import tempfile
 import threading
+import time
 from pathlib import Path
 from types import TracebackType
 
-from mtc_mujoco.core.errors import RunFailure
+from mtc_mujoco.core.errors import ArgumentError, RunFailure
 from mtc_mujoco.core.files import check_output_dir
+from mtc_mujoco.core.folder_lock import FolderBusy, FolderLock
+from mtc_mujoco.core.input_files import MAX_INPUT_BYTES, read_input_file
+from mtc_mujoco.core.set_records import (
+    BOOKKEEPING,
+    JOURNAL,
+    MANIFEST,
+    STAGING_PREFIX,
+    journal_text,
+    manifest_text,
+    read_journal,
+    read_manifest_record,
+    removable,
+    sha256_of,
+)
 
-MANIFEST = ".mtc_mujoco-outputs.json"
-JOURNAL = ".mtc_mujoco-swap.json"
-STAGING_PREFIX = ".mtc_mujoco-staging-"
-BOOKKEEPING = (MANIFEST, JOURNAL)
+__all__ = ["BOOKKEEPING", "JOURNAL", "MANIFEST", "STAGING_PREFIX", "OutputSet", "Terminated",
+           "read_manifest", "read_set_files", "recover", "write_set"]
 
 
 class Terminated(SystemExit):
@@ -63,13 +80,21 @@ class OutputSet:
         self.names = [Path(name).as_posix() for name in names]
         self.force = force
         self.owner = owner
+        self._lock = FolderLock(self.folder)
         check_output_dir(self.folder, self.names, force)  # before anything is touched
-        if self.folder.is_dir() and recover(self.folder):
-            check_output_dir(self.folder, self.names, force)  # on the set the swap finished
+        if self.folder.is_dir():
+            self._lock.acquire()  # a second writer is refused before its work
+            self._check_records(self.folder)
         self._staging: Path | None = None
         self._created: list[Path] = []
         self._deferred: list[int] | None = None
         self._handler: object = None
+
+    def _check_records(self, folder: Path) -> None:
+        """Finish a stopped swap, check the manifest, and the files again on what remains."""
+        read_manifest_record(folder)  # a damaged one is refused before the work
+        if recover(folder):
+            check_output_dir(folder, self.names, self.force)  # on the set the swap finished
 
     def __enter__(self) -> Path:
         real = Path(os.path.realpath(self.folder))
@@ -78,8 +103,15 @@ class OutputSet:
             self._created.append(missing)
             missing = missing.parent
         real.mkdir(parents=True, exist_ok=True)
-        recover(real)
         self._real = real
+        try:
+            self._lock.acquire()
+            self._check_records(real)
+            check_output_dir(real, self.names, self.force)  # a file written meanwhile
+        except BaseException:
+            self._remove_created()
+            self._lock.release()
+            raise
         self._staging = Path(tempfile.mkdtemp(prefix=f"{STAGING_PREFIX}{os.getpid()}-", dir=real))
         self._install_handler()
         return self._staging
@@ -98,19 +130,25 @@ class OutputSet:
                 self._commit()
                 committed = True
         finally:
-            if (self._real / JOURNAL).exists():
-                recover(self._real)  # the swap was stopped by an error: finish it
-            shutil.rmtree(self._staging, ignore_errors=True)
-            if not committed:
-                for folder in self._created:  # deepest first; only what this set made
-                    try:
-                        folder.rmdir()
-                    except OSError:
-                        break
-            deferred = self._deferred
-            self._restore_handler()
+            try:
+                if (self._real / JOURNAL).exists():
+                    recover(self._real)  # the swap was stopped by an error: finish it
+            finally:
+                shutil.rmtree(self._staging, ignore_errors=True)
+                if not committed:
+                    self._remove_created()
+                deferred = self._deferred
+                self._restore_handler()
+                self._lock.release()
         if deferred:
             raise Terminated
+
+    def _remove_created(self) -> None:
+        for folder in self._created:  # deepest first; only what this set made
+            try:
+                folder.rmdir()
+            except OSError:
+                break
 
     # ------------------------------------------------------------------ the swap
 
@@ -121,26 +159,29 @@ class OutputSet:
         if undeclared:  # every file is checked before the work; one that was not is a bug
             raise RunFailure(f"{undeclared[0]} was written but not declared; nothing replaced")
         install = list(staged)
-        remove: list[str] = []
+        remove: dict[str, str] = {}
         if self.owner is not None:
-            manifest = read_manifest(self._real)
-            others = {
-                name for owner, files in manifest.items() if owner != self.owner for name in files
-            }
-            remove = [
-                name
-                for name in manifest.get(self.owner, [])
-                if name not in staged and name not in others
-            ]
-            manifest[self.owner] = sorted(staged)
-            text = json.dumps({"owners": manifest}, indent=2, sort_keys=True) + "\n"
+            owners, digests = read_manifest_record(self._real)
+            others = {name for owner, files in owners.items() if owner != self.owner
+                      for name in files}
+            for name in owners.get(self.owner, []):
+                digest = digests.get(name)
+                if name in staged or name in others or digest is None:
+                    continue
+                if removable(self._real, name, digest):  # still what this owner wrote
+                    remove[name] = digest
+            owners[self.owner] = sorted(staged)
+            digests.update({name: sha256_of(self._staging / name) for name in staged
+                            if not (self._staging / name).is_symlink()})
+            text = manifest_text(owners, digests)
             (self._staging / MANIFEST).write_text(text, encoding="utf-8")
             install.append(MANIFEST)
-        journal = {"staging": self._staging.name, "install": install, "remove": remove}
         # Written inside the staging folder, then renamed: the journal is whole or absent.
         pending = self._staging / (JOURNAL + ".pending")
-        pending.write_text(json.dumps(journal, indent=2) + "\n", encoding="utf-8")
+        pending.write_text(journal_text(self._staging.name, install, remove), encoding="utf-8")
         os.replace(pending, self._real / JOURNAL)
+        journal = read_journal(self._real)
+        assert journal is not None
         _roll_forward(self._real, journal)
 
     # ------------------------------------------------------------------ SIGTERM
@@ -182,48 +223,44 @@ def write_set(
 
 
 def read_manifest(folder: Path) -> dict[str, list[str]]:
-    """The folder's manifest: each owner's files (relative paths); empty if there is none."""
-    try:
-        data = json.loads((folder / MANIFEST).read_text(encoding="utf-8"))
-        owners = data["owners"]
-        return {str(k): [str(n) for n in v] for k, v in owners.items()}
-    except (OSError, ValueError, KeyError, TypeError, AttributeError):
-        return {}
+    """The folder's manifest: each owner's files (relative paths); empty if there is none.
+    A damaged manifest is refused (`set_records.DamagedRecord`)."""
+    return read_manifest_record(Path(folder))[0]
 
 
 def recover(folder: str | os.PathLike) -> bool:
     """Finish what an earlier, stopped set left in `folder`: a swap with a journal is rolled
     forward; a staging folder without one (its process gone) is removed. Returns whether there
-    was a swap to finish."""
+    was a swap to finish. A damaged journal is refused (`set_records.DamagedRecord`) and
+    nothing is touched."""
     folder = Path(folder)
-    journal_path = folder / JOURNAL
-    rolled = journal_path.exists()
-    if rolled:
-        try:
-            journal = json.loads(journal_path.read_text(encoding="utf-8"))
-        except ValueError:
-            journal_path.unlink()  # cannot happen (renamed in whole); nothing to roll
-        else:
-            _roll_forward(folder, journal)
+    journal = read_journal(folder)
+    if journal is not None:
+        _roll_forward(folder, journal)
     try:
         entries = list(folder.iterdir())
     except OSError:
-        return rolled
+        return journal is not None
     for entry in entries:
-        if entry.name.startswith(STAGING_PREFIX) and not _alive(entry.name):
+        if (entry.name.startswith(STAGING_PREFIX) and entry.is_dir() and not entry.is_symlink()
+                and not _alive(entry.name)):
             shutil.rmtree(entry, ignore_errors=True)
-    return rolled
+    return journal is not None
 
 
 def _roll_forward(folder: Path, journal: dict) -> None:
-    """Do the journal's renames (each one skipped if it is done), then drop staging and journal."""
+    """Do the journal's renames (each one skipped if it is done) and its removals (each only
+    while the file holds the digest it was written with), then drop staging and journal. The
+    journal was checked (`set_records.read_journal`): every name lies inside `folder`."""
     staging = folder / journal["staging"]
     for name in journal["install"]:
         source, target = staging / name, folder / name
         if source.exists() or source.is_symlink():
             target.parent.mkdir(parents=True, exist_ok=True)
             os.replace(source, target)
-    for name in journal["remove"]:
+    for name, digest in journal["remove"].items():
+        if not removable(folder, name, digest):
+            continue
         (folder / name).unlink(missing_ok=True)
         parent = (folder / name).parent
         while parent != folder:  # folders the removed file leaves empty
@@ -232,8 +269,79 @@ def _roll_forward(folder: Path, journal: dict) -> None:
             except OSError:
                 break
             parent = parent.parent
-    shutil.rmtree(staging, ignore_errors=True)
+    if staging.is_dir() and not staging.is_symlink():
+        shutil.rmtree(staging, ignore_errors=True)
     (folder / JOURNAL).unlink(missing_ok=True)
+
+
+READ_ATTEMPTS = 50  # a swap takes milliseconds; a reader waits up to about READ_WAIT_S * this
+READ_WAIT_S = 0.1
+
+
+def read_set_files(folder: str | os.PathLike, names: list[str], what: str = "the run",
+                   limit: int = MAX_INPUT_BYTES) -> dict[str, bytes]:
+    """The bytes of ``names`` (relative to ``folder``) as one set: a swap stopped part-way
+    there (in ``folder`` or a folder above it, whose set it belongs to) is finished first, and
+    the files are read again if a swap replaced one of them meanwhile. Each file is read
+    through `input_files` (a regular file within ``limit``). Raises RunFailure when the set
+    keeps changing or its stopped swap cannot be finished here."""
+    folder = Path(folder)
+    for _ in range(READ_ATTEMPTS):
+        if not _finish_stopped_swaps(folder):
+            time.sleep(READ_WAIT_S)  # a writer is swapping: read its new set once it is done
+            continue
+        read = {name: read_input_file(folder / name, what, limit) for name in names}
+        if _journal_above(folder) is None and all(
+            _same_file(folder / name, status) for name, (_, status) in read.items()
+        ):
+            return {name: data for name, (data, _) in read.items()}
+        time.sleep(READ_WAIT_S)
+    raise RunFailure(
+        f"{folder} is being rewritten by another command while it is read; read it once that "
+        "command has finished"
+    )
+
+
+def _journal_above(folder: Path) -> Path | None:
+    """The nearest of ``folder`` and the folders above it that holds a swap journal."""
+    for candidate in (folder, *folder.resolve().parents):
+        if (candidate / JOURNAL).exists() or (candidate / JOURNAL).is_symlink():
+            return candidate
+    return None
+
+
+def _finish_stopped_swaps(folder: Path) -> bool:
+    """Finish a stopped swap of the set ``folder`` belongs to; False while a writer holds
+    that set's folder (its swap is under way)."""
+    holder = _journal_above(folder)
+    if holder is None:
+        return True
+    lock = FolderLock(holder)
+    try:
+        lock.acquire()
+    except FolderBusy:
+        return False
+    try:
+        recover(holder)
+    except OSError as error:
+        raise ArgumentError(
+            f"{holder} holds a swap stopped part-way ({JOURNAL}) that cannot be finished here "
+            f"({error.strerror}); rerun the command that wrote it, or copy the folder where "
+            "you can write"
+        ) from None
+    finally:
+        lock.release()
+    return True
+
+
+def _same_file(path: Path, status: os.stat_result) -> bool:
+    """Whether ``path`` is still the file whose status was read (no swap replaced it)."""
+    try:
+        now = os.stat(path)
+    except OSError:
+        return False
+    return (now.st_dev, now.st_ino, now.st_mtime_ns) == (
+        status.st_dev, status.st_ino, status.st_mtime_ns)
 
 
 def _files_under(root: Path) -> list[str]:
