@@ -19,7 +19,6 @@ known quantity with an unknown unit (``muscle_force_lbf``) is refused.
 
 from __future__ import annotations
 
-import csv
 import os
 from collections.abc import Mapping
 from pathlib import Path
@@ -30,6 +29,7 @@ import numpy as np
 from mtc_mujoco.core.drive import DRIVE_FILE, EQUATION_ONE, Drive, TableDrive
 from mtc_mujoco.core.drive_kinds import KINDS
 from mtc_mujoco.core.errors import ArgumentError
+from mtc_mujoco.core.input_files import csv_rows, decode_text, read_input_text
 
 # quantity -> {unit in the column name: factor to the kind's SI unit}
 COLUMN_UNITS: dict[str, dict[str, float]] = {
@@ -176,12 +176,11 @@ def read_drive_file(path: str | os.PathLike, drive_column: str | None = None,
         raise ArgumentError(
             f"<drive> {path.name}: unknown file type {path.suffix!r}; give a .csv, .sto or .mot"
         )
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except FileNotFoundError:
-        raise ArgumentError(f"<drive> {path} does not exist") from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise ArgumentError(f"<drive> {path} cannot be read: {error}") from None
+    return _table_of_text(read_input_text(path, "<drive>"), path, form, drive_column, drive_kind)
+
+
+def _table_of_text(text: str, path: Path, form: str, drive_column: str | None,
+                   drive_kind: str | None) -> TableDrive:
     if form == "csv":
         return _csv_table(text, path.name, drive_column, drive_kind)
     return _storage_table(text, path.name, drive_column, drive_kind)
@@ -189,30 +188,31 @@ def read_drive_file(path: str | os.PathLike, drive_column: str | None = None,
 
 def _csv_table(text: str, name: str, drive_column: str | None,
                drive_kind: str | None) -> TableDrive:
-    rows = [row for row in csv.reader(text.splitlines()) if row]
+    rows = csv_rows(text, name)
     if not rows:
         raise ArgumentError(f"{name} is empty; write a header time_s,<kind> and the samples")
-    header = [cell.strip() for cell in rows[0]]
+    header = [cell.strip() for cell in rows[0][1]]
     if len(header) != 2:
         raise ArgumentError(
             f"{name} has {len(header)} columns ({', '.join(header)}); a drive CSV has two, the "
             "time and one value column (e.g. time_s,muscle_force_N)"
         )
-    for i, row in enumerate(rows[1:], start=2):
+    for line, row in rows[1:]:
         if len(row) != 2:
-            raise ArgumentError(f"{name}: line {i} has {len(row)} cells, not 2")
-    cells = [_cells(name, [row[j] for row in rows[1:]], 2) for j in range(2)]
+            raise ArgumentError(f"{name}: line {line} has {len(row)} cells, not 2")
+    lines = [line for line, _ in rows[1:]]
+    cells = [_cells(name, [row[j] for _, row in rows[1:]], lines) for j in range(2)]
     return from_columns(dict(zip(header, cells, strict=True)), name, drive_column, drive_kind)
 
 
-def _cells(name: str, texts: list[str], first_line: int) -> np.ndarray:
+def _cells(name: str, texts: list[str], lines: list[int]) -> np.ndarray:
     out = np.empty(len(texts))
     for i, text in enumerate(texts):
         try:
             out[i] = float(text)
         except ValueError:
             raise ArgumentError(
-                f"{name}: line {first_line + i} holds {text.strip()!r}, not a number"
+                f"{name}: line {lines[i]} holds {text.strip()!r}, not a number"
             ) from None
     return out
 
@@ -233,18 +233,21 @@ def _storage_table(text: str, name: str, drive_column: str | None,
             f"{name} has no time column: its first label is {labels[0] if labels else 'none'!r}, "
             "not 'time' (seconds)"
         )
-    rows = [line.split() for line in lines[end + 2:] if line.strip()]
-    for i, row in enumerate(rows):
+    numbered = [(i, line.split()) for i, line in enumerate(lines[end + 2:], start=end + 3)
+                if line.strip()]
+    rows = [row for _, row in numbered]
+    at = [i for i, _ in numbered]
+    for i, row in numbered:
         if len(row) != len(labels):
             raise ArgumentError(
-                f"{name}: line {end + 3 + i} has {len(row)} values for {len(labels)} labels"
+                f"{name}: line {i} has {len(row)} values for {len(labels)} labels"
             )
-    columns: dict[str, object] = {"time_s": _cells(name, [row[0] for row in rows], end + 3)}
+    columns: dict[str, object] = {"time_s": _cells(name, [row[0] for row in rows], at)}
     for j, label in enumerate(labels[1:], start=1):
         if label in columns or column_meaning(label) == ("time_s", 1.0):
             raise ArgumentError(f"{name}: column {label!r} is given twice or is a second time")
         if drive_column is None or label == drive_column:
-            columns[label] = _cells(name, [row[j] for row in rows], end + 3)
+            columns[label] = _cells(name, [row[j] for row in rows], at)
     if drive_column is not None and drive_column not in columns:
         raise ArgumentError(
             f"{name} has no column {drive_column!r} (<drive_column>); its columns are "
@@ -262,11 +265,16 @@ def drive_csv_text(table: TableDrive) -> str:
     return "\n".join(lines) + "\n"
 
 
-def read_run_drive(folder: Path, entry: dict) -> TableDrive:
-    """The table of a run folder (drive.csv) that summary.json's plan names, checked against
-    its recorded sha256 (its source and column as recorded)."""
-    path = folder / entry.get("file", DRIVE_FILE)
-    table = read_drive_file(path)
+def read_run_drive(folder: Path, entry: object, data: bytes) -> TableDrive:
+    """The table of a run folder (drive.csv, its bytes ``data``) that summary.json's plan
+    names, checked against its recorded sha256 (its source and column as recorded)."""
+    path = folder / DRIVE_FILE
+    if not isinstance(entry, dict) or entry.get("file", DRIVE_FILE) != DRIVE_FILE:
+        raise ArgumentError(
+            f"{folder / 'summary.json'}'s plan names its drive table other than as "
+            f"{DRIVE_FILE}; write the run again"
+        )
+    table = _table_of_text(decode_text(data, path, "the run file"), path, "csv", None, None)
     if table.kind != entry.get("kind") or table.sha256 != entry.get("sha256"):
         raise ArgumentError(
             f"{path} is not the drive table summary.json records (kind {entry.get('kind')}, "

@@ -27,6 +27,7 @@ from mtc_mujoco.core.parameters import (
     MUSCLE_MODELS,
     TENDON_LAWS,
     Parameters,
+    field_names,
 )
 from mtc_mujoco.core.run_options import (  # the choices, defined once there
     BACKENDS,
@@ -37,8 +38,12 @@ from mtc_mujoco.core.run_options import (  # the choices, defined once there
     EngineName,
     Pivot,
     Scenario,
+    check_choice,
+    check_duration,
+    check_steps,
     time_grid,
 )
+from mtc_mujoco.core.validation import positive_seconds
 
 __all__ = ["BACKENDS", "ENGINES", "PIVOTS", "SCENARIOS", "Backend", "Capabilities",
            "EngineName", "Pivot", "RunPlan", "Scenario"]
@@ -159,22 +164,73 @@ class RunPlan:
         return out
 
     @classmethod
-    def from_dict(cls, plan: dict, parameters: dict, drive: Drive | None = None) -> RunPlan:
+    def from_dict(cls, plan: object, parameters: object, drive: Drive | None = None,
+                  source: str = "the plan") -> RunPlan:
         """The plan that `to_dict` wrote, with its parameters (a summary.json's "parameters")
         and, for a plan that names a drive table, that table (`core.drive_files.read_run_drive`
-        reads a run folder's drive.csv; `results.load` does)."""
-        names = ("scenario", "engine", "pivot", "backend", "duration_s", "timestep_s",
-                 "duration_given", "timestep_given", "stability_limit_s")
-        values = dict(parameters)
-        weight_given, gravity_given = plan.get("weight_given", (True, True))
-        if not weight_given:
-            values["body_weight_N"] = None
-        if not gravity_given:
-            values["gravity_m_per_s2"] = None
+        reads a run folder's drive.csv; `results.load` does).
+
+        Every value read back is checked as `registry.make_plan` checks a caller's (the
+        choices, the window and step and their limits, every parameter), and `run_plan`
+        checks the plan against its engine before it runs; ``source`` names the record in a
+        refusal ("summary.json's plan")."""
+        if not isinstance(plan, dict) or not isinstance(parameters, dict):
+            raise ArgumentError(f"{source} is not an object of choices with its parameters")
+        missing = [name for name in PLAN_FIELDS if name not in plan]
+        if missing:
+            raise ArgumentError(f"{source} lacks {missing[0]}; it was not written by to_dict")
+        values = _checked_parameters(parameters, plan.get("weight_given", (True, True)), source)
         if "drive" in plan and (drive is None or not drive.is_table):
+            where = plan["drive"].get("source") if isinstance(plan["drive"], dict) else None
             raise ArgumentError(
-                f"the plan names a drive table ({plan['drive'].get('source')}), kept beside "
-                "summary.json as drive.csv; load the folder (load) or give the table"
+                f"the plan names a drive table ({where}), kept beside summary.json as "
+                "drive.csv; load the folder (load) or give the table"
             )
-        return cls(params=Parameters(**values), drive=drive or EQUATION_ONE,
-                   **{name: plan[name] for name in names})
+        fields = _checked_plan_fields(plan, values, source)
+        return cls(params=values, drive=drive or EQUATION_ONE, **fields)
+
+
+PLAN_FIELDS = ("scenario", "engine", "pivot", "backend", "duration_s", "timestep_s",
+               "duration_given", "timestep_given", "stability_limit_s")
+
+
+def _checked_parameters(parameters: dict, weight_given: object, source: str) -> Parameters:
+    """The Parameters of a plan record (unknown or bad fields refused, naming ``source``)."""
+    if (not isinstance(weight_given, list | tuple) or len(weight_given) != 2
+            or not all(isinstance(flag, bool) for flag in weight_given)):
+        raise ArgumentError(f"{source}: weight_given must be two true/false flags")
+    values = dict(parameters)
+    unknown = sorted(set(values) - set(field_names()))
+    if unknown:
+        raise ArgumentError(f"{source}: {unknown[0]!r} is not a parameter of the model")
+    if not weight_given[0]:
+        values["body_weight_N"] = None
+    if not weight_given[1]:
+        values["gravity_m_per_s2"] = None
+    try:
+        return Parameters(**values)
+    except ArgumentError as error:
+        raise ArgumentError(f"{source}: {error}") from None
+
+
+def _checked_plan_fields(plan: dict, params: Parameters, source: str) -> dict:
+    """The plan record's choices and numbers, checked as `make_plan` checks a caller's."""
+    try:
+        for name, choices in (("scenario", SCENARIOS), ("engine", ENGINES),
+                              ("pivot", PIVOTS), ("backend", BACKENDS)):
+            check_choice(name, plan[name], choices)
+        for name in ("duration_given", "timestep_given"):
+            if not isinstance(plan[name], bool):
+                raise ArgumentError(f"<{name}> must be true or false, got {plan[name]!r}")
+        duration = positive_seconds("duration_s", plan["duration_s"])
+        step = positive_seconds("timestep_s", plan["timestep_s"])
+        limit = positive_seconds("stability_limit_s", plan["stability_limit_s"])
+        assert duration is not None and step is not None  # positive_seconds(None) is None
+        check_duration(duration, True, params.force_frequency_rad_per_s)
+        check_steps(duration, step)
+        if limit is not None and step > limit:
+            raise ArgumentError(f"<timestep_s> {step:g} s is above its stability bound {limit:g} s")
+    except ArgumentError as error:
+        raise ArgumentError(f"{source}: {error}") from None
+    return {name: plan[name] for name in PLAN_FIELDS} | {
+        "duration_s": duration, "timestep_s": step, "stability_limit_s": limit}

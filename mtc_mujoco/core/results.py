@@ -8,7 +8,6 @@ run folder that `Result.write` made back into a Result.
 
 from __future__ import annotations
 
-import csv
 import json
 import math
 import os
@@ -179,7 +178,13 @@ def load(run_dir: str | os.PathLike) -> Result:
     table, drive.csv (checked against the sha256 the plan records), as a Result; its plan
     repeats the run (`run_plan(load(dir).plan)`).
 
-    Raises ArgumentError naming the missing or unreadable file and what to do."""
+    The files are read as one set (`transactions.read_set_files`: a swap stopped part-way is
+    finished first, a set replaced while read is read again), each through the input reader,
+    and every value of the plan is checked as `make_plan` checks a caller's
+    (`RunPlan.from_dict`). Raises ArgumentError naming the missing, unreadable or damaged file
+    and what to do."""
+    from mtc_mujoco.core.transactions import read_set_files
+
     folder = Path(run_dir)
     summary_path, series_path = folder / "summary.json", folder / "timeseries.csv"
     if not summary_path.is_file():
@@ -187,23 +192,41 @@ def load(run_dir: str | os.PathLike) -> Result:
             f"{summary_path} is missing; give a folder a run was written to (Result.write, or "
             "mtc-mujoco simulate into a folder)"
         )
-    try:
-        summary = json.loads(summary_path.read_text())
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
-        raise ArgumentError(f"{summary_path} is not a readable summary: {error}") from None
     if not series_path.is_file():
         raise ArgumentError(
             f"{series_path} is missing; write the run with its CSV time series to load it"
         )
+    names = ["summary.json", "timeseries.csv"]
+    files = read_set_files(folder, names, "the run file")
+    summary = _summary_record(files["summary.json"], summary_path)
     plan_dict = summary.pop("plan", None)
-    summary.pop("provenance", None)
     drive = None
-    if plan_dict and "drive" in plan_dict:
+    if isinstance(plan_dict, dict) and "drive" in plan_dict:
         from mtc_mujoco.core.drive_files import read_run_drive
 
-        drive = read_run_drive(folder, plan_dict["drive"])
-    plan = RunPlan.from_dict(plan_dict, summary["parameters"], drive) if plan_dict else None
-    return Result(summary=summary, timeseries=read_timeseries(series_path), plan=plan)
+        files = read_set_files(folder, [*names, DRIVE_FILE], "the run file")
+        summary = _summary_record(files["summary.json"], summary_path)
+        plan_dict = summary.pop("plan", None)
+        drive = read_run_drive(folder, plan_dict["drive"], files[DRIVE_FILE])
+    summary.pop("provenance", None)
+    source = f"{summary_path}'s plan"
+    plan = (RunPlan.from_dict(plan_dict, summary["parameters"], drive, source)
+            if plan_dict is not None else None)
+    timeseries = parse_timeseries(files["timeseries.csv"], series_path)
+    return Result(summary=summary, timeseries=timeseries, plan=plan)
+
+
+def _summary_record(data: bytes, path: Path) -> dict:
+    """summary.json's object, of the shape `Result.write` gives it (refused otherwise)."""
+    from mtc_mujoco.core.input_files import decode_text, parse_json
+
+    summary = parse_json(decode_text(data, path, "the run file"), path, "the run file")
+    if not isinstance(summary, dict) or not isinstance(summary.get("parameters"), dict):
+        raise ArgumentError(
+            f"{path} is not a run's summary (an object with its parameters); give a folder a "
+            "run was written to"
+        )
+    return summary
 
 
 RESULT_FILES = ["summary.json", "timeseries.csv"]
@@ -293,11 +316,36 @@ def _csv_text(ts: dict[str, np.ndarray]) -> str:
 
 def read_timeseries(path: str | os.PathLike) -> dict[str, np.ndarray]:
     """Read a timeseries CSV written by a run: column name -> array of values (SI units)."""
-    with open(path, newline="") as handle:
-        reader = csv.reader(handle)
-        header = next(reader)
-        data = np.array([[float(v) for v in row] for row in reader])
-    return {name: data[:, i] for i, name in enumerate(header)}
+    from mtc_mujoco.core.input_files import read_input_bytes
+
+    return parse_timeseries(read_input_bytes(path, "the run file"), Path(path))
+
+
+def parse_timeseries(data: bytes, path: Path) -> dict[str, np.ndarray]:
+    """A run's timeseries.csv (its bytes) as columns; refused naming the line of a row that is
+    not one finite number per column, or a header without time_s."""
+    from mtc_mujoco.core.input_files import csv_rows, decode_text
+
+    rows = csv_rows(decode_text(data, path, "the run file"), str(path))
+    header = [name.strip() for name in rows[0][1]] if rows else []
+    if "time_s" not in header or len(set(header)) != len(header) or len(rows) < 2:
+        raise ArgumentError(
+            f"{path} is not a run's time series (a header with time_s, then its rows); write "
+            "the run again"
+        )
+    data_rows = np.empty((len(rows) - 1, len(header)))
+    for i, (line, cells) in enumerate(rows[1:]):
+        try:
+            if len(cells) != len(header):
+                raise ValueError
+            data_rows[i] = [float(cell) for cell in cells]
+        except ValueError:
+            raise ArgumentError(
+                f"{path}: line {line} is not {len(header)} numbers; write the run again"
+            ) from None
+    if not np.all(np.isfinite(data_rows)):
+        raise ArgumentError(f"{path} holds a value that is not finite; write the run again")
+    return {name: data_rows[:, i] for i, name in enumerate(header)}
 
 
 def ankle_pivot_estimates(params: Parameters, ts: dict[str, np.ndarray]) -> dict:
