@@ -136,6 +136,16 @@ def make_plan(
     return plan_variant(base, params)
 
 
+def check_made(plan: object) -> None:
+    """`make_plan`'s checks of a plan made anywhere (read back by `load`, built by hand): its
+    choices, window and step, taken as given, must be a plan `make_plan` makes (the engine
+    runs them, the step is within its stability bound, the limits hold)."""
+    if not isinstance(plan, RunPlan):
+        raise ArgumentError(f"<plan> must be a RunPlan, got {type(plan).__name__}")
+    make_plan(plan.scenario, plan.engine, plan.pivot, plan.duration_s, plan.timestep_s,
+              plan.params, backend=plan.backend, check_reads=False, drive=plan.drive)
+
+
 def run_parameters(scenario: str, params: Parameters | None, overrides: dict,
                    counter_movement: bool = False) -> Parameters:
     """The run's Parameters: ``params`` (or the defaults) with ``overrides`` and the

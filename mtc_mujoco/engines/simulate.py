@@ -7,7 +7,7 @@ from mtc_mujoco.core.invariants import check_result
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.results import Result
-from mtc_mujoco.engines.registry import REGISTRY, make_plan
+from mtc_mujoco.engines.registry import REGISTRY, check_made, make_plan
 
 
 def simulate(
@@ -69,10 +69,12 @@ def simulate(
 
 
 def run_plan(plan: RunPlan) -> Result:
-    """Run a plan made by `make_plan` on its engine; returns its Result, checked
+    """Run a plan on its engine; returns its Result, checked
     (`check_result`: every number finite and the scenario's invariants held) before it is
     handed out. Raises SimulationDiverged when the run went unstable, ResultRefused when it
-    broke an invariant (both RunFailure)."""
+    broke an invariant (both RunFailure). Every plan, one read back or built by hand too, is
+    held to `make_plan`'s checks first (`registry.check_made`)."""
+    check_made(plan)
     try:
         result = REGISTRY[plan.engine].run(plan)  # a plan's engine was checked when it was made
     except MtcError:

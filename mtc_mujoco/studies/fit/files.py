@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from mtc_mujoco.core.errors import ArgumentError
+from mtc_mujoco.core.input_files import read_input_json
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.provenance import provenance
 from mtc_mujoco.studies.fit.model import FLIGHT_RULE
@@ -93,9 +94,12 @@ def load_fit(fit_dir: str | os.PathLike) -> tuple[dict, RunPlan]:
     path = Path(fit_dir) / "fit.json"
     if not path.is_file():
         raise ArgumentError(f"<fit_dir> {fit_dir}: no fit.json; give a folder written by fit")
-    try:
-        record = json.loads(path.read_text(encoding="utf-8"))
-        plan = RunPlan.from_dict(record["plan"], record["fitted_parameters"])
-    except (OSError, ValueError, KeyError, TypeError) as error:
-        raise ArgumentError(f"{path} is not a readable fit ({error})") from None
+    record = read_input_json(path, "<fit_dir>")
+    if not isinstance(record, dict) or not {"plan", "fitted_parameters"} <= set(record):
+        raise ArgumentError(
+            f"{path} is not a fit (an object with its plan and fitted_parameters); give a "
+            "folder written by fit"
+        )
+    plan = RunPlan.from_dict(record["plan"], record["fitted_parameters"],
+                             source=f"{path}'s plan")
     return record, plan
