@@ -478,6 +478,7 @@ def check_drive(drive: Drive, params: Parameters) -> None:
         )
     if not drive.muscle_rest_length_m(params) > 0.0:
         raise ArgumentError(
-            "shank_length_m must exceed tendon_slack_length_m plus the tendon's stretch under "
-            f"the drive's start force {start:g} N, got {params.shank_length_m}"
+            f"the drive table {drive.label} starts at {start:.4g} N, which stretches the "
+            "tendon past the shank (shank_length_m must exceed tendon_slack_length_m plus that "
+            f"stretch, got {params.shank_length_m:g} m); start the table at a smaller force"
         )

@@ -7,7 +7,6 @@ table's samples when it is made (`core.drive.TableDrive`).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -15,6 +14,7 @@ import numpy as np
 
 from mtc_mujoco.core.errors import ArgumentError
 from mtc_mujoco.core.run_options import exact_text
+from mtc_mujoco.core.scale import SCALE_FACTOR
 
 # Fewest samples of a table: OpenSim's cubic GCVSpline needs 2 x 2 = 4 knots.
 MIN_SAMPLES = 4
@@ -24,6 +24,10 @@ MIN_SAMPLES = 4
 # artefact far below any physical force (1e-6 of a 2600 N peak is 2.6 mN). Beyond this the
 # table is refused, naming where.
 SPLINE_SLACK_RELATIVE = 1e-6
+# The largest muscle force a table may give: the scale rule of the parameters (`core.scale`, a
+# factor 1e9) about Eq. 1's peak F(0) + A = 2600 N of Table 1. Beyond it the model's arithmetic
+# leaves the doubles' range (the tendon's stretch squares the force).
+MAX_TABLE_FORCE_N = 2600.0 * SCALE_FACTOR
 
 
 @dataclass(frozen=True)
@@ -46,7 +50,8 @@ KINDS: dict[str, DriveKind] = {
     kind.name: kind
     for kind in (
         DriveKind("muscle_force_N", "N", "the muscle's contractile force, a tension", "eq1",
-                  0.0, math.inf, (), "a muscle cannot push"),
+                  0.0, MAX_TABLE_FORCE_N, (),
+                  "a muscle cannot push, nor pull beyond a factor 1e9 of Eq. 1's 2600 N peak"),
         DriveKind("activation_1", "1", "the Hill muscle's activation", "hill", 0.0, 1.0,
                   ("derived",), "an activation lies in [0, 1]"),
         # the excitation u(t) of the first-order activation dynamics from the holding a0

@@ -33,6 +33,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from mtc_mujoco.core.errors import ArgumentError
+from mtc_mujoco.core.scale import SCALE_FACTOR
 
 # unit -> (dimension, factor to the SI unit). The pound-force is the avoirdupois pound
 # (0.45359237 kg, exact by definition) under standard gravity (9.80665 m/s^2, exact).
@@ -51,6 +52,11 @@ UNITS: dict[str, tuple[str, float]] = {
     "ms": ("time", 1e-3),
 }
 SI_UNITS = {"force": "N", "length": "m", "angle": "rad", "moment": "Nm", "time": "s"}
+# The largest magnitude a recorded value may have, SI: the package's scale rule (`core.scale`,
+# a factor 1e9) about the scale of Table 1's leg: its 400 N body weight (forces; moments over
+# 1 m) and 1 m (lengths).
+MAX_MAGNITUDE = {"force": 400.0 * SCALE_FACTOR, "moment": 400.0 * SCALE_FACTOR,
+                 "length": SCALE_FACTOR}
 # the model's compound units, as the time-series columns name them
 COMPOUND_UNITS = {"m_per_s": "velocity", "W": "power", "J": "energy"}
 # sampling counts as uniform when every step is within this fraction of the mean step
@@ -132,6 +138,7 @@ class Measurement:
             raise ArgumentError(f"{self.source}: {time.size} sample(s); a trace needs at least 2")
         check_finite(self.source, "time", time)
         check_finite(self.source, self.column or self.name, value)
+        check_magnitude(self.source, self.column or self.name, self.dimension, value)
         steps = np.diff(time)
         if not np.all(steps > 0):
             row = int(np.flatnonzero(steps <= 0)[0]) + 1
@@ -299,10 +306,29 @@ def check_finite(source: str, column: str, values: np.ndarray) -> None:
     """Refuse NaN or infinite values, naming the column and the first sample."""
     bad = ~np.isfinite(values)
     if np.any(bad):
-        first = int(np.flatnonzero(bad.reshape(len(values), -1).any(axis=1))[0])
+        rows = bad.reshape(len(values), -1)
+        first = int(np.flatnonzero(rows.any(axis=1))[0])
+        value = float(values.reshape(len(values), -1)[first][int(np.argmax(rows[first]))])
         raise ArgumentError(
-            f"{source}: {column} holds {values.reshape(len(values), -1)[first][0]!r} at sample "
-            f"{first + 1}; every value must be a finite number (remove or fill the gap)"
+            f"{source}: {column} holds {value!r} at sample {first + 1}; every value must be a "
+            "finite number (remove or fill the gap)"
+        )
+
+
+def check_magnitude(source: str, column: str, dimension: str | None,
+                    values: np.ndarray) -> None:
+    """Refuse a value beyond `MAX_MAGNITUDE` of its dimension (SI), naming the sample: no
+    recording of a leg holds it, and its squares leave the doubles' range in a fit."""
+    limit = MAX_MAGNITUDE.get(dimension or "")
+    if limit is None or values.size == 0:
+        return
+    flat = np.abs(values.reshape(len(values), -1)).max(axis=1)
+    if flat.max() > limit:
+        first = int(np.argmax(flat > limit))
+        raise ArgumentError(
+            f"{source}: {column} holds {float(flat[first]):.4g} {SI_UNITS[dimension or '']} at "
+            f"sample {first + 1}, beyond the {limit:.3g} {SI_UNITS[dimension or '']} any "
+            "recording of a leg holds (a factor 1e9 of its scale); check the column's unit"
         )
 
 

@@ -6,12 +6,14 @@ The rules (what is read, the centre-of-pressure formula) are stated in
 
 from __future__ import annotations
 
+import struct
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from mtc_mujoco.core.errors import ArgumentError, MissingDependency
+from mtc_mujoco.core.input_files import check_input
 from mtc_mujoco.core.measurement import UNITS, Measurement, check_finite, to_si
 
 # FORCE_PLATFORM:TYPE -> the channels (0-based, of the plate's CHANNEL list) that sum to Fz
@@ -43,10 +45,43 @@ def _open(path: Path) -> Any:
         raise MissingDependency(
             "reading a C3D needs ezc3d, which is not installed; pip install 'mtc_mujoco[c3d]'"
         ) from None
+    check_input(path, "<data>")
     try:
-        return ezc3d.c3d(str(path))
+        c3d = ezc3d.c3d(str(path))
     except Exception as error:  # noqa: BLE001 - ezc3d raises bare RuntimeErrors and IOErrors
         raise ArgumentError(f"{path} is not a readable C3D ({error})") from None
+    _check_whole(path, c3d)
+    return c3d
+
+
+def header_frames(path: Path) -> int | None:
+    """The frame count the C3D's own header states (its words 4 and 5: first and last frame,
+    in the byte order its parameter section's processor type names), or None where the header
+    cannot state it (65535 frames or more, counted in the parameters instead)."""
+    with open(path, "rb") as handle:
+        head = handle.read(512)
+        if len(head) < 10:
+            return None
+        handle.seek(max(0, (head[0] - 1) * 512))
+        parameters = handle.read(4)
+    order = ">" if len(parameters) == 4 and parameters[3] == 86 else "<"  # 86: MIPS, big-endian
+    first, last = struct.unpack(f"{order}HH", head[6:10])
+    if last >= 65535 or last < first:
+        return None
+    return last - first + 1
+
+
+def _check_whole(path: Path, c3d: Any) -> None:
+    """Refuse a C3D holding fewer frames than its header states (a file cut short): ezc3d
+    reads what is there and says nothing."""
+    stated = header_frames(path)
+    header = c3d["header"]["points"]
+    read = int(header["last_frame"]) - int(header["first_frame"]) + 1
+    if stated is not None and read < stated:
+        raise ArgumentError(
+            f"{path} holds {read} of the {stated} frames its header states: the file is cut "
+            "short; copy or export it again"
+        )
 
 
 def _plate(path: Path, c3d: Any, platform: int) -> tuple[int, list[int], dict]:
@@ -61,6 +96,17 @@ def _plate(path: Path, c3d: Any, platform: int) -> tuple[int, list[int], dict]:
         )
     if isinstance(platform, bool) or not isinstance(platform, int) or not 1 <= platform <= used:
         raise ArgumentError(f"<platform> must be a number from 1 to {used}, got {platform!r}")
+    for name in ("TYPE", "CHANNEL", "ORIGIN"):
+        entry = _parameter(group, name, path, needed=name != "ORIGIN")  # ORIGIN: type 2 only
+        if entry is None:
+            continue
+        listed = np.asarray(entry)
+        plates = listed.size if name == "TYPE" else (listed.shape[-1] if listed.ndim > 1 else 1)
+        if plates < used:
+            raise ArgumentError(
+                f"{path}: FORCE_PLATFORM:USED is {used} but its {name} lists {plates} "
+                "platform(s); the file's force-platform parameters are damaged: export it again"
+            )
     kind = int(np.atleast_1d(_parameter(group, "TYPE", path))[platform - 1])
     if kind not in FZ_CHANNELS:
         raise ArgumentError(

@@ -30,13 +30,13 @@ the time shift (`time_zero_s`: the file's time that is the model's t = 0).
 
 from __future__ import annotations
 
-import csv
 import os
 from pathlib import Path
 
 import numpy as np
 
 from mtc_mujoco.core.errors import ArgumentError
+from mtc_mujoco.core.input_files import check_input, csv_rows, read_input_text
 from mtc_mujoco.core.measurement import (
     UNITS,
     Measurement,
@@ -83,8 +83,7 @@ def read_measurement(
         raise ArgumentError(
             f"<data> {path}: unknown file type {path.suffix!r}; give a .csv, .mot, .sto or .c3d"
         )
-    if not path.is_file():
-        raise ArgumentError(f"<data> {path} is not a file")
+    check_input(path, "<data>")  # a regular file within the limit, before any reader opens it
     if kind == "c3d":
         if column is not None or weights_column is not None:
             raise ArgumentError("a C3D's force is chosen with <platform>, not <column> or weights")
@@ -100,7 +99,8 @@ def read_measurement(
     return m
 
 
-def _numbers(path: Path, labels: list[str], rows: list[list[str]], first_line: int) -> np.ndarray:
+def _numbers(path: Path, labels: list[str], rows: list[list[str]],
+             lines: list[int]) -> np.ndarray:
     """The table's cells as floats; a row of another length or a cell that is not a number is
     refused naming its line and column (empty cells and NaN are refused later, as not finite)."""
     if not rows:
@@ -115,14 +115,14 @@ def _numbers(path: Path, labels: list[str], rows: list[list[str]], first_line: i
     for i, row in enumerate(rows):
         if len(row) != len(labels):
             raise ArgumentError(
-                f"{path}: line {first_line + i} has {len(row)} cells, the header {len(labels)}"
+                f"{path}: line {lines[i]} has {len(row)} cells, the header {len(labels)}"
             )
         for j, cell in enumerate(row):
             try:
                 table[i, j] = float(cell) if cell.strip() else np.nan
             except ValueError:
                 raise ArgumentError(
-                    f"{path}: line {first_line + i}, column {labels[j]!r}: {cell!r} is not a "
+                    f"{path}: line {lines[i]}, column {labels[j]!r}: {cell!r} is not a "
                     "number"
                 ) from None
     return table
@@ -130,17 +130,17 @@ def _numbers(path: Path, labels: list[str], rows: list[list[str]], first_line: i
 
 def read_csv_table(path: Path) -> tuple[list[str], np.ndarray]:
     """A CSV's header and its rows as numbers."""
-    with open(path, newline="", encoding="utf-8-sig") as handle:
-        rows = [row for row in csv.reader(handle) if row and any(c.strip() for c in row)]
-    if not rows:
+    numbered = csv_rows(read_input_text(path, "<data>"), str(path))
+    if not numbered:
         raise ArgumentError(f"{path} is empty; it needs a header row, e.g. time_s,vertical_force_N")
+    rows = [row for _, row in numbered]
     labels = [label.strip() for label in rows[0]]
-    return labels, _numbers(path, labels, rows[1:], 2)
+    return labels, _numbers(path, labels, rows[1:], [line for line, _ in numbered[1:]])
 
 
 def read_storage_table(path: Path) -> tuple[list[str], np.ndarray]:
     """An OpenSim .mot/.sto's labels and rows: the header up to ``endheader``, then labels."""
-    lines = path.read_text(encoding="utf-8", errors="replace").splitlines()
+    lines = read_input_text(path, "<data>").splitlines()
     end = next((i for i, line in enumerate(lines) if line.strip().lower() == "endheader"), None)
     if end is None:
         raise ArgumentError(f"{path}: no 'endheader' line; an OpenSim .mot/.sto has one")
@@ -151,8 +151,7 @@ def read_storage_table(path: Path) -> tuple[list[str], np.ndarray]:
     split = (lambda s: s.split("\t")) if "\t" in body[0][1] else (lambda s: s.split())
     labels = [label.strip() for label in split(body[0][1])]
     rows = [[cell for cell in split(line.strip())] for _, line in body[1:]]
-    first = body[1][0] if len(body) > 1 else body[0][0] + 1
-    return labels, _numbers(path, labels, rows, first)
+    return labels, _numbers(path, labels, rows, [line for line, _ in body[1:]])
 
 
 def _time_column(path: Path, labels: list[str], table: np.ndarray, kind: str) -> np.ndarray:
@@ -181,6 +180,12 @@ def _column_unit(path: Path, label: str, kind: str) -> tuple[str, str]:
         for suffix, unit in STORAGE_CONVENTION.items():
             if label.endswith(suffix):
                 return label, unit
+    stem, sep, last = label.rpartition("_")
+    if sep and stem:  # a last part after the quantity: the unit it was meant to be
+        raise ArgumentError(
+            f"{path}: column {label!r}: {last!r} is not a unit the package knows; end the name "
+            f"with one of {', '.join(UNITS)} (pounds-force: lbf)"
+        )
     raise ArgumentError(
         f"{path}: column {label!r} has no unit; end its name with one of {', '.join(UNITS)} "
         "(e.g. vertical_force_N)"

@@ -187,12 +187,12 @@ def load(run_dir: str | os.PathLike) -> Result:
 
     folder = Path(run_dir)
     summary_path, series_path = folder / "summary.json", folder / "timeseries.csv"
-    if not summary_path.is_file():
+    if not (summary_path.exists() or summary_path.is_symlink()):
         raise ArgumentError(
             f"{summary_path} is missing; give a folder a run was written to (Result.write, or "
             "mtc-mujoco simulate into a folder)"
         )
-    if not series_path.is_file():
+    if not (series_path.exists() or series_path.is_symlink()):
         raise ArgumentError(
             f"{series_path} is missing; write the run with its CSV time series to load it"
         )

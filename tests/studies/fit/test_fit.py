@@ -203,7 +203,7 @@ def _bad_inputs(tmp_path, trace):
         (["--data", str(tmp_path / "no_time.csv"), *param], 2, "no time column"),
         (["--data", str(tmp_path / "backwards.csv"), *param], 2, "time is not increasing"),
         (["--data", str(tmp_path / "nan.csv"), *param], 2, "must be a finite number"),
-        (["--data", str(tmp_path / "unit.csv"), *param], 2, "has no unit"),
+        (["--data", str(tmp_path / "unit.csv"), *param], 2, "is not a unit the package knows"),
         (["--data", str(bare), *param], 2, "no force-platform data"),
         (["--data", str(good), "--column", "toe_force_N", *param], 2, "no column 'toe_force_N'"),
         (["--data", str(good), *param, "--start", "force_amplitude_N=1300"], 2,
