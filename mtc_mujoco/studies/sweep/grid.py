@@ -8,7 +8,10 @@ import math
 
 from mtc_mujoco.core.errors import ArgumentError
 from mtc_mujoco.core.parameters import CHOICE_FIELDS, Parameters, field_names
+from mtc_mujoco.core.plan import RunPlan
+from mtc_mujoco.core.reads import unread_by, why_unread
 from mtc_mujoco.core.validation import count_text
+from mtc_mujoco.engines.registry import REGISTRY
 
 MAX_VARIANTS = 100_000
 
@@ -145,3 +148,22 @@ def variant_parameters(grid: list[dict], base: Parameters | None = None) -> list
     return out
 
 
+def check_swept_read(base: RunPlan, params_list: list[Parameters], names: list[str]) -> None:
+    """Refuse, before any work, a swept field that some variant's run does not read: its rows
+    would repeat one another whatever the value (a field set and ignored)."""
+    capabilities = REGISTRY[base.engine].capabilities
+    for params in params_list:
+        unread = unread_by(capabilities.reads, base.scenario, [params], names, base.drive)
+        if unread:
+            why = why_unread(unread[0], base.scenario, capabilities.label, params, base.drive)
+            raise ArgumentError(
+                f"{unread[0]} is swept but {_variants_text(params, names)} do not read it "
+                f"({why}); drop it, or sweep it where every variant reads it"
+            )
+
+
+def _variants_text(params: Parameters, names: list[str]) -> str:
+    """The variants like ``params``, as a refusal names them ("the variants with muscle_model
+    eq1"; "the runs" when no choice is swept)."""
+    choices = [f"{name} {getattr(params, name)}" for name in names if name in CHOICE_FIELDS]
+    return f"the variants with {', '.join(choices)}" if choices else "the runs"

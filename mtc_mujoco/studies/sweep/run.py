@@ -34,13 +34,14 @@ from mtc_mujoco.core.invariants import check_plan
 from mtc_mujoco.core.parameters import Parameters, check_scenario_fields
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.progress import tqdm
-from mtc_mujoco.core.reads import EQ1_CONSTANTS, unread_by
+from mtc_mujoco.core.reads import EQ1_CONSTANTS
 from mtc_mujoco.core.results import BatchRow
 from mtc_mujoco.core.validation import count_text
-from mtc_mujoco.engines.registry import REGISTRY, check_engine, make_plan, plan_variant
+from mtc_mujoco.engines.registry import check_engine, make_plan, plan_variant
 from mtc_mujoco.studies.sweep import table as sweep_csv
 from mtc_mujoco.studies.sweep.grid import (  # noqa: F401  (re-exported: part of this API)
     MAX_VARIANTS,
+    check_swept_read,
     describe_variant,
     expand_grid,
     parse_param_spec,
@@ -90,7 +91,10 @@ def variant_plans(base: RunPlan, params_list: list[Parameters],
     """Each variant's plan (`registry.plan_variant`: its own window and step under the engine's
     rule), made before any run: a refused variant (a step above its stability bound, a run
     known to break an invariant, a choice the engine lacks) stops the sweep before any work,
-    named by its number and its values (``grid``)."""
+    named by its number and its values (``grid``); so does a field ``grid`` varies that some
+    variant does not read (`check_swept_read`)."""
+    if grid:
+        check_swept_read(base, params_list, list(grid[0]))
     out = []
     for i, params in enumerate(params_list):
         try:
@@ -409,7 +413,6 @@ def run_sweep(
     )
     rows = read_results(out) if plots or ran < len(grid) else []
     written = _plots_and_notes(rows, specs, plots, out, notes)
-    notes += _unread_notes(base, params_list, names)
     if ran < len(grid):  # resumed: the failures among the rows already there count too
         failed = _failures(rows, grid, names)
     return SweepReport(csv_path, len(grid), len(grid) - ran, ran, failed, written, notes)
@@ -426,13 +429,6 @@ def _checked_grid(base: RunPlan, specs, overrides: dict, plots):
     return names, grid, params_list
 
 
-def _unread_notes(base: RunPlan, params_list: list[Parameters], names: list[str]) -> list[str]:
-    """A note on the swept fields some variants' runs do not read (their rows repeat)."""
-    unread = unread_by(REGISTRY[base.engine].capabilities.reads, base.scenario, params_list,
-                       names, base.drive)
-    if not unread:
-        return []
-    return [f"{', '.join(unread)} not read by some variants on the {base.engine} engine"]
 
 
 def check_swept_drive(base: RunPlan, names: list[str]) -> None:

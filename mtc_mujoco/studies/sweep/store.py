@@ -28,6 +28,12 @@ from pathlib import Path
 
 from mtc_mujoco.core.errors import ArgumentError
 from mtc_mujoco.core.files import replacing
+from mtc_mujoco.core.input_files import (
+    check_input,
+    read_input_bytes,
+    read_input_json,
+    read_input_text,
+)
 from mtc_mujoco.core.parameters import CHOICE_FIELDS
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.provenance import provenance
@@ -40,6 +46,8 @@ from mtc_mujoco.studies.sweep.table import (
 )
 
 STORE_NAME = "sweep.sqlite"
+# A database of ten million rows stays below it; a larger file is no sweep of the package's.
+MAX_STORE_BYTES = 16 * 2**30
 EXPORT_INTERVAL_S = 1.0  # while a sweep runs, the CSV is rewritten at most this often
 
 
@@ -113,6 +121,17 @@ def _aside(path: Path, tag: str) -> Path:
     raise RuntimeError(f"no free name beside {path} to keep it under; move some files away")
 
 
+def _first_other_line(found: bytes | None, export: bytes) -> int:
+    """The first line number at which ``found`` is not ``export`` (1 for no readable file)."""
+    if found is None:
+        return 1
+    ours = export.split(b"\n")
+    for number, line in enumerate(found.split(b"\n"), start=1):
+        if number > len(ours) or line != ours[number - 1]:
+            return number
+    return len(ours)
+
+
 def _csv_text(columns: list[str], rows) -> bytes:
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
@@ -179,15 +198,32 @@ class SweepStore:
         self._exported, self._dirty = time.monotonic(), False
 
     def keep_edited_csv(self) -> None:
-        """A sweep.csv that is not the database's export is kept aside, with a note."""
-        if not self.csv_path.exists():
+        """A sweep.csv that is not the database's export is kept aside, with a note naming its
+        first line the database lacks; one that is an earlier export (the database's rows up
+        to a batch: what a sweep killed before its export leaves) is rewritten, and said so."""
+        if not (self.csv_path.exists() or self.csv_path.is_symlink()):
             return
-        if self.csv_path.read_bytes() != _csv_text(self.columns, self.cells()):
-            kept = _aside(self.csv_path, "edited")
+        export = _csv_text(self.columns, self.cells())
+        try:
+            found = read_input_bytes(self.csv_path, "the sweep's export")
+        except ArgumentError:
+            found = None  # no readable file (a folder, a FIFO): kept aside as it is
+        if found == export:
+            return
+        if found is not None and found.endswith(b"\n") and export.startswith(found):
+            missing = export.count(b"\n") - found.count(b"\n")
             self.notes.append(
-                f"{self.csv_path} was not the export of {self.path.name} (edited?); it is kept "
-                f"as {kept.name} and rewritten from the database"
+                f"{self.csv_path} lagged {self.path.name} by {missing} row(s) (its sweep "
+                "stopped before exporting them); it is rewritten from the database"
             )
+            return
+        line = _first_other_line(found, export)
+        kept = _aside(self.csv_path, "edited")
+        self.notes.append(
+            f"{self.csv_path} line {line} is not the export of {self.path.name} (edited?); "
+            f"the file is kept as {kept.name} and rewritten from the database, which holds "
+            "every row the sweep ran"
+        )
 
     def close(self) -> None:
         """Export what the last batches added and close the database."""
@@ -217,6 +253,8 @@ def _damaged(path: Path, error: Exception) -> DamagedSweepFile:
 
 
 def _connect(path: Path) -> sqlite3.Connection:
+    if path.exists() or path.is_symlink():
+        check_input(path, "the sweep's database", MAX_STORE_BYTES)
     connection = sqlite3.connect(path)
     connection.execute("PRAGMA synchronous = FULL")
     return connection
@@ -285,12 +323,9 @@ def open_store(out: Path, config: dict, columns: list[str], names: list[str]) ->
         os.replace(fresh, path)  # the database appears whole, with its imported rows
         store = SweepStore(out, _connect(path), columns)
         store.notes += notes
-    if (out / CONFIG_NAME).exists():
-        try:
-            shown = json.loads((out / CONFIG_NAME).read_text())
-        except (OSError, ValueError):
-            shown = None
-    else:
+    try:
+        shown = read_input_json(out / CONFIG_NAME, "the sweep's settings")
+    except ArgumentError:  # missing or unreadable: written again from the database
         shown = None
     if shown != record:
         _write_json(out, record)  # the human-readable copy of the database's settings
@@ -309,7 +344,7 @@ def _read_old(out: Path, config: dict, columns: list[str], names: list[str]):
         return [], [refusal]
     try:
         header, rows, bad, repeats = _old_rows(csv_path, config, columns, names)
-    except (csv.Error, UnicodeDecodeError, OSError) as error:
+    except (csv.Error, ArgumentError) as error:
         kept = _aside(csv_path, "unimported")
         return [], [f"{csv_path} could not be read ({error}); it is kept as {kept.name}"]
     if header != columns:
@@ -335,9 +370,9 @@ def _unimportable(out: Path, csv_path: Path, config: dict) -> str | None:
     """Why an older folder's rows cannot be this sweep's (the CSV is then kept aside), or None;
     an older sweep of other settings is refused (ArgumentError)."""
     try:
-        old = json.loads((out / CONFIG_NAME).read_text())
-        old_settings = _settings(old)
-    except (OSError, ValueError, AttributeError, TypeError):
+        old = read_input_json(out / CONFIG_NAME, "the sweep's settings")
+        old_settings = _settings(old)  # type: ignore[arg-type]
+    except (ArgumentError, AttributeError, TypeError):
         old = None
     if not isinstance(old, dict):
         kept = _aside(csv_path, "unimported")
@@ -365,22 +400,28 @@ def _old_rows(csv_path: Path, config: dict, columns: list[str], names: list[str]
     """(header, rows as (key, cells), line numbers that could not be read, repeated rows) of an
     older sweep.csv; rows are read only under this sweep's header."""
     rows, bad, repeats = [], [], 0
-    with open(csv_path, newline="", encoding="utf-8-sig") as handle:
-        reader = csv.reader(handle)
-        header = next(reader, None)
-        if header == columns:
-            seen = set()
-            for cells in reader:
-                line = reader.line_num
-                if not _whole(cells, columns, names):
-                    bad.append(line)
-                    continue
-                key = variant_key(config, dict(zip(columns, cells, strict=True)), names)
-                if key in seen:
-                    repeats += 1
-                    continue
-                seen.add(key)
-                rows.append((key, cells))
+    reader = csv.reader(read_input_text(csv_path, "the sweep's table").splitlines())
+    header = next(reader, None)
+    if header == columns:
+        seen = set()
+        while True:
+            try:
+                cells = next(reader)
+            except StopIteration:
+                break
+            except csv.Error:  # a cell the csv module cannot hold: that line, and on
+                bad.append(reader.line_num)
+                continue
+            line = reader.line_num
+            if not _whole(cells, columns, names):
+                bad.append(line)
+                continue
+            key = variant_key(config, dict(zip(columns, cells, strict=True)), names)
+            if key in seen:
+                repeats += 1
+                continue
+            seen.add(key)
+            rows.append((key, cells))
     return header, rows, bad, repeats
 
 

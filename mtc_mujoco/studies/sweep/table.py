@@ -10,9 +10,10 @@ import csv
 import os
 from pathlib import Path
 
-from mtc_mujoco.core.errors import RunFailure
+from mtc_mujoco.core.errors import ArgumentError, RunFailure
 from mtc_mujoco.core.files import check_output_dir
 from mtc_mujoco.core.geometry import FREE_SUMMARY_KEYS
+from mtc_mujoco.core.input_files import read_input_text
 from mtc_mujoco.core.parameters import CHOICE_FIELDS
 from mtc_mujoco.core.schema import SUMMARY_KEYS
 
@@ -83,24 +84,28 @@ def read_sweep_csv(path: str | os.PathLike) -> list[dict]:
     line and the fix."""
     rows = []
     try:
-        with open(path, newline="", encoding="utf-8-sig") as handle:
-            reader = csv.DictReader(handle)
-            for row in reader:
-                if None in row or None in row.values():  # too many or too few cells
-                    cells = sum(v is not None for k, v in row.items() if k is not None)
-                    cells += len(row.get(None) or ())
-                    raise DamagedSweepFile(
-                        f"{path} line {reader.line_num} has {cells} cells where the header "
-                        f"has {len(reader.fieldnames)}; it is damaged: the sweep's "
-                        "sweep.sqlite holds its rows (a rerun of the sweep exports it again)"
-                    )
-                rows.append({k: _parse_cell(k, v) for k, v in row.items()})
-    except (csv.Error, UnicodeDecodeError) as error:
-        raise DamagedSweepFile(
-            f"{path} cannot be read as a sweep CSV ({error}); a rerun of its sweep exports it "
-            "again from sweep.sqlite"
-        ) from None
-    return rows
+        text = read_input_text(path, "the sweep table")
+    except ArgumentError as error:
+        raise DamagedSweepFile(error.template) from None
+    reader = csv.DictReader(text.splitlines())
+    fix = "the sweep's sweep.sqlite holds its rows (a rerun of the sweep exports them again)"
+    while True:
+        try:
+            row = next(reader)
+        except StopIteration:
+            return rows
+        except csv.Error as error:
+            raise DamagedSweepFile(
+                f"{path} line {reader.line_num} cannot be read as CSV ({error}); {fix}"
+            ) from None
+        if None in row or None in row.values():  # too many or too few cells
+            cells = sum(v is not None for k, v in row.items() if k is not None)
+            cells += len(row.get(None) or ())
+            raise DamagedSweepFile(
+                f"{path} line {reader.line_num} has {cells} cells where the header has "
+                f"{len(reader.fieldnames or ())}; {fix}"
+            )
+        rows.append({k: _parse_cell(k, v) for k, v in row.items()})
 
 
 def _variant_key(values: dict, names: list[str]) -> tuple:

@@ -71,7 +71,7 @@ def test_a_hand_edited_csv_cell_is_not_read_back(tmp_path, capsys):
     lines[1] = ",".join(cells) + "\n"
     path.write_text("".join(lines))
     assert main([*CLI, "--out", str(out)]) == 0
-    assert "was not the export of sweep.sqlite" in capsys.readouterr().err
+    assert "sweep.csv line 2 is not the export of sweep.sqlite" in capsys.readouterr().err
     assert path.read_text() == original  # rewritten from the database
     assert (out / "sweep.edited.csv").read_text() == "".join(lines)  # the edit is kept aside
     assert 999.0 not in [r["tendon_force_peak_N"] for r in sweep.read_results(out)]
