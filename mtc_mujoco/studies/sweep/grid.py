@@ -95,8 +95,35 @@ def grid_points(start: float, stop: float, count: int) -> list[float]:
     return rounded if len(set(rounded)) == count else [float(v) for v in exact]
 
 
+def checked_specs(specs: object) -> list[tuple[str, list]]:
+    """``specs`` as (field name, values) pairs: a list of pairs, or a mapping of each name to
+    its values (in its order). A string, a pair that is not one, or a field without values is
+    refused naming the fix (`parse_param_spec` reads ``NAME=v1,v2``)."""
+    if isinstance(specs, dict):
+        specs = list(specs.items())
+    if isinstance(specs, str | bytes) or not isinstance(specs, list | tuple):
+        raise ArgumentError(
+            f"<specs> must be (name, values) pairs or a dict of name: values, got "
+            f"{type(specs).__name__}; parse_param_spec reads a text such as 'NAME=v1,v2'"
+        )
+    out = []
+    for spec in specs:
+        if (not isinstance(spec, list | tuple) or len(spec) != 2 or not isinstance(spec[0], str)
+                or isinstance(spec[1], str | bytes) or not hasattr(spec[1], "__iter__")):
+            raise ArgumentError(
+                f"<specs>: {spec!r} is not a (name, values) pair, e.g. "
+                "('body_mass_kg', [30, 40])"
+            )
+        values = list(spec[1])
+        if not values:
+            raise ArgumentError(f"<specs>: {spec[0]} has no values; give it at least one")
+        out.append((spec[0], values))
+    return out
+
+
 def expand_grid(specs: list[tuple[str, list]]) -> list[dict]:
     """The Cartesian product, the last parameter varying fastest."""
+    specs = checked_specs(specs)
     names = [name for name, _ in specs]
     if len(set(names)) != len(names):
         repeated = next(n for n in names if names.count(n) > 1)

@@ -42,6 +42,7 @@ from mtc_mujoco.studies.sweep import table as sweep_csv
 from mtc_mujoco.studies.sweep.grid import (  # noqa: F401  (re-exported: part of this API)
     MAX_VARIANTS,
     check_swept_read,
+    checked_specs,
     describe_variant,
     expand_grid,
     parse_param_spec,
@@ -381,8 +382,9 @@ def run_sweep(
     Args:
         scenario: as for `simulate`, "paper" or "free".
         engine: as for `simulate`, "analytic", "bondgraph", "mujoco" or "opensim".
-        specs: (field name, values) pairs; every combination runs, the last varying fastest
-            (`parse_param_spec` reads ``NAME=START:STOP:N`` and ``NAME=v1,v2``).
+        specs: (field name, values) pairs, or a dict of each name's values; every
+            combination runs, the last varying fastest (`parse_param_spec` reads
+            ``NAME=START:STOP:N`` and ``NAME=v1,v2``).
         out: the sweep folder (sweep.csv, sweep.json, plots); a folder of the same sweep is
             resumed, one of another is refused.
         threads: worker processes (default: every core).
@@ -401,6 +403,7 @@ def run_sweep(
 
     Returns a SweepReport (the CSV's path, variants in all, skipped, ran, failed, plots).
     """
+    specs = checked_specs(specs)
     base = make_plan(scenario, engine, "toe", duration_s, timestep_s, params,
                      counter_movement=counter_movement, backend=backend, **overrides)
     threads, batch = check_run_settings(threads, batch)

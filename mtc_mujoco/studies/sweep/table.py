@@ -96,7 +96,7 @@ def read_sweep_csv(path: str | os.PathLike) -> list[dict]:
             return rows
         except csv.Error as error:
             raise DamagedSweepFile(
-                f"{path} line {reader.line_num} cannot be read as CSV ({error}); {fix}"
+                f"{path} line {reader.reader.line_num} cannot be read as CSV ({error}); {fix}"
             ) from None
         if None in row or None in row.values():  # too many or too few cells
             cells = sum(v is not None for k, v in row.items() if k is not None)
