@@ -52,21 +52,19 @@ def add_optimize_parser(subparsers) -> None:
                    "optimal.mp4")
     p.add_argument("--force", action="store_true", help="overwrite an earlier optimize's files")
     p.set_defaults(handler=cmd_optimize, fixed_option="--param",
-                   option_names={"tendon_law": "--tendon", "fixed": "--param"})
+                   option_names={"tendon_law": "--tendon", "fixed": "--param",
+                                 "target_jump_height_m": "--target-jump-height"})
 
 
 def cmd_optimize(args) -> int:
     """``optimize``: solve, check, write; print the goal, mesh check and replays; returns 0."""
     from mtc_mujoco.cli.run_args import run_overrides
-    from mtc_mujoco.core.parameters import Parameters
     from mtc_mujoco.outputs.study_clips import optimize
 
-    params = Parameters(**{"muscle_model": "hill", **run_overrides(args)})
     s = optimize(args.out, goal=args.goal, curves=args.curves, mesh=args.mesh, force=args.force,
-                 replay=not args.no_replay, params=params,
-                 target_jump_height_m=args.target_jump_height,
+                 replay=not args.no_replay, target_jump_height_m=args.target_jump_height,
                  allow_counter_movement=args.allow_counter_movement, solver=args.solver,
-                 clip=False if args.no_clip else None)
+                 clip=False if args.no_clip else None, **run_overrides(args))
     _print_summary(s)
     print(f"wrote {args.out}")
     return 0

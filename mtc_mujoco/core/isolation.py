@@ -46,7 +46,8 @@ def run_apart(library: str, job: Callable[..., Result], *args: Any, **kwargs: An
     with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
         with _without_opensim_paths():  # the worker starts here, with this environment
             future = pool.submit(job, *args, **kwargs)
-        return future.result()
+        with _workers_stopped_on_interrupt(pool):
+            return future.result()
 
 
 def map_apart(job: Callable[[Any], Result], items: Iterable[Any], workers: int) -> list[Result]:
@@ -59,7 +60,21 @@ def map_apart(job: Callable[[Any], Result], items: Iterable[Any], workers: int) 
                              mp_context=multiprocessing.get_context("spawn")) as pool:
         with _without_opensim_paths():  # the workers start here, with this environment
             futures = [pool.submit(job, item) for item in items]
-        return [future.result() for future in futures]
+        with _workers_stopped_on_interrupt(pool):
+            return [future.result() for future in futures]
+
+
+@contextlib.contextmanager
+def _workers_stopped_on_interrupt(pool: ProcessPoolExecutor) -> Iterator[None]:
+    """On Ctrl-C (or SIGTERM's exception) while waiting, end the pool's workers at once rather
+    than wait for their jobs (a solve of minutes), then let the interrupt go on."""
+    try:
+        yield
+    except (KeyboardInterrupt, SystemExit):
+        for process in list(getattr(pool, "_processes", {}).values()):
+            process.terminate()
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
 
 
 @contextlib.contextmanager

@@ -22,7 +22,8 @@
   line. A reader (`read_set_files`, which `results.load` uses) finishes a stopped swap first
   and reads again if a swap replaced a file while it read, so it never mixes two sets.
 - SIGTERM inside the block raises `Terminated`, so the staging folder is removed as for Ctrl-C or
-  a failure, and the earlier set stays as it was. A SIGTERM during the swap itself waits for it.
+  a failure, and the earlier set stays as it was. A SIGTERM or Ctrl-C during the swap itself
+  waits for it.
 """
 
 from __future__ import annotations
@@ -88,7 +89,7 @@ class OutputSet:
         self._staging: Path | None = None
         self._created: list[Path] = []
         self._deferred: list[int] | None = None
-        self._handler: object = None
+        self._handlers: dict[int, object] = {}
 
     def _check_records(self, folder: Path) -> None:
         """Finish a stopped swap, check the manifest, and the files again on what remains."""
@@ -126,7 +127,7 @@ class OutputSet:
         committed = False
         try:
             if exc_type is None:
-                self._deferred = []  # a SIGTERM now waits for the swap
+                self._deferred = []  # a SIGTERM or SIGINT now waits for the swap
                 self._commit()
                 committed = True
         finally:
@@ -141,7 +142,7 @@ class OutputSet:
                 self._restore_handler()
                 self._lock.release()
         if deferred:
-            raise Terminated
+            raise Terminated if signal.SIGTERM in deferred else KeyboardInterrupt
 
     def _remove_created(self) -> None:
         for folder in self._created:  # deepest first; only what this set made
@@ -184,28 +185,34 @@ class OutputSet:
         assert journal is not None
         _roll_forward(self._real, journal)
 
-    # ------------------------------------------------------------------ SIGTERM
+    # ------------------------------------------------------------------ SIGTERM, SIGINT
 
     def _install_handler(self) -> None:
+        """SIGTERM raises `Terminated` in the block; SIGTERM and SIGINT during the swap wait
+        for it (then `Terminated` or KeyboardInterrupt), so no swap stops part-way."""
         if threading.current_thread() is not threading.main_thread():
             return  # signals reach the main thread only
-        previous = signal.getsignal(signal.SIGTERM)
-        if previous == signal.SIG_IGN:
+        self._handlers = {}
+        for signum in (signal.SIGTERM, signal.SIGINT):
+            previous = signal.getsignal(signum)
+            if previous in (signal.SIG_IGN, None):
+                continue
+            self._handlers[signum] = previous
+            signal.signal(signum, self._on_signal)
+
+    def _on_signal(self, signum: int, frame: object) -> None:
+        if self._deferred is not None:
+            self._deferred.append(signum)
             return
-        self._handler = previous
-
-        def on_sigterm(signum: int, frame: object) -> None:
-            if self._deferred is not None:
-                self._deferred.append(signum)
-                return
-            raise Terminated
-
-        signal.signal(signal.SIGTERM, on_sigterm)
+        previous = self._handlers.get(signum)
+        if signum == signal.SIGINT and callable(previous):
+            previous(signum, frame)  # Python's own: KeyboardInterrupt
+        raise KeyboardInterrupt if signum == signal.SIGINT else Terminated
 
     def _restore_handler(self) -> None:
-        if self._handler is not None:
-            signal.signal(signal.SIGTERM, self._handler)  # type: ignore[arg-type]
-            self._handler = None
+        for signum, previous in getattr(self, "_handlers", {}).items():
+            signal.signal(signum, previous)  # type: ignore[arg-type]
+        self._handlers = {}
 
 
 def write_set(

@@ -36,6 +36,7 @@ from mtc_mujoco.core.errors import ArgumentError
 from mtc_mujoco.core.measurement import Measurement, dimension_of, split_unit
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.plan import RunPlan
+from mtc_mujoco.core.run_options import MAX_DURATION_S
 from mtc_mujoco.core.validation import check_count
 from mtc_mujoco.studies.fit.model import evaluate
 from mtc_mujoco.studies.fit.solve import (
@@ -203,6 +204,9 @@ def _weights(measurement: Measurement, weights) -> tuple[np.ndarray, str | None]
 
 
 def _window(measurement: Measurement, window_s) -> tuple[Measurement, tuple[float, float]]:
+    """The data inside ``window_s`` (None: all of it), within the model's span: from its t = 0
+    to at most MAX_DURATION_S."""
+    check_time_origin(measurement, window_s is not None)
     start, end = (measurement.time_s[0], measurement.time_s[-1]) if window_s is None else window_s
     start, end = float(start), float(end)
     if not 0.0 <= start < end:
@@ -210,7 +214,13 @@ def _window(measurement: Measurement, window_s) -> tuple[Measurement, tuple[floa
             f"<window_s> {start:g}:{end:g} s must satisfy 0 <= start < end (the model starts at "
             "t = 0: shift the data with <time_zero_s>)"
         )
-    check_time_origin(measurement, window_s is not None)
+    if min(end, float(measurement.time_s[-1])) > MAX_DURATION_S:
+        what = "the data runs" if window_s is None else "<window_s> runs"
+        raise ArgumentError(
+            f"{what} to {min(end, float(measurement.time_s[-1])):g} s, beyond the model's "
+            f"{MAX_DURATION_S:g} s (Eq. 1 is one push); give a <window_s> that ends by "
+            f"{MAX_DURATION_S:g} s"
+        )
     return measurement.window(start, end), (start, end)
 
 

@@ -14,7 +14,6 @@ from __future__ import annotations
 import csv
 import json
 import math
-from dataclasses import replace
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -25,6 +24,7 @@ from mtc_mujoco.core.transactions import OutputSet
 from mtc_mujoco.studies.optimal import checks as optimal_checks
 from mtc_mujoco.studies.optimal import solve as optimal
 from mtc_mujoco.studies.optimal.figures import draw_jump
+from mtc_mujoco.studies.optimal.problem import check_fields_read
 
 SOLVERS = ("own", "moco")
 CSV_COLUMNS = ("time_s", "excitation", "activation", "foot_angle_rad", "foot_rate_rad_per_s",
@@ -55,7 +55,7 @@ def optimize(out: str | Path | None = None, goal: str = "jump_height", curves: s
              max_iterations: int = optimal.IPOPT_MAX_ITERATIONS,
              allow_counter_movement: bool = False, solver: str = "own",
              clip: bool | None = None,
-             clip_writer: ClipWriter | None = None) -> dict[str, Any]:
+             clip_writer: ClipWriter | None = None, **overrides: Any) -> dict[str, Any]:
     """Solve the optimal free jump with the Hill muscle and write its files to ``out``.
 
     goal: `studies.optimal.problem.GOALS`; curves: the Hill curve set (mujoco, degroote2016);
@@ -69,10 +69,12 @@ def optimize(out: str | Path | None = None, goal: str = "jump_height", curves: s
     `studies.optimal.moco`, compared with the own solver's solution of the same problem);
     clip: write optimal.mp4 (default: with MuJoCo's curves and the own solver, when a
     ``clip_writer`` draws it: `mtc_mujoco.optimize` hands down MuJoCo's renderer). Returns the
-    summary optimal.json holds. Raises ArgumentError for a bad problem
-    (before any work), RunFailure when a solve does not converge (then nothing is written)."""
-    params = replace(params or Parameters(muscle_model="hill"), muscle_model="hill",
-                     hill_curves=curves)
+    summary optimal.json holds (the model's parameters under "parameters"). ``overrides``
+    change fields of ``params`` (``body_mass_kg=60``); one the optimal jump does not read is
+    refused (`problem.check_fields_read`: Eq. 1's amplitude, the junction's bead, ...). Raises
+    ArgumentError for a bad problem (before any work), RunFailure when a solve does not
+    converge (then nothing is written)."""
+    params = optimal_parameters(params, curves, overrides)
     problem = optimal.OptimalProblem(goal, mesh, target_jump_height_m, max_iterations,
                                      allow_counter_movement)
     clip = _check(params, problem, solver, clip, clip_writer is not None)
@@ -83,6 +85,7 @@ def optimize(out: str | Path | None = None, goal: str = "jump_height", curves: s
         summary, jump = _moco(params, problem)
     else:
         summary, jump = _own(params, problem, replay)
+    summary["parameters"] = params.as_dict()
     if outputs is not None:
         with outputs as staging:
             (staging / "optimal.json").write_text(json.dumps(_clean(summary), indent=2) + "\n")
@@ -92,6 +95,23 @@ def optimize(out: str | Path | None = None, goal: str = "jump_height", curves: s
                 result = optimal_checks.replay_run(params, jump, "mujoco")
                 clip_writer.write(result, staging / CLIP_NAME)
     return summary
+
+
+def optimal_parameters(params: Parameters | None, curves: str, overrides: dict) -> Parameters:
+    """The model of the optimal jump: ``params`` (default the package's) with the Hill muscle,
+    ``curves`` and ``overrides``; a field given that the problem does not read, or a muscle
+    model or curve set given against it, is refused."""
+    if overrides.get("muscle_model", "hill") != "hill":
+        raise ArgumentError(
+            f"the optimal jump is the Hill muscle's; drop muscle_model={overrides['muscle_model']}")
+    if overrides.get("hill_curves", curves) != curves:
+        raise ArgumentError(
+            f"hill_curves={overrides['hill_curves']} and <curves> {curves} disagree; give the "
+            "curves with <curves>")
+    params = (params or Parameters()).replace(**{**overrides, "muscle_model": "hill",
+                                                 "hill_curves": curves})
+    check_fields_read(params, set(overrides) - {"muscle_model", "hill_curves"})
+    return params
 
 
 def _check(params: Parameters, problem: optimal.OptimalProblem, solver: str,

@@ -65,6 +65,7 @@ from typing import Any
 import numpy as np
 
 from mtc_mujoco.core.errors import ArgumentError, MissingDependency, RunFailure
+from mtc_mujoco.core.interrupts import interrupts_kept
 from mtc_mujoco.core.isolation import map_apart, run_apart
 from mtc_mujoco.core.parameters import Parameters
 
@@ -174,7 +175,7 @@ def _solve_moco_here(params: Parameters, mesh: int, max_iterations: int) -> dict
     _configure(solver, mesh, max_iterations)
     solver.setGuess(_guess(solver, params))
     clock = time.perf_counter()
-    with tempfile.TemporaryDirectory() as folder, contextlib.chdir(folder):
+    with tempfile.TemporaryDirectory() as folder, contextlib.chdir(folder), interrupts_kept():
         solution = study.solve()
         leftovers = os.listdir(folder)
     wall = time.perf_counter() - clock

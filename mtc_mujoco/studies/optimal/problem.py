@@ -73,6 +73,13 @@ class OptimalProblem:
                 f"<target_jump_height_m> is the effort goal's flight and must be > 0, got "
                 f"{target!r} with goal {self.goal}; give a positive height with goal effort"
             )
+        if target is not None and target > flight_bound_m(params):
+            raise ArgumentError(
+                f"<target_jump_height_m> {target:g} m is out of reach: the muscle and tendon "
+                f"can give the body at most {flight_bound_m(params):.3g} m of flight (all of "
+                "the muscle's strongest force over its whole fibre, and the tendon's start "
+                "energy); give a lower height"
+            )
         if not 0.05 <= self.max_takeoff_time_s <= 10.0:
             raise ArgumentError(
                 f"<max_takeoff_time_s> must be from 0.05 to 10 s, got {self.max_takeoff_time_s!r}")
@@ -86,6 +93,65 @@ class OptimalProblem:
     def onsets_s(self) -> tuple[float, ...]:
         """The start guesses' excitation onsets [s] (`COUNTER_MOVEMENT_ONSETS_S`)."""
         return self.counter_movement_onsets_s if self.allow_counter_movement else (0.0,)
+
+
+# What the optimal jump's model leaves out of the free bond graph's: it has no junction bead
+# (the junction is massless) nor a muscle compliance, and it chooses the excitation itself.
+NOT_MODELLED = {
+    "junction_mass_kg": "its junction is massless",
+    "muscle_compliance_m_per_N": "its muscle has no series compliance",
+    "hill_activation": "it chooses the excitation u(t) itself",
+}
+
+
+def fields_read(params: Parameters) -> frozenset[str]:
+    """The Parameters fields the optimal jump reads: those of the free scenario's bond graph of
+    the Hill muscle driven by an excitation table (the optimizer's u(t), so of Eq. 1 only the
+    start force), less `NOT_MODELLED`."""
+    from mtc_mujoco.core.reads import fields_read as run_fields_read
+    from mtc_mujoco.engines.registry import REGISTRY
+
+    excited = replace(params, hill_activation="excitation")
+    read = run_fields_read(REGISTRY["bondgraph"].capabilities.reads, "free", excited,
+                           _control())
+    return read - set(NOT_MODELLED)
+
+
+def _control() -> Any:
+    """An excitation table: what the optimizer's u(t) is to the reads' rules."""
+    from mtc_mujoco.core.drive import TableDrive
+
+    return TableDrive(np.linspace(0.0, 1.0, 4), np.ones(4), "excitation_1", "u(t)", None)
+
+
+def check_fields_read(params: Parameters, names: set[str]) -> None:
+    """Refuse, in one line, a field in ``names`` (those the caller set) that the optimal jump
+    does not read."""
+    from mtc_mujoco.core.reads import EQ1_CONSTANTS, EXCITATION, why_unread
+
+    chosen = "the optimal jump chooses the excitation u(t) itself"
+    for name in sorted(set(names) - fields_read(params)):
+        why = NOT_MODELLED.get(name) or (
+            f"an Eq. 1 constant; {chosen}, Eq. 1 gives only the start force force_offset_N"
+            if name in EQ1_CONSTANTS else f"the step excitation's; {chosen}"
+            if name in EXCITATION else why_unread(
+                name, "free", "optimal jump", replace(params, hill_activation="excitation"),
+                _control()))
+        raise ArgumentError(f"{name} is set but not read by the optimal jump ({why}); drop it")
+
+
+def flight_bound_m(params: Parameters) -> float:
+    """A flight [m] no excitation can exceed: the work the muscle can do, at most its largest
+    force (F_max times the force-velocity curve's largest factor, 1 or more) over the whole
+    start length of its fibre, plus the tendon's start energy, at most F(0) times its start
+    stretch (the force grows with the stretch), all turned into height, W / (m g)."""
+    from mtc_mujoco.core.tendon_law import tendon_law
+
+    fibre_m = params.hill_start_fibre_length_per_optimal * params.hill_optimal_fibre_length_m
+    muscle_J = params.hill_max_isometric_force_N * max(1.0, params.hill_fvmax) * fibre_m
+    start_N = params.force_offset_N
+    tendon_J = start_N * float(tendon_law(params).elongation(start_N))
+    return (muscle_J + tendon_J) / params.body_weight_N
 
 
 @dataclass

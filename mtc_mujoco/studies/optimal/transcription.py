@@ -18,6 +18,7 @@ from mtc_mujoco.core.activation import activation_rate_of
 from mtc_mujoco.core.degroote_curves import DEGROOTE_FIBRE_DOMAIN
 from mtc_mujoco.core.errors import RunFailure
 from mtc_mujoco.core.geometry import free_start
+from mtc_mujoco.core.interrupts import interrupts_kept
 from mtc_mujoco.core.muscle_law import HillMuscle
 from mtc_mujoco.core.parameters import MAX_INITIAL_DORSIFLEXION_RAD, Parameters
 from mtc_mujoco.core.tendon_law import tendon_law
@@ -179,7 +180,8 @@ def _solve_once(ca: Any, params: Parameters, problem: OptimalProblem, guess: Gue
                  "max_iter": int(problem.max_iterations), "sb": "yes"})
     clock = time.perf_counter()
     try:
-        values = opti.solve().value
+        with interrupts_kept():  # CasADi turns Ctrl-C into a failed solve; it stops the command
+            values = opti.solve().value
     except RuntimeError:
         values = opti.debug.value
     stats = opti.stats()

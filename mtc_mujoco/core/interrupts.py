@@ -1,0 +1,80 @@
+"""Ctrl-C that reaches the command whatever library it arrives in.
+
+Python turns SIGINT into KeyboardInterrupt at the next bytecode; a library with its own loop
+may catch that exception and carry on as if a step had failed (CasADi does, IPOPT then ends
+the solve as "NonIpopt_Exception_Thrown", and the package would take it for a start that did
+not converge). Inside `interrupts_kept` every SIGINT is also recorded, by a handler of this
+module's and, where no event loop holds it, through the interpreter's wake-up descriptor
+(`signal.set_wakeup_fd`, written by its C-level handler even when a library consumes the
+signal before any Python handler runs); the block ends with KeyboardInterrupt if one came, in
+place of whatever the library made of it: the command stops (exit 130 on the command line)
+and no output set is swapped in.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import signal
+import threading
+from collections.abc import Iterator
+
+
+@contextlib.contextmanager
+def interrupts_kept() -> Iterator[None]:
+    """Run the block with SIGINT recorded; raise KeyboardInterrupt at its end if one came, even
+    if a library inside caught it. A no-op outside the main thread (signals reach the main
+    thread only) and where SIGINT is ignored."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.getsignal(signal.SIGINT)
+    if previous in (signal.SIG_IGN, None):
+        yield
+        return
+    came: list[int] = []
+
+    def on_sigint(signum: int, frame: object) -> None:
+        came.append(signum)
+        if callable(previous):
+            previous(signum, frame)  # Python's own handler raises KeyboardInterrupt
+        raise KeyboardInterrupt
+
+    pipe = _wakeup_pipe()
+    signal.signal(signal.SIGINT, on_sigint)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+        if pipe is not None and _drained(pipe):
+            came.append(signal.SIGINT)
+        if came:
+            raise KeyboardInterrupt  # in place of the library's own failure
+
+
+def _wakeup_pipe() -> tuple[int, int] | None:
+    """A pipe the interpreter's C-level handler writes each signal's number to, or None where
+    a wake-up descriptor is in use (an event loop's)."""
+    read, write = os.pipe()
+    os.set_blocking(read, False)
+    os.set_blocking(write, False)
+    previous = signal.set_wakeup_fd(write, warn_on_full_buffer=False)
+    if previous != -1:
+        signal.set_wakeup_fd(previous)
+        os.close(read)
+        os.close(write)
+        return None
+    return read, write
+
+
+def _drained(pipe: tuple[int, int]) -> bool:
+    """Unset the wake-up descriptor, close the pipe; whether SIGINT was written to it."""
+    signal.set_wakeup_fd(-1)
+    read, write = pipe
+    try:
+        return signal.SIGINT in os.read(read, 4096)
+    except BlockingIOError:
+        return False
+    finally:
+        os.close(read)
+        os.close(write)
