@@ -234,12 +234,24 @@ def cmd_graph(args) -> int:
 
 def cmd_timestep_study(args) -> int:
     """``timestep-study``: MuJoCo's deviation from the bond graph per step [s]; 1 if none passes."""
-    from mtc_mujoco.studies.steps.estimates import check_study_time, timestep_study_s
-    from mtc_mujoco.studies.steps.timestep import format_study, parse_timesteps, run_study
+    from mtc_mujoco.core.parameters import Parameters
+    from mtc_mujoco.studies.steps.estimates import (
+        check_study_time,
+        study_memory_bytes,
+        timestep_study_s,
+    )
+    from mtc_mujoco.studies.steps.timestep import (
+        STUDIED_BEAD,
+        format_study,
+        parse_timesteps,
+        run_study,
+    )
 
     steps = parse_timesteps(args.timesteps)
     estimate, runs = timestep_study_s(steps)
-    line = check_study_time(estimate, runs, args.allow_long, "give fewer or larger --timesteps")
+    memory = study_memory_bytes(Parameters().replace(**STUDIED_BEAD), steps)
+    line = check_study_time(estimate, runs, args.allow_long, "give fewer or larger --timesteps",
+                            memory)
     print(f"timestep-study: {line}", file=sys.stderr)
     rows, chosen = run_study(steps)
     print(format_study(rows, chosen))

@@ -187,9 +187,10 @@ def plan_from_args(args, engine: str | None = None) -> RunPlan:
 
 def add_allow_long(parser: argparse.ArgumentParser, what: str = "a run") -> None:
     """Add ``--allow-long``: the command's whole estimate, stated before it starts, may exceed
-    an hour (refused without it)."""
+    half an hour or half the machine's memory (refused without it)."""
     parser.add_argument(
         "--allow-long",
         action="store_true",
-        help=f"run {what} estimated at more than an hour in all (refused without it)",
+        help=f"run {what} estimated at more than half an hour, or half the machine's memory, "
+        "in all (refused without it)",
     )

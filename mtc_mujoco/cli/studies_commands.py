@@ -115,8 +115,8 @@ def cmd_sweep(args) -> int:
 
 
 def _sweep_time_line(args, specs, choices: dict) -> str:
-    """The sweep's estimated time, stated before it starts; above an hour --allow-long is needed.
-    (Checked here, before the sweep module runs anything.)"""
+    """The sweep's estimated time, stated before it starts; above half an hour --allow-long is
+    needed. (Checked here, before the sweep module runs anything.)"""
     import os
 
     from mtc_mujoco.core.run_options import check_sweep_time
@@ -200,11 +200,17 @@ def cmd_integrator_study(args) -> int:
     steps = parse_timesteps(args.timesteps)
     integrators = [s.strip() for s in args.integrators.split(",") if s.strip()]
     study.check_plot_folder(args.out)
-    from mtc_mujoco.studies.steps.estimates import check_study_time, integrator_study_s
+    from mtc_mujoco.core.parameters import Parameters
+    from mtc_mujoco.studies.steps.estimates import (
+        check_study_time,
+        integrator_study_s,
+        study_memory_bytes,
+    )
 
     estimate, runs = integrator_study_s(steps, integrators, args.repeats)
     fewer = "give fewer --timesteps, --integrators or --repeats"
-    line = check_study_time(estimate, runs, args.allow_long, fewer)
+    memory = study_memory_bytes(Parameters(paper_junction_mass_kg=study.STUDIED_BEAD_KG), steps)
+    line = check_study_time(estimate, runs, args.allow_long, fewer, memory)
     print(f"integrator-study: {line}", file=sys.stderr)
     rows = study.run_integrator_study(steps, integrators, args.repeats)
     print(study.format_table(rows))

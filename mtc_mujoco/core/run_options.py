@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import importlib.util
 import math
+import os
 from collections.abc import Iterable
 from typing import TYPE_CHECKING, Literal, get_args
 
@@ -80,7 +81,13 @@ def cost_key(engine: str, params: Parameters) -> str:
     return engine
 MAX_RUN_ESTIMATE_S = 600.0  # one run: refused above 10 minutes (use a larger step)
 NOTE_RUN_ESTIMATE_S = 10.0  # the command line says how long a run will take above this
-MAX_SWEEP_ESTIMATE_S = 3600.0  # a command (a sweep, a study) above an hour needs --allow-long
+# A whole command (a sweep, a study, a fit) estimated above half an hour, or above half the
+# machine's memory (`machine_memory_bytes`), is refused before any work, unless --allow-long
+# where the command has it.
+MAX_COMMAND_ESTIMATE_S = 1800.0
+# The peak memory of a run per output sample, measured with tracemalloc (MuJoCo 592 B, the bond
+# graph 489 B, the closed form 120 B, paper runs of 57,121 to 571,200 samples), kept above.
+BYTES_PER_SAMPLE = 1024
 # The two ways out of too many steps, each kept only where the caller has the option (`either`)
 LARGER_STEP, SHORTER_WINDOW = "a larger <timestep_s>", "a shorter <duration_s>"
 
@@ -182,22 +189,50 @@ def estimate_sweep_s(engine: str, scenario: str, runs: Iterable[tuple[float, flo
     return total / max(1, threads) if engine == "mujoco" else total
 
 
-def check_sweep_time(estimate_s: float, variants: int, allow_long: bool) -> str:
-    """A line stating a sweep's estimated time; refused above an hour unless allow_long."""
+def check_sweep_time(estimate_s: float, variants: int, allow_long: bool,
+                     memory_bytes: float = 0.0) -> str:
+    """A line stating a sweep's estimated time; refused above the command limits unless
+    allow_long."""
     return check_command_time(
-        estimate_s, f"{variants} variants", allow_long, "sweep fewer values"
+        estimate_s, f"{variants} variants", allow_long, "sweep fewer values", memory_bytes
     )
 
 
-def check_command_time(estimate_s: float, what: str, allow_long: bool, fewer: str) -> str:
+def machine_memory_bytes() -> float | None:
+    """The memory this process may use: the machine's, or its control group's limit where
+    lower (a container's); None where neither can be read."""
+    try:
+        total = float(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+    except (OSError, ValueError, AttributeError):
+        return None
+    try:
+        with open("/sys/fs/cgroup/memory.max", encoding="ascii") as handle:
+            text = handle.read().strip()
+        if text.isdigit():
+            total = min(total, float(text))
+    except OSError:
+        pass
+    return total
+
+
+def check_command_time(estimate_s: float, what: str, allow_long: bool, fewer: str,
+                       memory_bytes: float = 0.0) -> str:
     """A line stating a whole command's estimated time (``what``: its runs, e.g. "12 runs"),
-    made from its plans before any work; refused above MAX_SWEEP_ESTIMATE_S unless allow_long,
-    the message ending with ``fewer`` (how to ask for less)."""
+    made from its plans before any work; refused above MAX_COMMAND_ESTIMATE_S, or with an
+    estimated peak memory (``memory_bytes``) above half the machine's, unless allow_long, the
+    message stating the estimate and ending with ``fewer`` (how to ask for less)."""
     line = f"{what}, estimated {format_seconds(estimate_s)}"
-    if estimate_s > MAX_SWEEP_ESTIMATE_S and not allow_long:
+    if estimate_s > MAX_COMMAND_ESTIMATE_S and not allow_long:
         raise ArgumentError(
-            f"{line}, more than {format_seconds(MAX_SWEEP_ESTIMATE_S)}; pass <allow_long> to "
-            f"run it anyway, or {fewer}"
+            f"{line}, more than {format_seconds(MAX_COMMAND_ESTIMATE_S)}; {fewer}"
+            f"{either(', or pass ', '<allow_long> to run it anyway')}"
+        )
+    memory = machine_memory_bytes()
+    if memory is not None and memory_bytes > memory / 2 and not allow_long:
+        raise ArgumentError(
+            f"{what} would need about {memory_bytes / 2**30:.3g} GiB of memory, more than half "
+            f"of this machine's {memory / 2**30:.3g} GiB; {fewer}"
+            f"{either(', or pass ', '<allow_long> to run it anyway')}"
         )
     return line
 

@@ -21,7 +21,7 @@ from mtc_mujoco.cli import main
 from mtc_mujoco.core.invariants import ResultRefused, check_result
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.results import Result
-from mtc_mujoco.core.run_options import MAX_SWEEP_ESTIMATE_S, check_sweep_time
+from mtc_mujoco.core.run_options import MAX_COMMAND_ESTIMATE_S, check_sweep_time
 from mtc_mujoco.core.takeoff import TAKEOFF_ONLY_KEYS
 from mtc_mujoco.core.transactions import MANIFEST, OutputSet
 from mtc_mujoco.engines.registry import estimate_plans_s, make_plan
@@ -114,7 +114,7 @@ def test_a_sweep_is_estimated_before_it_starts():
     # above an hour. (The paper graph's generated code makes 100,000 paper runs ~10 min.)
     variants = [make_plan("free", "bondgraph")] * 100_000
     estimate = estimate_plans_s(variants)
-    assert estimate > MAX_SWEEP_ESTIMATE_S
+    assert estimate > MAX_COMMAND_ESTIMATE_S
     with pytest.raises(ValueError, match="pass allow_long"):
         check_sweep_time(estimate, len(variants), allow_long=False)
     assert "100000 variants, estimated" in check_sweep_time(estimate, 100_000, allow_long=True)

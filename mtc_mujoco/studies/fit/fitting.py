@@ -43,6 +43,7 @@ from mtc_mujoco.studies.fit.solve import (
     FitParameter,
     FitProblem,
     best_fit,
+    check_cost,
     fit_parameters,
     global_pass,
     uncertainty,
@@ -351,6 +352,7 @@ def fit(
                "params": params, "counter_movement": counter_movement, "overrides": overrides}
     problem = make_problem(measurement, output, ranges, start, choices, window_s, weights)
     problem.max_evaluations = max_evaluations
+    check_cost(problem, starts)  # the whole fit's time and memory, before its runs
     return solve(problem, ranges, output, starts, seed, overrides)
 
 

@@ -15,6 +15,9 @@ from mtc_mujoco.core.measurement import Measurement
 from mtc_mujoco.studies.fit.model import ModelSetup, evaluate
 
 REFINED = 3  # local fits from the best points of the global pass
+# Points of the global pass run at a time: a MuJoCo batch of this size keeps every worker busy,
+# and its time series (samples x BYTES_PER_SAMPLE each) stay far below a machine's memory.
+GLOBAL_BATCH = 256
 FD_STEP = 1e-6  # finite-difference step, as a fraction of each parameter's range
 # Above this condition number (J's columns scaled to unit norm) the smallest singular value is
 # within two decades of the finite differences' own relative error (about FD_STEP).
@@ -86,18 +89,46 @@ class FitProblem:
 
 
 def global_pass(problem: FitProblem, starts: int, seed: int) -> tuple[list[np.ndarray], dict]:
-    """The start and `starts` Latin-hypercube points, run as one batch: the REFINED best."""
+    """The start and `starts` Latin-hypercube points, run in batches of GLOBAL_BATCH (so the
+    memory is one batch's, whatever `starts`): the REFINED best."""
     from scipy.stats import qmc
 
     points = problem.start[None, :]
     if starts:
         unit = qmc.LatinHypercube(d=len(problem.start), seed=seed).random(starts)
         points = np.vstack([points, qmc.scale(unit, problem.lower, problem.upper)])
-    costs = 0.5 * np.sum(problem.residuals(points) ** 2, axis=1)
+    costs = np.concatenate([
+        0.5 * np.sum(problem.residuals(points[i:i + GLOBAL_BATCH]) ** 2, axis=1)
+        for i in range(0, len(points), GLOBAL_BATCH)])
     order = np.argsort(costs, kind="stable")[:REFINED]
     info = {"kind": "start and Latin hypercube (scipy.stats.qmc)", "points": int(len(points)),
             "seed": seed, "refined": int(len(order)), "best_cost": float(costs[order[0]])}
     return [points[i] for i in order], info
+
+
+def check_cost(problem: FitProblem, starts: int) -> str:
+    """The fit's estimated time and peak memory, refused above the command limits
+    (`run_options.check_command_time`; the fit has no --allow-long), before any work: its
+    global pass (the start and `starts` points), then REFINED local fits of at most
+    max_evaluations residuals each, each with its Jacobian's p runs, and the uncertainty's
+    Jacobian; each run at its plan's samples and its engine's cost (`estimate_run_s`). Returns
+    the line stating them."""
+    from mtc_mujoco.core.run_options import (
+        BYTES_PER_SAMPLE,
+        check_command_time,
+        cost_key,
+        estimate_run_s,
+    )
+
+    plan = problem.setup.base
+    p = len(problem.start)
+    runs = (starts + 1) + REFINED * problem.max_evaluations * (1 + p) + (1 + p)
+    one = estimate_run_s(cost_key(plan.engine, plan.params), plan.scenario, plan.duration_s,
+                         plan.timestep_s)
+    memory = min(starts + 1, GLOBAL_BATCH) * plan.samples * BYTES_PER_SAMPLE
+    return check_command_time(runs * one, f"the fit's {runs} model runs", False,
+                              "give fewer <starts>, a smaller <max_evaluations> or a larger "
+                              "<timestep_s>", memory)
 
 
 def local_fit(problem: FitProblem, x0: np.ndarray):

@@ -202,7 +202,7 @@ def run_sensitivity(
     as for `simulate`; method "sobol" or "morris"; ranges (field, low, high); samples N;
     outputs summary keys to analyse; `dask` runs the points' batches on a Dask cluster
     ("local[:N]" or a scheduler address). The design's distinct points are planned before any
-    work and their total time estimated (`registry.estimate_plans_s`); above an hour it is
+    work and their total time estimated (`registry.estimate_plans_s`); above half an hour it is
     refused unless `allow_long`, and `on_estimate(line)` is told the estimate.
     sensitivity.csv and sensitivity.png are one output set, checked before any run
     (`force=False` refuses them if they exist); the sweep CSV beside them is resumed. Returns a
@@ -271,7 +271,8 @@ def _run_points(base_plan, names, unique, out, config, threads, batch, progress,
 
 def check_design_time(base_plan, names, unique, threads, allow_long, on_estimate) -> None:
     """The distinct points' plans (each its own window and step), their total estimated time,
-    refused above an hour unless `allow_long`; a refused point stops it before any work."""
+    refused above half an hour (or half the memory) unless `allow_long`; a refused point
+    stops it before any work."""
     plans = sweep.variant_plans(base_plan, sweep.variant_parameters(unique, base_plan.params),
                                 unique)
     estimate = estimate_plans_s(plans, threads)
