@@ -9,10 +9,12 @@ from __future__ import annotations
 
 import contextlib
 import os
+import shutil
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 
+from mtc_mujoco.core.input_files import size_text
 from mtc_mujoco.core.validation import ArgumentError
 
 
@@ -64,13 +66,15 @@ def atomic_write(path: str | os.PathLike, text: str) -> None:
     write_files(path.parent, {path.name: text})
 
 
-def check_output_dir(out: str | os.PathLike, names: list[str], force: bool = False) -> Path:
+def check_output_dir(out: str | os.PathLike, names: list[str], force: bool = False,
+                     size_bytes: float = 0.0) -> Path:
     """Check that every file in `names` (paths relative to `out`) can be written; create nothing.
 
     Raises ArgumentError (a usage error) naming the problem and the fix: `out` is a file or a
     broken symbolic link, a result file's place is taken by a folder (or a folder's by a file),
-    a file already exists (without force), a name is too long for the file system, or nothing
-    can be created there.
+    a file already exists (without force), a name is too long for the file system, nothing
+    can be created there, or its file system has less room than twice ``size_bytes`` (the
+    files' estimated size: the new set and its staging copy while the earlier set remains).
     """
     out = Path(out)
     _check_name_lengths(out, names)  # first: a stat of a too-long name fails itself
@@ -111,6 +115,13 @@ def check_output_dir(out: str | os.PathLike, names: list[str], force: bool = Fal
         raise ArgumentError(
             f"<out> {out} cannot be written ({error.strerror}); choose a writable folder"
         ) from None
+    free = shutil.disk_usage(ancestor).free
+    if free < 2 * size_bytes:
+        raise ArgumentError(
+            f"<out> {out} has {size_text(free)} free, less than the {size_text(2 * size_bytes)} "
+            "the command writes there (its files, staged beside the earlier ones); free some "
+            "space or choose another <out>"
+        )
     return out
 
 

@@ -76,13 +76,16 @@ class OutputSet:
         names: list[str],
         force: bool = False,
         owner: str | None = None,
+        size_bytes: float = 0.0,
     ) -> None:
         self.folder = Path(folder)
         self.names = [Path(name).as_posix() for name in names]
         self.force = force
         self.owner = owner
         self._lock = FolderLock(self.folder)
-        check_output_dir(self.folder, self.names, force)  # before anything is touched
+        # before anything is touched; `size_bytes`: the files' estimated size, checked against
+        # the room left on the folder's file system
+        check_output_dir(self.folder, self.names, force, size_bytes)
         if self.folder.is_dir():
             self._lock.acquire()  # a second writer is refused before its work
             self._check_records(self.folder)

@@ -15,6 +15,7 @@ Nothing here imports mujoco at import time.
 
 from __future__ import annotations
 
+import os
 import queue
 import threading
 from collections.abc import Callable
@@ -139,12 +140,16 @@ class ClipWriter:
         import mediapy
 
         mediapy.set_ffmpeg(find_ffmpeg())
-        path = Path(path)
-        codec = "gif" if path.suffix.lower() == ".gif" else "h264"
+        self._path = Path(path)
+        # encoded under the suffix in lower case (mediapy and ffmpeg know ".gif", not ".GIF"),
+        # renamed to the name asked for when done
+        self._encoded = self._path.with_suffix(self._path.suffix.lower())
+        codec = "gif" if self._encoded.suffix == ".gif" else "h264"
         width, height = size
         # The arguments `mediapy.write_video` passes for uint8 frames of this shape.
         self._writer = mediapy.VideoWriter(
-            path, shape=(height, width), dtype=np.uint8, metadata=None, fps=fps, codec=codec
+            self._encoded, shape=(height, width), dtype=np.uint8, metadata=None, fps=fps,
+            codec=codec,
         )
         self._finish = finish
         self._queue: queue.Queue = queue.Queue(maxsize=QUEUE_FRAMES)
@@ -184,3 +189,5 @@ class ClipWriter:
         self._writer.__exit__(exc_type, exc, tb)
         if exc_type is None and self._error is not None:
             raise self._error
+        if self._encoded != self._path and self._encoded.exists():
+            os.replace(self._encoded, self._path)

@@ -448,7 +448,9 @@ def write_clip(frames, path: Path, fps: float) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     codec = "gif" if path.suffix.lower() == ".gif" else "h264"
     with replacing(path) as (tmp,):
-        mediapy.write_video(tmp, frames, fps=fps, codec=codec)
+        encoded = tmp.with_suffix(tmp.suffix.lower())  # mediapy knows ".gif", not ".GIF"
+        mediapy.write_video(encoded, frames, fps=fps, codec=codec)
+        os.replace(encoded, tmp)
     return path
 
 

@@ -43,6 +43,9 @@ EXTRA_ROWS = (
     ("take-off reason", "takeoff_reason", "-", "-", "{}"),
 )
 REPORT_FILES = ["reproduction.md", "reproduction.json", "report.md"]
+# The main job's files in all: 4.1 MiB measured (the clip 1.5 MiB, the figures' SVGs most of
+# the rest), kept above; checked against the room on --out's file system before any run.
+OUTPUT_BYTES = 8 * 2**20
 
 # The front page's headline table: (column heading, run folder) and (label, summary keys shown
 # as "a / b", paper, experiment, format); README.md holds this table as `headline_table` makes
@@ -137,7 +140,7 @@ def reproduce(out: Path, force: bool = False) -> int:
     from mtc_mujoco.outputs import figures, report
 
     out = Path(out)
-    outputs = OutputSet(out, output_files(), force, owner="reproduce")
+    outputs = OutputSet(out, output_files(), force, owner="reproduce", size_bytes=OUTPUT_BYTES)
     clip = report.check_clip(out, None, True)  # and the GL backend, before mujoco is imported
     rows, results = figures.collect_runs(optimal=True)
     with failures_at_run_time(), outputs as staging:

@@ -14,6 +14,11 @@ from mtc_mujoco.core.transactions import OutputSet
 from mtc_mujoco.studies.sweep.table import STRING_COLUMNS, _variant_key
 
 
+def plot_names(outputs) -> list[str]:
+    """The plots' file names, one per plotted output."""
+    return [f"sweep_{output}.png" for output in outputs]
+
+
 def write_plots(results: list[dict], specs, outputs, out: Path) -> tuple[list[Path], str]:
     """A line plot per output for one swept parameter, a heat map for two, of the sweep's rows
     (`results`, as `sweep_store.read_results` gives them); the plots are one output set,
@@ -33,7 +38,7 @@ def write_plots(results: list[dict], specs, outputs, out: Path) -> tuple[list[Pa
         return float(v) if isinstance(v, float) else float("nan")
 
     paths = []
-    plot_set = OutputSet(out, [f"sweep_{output}.png" for output in outputs], force=True)
+    plot_set = OutputSet(out, plot_names(outputs), force=True)
     with plot_set as staging:
         for output in outputs:
             _plot(staging / f"sweep_{output}.png", swept, output, value)

@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from mtc_mujoco.core.errors import ArgumentError, RunFailure
+from mtc_mujoco.core.files import check_output_dir
 from mtc_mujoco.core.invariants import check_plan
 from mtc_mujoco.core.parameters import Parameters, check_scenario_fields
 from mtc_mujoco.core.plan import RunPlan
@@ -48,7 +49,7 @@ from mtc_mujoco.studies.sweep.grid import (  # noqa: F401  (re-exported: part of
     parse_param_spec,
     variant_parameters,
 )
-from mtc_mujoco.studies.sweep.plots import check_plot_columns, write_plots
+from mtc_mujoco.studies.sweep.plots import check_plot_columns, plot_names, write_plots
 from mtc_mujoco.studies.sweep.store import (  # noqa: F401  (re-exported: part of this API)
     STORE_NAME,
     check_unique,
@@ -410,6 +411,7 @@ def run_sweep(
     check_backend(base, dask)
     names, grid, params_list = _checked_grid(base, specs, overrides, plots)
     out = Path(out)
+    check_output_dir(out, plot_names(plots or ()), force=True)  # a folder at a plot's name
     csv_path, ran, failed, notes = run_grid(
         base, names, grid, out, sweep_config(base, names),
         threads, batch, progress_stream, params_list=params_list, dask=dask,
