@@ -16,6 +16,7 @@ from mtc_mujoco.core.provenance import provenance
 from mtc_mujoco.core.transactions import OutputSet
 from mtc_mujoco.core.validation import ArgumentError
 from mtc_mujoco.outputs import figures as fig
+from mtc_mujoco.studies.compare.deviations import deviation_cells
 from mtc_mujoco.studies.hill.curves import FIGURE_NAME as HILL_CURVES_FIGURE
 from mtc_mujoco.studies.hill.report import FIGURE_NAME as HILL_FIGURE
 from mtc_mujoco.studies.hill.report import section as hill_section
@@ -92,7 +93,8 @@ def quantity_table(results: dict) -> str:
 
 
 def deviation_table(rows) -> str:
-    """Markdown table of the deviation rows: each engine's output against its reference."""
+    """Markdown table of the deviation rows: each engine's output against its reference
+    (`compare.deviations.deviation_cells`)."""
     lines = [
         "| engine | against | output | max abs deviation | relative | tolerance | result |",
         "|---|---|---|---:|---:|---:|---|",
@@ -101,8 +103,9 @@ def deviation_table(rows) -> str:
         unit = "absolute" if r.absolute else "of peak"
         verdict = "reported" if r.tolerance == float("inf") else ("ok" if r.passed else "FAIL")
         tolerance = "-" if r.tolerance == float("inf") else f"{r.tolerance:.3g} ({unit})"
+        deviation, relative = deviation_cells(r)
         lines.append(
-            f"| {r.engine} | {r.reference} | {r.column} | {r.max_abs:.4g} | {r.relative:.3g} | "
+            f"| {r.engine} | {r.reference} | {r.column} | {deviation} | {relative} | "
             f"{tolerance} | {verdict} |"
         )
     return "\n".join(lines)

@@ -107,3 +107,21 @@ def format_rows(rows: list[Deviation]) -> str:
             f"{r.relative:10.3g} {r.tolerance:10.3g}  {verdict} ({unit})"
         )
     return "\n".join(lines)
+
+
+# The deviations as the report prints them: two significant digits, the digits every machine
+# the lock supports reproduces (a third varies with the CPU: OpenSim's error-controlled steps
+# gave a peak-force deviation of 0.005474 N on one and 0.005473 N on another), against a
+# tolerance that needs no more; one below ROUND_OFF (of the peak, or in SI units for an
+# absolute row) is the doubles' round-off, whose digits differ between machines, and is shown
+# as that bound.
+DEVIATION_DIGITS = 2
+ROUND_OFF = 1e-12
+
+
+def deviation_cells(r) -> tuple[str, str]:
+    """(max abs deviation, relative) of a deviation row as the report prints them."""
+    if r.relative < ROUND_OFF:
+        bound = f"< {ROUND_OFF:g}"
+        return (bound if r.absolute else "round-off"), bound
+    return f"{r.max_abs:.{DEVIATION_DIGITS}g}", f"{r.relative:.{DEVIATION_DIGITS}g}"
