@@ -6,7 +6,8 @@
   message, which was written for the user: a ValueError is bad input (exit 2), the rest exit 1.
 - Anything else is the last resort: an exception from numpy, SciPy, MuJoCo, OpenSim, GLFW or
   Python's own arithmetic (an OverflowError's "(34, 'Numerical result out of range')") is
-  wrapped in one line saying which command stopped, on what, and what to do (exit 1); --debug
+  wrapped in one line saying which command stopped, on what, and what to do (exit 1): for a
+  numeric fault (`NUMERIC`) the values set, for any other a report with the traceback; --debug
   shows the traceback instead.
 
 Warnings of the libraries (numpy's "overflow encountered in multiply", a GLFW error) go to the
@@ -29,6 +30,10 @@ PACKAGE_DIR = os.path.dirname(os.path.abspath(mtc_mujoco.__file__)) + os.sep
 # Raised by Python's arithmetic, never by the package on purpose: always the last resort.
 ARITHMETIC = (OverflowError, ZeroDivisionError)
 MAX_DETAIL = 200  # characters of a library's message kept in the wrapped line
+# What a library raises on numbers it cannot work with (an overflow, a singular matrix, a NaN
+# it refuses): the last resort's advice is then about the values; for anything else (a library
+# that fails to load, a file it cannot parse) it is not.
+NUMERIC = (ArithmeticError, ValueError)
 
 log = logging.getLogger("mtc_mujoco.cli")
 
@@ -80,11 +85,14 @@ def error_report(error: Exception, names: dict[str, str], command: str) -> tuple
     detail = " ".join(str(error).split()) or "no message"
     if len(detail) > MAX_DETAIL:
         detail = detail[: MAX_DETAIL - 3] + "..."
-    return 1, (
-        f"{command} stopped on an unexpected {kind} in {where} ({detail}); values far from their "
-        "defaults are the usual cause: bring the ones you set nearer them, or rerun with --debug "
-        "for the traceback and report it if the inputs are sound"
-    )
+    if isinstance(error, NUMERIC):
+        advice = ("values far from their defaults are the usual cause: bring the ones you set "
+                  "nearer them, or rerun with --debug for the traceback and report it if the "
+                  "inputs are sound")
+    else:
+        advice = ("no value you set causes that: rerun with --debug for the traceback and "
+                  "report it")
+    return 1, f"{command} stopped on an unexpected {kind} in {where} ({detail}); {advice}"
 
 
 def log_library_warnings(

@@ -97,11 +97,18 @@ def failed_run_message(plan: RunPlan, error: Exception) -> str:
         text = " ".join(str(error).split()) or type(error).__name__
         if len(text) > 160:
             text = text[:157] + "..."
-    changed = [name for name, value in plan.params.changed_fields().items()
-               if not isinstance(value, str)]
-    fix = (f": bring {', '.join(changed[:3])} nearer the default" if changed
-           else either(": use ", "a smaller <timestep_s>"))
+    changed = plan.params.changed_fields()
+    numbers = [name for name, value in changed.items() if not isinstance(value, str)]
+    choices = [f"{name} {value}" for name, value in changed.items() if isinstance(value, str)]
+    if numbers:
+        fix = f"bring {', '.join(numbers[:3])} nearer the default"
+    elif choices:  # the defaults' numbers under other choices: another engine may run them
+        fix = (f"run {', '.join(choices[:3])} on another <engine>, or rerun with --debug and "
+               "report it")
+    else:
+        fix = "rerun with --debug and report it"
     return (
         f"the {plan.engine} run of the {plan.scenario} scenario failed ({text}); its numbers "
-        f"lie outside what the engine can integrate{fix}"
+        f"lie outside what the engine can integrate: {fix}"
+        + either("; or use ", "a smaller <timestep_s>")
     )

@@ -102,10 +102,15 @@ def parse_size(text: str, extension: str = ".mp4") -> tuple[int, int]:
         raise ArgumentError(
             f"<size> {text!r} is not WIDTHxHEIGHT in pixels; use e.g. <size> 640x360"
         )
-    if not (16 <= width <= max_w and 16 <= height <= max_h):
+    if width < 16 or height < 16:
         raise ArgumentError(
-            f"<size> {text} is outside 16x16 .. {max_w}x{max_h} (the scene's offscreen buffer "
-            f"over the {SUPERSAMPLE:g}x supersampling); use a smaller <size>"
+            f"<size> {text} is below 16x16 pixels, too small to show the leg; use a larger "
+            "<size>, e.g. 640x360"
+        )
+    if width > max_w or height > max_h:
+        raise ArgumentError(
+            f"<size> {text} is beyond {max_w}x{max_h} (the scene's offscreen buffer over the "
+            f"{SUPERSAMPLE:g}x supersampling); use a smaller <size>"
         )
     if extension == ".mp4" and (width % 2 or height % 2):
         raise ArgumentError(f"<size> {text}: H.264 needs even width and height; use e.g. 640x360")

@@ -6,12 +6,23 @@ imports it from here: the file sink is removed before anything can log (so no `o
 left wherever a command runs) and the level is set to warn (the Manager otherwise logs at info on
 every call); warnings still reach the console.
 
-Importing this module imports opensim (an optional extra); the engine's package does not.
+Importing this module imports opensim (an optional extra); the engine's package does not. An
+OpenSim that is installed but whose libraries fail to load is refused in one line
+(MissingDependency, naming the loader's error and the fix).
 """
 
 from __future__ import annotations
 
-import opensim as osim
+from mtc_mujoco.core.errors import MissingDependency
+
+try:
+    import opensim as osim
+except ImportError as error:  # installed (found) but its libraries fail to load
+    detail = " ".join(str(error).split())[:160]
+    raise MissingDependency(
+        f"OpenSim is installed but fails to import ({detail}); reinstall it with pip install "
+        "--force-reinstall opensim (in a fresh environment if the fault stays)"
+    ) from None
 
 LOG_LEVEL = "warn"
 

@@ -68,10 +68,14 @@ class OptimalProblem:
         if params.muscle_model != "hill":
             raise ArgumentError("the optimal jump needs the Hill muscle: set muscle_model hill")
         target = self.target_jump_height_m
-        if target is not None and not (self.goal == "effort" and target > 0.0):
+        if target is not None and self.goal != "effort":
             raise ArgumentError(
-                f"<target_jump_height_m> is the effort goal's flight and must be > 0, got "
-                f"{target!r} with goal {self.goal}; give a positive height with goal effort"
+                f"<target_jump_height_m> is the effort goal's flight, and the goal is "
+                f"{self.goal}; give <goal> effort with it, or drop it"
+            )
+        if target is not None and not target > 0.0:
+            raise ArgumentError(
+                f"<target_jump_height_m> must be a flight > 0 m, got {target!r}"
             )
         if target is not None and target > flight_bound_m(params):
             raise ArgumentError(
