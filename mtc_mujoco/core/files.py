@@ -78,6 +78,7 @@ def check_output_dir(out: str | os.PathLike, names: list[str], force: bool = Fal
     """
     out = Path(out)
     _check_name_lengths(out, names)  # first: a stat of a too-long name fails itself
+    check_not_system(out)
     if out.is_symlink() and not out.exists():
         raise ArgumentError(
             f"<out> {out} is a broken or looping symbolic link; remove it or name another folder"
@@ -123,6 +124,34 @@ def check_output_dir(out: str | os.PathLike, names: list[str], force: bool = Fal
             "space or choose another <out>"
         )
     return out
+
+
+# Folders no command writes into, even as root: the file system's root, /run and /usr
+# themselves, anything in the system's own trees (its configuration, programs, libraries and
+# the kernel's virtual file systems), and the package's own folder (its source) with anything
+# in it.
+SYSTEM_FOLDERS = ("/", "/run", "/usr")
+SYSTEM_TREES = ("/bin", "/boot", "/dev", "/etc", "/lib", "/lib32", "/lib64", "/proc", "/sbin",
+                "/sys")
+PACKAGE_DIR = Path(__file__).resolve().parents[1]
+
+
+def check_not_system(out: Path) -> None:
+    """Refuse an output folder that resolves (links followed) to a system folder, into a
+    system tree, or into the package's own folder (ArgumentError, one line)."""
+    real = Path(os.path.realpath(out))
+    text = real.as_posix()
+    inside = [v for v in SYSTEM_TREES if text == v or text.startswith(v + "/")]
+    if text in SYSTEM_FOLDERS or inside:
+        where = f" (it resolves to {real})" if real != out.absolute() else ""
+        raise ArgumentError(
+            f"<out> {out} is a system folder{where}; the package writes only into folders of "
+            "your own: choose another <out>"
+        )
+    if real == PACKAGE_DIR or PACKAGE_DIR in real.parents:
+        raise ArgumentError(
+            f"<out> {out} lies in the package's own folder {PACKAGE_DIR}; choose another <out>"
+        )
 
 
 def _check_name_lengths(out: Path, names: list[str]) -> None:

@@ -215,3 +215,35 @@ def test_a_folder_made_by_two_writers_at_once_keeps_one_set(tmp_path, capsys):
     with pytest.raises(ArgumentError, match="a.txt already exists"), second as staging:
         (staging / "a.txt").write_text("second")
     assert (out / "a.txt").read_text() == "first"
+
+
+def _system_outs(tmp_path: Path) -> list[tuple[Path, str]]:
+    link = tmp_path / "etc_link"
+    link.symlink_to("/etc")
+    package = Path(mtc_mujoco_dir())
+    return [
+        (Path("/"), "is a system folder"),
+        (Path("/dev"), "is a system folder"),
+        (Path("/proc/self"), "is a system folder"),
+        (link, "is a system folder (it resolves to /etc)"),
+        (link / "new", "is a system folder (it resolves to /etc/new)"),
+        (package, "lies in the package's own folder"),
+        (package / "renders", "lies in the package's own folder"),
+    ]
+
+
+def mtc_mujoco_dir() -> str:
+    import mtc_mujoco
+
+    return os.path.dirname(os.path.abspath(mtc_mujoco.__file__))
+
+
+@pytest.mark.parametrize("case", range(7))
+def test_system_folders_and_the_package_s_own_are_never_written_into(tmp_path, capsys, case):
+    out, message = _system_outs(tmp_path)[case]
+    before = sorted(os.listdir(out)) if out.is_dir() else None
+    assert main([*SIMULATE, "--out", str(out)]) == 2
+    assert message in _one_line(capsys)
+    with pytest.raises(ArgumentError, match=message.split(" (")[0]):
+        write_set(out, {"a.txt": "a"})
+    assert (sorted(os.listdir(out)) if out.is_dir() else None) == before
