@@ -247,3 +247,20 @@ def test_system_folders_and_the_package_s_own_are_never_written_into(tmp_path, c
     with pytest.raises(ArgumentError, match=message.split(" (")[0]):
         write_set(out, {"a.txt": "a"})
     assert (sorted(os.listdir(out)) if out.is_dir() else None) == before
+
+
+def test_a_user_s_file_in_a_run_folder_of_a_bigger_set_survives_its_force(tmp_path):
+    # reproduce's set: run folders inside the output folder; a rerun with --force (here one
+    # run folder fewer, as without OpenSim) keeps what the user put into any of them
+    out = tmp_path / "r"
+    runs = {f"{run}/{name}": f"{run} {name}\n" for run in ("mujoco_free", "opensim_paper")
+            for name in ("summary.json", "timeseries.csv")}
+    write_set(out, {**runs, "report.md": "report\n"}, owner="reproduce")
+    for run in ("mujoco_free", "opensim_paper"):
+        (out / run / "my_analysis.txt").write_text("mine")
+    kept = {k: v.replace("\n", " again\n") for k, v in runs.items() if "mujoco" in k}
+    write_set(out, {**kept, "report.md": "report again\n"}, force=True, owner="reproduce")
+    for run in ("mujoco_free", "opensim_paper"):
+        assert (out / run / "my_analysis.txt").read_text() == "mine"
+    assert not (out / "opensim_paper" / "summary.json").exists()  # the set's own, removed
+    assert (out / "mujoco_free" / "summary.json").read_text() == "mujoco_free summary.json again\n"
