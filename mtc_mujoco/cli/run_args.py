@@ -1,20 +1,27 @@
 """The run-defining options every running command shares, defined once, and the plan they make.
 
 `add_run_options` adds --scenario, --engine and --pivot (where the command offers a choice),
---muscle, --hill-activation, --tendon, --counter-movement, the fixed field assignments
-(--param NAME=VALUE, or --set on sweep and sensitivity, whose --param is the swept grid), the
-muscle's drive (--drive FILE, with --drive-column and --drive-kind where the file's names do not
-say), --duration and --timestep.
+--muscle, --hill-activation, --tendon, --counter-movement, a named parameter set (--preset
+NAME), the fixed field assignments applied after it (--set NAME=VALUE), the muscle's drive
+(--drive FILE, with --drive-column and --drive-kind where the file's names do not say),
+--duration and --timestep. The grammar is one for every
+command (`GRAMMAR`): --set fixes a field, --grid gives a sweep's values, --range a fit's or a
+sensitivity analysis's bounds; --param is refused, naming the option meant.
 `run_choices(args)` turns them into `make_plan`'s arguments; `plan_from_args` makes the plan.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import logging
+import typing
 from pathlib import Path
+from typing import Any
 
 from mtc_mujoco.core.drive_kinds import KINDS
 from mtc_mujoco.core.errors import ArgumentError
+from mtc_mujoco.core.options import Options
 from mtc_mujoco.core.parameters import (
     COUNTER_MOVEMENT_START,
     HILL_ACTIVATIONS,
@@ -24,6 +31,8 @@ from mtc_mujoco.core.parameters import (
 )
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.run_options import ENGINES, PIVOTS, SCENARIOS
+
+OptionsT = typing.TypeVar("OptionsT", bound=Options)
 
 
 class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
@@ -45,6 +54,117 @@ class Parser(argparse.ArgumentParser):
         super().__init__(*args, **kwargs)
 
 
+# The command-line grammar: each way of naming fields and their values, and the example it
+# shows. A command offers those its study takes; --param is refused, naming the one meant.
+GRAMMAR = {
+    "--set": ("NAME=VALUE", "fix a Parameters field, e.g. body_mass_kg=60 (repeatable)"),
+    "--grid": ("NAME=START:STOP:N|v1,v2", "a swept Parameters field: N values from START to "
+               "STOP, or a list (repeatable)"),
+    "--range": ("NAME=LOW:HIGH", "a Parameters field's range, e.g. force_amplitude_N=900:1500 "
+                "(repeatable)"),
+}
+
+
+class _Refused(argparse.Action):
+    """An option that is not the package's grammar: refused in one line naming the one meant."""
+
+    def __init__(self, option_strings, dest, meant: str, **kwargs):
+        self.meant = meant
+        super().__init__(option_strings, dest, nargs=1, help=argparse.SUPPRESS, **kwargs)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        metavar, text = GRAMMAR[self.meant]
+        parser.exit(2, f"mtc-mujoco: error: {option_string} is not an option; use {self.meant} "
+                    f"{metavar}: {text}\n")
+
+
+def add_grammar(parser: argparse.ArgumentParser, flag: str, dest: str,
+                required: bool = False) -> None:
+    """Add one of the grammar's options (`GRAMMAR`: --set, --grid or --range) as ``dest``."""
+    metavar, text = GRAMMAR[flag]
+    parser.add_argument(flag, action="append", default=[], metavar=metavar, dest=dest,
+                        required=required, help=text)
+
+
+def add_flag(parser: argparse.ArgumentParser, flag: str, help: str,
+             default: bool | None = False) -> None:
+    """Add a boolean option, the one pattern of every flag: ``--name`` and ``--no-name``
+    (default False, True, or None where the command decides)."""
+    parser.add_argument(flag, action=argparse.BooleanOptionalAction, default=default, help=help)
+
+
+def add_preset(parser: argparse.ArgumentParser, repeatable: bool = False,
+               default: object = None, help: str | None = None) -> None:
+    """Add ``--preset NAME``: a named parameter set (`core.presets`), which --set and the
+    muscle and tendon options change after it (``repeatable``: several, as a list)."""
+    from mtc_mujoco.core.presets import PRESET_NAMES
+
+    text = help or (f"a named parameter set: {', '.join(PRESET_NAMES)} (default the paper's "
+                    "Table 1 and Eq. 1); --set applies after it")
+    parser.add_argument("--preset", action="append" if repeatable else "store", default=default,
+                        metavar="NAME", help=text)
+
+
+def add_options(parser: argparse.ArgumentParser, cls: type[Options],
+                skip: tuple[str, ...] = ()) -> None:
+    """Add the fields of an options class (`core.options`) as options: the field's flag, its
+    documentation as the help, its default stated from the class (the one place it is written)
+    and parsed as its type (a tuple field repeatable, a bool --name/--no-name). An option not
+    given leaves its field to the class (dest None; `options_from_args`)."""
+    hints = typing.get_type_hints(cls)
+    for f in dataclasses.fields(cls):  # type: ignore[arg-type]
+        meta = f.metadata
+        if not meta.get("cli", True) or f.name in skip:
+            continue
+        flag = meta.get("flag") or "--" + f.name.replace("_", "-")
+        default = cls.default(f.name)
+        kind = _field_type(hints[f.name])
+        shown = " ".join(default) if isinstance(default, tuple) else default
+        text = str(meta.get("doc", ""))
+        if "default" not in text:
+            text += f" (default: {shown})"
+        text = text.replace("%", "%%")  # argparse formats the help with %
+        if kind is bool:
+            parser.add_argument(flag, dest=f.name, action=argparse.BooleanOptionalAction,
+                                default=None, help=text)
+            continue
+        parsed: dict[str, Any] = {} if kind in (tuple, str) else {"type": kind}
+        parser.add_argument(flag, dest=f.name, default=None, help=text,
+                            metavar=meta.get("metavar"), choices=meta.get("choices"),
+                            action="append" if kind is tuple else "store", **parsed)
+
+
+def _field_type(hint: object) -> type:
+    """The type a field's value is parsed as: its annotation without None (tuple for tuples)."""
+    if typing.get_origin(hint) is tuple:
+        return tuple
+    args = [a for a in typing.get_args(hint) if a is not type(None)]
+    if args:
+        return _field_type(args[0])
+    return hint if isinstance(hint, type) else str
+
+
+def options_from_args(args: argparse.Namespace, cls: type[OptionsT]) -> OptionsT:
+    """The options the command line gave: the class's defaults with each given option."""
+    given = {}
+    for name in cls.field_names():
+        value = getattr(args, name, None)
+        if value is not None:
+            given[name] = tuple(value) if isinstance(value, list) else value
+    return cls.make(None, **given)
+
+
+def refuse_param(parser: argparse.ArgumentParser, meant: str = "--set") -> None:
+    """Refuse --param in one line naming ``meant``, this command's option for what it meant."""
+    parser.add_argument("--param", action=_Refused, meant=meant, dest="refused_param")
+
+
+def _spec_help(name: str) -> str:
+    from mtc_mujoco.core.spec import RunSpec
+
+    return RunSpec.doc(name)
+
+
 def add_run_options(
     parser: argparse.ArgumentParser,
     *,
@@ -52,23 +172,24 @@ def add_run_options(
     engines: tuple[str, ...] = ENGINES,
     pivot: bool = False,
     window: bool = True,
-    fixed_flag: str = "--param",
     scenario: str = "paper",
+    param_means: str = "--set",
 ) -> None:
-    """Add the shared run options to ``parser``.
+    """Add the run specification's options (`core.spec.RunSpec`, whose fields document them)
+    to ``parser``.
 
     engine: the default of --engine (None: the command has no --engine); engines: its choices;
     pivot: whether --pivot is offered; window: whether --duration and --timestep are;
-    fixed_flag: the option of fixed field assignments NAME=VALUE ("--param", or "--set" where
-    --param is the command's own); scenario: the default of --scenario.
+    scenario: the default of --scenario; param_means: the option a --param was meant as
+    (--set, or the command's --grid or --range).
     """
     parser.add_argument("--scenario", choices=SCENARIOS, default=scenario,
-                        help="paper: plate held (the paper's reading); free: plate turns")
+                        help=_spec_help("scenario"))
     if engine is not None:
-        parser.add_argument("--engine", choices=engines, default=engine, help="the engine")
+        parser.add_argument("--engine", choices=engines, default=engine,
+                            help=_spec_help("engine"))
     if pivot:
-        parser.add_argument("--pivot", choices=PIVOTS, default="toe",
-                            help="toe (the paper's model) or ankle (graph engines)")
+        parser.add_argument("--pivot", choices=PIVOTS, default="toe", help=_spec_help("pivot"))
     parser.add_argument(
         "--muscle", choices=MUSCLE_MODELS, default=None,
         help="muscle model (default eq1, the paper's force source; hill: Rajagopal 2016 curves)",
@@ -83,14 +204,10 @@ def add_run_options(
         "--tendon", choices=TENDON_LAWS, default=None,
         help="tendon law (default quadratic, k2 calibrated on 2600 N at 25.8 mm)",
     )
-    parser.add_argument(
-        "--counter-movement", action="store_true",
-        help="free scenario: start dorsiflexed 0.17 rad, body moving down at 0.3 m/s",
-    )
-    parser.add_argument(
-        fixed_flag, action="append", default=[], metavar="NAME=VALUE", dest="fixed",
-        help="set a Parameters field, e.g. body_mass_kg=60 (repeatable)",
-    )
+    add_flag(parser, "--counter-movement", _spec_help("counter_movement"))
+    add_preset(parser)
+    add_grammar(parser, "--set", "fixed")
+    refuse_param(parser, param_means)
     parser.add_argument(
         "--drive", type=Path, default=None, metavar="FILE",
         help="drive the muscle by a table instead of Eq. 1: a .csv (time_s,muscle_force_N for "
@@ -102,16 +219,16 @@ def add_run_options(
     parser.add_argument("--drive-kind", choices=tuple(KINDS), default=None,
                         help="the value column's kind, where its name does not say")
     # the API's names in refusals -> this command's options (`cli.main.option_names`)
-    parser.set_defaults(fixed_option=fixed_flag, option_names={
-        "muscle_model": "--muscle", "tendon_law": "--tendon", "fixed": fixed_flag,
+    parser.set_defaults(option_names={
+        "muscle_model": "--muscle", "tendon_law": "--tendon", "fixed": "--set",
         "hill_activation": "--hill-activation",
         "counter_movement": "--counter-movement",
     })
     if window:
         parser.add_argument("--duration", type=float, default=None,
-                            help="seconds (default pi/omega, or the --drive table's end)")
+                            help=_spec_help("duration_s"))
         parser.add_argument("--timestep", type=float, default=None,
-                            help="seconds (default the engine's step)")
+                            help=_spec_help("timestep_s"))
 
 
 def run_overrides(args) -> dict:
@@ -137,16 +254,40 @@ def run_overrides(args) -> dict:
     return overrides
 
 
-def run_choices(args, engine: str | None = None) -> dict:
+# the option that sets a Parameters field besides --set (for the preset's log lines)
+_FIELD_FLAGS = {"tendon_law": "--tendon", "muscle_model": "--muscle",
+                "hill_activation": "--hill-activation"}
+
+
+def preset_choice(args, overrides: dict, named: bool = False) -> dict:
+    """The --preset of ``args`` as run choices: {"preset": NAME} (``named``: the plan records
+    it) or {"params": its Parameters}, {} without one; a field that ``overrides`` gives and the
+    preset sets too is named in a log line saying which wins (the given one)."""
+    name = getattr(args, "preset", None)
+    if name is None:
+        return {}
+    from mtc_mujoco.core.parameters import Parameters
+    from mtc_mujoco.core.presets import get_preset, overlap_lines
+
+    params = Parameters.preset(name)  # an unknown name is refused here, listing the presets
+    given_flags = {field: flag for field, flag in _FIELD_FLAGS.items()
+                   if getattr(args, flag[2:].replace("-", "_"), None) is not None}
+    for line in overlap_lines(get_preset(name, Parameters()), overrides, given_flags):
+        logging.getLogger(__name__).info(line)
+    return {"preset": name} if named else {"params": params}
+
+
+def run_choices(args, engine: str | None = None, named_preset: bool = False) -> dict:
     """`make_plan`'s keyword arguments from the options (``engine`` for a command without
-    --engine): scenario, engine, pivot, duration_s, timestep_s, counter_movement and the
+    --engine): scenario, engine, pivot, duration_s, timestep_s, counter_movement, the preset
+    (`preset_choice`: its name where ``named_preset``, else its parameters) and the
     Parameters overrides."""
     overrides = run_overrides(args)
     explicit = sorted(set(COUNTER_MOVEMENT_START) & set(overrides))
     if args.counter_movement and explicit:
         raise ArgumentError(
             f"--counter-movement sets {', '.join(COUNTER_MOVEMENT_START)}; drop it or "
-            f"{getattr(args, 'fixed_option', '--param')} {explicit[0]}"
+            f"--set {explicit[0]}"
         )
     choices = {
         "scenario": args.scenario,
@@ -155,6 +296,7 @@ def run_choices(args, engine: str | None = None) -> dict:
         "duration_s": getattr(args, "duration", None),
         "timestep_s": getattr(args, "timestep", None),
         "counter_movement": args.counter_movement,
+        **preset_choice(args, overrides, named_preset),
         **overrides,
     }
     drive = drive_from_args(args)
@@ -182,15 +324,12 @@ def plan_from_args(args, engine: str | None = None) -> RunPlan:
     """The run plan the options describe (`registry.make_plan`, every choice checked)."""
     from mtc_mujoco.engines.registry import make_plan
 
-    return make_plan(**run_choices(args, engine))
+    return make_plan(**run_choices(args, engine, named_preset=True))
 
 
 def add_allow_long(parser: argparse.ArgumentParser, what: str = "a run") -> None:
     """Add ``--allow-long``: the command's whole estimate, stated before it starts, may exceed
     half an hour or half the machine's memory (refused without it)."""
-    parser.add_argument(
-        "--allow-long",
-        action="store_true",
-        help=f"run {what} estimated at more than half an hour, or half the machine's memory, "
-        "in all (refused without it)",
-    )
+    add_flag(parser, "--allow-long",
+             f"run {what} estimated at more than half an hour, or half the machine's memory, "
+             "in all (refused without it)")

@@ -14,7 +14,7 @@ from mtc_mujoco.cli.main import main
 from mtc_mujoco.core.errors import ArgumentError
 from mtc_mujoco.core.run_options import check_command_time, machine_memory_bytes
 
-PARAM = "--param"  # the option that sets a field (or a fitted range), spelled once here
+RANGE = "--range"  # the option that gives a fitted range, spelled once here
 
 
 @pytest.fixture(scope="module")
@@ -38,7 +38,7 @@ def _refused(capsys, argv: list[str]) -> str:
 def test_a_fit_of_the_documented_most_starts_is_refused_with_its_estimate(trace, tmp_path,
                                                                           capsys):
     line = _refused(capsys, ["fit", "--engine", "analytic", "--data", str(trace), "--output",
-                             "tendon_force_N", PARAM, "force_amplitude_N=500:1300", "--starts",
+                             "tendon_force_N", RANGE, "force_amplitude_N=500:1300", "--starts",
                              "1000000", "--out", str(tmp_path / "f")])
     assert "the fit's 1000603 model runs, estimated" in line and "more than 30 min" in line
     assert "give fewer --starts" in line and "--allow-long" not in line  # fit has none

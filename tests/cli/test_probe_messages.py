@@ -15,7 +15,7 @@ from mtc_mujoco.cli.failures import error_report
 from mtc_mujoco.cli.main import main
 from mtc_mujoco.engines.simulate import failed_run_message
 
-PARAM = "--param"  # the option that sets a field (or a fitted range), spelled once here
+RANGE = "--range"  # the option that gives a fitted range, spelled once here
 
 
 def _one_line(capsys, argv: list[str], code: int = 2) -> str:
@@ -32,7 +32,7 @@ def _trace(path: Path, start_s: float, end_s: float) -> Path:
 
 
 FIT = ["fit", "--engine", "analytic", "--output", "tendon_force_N",
-       PARAM, "force_amplitude_N=500:1300"]
+       RANGE, "force_amplitude_N=500:1300"]
 
 
 def test_data_past_the_model_s_span_names_the_window_not_a_duration(tmp_path, capsys):

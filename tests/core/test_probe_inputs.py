@@ -21,7 +21,7 @@ from mtc_mujoco.core.input_files import MAX_INPUT_BYTES
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from recordings import write_c3d, write_csv  # noqa: E402
 
-PARAM = "--param"  # the option that sets a field (or a fitted range), spelled once here
+RANGE = "--range"  # the option that gives a fitted range, spelled once here
 
 
 def _hostile(tmp_path: Path, kind: str, suffix: str) -> Path:
@@ -60,7 +60,7 @@ def _commands(path: Path, tmp_path: Path) -> dict[str, list[str]]:
         "simulate --drive": ["simulate", "--engine", "analytic", "--drive", str(path)],
         "render --drive": ["render", "--drive", str(path), "--out", out + ".mp4"],
         "fit --data": ["fit", "--data", str(path), "--output", "toe_reaction_force_N",
-                       PARAM, "force_amplitude_N=1000:1600", "--out", out],
+                       RANGE, "force_amplitude_N=1000:1600", "--out", out],
         "estimate --data": ["estimate", "--data", str(path), "--out", out],
     }
 
@@ -128,7 +128,7 @@ def test_a_c3d_whose_used_platforms_exceed_its_type_list_is_refused(tmp_path, ca
     c3d["parameters"]["FORCE_PLATFORM"]["USED"]["value"] = np.array([3])
     c3d.write(str(path))
     args = ["fit", "--data", str(path), "--platform", "2", "--output", "toe_reaction_force_N",
-            PARAM, "force_amplitude_N=1000:1600", "--out", str(tmp_path / "f")]
+            RANGE, "force_amplitude_N=1000:1600", "--out", str(tmp_path / "f")]
     _refused_fast(capsys, args, "FORCE_PLATFORM:USED is 3 but its TYPE lists 1 platform(s)")
 
 
@@ -138,7 +138,7 @@ def test_data_near_the_doubles_limit_is_refused_when_read(tmp_path, capsys):
     with pytest.raises(ArgumentError, match="beyond the 4e.11 N any recording of a leg holds"):
         mtc_mujoco.read_measurement(path)
     args = ["fit", "--data", str(path), "--output", "toe_reaction_force_N",
-            PARAM, "force_amplitude_N=1000:1600", "--out", str(tmp_path / "f")]
+            RANGE, "force_amplitude_N=1000:1600", "--out", str(tmp_path / "f")]
     _refused_fast(capsys, args, "beyond the 4e+11 N")
 
 

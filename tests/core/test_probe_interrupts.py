@@ -18,7 +18,7 @@ from mtc_mujoco.core.interrupts import interrupts_kept
 from mtc_mujoco.core.run_options import module_available
 from mtc_mujoco.core.transactions import write_set
 
-PARAM = "--param"  # the option that sets a field (or a fitted range), spelled once here
+RANGE, GRID = "--range", "--grid"  # a fit's range and a sweep's values, spelled once here
 
 
 def test_an_interrupt_a_library_swallowed_still_ends_the_block():
@@ -105,8 +105,8 @@ def test_ctrl_c_during_a_fit_exits_130_and_keeps_the_earlier_set(tmp_path):
     out = tmp_path / "o"
     before = _earlier_set(out, "fit", ["fit.json", "fit_timeseries.csv", "fit.png"])
     argv = ["fit", "--engine", "bondgraph", "--starts", "20000", "--data", str(data),
-            "--output", "tendon_force_N", PARAM, "force_amplitude_N=500:1300",
-            PARAM, "force_offset_N=1300:1500", "--out", str(out), "--force"]
+            "--output", "tendon_force_N", RANGE, "force_amplitude_N=500:1300",
+            RANGE, "force_offset_N=1300:1500", "--out", str(out), "--force"]
     started = time.monotonic()  # its global pass of 20,001 runs takes minutes: well inside it
     assert _interrupted(argv, lambda proc, lines: time.monotonic() - started > 8.0) == 130
     assert _snapshot(out) == before
@@ -115,7 +115,7 @@ def test_ctrl_c_during_a_fit_exits_130_and_keeps_the_earlier_set(tmp_path):
 @pytest.mark.slow
 def test_ctrl_c_during_a_sweep_exits_130_and_keeps_its_finished_rows(tmp_path):
     out = tmp_path / "s"
-    argv = ["sweep", "--engine", "bondgraph", PARAM, "force_amplitude_N=500:1300:400",
+    argv = ["sweep", "--engine", "bondgraph", GRID, "force_amplitude_N=500:1300:400",
             "--out", str(out)]
     assert _interrupted(argv, lambda proc, _: (out / "sweep.sqlite").exists(), 3.0) == 130
     import mtc_mujoco

@@ -38,9 +38,11 @@ def test_a_set_replaces_only_what_its_owner_wrote(tmp_path):
     (out / "notes.txt").write_text("mine")
     assert main([*args, "--format", "sto", "--force"]) == 0
     # the earlier run's timeseries.csv is gone with its set; the user's file stays
-    assert _visible(out) == ["coordinates.mot", "notes.txt", "summary.json", "timeseries.sto"]
+    assert _visible(out) == ["coordinates.mot", "external_loads.xml", "grf.mot", "notes.txt",
+                             "summary.json", "timeseries.sto"]
     assert read_manifest(out) == {
-        "simulate": ["coordinates.mot", "summary.json", "timeseries.sto"]
+        "simulate": ["coordinates.mot", "external_loads.xml", "grf.mot", "summary.json",
+                     "timeseries.sto"]
     }
     assert (out / "notes.txt").read_text() == "mine"
 
@@ -111,7 +113,8 @@ def test_staging_sits_inside_the_target_so_a_read_only_parent_works(tmp_path):
 
         assert _in_child_without_write_rights(parent_refused_then_simulate) == 0
         assert sorted(p.name for p in parent.iterdir()) == ["volume"]
-        written = ["coordinates.mot", "summary.json", "timeseries.csv", "timeseries.sto"]
+        written = ["coordinates.mot", "external_loads.xml", "grf.mot", "summary.json",
+                   "timeseries.csv", "timeseries.sto"]
         assert _visible(out) == written
         assert not [p for p in out.iterdir() if p.name.startswith(STAGING_PREFIX)]
     finally:
@@ -213,7 +216,7 @@ def test_sigterm_during_reproduce_leaves_nothing_behind(tmp_path):
 
 
 def test_sensitivity_checks_its_files_first_and_has_force(tmp_path, capsys):
-    args = ["sensitivity", "--param", "body_mass_kg=30:60", "--samples", "2", "--method",
+    args = ["sensitivity", "--range", "body_mass_kg=30:60", "--samples", "2", "--method",
             "morris", "--engine", "analytic"]
     out = tmp_path / "s"
     (out / "sensitivity.csv").mkdir(parents=True)

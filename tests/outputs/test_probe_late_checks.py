@@ -14,13 +14,13 @@ from mtc_mujoco.cli.main import main
 from mtc_mujoco.core.errors import ArgumentError
 from mtc_mujoco.core.transactions import OutputSet
 
-PARAM = "--param"  # the option that sweeps a field, spelled once here
+GRID = "--grid"  # the option that sweeps a field, spelled once here
 
 
 def test_a_folder_at_a_sweep_plot_s_name_is_refused_before_the_sweep(tmp_path, capsys):
     out = tmp_path / "s"
     (out / "sweep_tendon_force_peak_N.png").mkdir(parents=True)
-    assert main(["sweep", "--engine", "analytic", PARAM, "force_amplitude_N=1000,1200",
+    assert main(["sweep", "--engine", "analytic", GRID, "force_amplitude_N=1000,1200",
                  "--out", str(out)]) == 2
     assert "sweep_tendon_force_peak_N.png is a folder where a result file goes" in (
         capsys.readouterr().err)

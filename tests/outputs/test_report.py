@@ -44,7 +44,7 @@ def test_report_and_its_files_are_written(written):
     path, text, make_clip = written
     names = {p.name for p in path.parent.iterdir()}
     assert "report.md" in names
-    for name in ("fig8_ankle_pivot", "fig15a_force_elongation", "free_vs_paper"):
+    for name in ("fig8_ankle_pivot", "fig15a_force_elongation", "free_vs_paper", "kawakami"):
         assert f"{name}.png" in names and f"{name}.svg" in names and f"({name}.png)" in text
     if make_clip:
         assert "clip_free.gif" in names and "(clip_free.gif)" in text
@@ -76,7 +76,7 @@ def test_quantity_table_equals_the_engines_summaries(written, mujoco_run):
 
 def test_ankle_pivot_numbers_equal_the_bond_graph_run(written):
     _, text, _ = written
-    s = simulate("paper", "bondgraph", "ankle").summary
+    s = simulate("paper", "bondgraph", pivot="ankle").summary
     _close(_row(text, "peak toe force R [N]")[0], s["toe_reaction_force_peak_N"])
     _close(_row(text, "T = R l1/(l2 - l1) = 3R [N]")[0], s["tendon_force_from_toe_force_N"])
     inverted = _row(text, "T = R (l2 - l1)/l1 = R/3 (lever inverted) [N]")[0]

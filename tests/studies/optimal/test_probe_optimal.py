@@ -15,18 +15,18 @@ from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.run_options import module_available
 from mtc_mujoco.studies.optimal.problem import OptimalProblem, fields_read, flight_bound_m
 
-PARAM = "--param"  # the option that sets a field, spelled once here
+SET = "--set"  # the option that sets a field, spelled once here
 
 
 @pytest.mark.parametrize("argv, message", [
-    ([PARAM, "force_amplitude_N=1000"], "force_amplitude_N is set but not read by the optimal "
+    ([SET, "force_amplitude_N=1000"], "force_amplitude_N is set but not read by the optimal "
                                          "jump (an Eq. 1 constant"),
-    ([PARAM, "muscle_model=eq1"], "the optimal jump is the Hill muscle's; drop muscle_model=eq1"),
-    ([PARAM, "hill_curves=degroote2016"], "hill_curves=degroote2016 and --curves mujoco disagree"),
-    ([PARAM, "junction_mass_kg=0.1"], "junction_mass_kg is set but not read by the optimal jump "
+    ([SET, "muscle_model=eq1"], "the optimal jump is the Hill muscle's; drop muscle_model=eq1"),
+    ([SET, "hill_curves=degroote2016"], "hill_curves=degroote2016 and --curves mujoco disagree"),
+    ([SET, "junction_mass_kg=0.1"], "junction_mass_kg is set but not read by the optimal jump "
                                        "(its junction is massless)"),
-    ([PARAM, "hill_activation=maximal"], "hill_activation is set but not read"),
-    ([PARAM, "hill_excitation=0.5"], "hill_excitation is set but not read"),
+    ([SET, "hill_activation=maximal"], "hill_activation is set but not read"),
+    ([SET, "hill_excitation=0.5"], "hill_excitation is set but not read"),
     (["--goal", "effort", "--target-jump-height", "1e9"],
      "--target-jump-height 1e+09 m is out of reach: the muscle and tendon can give the body at "
      "most 1.89 m"),
@@ -59,7 +59,8 @@ def test_the_flight_bound_is_the_muscle_s_work_over_the_weight():
     p = Parameters(muscle_model="hill")
     fibre_work_J = p.hill_max_isometric_force_N * p.hill_fvmax * p.hill_optimal_fibre_length_m
     # the tendon's start energy is a small part: the bound lies within 4 % of the fibre's
-    assert fibre_work_J / p.body_weight_N < flight_bound_m(p) < 1.04 * fibre_work_J / p.body_weight_N
+    bound = fibre_work_J / p.body_weight_N
+    assert bound < flight_bound_m(p) < 1.04 * bound
     OptimalProblem("effort", target_jump_height_m=flight_bound_m(p) * 0.99).check(p)
 
 

@@ -10,7 +10,7 @@ import mtc_mujoco
 from mtc_mujoco.cli.main import main
 from mtc_mujoco.core.errors import ArgumentError
 
-PARAM = "--param"  # the option that sweeps a field, spelled once here
+GRID = "--grid"  # the option that sweeps a field, spelled once here
 
 
 def _one_line(capsys) -> str:
@@ -21,10 +21,10 @@ def _one_line(capsys) -> str:
 
 
 @pytest.mark.parametrize("argv, message", [
-    (["--scenario", "free", "--engine", "mujoco", PARAM, "force_plate_inertia_kg_m2=1,5"],
+    (["--scenario", "free", "--engine", "mujoco", GRID, "force_plate_inertia_kg_m2=1,5"],
      "force_plate_inertia_kg_m2 is swept but the runs do not read it (the free scenario's "
      "plate turns"),
-    (["--engine", "bondgraph", PARAM, "muscle_model=eq1,hill", PARAM, "junction_mass_kg=0.01,0.1"],
+    (["--engine", "bondgraph", GRID, "muscle_model=eq1,hill", GRID, "junction_mass_kg=0.01,0.1"],
      "junction_mass_kg is swept but the variants with muscle_model eq1 do not read it"),
 ])
 def test_a_swept_field_a_variant_does_not_read_is_refused_before_work(tmp_path, capsys, argv,
@@ -61,7 +61,7 @@ def test_sweep_specs_as_a_dict_are_each_name_s_values(tmp_path):
     assert report.total == 2 and report.ran == 2
 
 
-SWEEP = ["sweep", "--engine", "analytic", PARAM, "force_amplitude_N=1000,1200,1300"]
+SWEEP = ["sweep", "--engine", "analytic", GRID, "force_amplitude_N=1000,1200,1300"]
 
 
 def test_a_sweep_csv_that_lags_its_database_is_rewritten_not_kept_as_edited(tmp_path, capsys):
