@@ -35,12 +35,12 @@ _KINDS = (
 )
 
 
-def size_text(size: int) -> str:
+def size_text(size: float) -> str:
     """A byte count as it reads best: 312 bytes, 41.2 KiB, 300 MiB, 2.1 GiB."""
     for unit, scale in (("GiB", 2**30), ("MiB", 2**20), ("KiB", 2**10)):
         if size >= scale:
             return f"{size / scale:.3g} {unit}"
-    return f"{size} bytes"
+    return f"{size:.0f} bytes"
 
 
 def _open_checked(path: Path, what: str, limit: int) -> int:
@@ -158,7 +158,7 @@ def csv_rows(text: str, name: str) -> list[tuple[int, list[str]]]:
     """(line number, cells) of each non-empty row of a CSV text; a row that Python's csv module
     refuses (a cell over its field limit, a NUL byte) is refused naming its line."""
     reader = csv.reader(text.splitlines())
-    rows = []
+    rows: list[tuple[int, list[str]]] = []
     while True:
         try:
             row = next(reader)

@@ -18,6 +18,7 @@ import os
 import signal
 import threading
 from collections.abc import Iterator
+from types import FrameType
 
 
 @contextlib.contextmanager
@@ -34,7 +35,7 @@ def interrupts_kept() -> Iterator[None]:
         return
     came: list[int] = []
 
-    def on_sigint(signum: int, frame: object) -> None:
+    def on_sigint(signum: int, frame: FrameType | None) -> None:
         came.append(signum)
         if callable(previous):
             previous(signum, frame)  # Python's own handler raises KeyboardInterrupt

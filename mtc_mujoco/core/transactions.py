@@ -214,7 +214,7 @@ class OutputSet:
 
     def _restore_handler(self) -> None:
         for signum, previous in getattr(self, "_handlers", {}).items():
-            signal.signal(signum, previous)  # type: ignore[arg-type]
+            signal.signal(signum, previous)
         self._handlers = {}
 
 
