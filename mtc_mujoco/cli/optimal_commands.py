@@ -51,23 +51,22 @@ def add_optimize_parser(subparsers) -> None:
                    help="folder for optimal.json, optimal_timeseries.csv, optimal.png, "
                    "optimal.mp4")
     add_flag(p, "--force", "overwrite an earlier optimize's files")
-    p.set_defaults(handler=cmd_optimize, option_names={"tendon_law": "--tendon", "fixed": "--set"})
+    p.set_defaults(handler=cmd_optimize,
+                   option_names={"tendon_law": "--tendon", "fixed": "--set",
+                                 "target_jump_height_m": "--target-jump-height"})
 
 
 def cmd_optimize(args) -> int:
     """``optimize``: solve, check, write; print the goal, mesh check and replays; returns 0."""
     from mtc_mujoco.cli.run_args import preset_choice, run_overrides
-    from mtc_mujoco.core.parameters import Parameters
     from mtc_mujoco.outputs.study_clips import optimize
 
     overrides = run_overrides(args)
-    base = preset_choice(args, overrides).get("params", Parameters())
-    params = base.replace(**{"muscle_model": "hill", **overrides})
     s = optimize(args.out, goal=args.goal, curves=args.curves, mesh=args.mesh, force=args.force,
-                 replay=args.replay, params=params,
+                 replay=args.replay, params=preset_choice(args, overrides).get("params"),
                  target_jump_height_m=args.target_jump_height,
                  allow_counter_movement=args.allow_counter_movement, solver=args.solver,
-                 clip=args.clip)
+                 clip=args.clip, **overrides)
     _print_summary(s)
     print(f"wrote {args.out}")
     return 0

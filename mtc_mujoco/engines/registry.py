@@ -120,6 +120,17 @@ def make_plan(spec: RunSpec | str | None = None, engine: str | None = None, /, *
     return plan_variant(base, params)
 
 
+def check_made(plan: object) -> None:
+    """`make_plan`'s checks of a plan made anywhere (read back by `load`, built by hand): its
+    choices, window and step, taken as given, must be a plan `make_plan` makes (the engine
+    runs them, the step is within its stability bound, the limits hold)."""
+    if not isinstance(plan, RunPlan):
+        raise ArgumentError(f"<plan> must be a RunPlan, got {type(plan).__name__}")
+    make_plan(plan.scenario, plan.engine, pivot=plan.pivot, duration_s=plan.duration_s,
+              timestep_s=plan.timestep_s, params=plan.params, backend=plan.backend,
+              check_reads=False, drive=plan.drive)
+
+
 def preset_base(preset: str | None, params: Parameters | None) -> Parameters | None:
     """The run's base parameters: the named ``preset``'s (`Parameters.preset`), else
     ``params``; both at once are refused."""

@@ -8,7 +8,10 @@ import math
 
 from mtc_mujoco.core.errors import ArgumentError
 from mtc_mujoco.core.parameters import CHOICE_FIELDS, Parameters, field_names
+from mtc_mujoco.core.plan import RunPlan
+from mtc_mujoco.core.reads import unread_by, why_unread
 from mtc_mujoco.core.validation import count_text
+from mtc_mujoco.engines.registry import REGISTRY
 
 MAX_VARIANTS = 100_000
 
@@ -92,8 +95,35 @@ def grid_points(start: float, stop: float, count: int) -> list[float]:
     return rounded if len(set(rounded)) == count else [float(v) for v in exact]
 
 
+def checked_specs(specs: object) -> list[tuple[str, list]]:
+    """``specs`` as (field name, values) pairs: a list of pairs, or a mapping of each name to
+    its values (in its order). A string, a pair that is not one, or a field without values is
+    refused naming the fix (`parse_param_spec` reads ``NAME=v1,v2``)."""
+    if isinstance(specs, dict):
+        specs = list(specs.items())
+    if isinstance(specs, str | bytes) or not isinstance(specs, list | tuple):
+        raise ArgumentError(
+            f"<specs> must be (name, values) pairs or a dict of name: values, got "
+            f"{type(specs).__name__}; parse_param_spec reads a text such as 'NAME=v1,v2'"
+        )
+    out = []
+    for spec in specs:
+        if (not isinstance(spec, list | tuple) or len(spec) != 2 or not isinstance(spec[0], str)
+                or isinstance(spec[1], str | bytes) or not hasattr(spec[1], "__iter__")):
+            raise ArgumentError(
+                f"<specs>: {spec!r} is not a (name, values) pair, e.g. "
+                "('body_mass_kg', [30, 40])"
+            )
+        values = list(spec[1])
+        if not values:
+            raise ArgumentError(f"<specs>: {spec[0]} has no values; give it at least one")
+        out.append((spec[0], values))
+    return out
+
+
 def expand_grid(specs: list[tuple[str, list]]) -> list[dict]:
     """The Cartesian product, the last parameter varying fastest."""
+    specs = checked_specs(specs)
     names = [name for name, _ in specs]
     if len(set(names)) != len(names):
         repeated = next(n for n in names if names.count(n) > 1)
@@ -145,3 +175,22 @@ def variant_parameters(grid: list[dict], base: Parameters | None = None) -> list
     return out
 
 
+def check_swept_read(base: RunPlan, params_list: list[Parameters], names: list[str]) -> None:
+    """Refuse, before any work, a swept field that some variant's run does not read: its rows
+    would repeat one another whatever the value (a field set and ignored)."""
+    capabilities = REGISTRY[base.engine].capabilities
+    for params in params_list:
+        unread = unread_by(capabilities.reads, base.scenario, [params], names, base.drive)
+        if unread:
+            why = why_unread(unread[0], base.scenario, capabilities.label, params, base.drive)
+            raise ArgumentError(
+                f"{unread[0]} is swept but {_variants_text(params, names)} do not read it "
+                f"({why}); drop it, or sweep it where every variant reads it"
+            )
+
+
+def _variants_text(params: Parameters, names: list[str]) -> str:
+    """The variants like ``params``, as a refusal names them ("the variants with muscle_model
+    eq1"; "the runs" when no choice is swept)."""
+    choices = [f"{name} {getattr(params, name)}" for name in names if name in CHOICE_FIELDS]
+    return f"the variants with {', '.join(choices)}" if choices else "the runs"
