@@ -9,7 +9,7 @@ process otherwise; its result comes back pickled, its exceptions re-raised as th
 
 Importing opensim also puts its own folder first on LD_LIBRARY_PATH and PATH (and sets
 SIMBODY_HOME) for the process and its children; a spawned process would then load OpenSim's
-CasADi library again. The workers start with those entries taken out (`_without_opensim_paths`).
+CasADi library again. The workers start with those entries taken out (`without_opensim_paths`).
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ Result = TypeVar("Result")
 # The import name of each side, and the one it cannot load beside
 CONFLICTS = {"casadi": "opensim", "opensim": "casadi"}
 
-__all__ = ["CONFLICTS", "needs_fresh_process", "run_apart", "map_apart"]
+__all__ = ["CONFLICTS", "map_apart", "needs_fresh_process", "run_apart", "without_opensim_paths"]
 
 
 def needs_fresh_process(library: str) -> bool:
@@ -44,7 +44,7 @@ def run_apart(library: str, job: Callable[..., Result], *args: Any, **kwargs: An
     if not needs_fresh_process(library):
         return job(*args, **kwargs)
     with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
-        with _without_opensim_paths():  # the worker starts here, with this environment
+        with without_opensim_paths():  # the worker starts here, with this environment
             future = pool.submit(job, *args, **kwargs)
         return future.result()
 
@@ -57,13 +57,13 @@ def map_apart(job: Callable[[Any], Result], items: Iterable[Any], workers: int) 
         return []
     with ProcessPoolExecutor(max(1, min(workers, len(items))),
                              mp_context=multiprocessing.get_context("spawn")) as pool:
-        with _without_opensim_paths():  # the workers start here, with this environment
+        with without_opensim_paths():  # the workers start here, with this environment
             futures = [pool.submit(job, item) for item in items]
         return [future.result() for future in futures]
 
 
 @contextlib.contextmanager
-def _without_opensim_paths() -> Iterator[None]:
+def without_opensim_paths() -> Iterator[None]:
     """os.environ without the opensim package's folder on LD_LIBRARY_PATH and PATH and without
     its SIMBODY_HOME, restored on leaving (a no-op where opensim is not imported)."""
     module = sys.modules.get("opensim")
