@@ -8,10 +8,13 @@ temporary name beside the target and a rename, so no file is ever seen half-writ
 from __future__ import annotations
 
 import contextlib
+import json
+import math
 import os
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 from mtc_mujoco.core.validation import ArgumentError
 
@@ -140,3 +143,24 @@ def check_output_file(path: str | os.PathLike, suffixes: tuple[str, ...], force:
         )
     check_output_dir(path.parent, [path.name], force)
     return path
+
+
+def json_value(value: Any) -> Any:
+    """``value`` as JSON holds it: mappings and sequences (numpy arrays too) element by element,
+    numpy scalars as Python numbers, and a float that is not finite as None (JSON has no NaN;
+    a result that must be finite is refused by its own checks before it is written)."""
+    if isinstance(value, dict):
+        return {key: json_value(item) for key, item in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_value(item) for item in value]
+    if hasattr(value, "tolist") and callable(value.tolist):  # numpy arrays and scalars
+        return json_value(value.tolist())
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def json_text(value: Any) -> str:
+    """The package's one JSON writer: ``value`` (`json_value`) indented by 2, keys in their
+    order, ASCII, a final newline. Every JSON file the package writes is this text."""
+    return json.dumps(json_value(value), indent=2, allow_nan=False) + "\n"

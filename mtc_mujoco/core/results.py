@@ -20,6 +20,7 @@ import numpy as np
 
 from mtc_mujoco.core.arrays import Real
 from mtc_mujoco.core.errors import ArgumentError, MtcError
+from mtc_mujoco.core.files import json_text
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.provenance import provenance
@@ -145,7 +146,7 @@ class Result:
         if self.plan is not None:
             summary["plan"] = self.plan.to_dict()
         summary["provenance"] = provenance()
-        texts = {"summary.json": json.dumps(summary, indent=2, allow_nan=False) + "\n"}
+        texts = {"summary.json": json_text(summary)}
         if "csv" in formats:
             texts["timeseries.csv"] = _csv_text(self.timeseries)
         if "sto" in formats:

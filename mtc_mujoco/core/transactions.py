@@ -32,7 +32,7 @@ from pathlib import Path
 from types import TracebackType
 
 from mtc_mujoco.core.errors import RunFailure
-from mtc_mujoco.core.files import check_output_dir
+from mtc_mujoco.core.files import check_output_dir, json_text
 
 MANIFEST = ".mtc_mujoco-outputs.json"
 JOURNAL = ".mtc_mujoco-swap.json"
@@ -133,13 +133,13 @@ class OutputSet:
                 if name not in staged and name not in others
             ]
             manifest[self.owner] = sorted(staged)
-            text = json.dumps({"owners": manifest}, indent=2, sort_keys=True) + "\n"
+            text = json_text({"owners": dict(sorted(manifest.items()))})
             (self._staging / MANIFEST).write_text(text, encoding="utf-8")
             install.append(MANIFEST)
         journal = {"staging": self._staging.name, "install": install, "remove": remove}
         # Written inside the staging folder, then renamed: the journal is whole or absent.
         pending = self._staging / (JOURNAL + ".pending")
-        pending.write_text(json.dumps(journal, indent=2) + "\n", encoding="utf-8")
+        pending.write_text(json_text(journal), encoding="utf-8")
         os.replace(pending, self._real / JOURNAL)
         _roll_forward(self._real, journal)
 

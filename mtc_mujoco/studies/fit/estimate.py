@@ -18,13 +18,13 @@ fitted model's last sample (its take-off): the toe-pivot model has no tendon for
 
 from __future__ import annotations
 
-import json
 import os
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from mtc_mujoco.core.errors import ArgumentError, RunFailure
+from mtc_mujoco.core.files import json_text
 from mtc_mujoco.core.measurement import Measurement
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.plan import RunPlan
@@ -216,7 +216,7 @@ def estimate_dict(e: Estimate) -> dict:
 
 def estimate_json_text(e: Estimate) -> str:
     """estimate.json as text."""
-    return json.dumps(estimate_dict(e), indent=2, allow_nan=False) + "\n"
+    return json_text(estimate_dict(e))
 
 
 def table_text(e: Estimate) -> str:

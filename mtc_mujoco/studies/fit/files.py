@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from mtc_mujoco.core.errors import ArgumentError
+from mtc_mujoco.core.files import json_text
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.provenance import provenance
 from mtc_mujoco.studies.fit.model import FLIGHT_RULE
@@ -69,7 +70,7 @@ def _finite_or_none(value: float) -> float | None:
 
 def fit_json_text(result) -> str:
     """fit.json as text."""
-    return json.dumps(fit_dict(result), indent=2, allow_nan=False) + "\n"
+    return json_text(fit_dict(result))
 
 
 def timeseries_text(result) -> str:

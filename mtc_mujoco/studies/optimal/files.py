@@ -12,13 +12,12 @@ converged.
 from __future__ import annotations
 
 import csv
-import json
-import math
 from dataclasses import replace
 from pathlib import Path
 from typing import Any, Protocol
 
 from mtc_mujoco.core.errors import ArgumentError
+from mtc_mujoco.core.files import json_text
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.results import Result
 from mtc_mujoco.core.transactions import OutputSet
@@ -85,7 +84,7 @@ def optimize(out: str | Path | None = None, goal: str = "jump_height", curves: s
         summary, jump = _own(params, problem, replay)
     if outputs is not None:
         with outputs as staging:
-            (staging / "optimal.json").write_text(json.dumps(_clean(summary), indent=2) + "\n")
+            (staging / "optimal.json").write_text(json_text(summary))
             _write_csv(staging / "optimal_timeseries.csv", jump.timeseries)
             draw_jump(jump, staging / "optimal.png")
             if clip and clip_writer is not None:
@@ -146,17 +145,6 @@ def _moco(params: Parameters, problem: optimal.OptimalProblem):
     summary["own_solver"]["relative_difference"] = (
         moco["takeoff_velocity_m_per_s"] / own.summary["takeoff_velocity_m_per_s"] - 1.0)
     return summary, optimal.OptimalJump(summary, timeseries, moco["solver"])
-
-
-def _clean(value: Any) -> Any:
-    """JSON values: floats that are not finite become null (never NaN written as valid)."""
-    if isinstance(value, dict):
-        return {key: _clean(item) for key, item in value.items()}
-    if isinstance(value, list | tuple):
-        return [_clean(item) for item in value]
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
 
 
 def _write_csv(path: Path, ts: dict) -> None:

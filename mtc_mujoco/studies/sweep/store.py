@@ -27,7 +27,7 @@ import time
 from pathlib import Path
 
 from mtc_mujoco.core.errors import ArgumentError
-from mtc_mujoco.core.files import replacing
+from mtc_mujoco.core.files import json_text, replacing
 from mtc_mujoco.core.parameters import CHOICE_FIELDS
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.provenance import provenance
@@ -254,7 +254,7 @@ def _settings(record: dict) -> dict:
 
 def _write_json(out: Path, record: dict) -> None:
     with replacing(out / CONFIG_NAME) as (tmp,):
-        tmp.write_text(json.dumps(record, indent=2) + "\n")
+        tmp.write_text(json_text(record))
 
 
 def open_store(out: Path, config: dict, columns: list[str], names: list[str]) -> SweepStore:
