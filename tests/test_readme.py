@@ -14,7 +14,7 @@ README = Path(__file__).resolve().parents[1] / "README.md"
 @pytest.fixture(scope="module")
 def summaries():
     """The summaries `reproduce` puts in the table, by run folder, made the way it makes them
-    (`figures.collect_runs`: compare's runs on MuJoCo's paper grid, the ankle pivot alone)."""
+    (`outputs.main_job`: compare's runs on MuJoCo's paper grid, the ankle pivot alone)."""
     pytest.importorskip("opensim")  # the table has OpenSim's columns
     from mtc_mujoco.engines.simulate import simulate
     from mtc_mujoco.studies.compare.engines import compare

@@ -8,6 +8,7 @@ the traceback. Results go to stdout; progress bars (tqdm) and log lines to stder
 from __future__ import annotations
 
 import argparse
+import contextlib
 import logging
 import os
 import signal
@@ -21,10 +22,13 @@ from mtc_mujoco.cli.run_args import (
     Parser,
     add_allow_long,
     add_flag,
+    add_jobs,
     add_run_options,
+    long_running,
     plan_from_args,
     run_choices,
 )
+from mtc_mujoco.core import progress
 from mtc_mujoco.core.errors import ArgumentError
 from mtc_mujoco.core.files import check_output_file
 from mtc_mujoco.core.parameters import MUSCLE_MODELS, TENDON_LAWS
@@ -67,7 +71,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     add_flag(parser, "--debug", "show tracebacks")
     parser.add_argument("--version", action="version", version=f"%(prog)s {package_version()}")
-    add_flag(parser, "--quiet", "no log lines, only results")
+    add_flag(parser, "--quiet", "no progress and no log lines, only results")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
     _add_run_parsers(sub)
     _add_study_parsers(sub)
@@ -102,6 +106,7 @@ def _add_run_parsers(sub) -> None:
     add_run_options(p, window=False)
     p.add_argument("--timestep", type=float, default=None,
                    help="MuJoCo's step in seconds (default its own); the others sample on it")
+    long_running(p)
 
 
 def _add_study_parsers(sub) -> None:
@@ -124,10 +129,13 @@ def _add_study_parsers(sub) -> None:
         help="comma-separated steps in seconds",
     )
     add_allow_long(p, "a study")
+    long_running(p)
 
     p = sub.add_parser("reproduce", help="the main job: every engine and reading, with a table")
     p.add_argument("--out", type=Path, default=Path("renders"))
     add_flag(p, "--force", "overwrite existing results in --out")
+    add_jobs(p)
+    long_running(p)
 
 
 def cmd_simulate(args) -> int:
@@ -250,7 +258,7 @@ def cmd_reproduce(args) -> int:
     """``reproduce``: the main job (every run, figure, clip, report) into ``--out``; exit status."""
     from mtc_mujoco.outputs.reproduce import reproduce
 
-    return reproduce(args.out, force=args.force)
+    return reproduce(args.out, force=args.force, jobs=args.jobs)
 
 
 COMMANDS = {
@@ -355,13 +363,16 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     handler = COMMANDS.get(args.command) or args.handler
     logger = _setup_logging(args.quiet, args.debug)
+    progress.set_quiet(args.quiet)
     try:
-        with warnings.catch_warnings():
+        # log lines above the bars; a long command is a stage from its start
+        with warnings.catch_warnings(), logging_redirect_tqdm(loggers=[logger]), (
+                progress.stage(args.command) if getattr(args, "long_running", False)
+                else contextlib.nullcontext()):
             route_warnings()  # a library's warnings: one debug line each (`failures`)
             settle_gl(args)
             _quiet_mujoco_warnings()
-            with logging_redirect_tqdm(loggers=[logger]):  # log lines above the bars
-                return handler(args)
+            return handler(args)
     except BrokenPipeError:
         # The reader of stdout left (`mtc-mujoco graph | head`): end quietly, and keep Python
         # from reporting the failed flush of stdout at exit.

@@ -9,7 +9,14 @@ import sys
 import time
 from pathlib import Path
 
-from mtc_mujoco.cli.run_args import add_allow_long, add_flag, add_run_options, plan_from_args
+from mtc_mujoco.cli.run_args import (
+    add_allow_long,
+    add_flag,
+    add_jobs,
+    add_run_options,
+    long_running,
+    plan_from_args,
+)
 from mtc_mujoco.core.transactions import OutputSet
 from mtc_mujoco.core.validation import check_count
 from mtc_mujoco.outputs.rendering import BACKENDS, DEFAULT_FPS, MIN_CLIP_S
@@ -28,17 +35,20 @@ def add_figures_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--format", default="png,svg",
                    help="comma-separated formats from png, svg, pdf (default png,svg)")
     add_flag(p, "--force", "overwrite existing figures in --out")
+    add_jobs(p)
+    long_running(p)
     p.set_defaults(handler=cmd_figures)
     return p
 
 
 def cmd_figures(args) -> int:
     """``figures``: write the figures into ``--out`` in each ``--format``; returns 0."""
-    from mtc_mujoco.outputs.figures import check_figure_options, write_figures
+    from mtc_mujoco.outputs.figures import check_figure_options
+    from mtc_mujoco.outputs.main_job import write_figures
 
     formats = [f.strip() for f in args.format.split(",") if f.strip()]
     check_figure_options(args.dpi, formats)  # before any run
-    for path in write_figures(args.out, args.dpi, formats, args.force):
+    for path in write_figures(args.out, args.dpi, formats, args.force, args.jobs):
         print(f"wrote {path} ({path.stat().st_size / 1e3:.0f} kB)")
     return 0
 
@@ -51,6 +61,8 @@ def add_report_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--clip-format", choices=("gif", "mp4"), default=None, help="default gif")
     add_flag(p, "--clip", "the short clip of the free jump", default=True)
     add_flag(p, "--force", "overwrite an existing report")
+    add_jobs(p)
+    long_running(p)
     p.set_defaults(handler=cmd_report, option_names={"size": "--clip-size"})
     return p
 
@@ -65,7 +77,8 @@ def cmd_report(args) -> int:
         "size": args.clip_size or DEFAULT_CLIP["size"],
         "extension": f".{args.clip_format or 'gif'}",
     }
-    report = write_report(args.out, clip=clip, make_clip=args.clip, force=args.force)
+    report = write_report(args.out, clip=clip, make_clip=args.clip, force=args.force,
+                          jobs=args.jobs)
     print(f"report: {os.fspath(report)}")
     return 0
 
@@ -92,6 +105,7 @@ def add_render_parsers(subparsers) -> argparse.ArgumentParser:
         help="FILE.mp4 or FILE.gif (default renders/clip_<scenario>.mp4)",
     )
     add_flag(p, "--force", "overwrite an existing clip")
+    long_running(p)
     p.set_defaults(handler=cmd_render)
 
     b = subparsers.add_parser(
@@ -122,6 +136,7 @@ def add_render_parsers(subparsers) -> argparse.ArgumentParser:
         help=f"comma-separated GL backends (default {','.join(BACKENDS)})",
     )
     add_allow_long(b, "a benchmark")
+    long_running(b)
     b.set_defaults(handler=cmd_render_bench)
     return p
 

@@ -232,6 +232,19 @@ def plan_from_args(args, engine: str | None = None) -> RunPlan:
     return make_plan(**run_choices(args, engine))
 
 
+def add_jobs(parser: argparse.ArgumentParser) -> None:
+    """Add ``--jobs N``: the worker processes of the command's task graph (`core.tasks`)."""
+    parser.add_argument("--jobs", type=int, default=None, metavar="N",
+                        help="worker processes (default: one per core); the files written are "
+                        "the same for any number")
+
+
+def long_running(parser: argparse.ArgumentParser) -> None:
+    """Mark a command that can run longer than a few seconds: `main` shows it as a stage from
+    its start (`core.progress`: a status line on a terminal, a log line elsewhere)."""
+    parser.set_defaults(long_running=True)
+
+
 def add_allow_long(parser: argparse.ArgumentParser, what: str = "a run") -> None:
     """Add ``--allow-long``: the command's whole estimate, stated before it starts, may exceed
     an hour (refused without it)."""

@@ -15,6 +15,7 @@ from mtc_mujoco.cli.run_args import (
     add_flag,
     add_grammar,
     add_run_options,
+    long_running,
     run_choices,
 )
 from mtc_mujoco.core.run_options import BACKENDS
@@ -143,6 +144,7 @@ def add_bench_parser(subparsers) -> None:
     p.add_argument("--threads", type=int, default=None, help="sweep threads (default: cores)")
     add_flag(p, "--quick",
              "smaller sweeps (1,000 paper and 200 free variants, Sobol' N = 64), no 10,000 grid")
+    long_running(p)
     p.set_defaults(handler=cmd_bench)
 
 
@@ -186,6 +188,7 @@ def add_integrator_study_parser(subparsers) -> None:
     p.add_argument("--repeats", type=int, default=3, help="best of this many timed runs")
     p.add_argument("--out", type=Path, default=Path("renders"), help="folder for the plot")
     add_allow_long(p, "a study")
+    long_running(p)
     p.set_defaults(handler=cmd_integrator_study)
 
 
@@ -291,6 +294,7 @@ def add_bead_study_parser(subparsers) -> None:
         "bead-study",
         help="MuJoCo junction-bead mass against step: steps per run and the held tolerances",
     )
+    long_running(p)
     p.set_defaults(handler=cmd_bead_study)
 
 
@@ -322,6 +326,7 @@ def add_hill_step_study_parser(subparsers) -> None:
     )
     p.add_argument("--timesteps", default="0.0008,0.0002,0.000025",
                    help="comma-separated steps in seconds")
+    long_running(p)
     p.set_defaults(handler=cmd_hill_step_study)
 
 

@@ -398,21 +398,20 @@ class ClipScene:
 
 
 def _bar(options: ClipOptions, count: int, progress: bool):
-    from mtc_mujoco.core.progress import tqdm
+    """The frame indices, counted on a progress bar (`core.progress`) unless ``progress`` is
+    false."""
+    from mtc_mujoco.core import progress as shown
 
-    return tqdm(
-        range(count),
-        desc=f"render {options.out.name}",
-        unit="frame",
-        disable=None if progress else True,
-    )
+    if not progress:
+        return range(count)
+    return shown.bar(count, f"render {options.out.name}", unit="frame").iterate(range(count))
 
 
 def render_frames(result, options: ClipOptions, progress: bool = True):
     """Frames (uint8, H x W x 3, anti-aliased, with the overlay if asked) at the clip's frame
     times, and those times [s].
 
-    progress: a tqdm bar (shown in a terminal or a notebook, not in a log file)."""
+    progress: a bar (`core.progress`: a terminal's or a notebook's, lines in a log file)."""
     plan = plan_clip(result, options)
     with ClipScene(result.plan, options.size) as scene:
         frames = [
@@ -491,9 +490,11 @@ def render_clip(result=None, progress: bool = True, *, plan: RunPlan | None = No
     opts = check_options(**options)
     choose_gl_backend()
     if result is None:
+        from mtc_mujoco.core.progress import stage
         from mtc_mujoco.engines.simulate import run_plan
 
-        result = run_plan(plan)
+        with stage(f"MuJoCo, {plan.scenario} scenario"):
+            result = run_plan(plan)
     frames = plan_clip(result, opts)
     opts.out.parent.mkdir(parents=True, exist_ok=True)
     with ClipScene(plan, opts.size) as scene, replacing(opts.out) as (tmp,):

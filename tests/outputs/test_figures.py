@@ -8,32 +8,33 @@ import numpy as np
 import pytest
 
 from mtc_mujoco.cli import build_parser
-from mtc_mujoco.outputs import figures
+from mtc_mujoco.outputs import main_job
+from mtc_mujoco.outputs.sections import sections
 from mtc_mujoco.studies.optimal import report as optimal_report
 
 
 @pytest.fixture(scope="module")
-def runs():
-    return figures.collect_runs(progress=None)
+def job(written_report):
+    """The report's `MainJob` (the main job without its own studies)."""
+    return written_report[3]
 
 
 @pytest.fixture(scope="module")
-def written(runs, tmp_path_factory):
+def written(job, tmp_path_factory):
     out = tmp_path_factory.mktemp("figures")
-    return out, figures.make_figures(out, runs[1], progress=None)
+    return out, main_job.make_figures(out, job)
 
 
 def _plotted(paths):
     """The figures with curves: all but the optimal jump's, which without its study (the main
-    job's, `collect_runs(optimal=True)`) is a one-line notice (`test_the_optimal_notice`)."""
+    job's, `reproduce`) is a one-line notice (`test_the_optimal_notice`)."""
     return [p for p in paths if p.stem != "optimal_jump"]
 
 
-def test_the_optimal_notice_says_where_the_study_is(runs, written):
+def test_the_optimal_notice_says_where_the_study_is(job, written):
     from PIL import Image
 
-    _, results = runs
-    assert results["optimal"] == {"skipped": optimal_report.NOT_COLLECTED}
+    assert job.data["optimal"] == {"skipped": optimal_report.NOT_COLLECTED}
     assert "reproduce" in optimal_report.NOT_COLLECTED
     _, paths = written
     with Image.open(next(p for p in paths if p.name == "optimal_jump.png")) as image:
@@ -41,18 +42,26 @@ def test_the_optimal_notice_says_where_the_study_is(runs, written):
     assert pixels.min() < 100  # the notice's text is drawn (white canvas: 255)
 
 
-def test_collect_runs_has_every_run_the_figures_draw(runs):
-    rows, results = runs
+def test_the_main_job_has_every_run_the_figures_draw(job):
+    runs = job.runs
     # OpenSim's runs join when it is installed (the test extras install it).
-    assert set(results) == set(figures.RUN_KEYS) | set(figures.OPENSIM_RUN_KEYS)
-    assert rows and all(r.passed for r in rows)
-    assert results["bondgraph_ankle"].summary["pivot"] == "ankle"
-    assert results["mujoco_free"].summary["scenario"] == "free"
+    assert all(runs.run(name) is not None for name in
+               ("opensim", "opensim_free", "opensim_free_cm"))
+    assert runs.rows and all(r.passed for r in runs.rows)
+    assert runs.bondgraph_ankle.summary["pivot"] == "ankle"
+    assert runs.mujoco_free.summary["scenario"] == "free"
+    assert set(job.data) == {s.name for s in sections() if s.tasks is not None}
+
+
+def test_the_figures_files_are_every_sections_figures():
+    names = main_job.figure_files(("png",))
+    assert len(names) == len(set(names)) == 7
+    assert {"fig8_ankle_pivot.png", "hill_curves.png", "optimal_jump.png"} <= set(names)
 
 
 def test_every_figure_is_written_as_png_and_svg(written):
     out, paths = written
-    expected = {f"{name}{ext}" for name in figures.FIGURE_NAMES for ext in (".png", ".svg")}
+    expected = set(main_job.figure_files())
     assert {p.name for p in paths} == expected
     assert {p.name for p in out.iterdir()} == expected  # no temporary files left
     for path in _plotted(paths):
@@ -88,11 +97,10 @@ def test_figures_command_refuses_a_file_as_folder(tmp_path):
         args.handler(args)
 
 
-def test_print_figures_pdf_at_300_dpi(runs, tmp_path):
+def test_print_figures_pdf_at_300_dpi(job, tmp_path):
     from PIL import Image
 
-    paths = figures.make_figures(tmp_path, runs[1], progress=None, dpi=300,
-                                 formats=("png", "pdf"))
+    paths = main_job.make_figures(tmp_path, job, dpi=300, formats=("png", "pdf"))
     assert {p.suffix for p in paths} == {".png", ".pdf"}
     for path in paths:
         if path.suffix == ".pdf":
@@ -105,8 +113,7 @@ def test_print_figures_pdf_at_300_dpi(runs, tmp_path):
                 assert abs(image.info["dpi"][0] - 300) < 0.01
                 assert image.width >= 8 * 300
     # Vector and raster files are the same run's: rewriting them gives the same bytes.
-    again = figures.make_figures(tmp_path / "again", runs[1], progress=None, dpi=300,
-                                 formats=("png", "pdf"))
+    again = main_job.make_figures(tmp_path / "again", job, dpi=300, formats=("png", "pdf"))
     for one, two in zip(sorted(paths), sorted(again), strict=True):
         assert one.read_bytes() == two.read_bytes(), one.name
 

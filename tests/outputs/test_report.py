@@ -8,21 +8,13 @@ import pytest
 
 from mtc_mujoco.core.transactions import MANIFEST
 from mtc_mujoco.engines.simulate import simulate
-from mtc_mujoco.outputs import rendering, report
-
-CLIP = {"size": "96x54", "fps": 5.0, "slowmo": 2.0}  # a tiny clip keeps the test short
+from mtc_mujoco.outputs import rendering
 
 
 @pytest.fixture(scope="module")
-def written(tmp_path_factory):
-    try:
-        rendering.check_gl()  # probes a context in a subprocess
-        make_clip = True
-    except rendering.GLUnavailable:
-        make_clip = False  # the numbers and figures are still tested; the clip test skips
-    out = tmp_path_factory.mktemp("report")
-    path = report.write_report(out, clip=CLIP, make_clip=make_clip, progress=None)
-    return path, path.read_text(), make_clip
+def written(written_report):
+    path, text, make_clip, _ = written_report
+    return path, text, make_clip
 
 
 def _row(text: str, label: str) -> list[str]:
@@ -62,7 +54,7 @@ def test_quantity_table_equals_the_engines_summaries(written, mujoco_run):
     ]
     for label, key in (
         ("peak tendon force [N]", "tendon_force_peak_N"),
-        ("time of peak force [s]", "tendon_force_peak_time_s"),
+        ("at time [s]", "tendon_force_peak_time_s"),
         ("peak tendon elongation [mm]", "tendon_elongation_peak_mm"),
         ("min elongation speed [m/s]", "tendon_velocity_min_m_per_s"),
         ("max tendon power [W]", "tendon_power_max_W"),
@@ -140,7 +132,7 @@ def test_curve_table_equals_the_bond_graph_under_each_curve_set(written):
     assert "(hill_curves.png)" in text
 
 
-def test_clip_decodes(written):
+def test_clip_decodes(written, report_clip):
     import imageio_ffmpeg
 
     path, _, make_clip = written
@@ -150,7 +142,8 @@ def test_clip_decodes(written):
     frames, _ = imageio_ffmpeg.count_frames_and_secs(str(clip))
     free = simulate("free", "mujoco").summary
     # Exact: one written frame per frame time (fps x slowmo per simulated second).
-    assert frames == len(rendering.frame_times(free["duration_s"], CLIP["fps"], CLIP["slowmo"]))
+    assert frames == len(rendering.frame_times(free["duration_s"], report_clip["fps"],
+                                               report_clip["slowmo"]))
 
 
 def test_hill_section_shows_maximal_effort_beside_eq1(written):

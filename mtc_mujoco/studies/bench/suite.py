@@ -27,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from mtc_mujoco.core import progress
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.run_options import DEFAULT_SAMPLE_S
 from mtc_mujoco.core.validation import check_count
@@ -296,17 +297,22 @@ def run_bench(
     check_count("repeats", repeats, 1, MAX_REPEATS, "a best of more only lengthens the bench")
     threads = threads or os.cpu_count() or 1
     bench = {"load_before": os.getloadavg(), "cores": os.cpu_count(), "quick": quick}
-    bench["single"] = _single_run(repeats)
+    with progress.stage("(a) one MuJoCo run against bare mj_step"):
+        bench["single"] = _single_run(repeats)
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         paper = ("body_mass_kg=30:60:40", "force_amplitude_N=800:1300:" + ("25" if quick else "75"))
         free = ("body_mass_kg=30:60:20", "force_amplitude_N=800:1300:" + ("10" if quick else "100"))
-        bench["sweep_paper"] = _sweep("paper", paper, threads, folder)
-        bench["sweep_free"] = _sweep("free", free, threads, folder)
+        with progress.stage("(b) the paper and free sweeps"):
+            bench["sweep_paper"] = _sweep("paper", paper, threads, folder)
+            bench["sweep_free"] = _sweep("free", free, threads, folder)
         if not quick:
-            bench["grid_10k"] = _sweep("paper", GRID_10K, threads, folder)
-        bench["sobol"] = _sobol(threads, folder, 64 if quick else 512)
-    bench["bond"] = _bond_graph(max(4 * repeats, 20))
+            with progress.stage("(c) 10,000 paper variants"):
+                bench["grid_10k"] = _sweep("paper", GRID_10K, threads, folder)
+        with progress.stage("(d) Sobol' sensitivity"):
+            bench["sobol"] = _sobol(threads, folder, 64 if quick else 512)
+    with progress.stage("(e) the bond graph against hand-written code"):
+        bench["bond"] = _bond_graph(max(4 * repeats, 20))
     bench["load_after"] = os.getloadavg()
     return bench
 

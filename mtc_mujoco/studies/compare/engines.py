@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mtc_mujoco.core import progress
 from mtc_mujoco.core.errors import ArgumentError
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.plan import RunPlan
@@ -201,6 +202,17 @@ def power_row(mujoco_result, graph, speed_tolerance: float = 5e-2) -> Deviation:
     )
 
 
+ENGINE_WORDS = {"analytic": "closed form", "bondgraph": "bond graph", "mujoco": "MuJoCo",
+                "opensim": "OpenSim"}
+
+
+def _run(plan: RunPlan) -> Result:
+    """`run_plan` as a stage of the command's progress ("MuJoCo, paper scenario")."""
+    with progress.stage(f"{ENGINE_WORDS.get(plan.engine, plan.engine)}, {plan.scenario} "
+                        "scenario"):
+        return run_plan(plan)
+
+
 @dataclass
 class Comparison:
     """What `compare` found: the deviation rows, each engine's Result, and why OpenSim's rows
@@ -236,10 +248,10 @@ def compare_free_hill(base: RunPlan, opensim: bool | None = None) -> Comparison:
     """The Hill muscle's free jump: MuJoCo at its step, the graph on the same grid (a multiple
     of it for steps finer than HILL_GRAPH_SAMPLE_S); and OpenSim's Hill muscle against the
     graph with De Groote's curves (`with_opensim_hill`)."""
-    mujoco_result = run_plan(base)
+    mujoco_result = _run(base)
     step = mujoco_result.summary["timestep_s"]
     k = max(1, int(round(HILL_GRAPH_SAMPLE_S / step)))
-    graph = run_plan(on_grid(base, "bondgraph", k * step))
+    graph = _run(on_grid(base, "bondgraph", k * step))
     sampled = every(mujoco_result, k)
     rows = deviations(sampled, graph, "mujoco", "bondgraph", HILL_FREE_TOLERANCES)
     rows.append(power_row(sampled, graph))
@@ -277,9 +289,9 @@ def compare_free(base: RunPlan, opensim: bool | None = None) -> Comparison:
     (the Hill muscle: `compare_free_hill`)."""
     if base.params.muscle_model == "hill":
         return compare_free_hill(base, opensim)
-    mujoco_result = run_plan(base)
+    mujoco_result = _run(base)
     step = mujoco_result.summary["timestep_s"]
-    graph = run_plan(on_grid(base, "bondgraph", step))
+    graph = _run(on_grid(base, "bondgraph", step))
     rows = deviations(mujoco_result, graph, "mujoco", "bondgraph", FREE_TOLERANCES)
     rows.append(power_row(mujoco_result, graph))
     rows.append(sensor_speed_row(mujoco_result, graph))
@@ -287,7 +299,7 @@ def compare_free(base: RunPlan, opensim: bool | None = None) -> Comparison:
     results = {"bondgraph": graph, "mujoco": mujoco_result}
     use, skipped = _with_opensim(opensim, base)
     if use:
-        osim_result = run_plan(on_grid(base, "opensim", step))
+        osim_result = _run(on_grid(base, "opensim", step))
         rows += deviations(osim_result, graph, "opensim", "bondgraph", FREE_TOLERANCES)
         rows += deviations(
             osim_result, graph, "opensim", "bondgraph", OPENSIM_FREE_SPEED_TOLERANCES
@@ -365,19 +377,19 @@ def compare(
                      counter_movement=counter_movement, **overrides)
     if scenario == "free":
         return compare_free(base, opensim)
-    mujoco_result = run_plan(base)
+    mujoco_result = _run(base)
     step = mujoco_result.summary["timestep_s"]
     duration = mujoco_result.summary["duration_s"]
-    graph = run_plan(on_grid(base, "bondgraph", step, duration))
+    graph = _run(on_grid(base, "bondgraph", step, duration))
     if base.params.muscle_model == "hill":  # no closed form for the Hill muscle
         return _compare_paper_hill(base, mujoco_result, graph, opensim)
-    closed = run_plan(on_grid(base, "analytic", step, duration))
+    closed = _run(on_grid(base, "analytic", step, duration))
     rows = deviations(closed, graph, "analytic", "bondgraph", ANALYTIC_TOLERANCES)
     rows += deviations(mujoco_result, graph, "mujoco", "bondgraph", MUJOCO_TOLERANCES)
     results = {"analytic": closed, "bondgraph": graph, "mujoco": mujoco_result}
     use, skipped = _with_opensim(opensim, base)
     if use:
-        osim_result = run_plan(on_grid(base, "opensim", step, duration))
+        osim_result = _run(on_grid(base, "opensim", step, duration))
         rows += deviations(osim_result, graph, "opensim", "bondgraph", MUJOCO_TOLERANCES)
         rows += summary_deviations(
             osim_result, closed, "opensim", "analytic", OPENSIM_PEAK_TOLERANCES

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from mtc_mujoco.core import muscle_law
+from mtc_mujoco.core.tasks import Task, run_here
 
 FIGURE_NAME = "hill_curves"
 SAMPLE_S = 1e-3  # the output grid of the runs (the solver picks its own steps)
@@ -25,20 +26,32 @@ RUN_LABELS = {
 }
 
 
-def collect(progress=None) -> dict:
-    """The bond graph's Hill runs under both curve sets: {(scenario, cm, curves): Result}."""
+def tasks() -> list[Task]:
+    """The bond graph's Hill runs under both curve sets as tasks of the main job;
+    "hill.curves" gives {(scenario, cm, curves): Result}."""
+    out = [Task(key=f"hill.curves.{scenario}.{cm}.{curves}", call=_run,
+                args=(scenario, cm, curves), cost_s=4.0,
+                label=f"the Hill curves: bond graph, {RUN_LABELS[scenario, cm]}, {curves}")
+           for scenario, cm in RUNS for curves in CURVE_SETS]
+    return [*out, Task(key="hill.curves", call=_runs, needs=tuple(t.key for t in out),
+                       here=True)]
+
+
+def collect() -> dict:
+    """`tasks`' runs, made in this process."""
+    return run_here(tasks())["hill.curves"]
+
+
+def _run(scenario: str, cm: bool, curves: str):
     from mtc_mujoco.engines.simulate import simulate
 
-    runs = {}
-    for scenario, cm in RUNS:
-        for curves in CURVE_SETS:
-            if progress:
-                progress(f"[hill curves] bond graph, {RUN_LABELS[scenario, cm]}, {curves} ...")
-            runs[scenario, cm, curves] = simulate(
-                scenario, "bondgraph", timestep_s=SAMPLE_S, counter_movement=cm,
-                muscle_model="hill", hill_curves=curves,
-            )
-    return runs
+    return simulate(scenario, "bondgraph", timestep_s=SAMPLE_S, counter_movement=cm,
+                    muscle_model="hill", hill_curves=curves)
+
+
+def _runs(*results) -> dict:
+    keys = [(scenario, cm, curves) for scenario, cm in RUNS for curves in CURVE_SETS]
+    return dict(zip(keys, results, strict=True))
 
 
 def _rise_mm(result) -> float:

@@ -10,6 +10,7 @@ import math
 import numpy as np
 
 from mtc_mujoco.core.parameters import DEFAULT_PLANTARFLEXION_LIMIT_RAD
+from mtc_mujoco.core.tasks import Task, run_here
 
 # plantar-flexion limits [deg] run beside the default 50 deg (the take-off rule's effect)
 OTHER_LIMITS_DEG = (30.0, 40.0)
@@ -60,26 +61,52 @@ def run_choices_sensitivity() -> dict:
     }
 
 
-def collect(progress=None) -> dict:
-    """The maximal-effort runs: compare (MuJoCo and the graph on one grid) from rest and with
-    the counter-movement, MuJoCo at the other plantar-flexion limits, and the sensitivity of
-    the jump to the Hill choices."""
-    from mtc_mujoco.engines.simulate import simulate
+def tasks() -> list[Task]:
+    """The maximal-effort runs as tasks of the main job: compare (MuJoCo and the graph on one
+    grid) from rest and with the counter-movement, MuJoCo at the other plantar-flexion limits,
+    and the sensitivity of the jump to the Hill choices; "hill.jumps" gives their dict."""
+    out = []
+    for name, cm in STARTS:
+        out.append(Task(key=f"hill.jumps.{name}", call=_maximal_comparison, args=(cm,),
+                        library="opensim", label=f"the Hill muscle: maximal effort, {name}",
+                        cost_s=8.0))
+        out += [Task(key=f"hill.jumps.{name}.{limit:g}", call=_maximal_run, args=(cm, limit),
+                     label=f"the Hill muscle: maximal effort, {name}, limit {limit:g} deg",
+                     cost_s=2.0) for limit in OTHER_LIMITS_DEG]
+    out.append(Task(key="hill.jumps.sensitivity", call=run_choices_sensitivity,
+                    label="the Hill muscle: Morris sensitivity of the maximal effort",
+                    cost_s=30.0))
+    return [*out, Task(key="hill.jumps", call=_jumps, needs=tuple(t.key for t in out),
+                       here=True)]
+
+
+def collect() -> dict:
+    """`tasks`' dict, its runs made in this process."""
+    return run_here(tasks())["hill.jumps"]
+
+
+def _maximal_comparison(cm: bool):
     from mtc_mujoco.studies.compare.engines import compare
 
+    return compare("free", muscle_model="hill", hill_activation="maximal", counter_movement=cm)
+
+
+def _maximal_run(cm: bool, limit_deg: float):
+    from mtc_mujoco.engines.simulate import simulate
+
+    return simulate("free", "mujoco", muscle_model="hill", hill_activation="maximal",
+                    counter_movement=cm, plantarflexion_limit_rad=math.radians(limit_deg))
+
+
+def _jumps(*results) -> dict:
+    """The runs by name: a start's comparison, (start, limit)'s MuJoCo run, "sensitivity"."""
     out: dict = {}
-    for name, cm in STARTS:
-        if progress:
-            progress(f"[hill] compare: maximal effort, {name} ...")
-        out[name] = compare("free", muscle_model="hill", hill_activation="maximal",
-                            counter_movement=cm)
+    it = iter(results)
+    for name, _ in STARTS:
+        out[name] = next(it)
         for limit in OTHER_LIMITS_DEG:
-            out[(name, limit)] = simulate("free", "mujoco", muscle_model="hill",
-                                          hill_activation="maximal", counter_movement=cm,
-                                          plantarflexion_limit_rad=math.radians(limit))
-    if progress:
-        progress("[hill] Morris sensitivity of the maximal-effort jump to the Hill choices ...")
-    out["sensitivity"] = run_choices_sensitivity()
+            out[(name, limit)] = next(it)
+    out["sensitivity"] = next(it)
     return out
 
 

@@ -6,38 +6,52 @@ from __future__ import annotations
 import numpy as np
 
 from mtc_mujoco.core.palette import OKABE_ITO
+from mtc_mujoco.core.report_section import FigureSpec, MainRuns, ReportSection
+from mtc_mujoco.core.tasks import Task
+from mtc_mujoco.studies.compare.report import deviation_table
 from mtc_mujoco.studies.hill import curves as hill_curves_report
+from mtc_mujoco.studies.hill import jumps as jump_report
 from mtc_mujoco.studies.hill.jumps import section as jump_section
-from mtc_mujoco.studies.kawakami.protocol import KAWAKAMI_2002_FINDINGS, plantar_flexion_phase
+from mtc_mujoco.studies.kawakami import report as kawakami_report
+from mtc_mujoco.studies.kawakami.protocol import (
+    KAWAKAMI_2002_FINDINGS,
+    plantar_flexion_phase,
+    run_pair,
+)
 from mtc_mujoco.studies.kawakami.report import section as kawakami_section
 
 FIGURE_NAME = "hill_cm_nocm"
 
 
-def collect(progress=print) -> dict:
-    """The Hill runs of the report: the paper scenario's engine comparison and the free pair."""
+def tasks() -> list[Task]:
+    """The Hill runs of the report as tasks of the main job: the paper scenario's engine
+    comparison, the free pair, the maximal-effort jumps, Kawakami's protocol and the curve
+    sets; "hill" gives the section's data."""
+    own = [Task(key="hill.paper", call=_paper_comparison, library="opensim", cost_s=8.0,
+                label="the Hill muscle: compare, paper scenario"),
+           Task(key="hill.pair", call=run_pair, args=("mujoco",), cost_s=2.0,
+                label="the Hill muscle: MuJoCo, free scenario, NoCM and CM")]
+    parts = [*own, *jump_report.tasks(), *kawakami_report.tasks(), *hill_curves_report.tasks()]
+    return [*parts, Task(key="hill", call=_hill, needs=("hill.paper", "hill.pair", "hill.jumps",
+                                                         "hill.kawakami", "hill.curves"),
+                         here=True)]
+
+
+def _paper_comparison():
     from mtc_mujoco.studies.compare.engines import compare
-    from mtc_mujoco.studies.kawakami.protocol import run_pair
 
-    if progress:
-        progress("[hill] compare: MuJoCo and the bond graph, paper scenario, Hill muscle ...")
     rows, paper = compare("paper", muscle_model="hill")
-    if progress:
-        progress("[hill] MuJoCo, free scenario, Hill muscle, NoCM and CM ...")
-    pair = run_pair("mujoco")
-    from mtc_mujoco.studies.hill import jumps as jump_report
-    from mtc_mujoco.studies.kawakami import report as kawakami_report
-
-    jumps, kawakami = jump_report.collect(progress), kawakami_report.collect(progress)
-    if progress:
-        progress("[hill] bond graph, MuJoCo's curves against De Groote's ...")
-    return {"rows": rows, "paper": paper, **pair, "jumps": jumps, "kawakami": kawakami,
-            "curves": hill_curves_report.collect()}
+    return rows, paper
 
 
-def draw(results: dict, fig) -> None:
+def _hill(paper, pair: dict, jumps: dict, kawakami: dict, curves: dict) -> dict:
+    rows, runs = paper
+    return {"rows": rows, "paper": runs, **pair, "jumps": jumps, "kawakami": kawakami,
+            "curves": curves}
+
+
+def draw(hill: dict, fig) -> None:
     """Fascicle length and velocity, tendon elongation and MTU length against time, CM and NoCM."""
-    hill = results["hill"]
     axes = fig.subplots(4, 1, sharex=True)
     panels = (
         ("fibre_length_m", 1e3, "fascicle length [mm]"),
@@ -273,3 +287,21 @@ def _findings(cm: dict, nocm: dict, ts: dict) -> str:
         + "; ".join(KAWAKAMI_2002_FINDINGS[k] for k in ("cm_fascicle", "nocm_fascicle"))
         + "."
     )
+
+
+def draw_curves(hill: dict, fig) -> None:
+    """The curve sets' figure (`curves.draw`) from the section's data."""
+    hill_curves_report.draw(hill["curves"], fig)
+
+
+def text(runs: MainRuns, hill: dict) -> str:
+    """The section's markdown from the main job's runs and its data."""
+    return section({**runs.runs(), "hill": hill}, deviation_table)
+
+
+SECTION = ReportSection(
+    name="hill", order=600, text=text, tasks=tasks,
+    heading="The Hill muscle: fascicle and tendon in CM and NoCM jumps",
+    figures=(FigureSpec(name=FIGURE_NAME, draw=draw, size_in=(8.0, 9.0), data="hill"),
+             FigureSpec(name=hill_curves_report.FIGURE_NAME, draw=draw_curves, size_in=(9.0, 7.0),
+                        data="hill")))

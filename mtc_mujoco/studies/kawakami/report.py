@@ -5,24 +5,50 @@ beside what the article reports (its abstract: the values of its tables were not
 
 from __future__ import annotations
 
+from mtc_mujoco.core.tasks import Task, run_here
 from mtc_mujoco.studies.kawakami import protocol as kawakami
 
 GRAPH_SAMPLE_S = 1e-3
 
 
-def collect(progress=None) -> dict:
-    """MuJoCo's NoCM and CM under the protocol, and the bond graph's (NoCM; CM where it runs)."""
+def tasks() -> list[Task]:
+    """MuJoCo's NoCM and CM under the protocol, and the bond graph's (NoCM; CM where it runs),
+    as tasks of the main job; "hill.kawakami" gives their dict."""
+    label = "Kawakami's protocol: the 40 % load"
+    out = [Task(key="hill.kawakami.mujoco", call=kawakami.run_protocol, args=("mujoco",),
+                label=f"{label}, MuJoCo", cost_s=2.0),
+           # the graph on a 1 ms grid: its peak force beside MuJoCo's (its solver's steps are
+           # its own)
+           Task(key="hill.kawakami.bondgraph", call=kawakami.run_protocol,
+                args=("bondgraph", GRAPH_SAMPLE_S, ("nocm",)),
+                label=f"{label}, bond graph, NoCM", cost_s=5.0),
+           Task(key="hill.kawakami.bondgraph_cm", call=_graph_cm,
+                label=f"{label}, bond graph, CM", cost_s=5.0)]
+    return [*out, Task(key="hill.kawakami", call=_protocol, needs=tuple(t.key for t in out),
+                       here=True)]
+
+
+def collect() -> dict:
+    """`tasks`' dict, its runs made in this process."""
+    return run_here(tasks())["hill.kawakami"]
+
+
+def _graph_cm() -> dict | str:
+    """The bond graph's CM under the protocol, or why it diverged (see `_closing`)."""
     from mtc_mujoco.core.errors import SimulationDiverged
 
-    if progress:
-        progress("[hill] Kawakami's protocol: the 40 % load, NoCM and CM ...")
-    out = {"mujoco": kawakami.run_protocol("mujoco")}
-    # the graph on a 1 ms grid: its peak force beside MuJoCo's (its solver's steps are its own)
-    out["bondgraph"] = kawakami.run_protocol("bondgraph", GRAPH_SAMPLE_S, ("nocm",))
     try:
-        out["bondgraph"] |= kawakami.run_protocol("bondgraph", GRAPH_SAMPLE_S, ("cm",))
+        return kawakami.run_protocol("bondgraph", GRAPH_SAMPLE_S, ("cm",))
     except SimulationDiverged as error:  # the CM's low excitation: see `_closing`
-        out["bondgraph_error"] = str(error)
+        return str(error)
+
+
+def _protocol(mujoco: dict, graph: dict, graph_cm: dict | str) -> dict:
+    out = {"mujoco": mujoco, "bondgraph": graph}
+    if isinstance(graph_cm, str):
+        out["bondgraph_error"] = graph_cm
+    else:
+        out["bondgraph"] = graph | graph_cm
     return out
 
 

@@ -5,14 +5,14 @@ maximal constant excitation, the mesh check, the replays, and the sweep over ten
 from __future__ import annotations
 
 import importlib.util
-import os
 from dataclasses import replace
 from typing import Any
 
 import numpy as np
 
-from mtc_mujoco.core.isolation import map_apart
 from mtc_mujoco.core.parameters import Parameters
+from mtc_mujoco.core.report_section import FigureSpec, MainRuns, ReportSection
+from mtc_mujoco.core.tasks import Task, run_tasks
 from mtc_mujoco.studies.optimal.moco import ACTIVATION_SMOOTHING
 from mtc_mujoco.studies.optimal.solve import (
     ACTIVATION_SWITCH_WIDTH,
@@ -23,8 +23,11 @@ from mtc_mujoco.studies.optimal.study import (
     SWEEP_MESH,
     MocoComparison,
     OptimalJob,
+    chain_tasks,
+    job_tasks,
     maximal_rise_mujoco_m,
-    study_task,
+    moco_tasks,
+    tendon_label,
     tendon_sweep_params,
 )
 
@@ -67,34 +70,66 @@ def _chains(base: Parameters) -> list[tuple[list[Parameters], OptimalProblem]]:
                                      max_takeoff_time_s=SWEEP_MAX_TAKEOFF_S))]
 
 
-def collect(progress=print) -> dict[str, Any]:
-    """Every optimisation of the section, on every core: {"main", "sweep", "sweep_mesh"} or
-    {"skipped": why}."""
+def tasks() -> list[Task]:
+    """Every optimisation of the section as tasks of the main job (`core.tasks`): the two main
+    jobs (each start, the mesh check, the replays), the sweep's two chains over the tendons,
+    MuJoCo's maximal constant excitation on each tendon and, with OpenSim, Moco's cross-check;
+    the task keyed "optimal" gives the section's data: {"main", "sweep", "sweep_mesh",
+    "moco"}, or {"skipped": why} without casadi."""
     why = available()
     if why:
-        return {"skipped": why}
+        return [Task(key="optimal", call=_skipped, args=(why,), here=True)]
     base = Parameters(muscle_model="hill")
-    tasks: list[Any] = [*_jobs(base), *_chains(base)]
-    if importlib.util.find_spec("opensim") is not None:
-        tasks.append(MocoComparison(replace(base, hill_curves="degroote2016"), MOCO_MESH))
-    if progress:
-        progress(f"[optimal] {len(tasks)} tasks: the standing and the counter-movement optimum, "
-                 "the tendon sweep, OpenSim Moco's cross-check ...")
-    results = map_apart(study_task, tasks, os.cpu_count() or 1)
-    main = {r.job.label: r for r in results[:2]}
-    chains = results[2:4]
+    out: list[Task] = []
+    for job in _jobs(base):
+        out += job_tasks(job, f"optimal.{job.label}")
+    for name, chain in zip(("standing", "counter_movement"), _chains(base), strict=True):
+        out += chain_tasks(chain, f"optimal.sweep.{name}",
+                           f"the tendon sweep, {name.replace('_', '-')}")
+    tendons = tendon_sweep_params(base)
+    out += [Task(key=f"optimal.maximal.{i}", call=maximal_rise_mujoco_m, args=(params,),
+                 label=f"the tendon sweep: maximal constant excitation, {tendon_label(params)}")
+            for i, params in enumerate(tendons)]
+    moco = importlib.util.find_spec("opensim") is not None
+    if moco:
+        out += moco_tasks(MocoComparison(replace(base, hill_curves="degroote2016"), MOCO_MESH),
+                          "optimal.moco")
+    needs = ("optimal.standing", "optimal.counter_movement", "optimal.sweep.standing",
+             "optimal.sweep.counter_movement", *(f"optimal.maximal.{i}"
+                                                 for i in range(len(tendons))))
+    out.append(Task(key="optimal", call=_study, args=(base,),
+                    needs=(*needs, "optimal.moco") if moco else needs, here=True))
+    return out
+
+
+def collect(jobs: int | None = None) -> dict[str, Any]:
+    """The section's data, its tasks on ``jobs`` workers (default every core)."""
+    return run_tasks(tasks(), jobs, desc="optimal")["optimal"]
+
+
+def _skipped(why: str) -> dict[str, Any]:
+    return {"skipped": why}
+
+
+def _study(base: Parameters, standing: Any, counter_movement: Any, *rest: Any
+           ) -> dict[str, Any]:
+    """The section's data from its tasks' results (`tasks`' order)."""
+    chains, rest = rest[:2], rest[2:]
+    tendons = tendon_sweep_params(base)
+    maximal, rest = rest[:len(tendons)], rest[len(tendons):]
     sweep = []
-    for params, standing, cm in zip(tendon_sweep_params(base), *chains, strict=True):
-        row = {"tendon": standing["tendon"], "stiffness_kN_per_m": _stiffness_kN(params),
-               "maximal_rise_mm": maximal_rise_mujoco_m(params) * 1e3}
-        for key, r in (("standing", standing), ("counter_movement", cm)):
+    for params, rise, standing_row, cm in zip(tendons, maximal, *chains, strict=True):
+        row = {"tendon": standing_row["tendon"], "stiffness_kN_per_m": _stiffness_kN(params),
+               "maximal_rise_mm": rise * 1e3}
+        for key, r in (("standing", standing_row), ("counter_movement", cm)):
             s = r["summary"] or {}
             row[f"{key}_rise_mm"] = s.get("body_rise_peak_m", float("nan")) * 1e3
             row[f"{key}_returned_J"] = s.get("tendon_energy_returned_J", float("nan"))
             row[f"{key}_fibre_work_J"] = s.get("fibre_work_J", float("nan"))
         sweep.append(row)
-    return {"main": main, "sweep": sweep, "sweep_mesh": SWEEP_MESH,
-            "moco": results[4] if len(results) > 4 else {"failure": "opensim is not installed"}}
+    return {"main": {"standing": standing, "counter_movement": counter_movement},
+            "sweep": sweep, "sweep_mesh": SWEEP_MESH,
+            "moco": rest[0] if rest else {"failure": "opensim is not installed"}}
 
 
 def _stiffness_kN(params: Parameters) -> float:
@@ -292,3 +327,29 @@ def _counter_movement_words(result) -> str:
 def _pct(summary: dict, result) -> str:
     bound = result.maximal_excitation["body_rise_peak_m"]
     return f"{(summary['body_rise_peak_m'] / bound - 1.0) * 100:.3f}"
+
+
+def draw(study: dict[str, Any], fig: Any) -> None:
+    """The section's figure (`figures.draw_study`), or a notice where the study was not run."""
+    if "skipped" in study:
+        fig.text(0.5, 0.5, f"the optimal jump: {study['skipped']}", ha="center", va="center")
+        return
+    from mtc_mujoco.studies.optimal.figures import draw_study
+
+    draw_study(study, fig)
+
+
+def text(runs: MainRuns, study: dict[str, Any]) -> str:
+    """The section's markdown (`section`: the study's data alone)."""
+    return section(study)
+
+
+def _not_collected() -> dict[str, Any]:
+    return {"skipped": NOT_COLLECTED}
+
+
+SECTION = ReportSection(
+    name="optimal", order=700, heading="The optimal jump: predictive simulation by direct "
+    "collocation", text=text, tasks=tasks,
+    figures=(FigureSpec(name=FIGURE_NAME, draw=draw, size_in=(8.0, 10.0), data="optimal"),),
+    main_job_only=True, skipped=_not_collected)

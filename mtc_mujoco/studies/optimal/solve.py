@@ -61,7 +61,8 @@ from mtc_mujoco.studies.optimal.problem import (
 __all__ = ["ACTIVATION_SWITCH_WIDTH", "CONVERGED", "COUNTER_MOVEMENT_ONSETS_S", "GOALS",
            "GUESS_RUN_S", "IPOPT_MAX_ITERATIONS", "IPOPT_TOLERANCE", "MAX_MESH", "MIN_MESH",
            "Guess", "OptimalJump", "OptimalProblem", "casadi_module", "forward_run",
-           "guess_from_jump", "guess_from_run", "maximal_effort_run", "solve"]
+           "guess_from_jump", "guess_from_run", "maximal_effort_run", "solve", "best_start",
+           "solve_start"]
 
 
 def casadi_module() -> Any:
@@ -116,34 +117,56 @@ def solve(params: Parameters, problem: OptimalProblem | None = None,
 def _solve_here(params: Parameters, problem: OptimalProblem,
                 guesses: tuple[Guess, ...] | None) -> OptimalJump:
     """`solve` in this process."""
-    from mtc_mujoco.studies.optimal.transcription import solve_from
-
-    ca = casadi_module()
     if guesses is None:
         guesses = tuple(guess_from_run(params, problem.mesh, onset)
                         for onset in problem.onsets_s())
+    return best_start(problem, [_start_here(params, problem, guess) for guess in guesses])
+
+
+def solve_start(params: Parameters, problem: OptimalProblem, onset_s: float) -> Start:
+    """One start of `solve`: the forward run of ``onset_s`` [s] as the guess (a task of its
+    own in the main job; `best_start` picks among them). Runs apart from opensim."""
+    problem.check(params)
+    return run_apart("casadi", _start_from_onset, params, problem, onset_s)
+
+
+def _start_from_onset(params: Parameters, problem: OptimalProblem, onset_s: float) -> Start:
+    return _start_here(params, problem, guess_from_run(params, problem.mesh, onset_s))
+
+
+Start = tuple[OptimalJump | None, dict[str, Any], str | None]  # jump, statistics, failure
+
+
+def _start_here(params: Parameters, problem: OptimalProblem, guess: Guess) -> Start:
+    """IPOPT from ``guess``: (the jump or None, the start's statistics, the failure or None)."""
+    from mtc_mujoco.studies.optimal.transcription import solve_from
+
+    clock = time.perf_counter()
+    try:
+        jump = solve_from(casadi_module(), params, problem, guess)
+    except RunFailure as failure:
+        return None, {"start": guess.label, "converged": False,
+                      "wall_time_s": time.perf_counter() - clock}, str(failure)
+    return jump, {"start": guess.label, "converged": True,
+                  "goal_value": jump.summary["goal_value"],
+                  "iterations": jump.solver["iterations"],
+                  "wall_time_s": time.perf_counter() - clock}, None
+
+
+def best_start(problem: OptimalProblem, starts: list[Start]) -> OptimalJump:
+    """The best converged jump of ``starts`` (in their order: the first of equals), with every
+    start's statistics; RunFailure when none converged."""
     best: OptimalJump | None = None
-    starts, failures = [], []
-    for guess in guesses:
-        clock = time.perf_counter()
-        try:
-            jump = solve_from(ca, params, problem, guess)
-        except RunFailure as failure:
-            starts.append({"start": guess.label, "converged": False,
-                           "wall_time_s": time.perf_counter() - clock})
-            failures.append(str(failure))
-            continue
-        starts.append({"start": guess.label, "converged": True,
-                       "goal_value": jump.summary["goal_value"],
-                       "iterations": jump.solver["iterations"],
-                       "wall_time_s": time.perf_counter() - clock})
-        if best is None or _better(problem.goal, jump, best):
+    for jump, _, _ in starts:
+        if jump is not None and (best is None or _better(problem.goal, jump, best)):
             best = jump
     if best is None:
+        failures = [failure for _, _, failure in starts if failure is not None]
         raise RunFailure(failures[0] if len(failures) == 1 else
                          f"from none of {len(failures)} starts: {failures[0]}")
-    best.solver["starts"] = starts
-    best.solver["total_wall_time_s"] = sum(s.get("wall_time_s", 0.0) for s in starts)
+    best.solver["starts"] = [stats for _, stats, _ in starts]
+    best.solver["total_wall_time_s"] = sum(s.get("wall_time_s", 0.0)
+                                           for _, s, _ in starts)
     return best
 
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from mtc_mujoco.core import progress
 from mtc_mujoco.core.parameters import JUNCTION_MASS_FIELD, Parameters
 
 # (bead mass kg, step s): each step ~0.8-0.9 of the bead's bound 1.8 / omega_max at the defaults
@@ -84,7 +85,9 @@ def run_candidate(scenario: str, bead_kg: float, timestep_s: float) -> BeadRow:
 
 def run_bead_study(candidates=CANDIDATES, scenarios=("paper", "free")) -> list[BeadRow]:
     """Run every (bead mass [kg], step [s]) candidate on every scenario; one row each."""
-    return [run_candidate(s, m, dt) for s in scenarios for m, dt in candidates]
+    cases = [(s, m, dt) for s in scenarios for m, dt in candidates]
+    with progress.bar(len(cases), "bead study", unit="run") as bar:
+        return [run_candidate(s, m, dt) for s, m, dt in bar.iterate(cases)]
 
 
 def cheapest_passing(rows: list[BeadRow], scenario: str, margin: float = 1.0) -> BeadRow | None:

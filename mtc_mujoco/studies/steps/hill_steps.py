@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from mtc_mujoco.core import progress
 from mtc_mujoco.core.parameters import COUNTER_MOVEMENT_START
 from mtc_mujoco.core.plan import RunPlan
 
@@ -207,7 +208,7 @@ def run_step_study(cases=tuple(CASES), steps=STEPS_S, layouts=LAYOUTS) -> list[S
 
     check_step_study(steps, cases)
     rows = []
-    for case in cases:
+    for case in progress.bar(len(cases), "Hill step study", unit="case").iterate(cases):
         overrides = {"muscle_model": "hill", **CASES[case]}
         graph = run_plan(make_plan("free", "bondgraph", timestep_s=REFERENCE_SAMPLE_S,
                                    **overrides))

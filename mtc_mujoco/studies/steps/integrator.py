@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from mtc_mujoco.core import progress
 from mtc_mujoco.core.errors import ArgumentError, RunFailure, SimulationDiverged
 from mtc_mujoco.core.files import check_output_dir
 from mtc_mujoco.core.parameters import Parameters
@@ -130,13 +131,16 @@ def run_integrator_study(
     check_study_steps(timesteps, params.half_period_s)
     check_study_counts(integrators, repeats)
     reference = reference_run(max(timesteps), params=params)
-    rows = []
-    for dt in sorted(timesteps, reverse=True):
-        for name in integrators:
+    rows: list[IntegratorRow] = []
+    cases = [(dt, name) for dt in sorted(timesteps, reverse=True) for name in integrators]
+    with progress.bar(len(cases), "integrator study", unit="variant") as bar:
+        for dt, name in bar.iterate(cases):
+            bar.set_stage(f"{name}, {dt:g} s")
             try:
                 ts, extras = run_variant(params, dt, name)
             except (SimulationDiverged, FloatingPointError) as error:
-                rows.append(IntegratorRow(dt, name, 0, float("nan"), {}, float("nan"), str(error)))
+                rows.append(IntegratorRow(dt, name, 0, float("nan"), {}, float("nan"),
+                                          str(error)))
                 continue
             wall = float("inf")
             plan = study_plan(params, dt)
@@ -145,16 +149,9 @@ def run_integrator_study(
                 start = time.perf_counter()
                 run_on_models([plan], [model])
                 wall = min(wall, time.perf_counter() - start)
-            rows.append(
-                IntegratorRow(
-                    dt,
-                    name,
-                    len(ts["time_s"]),
-                    wall,
-                    deviations(ts, reference),
-                    extras["constraint_violation_max_mm"],
-                )
-            )
+            rows.append(IntegratorRow(dt, name, len(ts["time_s"]), wall,
+                                      deviations(ts, reference),
+                                      extras["constraint_violation_max_mm"]))
     return rows
 
 

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mtc_mujoco.core import progress
 from mtc_mujoco.core.errors import ArgumentError, SimulationDiverged
 from mtc_mujoco.core.invariants import MAX_LOOP_GAP_M
 from mtc_mujoco.core.run_options import MAX_SAMPLES, exact_text
@@ -110,7 +111,8 @@ def run_study(timesteps: list[float], **overrides) -> tuple[list[StudyRow], floa
     check_study_steps(timesteps, Parameters().replace(**overrides).half_period_s)
     reference = reference_run(max(timesteps), **overrides)
     rows = []
-    for dt in sorted(timesteps, reverse=True):
+    steps = sorted(timesteps, reverse=True)
+    for dt in progress.bar(len(steps), "timestep study", unit="step").iterate(steps):
         try:
             run = simulate("paper", "mujoco", timestep_s=dt, **overrides)
         except (SimulationDiverged, ValueError) as error:

@@ -1,0 +1,35 @@
+"""The report of the outputs' tests, written once per session from real runs (`report`'s own
+path: the main job's graph on every core, its figures, a tiny clip, report.md)."""
+
+from __future__ import annotations
+
+import pytest
+
+CLIP = {"size": "96x54", "fps": 5.0, "slowmo": 2.0}  # a tiny clip keeps the session short
+
+
+@pytest.fixture(scope="session")
+def report_clip() -> dict:
+    """The clip options of `written_report`."""
+    return dict(CLIP)
+
+
+@pytest.fixture(scope="session")
+def written_report(tmp_path_factory):
+    """(report.md's path, its text, whether a clip was made, the `MainJob` it came from)."""
+    from mtc_mujoco.core.transactions import OutputSet
+    from mtc_mujoco.outputs import rendering, report
+
+    try:
+        rendering.check_gl()  # probes a context in a subprocess
+        make_clip = True
+    except rendering.GLUnavailable:
+        make_clip = False  # the numbers and figures are still tested; the clip test skips
+    out = tmp_path_factory.mktemp("report")
+    outputs = OutputSet(out, report.report_files(CLIP, make_clip), owner="report")
+    clip = report.check_clip(out, CLIP, make_clip)
+    with outputs as staging:
+        job = report.write_report_into(staging, clip if make_clip else None, None,
+                                       studies=False, desc="report")
+    path = out / "report.md"
+    return path, path.read_text(), make_clip, job
