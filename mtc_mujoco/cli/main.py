@@ -248,7 +248,7 @@ def cmd_timestep_study(args) -> int:
     steps = parse_timesteps(args.timesteps)
     estimate, runs = timestep_study_s(steps)
     line = check_study_time(estimate, runs, args.allow_long, "give fewer or larger --timesteps")
-    print(f"timestep-study: {line}", file=sys.stderr)
+    logging.getLogger("mtc_mujoco.cli").info("timestep-study: %s", line)
     rows, chosen = run_study(steps)
     print(format_study(rows, chosen))
     return 0 if chosen is not None else 1

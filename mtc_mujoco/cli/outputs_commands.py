@@ -4,8 +4,8 @@ reproduce, in `main`). The output modules that import mujoco are imported inside
 from __future__ import annotations
 
 import argparse
+import logging
 import os
-import sys
 import time
 from pathlib import Path
 
@@ -188,7 +188,7 @@ def cmd_render_bench(args) -> int:
     estimate = render_bench_s(args.frames, args.repeats, len(backends))
     what = f"{len(backends)} backends x {args.repeats} x {args.frames} frames"
     line = check_command_time(estimate, what, args.allow_long, "give fewer --frames")
-    print(f"render-bench: {line}", file=sys.stderr)
+    logging.getLogger("mtc_mujoco.cli").info("render-bench: %s", line)
     load_before = os.getloadavg()
     rows = [benchmark_fps(backend, args.frames, size, args.repeats) for backend in backends]
     print(format_bench(rows, load_before, os.getloadavg()))

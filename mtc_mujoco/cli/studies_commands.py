@@ -205,7 +205,7 @@ def cmd_integrator_study(args) -> int:
     estimate, runs = integrator_study_s(steps, integrators, args.repeats)
     fewer = "give fewer --timesteps, --integrators or --repeats"
     line = check_study_time(estimate, runs, args.allow_long, fewer)
-    print(f"integrator-study: {line}", file=sys.stderr)
+    logging.getLogger("mtc_mujoco.cli").info("integrator-study: %s", line)
     rows = study.run_integrator_study(steps, integrators, args.repeats)
     print(study.format_table(rows))
     print(f"wrote {study.write_plot(rows, args.out)}")

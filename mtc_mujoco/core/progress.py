@@ -164,7 +164,7 @@ class Bar:
     `set_stage(text)` says what runs now; a context manager that closes it."""
 
     def __init__(self, total: int | None, desc: str, unit: str = "step") -> None:
-        self.total, self.desc, self.unit = total, _stage_text(desc), unit
+        self.total, self.desc, self.unit = total, desc, unit
         self.count = 0
         self._mode = mode()
         self._start = time.monotonic()
@@ -179,8 +179,7 @@ class Bar:
                               dynamic_ncols=True)
             self._refresher = _Refresher(self._tqdm)
         elif self._mode == "lines":
-            of = f"{total} {unit}s" if total is not None else unit + "s"
-            log.info("%s: %s ...", self.desc, of)
+            log.info("%s: %s ...", self.desc, _count(total, unit))
 
     def update(self, n: int = 1) -> None:
         """Count ``n`` more steps done."""
@@ -198,14 +197,15 @@ class Bar:
         finally:
             self.close()
 
-    def set_stage(self, text: str, line: str | None = None) -> None:
+    def set_stage(self, text: str, line: str | None = None, index: int | None = None) -> None:
         """Show ``text`` (what runs now) after the bar; off a terminal log ``line`` (default
-        ``text``) as "[desc i/total] line"."""
+        ``text``) as "[desc i/total] line", i the step ``index`` (default the next step)."""
         if self._tqdm is not None:
             self._tqdm.set_postfix_str(text, refresh=True)
         elif self._mode == "lines":
             total = "" if self.total is None else f"/{self.total}"
-            log.info("[%s %d%s] %s", self.desc, self.count + 1, total, line or text)
+            step = self.count + 1 if index is None else index
+            log.info("[%s %d%s] %s", self.desc, step, total, line or text)
 
     def close(self) -> None:
         """End the bar (off a terminal: one line with the steps done and the time taken)."""
@@ -216,7 +216,7 @@ class Bar:
             if self._hidden is not None:
                 self._hidden.show()
         elif self._mode == "lines":
-            log.info("%s: %d %ss in %.1f s", self.desc, self.count, self.unit,
+            log.info("%s: %s in %.1f s", self.desc, _count(self.count, self.unit),
                      time.monotonic() - self._start)
         self._mode = None
 
@@ -225,6 +225,13 @@ class Bar:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+def _count(n: int | None, unit: str) -> str:
+    """"3 runs", "1 run", or "runs" for an unknown count."""
+    if n is None:
+        return unit + "s"
+    return f"{n} {unit}" + ("" if n == 1 else "s")
 
 
 def bar(total: int | None, desc: str, unit: str = "step") -> Bar:

@@ -132,12 +132,13 @@ def check_jobs(jobs: int | None) -> int:
 def run_tasks(tasks: Sequence[Task], jobs: int | None = None, desc: str = "tasks",
               timings: dict[str, tuple[float, float]] | None = None) -> dict[str, Any]:
     """Every task's result by key, run on ``jobs`` workers (default every core), with one
-    progress display of ``desc`` (`core.progress.bar`: the running tasks' labels).
+    progress display of ``desc`` (`core.progress.bar` over the worker tasks: the running
+    ones' labels).
     timings: filled with each task's (start, end) [s] from the graph's start."""
     tasks = list(tasks)
     check_graph(tasks)
     jobs = check_jobs(jobs)
-    with progress.bar(len(tasks), desc, unit="task") as display:
+    with progress.bar(sum(not t.here for t in tasks), desc, unit="task") as display:
         return _Scheduler(tasks, jobs, display, timings).run()
 
 
@@ -232,7 +233,6 @@ class _Scheduler:
                 start = time.monotonic() - self.clock
                 self.results[task.key] = task.call(*self._inputs(task))
                 self.timings[task.key] = (start, time.monotonic() - self.clock)
-                self.display.update(1)
             ready = [t for t in self._ready() if t.here]
 
     def _assign(self) -> None:
@@ -271,7 +271,8 @@ class _Scheduler:
         self.waiting.discard(task.key)
         worker.task = task
         labels = [w.task.label or w.task.key for w in self.workers if w.task is not None]
-        self.display.set_stage(" | ".join(labels), line=task.label or task.key)
+        self.display.set_stage(" | ".join(labels), line=task.label or task.key,
+                               index=len(self.started) + 1)
         self.started[task.key] = time.monotonic() - self.clock
         worker.connection.send((task.key, task.call, self._inputs(task)))
 
