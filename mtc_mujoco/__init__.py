@@ -71,7 +71,7 @@ from mtc_mujoco.studies.sweep.run import run_sweep as sweep
 
 if TYPE_CHECKING:  # the names loaded on first use, for type checkers and IDEs
     from mtc_mujoco.engines.mujoco.model import build_model, build_spec
-    from mtc_mujoco.outputs.figures import write_figures as figures
+    from mtc_mujoco.outputs.main_job import write_figures as figures
     from mtc_mujoco.outputs.rendering import render_clip
     from mtc_mujoco.outputs.study_clips import optimize
     from mtc_mujoco.outputs.viewer import view
@@ -84,7 +84,7 @@ _LAZY = {
     "build_model": ("mtc_mujoco.engines.mujoco.model", "build_model"),
     "build_spec": ("mtc_mujoco.engines.mujoco.model", "build_spec"),
     "render_clip": ("mtc_mujoco.outputs.rendering", "render_clip"),
-    "figures": ("mtc_mujoco.outputs.figures", "write_figures"),
+    "figures": ("mtc_mujoco.outputs.main_job", "write_figures"),
     "view": ("mtc_mujoco.outputs.viewer", "view"),
     "optimize": ("mtc_mujoco.outputs.study_clips", "optimize"),
 }
