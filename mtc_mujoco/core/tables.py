@@ -35,20 +35,22 @@ def _key(name: str) -> SummaryKey:
 
 
 def row_label(keys: Sequence[str]) -> str:
-    """The row's label: the key's, or for a pair that differs in its first word only
-    ("max tendon speed [m/s]", "min tendon speed [m/s]") "max / min tendon speed [m/s]", else
-    both joined by " / " around one shared unit."""
-    labels = [_key(name).label for name in keys]
+    """The row's label: the key's; for a pair, the words both labels share at the start and at
+    the end around what differs ("max tendon speed [m/s]" and "min tendon speed [m/s]": "max /
+    min tendon speed [m/s]")."""
+    labels = [_key(name).label.split(" ") for name in keys]
     if len(labels) == 1:
-        return labels[0]
-    heads, tails = zip(*(label.split(" ", 1) for label in labels), strict=True)
-    if len(set(tails)) == 1:
-        return " / ".join(heads) + " " + tails[0]
-    units = {label.rsplit(" ", 1)[-1] for label in labels}
-    if len(units) == 1 and labels[0].endswith("]"):
-        unit = units.pop()
-        return " / ".join(label[: -len(unit) - 1] for label in labels) + " " + unit
-    return " / ".join(labels)
+        return " ".join(labels[0])
+    first, second = labels
+    head = 0
+    while head < min(len(first), len(second)) - 1 and first[head] == second[head]:
+        head += 1
+    tail = 0
+    while (tail < min(len(first), len(second)) - head - 1
+           and first[-1 - tail] == second[-1 - tail]):
+        tail += 1
+    middle = [" ".join(words[head:len(words) - tail]) for words in labels]
+    return " ".join([*first[:head], " / ".join(middle), *first[len(first) - tail:]])
 
 
 def cell(summary: Mapping[str, Any], keys: Sequence[str], missing: str = "-") -> str:

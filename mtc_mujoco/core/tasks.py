@@ -34,6 +34,7 @@ from mtc_mujoco.core.errors import ArgumentError, RunFailure
 from mtc_mujoco.core.isolation import CONFLICTS, without_opensim_paths
 from mtc_mujoco.core.validation import check_count
 
+log = logging.getLogger(__name__)
 STOP_WAIT_S = 5.0  # a stopped worker's time to end before it is killed
 
 
@@ -48,6 +49,8 @@ class Task:
     label: the task in words, for the progress display.
     cost_s: its rough duration [s] on one core; the longest path of costs goes first.
     here: run in this process (cheap work on other results, loading neither library).
+    fresh: run in a worker that has run no other task (a library that keeps state from its
+        first use in a process: `studies.optimal.moco.check_activation_dynamics`).
     """
 
     key: str
@@ -58,6 +61,7 @@ class Task:
     label: str = ""
     cost_s: float = 1.0
     here: bool = False
+    fresh: bool = False
 
 
 def check_graph(tasks: Sequence[Task]) -> None:
@@ -171,9 +175,13 @@ class _Worker:
         child.close()
         self.libraries: frozenset[str] = frozenset()
         self.task: Task | None = None
+        self.ran = 0
 
     def takes(self, task: Task) -> bool:
-        """Whether this worker may run ``task`` (it has not loaded the other library)."""
+        """Whether this worker may run ``task``: it has not loaded the other library, and has
+        run nothing if the task must be the first."""
+        if task.fresh and self.ran:
+            return False
         return task.library is None or CONFLICTS[task.library] not in self.libraries
 
     def stop(self) -> None:
@@ -291,10 +299,12 @@ class _Scheduler:
                                  f"without a result (exit status {worker.process.exitcode}: "
                                  "it crashed or was killed)") from None
             worker.task, worker.libraries = None, libraries
+            worker.ran += 1
             if not ok:
                 raise value
             self.results[key] = value
             self.timings[key] = (self.started[key], time.monotonic() - self.clock)
+            log.debug("task %s: %.1f s", key, self.timings[key][1] - self.timings[key][0])
             self.display.update(1)
 
 

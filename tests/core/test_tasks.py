@@ -58,6 +58,13 @@ def test_workers_are_processes_apart_from_this_one_and_here_tasks_are_not():
     assert os.getpid() not in workers and 1 <= len(workers) <= 2
 
 
+def test_a_fresh_task_gets_a_worker_that_ran_nothing_before():
+    tasks = [Task(key="a", call=_pid), Task(key="b", call=_pid, needs=("a",)),
+             Task(key="c", call=_pid, needs=("b",), fresh=True)]
+    results = run_tasks(tasks, 1)
+    assert results["a"] == results["b"] != results["c"]  # one worker kept, then a new one
+
+
 def test_a_task_error_is_raised_as_it_was():
     tasks = [Task(key="ok", call=_square, args=(2,)), Task(key="bad", call=_fails, args=(3,))]
     with pytest.raises(ArgumentError, match="x 3 is not allowed") as raised:

@@ -181,7 +181,7 @@ def moco_tasks(task: MocoComparison, key: str) -> list[Task]:
     """`compare_moco` as tasks: Moco's solve (opensim, in a worker that has run nothing
     else: `moco.check_activation_dynamics`), the package's (casadi), the comparison (``key``)."""
     return [Task(key=f"{key}.moco", call=_moco_solve, args=(task.params, task.mesh),
-                 library="opensim", label="OpenSim Moco", cost_s=150.0),
+                 library="opensim", label="OpenSim Moco", cost_s=150.0, fresh=True),
             Task(key=f"{key}.own", call=_own_takeoff_speed, args=(task.params, task.mesh),
                  library="casadi", label="the optimal jump: Moco's problem", cost_s=10.0),
             Task(key=key, call=_moco_comparison, args=(task.mesh,),
