@@ -1,0 +1,82 @@
+"""The main job's task graph: the same bytes whatever the number of workers.
+
+Quick: a part of the graph (the ankle-pivot runs and Fig. 8 drawn from them) on one and two
+workers and in this process. Slow: the whole `reproduce` at --jobs 1 and --jobs 2, every file
+compared."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from types import SimpleNamespace
+
+import pytest
+
+from mtc_mujoco.core.report_section import RUNS_KEY
+from mtc_mujoco.core.tasks import Task, run_here, run_tasks
+from mtc_mujoco.outputs import figures, main_job
+from mtc_mujoco.outputs.sections import sections
+
+
+def _ankle(bondgraph_ankle, analytic_ankle) -> SimpleNamespace:
+    """What Fig. 8 reads of the `MainRuns`."""
+    return SimpleNamespace(bondgraph_ankle=bondgraph_ankle, analytic_ankle=analytic_ankle)
+
+
+def _part(folder: Path) -> list[Task]:
+    runs = {t.key: t for t in main_job.run_tasks_of_runs()}
+    fig8 = next(f for f in figures.SECTION.figures if f.name == "fig8_ankle_pivot")
+    return [runs["ankle.bondgraph"], runs["ankle.analytic"],
+            Task(key=RUNS_KEY, call=_ankle, needs=("ankle.bondgraph", "ankle.analytic"),
+                 here=True),
+            Task(key="figure", call=main_job.draw_figure,
+                 args=(fig8, folder, figures.DEFAULT_DPI, ("png", "svg")), needs=(RUNS_KEY,))]
+
+
+def _files(folder: Path) -> dict[str, bytes]:
+    return {p.relative_to(folder).as_posix(): p.read_bytes()
+            for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+def test_a_part_of_the_graph_writes_the_same_bytes_on_one_and_two_workers(tmp_path):
+    written = {}
+    for name, run in (("one", lambda t: run_tasks(t, 1)), ("two", lambda t: run_tasks(t, 2)),
+                      ("here", run_here)):
+        folder = tmp_path / name
+        folder.mkdir()
+        results = run(_part(folder))
+        assert results["figure"] == ["fig8_ankle_pivot.png", "fig8_ankle_pivot.svg"]
+        written[name] = _files(folder)
+    assert set(written["one"]) == {"fig8_ankle_pivot.png", "fig8_ankle_pivot.svg"}
+    assert written["one"] == written["two"] == written["here"]
+
+
+def test_the_graph_has_every_sections_tasks_figures_and_the_clip():
+    clip = dict(scenario="free", camera="side", fps=20.0, size="480x270", slowmo=8.0,
+                out="clip_free.gif")
+    tasks = main_job.graph(sections(), studies=True, folder=Path("unused"), clip=clip)
+    keys = {t.key for t in tasks}
+    assert {RUNS_KEY, "hill", "optimal", "clip"} <= keys
+    assert {f"figure.{f.name}" for s in sections() for f in s.figures} <= keys
+    # the optimal study's solves are tasks of their own, one per start, each sweep link one
+    starts = [t for t in tasks if t.key.startswith("optimal.counter_movement.start")]
+    assert len(starts) == 4 and all(t.library == "casadi" for t in starts)
+    assert len([t for t in tasks if t.key.startswith("optimal.sweep.standing.")]) == 7
+    moco = next(t for t in tasks if t.key == "optimal.moco.moco")
+    assert moco.library == "opensim" and moco.fresh
+    # without the main job's studies, the optimal section's data is its notice
+    report = {t.key: t for t in main_job.graph(sections(), studies=False)}
+    assert report["optimal"].here and not any(k.startswith("optimal.") for k in report)
+
+
+@pytest.mark.slow  # the whole main job twice (minutes on two cores)
+def test_reproduce_writes_the_same_files_on_one_and_two_workers(tmp_path):
+    from mtc_mujoco.cli import main
+
+    trees = {}
+    for jobs in (1, 2):
+        out = tmp_path / f"jobs{jobs}"
+        assert main(["--quiet", "reproduce", "--out", str(out), "--jobs", str(jobs)]) == 0
+        trees[jobs] = _files(out)
+    assert len(trees[1]) > 30
+    different = sorted(name for name in trees[1] if trees[1][name] != trees[2].get(name))
+    assert different == [] and set(trees[1]) == set(trees[2])
