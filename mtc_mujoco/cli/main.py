@@ -357,8 +357,6 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point of ``mtc-mujoco``: parse ``argv`` and run its handler.
 
     Returns the exit status: 0, 2 for bad usage, 1 for a run-time failure."""
-    from tqdm.contrib.logging import logging_redirect_tqdm
-
     parser = build_parser()
     args = parser.parse_args(argv)
     handler = COMMANDS.get(args.command) or args.handler
@@ -366,7 +364,7 @@ def main(argv: list[str] | None = None) -> int:
     progress.set_quiet(args.quiet)
     try:
         # log lines above the bars; a long command is a stage from its start
-        with warnings.catch_warnings(), logging_redirect_tqdm(loggers=[logger]), (
+        with warnings.catch_warnings(), progress.redirect_logging(logger), (
                 progress.stage(args.command) if getattr(args, "long_running", False)
                 else contextlib.nullcontext()):
             route_warnings()  # a library's warnings: one debug line each (`failures`)

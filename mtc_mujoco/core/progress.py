@@ -59,7 +59,14 @@ def mode() -> str | None:
 
 def bar_class() -> Any:
     """The tqdm class to draw with: the notebook widget in a Jupyter kernel that has ipywidgets,
-    else the text bar (a terminal shows it; a log file gets nothing with ``disable=None``)."""
+    else the text bar (a terminal shows it; a log file gets nothing with ``disable=None``).
+    Bars are drawn by this process alone (workers show none), so tqdm's lock is a thread lock:
+    its default multiprocessing lock is a semaphore the spawned workers' resource tracker
+    reports as leaked at exit."""
+    from tqdm.std import tqdm as base
+
+    if "_lock" not in vars(base):
+        base.set_lock(threading.RLock())
     in_kernel = "ipykernel" in sys.modules
     if in_kernel and importlib.util.find_spec("ipywidgets") is None:
         from tqdm.std import tqdm as text_bar
@@ -76,6 +83,14 @@ def tqdm(*args: Any, **kwargs: Any) -> Any:
     if _state["quiet"]:
         kwargs["disable"] = True
     return bar_class()(*args, **kwargs)
+
+
+def redirect_logging(logger: logging.Logger) -> Any:
+    """A context in which ``logger``'s lines print above the bars (tqdm's
+    `logging_redirect_tqdm`)."""
+    from tqdm.contrib.logging import logging_redirect_tqdm
+
+    return logging_redirect_tqdm(loggers=[logger], tqdm_class=bar_class())
 
 
 class _Refresher:
