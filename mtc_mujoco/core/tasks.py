@@ -184,15 +184,17 @@ class _Worker:
             return False
         return task.library is None or CONFLICTS[task.library] not in self.libraries
 
-    def stop(self) -> None:
-        """End the process: SIGTERM, then SIGKILL after `STOP_WAIT_S`."""
+    def stop(self, wait_s: float = 0.0) -> None:
+        """End the process: its pipe closed (an idle worker then returns within ``wait_s``),
+        then SIGTERM, then SIGKILL after `STOP_WAIT_S`."""
+        self.connection.close()
+        self.process.join(wait_s)
         if self.process.is_alive():
             self.process.terminate()
             self.process.join(STOP_WAIT_S)
             if self.process.is_alive():
                 self.process.kill()
         self.process.join()
-        self.connection.close()
 
 
 class _Scheduler:
@@ -214,15 +216,17 @@ class _Scheduler:
         self.clock = time.monotonic()
 
     def run(self) -> dict[str, Any]:
+        done = False
         try:
             while len(self.results) < len(self.tasks):
                 self._run_here()
                 self._assign()
                 if len(self.results) < len(self.tasks):
                     self._receive()
-        finally:
+            done = True
+        finally:  # idle workers end on their own; any other (an error, Ctrl-C) is stopped
             for worker in self.workers:
-                worker.stop()
+                worker.stop(STOP_WAIT_S if done else 0.0)
         return self.results
 
     def _ready(self) -> list[Task]:
@@ -244,36 +248,39 @@ class _Scheduler:
             ready = [t for t in self._ready() if t.here]
 
     def _assign(self) -> None:
-        """Give each idle worker (or a new one, up to `jobs`) the best ready task it may run;
-        replace an idle worker holding the other library when nothing it may run is ready."""
+        """Give each idle worker the best ready task it may run (`_choose`); where none may,
+        start a new worker (up to ``jobs``) or replace an idle one that holds the other
+        library."""
         ready = [t for t in self._ready() if not t.here]
         while ready:
             idle = [w for w in self.workers if w.task is None]
-            if not idle and len(self.workers) < self.jobs:
-                self.workers.append(_Worker(self.context))
-                continue
-            if not idle:
-                return
-            task, worker = self._pick(ready, idle)
+            choice = self._choose(ready, idle)
+            if choice is None:
+                if len(self.workers) < self.jobs:
+                    self.workers.append(_Worker(self.context))
+                    continue
+                if not idle:
+                    return
+                worker = idle[0]
+                worker.stop(STOP_WAIT_S)  # idle: it ends on its own
+                fresh = _Worker(self.context)
+                self.workers[self.workers.index(worker)] = fresh
+                choice = ready[0], fresh
+            task, worker = choice
             ready.remove(task)
             self._send(worker, task)
 
-    def _pick(self, ready: list[Task], idle: list[_Worker]) -> tuple[Task, _Worker]:
-        """The best ready task and the idle worker for it: the first (highest-rank) task some
-        idle worker may run, unless the top task is more than twice its rank: then a worker
-        is replaced for the top task."""
+    def _choose(self, ready: list[Task], idle: list[_Worker]) -> tuple[Task, _Worker] | None:
+        """The first (highest-rank) ready task an idle worker may run, and that worker; None
+        when there is none within half the top task's rank (then a worker is made for it)."""
         top = ready[0]
         for task in ready:
             if self.rank[task.key] * 2 < self.rank[top.key]:
-                break
+                return None
             worker = next((w for w in idle if w.takes(task)), None)
             if worker is not None:
                 return task, worker
-        worker = idle[0]
-        worker.stop()
-        fresh = _Worker(self.context)
-        self.workers[self.workers.index(worker)] = fresh
-        return top, fresh
+        return None
 
     def _send(self, worker: _Worker, task: Task) -> None:
         self.waiting.discard(task.key)
