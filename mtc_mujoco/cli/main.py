@@ -363,10 +363,11 @@ def main(argv: list[str] | None = None) -> int:
     logger = _setup_logging(args.quiet, args.debug)
     progress.set_quiet(args.quiet)
     try:
-        # log lines above the bars; a long command is a stage from its start
+        # log lines above the bars; a long command is a stage from its start (on a terminal:
+        # a status line, erased when it ends, so a refusal stays one line)
         with warnings.catch_warnings(), progress.redirect_logging(logger), (
-                progress.stage(args.command) if getattr(args, "long_running", False)
-                else contextlib.nullcontext()):
+                progress.stage(args.command, line=False)
+                if getattr(args, "long_running", False) else contextlib.nullcontext()):
             route_warnings()  # a library's warnings: one debug line each (`failures`)
             settle_gl(args)
             _quiet_mujoco_warnings()

@@ -241,7 +241,8 @@ def add_jobs(parser: argparse.ArgumentParser) -> None:
 
 def long_running(parser: argparse.ArgumentParser) -> None:
     """Mark a command that can run longer than a few seconds: `main` shows it as a stage from
-    its start (`core.progress`: a status line on a terminal, a log line elsewhere)."""
+    its start (`core.progress`: on a terminal a status line; elsewhere its stages' lines name
+    it)."""
     parser.set_defaults(long_running=True)
 
 

@@ -149,15 +149,16 @@ def _stage_text(name: str | None = None) -> str:
 
 
 @contextlib.contextmanager
-def stage(name: str) -> Iterator[None]:
+def stage(name: str, line: bool = True) -> Iterator[None]:
     """A stage of a command: on a terminal a status line "name [elapsed]", elsewhere one log
-    line "name ..."; nothing when quiet. Inside another stage it reads "outer: name"."""
+    line "name ..." (none without ``line``: a command's own stage, whose stages log theirs);
+    nothing when quiet. Inside another stage it reads "outer: name"."""
     shown = mode()
     text = _stage_text(name)
     stages: list[dict[str, Any]] = _state["stages"]
     outer = next((s["status"] for s in reversed(stages) if s["status"] is not None), None)
     entry: dict[str, Any] = {"name": name, "status": None}
-    if shown == "lines":
+    if shown == "lines" and line:
         log.info("%s ...", text)
     elif shown == "bar" and outer is not None:
         outer.set_text(text)

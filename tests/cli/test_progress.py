@@ -42,9 +42,10 @@ def test_a_long_command_says_its_stages_and_nothing_under_quiet(capsys):
     argv = LONG["timestep-study"]
     status = main(argv)  # 1: the one step is too coarse to pass, as the table says
     err = capsys.readouterr().err.splitlines()
-    # the command's stage first, then its study's bar (off a terminal: log lines)
-    assert err[0] == "timestep-study ..."
-    assert "timestep study: 1 step ..." in err
+    # off a terminal: its estimate and its study's bar, a line each
+    assert err[0].startswith("timestep-study: 2 runs, estimated")
+    assert err[1:] == ["timestep study: 1 step ...", err[-1]]
+    assert err[-1].startswith("timestep study: 1 step in ")
     assert main(["--quiet", *argv]) == status
     captured = capsys.readouterr()
     assert captured.err == "" and "0.001" in captured.out  # the results, nothing else
@@ -54,5 +55,5 @@ def test_a_long_command_says_its_stages_and_nothing_under_quiet(capsys):
 def test_compare_shows_each_engine_as_a_stage(capsys, command):
     assert main(LONG[command]) == 0
     err = capsys.readouterr().err.splitlines()
-    assert err[:3] == ["compare ...", "compare: MuJoCo, paper scenario ...",
+    assert err[:2] == ["compare: MuJoCo, paper scenario ...",
                        "compare: bond graph, paper scenario ..."]

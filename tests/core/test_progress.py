@@ -25,7 +25,11 @@ def test_a_stage_is_one_line_and_nested_stages_read_outer_inner(lines):
     with progress.stage("compare"):
         with progress.stage("MuJoCo, paper scenario"):
             pass
-    assert lines() == ["compare ...", "compare: MuJoCo, paper scenario ..."]
+    with progress.stage("render", line=False):  # a command's own: its stages name it
+        with progress.stage("MuJoCo, free scenario"):
+            pass
+    assert lines() == ["compare ...", "compare: MuJoCo, paper scenario ...",
+                       "render: MuJoCo, free scenario ..."]
 
 
 def test_a_bar_logs_its_start_each_stage_and_its_end(lines):
