@@ -11,6 +11,7 @@ cannot fall behind it:
 - ``muscle-analysis``: how OpenSim's MuscleAnalysis outputs read against the time-series columns
   (`core.schema.MUSCLE_ANALYSIS_READINGS`);
 - ``api-names``: the names of `mtc_mujoco.__all__`, each linked to its entry on the API page;
+- ``presets``: every named parameter set's values, each with its source (`core.presets`);
 - ``architecture``: every module of the package by layer, with the first sentence of its
   docstring (read from the source, nothing imported);
 - ``extras``: the optional extras of `pyproject.toml`, each with what it adds
@@ -141,6 +142,24 @@ def sample_section(title: str, depth: int) -> str:
     raise KeyError(f"no section {title!r} in renders/report.md or renders/reproduction.md")
 
 
+def preset_table() -> str:
+    """Every preset's values (those it sets, and those it keeps on purpose), each with its
+    source."""
+    from mtc_mujoco.core.parameters import Parameters
+    from mtc_mujoco.core.presets import presets
+
+    lines = ["| preset | field | value | source |", "|---|---|---|---|"]
+    for preset in presets(Parameters()).values():
+        if not preset.values:
+            lines.append(f"| `{preset.name}` | every field | the defaults | {preset.summary} |")
+        for kind, values in (("", preset.values), (" (kept)", preset.kept)):
+            for v in values:
+                value = f"{v.value:.6g}" if isinstance(v.value, float) else v.value
+                lines.append(f"| `{preset.name}` | `{v.field}`{kind} | {value} | "
+                             f"{_cell(v.source)} |")
+    return "\n".join(lines)
+
+
 # The layers from the top down, as `pyproject.toml`'s import-linter contract orders them
 LAYERS = ("cli", "outputs", "studies", "engines", "bondgraph", "core")
 
@@ -198,6 +217,7 @@ PARTS = {
     "sensitivity-columns": sensitivity_columns,
     "muscle-analysis": muscle_analysis,
     "api-names": api_names,
+    "presets": preset_table,
     "architecture": architecture,
     "extras": extras,
 }

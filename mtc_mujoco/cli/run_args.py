@@ -1,9 +1,10 @@
 """The run-defining options every running command shares, defined once, and the plan they make.
 
 `add_run_options` adds --scenario, --engine and --pivot (where the command offers a choice),
---muscle, --hill-activation, --tendon, --counter-movement, the fixed field assignments
-(--set NAME=VALUE), the muscle's drive (--drive FILE, with --drive-column and --drive-kind
-where the file's names do not say), --duration and --timestep. The grammar is one for every
+--muscle, --hill-activation, --tendon, --counter-movement, a named parameter set (--preset
+NAME), the fixed field assignments applied after it (--set NAME=VALUE), the muscle's drive
+(--drive FILE, with --drive-column and --drive-kind where the file's names do not say),
+--duration and --timestep. The grammar is one for every
 command (`GRAMMAR`): --set fixes a field, --grid gives a sweep's values, --range a fit's or a
 sensitivity analysis's bounds; --param is refused, naming the option meant.
 `run_choices(args)` turns them into `make_plan`'s arguments; `plan_from_args` makes the plan.
@@ -12,10 +13,15 @@ sensitivity analysis's bounds; --param is refused, naming the option meant.
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import logging
+import typing
 from pathlib import Path
+from typing import Any
 
 from mtc_mujoco.core.drive_kinds import KINDS
 from mtc_mujoco.core.errors import ArgumentError
+from mtc_mujoco.core.options import Options
 from mtc_mujoco.core.parameters import (
     COUNTER_MOVEMENT_START,
     HILL_ACTIVATIONS,
@@ -25,6 +31,8 @@ from mtc_mujoco.core.parameters import (
 )
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.run_options import ENGINES, PIVOTS, SCENARIOS
+
+OptionsT = typing.TypeVar("OptionsT", bound=Options)
 
 
 class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
@@ -85,6 +93,67 @@ def add_flag(parser: argparse.ArgumentParser, flag: str, help: str,
     parser.add_argument(flag, action=argparse.BooleanOptionalAction, default=default, help=help)
 
 
+def add_preset(parser: argparse.ArgumentParser, repeatable: bool = False,
+               default: object = None, help: str | None = None) -> None:
+    """Add ``--preset NAME``: a named parameter set (`core.presets`), which --set and the
+    muscle and tendon options change after it (``repeatable``: several, as a list)."""
+    from mtc_mujoco.core.presets import PRESET_NAMES
+
+    text = help or (f"a named parameter set: {', '.join(PRESET_NAMES)} (default the paper's "
+                    "Table 1 and Eq. 1); --set applies after it")
+    parser.add_argument("--preset", action="append" if repeatable else "store", default=default,
+                        metavar="NAME", help=text)
+
+
+def add_options(parser: argparse.ArgumentParser, cls: type[Options],
+                skip: tuple[str, ...] = ()) -> None:
+    """Add the fields of an options class (`core.options`) as options: the field's flag, its
+    documentation as the help, its default stated from the class (the one place it is written)
+    and parsed as its type (a tuple field repeatable, a bool --name/--no-name). An option not
+    given leaves its field to the class (dest None; `options_from_args`)."""
+    hints = typing.get_type_hints(cls)
+    for f in dataclasses.fields(cls):  # type: ignore[arg-type]
+        meta = f.metadata
+        if not meta.get("cli", True) or f.name in skip:
+            continue
+        flag = meta.get("flag") or "--" + f.name.replace("_", "-")
+        default = cls.default(f.name)
+        kind = _field_type(hints[f.name])
+        shown = " ".join(default) if isinstance(default, tuple) else default
+        text = str(meta.get("doc", ""))
+        if "default" not in text:
+            text += f" (default: {shown})"
+        text = text.replace("%", "%%")  # argparse formats the help with %
+        if kind is bool:
+            parser.add_argument(flag, dest=f.name, action=argparse.BooleanOptionalAction,
+                                default=None, help=text)
+            continue
+        parsed: dict[str, Any] = {} if kind in (tuple, str) else {"type": kind}
+        parser.add_argument(flag, dest=f.name, default=None, help=text,
+                            metavar=meta.get("metavar"), choices=meta.get("choices"),
+                            action="append" if kind is tuple else "store", **parsed)
+
+
+def _field_type(hint: object) -> type:
+    """The type a field's value is parsed as: its annotation without None (tuple for tuples)."""
+    if typing.get_origin(hint) is tuple:
+        return tuple
+    args = [a for a in typing.get_args(hint) if a is not type(None)]
+    if args:
+        return _field_type(args[0])
+    return hint if isinstance(hint, type) else str
+
+
+def options_from_args(args: argparse.Namespace, cls: type[OptionsT]) -> OptionsT:
+    """The options the command line gave: the class's defaults with each given option."""
+    given = {}
+    for name in cls.field_names():
+        value = getattr(args, name, None)
+        if value is not None:
+            given[name] = tuple(value) if isinstance(value, list) else value
+    return cls.make(None, **given)
+
+
 def refuse_param(parser: argparse.ArgumentParser, meant: str = "--set") -> None:
     """Refuse --param in one line naming ``meant``, this command's option for what it meant."""
     parser.add_argument("--param", action=_Refused, meant=meant, dest="refused_param")
@@ -136,6 +205,7 @@ def add_run_options(
         help="tendon law (default quadratic, k2 calibrated on 2600 N at 25.8 mm)",
     )
     add_flag(parser, "--counter-movement", _spec_help("counter_movement"))
+    add_preset(parser)
     add_grammar(parser, "--set", "fixed")
     refuse_param(parser, param_means)
     parser.add_argument(
@@ -184,9 +254,33 @@ def run_overrides(args) -> dict:
     return overrides
 
 
-def run_choices(args, engine: str | None = None) -> dict:
+# the option that sets a Parameters field besides --set (for the preset's log lines)
+_FIELD_FLAGS = {"tendon_law": "--tendon", "muscle_model": "--muscle",
+                "hill_activation": "--hill-activation"}
+
+
+def preset_choice(args, overrides: dict, named: bool = False) -> dict:
+    """The --preset of ``args`` as run choices: {"preset": NAME} (``named``: the plan records
+    it) or {"params": its Parameters}, {} without one; a field that ``overrides`` gives and the
+    preset sets too is named in a log line saying which wins (the given one)."""
+    name = getattr(args, "preset", None)
+    if name is None:
+        return {}
+    from mtc_mujoco.core.parameters import Parameters
+    from mtc_mujoco.core.presets import get_preset, overlap_lines
+
+    params = Parameters.preset(name)  # an unknown name is refused here, listing the presets
+    given_flags = {field: flag for field, flag in _FIELD_FLAGS.items()
+                   if getattr(args, flag[2:].replace("-", "_"), None) is not None}
+    for line in overlap_lines(get_preset(name, Parameters()), overrides, given_flags):
+        logging.getLogger(__name__).info(line)
+    return {"preset": name} if named else {"params": params}
+
+
+def run_choices(args, engine: str | None = None, named_preset: bool = False) -> dict:
     """`make_plan`'s keyword arguments from the options (``engine`` for a command without
-    --engine): scenario, engine, pivot, duration_s, timestep_s, counter_movement and the
+    --engine): scenario, engine, pivot, duration_s, timestep_s, counter_movement, the preset
+    (`preset_choice`: its name where ``named_preset``, else its parameters) and the
     Parameters overrides."""
     overrides = run_overrides(args)
     explicit = sorted(set(COUNTER_MOVEMENT_START) & set(overrides))
@@ -202,6 +296,7 @@ def run_choices(args, engine: str | None = None) -> dict:
         "duration_s": getattr(args, "duration", None),
         "timestep_s": getattr(args, "timestep", None),
         "counter_movement": args.counter_movement,
+        **preset_choice(args, overrides, named_preset),
         **overrides,
     }
     drive = drive_from_args(args)
@@ -229,7 +324,7 @@ def plan_from_args(args, engine: str | None = None) -> RunPlan:
     """The run plan the options describe (`registry.make_plan`, every choice checked)."""
     from mtc_mujoco.engines.registry import make_plan
 
-    return make_plan(**run_choices(args, engine))
+    return make_plan(**run_choices(args, engine, named_preset=True))
 
 
 def add_jobs(parser: argparse.ArgumentParser) -> None:

@@ -15,6 +15,7 @@ as drive.csv.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -106,20 +107,22 @@ class RunPlan:
     the output grid of the others); backend: how MuJoCo steps ("cpu" or "warp");
     stability_limit_s: MuJoCo's largest accepted step [s] (None for the other engines);
     duration_given / timestep_given: whether the caller set them (else defaults); drive:
-    what the muscle is given (`core.drive`: Eq. 1 from the parameters, or a table).
+    what the muscle is given (`core.drive`: Eq. 1 from the parameters, or a table); preset:
+    the named parameter set the parameters started from (`core.presets`), or None.
     """
 
-    scenario: str
-    engine: str
+    scenario: Scenario
+    engine: EngineName
     params: Parameters
     duration_s: float
     timestep_s: float
-    pivot: str = "toe"
-    backend: str = "cpu"
+    pivot: Pivot = "toe"
+    backend: Backend = "cpu"
     stability_limit_s: float | None = None
     duration_given: bool = False
     timestep_given: bool = False
     drive: Drive = EQUATION_ONE
+    preset: str | None = None
 
     @property
     def times(self) -> np.ndarray:
@@ -137,10 +140,10 @@ class RunPlan:
         p = self.params
         return all(getattr(p, name) == value for name, value in COUNTER_MOVEMENT_START.items())
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         """The plan as JSON-ready values (the parameters travel beside it, as "parameters"; a
         table drive is named under "drive", its samples written apart as drive.csv)."""
-        out = {
+        out: dict[str, Any] = {
             "scenario": self.scenario,
             "engine": self.engine,
             "pivot": self.pivot,
@@ -156,6 +159,8 @@ class RunPlan:
         drive = self.drive.to_dict()
         if drive is not None:  # Eq. 1 is the default, its constants are the parameters'
             out["drive"] = drive
+        if self.preset is not None:  # the named set the parameters started from
+            out["preset"] = self.preset
         return out
 
     @classmethod
@@ -176,5 +181,10 @@ class RunPlan:
                 f"the plan names a drive table ({plan['drive'].get('source')}), kept beside "
                 "summary.json as drive.csv; load the folder (load) or give the table"
             )
-        return cls(params=Parameters(**values), drive=drive or EQUATION_ONE,
+        preset = plan.get("preset")
+        if preset is not None:
+            from mtc_mujoco.core.presets import check_preset
+
+            check_preset(preset)
+        return cls(params=Parameters(**values), drive=drive or EQUATION_ONE, preset=preset,
                    **{name: plan[name] for name in names})

@@ -9,13 +9,20 @@ table gives each result under both and the change the curve choice makes.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
+from typing import Any
+
 import numpy as np
 
 from mtc_mujoco.core import muscle_law
+from mtc_mujoco.core.results import Result
 from mtc_mujoco.core.tasks import Task, run_here
+from mtc_mujoco.studies.hill.options import HillOptions
+
+# the runs by (scenario, counter-movement, curve set)
+CurveRuns = dict[tuple[str, bool, str], Result]
 
 FIGURE_NAME = "hill_curves"
-SAMPLE_S = 1e-3  # the output grid of the runs (the solver picks its own steps)
 CURVE_SETS = ("mujoco", "degroote2016")
 CURVE_LABELS = {"mujoco": "MuJoCo's", "degroote2016": "De Groote's"}
 RUNS = (("paper", False), ("free", False), ("free", True))  # (scenario, counter-movement)
@@ -26,41 +33,42 @@ RUN_LABELS = {
 }
 
 
-def tasks() -> list[Task]:
+def tasks(options: HillOptions | None = None) -> list[Task]:
     """The bond graph's Hill runs under both curve sets as tasks of the main job;
     "hill.curves" gives {(scenario, cm, curves): Result}."""
+    step = (options or HillOptions()).curve_sample_s
     out = [Task(key=f"hill.curves.{scenario}.{cm}.{curves}", call=_run,
-                args=(scenario, cm, curves), cost_s=4.0,
+                args=(scenario, cm, curves, step), cost_s=4.0,
                 label=f"the Hill curves: bond graph, {RUN_LABELS[scenario, cm]}, {curves}")
            for scenario, cm in RUNS for curves in CURVE_SETS]
     return [*out, Task(key="hill.curves", call=_runs, needs=tuple(t.key for t in out),
                        here=True)]
 
 
-def collect() -> dict:
+def collect(options: HillOptions | None = None) -> CurveRuns:
     """`tasks`' runs, made in this process."""
-    return run_here(tasks())["hill.curves"]
+    return run_here(tasks(options))["hill.curves"]
 
 
-def _run(scenario: str, cm: bool, curves: str):
+def _run(scenario: str, cm: bool, curves: str, step_s: float) -> Result:
     from mtc_mujoco.engines.simulate import simulate
 
-    return simulate(scenario, "bondgraph", timestep_s=SAMPLE_S, counter_movement=cm,
+    return simulate(scenario, "bondgraph", timestep_s=step_s, counter_movement=cm,
                     muscle_model="hill", hill_curves=curves)
 
 
-def _runs(*results) -> dict:
+def _runs(*results: Result) -> CurveRuns:
     keys = [(scenario, cm, curves) for scenario, cm in RUNS for curves in CURVE_SETS]
     return dict(zip(keys, results, strict=True))
 
 
-def _rise_mm(result) -> float:
+def _rise_mm(result: Result) -> float:
     height = result.timeseries["body_height_m"]
     return float(np.max(height) - height[0]) * 1e3
 
 
 # (label, value of a Result or None where it does not apply, format)
-QUANTITIES = (
+QUANTITIES: tuple[tuple[str, Callable[[Result], float | None], str], ...] = (
     ("peak tendon force [N]", lambda r: r.summary["tendon_force_peak_N"], "{:.1f}"),
     ("its time [s]", lambda r: r.summary["tendon_force_peak_time_s"], "{:.4f}"),
     ("peak tendon elongation [mm]", lambda r: r.summary["tendon_elongation_peak_mm"], "{:.2f}"),
@@ -70,14 +78,14 @@ QUANTITIES = (
      lambda r: -float(np.min(r.timeseries["fibre_velocity_m_per_s"])), "{:.4f}"),
     ("peak contractile power [W]",
      lambda r: float(np.max(r.timeseries["contractile_power_W"])), "{:.1f}"),
-    ("highest body rise [mm]", lambda r: _rise_mm(r) if r.plan.scenario == "free" else None,
+    ("highest body rise [mm]", lambda r: _rise_mm(r) if r.summary["scenario"] == "free" else None,
      "{:.2f}"),
     ("contractile work [J]", lambda r: r.summary.get("muscle_work_J"), "{:.3f}"),
     ("take-off time [s]", lambda r: r.summary.get("takeoff_time_s"), "{:.4f}"),
 )
 
 
-def table(runs: dict) -> str:
+def table(runs: CurveRuns) -> str:
     """Each result under MuJoCo's and De Groote's curves, and the change, as markdown."""
     lines = [
         "| run | quantity | MuJoCo's curves | De Groote's curves | change |",
@@ -102,11 +110,13 @@ def table(runs: dict) -> str:
     return "\n".join(lines)
 
 
-def draw(runs: dict, fig) -> None:
+def draw(runs: CurveRuns, fig: Any) -> None:
     """The two curve sets (active and passive force-length, force-velocity) and the paper
     scenario's tendon force under each."""
     axes = fig.subplots(2, 2).ravel()
-    params = runs["paper", False, "mujoco"].plan.params
+    from mtc_mujoco.core.parameters import Parameters
+
+    params = Parameters(**runs["paper", False, "mujoco"].summary["parameters"])
     mj = muscle_law.HillMuscle(params)
     L = np.linspace(0.4, 1.7, 400)
     V = np.linspace(-1.0, 1.0, 400)
@@ -145,7 +155,7 @@ def draw(runs: dict, fig) -> None:
     fig.suptitle("The Hill muscle's two curve sets (bond graph, activation derived from Eq. 1)")
 
 
-def opensim_sentence(rows) -> str:
+def opensim_sentence(rows: Sequence[Any]) -> str:
     """How OpenSim's Hill muscle (De Groote's curves) compares with the bond graph's, from the
     paper scenario's deviation rows ("" when OpenSim was not run)."""
     ours = [r for r in rows if r.engine == "opensim"]
@@ -160,16 +170,17 @@ def opensim_sentence(rows) -> str:
     )
 
 
-def section(runs: dict, rows=()) -> str:
+def section(runs: CurveRuns, rows: Sequence[Any] = ()) -> str:
     """The markdown of the curve comparison: what is compared, the figure and the table, and
     OpenSim's agreement from the paper scenario's deviation ``rows``."""
+    step = runs["paper", False, "mujoco"].summary["timestep_s"]  # the runs' output grid
     return "\n".join(
         [
             "**MuJoCo's curves against De Groote's** (`hill_curves`). MuJoCo's muscle evaluates "
             "its own piecewise-quadratic curves; OpenSim's DeGrooteFregly2016Muscle and optimal "
             "control use De Groote et al.'s (2016) smooth ones (three Gaussians, an exponential "
             "passive curve, the inverse-sinh force-velocity curve). The bond graph runs both, "
-            f"everything else the same (output grid {SAMPLE_S:g} s): the change is the curve "
+            f"everything else the same (output grid {step:g} s): the change is the curve "
             "choice alone.",
             "",
             f"![MuJoCo's and De Groote's curves]({FIGURE_NAME}.png) ([SVG]({FIGURE_NAME}.svg))",
