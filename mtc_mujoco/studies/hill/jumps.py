@@ -48,9 +48,11 @@ class MaximalJumps:
     sensitivity: ChoicesSensitivity
 
 
-def run_choices_sensitivity(options: HillOptions) -> ChoicesSensitivity:
-    """Morris over the options' ranges for the maximal effort from rest (MuJoCo), and the
-    Thelen tendon in place of the quadratic law, from rest and with the counter-movement."""
+def run_choices_sensitivity(options: HillOptions, threads: int | None = None
+                            ) -> ChoicesSensitivity:
+    """Morris over the options' ranges for the maximal effort from rest (MuJoCo, on ``threads``
+    worker processes, default every core), and the Thelen tendon in place of the quadratic
+    law, from rest and with the counter-movement."""
     import csv
     import tempfile
     from pathlib import Path
@@ -61,7 +63,7 @@ def run_choices_sensitivity(options: HillOptions) -> ChoicesSensitivity:
     with tempfile.TemporaryDirectory() as folder:
         report = run_sensitivity("free", "mujoco", "morris", list(options.sensitivity_ranges),
                                  options.sensitivity_trajectories,
-                                 list(options.sensitivity_outputs), folder,
+                                 list(options.sensitivity_outputs), folder, threads=threads,
                                  progress=False, muscle_model="hill", hill_activation="maximal")
         with open(Path(folder) / "sweep.csv", newline="") as handle:
             points = list(csv.DictReader(handle))
@@ -88,7 +90,8 @@ def tasks(options: HillOptions | None = None) -> list[Task]:
         out += [Task(key=f"hill.jumps.{name}.{limit:g}", call=_maximal_run, args=(cm, limit),
                      label=f"the Hill muscle: maximal effort, {name}, limit {limit:g} deg",
                      cost_s=2.0) for limit in options.other_limits_deg]
-    out.append(Task(key="hill.jumps.sensitivity", call=run_choices_sensitivity, args=(options,),
+    # one process: the task is one of the main job's, which runs on every core already
+    out.append(Task(key="hill.jumps.sensitivity", call=run_choices_sensitivity, args=(options, 1),
                     label="the Hill muscle: Morris sensitivity of the maximal effort",
                     cost_s=30.0))
     return [*out, Task(key="hill.jumps", call=_jumps, args=(options,),
