@@ -35,6 +35,13 @@ K2_FACTORS = (1.0, 2.0, 4.0, 8.0, 16.0, 32.0)
 # The sweep's mesh: the goal moves by < 0.1 % from 50 to 100 intervals (the mesh check of the
 # report's main optimisations), and the sweep solves twice per tendon
 SWEEP_MESH = 50
+# Rough durations of the tasks on one core [s], which order the main job's graph (the longest
+# remaining path first; a wrong one changes the order, never a result): a start of the main
+# optimisations, a link of the sweep's chains (the stiff tendons' take longest, 10-140 s),
+# OpenSim Moco's solve (93-174 s)
+START_COST_S = 20.0
+LINK_COST_S = 40.0
+MOCO_COST_S = 150.0
 
 
 @dataclass(frozen=True)
@@ -93,8 +100,8 @@ def job_tasks(job: OptimalJob, key: str) -> list[Task]:
     label = f"the optimal jump, {job.label.replace('_', '-')}"
     onsets = job.problem.onsets_s()
     starts = [Task(key=f"{key}.start{i}", call=solve_start, args=(job.params, job.problem, onset),
-                   library="casadi", label=f"{label}: start, onset {onset:g} s", cost_s=60.0)
-              for i, onset in enumerate(onsets)]
+                   library="casadi", label=f"{label}: start, onset {onset:g} s",
+                   cost_s=START_COST_S) for i, onset in enumerate(onsets)]
     best = Task(key=f"{key}.best", call=_best_or_failure, args=(job.problem,),
                 needs=tuple(t.key for t in starts), here=True)
     tasks = [Task(key=f"{key}.bound", call=checks.maximal_excitation_summary, args=(job.params,),
@@ -102,7 +109,7 @@ def job_tasks(job: OptimalJob, key: str) -> list[Task]:
     parts = [f"{key}.bound", best.key]
     if job.mesh_check:
         tasks.append(Task(key=f"{key}.mesh", call=_mesh_check, args=(job,), needs=(best.key,),
-                          library="casadi", label=f"{label}: mesh check", cost_s=30.0))
+                          library="casadi", label=f"{label}: mesh check", cost_s=START_COST_S / 2))
         parts.append(f"{key}.mesh")
     engines = checks.replay_engines(job.params) if job.replay else ()
     for engine in engines:
@@ -181,7 +188,7 @@ def moco_tasks(task: MocoComparison, key: str) -> list[Task]:
     """`compare_moco` as tasks: Moco's solve (opensim, in a worker that has run nothing
     else: `moco.check_activation_dynamics`), the package's (casadi), the comparison (``key``)."""
     return [Task(key=f"{key}.moco", call=_moco_solve, args=(task.params, task.mesh),
-                 library="opensim", label="OpenSim Moco", cost_s=150.0, fresh=True),
+                 library="opensim", label="OpenSim Moco", cost_s=MOCO_COST_S, fresh=True),
             Task(key=f"{key}.own", call=_own_takeoff_speed, args=(task.params, task.mesh),
                  library="casadi", label="the optimal jump: Moco's problem", cost_s=10.0),
             Task(key=key, call=_moco_comparison, args=(task.mesh,),
@@ -238,7 +245,7 @@ def chain_tasks(chain: tuple[list[Parameters], OptimalProblem], key: str,
     for i, params in enumerate(params_list):
         links.append(Task(key=f"{key}.{i}", call=sweep_link, args=(params, problem),
                           needs=(f"{key}.{i - 1}",) if i else (), library="casadi",
-                          label=f"{label}: {tendon_label(params)}", cost_s=15.0))
+                          label=f"{label}: {tendon_label(params)}", cost_s=LINK_COST_S))
     return [*links, Task(key=key, call=_rows, needs=tuple(t.key for t in links), here=True)]
 
 
