@@ -299,7 +299,7 @@ class _Scheduler:
             if worker.task is None:
                 continue  # its result came in through the pipe this round
             try:
-                key, ok, value, libraries = worker.connection.recv()
+                key, ok, value, libraries, cpu_s = worker.connection.recv()
             except (EOFError, OSError):
                 worker.process.join(STOP_WAIT_S)
                 raise RunFailure(f"the worker process running {worker.task.key!r} ended "
@@ -311,12 +311,14 @@ class _Scheduler:
                 raise value
             self.results[key] = value
             self.timings[key] = (self.started[key], time.monotonic() - self.clock)
-            log.debug("task %s: %.1f s", key, self.timings[key][1] - self.timings[key][0])
+            log.debug("task %s: %.1f s, %.1f s of CPU", key,
+                      self.timings[key][1] - self.timings[key][0], cpu_s)
             self.display.update(1)
 
 
 def _work(connection: Connection, parent: int, level: int) -> None:
-    """A worker's loop: run each task sent, send back (key, ok, result or error, libraries)."""
+    """A worker's loop: run each task sent, send back (key, ok, result or error, the libraries
+    loaded, the task's CPU time [s])."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
     # A worker's results come back through the pipe; what its libraries print on stdout (the
     # solvers' banners) is not a result, and Python's own prints go to stderr.
@@ -341,12 +343,13 @@ def _work(connection: Connection, parent: int, level: int) -> None:
         except (EOFError, OSError):
             return
         key, call, inputs = message
+        cpu = time.process_time()
         try:
             reply = (key, True, call(*inputs))
         except BaseException as error:  # sent back and raised by the parent
             reply = (key, False, _picklable(error))
         libraries = frozenset(name for name in CONFLICTS if name in sys.modules)
-        connection.send((*reply, libraries))
+        connection.send((*reply, libraries, time.process_time() - cpu))
 
 
 def _picklable(error: BaseException) -> BaseException:
