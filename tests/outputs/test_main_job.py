@@ -6,6 +6,10 @@ compared."""
 
 from __future__ import annotations
 
+import os
+import signal
+import subprocess
+import sys
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -80,3 +84,42 @@ def test_reproduce_writes_the_same_files_on_one_and_two_workers(tmp_path):
     assert len(trees[1]) > 30
     different = sorted(name for name in trees[1] if trees[1][name] != trees[2].get(name))
     assert different == [] and set(trees[1]) == set(trees[2])
+
+
+def _workers(pid: int) -> set[int]:
+    """The process's worker processes (Linux /proc: its spawned children, not multiprocessing's
+    resource tracker, which ends once its parent has)."""
+    found = set()
+    for task in Path(f"/proc/{pid}/task").iterdir():
+        for child in (task / "children").read_text().split():
+            if b"spawn_main" in Path(f"/proc/{child}/cmdline").read_bytes():
+                found.add(int(child))
+    return found
+
+
+@pytest.mark.slow  # a process interrupted part-way through the main job (about 30 s)
+@pytest.mark.parametrize("signum, status", [(signal.SIGINT, 130),
+                                            (signal.SIGTERM, 128 + signal.SIGTERM)])
+def test_an_interrupted_main_job_stops_its_workers_and_writes_nothing(tmp_path, signum, status):
+    # Ctrl-C reaches the whole process group (the terminal's way); SIGTERM the command alone
+    out = tmp_path / "job"
+    out.mkdir()
+    (out / "earlier.txt").write_text("kept")
+    proc = subprocess.Popen([sys.executable, "-m", "mtc_mujoco", "reproduce", "--out", str(out)],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    for line in proc.stderr:  # off a terminal: one line per task started
+        if line.startswith("[reproduce 2/"):
+            break
+    workers = _workers(proc.pid)
+    assert workers  # the graph runs on worker processes
+    if signum == signal.SIGINT:
+        os.killpg(proc.pid, signum)
+    else:
+        proc.send_signal(signum)
+    rest = proc.stderr.read()
+    assert proc.wait(timeout=120) == status
+    assert "Traceback" not in rest and rest.strip().splitlines()[-1].startswith(
+        "mtc-mujoco: interrupted" if signum == signal.SIGINT else "mtc-mujoco: terminated")
+    assert sorted(p.name for p in out.iterdir()) == ["earlier.txt"]  # the folder as it was
+    assert not [pid for pid in workers if Path(f"/proc/{pid}").exists()]  # no worker left
