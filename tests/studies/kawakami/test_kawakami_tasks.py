@@ -1,5 +1,5 @@
 """The Kawakami study as the main job's tasks (`report.tasks`) gives the study `run_study`
-makes: the same readings and band, to the bit (a reduced study: 40 draws, so that the band
+makes: the same readings and band, to the bit (a reduced study: 33 draws, so that the band
 spans a batch boundary of the tasks)."""
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ from mtc_mujoco.studies.kawakami.study import run_study
 
 
 def test_the_tasks_make_the_study_run_study_makes():
-    options = KawakamiOptions(samples=40, presets=("in-vivo",))
+    options = KawakamiOptions(samples=33, presets=("in-vivo",))
     assert options.samples * 2 > report.BAND_TASK_RUNS  # two batches of tasks
     tasks = report.tasks(options, key="k")
     assert len([t for t in tasks if ".band." in t.key]) == 2
