@@ -50,9 +50,10 @@ def collect() -> KawakamiStudy:
     return run_study(REPORT_OPTIONS, progress=False)
 
 
-def tasks(options: KawakamiOptions = REPORT_OPTIONS, key: str = "hill.kawakami") -> list[Task]:
+def tasks(options: KawakamiOptions = REPORT_OPTIONS, key: str = "hill.kawakami",
+          batch_runs: int = BAND_TASK_RUNS) -> list[Task]:
     """The study as tasks of the main job: each preset on each engine, the band's draws in
-    batches of `BAND_TASK_RUNS` runs; ``key`` gives the `KawakamiStudy`."""
+    batches of ``batch_runs`` runs (even: whole draws); ``key`` gives the `KawakamiStudy`."""
     options = check_options(options)
     engines = [options.engine]
     if options.graph and options.engine != "bondgraph":
@@ -63,21 +64,21 @@ def tasks(options: KawakamiOptions = REPORT_OPTIONS, key: str = "hill.kawakami")
            for engine in engines for preset in options.presets]
     if options.band:
         runs = options.samples * len(MOVEMENTS)
-        out += [Task(key=f"{key}.band.{start}", call=_band_runs, args=(options, start),
-                     label=f"{label}: the band, runs {start + 1}-"
-                     f"{min(start + BAND_TASK_RUNS, runs)} of {runs}", cost_s=4.0)
-                for start in range(0, runs, BAND_TASK_RUNS)]
+        out += [Task(key=f"{key}.band.{start}", call=_band_runs,
+                     args=(options, start, batch_runs), label=f"{label}: the band, runs "
+                     f"{start + 1}-{min(start + batch_runs, runs)} of {runs}", cost_s=4.0)
+                for start in range(0, runs, batch_runs)]
     return [*out, Task(key=key, call=_study, args=(options, tuple(engines)),
                        needs=tuple(t.key for t in out), here=True)]
 
 
-def _band_runs(options: KawakamiOptions, start: int) -> tuple[list[Any], float]:
-    """The band's runs ``start`` to ``start + BAND_TASK_RUNS`` (one batch) and their time."""
+def _band_runs(options: KawakamiOptions, start: int, count: int) -> tuple[list[Any], float]:
+    """The band's runs ``start`` to ``start + count`` (one batch) and their time [s]."""
     from mtc_mujoco.studies.kawakami.band import band_plans
     from mtc_mujoco.studies.sweep.run import run_batch
 
     clock = time.perf_counter()
-    rows = run_batch(band_plans(options)[start:start + BAND_TASK_RUNS])
+    rows = run_batch(band_plans(options)[start:start + count])
     return rows, time.perf_counter() - clock
 
 

@@ -1,6 +1,6 @@
 """The Kawakami study as the main job's tasks (`report.tasks`) gives the study `run_study`
-makes: the same readings and band, to the bit (a reduced study: 33 draws, so that the band
-spans a batch boundary of the tasks)."""
+makes: the same readings and band, to the bit (a reduced study: 3 draws in batches of two, so
+that the band spans the tasks' batches)."""
 
 from __future__ import annotations
 
@@ -11,9 +11,8 @@ from mtc_mujoco.studies.kawakami.study import run_study
 
 
 def test_the_tasks_make_the_study_run_study_makes():
-    options = KawakamiOptions(samples=33, presets=("in-vivo",))
-    assert options.samples * 2 > report.BAND_TASK_RUNS  # two batches of tasks
-    tasks = report.tasks(options, key="k")
+    options = KawakamiOptions(samples=3, presets=("in-vivo",))
+    tasks = report.tasks(options, key="k", batch_runs=4)
     assert len([t for t in tasks if ".band." in t.key]) == 2
     mine, theirs = run_here(tasks)["k"], run_study(options, progress=False)
     assert mine.options == theirs.options and set(mine.runs) == set(theirs.runs)
