@@ -25,6 +25,8 @@ from __future__ import annotations
 import contextlib
 import importlib.util
 import logging
+import os
+import shutil
 import sys
 import threading
 import time
@@ -33,6 +35,9 @@ from typing import Any
 
 log = logging.getLogger("mtc_mujoco.progress")
 REFRESH_S = 1.0  # a terminal's status line and bars redraw their elapsed time this often
+BAR_ROOM = 60  # a bar's columns on a terminal besides the text of what runs (at least ...)
+BAR_TEXT_MIN = 20  # ... which keeps this many
+NO_RATE = "{l_bar}{bar}| {n_fmt}/{total_fmt} [{elapsed}{postfix}]"  # steps of unequal length
 _state: dict[str, Any] = {"quiet": False, "stages": []}
 
 
@@ -179,7 +184,8 @@ class Bar:
     """A progress bar over ``total`` steps (`bar`): `update(n)` counts steps done,
     `set_stage(text)` says what runs now; a context manager that closes it."""
 
-    def __init__(self, total: int | None, desc: str, unit: str = "step") -> None:
+    def __init__(self, total: int | None, desc: str, unit: str = "step",
+                 rate: bool = True) -> None:
         self.total, self.desc, self.unit = total, desc, unit
         self.count = 0
         self._mode = mode()
@@ -192,7 +198,7 @@ class Bar:
             if self._hidden is not None:
                 self._hidden.hide()  # one line on the terminal: the bar
             self._tqdm = tqdm(total=total, desc=self.desc, unit=unit, file=sys.stderr,
-                              dynamic_ncols=True)
+                              dynamic_ncols=True, bar_format=None if rate else NO_RATE)
             self._refresher = _Refresher(self._tqdm)
         elif self._mode == "lines":
             log.info("%s: %s ...", self.desc, _count(total, unit))
@@ -217,7 +223,10 @@ class Bar:
         """Show ``text`` (what runs now) after the bar; off a terminal log ``line`` (default
         ``text``) as "[desc i/total] line", i the step ``index`` (default the next step)."""
         if self._tqdm is not None:
-            self._tqdm.set_postfix_str(text, refresh=True)
+            # what runs, cut to leave the bar its room on the terminal's line
+            room = max(BAR_TEXT_MIN, _columns() - BAR_ROOM)
+            shown = text if len(text) <= room else text[:room - 1] + "…"
+            self._tqdm.set_postfix_str(shown, refresh=True)
         elif self._mode == "lines":
             total = "" if self.total is None else f"/{self.total}"
             step = self.count + 1 if index is None else index
@@ -243,6 +252,14 @@ class Bar:
         self.close()
 
 
+def _columns() -> int:
+    """The width of the terminal stderr writes to (80 where it has none)."""
+    try:
+        return os.get_terminal_size(sys.stderr.fileno()).columns or 80
+    except (OSError, ValueError, AttributeError):
+        return shutil.get_terminal_size().columns
+
+
 def _count(n: int | None, unit: str) -> str:
     """"3 runs", "1 run", or "runs" for an unknown count."""
     if n is None:
@@ -250,6 +267,7 @@ def _count(n: int | None, unit: str) -> str:
     return f"{n} {unit}" + ("" if n == 1 else "s")
 
 
-def bar(total: int | None, desc: str, unit: str = "step") -> Bar:
-    """A progress bar over ``total`` steps named ``desc`` (module docstring)."""
-    return Bar(total, desc, unit)
+def bar(total: int | None, desc: str, unit: str = "step", rate: bool = True) -> Bar:
+    """A progress bar over ``total`` steps named ``desc`` (module docstring); ``rate``: its
+    steps per second and the time left (leave it out where steps are of unequal length)."""
+    return Bar(total, desc, unit, rate)

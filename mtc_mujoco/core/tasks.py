@@ -142,7 +142,7 @@ def run_tasks(tasks: Sequence[Task], jobs: int | None = None, desc: str = "tasks
     tasks = list(tasks)
     check_graph(tasks)
     jobs = check_jobs(jobs)
-    with progress.bar(sum(not t.here for t in tasks), desc, unit="task") as display:
+    with progress.bar(sum(not t.here for t in tasks), desc, unit="task", rate=False) as display:
         return _Scheduler(tasks, jobs, display, timings).run()
 
 
