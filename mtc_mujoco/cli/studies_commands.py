@@ -15,6 +15,7 @@ from mtc_mujoco.cli.run_args import (
     add_flag,
     add_grammar,
     add_run_options,
+    long_running,
     run_choices,
 )
 from mtc_mujoco.core.run_options import BACKENDS
@@ -144,6 +145,7 @@ def add_bench_parser(subparsers) -> None:
     p.add_argument("--threads", type=int, default=None, help="sweep threads (default: cores)")
     add_flag(p, "--quick",
              "smaller sweeps (1,000 paper and 200 free variants, Sobol' N = 64), no 10,000 grid")
+    long_running(p)
     p.set_defaults(handler=cmd_bench)
 
 
@@ -187,6 +189,7 @@ def add_integrator_study_parser(subparsers) -> None:
     p.add_argument("--repeats", type=int, default=3, help="best of this many timed runs")
     p.add_argument("--out", type=Path, default=Path("renders"), help="folder for the plot")
     add_allow_long(p, "a study")
+    long_running(p)
     p.set_defaults(handler=cmd_integrator_study)
 
 
@@ -209,7 +212,7 @@ def cmd_integrator_study(args) -> int:
     fewer = "give fewer --timesteps, --integrators or --repeats"
     memory = study_memory_bytes(Parameters(paper_junction_mass_kg=study.STUDIED_BEAD_KG), steps)
     line = check_study_time(estimate, runs, args.allow_long, fewer, memory)
-    print(f"integrator-study: {line}", file=sys.stderr)
+    logging.getLogger("mtc_mujoco.cli").info("integrator-study: %s", line)
     rows = study.run_integrator_study(steps, integrators, args.repeats)
     print(study.format_table(rows))
     print(f"wrote {study.write_plot(rows, args.out)}")
@@ -298,6 +301,7 @@ def add_bead_study_parser(subparsers) -> None:
         "bead-study",
         help="MuJoCo junction-bead mass against step: steps per run and the held tolerances",
     )
+    long_running(p)
     p.set_defaults(handler=cmd_bead_study)
 
 
@@ -329,6 +333,7 @@ def add_hill_step_study_parser(subparsers) -> None:
     )
     p.add_argument("--timesteps", default="0.0008,0.0002,0.000025",
                    help="comma-separated steps in seconds")
+    long_running(p)
     p.set_defaults(handler=cmd_hill_step_study)
 
 

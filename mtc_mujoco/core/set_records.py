@@ -16,11 +16,11 @@ one. Nothing a record names is removed unless it passes these checks.
 from __future__ import annotations
 
 import hashlib
-import json
 import os
 from pathlib import Path, PurePosixPath
 
 from mtc_mujoco.core.errors import ArgumentError
+from mtc_mujoco.core.files import json_text
 from mtc_mujoco.core.input_files import parse_json, read_input_text
 
 MANIFEST = ".mtc_mujoco-outputs.json"
@@ -102,8 +102,9 @@ def read_manifest_record(folder: Path) -> tuple[dict[str, list[str]], dict[str, 
 def manifest_text(owners: dict[str, list[str]], digests: dict[str, str]) -> str:
     """The manifest's JSON text."""
     kept = {name: digests[name] for files in owners.values() for name in files if name in digests}
-    record = {"owners": {k: sorted(v) for k, v in owners.items()}, "sha256": kept}
-    return json.dumps(record, indent=2, sort_keys=True) + "\n"
+    record = {"owners": {k: sorted(v) for k, v in sorted(owners.items())},
+              "sha256": dict(sorted(kept.items()))}
+    return json_text(record)
 
 
 def read_journal(folder: Path) -> dict | None:
@@ -136,7 +137,7 @@ def read_journal(folder: Path) -> dict | None:
 
 def journal_text(staging: str, install: list[str], remove: dict[str, str]) -> str:
     """The journal's JSON text."""
-    return json.dumps({"staging": staging, "install": install, "remove": remove}, indent=2) + "\n"
+    return json_text({"staging": staging, "install": install, "remove": remove})
 
 
 def removable(folder: Path, name: str, digest: str) -> bool:

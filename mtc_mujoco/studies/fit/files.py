@@ -8,13 +8,13 @@ parameter's value, stderr and ci95 are in the unit its name ends with.
 
 from __future__ import annotations
 
-import json
 import os
 from pathlib import Path
 
 import numpy as np
 
 from mtc_mujoco.core.errors import ArgumentError
+from mtc_mujoco.core.files import json_text
 from mtc_mujoco.core.input_files import read_input_json
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.provenance import provenance
@@ -70,7 +70,7 @@ def _finite_or_none(value: float) -> float | None:
 
 def fit_json_text(result) -> str:
     """fit.json as text."""
-    return json.dumps(fit_dict(result), indent=2, allow_nan=False) + "\n"
+    return json_text(fit_dict(result))
 
 
 def timeseries_text(result) -> str:

@@ -16,6 +16,7 @@ import numpy as np
 
 from mtc_mujoco.core import muscle_law
 from mtc_mujoco.core.results import Result
+from mtc_mujoco.core.tasks import Task, run_here
 from mtc_mujoco.studies.hill.options import HillOptions
 
 # the runs by (scenario, counter-movement, curve set)
@@ -32,22 +33,33 @@ RUN_LABELS = {
 }
 
 
-def collect(progress: Callable[[str], Any] | None = None,
-            options: HillOptions | None = None) -> CurveRuns:
-    """The bond graph's Hill runs under both curve sets: {(scenario, cm, curves): Result}."""
+def tasks(options: HillOptions | None = None) -> list[Task]:
+    """The bond graph's Hill runs under both curve sets as tasks of the main job;
+    "hill.curves" gives {(scenario, cm, curves): Result}."""
+    step = (options or HillOptions()).curve_sample_s
+    out = [Task(key=f"hill.curves.{scenario}.{cm}.{curves}", call=_run,
+                args=(scenario, cm, curves, step), cost_s=4.0,
+                label=f"the Hill curves: bond graph, {RUN_LABELS[scenario, cm]}, {curves}")
+           for scenario, cm in RUNS for curves in CURVE_SETS]
+    return [*out, Task(key="hill.curves", call=_runs, needs=tuple(t.key for t in out),
+                       here=True)]
+
+
+def collect(options: HillOptions | None = None) -> CurveRuns:
+    """`tasks`' runs, made in this process."""
+    return run_here(tasks(options))["hill.curves"]
+
+
+def _run(scenario: str, cm: bool, curves: str, step_s: float) -> Result:
     from mtc_mujoco.engines.simulate import simulate
 
-    step = (options or HillOptions()).curve_sample_s
-    runs: CurveRuns = {}
-    for scenario, cm in RUNS:
-        for curves in CURVE_SETS:
-            if progress:
-                progress(f"[hill curves] bond graph, {RUN_LABELS[scenario, cm]}, {curves} ...")
-            runs[scenario, cm, curves] = simulate(
-                scenario, "bondgraph", timestep_s=step, counter_movement=cm,
-                muscle_model="hill", hill_curves=curves,
-            )
-    return runs
+    return simulate(scenario, "bondgraph", timestep_s=step_s, counter_movement=cm,
+                    muscle_model="hill", hill_curves=curves)
+
+
+def _runs(*results: Result) -> CurveRuns:
+    keys = [(scenario, cm, curves) for scenario, cm in RUNS for curves in CURVE_SETS]
+    return dict(zip(keys, results, strict=True))
 
 
 def _rise_mm(result: Result) -> float:

@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import math
 from collections import Counter
-from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -15,6 +14,7 @@ import numpy as np
 
 from mtc_mujoco.core.parameters import DEFAULT_PLANTARFLEXION_LIMIT_RAD
 from mtc_mujoco.core.results import Result
+from mtc_mujoco.core.tasks import Task, run_here
 from mtc_mujoco.studies.hill.options import HillOptions
 
 if TYPE_CHECKING:  # imported where used: compare imports the engines
@@ -48,9 +48,11 @@ class MaximalJumps:
     sensitivity: ChoicesSensitivity
 
 
-def run_choices_sensitivity(options: HillOptions) -> ChoicesSensitivity:
-    """Morris over the options' ranges for the maximal effort from rest (MuJoCo), and the
-    Thelen tendon in place of the quadratic law, from rest and with the counter-movement."""
+def run_choices_sensitivity(options: HillOptions, threads: int | None = None
+                            ) -> ChoicesSensitivity:
+    """Morris over the options' ranges for the maximal effort from rest (MuJoCo, on ``threads``
+    worker processes, default every core), and the Thelen tendon in place of the quadratic
+    law, from rest and with the counter-movement."""
     import csv
     import tempfile
     from pathlib import Path
@@ -61,7 +63,7 @@ def run_choices_sensitivity(options: HillOptions) -> ChoicesSensitivity:
     with tempfile.TemporaryDirectory() as folder:
         report = run_sensitivity("free", "mujoco", "morris", list(options.sensitivity_ranges),
                                  options.sensitivity_trajectories,
-                                 list(options.sensitivity_outputs), folder,
+                                 list(options.sensitivity_outputs), folder, threads=threads,
                                  progress=False, muscle_model="hill", hill_activation="maximal")
         with open(Path(folder) / "sweep.csv", newline="") as handle:
             points = list(csv.DictReader(handle))
@@ -75,29 +77,55 @@ def run_choices_sensitivity(options: HillOptions) -> ChoicesSensitivity:
     )
 
 
-def collect(progress: Callable[[str], Any] | None = None,
-            options: HillOptions | None = None) -> MaximalJumps:
-    """The maximal-effort runs: compare (MuJoCo and the graph on one grid) from rest and with
-    the counter-movement, MuJoCo at the other plantar-flexion limits, and the sensitivity of
-    the jump to the Hill choices."""
+def tasks(options: HillOptions | None = None) -> list[Task]:
+    """The maximal-effort runs as tasks of the main job: compare (MuJoCo and the graph on one
+    grid) from rest and with the counter-movement, MuJoCo at the other plantar-flexion limits,
+    and the sensitivity of the jump to the Hill choices; "hill.jumps" gives `MaximalJumps`."""
     options = options or HillOptions()
-    from mtc_mujoco.engines.simulate import simulate
+    out = []
+    for name, cm in STARTS:
+        out.append(Task(key=f"hill.jumps.{name}", call=_maximal_comparison, args=(cm,),
+                        library="opensim", label=f"the Hill muscle: maximal effort, {name}",
+                        cost_s=8.0))
+        out += [Task(key=f"hill.jumps.{name}.{limit:g}", call=_maximal_run, args=(cm, limit),
+                     label=f"the Hill muscle: maximal effort, {name}, limit {limit:g} deg",
+                     cost_s=2.0) for limit in options.other_limits_deg]
+    # one process: the task is one of the main job's, which runs on every core already
+    out.append(Task(key="hill.jumps.sensitivity", call=run_choices_sensitivity, args=(options, 1),
+                    label="the Hill muscle: Morris sensitivity of the maximal effort",
+                    cost_s=30.0))
+    return [*out, Task(key="hill.jumps", call=_jumps, args=(options,),
+                       needs=tuple(t.key for t in out), here=True)]
+
+
+def collect(options: HillOptions | None = None) -> MaximalJumps:
+    """`tasks`' `MaximalJumps`, its runs made in this process."""
+    return run_here(tasks(options))["hill.jumps"]
+
+
+def _maximal_comparison(cm: bool) -> Comparison:
     from mtc_mujoco.studies.compare.engines import compare
 
+    return compare("free", muscle_model="hill", hill_activation="maximal", counter_movement=cm)
+
+
+def _maximal_run(cm: bool, limit_deg: float) -> Result:
+    from mtc_mujoco.engines.simulate import simulate
+
+    return simulate("free", "mujoco", muscle_model="hill", hill_activation="maximal",
+                    counter_movement=cm, plantarflexion_limit_rad=math.radians(limit_deg))
+
+
+def _jumps(options: HillOptions, *results: Any) -> MaximalJumps:
+    """`MaximalJumps` from the tasks' results, in `tasks`' order."""
     comparisons, limits = {}, {}
-    for name, cm in STARTS:
-        if progress:
-            progress(f"[hill] compare: maximal effort, {name} ...")
-        comparisons[name] = compare("free", muscle_model="hill", hill_activation="maximal",
-                                    counter_movement=cm)
+    it = iter(results)
+    for name, _ in STARTS:
+        comparisons[name] = next(it)
         for limit in options.other_limits_deg:
-            limits[(name, limit)] = simulate("free", "mujoco", muscle_model="hill",
-                                             hill_activation="maximal", counter_movement=cm,
-                                             plantarflexion_limit_rad=math.radians(limit))
-    if progress:
-        progress("[hill] Morris sensitivity of the maximal-effort jump to the Hill choices ...")
+            limits[(name, limit)] = next(it)
     return MaximalJumps(options=options, comparisons=comparisons, limits=limits,
-                        sensitivity=run_choices_sensitivity(options))
+                        sensitivity=next(it))
 
 
 def highest_point_m(result: Result) -> float:

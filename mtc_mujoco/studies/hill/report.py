@@ -10,16 +10,21 @@ from typing import Any
 import numpy as np
 
 from mtc_mujoco.core.palette import OKABE_ITO
+from mtc_mujoco.core.report_section import FigureSpec, MainRuns, ReportSection
 from mtc_mujoco.core.results import Result
+from mtc_mujoco.core.tasks import Task, run_here
+from mtc_mujoco.studies.compare.report import deviation_table
 from mtc_mujoco.studies.hill import curves as hill_curves_report
 from mtc_mujoco.studies.hill.jumps import MaximalJumps
 from mtc_mujoco.studies.hill.jumps import section as jump_section
 from mtc_mujoco.studies.hill.options import HillOptions
+from mtc_mujoco.studies.kawakami.files import FIGURE_NAME as KAWAKAMI_FIGURE
 from mtc_mujoco.studies.kawakami.measured import FORCE
 from mtc_mujoco.studies.kawakami.protocol import (
     KAWAKAMI_2002_FINDINGS,
     PlantarFlexionPhase,
     plantar_flexion_phase,
+    run_pair,
 )
 from mtc_mujoco.studies.kawakami.report import section as kawakami_section
 from mtc_mujoco.studies.kawakami.study import KawakamiStudy
@@ -42,32 +47,46 @@ class HillResults:
     curves: dict[tuple[str, bool, str], Result]
 
 
-def collect(progress: Callable[[str], Any] | None = print,
-            options: HillOptions | None = None) -> HillResults:
-    """The Hill runs of the report: the paper scenario's engine comparison, the free pair, the
-    maximal-effort jumps, Kawakami's protocol and the curve comparison."""
-    from mtc_mujoco.studies.compare.engines import compare
+def tasks(options: HillOptions | None = None) -> list[Task]:
+    """The Hill runs of the report as tasks of the main job: the paper scenario's engine
+    comparison, the free pair, the maximal-effort jumps, Kawakami's protocol and the curve
+    comparison; "hill" gives `HillResults`."""
     from mtc_mujoco.studies.hill import jumps as jump_report
     from mtc_mujoco.studies.kawakami import report as kawakami_report
-    from mtc_mujoco.studies.kawakami.protocol import run_pair
 
-    if progress:
-        progress("[hill] compare: MuJoCo and the bond graph, paper scenario, Hill muscle ...")
-    rows, paper = compare("paper", muscle_model="hill")
-    if progress:
-        progress("[hill] MuJoCo, free scenario, Hill muscle, NoCM and CM ...")
-    pair = run_pair("mujoco")
     options = options or HillOptions()
-    jumps, kawakami = jump_report.collect(progress, options), kawakami_report.collect(progress)
-    if progress:
-        progress("[hill] bond graph, MuJoCo's curves against De Groote's ...")
-    return HillResults(rows=rows, paper=paper, nocm=pair["nocm"], cm=pair["cm"], jumps=jumps,
-                       kawakami=kawakami, curves=hill_curves_report.collect(None, options))
+    own = [Task(key="hill.paper", call=_paper_comparison, library="opensim", cost_s=8.0,
+                label="the Hill muscle: compare, paper scenario"),
+           Task(key="hill.pair", call=run_pair, args=("mujoco",), cost_s=2.0,
+                label="the Hill muscle: MuJoCo, free scenario, NoCM and CM")]
+    parts = [*own, *jump_report.tasks(options), *kawakami_report.tasks(),
+             *hill_curves_report.tasks(options)]
+    return [*parts, Task(key="hill", call=_hill, needs=("hill.paper", "hill.pair", "hill.jumps",
+                                                         "hill.kawakami", "hill.curves"),
+                         here=True)]
 
 
-def draw(results: dict[str, Any], fig: Any) -> None:
+def collect(options: HillOptions | None = None) -> HillResults:
+    """`tasks`' `HillResults`, the runs made in this process."""
+    return run_here(tasks(options))["hill"]
+
+
+def _paper_comparison() -> tuple[list[Any], dict[str, Result]]:
+    from mtc_mujoco.studies.compare.engines import compare
+
+    rows, paper = compare("paper", muscle_model="hill")
+    return rows, paper
+
+
+def _hill(paper: tuple[list[Any], dict[str, Result]], pair: dict[str, Result],
+          jumps: MaximalJumps, kawakami: KawakamiStudy, curves: dict) -> HillResults:
+    rows, runs = paper
+    return HillResults(rows=rows, paper=runs, nocm=pair["nocm"], cm=pair["cm"], jumps=jumps,
+                       kawakami=kawakami, curves=curves)
+
+
+def draw(hill: HillResults, fig: Any) -> None:
     """Fascicle length and velocity, tendon elongation and MTU length against time, CM and NoCM."""
-    hill = results["hill"]
     axes = fig.subplots(4, 1, sharex=True)
     panels = (
         ("fibre_length_m", 1e3, "fascicle length [mm]"),
@@ -311,3 +330,30 @@ def _findings(cm: PlantarFlexionPhase, nocm: PlantarFlexionPhase,
         + "; ".join(KAWAKAMI_2002_FINDINGS[k] for k in ("cm_fascicle", "nocm_fascicle"))
         + "."
     )
+
+
+def draw_curves(hill: HillResults, fig: Any) -> None:
+    """The curve sets' figure (`curves.draw`) from the section's data."""
+    hill_curves_report.draw(hill.curves, fig)
+
+
+def draw_kawakami(hill: HillResults, fig: Any) -> None:
+    """Kawakami's protocol beside the measured values (`kawakami.files.draw`)."""
+    from mtc_mujoco.studies.kawakami.files import draw as draw_study
+
+    draw_study(hill.kawakami, fig)
+
+
+def text(runs: MainRuns, hill: HillResults) -> str:
+    """The section's markdown from the main job's runs and its data."""
+    return section({**runs.runs(), "hill": hill}, deviation_table)
+
+
+SECTION = ReportSection(
+    name="hill", order=600, text=text, tasks=tasks,
+    heading="The Hill muscle: fascicle and tendon in CM and NoCM jumps",
+    figures=(FigureSpec(name=FIGURE_NAME, draw=draw, size_in=(8.0, 9.0), data="hill"),
+             FigureSpec(name=hill_curves_report.FIGURE_NAME, draw=draw_curves, size_in=(9.0, 7.0),
+                        data="hill"),
+             FigureSpec(name=KAWAKAMI_FIGURE, draw=draw_kawakami, size_in=(10.0, 6.0),
+                        data="hill")))

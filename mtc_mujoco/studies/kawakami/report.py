@@ -6,7 +6,7 @@ bond graph."""
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+import time
 from typing import Any
 
 from mtc_mujoco.core.presets import (
@@ -15,6 +15,7 @@ from mtc_mujoco.core.presets import (
     PELTONEN_STIFFNESS_N_PER_M,
     paper_tangent_stiffness_N_per_m,
 )
+from mtc_mujoco.core.tasks import Task
 from mtc_mujoco.studies.kawakami import protocol
 from mtc_mujoco.studies.kawakami.files import (
     FIGURE_NAME,
@@ -30,6 +31,8 @@ from mtc_mujoco.studies.kawakami.study import (
     KawakamiStudy,
     MovementReading,
     PresetRun,
+    check_options,
+    run_preset,
     run_study,
 )
 
@@ -37,11 +40,62 @@ from mtc_mujoco.studies.kawakami.study import (
 REPORT_OPTIONS = KawakamiOptions(graph=True)
 
 
-def collect(progress: Callable[[str], Any] | None = None) -> KawakamiStudy:
-    """The study of the report (`REPORT_OPTIONS`)."""
-    if progress:
-        progress("[hill] Kawakami's protocol: both presets, the band, the bond graph ...")
+# The band's draws per task of the main job: whole draws (NoCM and CM), the batch `run_study`
+# makes of the report's 256 draws on two cores
+BAND_TASK_RUNS = 64
+
+
+def collect() -> KawakamiStudy:
+    """The study of the report (`REPORT_OPTIONS`), made in this process (`run_study`)."""
     return run_study(REPORT_OPTIONS, progress=False)
+
+
+def tasks(options: KawakamiOptions = REPORT_OPTIONS, key: str = "hill.kawakami",
+          batch_runs: int = BAND_TASK_RUNS) -> list[Task]:
+    """The study as tasks of the main job: each preset on each engine, the band's draws in
+    batches of ``batch_runs`` runs (even: whole draws); ``key`` gives the `KawakamiStudy`."""
+    options = check_options(options)
+    engines = [options.engine]
+    if options.graph and options.engine != "bondgraph":
+        engines.append("bondgraph")
+    label = "Kawakami's protocol"
+    out = [Task(key=f"{key}.{engine}.{preset}", call=run_preset, args=(preset, engine, options),
+                label=f"{label}: {preset}, {engine}", cost_s=3.0 if engine == "mujoco" else 10.0)
+           for engine in engines for preset in options.presets]
+    if options.band:
+        runs = options.samples * len(MOVEMENTS)
+        out += [Task(key=f"{key}.band.{start}", call=_band_runs,
+                     args=(options, start, batch_runs), label=f"{label}: the band, runs "
+                     f"{start + 1}-{min(start + batch_runs, runs)} of {runs}", cost_s=4.0)
+                for start in range(0, runs, batch_runs)]
+    return [*out, Task(key=key, call=_study, args=(options, tuple(engines)),
+                       needs=tuple(t.key for t in out), here=True)]
+
+
+def _band_runs(options: KawakamiOptions, start: int, count: int) -> tuple[list[Any], float]:
+    """The band's runs ``start`` to ``start + count`` (one batch) and their time [s]."""
+    from mtc_mujoco.studies.kawakami.band import band_plans
+    from mtc_mujoco.studies.sweep.run import run_batch
+
+    clock = time.perf_counter()
+    rows = run_batch(band_plans(options)[start:start + count])
+    return rows, time.perf_counter() - clock
+
+
+def _study(options: KawakamiOptions, engines: tuple[str, ...], *parts: Any) -> KawakamiStudy:
+    """The `KawakamiStudy` from the tasks' results (`tasks`' order); its wall time the sum of
+    the band's batches' (the presets' runs are not timed apart)."""
+    from mtc_mujoco.studies.kawakami.band import summarise
+
+    count = len(engines) * len(options.presets)
+    runs, bands = parts[:count], parts[count:]
+    by_engine = {engine: dict(zip(options.presets, runs[i * len(options.presets):
+                                                        (i + 1) * len(options.presets)],
+                                  strict=True)) for i, engine in enumerate(engines)}
+    band = summarise([row for rows, _ in bands for row in rows], options) if bands else None
+    return KawakamiStudy(options=options, runs=by_engine[options.engine],
+                         graph=by_engine.get("bondgraph", {}) if len(engines) > 1 else {},
+                         band=band, wall_time_s=sum(seconds for _, seconds in bands))
 
 
 def numbers_table(study: KawakamiStudy) -> str:
