@@ -129,6 +129,24 @@ def check_activation_window(params: Parameters, duration_s: float) -> None:
         )
 
 
+def check_muscle_force_window(params: Parameters, duration_s: float) -> None:
+    """Refuse an Eq. 1 run whose muscle force F = C + A sin(omega t) turns compressive within
+    its window [0, duration_s] (a muscle cannot push). Within [0, pi/omega] F >= C whatever
+    A; past it F falls to C - A at 3 pi / (2 omega)."""
+    if params.muscle_model == "hill":
+        return  # the Hill muscle's own window check (`check_activation_window`)
+    c, a = params.force_offset_N, params.force_amplitude_N
+    phase = params.force_frequency_rad_per_s * duration_s
+    lowest = c - a if phase >= 1.5 * math.pi else c + a * min(0.0, math.sin(phase))
+    if lowest < 0.0:
+        raise ArgumentError(
+            f"Eq. 1's muscle force falls to {lowest:.4g} N within the {duration_s:g} s window "
+            f"(force_amplitude_N {a:g} above force_offset_N {c:g}, the window past pi/omega = "
+            f"{math.pi / params.force_frequency_rad_per_s:.4g} s): a muscle cannot push; use a "
+            "shorter <duration_s> or an amplitude of at most the offset"
+        )
+
+
 def check_plan(engine: str, scenario: str, params: Parameters,
                drive: Drive = EQUATION_ONE) -> None:
     """Refuse, before the run, parameter sets whose result would break an invariant for sure,

@@ -248,10 +248,10 @@ class Parameters:
                 "toe_to_heel_m must be greater than toe_to_ankle_m (the heel lies beyond the "
                 f"ankle), got {self.toe_to_heel_m} <= {self.toe_to_ankle_m}"
             )
-        if not 0.0 <= self.force_amplitude_N <= self.force_offset_N:
+        if self.force_amplitude_N < 0.0:
             raise ArgumentError(
-                "force_amplitude_N must lie in [0, force_offset_N] so that the muscle force "
-                f"never turns compressive (a muscle cannot push), got {self.force_amplitude_N}"
+                f"force_amplitude_N must be >= 0, got {self.force_amplitude_N} (a negative "
+                "amplitude is the same sine half a period on: shift the window instead)"
             )
         if self.plantarflexion_limit_rad >= math.pi / 2:
             raise ArgumentError(

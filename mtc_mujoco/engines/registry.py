@@ -21,7 +21,11 @@ from mtc_mujoco.core.drive import EQUATION_ONE, Drive, check_drive
 from mtc_mujoco.core.drive_files import read_drive
 from mtc_mujoco.core.engine import Engine
 from mtc_mujoco.core.errors import ArgumentError, MissingDependency, UnsupportedRun, either
-from mtc_mujoco.core.invariants import check_activation_window, check_plan
+from mtc_mujoco.core.invariants import (
+    check_activation_window,
+    check_muscle_force_window,
+    check_plan,
+)
 from mtc_mujoco.core.parameters import COUNTER_MOVEMENT_START, Parameters, check_scenario_fields
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.reads import check_fields_read
@@ -189,6 +193,7 @@ def plan_variant(base: RunPlan, params: Parameters) -> RunPlan:
         check_duration(duration, base.duration_given, params.force_frequency_rad_per_s)
     if duration is not None and not drive.is_table:
         check_activation_window(params, duration)
+        check_muscle_force_window(params, duration)
     limit = engine.stability_limit_s(base.scenario, params, drive)
     if base.timestep_given:
         step = base.timestep_s

@@ -31,7 +31,8 @@ MISUSES = [
     (["simulate", "--set", "tendon_quadratic_stiffness_N_per_m2=0"], 2, "must be > 0"),
     (["simulate", "--set", "force_frequency_rad_per_s=0"], 2, "must be > 0"),
     (["simulate", "--set", "toe_to_heel_m=0.1"], 2, "heel lies beyond the ankle"),
-    (["simulate", "--set", "force_amplitude_N=5000"], 2, "a muscle cannot push"),
+    (["simulate", "--set", "force_amplitude_N=5000", "--duration", "1"], 2, "a muscle cannot push"),
+    (["simulate", "--set", "force_amplitude_N=-1"], 2, "force_amplitude_N must be >= 0"),
     (["simulate", "--set", "tendon_law=cubic"], 2, "tendon_law must be one of"),
     # simulate: duration and step
     (["simulate", "--duration", "0"], 2, "--duration must be a positive number"),

@@ -70,9 +70,16 @@ def test_heel_must_lie_beyond_the_ankle():
         Parameters(toe_to_ankle_m=0.2, toe_to_heel_m=0.15)
 
 
-def test_muscle_may_not_push():
-    with pytest.raises(ValueError, match="force_amplitude_N"):
-        Parameters(force_amplitude_N=2000.0)
+def test_muscle_may_not_push_within_the_window():
+    # A > C is a valid sine: within [0, pi/omega] F = C + A sin(omega t) >= C. It is the window
+    # that must not reach the trough: pi/omega = 0.571 s here, the trough's F = C - A at 0.857 s.
+    from mtc_mujoco.engines.registry import make_plan
+
+    assert make_plan(force_amplitude_N=2000.0).duration_s == pytest.approx(math.pi / 5.5)
+    with pytest.raises(ValueError, match="falls to -700 N within the 1 s window"):
+        make_plan(force_amplitude_N=2000.0, duration_s=1.0)
+    with pytest.raises(ValueError, match="force_amplitude_N must be >= 0"):
+        Parameters(force_amplitude_N=-1.0)
 
 
 def test_unknown_names_and_laws_are_refused():
