@@ -17,10 +17,12 @@ The public API, each callable any number of times:
   Morris indices;
 - `read_measurement(path, ...)`: a recorded trace (CSV, OpenSim .mot/.sto, C3D) as a
   `Measurement` in SI units;
-- `fit(data, output, ranges, ...)`: chosen `Parameters` fields fitted to a measured trace, a
-  `FitResult` (values, standard errors, 95 % intervals, correlation);
+- `fit(data, output, ranges, spec, options)`: chosen `Parameters` fields fitted to a measured
+  trace, a `FitResult` (values; Wald, profile and bootstrap 95 % intervals; correlation; the
+  verdict on the model), its choices a `FitOptions`; `fit_trials(files, ...)`: several trials
+  at once, a pandas DataFrame of their values and intervals;
 - `estimate(data, ...)`: the tendon force a force-plate trace implies under the ankle pivot and
-  under the toe-pivot model, an `Estimate`;
+  under the toe-pivot model, an `Estimate` (its choices an `EstimateOptions`);
 - `build_model(scenario, params)`, `build_spec(scenario, params)`: the MuJoCo model;
 - `optimize(out, goal, curves, mesh, ...)`: the optimal free jump with the Hill muscle (direct
   collocation with CasADi and IPOPT, the optional extra ``optimal``), replayed through the bond
@@ -65,7 +67,8 @@ from mtc_mujoco.engines.simulate import run_plan, simulate
 from mtc_mujoco.studies.compare.engines import Comparison, compare
 from mtc_mujoco.studies.fit.estimate import Estimate
 from mtc_mujoco.studies.fit.fitting import FitResult
-from mtc_mujoco.studies.fit.outputs import estimate, fit
+from mtc_mujoco.studies.fit.options import EstimateOptions, FitOptions
+from mtc_mujoco.studies.fit.outputs import estimate, fit, fit_trials
 from mtc_mujoco.studies.sensitivity.analysis import run_sensitivity as sensitivity
 from mtc_mujoco.studies.sweep.run import run_sweep as sweep
 
@@ -95,6 +98,8 @@ __all__ = [
     "Comparison",
     "EquationOneDrive",
     "Estimate",
+    "EstimateOptions",
+    "FitOptions",
     "FitResult",
     "Measurement",
     "MissingDependency",
@@ -115,6 +120,7 @@ __all__ = [
     "compare",
     "estimate",
     "fit",
+    "fit_trials",
     "figures",
     "load",
     "make_plan",

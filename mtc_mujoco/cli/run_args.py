@@ -79,10 +79,12 @@ def add_grammar(parser: argparse.ArgumentParser, flag: str, dest: str,
 
 
 def add_flag(parser: argparse.ArgumentParser, flag: str, help: str,
-             default: bool | None = False) -> None:
+             default: bool | None = False, dest: str | None = None) -> None:
     """Add a boolean option, the one pattern of every flag: ``--name`` and ``--no-name``
-    (default False, True, or None where the command decides)."""
-    parser.add_argument(flag, action=argparse.BooleanOptionalAction, default=default, help=help)
+    (default False, True, or None where the command decides; ``dest`` default the name)."""
+    extra = {} if dest is None else {"dest": dest}
+    parser.add_argument(flag, action=argparse.BooleanOptionalAction, default=default,
+                        help=help, **extra)
 
 
 def refuse_param(parser: argparse.ArgumentParser, meant: str = "--set") -> None:

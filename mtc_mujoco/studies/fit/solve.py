@@ -1,92 +1,123 @@
-"""How a fit is solved: the global pass, the local least-squares fits and the uncertainty.
+"""How a fit is solved: the residual, its Jacobians, the global pass and the local fits.
 
-The rules are stated in `mtc_mujoco.studies.fit.fitting`; the names here are its steps.
+The rules are stated in `mtc_mujoco.studies.fit.fitting`; the names here are its steps. A
+`FitProblem` holds the fixed parts; `Held` is the same problem with some parameters held at
+given values (the profile's refits), whose residual and Jacobian act on the free ones.
 """
 
 from __future__ import annotations
 
-import math
+import dataclasses
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 from mtc_mujoco.core.errors import RunFailure
 from mtc_mujoco.core.measurement import Measurement
-from mtc_mujoco.studies.fit.model import ModelSetup, evaluate
+from mtc_mujoco.studies.fit.derivatives import Steps, difference_points
+from mtc_mujoco.studies.fit.model import ModelSetup, evaluate, in_contact, point_text, run_points
 
 REFINED = 3  # local fits from the best points of the global pass
-FD_STEP = 1e-6  # finite-difference step, as a fraction of each parameter's range
-# Above this condition number (J's columns scaled to unit norm) the smallest singular value is
-# within two decades of the finite differences' own relative error (about FD_STEP).
-CONDITION_LIMIT = 1e4
-TOLERANCE = 1e-10  # least_squares' xtol, ftol and gtol
-MAX_EVALUATIONS = 100  # residual evaluations per local fit (each Jacobian adds p runs)
-AT_BOUND = 1e-6  # a value this fraction of its range from a bound is reported at that bound
-
-
-@dataclass
-class FitParameter:
-    """One fitted field: its value, standard error and 95 % interval (None when the data cannot
-    identify it, `reason` saying why), start, bounds and whether it ended at a bound."""
-
-    name: str
-    value: float
-    start: float
-    bounds: tuple[float, float]
-    stderr: float | None = None
-    ci95: tuple[float, float] | None = None
-    identifiable: bool = True
-    reason: str = ""
-    at_bound: str | None = None  # "lower", "upper" or None
+TOLERANCE = 1e-8  # least_squares' xtol, ftol and gtol
 
 
 @dataclass
 class FitProblem:
-    """A fit's fixed parts: the model setup, the windowed data, its weights and the box."""
+    """A fit's fixed parts: the model setup, the windowed data, its weights, the box, the
+    start, the difference steps and the evaluation budget of a local fit."""
 
     setup: ModelSetup
     measurement: Measurement
+    data: np.ndarray
     weights: np.ndarray
     lower: np.ndarray
     upper: np.ndarray
     start: np.ndarray
     window_s: tuple[float, float]
+    steps: Steps
+    max_evaluations: int
     weights_label: str | None = None
-    max_evaluations: int = MAX_EVALUATIONS
     cache: dict = field(default_factory=dict)
 
-    @property
-    def data(self) -> np.ndarray:
-        """The measured values in the window [SI]."""
-        return self.measurement.value
-
-    def residuals(self, points: np.ndarray) -> np.ndarray:
-        """w (model - data) for each of `points`, (k, n)."""
-        return self.weights * (evaluate(self.setup, points) - self.data)
+    def residuals(self, points: np.ndarray, contact: np.ndarray | None = None) -> np.ndarray:
+        """w (model - data) for each of `points`, (k, n); NaN rows for failed points;
+        ``contact``: the samples held in contact (`model.evaluate`)."""
+        return self.weights * (evaluate(self.setup, points, contact) - self.data)
 
     def residual(self, x: np.ndarray) -> np.ndarray:
         """w (model - data) at one point, remembered for the Jacobian at the same point."""
-        model = evaluate(self.setup, x[None, :])[0]
+        model = evaluate(self.setup, np.asarray(x)[None, :])[0]
         r = self.weights * (model - self.data)
         self.cache = {"x": np.array(x), "r": r, "model": model}
         return r
 
-    def jacobian(self, x: np.ndarray) -> np.ndarray:
-        """d residual / dx by forward differences (backward at the upper bound), the p points
-        run as one batch."""
-        steps = FD_STEP * (self.upper - self.lower)
-        steps = np.where(x + steps > self.upper, -steps, steps)
-        points = x[None, :] + np.diag(steps)
+    def contact_at(self, x: np.ndarray) -> np.ndarray | None:
+        """The data samples in contact at `x` (None where its run failed)."""
+        (run,) = run_points(self.setup, np.atleast_2d(x))
+        return None if run is None else in_contact(self.setup, x, run)
+
+    def jacobian(self, x: np.ndarray, central: bool = False,
+                 scale: float = 1.0) -> np.ndarray:
+        """d residual / dx of the contact branch (the take-off held at `x`'s): forward
+        differences (the optimiser's), or central ones at `scale` times their step."""
+        x = np.asarray(x, dtype=float)
+        h = scale * (self.steps.central if central else self.steps.forward)(
+            x, self.lower, self.upper)
+        points, plus, minus = difference_points(x, h, self.lower, self.upper, central)
+        rows = self.residuals(points, self.contact_at(x))
+        base = self._base(x)
+        cols = []
+        for j in range(len(x)):
+            top = rows[plus[j]] if plus[j] >= 0 else base
+            low = rows[minus[j]] if minus[j] >= 0 else base
+            span = (points[plus[j]][j] if plus[j] >= 0 else x[j]) - \
+                (points[minus[j]][j] if minus[j] >= 0 else x[j])
+            column = (top - low) / span
+            cols.append(np.where(np.isfinite(column), column, 0.0))  # a failed side: held
+        return np.column_stack(cols)
+
+    def _base(self, x: np.ndarray) -> np.ndarray:
         cached = self.cache.get("x")
-        if cached is None or not np.array_equal(cached, x):
-            points = np.vstack([x[None, :], points])
-        rows = self.residuals(points)
-        base = rows[0] if len(rows) > len(x) else self.cache["r"]
-        return ((rows[-len(x):] - base) / steps[:, None]).T
+        if cached is not None and np.array_equal(cached, x):
+            return self.cache["r"]
+        return self.residual(x)
+
+
+@dataclass
+class Held:
+    """`problem` with the parameters `held` (index -> value) fixed: residual and Jacobian of the
+    free ones, for a local fit over them."""
+
+    problem: FitProblem
+    held: dict[int, float]
+
+    @property
+    def free(self) -> list[int]:
+        """The indices fitted."""
+        return [j for j in range(len(self.problem.start)) if j not in self.held]
+
+    def full(self, xf: np.ndarray) -> np.ndarray:
+        """The whole point from the free values."""
+        x = np.empty(len(self.problem.start))
+        x[self.free] = xf
+        for j, v in self.held.items():
+            x[j] = v
+        return x
+
+    def residual(self, xf: np.ndarray) -> np.ndarray:
+        """The residual at the free values."""
+        return self.problem.residual(self.full(xf))
+
+    def jacobian(self, xf: np.ndarray) -> np.ndarray:
+        """The forward-difference Jacobian's free columns."""
+        return self.problem.jacobian(self.full(xf))[:, self.free]
 
 
 def global_pass(problem: FitProblem, starts: int, seed: int) -> tuple[list[np.ndarray], dict]:
-    """The start and `starts` Latin-hypercube points, run as one batch: the REFINED best."""
+    """The start and `starts` Latin-hypercube points, run as one batch: the REFINED best (a
+    failed point counts as the worst)."""
     from scipy.stats import qmc
 
     points = problem.start[None, :]
@@ -94,103 +125,68 @@ def global_pass(problem: FitProblem, starts: int, seed: int) -> tuple[list[np.nd
         unit = qmc.LatinHypercube(d=len(problem.start), seed=seed).random(starts)
         points = np.vstack([points, qmc.scale(unit, problem.lower, problem.upper)])
     costs = 0.5 * np.sum(problem.residuals(points) ** 2, axis=1)
-    order = np.argsort(costs, kind="stable")[:REFINED]
+    costs = np.where(np.isfinite(costs), costs, np.inf)
+    order = [int(i) for i in np.argsort(costs, kind="stable")[:REFINED] if np.isfinite(costs[i])]
+    if not order:
+        raise RunFailure(f"every point of the global pass failed, the start "
+                         f"{point_text(problem.setup.values(problem.start))} among them: "
+                         f"{problem.setup.failures.points[0]}; narrow the ranges")
     info = {"kind": "start and Latin hypercube (scipy.stats.qmc)", "points": int(len(points)),
-            "seed": seed, "refined": int(len(order)), "best_cost": float(costs[order[0]])}
+            "seed": seed, "refined": len(order), "best_cost": float(costs[order[0]])}
     return [points[i] for i in order], info
 
 
-def local_fit(problem: FitProblem, x0: np.ndarray):
-    """scipy.optimize.least_squares from `x0` inside the box (trf, x scaled by the ranges)."""
+def least_squares_fit(fun: Callable, jac: Callable, x0: np.ndarray, lower: np.ndarray,
+                      upper: np.ndarray, max_evaluations: int) -> Any:
+    """scipy.optimize.least_squares inside the box (trf, x scaled by the ranges); None where
+    the residual at `x0` failed (a failed trial step later is a step the trust region
+    shrinks from)."""
     from scipy.optimize import least_squares
 
-    return least_squares(
-        problem.residual, x0, jac=problem.jacobian, bounds=(problem.lower, problem.upper),
-        method="trf", x_scale=problem.upper - problem.lower, xtol=TOLERANCE, ftol=TOLERANCE,
-        gtol=TOLERANCE, max_nfev=problem.max_evaluations,
-    )
+    if not np.all(np.isfinite(fun(x0))):
+        return None
+    return least_squares(fun, x0, jac=jac, bounds=(lower, upper), method="trf",
+                         x_scale=upper - lower, xtol=TOLERANCE, ftol=TOLERANCE, gtol=TOLERANCE,
+                         max_nfev=max_evaluations)
 
 
-def best_fit(problem: FitProblem, candidates: list[np.ndarray]):
-    """The lowest-cost converged local fit; RunFailure, saying how far it got, if none."""
-    fits = [local_fit(problem, x0) for x0 in candidates]
+def local_fit(problem: FitProblem, x0: np.ndarray) -> Any:
+    """A local fit of every parameter from `x0`."""
+    return least_squares_fit(problem.residual, problem.jacobian, x0, problem.lower,
+                             problem.upper, problem.max_evaluations)
+
+
+def held_fit(problem: FitProblem, held: dict[int, float], x0: np.ndarray) -> tuple[Any, Held]:
+    """A local fit of the free parameters with `held` fixed, from the whole point `x0`."""
+    sub = Held(problem, held)
+    free = sub.free
+    start = np.clip(x0[free], problem.lower[free], problem.upper[free])
+    fitted = least_squares_fit(sub.residual, sub.jacobian, start, problem.lower[free],
+                               problem.upper[free], problem.max_evaluations)
+    return fitted, sub
+
+
+def best_fit(problem: FitProblem, candidates: list[np.ndarray]) -> Any:
+    """The lowest-cost converged local fit; RunFailure, naming where it got, if none."""
+    fits = [f for f in (local_fit(problem, x0) for x0 in candidates) if f is not None]
     converged = [f for f in fits if f.status > 0]
     if not converged:
+        setup = problem.setup
+        if not fits:
+            raise RunFailure(
+                f"the fit cannot start: the model run failed at each of the {len(candidates)} "
+                f"best points of the global pass ({setup.failures.points[-1]}); narrow the "
+                "ranges")
         best = min(fits, key=lambda f: f.cost)
-        shown = ", ".join(f"{v:.6g}" for v in best.x)
         raise RunFailure(
-            f"the fit did not converge: after {problem.setup.runs} model runs the best of "
-            f"{len(fits)} local fits stopped at ({shown}) with cost {best.cost:.6g} "
-            f"({best.message}); narrow the ranges, give a start, or fit fewer parameters"
+            f"the fit did not converge: after {setup.runs} model runs the best of "
+            f"{len(fits)} local fits stopped at {point_text(setup.values(best.x))} with cost "
+            f"{best.cost:.6g} ({best.message}); narrow the ranges, give a start, or fit fewer "
+            "parameters"
         )
     return min(converged, key=lambda f: f.cost)
 
 
-def identifiable_set(jac: np.ndarray, names: list[str]) -> tuple[list[int], dict, float]:
-    """(indices the data identifies, {index: why not}, condition number of the column-scaled
-    J over the non-zero columns)."""
-    norms = np.linalg.norm(jac, axis=0)
-    reasons = {j: "the output does not depend on it (its column of the Jacobian is zero)"
-               for j in range(len(names)) if not norms[j] > 1e-12 * max(norms.max(), 1e-300)}
-    keep = [j for j in range(len(names)) if j not in reasons]
-    condition = math.inf if not keep else _condition(jac[:, keep] / norms[keep])
-    while len(keep) > 1:
-        scaled = jac[:, keep] / norms[keep]
-        _, s, vt = np.linalg.svd(scaled, full_matrices=False)
-        if s[0] <= CONDITION_LIMIT * s[-1]:
-            break
-        worst = keep[int(np.argmax(np.abs(vt[-1])))]
-        partners = [names[j] for j, v in zip(keep, vt[-1], strict=True)
-                    if j != worst and abs(v) > 0.1]
-        reasons[worst] = (f"the data cannot tell it from {', '.join(partners) or 'the others'} "
-                          f"(condition number above {CONDITION_LIMIT:g})")
-        keep.remove(worst)
-    return keep, reasons, condition
-
-
-def _condition(scaled: np.ndarray) -> float:
-    s = np.linalg.svd(scaled, compute_uv=False)
-    return float(s[0] / s[-1]) if s[-1] > 0 else math.inf
-
-
-def uncertainty(problem: FitProblem, x: np.ndarray, r: np.ndarray, jac: np.ndarray,
-                names: list[str]) -> dict:
-    """Standard errors, 95 % intervals and the correlation of the identifiable parameters."""
-    from scipy.stats import t as student
-
-    keep, reasons, condition = identifiable_set(jac, names)
-    n_eff = int(np.count_nonzero(problem.weights > 0))
-    dof = n_eff - len(keep)
-    s2 = float(r @ r) / dof
-    stderr, ci = {}, {}
-    cov = np.zeros((0, 0))
-    if keep:
-        _, s, vt = np.linalg.svd(jac[:, keep], full_matrices=False)
-        cov = s2 * (vt.T / s**2) @ vt
-        quantile = float(student.ppf(0.975, dof))
-        for k, j in enumerate(keep):
-            se = float(math.sqrt(max(cov[k, k], 0.0)))
-            width = problem.upper[j] - problem.lower[j]
-            if 2.0 * quantile * se > width:
-                reasons[j] = "its 95 % interval is wider than its whole range"
-                continue
-            stderr[j], ci[j] = se, (float(x[j] - quantile * se), float(x[j] + quantile * se))
-    d = np.sqrt(np.maximum(np.diag(cov), 0.0))
-    with np.errstate(invalid="ignore", divide="ignore"):
-        corr = np.where(np.outer(d, d) > 0, cov / np.outer(d, d), 0.0)
-    np.fill_diagonal(corr, 1.0)
-    return {"keep": keep, "reasons": reasons, "condition": condition, "dof": dof,
-            "sigma": math.sqrt(s2), "stderr": stderr, "ci": ci, "correlation": corr}
-
-
-def fit_parameters(problem: FitProblem, ranges, x: np.ndarray, stats: dict) -> dict:
-    """The `FitParameter` of each range."""
-    out = {}
-    for j, (name, low, high) in enumerate(ranges):
-        width = high - low
-        bound = ("lower" if x[j] - low <= AT_BOUND * width else
-                 "upper" if high - x[j] <= AT_BOUND * width else None)
-        out[name] = FitParameter(
-            name, float(x[j]), float(problem.start[j]), (low, high), stats["stderr"].get(j),
-            stats["ci"].get(j), j not in stats["reasons"], stats["reasons"].get(j, ""), bound)
-    return out
+def with_data(problem: FitProblem, data: np.ndarray) -> FitProblem:
+    """The same problem against other data (a bootstrap replicate)."""
+    return dataclasses.replace(problem, data=np.asarray(data, dtype=float), cache={})

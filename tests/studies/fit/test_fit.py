@@ -1,7 +1,8 @@
-"""Fitting Parameters fields to a measured trace: the 95 % intervals cover the truth (one trace,
-and 50 noise seeds against the binomial acceptance region), the three file formats give one
-fit, the free jump's toe force gives back Eq. 1, unidentifiable parameters get no interval,
-lmfit's profile intervals agree, and every bad input is refused in one line with nothing
+"""Fitting Parameters fields to a measured trace (the closed form's tendon force): the 95 %
+intervals cover the truth (one trace, and 50 noise seeds against the binomial acceptance
+region), the three file formats give one fit, the free jump's toe force gives back Eq. 1,
+unidentifiable parameters get no interval, lmfit's profile intervals agree with the Wald and
+the package's own profile ones, and every bad input is refused in one line with nothing
 written."""
 
 from __future__ import annotations
@@ -102,7 +103,7 @@ def test_csv_mot_and_c3d_give_the_same_fit(tmp_path):
         # C3D stores float32: each sample moves by at most 2^-24 of it, ||dy|| <= 6e-8 ||y||
         # = 2.4e-3 N here, so each value by at most stderr ||dy|| / s = stderr x 1.2e-3 (the
         # least-squares solution's sensitivity); 1e-2 stderr leaves room for the optimiser's
-        # stopping point (xtol 1e-10).
+        # stopping point (xtol 1e-8 of the ranges).
         assert abs(c3d_fit[name].value - csv_fit[name].value) <= 1e-2 * csv_fit[name].stderr
         assert c3d_fit[name].stderr == pytest.approx(csv_fit[name].stderr, rel=1e-4)
 
@@ -119,12 +120,18 @@ def test_free_jump_toe_force_gives_back_amplitude_and_frequency_within_1_percent
     toe = np.zeros(t.size)
     toe[contact] = run.timeseries["toe_reaction_force_N"][index[contact]]
     toe += np.random.default_rng(0).normal(0.0, 2.0, t.size)
-    result = fit(from_arrays(t, toe, "toe_force_N"), "toe_reaction_force_N",
-                 {"force_amplitude_N": (800.0, 1300.0), "force_frequency_rad_per_s": (4.0, 8.0)},
-                 scenario="free", engine="mujoco")
-    for name, value in true.items():
-        assert result.parameters[name].value == pytest.approx(value, rel=0.01)
-    assert result.flight_samples > 50  # the window runs on past take-off: zero-reaction rule
+    ranges = {"force_amplitude_N": (800.0, 1300.0), "force_frequency_rad_per_s": (4.0, 8.0)}
+    data = from_arrays(t, toe, "toe_force_N")
+    result = fit(data, "toe_reaction_force_N", ranges, engine="mujoco", profile=False)
+    assert result.plan.scenario == "free"  # the scenario follows the output
+    # The window ends at the data's last sample in contact, found as jump-analysis tools do.
+    assert result.window_s[1] == t[contact][-1] and result.flight_samples == 0
+    through = fit(data, "toe_reaction_force_N", ranges, engine="mujoco", profile=False,
+                  window_s=(0.0, 0.3))
+    assert through.flight_samples > 50  # the window runs on past take-off: zero-reaction rule
+    for r in (result, through):
+        for name, value in true.items():
+            assert r.parameters[name].value == pytest.approx(value, rel=0.01)
 
 
 def test_a_parameter_the_output_does_not_see_gets_no_interval(paper_trace):
@@ -182,6 +189,12 @@ def test_lmfit_profile_intervals_agree_with_the_jacobian_ones(paper_trace):
         half = 0.5 * (p.ci95[1] - p.ci95[0])
         assert low == pytest.approx(p.ci95[0], abs=0.02 * half)
         assert high == pytest.approx(p.ci95[1], abs=0.02 * half)
+        # The package's own profile is the same F test: its ends are found to 1 % of the
+        # quantile in z (`PROFILE_TOLERANCE`), about 1 % of the half-width, and lmfit's to its
+        # own tolerance (1e-5 of the F probability): 2 % of the half-width holds both.
+        assert p.profile_ci95[0] == pytest.approx(low, abs=0.02 * half)
+        assert p.profile_ci95[1] == pytest.approx(high, abs=0.02 * half)
+        assert not p.disagreement
 
 
 def test_a_fit_that_does_not_converge_writes_nothing(paper_trace, tmp_path):
