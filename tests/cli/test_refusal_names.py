@@ -80,6 +80,7 @@ TEXT_VALUES = {
     "--window": ("1:0", "x", "0:1e300"),
     "--format": ("tiff", ","),
     "--drive-column": ("no_such_column",),
+    "--engines": (",", "vulkan"),
 }
 # An option whose bad value is a file or folder in the wrong place, made by the test
 PATH_OPTIONS = ("--out", "--data", "--fit", "--drive")
@@ -87,11 +88,11 @@ PATH_OPTIONS = ("--out", "--data", "--fit", "--drive")
 FLAGS_AND_COMBINED = {"--set", "--grid", "--range", "--counter-movement", "--force",
                       "--allow-long", "--latex", "--overlay", "--clip", "--close-at-end",
                       "--quick", "--seed", "--start", "--flip-sign", "--replay",
-                      "--allow-counter-movement",
+                      "--allow-counter-movement", "--profile", "--rest-start", "--strict",
                       "--param"}  # refused on every command: test_grammar.py
 # Values valid for an option and so not bad: a seed of 0 is the default
 VALID = {"--seed": {"0", "1" + "0" * 400}, "--batch": {"1" + "0" * 400},
-         "--starts": {"0"}, "--max-evaluations": {"1" + "0" * 400},
+         "--starts": {"0"}, "--max-evaluations": {"1" + "0" * 400}, "--bootstrap": {"0"},
          "--time-zero": {"-1", "0", "5e-324"}, "--window": {"0:1e300"},
          "--platform": {"-1", "0", "1" + "0" * 400}}  # the CSV here has no platforms
 

@@ -28,6 +28,8 @@ from mtc_mujoco.studies.fit.solve import FitProblem, best_fit, global_pass
 from mtc_mujoco.studies.fit.verdict import verdict
 
 AT_BOUND = 1e-6  # a value this fraction of its range from a bound is reported at that bound
+HELD_RULE = ("the quiet stance's weight W is held at its mean; its standard error SD / sqrt(m) "
+             "enters the Wald covariance through the fit's sensitivity to it")
 
 
 def fit_one(m: Measurement, trial: trials.TrialDefaults, output: str, ranges: Any,
@@ -38,8 +40,8 @@ def fit_one(m: Measurement, trial: trials.TrialDefaults, output: str, ranges: An
     given = parse_ranges(ranges) if ranges is not None else None
     fitted = {n for n, _, _ in given or []}
     base = run_parameters(spec.scenario, spec.params, dict(spec.overrides), spec.counter_movement)
-    rest = trials.rest_overrides(base, trial.events, set(spec.overrides) | fitted) \
-        if options.rest_start else {}
+    rest = trials.rest_overrides(base, trial.events, set(spec.overrides) | fitted,
+                                 spec.engine) if options.rest_start else {}
     if rest:
         spec = RunSpec.of(spec, **rest)
         base = base.replace(**rest)
@@ -75,6 +77,35 @@ def _jacobians(problem: FitProblem, x: np.ndarray) -> tuple[np.ndarray, dict[str
     return jac, info
 
 
+def _held_weight(problem: FitProblem, x: np.ndarray, trial: trials.TrialDefaults,
+                 rest: dict[str, float]) -> tuple[np.ndarray, float] | None:
+    """(d residual / d W, var W) of the quiet stance's weight W the rest start holds (its
+    standard error SD / sqrt(m)), by central differences of the rest fields at the fit."""
+    import dataclasses
+
+    events = trial.events
+    if not rest or events.noise_N is None or trial.quiet_samples < 2:
+        return None
+    base = problem.setup.base.params
+    weight = base.body_mass_kg * base.gravity_m_per_s2
+    h = (3.0 * problem.steps.eps) ** (1.0 / 3.0) * weight
+    lever = base.toe_to_ankle_m / (base.toe_to_heel_m - base.toe_to_ankle_m)
+    rows = []
+    for sign in (1.0, -1.0):
+        moved = {"body_mass_kg": (weight + sign * h) / base.gravity_m_per_s2,
+                 "force_offset_N": (weight + sign * h) * lever}
+        params = base.replace(**{k: v for k, v in moved.items() if k in rest})
+        setup = dataclasses.replace(problem.setup, base=dataclasses.replace(
+            problem.setup.base, params=params), cache={})
+        moved_problem = dataclasses.replace(problem, setup=setup, cache={})
+        rows.append(moved_problem.residuals(x[None, :], problem.contact_at(x))[0])
+        problem.setup.runs += setup.runs
+    column = (rows[0] - rows[1]) / (2.0 * h)
+    if not np.all(np.isfinite(column)):
+        return None
+    return column, events.noise_N**2 / trial.quiet_samples
+
+
 def _noise(output: str, trial: trials.TrialDefaults) -> tuple[float, str, int] | None:
     events = trial.events
     if output == PLATE_OUTPUT and events.noise_N is not None and trial.quiet_samples > 1:
@@ -96,7 +127,11 @@ def solve_problem(problem: FitProblem, ranges: list[tuple[str, float, float]], o
     model, flight = problem.cache["model"], setup.flight_samples[0]
     jac, jacobian = _jacobians(problem, x)
     names = list(setup.names)
-    w = wald(problem, x, r, jac, names)
+    held = _held_weight(problem, x, trial, rest)
+    w = wald(problem, x, r, jac, names, held)
+    if held is not None:
+        jacobian["held_weight_N"] = {"standard_error": float(np.sqrt(held[1])),
+                                     "rule": HELD_RULE}
     profiles = {j: profile(problem, x, float(r @ r), w, j) for j in range(len(x))} \
         if options.profile else {}
     boot = bootstrap(problem, x, model, w.dof, options.bootstrap, options.seed,

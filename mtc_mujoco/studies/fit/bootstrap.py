@@ -16,7 +16,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mtc_mujoco.core.validation import check_count
 from mtc_mujoco.studies.fit.model import FailureLog
 from mtc_mujoco.studies.fit.solve import FitProblem, local_fit, with_data
 
@@ -78,10 +77,8 @@ def _detached(problem: FitProblem) -> FitProblem:
 
 
 def default_workers(workers: int | None) -> int:
-    """The worker processes: as given (checked), else one per core."""
-    if workers is None:
-        return os.cpu_count() or 1
-    return check_count("workers", workers, 1, 4 * (os.cpu_count() or 1))
+    """The worker processes: as given (checked with the options), else one per core."""
+    return workers if workers is not None else os.cpu_count() or 1
 
 
 def bootstrap(problem: FitProblem, x: np.ndarray, model: np.ndarray, dof: int, count: int,

@@ -26,9 +26,11 @@ their values is reported (`EngineSpread`).
 from __future__ import annotations
 
 import dataclasses
+import os
 from typing import Any
 
 from mtc_mujoco.core.errors import ArgumentError
+from mtc_mujoco.core.run_options import ENGINES
 from mtc_mujoco.core.spec import RunSpec
 from mtc_mujoco.core.validation import check_count
 from mtc_mujoco.studies.fit import trial as trials
@@ -38,6 +40,8 @@ from mtc_mujoco.studies.fit.options import PLATE_OUTPUT, FitOptions
 from mtc_mujoco.studies.fit.problem import parse_ranges
 from mtc_mujoco.studies.fit.result import EngineSpread, FitResult
 
+# worker processes per core at most (as a sweep's)
+MAX_WORKERS_PER_CORE = 4
 FIT_FILES = ["fit.json", "fit.png", "fit_timeseries.csv"]
 # Outputs only the free scenario moves: a held plate's toe reaction is the body's weight
 # whatever the muscle does, and its body does not rise.
@@ -53,6 +57,15 @@ def check_options(options: FitOptions) -> None:
     if options.bootstrap == 1:
         raise ArgumentError("<bootstrap> 1 gives no interval; give 0 or at least 2 refits")
     check_count("platform", options.platform, 1)
+    if options.workers is not None:
+        check_count("workers", options.workers, 1, MAX_WORKERS_PER_CORE * (os.cpu_count() or 1))
+    if options.engines is not None:
+        if not options.engines:
+            raise ArgumentError("<engines> is empty; give engines, e.g. mujoco,bondgraph")
+        unknown = [e for e in options.engines if e not in ENGINES]
+        if unknown:
+            raise ArgumentError(f"<engines>: unknown engine {unknown[0]!r}; choose from "
+                                f"{', '.join(ENGINES)}")
 
 
 def check_fitted(ranges: Any, spec: RunSpec) -> None:
@@ -109,7 +122,7 @@ def fit(data: Any, output: str = PLATE_OUTPUT, ranges: Any = None,
     trials.check_output_quantity(output, raw)
     trial = trials.read_trial(raw, output, options)
     m = raw.shifted(options.time_zero_s) if options.time_zero_s is not None else raw
-    engines = tuple(options.engines) or (spec.engine,)
+    engines = tuple(options.engines or (spec.engine,))
     results = [fit_one(m, trial, output, ranges, dataclasses.replace(spec, engine=e), options)
                for e in engines]
     if len(engines) == 1:

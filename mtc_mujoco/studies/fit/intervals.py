@@ -86,8 +86,11 @@ def _condition(scaled: np.ndarray) -> float:
 
 
 def wald(problem: FitProblem, x: np.ndarray, r: np.ndarray, jac: np.ndarray,
-         names: list[str]) -> Wald:
-    """The Wald intervals (module doc) at the fit `x` with residual `r` and Jacobian `jac`."""
+         names: list[str], held: tuple[np.ndarray, float] | None = None) -> Wald:
+    """The Wald intervals (module doc) at the fit `x` with residual `r` and Jacobian `jac`;
+    ``held``: (d residual / d q, var q) of a quantity q the fit holds at an estimate (the
+    quiet stance's weight), whose variance enters the covariance through the fit's
+    sensitivity to it, g = -(J^T J)^-1 J^T dr/dq: cov + g g^T var q."""
     from scipy.stats import t as student
 
     keep, reasons, condition, partners = identifiable_set(jac, names)
@@ -98,8 +101,11 @@ def wald(problem: FitProblem, x: np.ndarray, r: np.ndarray, jac: np.ndarray,
                quantile=quantile)
     if not keep:
         return out
-    _, s, vt = np.linalg.svd(jac[:, keep], full_matrices=False)
+    u, s, vt = np.linalg.svd(jac[:, keep], full_matrices=False)
     cov = s2 * (vt.T / s**2) @ vt
+    if held is not None:
+        g = -(vt.T / s) @ (u.T @ held[0])
+        cov = cov + np.outer(g, g) * held[1]
     for k, j in enumerate(keep):
         se = float(math.sqrt(max(cov[k, k], 0.0)))
         if j in partners:

@@ -50,9 +50,9 @@ class FitOptions(Options):
                             "seeded, run on every core")
     workers: int | None = option(None, "worker processes for the bootstrap and for several "
                                  "trials (default one per core)")
-    engines: tuple[str, ...] = option(
-        (), "fit under each of these engines (comma-separated, the first the reported fit) and "
-        "give the spread of their values as the model's own uncertainty", metavar="E1,E2")
+    engines: tuple[str, ...] | None = option(
+        None, "fit under each of these engines (comma-separated, the first the reported fit) "
+        "and give the spread of their values as the model's own uncertainty", metavar="E1,E2")
     rest_start: bool = option(
         True, "where the trace has a quiet stance: the body's weight read from it and the model "
         "started at rest under it, C = W l1/(l2 - l1) (unless given with --set or --range)")

@@ -1,9 +1,10 @@
 """Synthetic force-plate trials made by the model, for trying a fit where the truth is known.
 
-`synthetic_trial` samples an engine's free jump as a force plate would: a quiet stance at the
-body's weight, the push (the model started at rest under that weight, C = W l1 / (l2 - l1),
-the model's t = 0 at the end of the quiet stance), zero force after the take-off event (the
-flight), Gaussian noise on every sample. `write_trial_csv` writes it as force-plate software
+`synthetic_trial` samples an engine's free jump as a force plate would: a quiet stance (the
+engine's plate at rest: the body's weight, and on MuJoCo the foot's too), the push (the model
+started at rest under that weight, C = W l1 / (l2 - l1), the model's t = 0 at the end of the
+quiet stance), zero force after the take-off event (the flight), Gaussian noise on every
+sample. `write_trial_csv` writes it as force-plate software
 does, in kN under ``Time (s)`` and ``Fz (kN)`` by default.
 """
 
@@ -42,7 +43,7 @@ def synthetic_trial(engine: str = "mujoco", *, body_weight_N: float = 400.0,
     t = np.arange(int(round(end * rate_hz)) + 1) / rate_hz
     tau = t - quiet_s
     force = np.zeros(t.size)
-    force[tau < 0.0] = body_weight_N
+    force[tau < 0.0] = ts["toe_reaction_force_N"][0]  # the engine's plate at rest
     push = (tau >= 0.0) & (tau < takeoff)
     force[push] = np.interp(tau[push], ts["time_s"], ts["toe_reaction_force_N"])
     force += np.random.default_rng(seed).normal(0.0, noise_N, t.size)

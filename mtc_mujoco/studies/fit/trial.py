@@ -5,7 +5,8 @@ A force-plate trace fitted by the toe reaction is read as jump-analysis tools re
 take-off the movement. From them come the fit's defaults (`TrialDefaults`):
 
 * the model starts at rest under W (`rest_overrides`): body_mass_kg = W / g and Eq. 1's start
-  force C = W l1 / (l2 - l1), so that the model's static toe reaction is W;
+  force C = W l1 / (l2 - l1), so that the model's static toe reaction is the quiet stance's
+  (on MuJoCo, whose plate also reads the foot's weight m_f g, W is the quiet force less it);
 * the time zero t0 (the data's time of the model's t = 0) is fitted over `ONSET_LEAD_S` before
   the onset (which a threshold finds late) to the onset; before t0 the model is at rest;
 * the window runs from the earliest t0 to the last sample before take-off;
@@ -119,12 +120,17 @@ def read_trial(m: Measurement, output: str, options: FitOptions) -> TrialDefault
                          quiet_samples=quiet)
 
 
-def rest_overrides(base: Parameters, events: PlateEvents, given: set[str]) -> dict[str, float]:
-    """body_mass_kg = W / g and C = W l1 / (l2 - l1) from the quiet stance's weight W, those
-    the call did not give (set or fitted)."""
+def rest_overrides(base: Parameters, events: PlateEvents, given: set[str],
+                   engine: str) -> dict[str, float]:
+    """body_mass_kg = W / g and C = W l1 / (l2 - l1) from the quiet stance's force less what
+    the engine's plate reads of the foot's own weight (`invariants.foot_weight_leak_N`: MuJoCo's
+    m_f g), those the call did not give (set or fitted): the model's static toe reaction is then
+    the quiet stance's force."""
+    from mtc_mujoco.core.invariants import foot_weight_leak_N
+
     if events.body_weight_N is None:
         return {}
-    weight = events.body_weight_N
+    weight = events.body_weight_N - foot_weight_leak_N(engine, base)
     out = {}
     if not given & {"body_mass_kg", "body_weight_N"}:
         out["body_mass_kg"] = weight / base.gravity_m_per_s2
