@@ -10,6 +10,7 @@ import json
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
+from recordings import write_csv
 
 from mtc_mujoco.cli import main
 from mtc_mujoco.core.errors import RunFailure
@@ -86,8 +87,7 @@ def test_a_tendon_force_the_model_cannot_reproduce_is_inadequate(tmp_path, capsy
     t = ts["time_s"]
     y = ts["tendon_force_N"] + 100.0 * np.exp(-0.5 * ((t - 0.2) / 0.02) ** 2)
     y = y + np.random.default_rng(0).normal(0.0, 3.0, t.size)
-    data = tmp_path / "tendon.csv"
-    data.write_text("time_s,tendon_force_N\n" + "".join(f"{float(a)!r},{float(b)!r}\n" for a, b in zip(t, y)))
+    data = write_csv(tmp_path / "tendon.csv", t, {"tendon_force_N": y})
     _check_inadequate(["--data", str(data), "--output", "tendon_force_N", "--engine",
                        "analytic", "--timestep", "0.001", "--range",
                        "force_amplitude_N=800:1500", "--no-profile"], tmp_path, capsys)
