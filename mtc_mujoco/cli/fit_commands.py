@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -47,7 +48,8 @@ def parse_starts(texts: list[str]) -> dict[str, float]:
     return out
 
 
-PARSE = {"window_s": parse_window, "weights": str, "engines": comma_separated}
+PARSE: dict[str, Callable[[str], Any]] = {"window_s": parse_window, "weights": str,
+                                          "engines": comma_separated}
 
 
 def _add_fit_options(p: argparse.ArgumentParser, options: type[FitOptions]) -> None:

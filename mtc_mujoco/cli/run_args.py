@@ -105,7 +105,7 @@ def add_run_options(
     engines: tuple[str, ...] = ENGINES,
     pivot: bool = False,
     window: bool = True,
-    scenario: str = "paper",
+    scenario: str | None = "paper",
     param_means: str = "--set",
 ) -> None:
     """Add the run specification's options (`core.spec.RunSpec`, whose fields document them)

@@ -43,7 +43,8 @@ def fit_one(m: Measurement, trial: trials.TrialDefaults, output: str, ranges: An
     rest = trials.rest_overrides(base, trial.events, set(spec.overrides) | fitted,
                                  spec.engine) if options.rest_start else {}
     if rest:
-        spec = RunSpec.of(spec, **rest)
+        fields: dict[str, Any] = dict(rest)
+        spec = RunSpec.of(spec, **fields)
         base = base.replace(**rest)
     start = dict(options.start)
     if given is None:

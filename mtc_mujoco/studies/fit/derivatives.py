@@ -96,7 +96,8 @@ def difference_points(x: np.ndarray, h: np.ndarray, lower: np.ndarray, upper: np
     rows of `points` to take (f[plus] - f[minus]) / (x[plus] - x[minus]) from; row -1 is `x`
     itself. Central where both sides lie in the box, else one-sided inward."""
     p = len(x)
-    rows, plus, minus = [], np.empty(p, dtype=int), np.empty(p, dtype=int)
+    rows: list[np.ndarray] = []
+    plus, minus = np.empty(p, dtype=int), np.empty(p, dtype=int)
     for j in range(p):
         up, down = x[j] + h[j] <= upper[j], x[j] - h[j] >= lower[j]
         if central and up and down:

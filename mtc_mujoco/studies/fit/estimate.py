@@ -92,7 +92,7 @@ def model_readings(plan: RunPlan, times_s: np.ndarray, zero_s: float,
 
 
 def _peaks(times: np.ndarray, toe: np.ndarray, model: dict[str, Any]) -> dict[str, float]:
-    balance, inverted = ankle_pivot_readings_N(model["run"].params, toe)
+    balance, inverted = map(np.asarray, ankle_pivot_readings_N(model["run"].params, toe))
     i = int(np.argmax(toe))
     peaks = {
         "measured_toe_force_peak_N": float(toe[i]),

@@ -214,8 +214,10 @@ def run_points(setup: ModelSetup, points: np.ndarray) -> list[tuple[dict, dict] 
     for i, text in refused.items():
         _log_failure(setup, setup.values(points[i]), text)
     fresh = _run_retried(setup, todo)
-    out = [None if i in refused else setup.cache.get(k, fresh.get(k))  # type: ignore[call-overload]
-           for i, k in enumerate(keys)]
+    out: list[tuple[dict, dict] | None] = []
+    for i, k in enumerate(keys):
+        out.append(None if i in refused or isinstance(k, str) else
+                   setup.cache.get(k, fresh.get(k)))
     _remember(setup, fresh)
     return out
 

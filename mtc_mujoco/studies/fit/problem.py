@@ -157,7 +157,8 @@ def make_problem(m: Measurement, output: str, ranges: list[tuple[str, float, flo
     base = run_parameters(spec.scenario, spec.params, dict(spec.overrides), spec.counter_movement)
     x0 = start_values(ranges, start, base)
     earliest = min(lo for n, lo, _ in ranges if n == TIME_ZERO) if fitted_zero else 0.0
-    fields = {n: float(v) for n, v in zip(names, x0, strict=True) if n != TIME_ZERO}
+    fields: dict[str, Any] = {n: float(v) for n, v in zip(names, x0, strict=True)
+                              if n != TIME_ZERO}
     start_params = run_parameters(spec.scenario, spec.params, {**spec.overrides, **fields},
                                   spec.counter_movement)
     needed = max(window[1] - earliest, 1e-3)
