@@ -32,7 +32,8 @@ CONDITION_LIMIT = 1e4
 PARTNER_SHARE = 0.1  # a parameter shares the unseen direction when its component exceeds this
 AGREEMENT = 0.2  # interval ends that differ by more than a fifth of the Wald's are reported
 PROFILE_TOLERANCE = 0.01  # a profile end is where z reaches the quantile to this fraction
-PROFILE_STEPS = 10  # secant steps a side at most
+PROFILE_STEPS = 24  # refits a side at most
+BRACKET = 1e-3  # an end whose bracket is this fraction of its range is found
 LEVEL = 0.95
 
 
@@ -150,10 +151,14 @@ def _profile_rss(problem: FitProblem, j: int, v: float, x0: np.ndarray) -> tuple
 
 def _side(problem: FitProblem, x: np.ndarray, j: int, rss: float, s2: float, target: float,
           first: float, direction: int) -> tuple[float, str]:
-    """One end of the profile interval: the secant on z(v) = sqrt((RSS(v) - RSS) / s^2)."""
+    """One end of the profile interval, where z(v) = sqrt((RSS(v) - RSS) / s^2) reaches the
+    quantile: outwards from the fit (z linear in v where the RSS is quadratic, doubling the
+    distance where it is flat) until z passes it or the bound holds it, then regula falsi
+    inside the bracket."""
     bound = problem.upper[j] if direction > 0 else problem.lower[j]
-    known = [(x[j], 0.0)]
+    inner, outer = (float(x[j]), 0.0), None
     v, start = float(np.clip(x[j] + direction * first, problem.lower[j], problem.upper[j])), x
+    moved = ""
     for _ in range(PROFILE_STEPS):
         value, start = _profile_rss(problem, j, v, start)
         if not math.isfinite(value):
@@ -161,12 +166,24 @@ def _side(problem: FitProblem, x: np.ndarray, j: int, rss: float, s2: float, tar
         z = math.sqrt(max(value - rss, 0.0) / s2)
         if abs(z - target) <= PROFILE_TOLERANCE * target:
             return v, ""
-        if z < target and v == bound:
-            return v, "reaches the range's bound"
-        known.append((v, z))
-        (v0, z0), (v1, z1) = known[-2], known[-1]
-        step = (v1 - v0) * (target - z1) / (z1 - z0) if z1 != z0 else (v1 - x[j])
-        v = float(np.clip(v1 + step, problem.lower[j], problem.upper[j]))
+        side = "inner" if z < target else "outer"
+        if side == "inner":
+            inner = (v, z)
+            if v == bound:
+                return v, "reaches the range's bound"
+        else:
+            outer = (v, z)
+        if outer is None:
+            distance = (v - x[j]) * (target / z if z > 0.5 * target else 2.0)
+            v = float(np.clip(x[j] + distance, problem.lower[j], problem.upper[j]))
+            continue
+        (vi, zi), (vo, zo) = inner, outer
+        if abs(vo - vi) <= BRACKET * (problem.upper[j] - problem.lower[j]):
+            return vi, ""  # z jumps across the quantile there: the end, to BRACKET
+        # regula falsi, or the bracket's middle where the same end moved twice running (a
+        # kinked profile: regula falsi would creep towards the root from one side)
+        v = 0.5 * (vi + vo) if side == moved else vi + (vo - vi) * (target - zi) / (zo - zi)
+        moved = side
     return v, f"not settled in {PROFILE_STEPS} steps"
 
 

@@ -149,7 +149,8 @@ def test_a_parameter_the_output_does_not_see_gets_no_interval(paper_trace):
 
 def test_only_the_lever_ratio_is_identifiable_from_the_ankle_reading():
     # R = T (l2 - l1) / l1 depends on l2 / l1 alone: the two levers are one direction the data
-    # cannot see, so one of them is set aside and the other's interval is given with it held.
+    # cannot see, so one of them is set aside; the other gets no Wald interval (it would hold
+    # the first fixed, as if known) but a profile one, refitting the first over its range.
     run = simulate("paper", "analytic", pivot="ankle", timestep_s=1e-3)
     t, r = _noisy((run.timeseries["time_s"], run.timeseries["toe_reaction_force_N"]), 2, 2.0)
     result = fit(from_arrays(t, r, "toe_force_N"), "toe_reaction_force_N",
@@ -158,6 +159,12 @@ def test_only_the_lever_ratio_is_identifiable_from_the_ankle_reading():
     assert result.condition_number > 1e8  # exactly singular up to the finite differences
     flagged = [p for p in result.parameters.values() if not p.identifiable]
     assert len(flagged) == 1 and "cannot tell it from" in flagged[0].reason
+    (other,) = [p for p in result.parameters.values() if p.identifiable]
+    assert other.ci95 is None and "would hold" in other.reason
+    # Held at a ratio to the other lever, this one can be anywhere its partner's range allows:
+    # its profile runs to (or near) its own bounds, far wider than a held-fixed Wald interval.
+    low, high = other.profile_ci95
+    assert high - low > 0.5 * (other.bounds[1] - other.bounds[0])
     ratio = result.values["toe_to_heel_m"] / result.values["toe_to_ankle_m"]
     assert ratio == pytest.approx(0.2 / 0.15, rel=1e-3)  # the ratio is identified (2 N noise)
 
