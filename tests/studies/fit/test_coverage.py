@@ -34,6 +34,7 @@ def region(n: int) -> tuple[int, int]:
 
 def _check(counts: dict[str, int], n: int) -> None:
     low, high = region(n)
+    print(f"coverage of {n} traces: {counts}, 99 % region [{low}, {high}]")  # for -s
     assert all(low <= c <= high for c in counts.values()), (counts, n, (low, high))
 
 
