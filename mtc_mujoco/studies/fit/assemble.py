@@ -20,7 +20,7 @@ from mtc_mujoco.studies.fit.intervals import (
     profile,
     wald,
 )
-from mtc_mujoco.studies.fit.model import evaluate, plan_at
+from mtc_mujoco.studies.fit.model import TIME_ZERO, evaluate, plan_at
 from mtc_mujoco.studies.fit.options import PLATE_OUTPUT, FitOptions
 from mtc_mujoco.studies.fit.problem import make_problem, parse_ranges
 from mtc_mujoco.studies.fit.result import FitParameter, FitResult
@@ -47,6 +47,10 @@ def fit_one(m: Measurement, trial: trials.TrialDefaults, output: str, ranges: An
         spec = RunSpec.of(spec, **fields)
         base = base.replace(**rest)
     start = dict(options.start)
+    zero = trial.time_zero_range_s
+    if given is not None and zero is not None and TIME_ZERO not in fitted:
+        given = [*given, (TIME_ZERO, *zero)]  # the trace has a quiet stance: t0 is fitted
+        start.setdefault(TIME_ZERO, 0.5 * (zero[0] + zero[1]))
     if given is None:
         if output != PLATE_OUTPUT:
             raise ArgumentError(f"give <ranges> of the fields to fit to {output} (the data "

@@ -7,8 +7,9 @@ take-off the movement. From them come the fit's defaults (`TrialDefaults`):
 * the model starts at rest under W (`rest_overrides`): body_mass_kg = W / g and Eq. 1's start
   force C = W l1 / (l2 - l1), so that the model's static toe reaction is the quiet stance's
   (on MuJoCo, whose plate also reads the foot's weight m_f g, W is the quiet force less it);
-* the time zero t0 (the data's time of the model's t = 0) is fitted over `ONSET_LEAD_S` before
-  the onset (which a threshold finds late) to the onset; before t0 the model is at rest;
+* the time zero t0 (the data's time of the model's t = 0) is fitted from `ONSET_LEAD_S` before
+  the onset (which a threshold finds late) to `ONSET_LAG_S` after it; before t0 the model is
+  at rest;
 * the window runs from the earliest t0 to the last sample before take-off;
 * the ranges (`data_ranges`): the amplitude from the peak over the weight, the quasi-static
   A = (R_peak - W) l1 / (l2 - l1), from half to twice it; the frequency from the contact time
@@ -30,6 +31,8 @@ from mtc_mujoco.studies.fit.model import TIME_ZERO
 from mtc_mujoco.studies.fit.options import PLATE_OUTPUT, FitOptions
 
 ONSET_LEAD_S = 0.1  # how far before the detected onset the movement may have begun
+# and after it (an onset read off a smoothed force can come early by part of its window)
+ONSET_LAG_S = 0.02
 RANGE_FACTOR = 2.0  # a data-derived range runs from the estimate / 2 to twice it
 # The names force-plate software gives the vertical force (lower case, without unit): such a
 # trace is the plate's force on the foot, which the model calls toe_reaction_force_N.
@@ -104,7 +107,8 @@ def read_trial(m: Measurement, output: str, options: FitOptions) -> TrialDefault
     given = options.time_zero_s
     zero = None
     if events.onset_s is not None and given is None:
-        zero = (max(float(m.time_s[0]), events.onset_s - ONSET_LEAD_S), events.onset_s)
+        zero = (max(float(m.time_s[0]), events.onset_s - ONSET_LEAD_S),
+                events.onset_s + ONSET_LAG_S)
     window = None
     if events.last_contact_s is not None:
         if given is not None:
