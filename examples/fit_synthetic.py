@@ -14,49 +14,41 @@
 # ---
 
 # %% [markdown]
-# # Fitting Eq. 1 to a force-plate recording
+# # Fitting Eq. 1 to a force-plate trial
 #
 # This notebook (`examples/fit_synthetic.ipynb`) is paired with a plain script in jupytext's
 # percent format (`examples/fit_synthetic.py`); the test suite runs the script.
 #
-# The package ships nobody's data, so this notebook makes its own recording: the toe force of
-# a free jump with known muscle-force constants, sampled at 1 kHz as a force plate would,
-# with 2 N of noise. It then reads the file back, fits Eq. 1 to it, and reads the same trace
-# the paper's two ways: the ankle pivot (Fig. 8) and the toe-pivot model (Fig. 15(a)).
+# The package ships nobody's data, so this notebook makes its own trial with
+# `synthetic_trial`: a 65 kg body (650 N) standing still for 0.5 s, then pushing with known
+# Eq. 1 constants from rest, then in flight, sampled at 1 kHz as a force plate would, with 3 N
+# of noise, and written in kN as force-plate software writes it. It then fits the model to it
+# with no time zero and nothing set (the weight, the onset and the take-off come from the
+# trace), gives the three kinds of interval and the verdict on the model, and reads the same
+# trace the paper's two ways: the ankle pivot (Fig. 8) and the toe-pivot model (Fig. 15(a)).
 
 # %%
 import tempfile
 from pathlib import Path
 
 import matplotlib.pyplot as plt
-import numpy as np
 
 import mtc_mujoco
+from mtc_mujoco.studies.fit.synthetic import synthetic_trial, write_trial_csv
 
 work = Path(tempfile.mkdtemp(prefix="mtc_mujoco_fit_"))
-TRUE = {"force_amplitude_N": 1100.0, "force_frequency_rad_per_s": 6.0}  # C stays 1300 N
+TRUE = {"force_amplitude_N": 1500.0, "force_frequency_rad_per_s": 6.5}
 
 # %% [markdown]
-# ## A synthetic recording
+# ## A synthetic trial
 #
-# MuJoCo's free jump at the true constants, resampled at 1 kHz (linear interpolation between
-# the engine's 0.8 ms steps), 0 N once the foot has left the plate, plus Gaussian noise.
+# MuJoCo's free jump at the true constants, the body at rest under its weight before it (the
+# muscle's start force C = W l1 / (l2 - l1)), 0 N after the take-off event, plus noise.
 
 # %%
-jump = mtc_mujoco.simulate("free", "mujoco", duration_s=0.3, **TRUE)
-series = jump.timeseries
-plate_times = np.arange(301) / 1000.0
-contact = plate_times <= series["time_s"][-1]
-trace = mtc_mujoco.Measurement(series["time_s"], series["toe_reaction_force_N"], "toe_force",
-                               "N").resampled(plate_times[contact])
-force = np.zeros(plate_times.size)
-force[contact] = trace.value
-force += np.random.default_rng(1).normal(0.0, 2.0, force.size)
-recording = work / "jump.csv"
-rows = "\n".join(f"{t!r},{f!r}" for t, f in zip(plate_times.tolist(), force.tolist(), strict=True))
-recording.write_text("time_s,vertical_force_N\n" + rows + "\n")
-print(f"recording: {recording} ({plate_times.size} samples, take-off at "
-      f"{jump.summary['takeoff_time_s']:.3f} s)")
+trial = synthetic_trial("mujoco", body_weight_N=650.0, quiet_s=0.5, noise_N=3.0, seed=0, **TRUE)
+recording = write_trial_csv(work / "jump.csv", trial, headers=("time_s", "Fz_kN"))
+print(f"recording: {recording} ({trial.samples} samples); {trial.history[0]}")
 
 # %% [markdown]
 # ## Reading it back, and a zero-lag filter
@@ -82,20 +74,23 @@ plt.savefig(work / "recording.png", dpi=80)
 # %% [markdown]
 # ## Fitting Eq. 1
 #
-# The amplitude and the frequency, by least squares of the model's toe reaction against the
-# recording at its own times (after take-off the model's reaction is 0). A global pass of 16
-# Latin-hypercube points comes first: a sine's frequency makes the problem multimodal.
+# The amplitude, the frequency and the time the push began, by least squares of the model's
+# toe reaction against the recording at its own times. The quiet stance gives the weight
+# (and the model's rest start) and the noise; the onset and the take-off the window and the
+# ranges. A global pass of 16 Latin-hypercube points comes first: a sine's frequency makes
+# the problem multimodal.
 
 # %%
-result = mtc_mujoco.fit(
-    recording, "toe_reaction_force_N",
-    {"force_amplitude_N": (800.0, 1300.0), "force_frequency_rad_per_s": (4.0, 8.0)},
-    scenario="free", engine="mujoco", out=work / "fit",
-)
+result = mtc_mujoco.fit(recording, engine="mujoco", out=work / "fit")
+print(f"body weight from the quiet stance: {result.events.body_weight_N:.1f} N; push from "
+      f"{result.time_zero_s:.4f} s; take-off after {result.events.last_contact_s:.3f} s")
 for name, p in result.parameters.items():
-    print(f"{name}: {p.value:.5g} (true {TRUE[name]:g}), 95 % interval "
-          f"[{p.ci95[0]:.5g}, {p.ci95[1]:.5g}]")
-print(f"residual RMS {result.residual_rms:.2f} N, {result.model_runs} model runs")
+    if name in TRUE:
+        print(f"{name}: {p.value:.5g} (true {TRUE[name]:g}), Wald 95 % interval "
+              f"[{p.ci95[0]:.5g}, {p.ci95[1]:.5g}]")
+        print(f"    profile likelihood {p.profile_ci95[0]:.5g} to {p.profile_ci95[1]:.5g}")
+print(result.verdict.line())
+print(f"{result.model_runs} model runs")
 
 # %%
 fig, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(6, 4.5))
@@ -112,12 +107,15 @@ fig.savefig(work / "fit_example.png", dpi=80)
 # ## The paper's two readings of the same trace
 #
 # The ankle pivot reads T = R l1/(l2 - l1) off the toe force (and the paper's inverted
-# lever, R (l2 - l1)/l1); the toe-pivot model gives the tendon force of the fitted model.
+# lever, R (l2 - l1)/l1) over the data's own contact; the toe-pivot model gives the tendon
+# force of the fitted model, its peak with an interval propagated from the fit.
 
 # %%
 readings = mtc_mujoco.estimate(recording, fit_dir=work / "fit", out=work / "estimate")
-peaks = readings.peaks
-print(f"ankle pivot: {peaks['tendon_force_ankle_pivot_N']:.0f} N, lever inverted: "
-      f"{peaks['tendon_force_ankle_pivot_inverted_lever_N']:.0f} N, toe pivot: "
-      f"{peaks['tendon_force_toe_pivot_at_toe_force_peak_N']:.0f} N at the toe force's peak")
+peaks, peak_ci = readings.peaks, readings.intervals["tendon_force_peak_N"]
+print(f"ankle pivot: {peaks['tendon_force_from_toe_force_N']:.0f} N, lever inverted: "
+      f"{peaks['tendon_force_from_toe_force_inverted_lever_N']:.0f} N, toe pivot: "
+      f"{peaks['tendon_force_at_toe_force_peak_N']:.0f} N at the toe force's peak; the "
+      f"toe-pivot peak {peaks['tendon_force_peak_N']:.0f} N ({peak_ci[0]:.0f} to "
+      f"{peak_ci[1]:.0f} N)")
 sorted(p.name for p in (work / "estimate").iterdir() if not p.name.startswith("."))
