@@ -101,7 +101,7 @@ def _held_weight(problem: FitProblem, x: np.ndarray, trial: trials.TrialDefaults
                  "force_offset_N": (weight + sign * h) * lever}
         params = base.replace(**{k: v for k, v in moved.items() if k in rest})
         setup = dataclasses.replace(problem.setup, base=dataclasses.replace(
-            problem.setup.base, params=params), cache={})
+            problem.setup.base, params=params), cache={}, runs=0)
         moved_problem = dataclasses.replace(problem, setup=setup, cache={})
         rows.append(moved_problem.residuals(x[None, :], problem.contact_at(x))[0])
         problem.setup.runs += setup.runs
