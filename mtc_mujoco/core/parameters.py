@@ -273,6 +273,14 @@ class Parameters:
                 f"got {self.shank_length_m}"
             )
 
+    @classmethod
+    def preset(cls, name: str) -> Parameters:
+        """The named parameter set ``name`` (`core.presets`: "paper", the defaults, "in-vivo");
+        an unknown name is refused in one line listing the presets."""
+        from mtc_mujoco.core.presets import get_preset
+
+        return cls().replace(**get_preset(name, cls()).assignments())
+
     def _resolve_weight(self) -> None:
         """W = m g: fill in whichever of body_weight_N and gravity_m_per_s2 is None, check both
         when both are given, and remember which were given (for `replace`)."""
