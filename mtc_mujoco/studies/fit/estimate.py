@@ -117,9 +117,9 @@ def _propagated(plan: RunPlan, record: dict[str, Any], times: np.ndarray, zero_s
     from mtc_mujoco.studies.fit.files import covariance
 
     names, cov = covariance(record)
-    if not names:
+    steps = record.get("jacobian", {}).get("steps")
+    if not names or steps is None:  # no Wald interval, or a fit folder without its steps
         return dict.fromkeys(MODEL_PEAKS)
-    steps = record["jacobian"]["steps"]
     gradient = np.zeros((len(MODEL_PEAKS), len(names)))
     for k, name in enumerate(names):
         sides = []
