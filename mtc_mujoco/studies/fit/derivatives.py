@@ -37,7 +37,7 @@ def output_error(plan: RunPlan) -> tuple[float, str]:
         return ROUNDING, "the closed form's rounding (64 machine epsilons)"
     if plan.engine == "bondgraph":
         if plan.scenario == "free":
-            from mtc_mujoco.engines.graphs.free_graph import RTOL
+            from mtc_mujoco.engines.graphs.takeoff_ivp import RTOL
 
             rtol = RTOL
         else:
