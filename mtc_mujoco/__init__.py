@@ -19,6 +19,10 @@ The public API, each callable any number of times:
   `Measurement` in SI units;
 - `fit(data, output, ranges, ...)`: chosen `Parameters` fields fitted to a measured trace, a
   `FitResult` (values, standard errors, 95 % intervals, correlation);
+- `jump_metrics(data, ...)`: a force-plate jump's events (quiet stance, onset, take-off,
+  landing) and metrics (body weight, take-off velocity, jump heights, peak force, rate of force
+  development, peak power), a `JumpMetrics` holding its `JumpEvents`, by the rules of a
+  `JumpOptions`;
 - `estimate(data, ...)`: the tendon force a force-plate trace implies under the ankle pivot and
   under the toe-pivot model, an `Estimate`;
 - `build_model(scenario, params)`, `build_spec(scenario, params)`: the MuJoCo model;
@@ -53,6 +57,9 @@ from mtc_mujoco.core.errors import (
     SimulationDiverged,
     UnsupportedRun,
 )
+from mtc_mujoco.core.jump_events import JumpEvents
+from mtc_mujoco.core.jump_metrics import JumpMetrics, jump_metrics
+from mtc_mujoco.core.jump_options import JumpOptions
 from mtc_mujoco.core.measurement import Measurement
 from mtc_mujoco.core.measurement_readers import read_measurement
 from mtc_mujoco.core.parameters import Parameters
@@ -96,6 +103,9 @@ __all__ = [
     "EquationOneDrive",
     "Estimate",
     "FitResult",
+    "JumpEvents",
+    "JumpMetrics",
+    "JumpOptions",
     "Measurement",
     "MissingDependency",
     "MtcError",
@@ -116,6 +126,7 @@ __all__ = [
     "estimate",
     "fit",
     "figures",
+    "jump_metrics",
     "load",
     "make_plan",
     "optimize",

@@ -15,7 +15,13 @@ import sys
 import warnings
 from pathlib import Path
 
-from mtc_mujoco.cli import fit_commands, optimal_commands, outputs_commands, studies_commands
+from mtc_mujoco.cli import (
+    fit_commands,
+    jump_commands,
+    optimal_commands,
+    outputs_commands,
+    studies_commands,
+)
 from mtc_mujoco.cli.failures import error_report, route_warnings
 from mtc_mujoco.cli.run_args import (
     Parser,
@@ -48,6 +54,7 @@ EXTENSIONS = (
     studies_commands.add_bead_study_parser,
     fit_commands.add_fit_parser,
     fit_commands.add_estimate_parser,
+    jump_commands.add_jump_metrics_parser,
     studies_commands.add_hill_step_study_parser,
     optimal_commands.add_optimize_parser,
 )

@@ -237,3 +237,41 @@ def add_allow_long(parser: argparse.ArgumentParser, what: str = "a run") -> None
     an hour (refused without it)."""
     add_flag(parser, "--allow-long",
              f"run {what} estimated at more than an hour in all (refused without it)")
+
+
+def add_options_fields(parser: argparse.ArgumentParser, options_class: type,
+                       skip: tuple[str, ...] = ()) -> None:
+    """Add one option per field of an options class (`core.options.Options`): its flag
+    (``flag``, else ``--field-name``), its doc as the help, its default, its choices; a bool
+    field is a --name/--no-name flag. Fields marked ``cli=False`` and ``skip`` are left out;
+    `options_from_args` makes the object back."""
+    import dataclasses
+
+    for f in dataclasses.fields(options_class):
+        meta = f.metadata
+        if not meta.get("cli", True) or f.name in skip:
+            continue
+        flag = meta.get("flag") or "--" + f.name.replace("_", "-")
+        text = str(meta.get("doc", "")).replace("%", "%%")
+        annotation = str(f.type)
+        if annotation == "bool":
+            add_flag(parser, flag, text, default=f.default)
+            parser.set_defaults(**{f.name: f.default})
+            continue
+        kind = float if "float" in annotation else int if "int" in annotation else str
+        parser.add_argument(flag, dest=f.name, type=kind, default=f.default,
+                            choices=meta.get("choices"), metavar=meta.get("metavar"), help=text)
+    # the API's names in refusals -> this command's options (`cli.main.option_names`)
+    names = {f.name: f.metadata.get("flag") or "--" + f.name.replace("_", "-")
+             for f in dataclasses.fields(options_class)
+             if f.metadata.get("cli", True) and f.name not in skip}
+    parser.set_defaults(option_names={**(parser.get_default("option_names") or {}), **names})
+
+
+def options_from_args(args: argparse.Namespace, options_class: type) -> object:
+    """The options object of `add_options_fields`' options (every field the parser has)."""
+    import dataclasses
+
+    given = {f.name: getattr(args, f.name) for f in dataclasses.fields(options_class)
+             if hasattr(args, f.name)}
+    return options_class(**given)

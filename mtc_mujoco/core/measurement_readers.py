@@ -1,10 +1,14 @@
 """Reading a measured trace (a force plate's vertical force, or any column with a unit) from
 CSV, OpenSim .mot/.sto or C3D into a `Measurement`, in SI units.
 
-* CSV: a header row, then one row per sample. The time column is ``time_s`` (or ``time_ms``);
-  every other column's name ends with its unit (``vertical_force_kN``, units in
-  `measurement.UNITS`). Two columns ``cop_<axis>_<unit>`` (e.g. ``cop_x_m``, ``cop_y_m``) are the
-  centre of pressure. A weights column (`weights_column`) may have no unit.
+* CSV: a header row, then one row per sample. Headers are read by
+  `measurement_headers.parse_header`: ``vertical_force_kN``, ``Fz [kN]``, ``Force Z (N)``, a
+  bare ``Fz`` (newtons) or ``Time`` (seconds); units in `measurement.UNITS`. The time column is
+  the first time header (``time_s``, ``time_ms``, ``Time (s)``, ``Time``). Of several value
+  columns, the one vertical force is read (``Fz`` beside ``Fx``, ``Fy``), else `column` chooses.
+  Two columns ``cop_<axis>_<unit>`` (e.g. ``cop_x_m``, ``cop_y_m``) are the centre of pressure.
+  A weights column (`weights_column`) may have no unit. Every problem of the headers read (no
+  time column, a column without a unit or with an unknown one) is refused in one message.
 * OpenSim .mot/.sto: a header closed by ``endheader``, a row of labels starting with ``time``
   (seconds), then the rows. A label ending with a unit of `UNITS` has that unit; otherwise
   OpenSim's external-load convention: ``<name>_v[xyz]`` a force in N, ``<name>_p[xyz]`` a point
@@ -46,6 +50,7 @@ from mtc_mujoco.core.measurement import (
     to_si,
 )
 from mtc_mujoco.core.measurement_c3d import COP_MIN_FORCE_N, read_c3d
+from mtc_mujoco.core.measurement_headers import is_time, parse_header
 
 __all__ = ["COP_MIN_FORCE_N", "SUFFIXES", "read_measurement"]
 
@@ -155,59 +160,71 @@ def read_storage_table(path: Path) -> tuple[list[str], np.ndarray]:
     return labels, _numbers(path, labels, rows, first)
 
 
-def _time_column(path: Path, labels: list[str], table: np.ndarray, kind: str) -> np.ndarray:
+def _time_label(labels: list[str], kind: str) -> str | None:
+    """The time column's header: a .mot/.sto's first label, a CSV's first time header."""
     if kind == "storage":
-        if labels[0].lower() != "time":
-            raise ArgumentError(f"{path}: the first label is {labels[0]!r}, not time")
-        return table[:, 0]
-    for j, label in enumerate(labels):
-        parts = split_unit(label)
-        if parts is not None and parts[0] == "time" and UNITS[parts[1]][0] == "time":
-            return to_si(label, parts[1], table[:, j])[0]
-    if "time" in labels:
-        raise ArgumentError(f"{path}: the column 'time' has no unit; name it time_s or time_ms")
-    raise ArgumentError(
-        f"{path}: no time column; the first row must name one time_s (or time_ms), got "
-        f"{', '.join(labels[:6])}"
-    )
+        return labels[0] if labels[0].lower() == "time" else None
+    return next((label for label in labels if is_time(label)), None)
 
 
-def _column_unit(path: Path, label: str, kind: str) -> tuple[str, str]:
-    """(quantity, unit) of a value column: its unit suffix, else (.mot/.sto) OpenSim's."""
-    parts = split_unit(label)
-    if parts is not None:
-        return parts
-    if kind == "storage":
-        for suffix, unit in STORAGE_CONVENTION.items():
-            if label.endswith(suffix):
-                return label, unit
-    raise ArgumentError(
-        f"{path}: column {label!r} has no unit; end its name with one of {', '.join(UNITS)} "
-        "(e.g. vertical_force_N)"
-    )
+def _column_unit(label: str, kind: str) -> tuple[str, str]:
+    """(quantity, unit) of a value column: its header (`measurement_headers.parse_header`),
+    else (.mot/.sto) OpenSim's suffix convention."""
+    try:
+        return parse_header(label)
+    except ArgumentError:
+        if kind == "storage":
+            for suffix, unit in STORAGE_CONVENTION.items():
+                if label.endswith(suffix):
+                    return label, unit
+        raise
 
 
-def _value_label(path: Path, labels: list[str], column: str | None, kind: str,
-                 others: set[str]) -> str:
+def _candidates(labels: list[str], column: str | None, kind: str, others: set[str],
+                time_label: str | None) -> list[str]:
+    """The value columns in question: ``column``, or every column but time and ``others``."""
     if column is not None:
-        if column not in labels:
-            raise ArgumentError(
-                f"{path} has no column {column!r}; it has {', '.join(labels)}"
-            )
-        return column
+        return [column] if column in labels else []
     if kind == "storage":
         vertical = [label for label in labels if label.endswith("_vy")]
         if len(vertical) == 1:
-            return vertical[0]
-    candidates = [label for label in labels[1:] if label not in others]
-    if kind == "csv":
-        candidates = [c for c in candidates if not c.startswith("time_")]
-    if len(candidates) != 1:
-        raise ArgumentError(
-            f"{path} has {len(candidates)} value columns ({', '.join(candidates)}); choose one "
-            "with <column>"
-        )
-    return candidates[0]
+            return vertical
+    return [label for label in labels if label != time_label and label not in others
+            and not (kind == "csv" and is_time(label))]
+
+
+def _check_headers(path: Path, labels: list[str], column: str | None, kind: str,
+                   candidates: list[str], time_label: str | None) -> None:
+    """Every problem of the headers in question, in one message: no time column, a missing
+    --column, a value column without a unit or with an unknown one."""
+    problems = []
+    if time_label is None:
+        problems.append(
+            f"the first label is {labels[0]!r}, not time" if kind == "storage" else
+            "no time column; name one time_s, time_ms, Time or Time (s), got "
+            f"{', '.join(labels[:6])}")
+    if column is not None and column not in labels:
+        problems.append(f"no column {column!r}; it has {', '.join(labels)}")
+    for label in candidates:
+        try:
+            _column_unit(label, kind)
+        except ArgumentError as error:
+            problems.append(str(error))
+    if problems:
+        raise ArgumentError(f"{path}: " + "; ".join(problems))
+
+
+def _value_label(path: Path, candidates: list[str]) -> str:
+    """The one value column; of several, the one vertical force (``Fz`` among ``Fx, Fy``)."""
+    if len(candidates) == 1:
+        return candidates[0]
+    vertical = [c for c in candidates if parse_header(c)[0] == "vertical_force"]
+    if len(vertical) == 1:
+        return vertical[0]
+    raise ArgumentError(
+        f"{path} has {len(candidates)} value columns ({', '.join(candidates)}); choose one "
+        "with <column>"
+    )
 
 
 def _cop_labels(labels: list[str], value_label: str, kind: str) -> list[str]:
@@ -222,19 +239,26 @@ def _cop_labels(labels: list[str], value_label: str, kind: str) -> list[str]:
 
 def measurement_from_table(path: Path, labels: list[str], table: np.ndarray, column: str | None,
                            kind: str, weights_column: str | None = None) -> Measurement:
-    """The Measurement of one column of a read table (CSV or .mot/.sto), in SI units."""
-    time = _time_column(path, labels, table, kind)
+    """The Measurement of one column of a read table (CSV or .mot/.sto), in SI units; every
+    problem of the headers read is refused in one message."""
     reserved = set(_cop_labels(labels, "", kind)) if kind == "csv" else set()
     if weights_column is not None:
         reserved.add(weights_column)
-    label = _value_label(path, labels, column, kind, reserved)
+    time_label = _time_label(labels, kind)
+    candidates = _candidates(labels, column, kind, reserved, time_label)
+    _check_headers(path, labels, column, kind, candidates, time_label)
+    assert time_label is not None
+    j = labels.index(time_label)
+    time = table[:, j] if kind == "storage" else to_si(
+        time_label, parse_header(time_label)[1], table[:, j])[0]
+    label = _value_label(path, candidates)
     cop_labels = [c for c in _cop_labels(labels, label, kind) if c != label]
     if len(cop_labels) not in (0, 2):
         raise ArgumentError(
             f"{path}: the centre of pressure is two columns cop_<axis>_<unit>, got "
             f"{', '.join(cop_labels)}"
         )
-    quantity, unit = _column_unit(path, label, kind)
+    quantity, unit = _column_unit(label, kind)
     values, si, line = to_si(label, unit, table[:, labels.index(label)])
     history = [f"read {label} ({unit}) from {path.name}"] + ([line] if line else [])
     cop, axes = None, ("x", "y")
@@ -253,7 +277,7 @@ def measurement_from_table(path: Path, labels: list[str], table: np.ndarray, col
 
 
 def _cop_metres(path: Path, label: str, values: np.ndarray, kind: str) -> np.ndarray:
-    _, unit = _column_unit(path, label, kind)
+    _, unit = _column_unit(label, kind)
     if UNITS.get(unit, ("",))[0] != "length":
         raise ArgumentError(f"{path}: centre-of-pressure column {label!r} is not a length")
     if np.any(np.isinf(values)):

@@ -49,6 +49,7 @@ BASE = {
     "optimize": ["--no-replay", "--no-clip", "--out", "{out}"],
     "estimate": ["--data", "{data}", "--column", "toe_reaction_force_N", "--engine",
                  "analytic", "--scenario", "paper", "--starts=0", "--out", "{out}"],
+    "jump-metrics": ["--data", "{data}", "--column", "toe_reaction_force_N", "--out", "{out}"],
 }
 # A drive table: Eq. 1's force every 10 ms over its half period
 DRIVE = "time_s,muscle_force_N\n" + "".join(

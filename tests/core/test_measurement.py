@@ -131,7 +131,7 @@ def test_time_zero_drops_the_samples_before_it():
         ("time_s,force_N\n0.0,1.0\n0.001,\n", "every value must be a finite number"),
         ("time_s,force_stone\n0.0,1.0\n0.001,2.0\n", "has no unit"),
         ("time_s,force_N\n0.0,1.0\n0.001,x\n", "is not a number"),
-        ("time,force_N\n0.0,1.0\n0.001,2.0\n", "'time' has no unit"),
+        ("Time (h),force_N\n0.0,1.0\n0.001,2.0\n", "unit 'h' is unknown"),
     ],
 )
 def test_bad_csv_is_refused_in_one_line(tmp_path, text, message):
