@@ -142,10 +142,12 @@ def add_run_options(
         "--drive", type=Path, default=None, metavar="FILE",
         help="drive the muscle by a table instead of Eq. 1: a .csv (time_s,muscle_force_N for "
         "the eq1 muscle, time_s,activation_1 or time_s,excitation_1 for hill), .sto or .mot; "
-        "natural cubic spline, never extrapolated (default window: the table's end)",
+        "natural cubic spline for a force, PCHIP (never outside [0, 1]) for an activation or "
+        "excitation; never extrapolated (default window: the table's end)",
     )
     parser.add_argument("--drive-column", default=None, metavar="NAME",
-                        help="the --drive file's value column, where it has several")
+                        help="the --drive file's value column, where it has several (any CSV, "
+                        "e.g. optimize's optimal_timeseries.csv with --drive-kind)")
     parser.add_argument("--drive-kind", choices=tuple(KINDS), default=None,
                         help="the value column's kind, where its name does not say")
     # the API's names in refusals -> this command's options (`cli.main.option_names`)

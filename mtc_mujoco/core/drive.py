@@ -12,17 +12,28 @@
   start force F(0) being Eq. 1's C as under the step excitation. Under a table the Eq. 1
   constants are not read (under an excitation table, force_offset_N alone: the start force).
 
-Interpolation: one scheme for every engine, the natural cubic spline through the samples
-(``scipy.interpolate.CubicSpline(bc_type="natural")``: twice continuously differentiable, zero
-second derivative at both ends). Its derivative is F'(t) wherever an engine needs the force's
-rate (the closed form's tendon rate, the bond graph's derivative causality, the start's tendon
-rate). OpenSim follows the same interpolant (`opensim.GCVSpline` of degree 3 without smoothing
-is the natural cubic spline), MuJoCo takes its values at the step times as its controls. Why
-this scheme: it interpolates the samples (a measured value is kept), it has a continuous F'
-(the closed form and the bond graph differentiate the force), a sample's pull on the curve
-decays by a factor 2 - sqrt(3) = 0.27 per knot away from it, and OpenSim offers it. The
-spline's error on a smooth signal sampled every h is about h^4 max|F''''| / 384 (a sine of
-amplitude A and rate omega: A (h omega)^4 / 384).
+Interpolation: one scheme per kind (`drive_kinds.DriveKind.interpolation`), the same in every
+engine.
+
+* A force table (``muscle_force_N``): the natural cubic spline through the samples
+  (``scipy.interpolate.CubicSpline(bc_type="natural")``: twice continuously differentiable,
+  zero second derivative at both ends). Its derivative is F'(t) wherever an engine needs the
+  force's rate (the closed form's tendon rate, the bond graph's derivative causality, the
+  start's tendon rate). OpenSim follows the same interpolant (`opensim.GCVSpline` of degree 3
+  without smoothing is the natural cubic spline), MuJoCo takes its values at the step times as
+  its controls. Why this scheme: it interpolates the samples (a measured value is kept), it has
+  a continuous F' (the closed form and the bond graph differentiate the force), a sample's pull
+  on the curve decays by a factor 2 - sqrt(3) = 0.27 per knot away from it, and OpenSim offers
+  it. The spline's error on a smooth signal sampled every h is about h^4 max|F''''| / 384 (a
+  sine of amplitude A and rate omega: A (h omega)^4 / 384).
+* A bounded table (``activation_1``, ``excitation_1``, in [0, 1]): the shape-preserving
+  piecewise cubic Hermite interpolant (``scipy.interpolate.PchipInterpolator``, Fritsch and
+  Carlson 1980): monotone where the samples are, it never leaves the range of the two samples
+  around it, so a table inside [0, 1] stays inside, where a natural spline through an envelope
+  that touches 1 overshoots it between samples. It is once continuously differentiable; no
+  engine differentiates an activation or an excitation. The bond graph and MuJoCo read it alike
+  (`hill_control`, `activation_function`; MuJoCo at its step times); OpenSim takes force tables
+  only.
 
 Never extrapolated: a run reads the table on [0, t_N], its last sample, which must lie inside
 the table's span (`TableDrive.check_window`); the spline is built without extrapolation, so a
@@ -186,7 +197,8 @@ EQUATION_ONE = EquationOneDrive()
 class TableDrive(Drive):
     """A drive read from samples: ``time_s`` [s] (strictly increasing) and ``values`` of
     ``kind`` (a `KINDS` name: ``muscle_force_N`` in N, ``activation_1`` dimensionless),
-    interpolated by the natural cubic spline (see the module's docstring). ``source`` names
+    interpolated by its kind's scheme, the natural cubic spline or PCHIP (see the module's
+    docstring). ``source`` names
     where the samples came from (a file's name, "DataFrame", "arrays"), ``column`` the column
     read there; both are kept for provenance only. Two tables of the same kind and samples are
     equal (and hash equal) whatever their source: the identity is ``sha256``, of the kind and
@@ -226,13 +238,24 @@ class TableDrive(Drive):
         return hash((self.kind, self.sha256))
 
     @property
+    def interpolation(self) -> str:
+        """How the samples are read between them: "natural" or "pchip" (by the kind)."""
+        return KINDS[self.kind].interpolation
+
+    @property
     def spline(self) -> Any:
-        """The natural cubic spline of the samples (scipy CubicSpline, not extrapolating)."""
+        """The interpolant of the samples, not extrapolating: the natural cubic spline (scipy
+        CubicSpline) or, for a bounded kind, PCHIP (scipy PchipInterpolator); both piecewise
+        cubic polynomials (scipy PPoly)."""
         spline = self.__dict__.get("_spline")
         if spline is None:
-            from scipy.interpolate import CubicSpline
+            from scipy.interpolate import CubicSpline, PchipInterpolator
 
-            spline = CubicSpline(self.time_s, self.values, bc_type="natural", extrapolate=False)
+            if self.interpolation == "pchip":
+                spline = PchipInterpolator(self.time_s, self.values, extrapolate=False)
+            else:
+                spline = CubicSpline(self.time_s, self.values, bc_type="natural",
+                                     extrapolate=False)
             self.__dict__["_spline"] = spline
         return spline
 
@@ -247,8 +270,8 @@ class TableDrive(Drive):
         return f"{self.source}" + (f" (column {self.column})" if self.column else "")
 
     def value_range(self) -> tuple[float, float]:
-        """The spline's smallest and largest value over its span: at the samples or where its
-        derivative vanishes between them."""
+        """The interpolant's smallest and largest value over its span: at the samples or where
+        its derivative vanishes between them."""
         spline = self.spline
         roots = spline.derivative().roots(extrapolate=False)
         roots = roots[np.isfinite(roots)] if len(roots) else roots
@@ -291,7 +314,7 @@ class TableDrive(Drive):
         return self._value(t, 1)
 
     def hill_control(self, params: Parameters, t: npt.ArrayLike) -> Real:
-        """The spline's activation at times ``t`` [s], or its excitation u(t), floored at the
+        """The table's activation at times ``t`` [s], or its excitation u(t), floored at the
         minimum activation and capped at 1 (`activation.floored_excitation`)."""
         if self.kind == "excitation_1":
             from mtc_mujoco.core.activation import floored_excitation
@@ -301,7 +324,7 @@ class TableDrive(Drive):
         return self._value(t)
 
     def activation_function(self, params: Parameters, t_final_s: float) -> TimeFunction:
-        """The spline itself (an activation table), or the first-order activation dynamics of
+        """The interpolant itself (an activation table), or the first-order activation dynamics of
         the excitation table's u(t) (`hill_control`) from the holding activation a0, integrated
         to ``t_final_s`` [s] plus `activation.DYNAMICS_MARGIN_S`, or to the table's end where
         that comes first (the module's docstring)."""

@@ -7,8 +7,9 @@ the table's kind; a column named otherwise (an OpenSim column such as ``soleus_r
 kind given (``drive_kind``), and its values are then read in that kind's SI unit. A name of a
 known quantity with an unknown unit (``muscle_force_lbf``) is refused.
 
-* CSV: a header row and exactly two columns, the time and one value column, comma separated
-  (``time_s,muscle_force_N``).
+* CSV: a header row, the time and one value column, comma separated
+  (``time_s,muscle_force_N``); of a CSV with more columns (optimize's optimal_timeseries.csv),
+  ``drive_column`` names the one read.
 * OpenSim .sto / .mot: the header up to ``endheader``, then the labels (tab separated), the
   first of them ``time`` in seconds (OpenSim's convention), then one row per sample; the value
   column is ``drive_column`` or the only column besides time.
@@ -128,7 +129,7 @@ def _from_series(series: Any, drive_kind: str | None) -> TableDrive:
 def from_columns(columns: Mapping[str, object], source: str, drive_column: str | None = None,
                  drive_kind: str | None = None) -> TableDrive:
     """A table from named columns: one time column and one value column (``drive_column``
-    chooses it among several; a CSV must have exactly two)."""
+    chooses it among several)."""
     factors = {name: meaning[1] for name in columns
                if (meaning := column_meaning(name)) is not None and meaning[0] == "time_s"}
     times = list(factors)
@@ -189,20 +190,26 @@ def read_drive_file(path: str | os.PathLike, drive_column: str | None = None,
 
 def _csv_table(text: str, name: str, drive_column: str | None,
                drive_kind: str | None) -> TableDrive:
+    """A drive table from a CSV: the time column and the one value column, or ``drive_column``
+    among several (only the columns read need hold numbers)."""
     rows = [row for row in csv.reader(text.splitlines()) if row]
     if not rows:
         raise ArgumentError(f"{name} is empty; write a header time_s,<kind> and the samples")
     header = [cell.strip() for cell in rows[0]]
-    if len(header) != 2:
+    if len(header) < 2:
         raise ArgumentError(
-            f"{name} has {len(header)} columns ({', '.join(header)}); a drive CSV has two, the "
-            "time and one value column (e.g. time_s,muscle_force_N)"
+            f"{name} has {len(header)} column ({', '.join(header)}); a drive CSV has the time "
+            "and a value column (e.g. time_s,muscle_force_N)"
         )
     for i, row in enumerate(rows[1:], start=2):
-        if len(row) != 2:
-            raise ArgumentError(f"{name}: line {i} has {len(row)} cells, not 2")
-    cells = [_cells(name, [row[j] for row in rows[1:]], 2) for j in range(2)]
-    return from_columns(dict(zip(header, cells, strict=True)), name, drive_column, drive_kind)
+        if len(row) != len(header):
+            raise ArgumentError(f"{name}: line {i} has {len(row)} cells, not {len(header)}")
+    columns: dict[str, object] = {}
+    for j, label in enumerate(header):
+        read = (drive_column is None or label == drive_column
+                or (column_meaning(label) or ("",))[0] == "time_s")
+        columns[label] = _cells(name, [row[j] for row in rows[1:]], 2) if read else None
+    return from_columns(columns, name, drive_column, drive_kind)
 
 
 def _cells(name: str, texts: list[str], first_line: int) -> np.ndarray:

@@ -18,11 +18,11 @@ from mtc_mujoco.core.run_options import exact_text
 
 # Fewest samples of a table: OpenSim's cubic GCVSpline needs 2 x 2 = 4 knots.
 MIN_SAMPLES = 4
-# How far the interpolating spline may leave a kind's physical range between samples, relative
-# to the table's largest magnitude: a spline through a trace that touches its bound (a force
-# falling to zero, an activation held at 1) overshoots it by about h^4 F'''' / 384, a sampling
-# artefact far below any physical force (1e-6 of a 2600 N peak is 2.6 mN). Beyond this the
-# table is refused, naming where.
+# How far the natural spline may leave a kind's physical range between samples, relative to
+# the table's largest magnitude: a spline through a trace that touches its bound (a force
+# falling to zero) overshoots it by about h^4 F'''' / 384, a sampling artefact far below any
+# physical force (1e-6 of a 2600 N peak is 2.6 mN). Beyond this the table is refused, naming
+# where. A bounded kind's PCHIP never leaves its samples' range.
 SPLINE_SLACK_RELATIVE = 1e-6
 
 
@@ -40,6 +40,9 @@ class DriveKind:
     high: float
     hill_activations: tuple[str, ...] = ()
     bound: str = ""
+    # how every engine reads between samples (`core.drive`): "natural" (the natural cubic
+    # spline) or "pchip" (shape-preserving: never outside the samples' range)
+    interpolation: str = "natural"
 
 
 KINDS: dict[str, DriveKind] = {
@@ -48,10 +51,10 @@ KINDS: dict[str, DriveKind] = {
         DriveKind("muscle_force_N", "N", "the muscle's contractile force, a tension", "eq1",
                   0.0, math.inf, (), "a muscle cannot push"),
         DriveKind("activation_1", "1", "the Hill muscle's activation", "hill", 0.0, 1.0,
-                  ("derived",), "an activation lies in [0, 1]"),
+                  ("derived",), "an activation lies in [0, 1]", "pchip"),
         # the excitation u(t) of the first-order activation dynamics from the holding a0
         DriveKind("excitation_1", "1", "the Hill muscle's excitation", "hill", 0.0, 1.0,
-                  ("excitation",), "an excitation lies in [0, 1]"),
+                  ("excitation",), "an excitation lies in [0, 1]", "pchip"),
     )
 }
 
@@ -88,7 +91,7 @@ class Samples(Protocol):
         ...
 
     def value_range(self) -> tuple[float, float]:
-        """The interpolating spline's smallest and largest value."""
+        """The interpolant's smallest and largest value."""
         ...
 
 
@@ -133,8 +136,8 @@ def check_samples(source: str, time_s: object, values: object) -> tuple[np.ndarr
 
 
 def check_range(table: Samples, kind: DriveKind) -> None:
-    """Refuse samples outside the kind's physical range, and a spline that leaves it between
-    samples by more than SPLINE_SLACK_RELATIVE of the table's largest magnitude."""
+    """Refuse samples outside the kind's physical range, and an interpolant that leaves it
+    between samples by more than SPLINE_SLACK_RELATIVE of the table's largest magnitude."""
     what = kind.bound
     v = table.values
     bad = (v < kind.low) | (v > kind.high)

@@ -40,7 +40,8 @@ def simulate(spec: RunSpec | str | None = None, engine: str | None = None, /,
             activation (``activation_1``) or the excitation (``excitation_1``, with
             hill_activation "excitation") for the Hill muscle: a .csv (``time_s,<kind>``),
             .sto or .mot file, a pandas DataFrame or Series, a mapping of columns or a
-            `TableDrive`; interpolated by the natural cubic spline, never extrapolated
+            `TableDrive`; interpolated by the natural cubic spline (a force) or PCHIP (an
+            activation or excitation, never outside [0, 1]), never extrapolated
             (`mtc_mujoco.core.drive`). drive_column, drive_kind: the value column and its
             kind where the file's column names do not say.
 

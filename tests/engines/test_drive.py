@@ -85,6 +85,12 @@ def _activation(params: Parameters) -> np.ndarray:
     return FORCE / (math.cos(params.hill_pennation_rad) * params.hill_max_isometric_force_N)
 
 
+def _activation_at(params: Parameters, t: np.ndarray) -> np.ndarray:
+    """`_activation` at any times ``t`` [s] (Eq. 1 itself, not its samples)."""
+    force = C_N + A_N * np.sin(OMEGA * t)
+    return force / (math.cos(params.hill_pennation_rad) * params.hill_max_isometric_force_N)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize(("scenario", "engine", "window", "step"), [
     ("paper", "bondgraph", WINDOW_S, 5e-4), ("paper", "mujoco", WINDOW_S, None),
@@ -98,8 +104,19 @@ def test_an_activation_table_reproduces_the_hill_muscles_derived_activation(scen
     table = simulate(scenario, engine, params=params, duration_s=window, timestep_s=step,
                      drive=_table(_activation(params), "activation_1"))
     _same_peaks(eq1.summary, table.summary, PEAKS[:3])
+    drive = _table(_activation(params), "activation_1")
+    # every engine follows the table's own interpolant (an activation's PCHIP) at its output
+    # times: to rounding and the solvers' 1e-10 (as above)
+    t = table.timeseries["time_s"]
+    assert_allclose(table.timeseries["activation"], drive.spline(t), rtol=0, atol=1e-9)
+    # and that interpolant misses Eq. 1's activation by PCHIP's own error on the sampled sine
+    # (its slopes are harmonic means of the secants: about h^2 a'' / 8, measured 3.9e-7 on a
+    # <= 0.25 at h = 1 ms), measured here on a fine grid, plus the same 1e-9
+    fine = np.linspace(0.0, window, 20001)
+    exact = _activation_at(params, fine)
+    miss = float(np.max(np.abs(drive.spline(fine) - exact)))
     assert_allclose(table.timeseries["activation"], eq1.timeseries["activation"], rtol=0,
-                    atol=1e-9)  # the spline's error on a(t) <= 0.24: 1e-12 of it, as above
+                    atol=miss + 1e-9)
 
 
 def test_the_eq1_constants_are_not_read_under_a_table():

@@ -31,9 +31,9 @@ WINDOW_S = 0.04  # the free scenario's first 40 ms: the ramp's rise and the forc
 TIMES = np.arange(101) * 5e-4  # 0 to 50 ms at 2 kHz: past the window and its 1 ms margin
 ENGINES = ("mujoco", "bondgraph")
 KEYS = ("tendon_force_peak_N", "tendon_force_peak_time_s", "tendon_elongation_peak_mm")
-# The same u(t) and a0 reach the engine in both runs (the spline of a constant is that
-# constant, exactly: its second derivatives solve a system with a zero right-hand side), so
-# they agree bit for bit; 1e-12 leaves room for rounding only.
+# The same u(t) and a0 reach the engine in both runs (the PCHIP of a constant is that
+# constant, exactly: its slopes are zero), so they agree bit for bit; 1e-12 leaves room for
+# rounding only.
 SAME_RTOL = 1e-12
 
 
@@ -89,9 +89,9 @@ def _rate(u, a, params: Parameters):
 
 
 def _spline_error(table: TableDrive) -> float:
-    """The largest miss of the table's natural cubic spline (scipy's) on the ramp it samples,
-    on a 5 us grid: measured 3.4e-6 near t = 0, where the spline's natural end condition u'' = 0
-    differs from the ramp's u''(0) = 37 / s^2, and 4e-7 past the first 5 ms."""
+    """The largest miss of the table's interpolant (an excitation's PCHIP, scipy's) on the ramp
+    it samples, on a 5 us grid: measured 1.1e-5, at t = 14.4 ms where the ramp is steepest
+    (PCHIP is third-order accurate on smooth samples, a natural spline fourth)."""
     s = np.linspace(0.0, TIMES[-1], 10001)
     return float(np.max(np.abs(table.spline(s) - _ramp(s))))
 
@@ -99,7 +99,7 @@ def _spline_error(table: TableDrive) -> float:
 def test_a_smooth_ramp_follows_the_activation_law_in_the_bond_graph():
     """The tolerance: the spline's miss on the ramp (`_spline_error`) bounds the activation's,
     the first-order filter having a gain <= 1 (a is a weighted mean of a0 and past u); plus 1e-9
-    for the solvers (rtol 1e-10 on a <= 1). Measured: 1.4e-7."""
+    for the solvers (rtol 1e-10 on a <= 1). Measured: 4.1e-7."""
     params = Parameters(**HILL)
     table = _table(_ramp(TIMES))
     result = simulate("free", "bondgraph", duration_s=WINDOW_S, drive=table, **HILL)
@@ -117,7 +117,7 @@ def test_a_smooth_ramp_is_mujocos_excitation_at_every_step():
     from a0 (explicit Euler, stepped here on the ramp itself). The tolerance: the controls are
     the spline at t_k, off the ramp by at most `_spline_error`; each step is a convex
     combination of act and u (h < tau), so the difference never grows past it. Measured:
-    1.4e-7."""
+    4.0e-7."""
     params = Parameters(**HILL)
     table = _table(_ramp(TIMES))
     result = simulate("free", "mujoco", duration_s=WINDOW_S, drive=table, **HILL)

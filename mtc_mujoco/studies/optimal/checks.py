@@ -18,8 +18,8 @@ from mtc_mujoco.studies.optimal.solve import (
     solve,
 )
 
-# Samples of the replay's table per mesh interval: the drive's natural cubic spline through
-# the collocation's piecewise-linear activation then keeps within [0, 1] where a bends at 1.
+# Samples of the replay's table per mesh interval: the drive's PCHIP through the collocation's
+# piecewise-linear activation then keeps close to its straight pieces.
 TABLE_SAMPLES_PER_INTERVAL = 8
 
 
