@@ -75,6 +75,7 @@ nav:
   - Tutorials:
       - Reproduce the paper: tutorials/reproduce.md
       - Your own data and a fit: tutorials/fit.md
+      - Force-plate jumps: tutorials/jump-metrics.md
       - Table drives: tutorials/drive.md
       - Sweeps and sensitivity: tutorials/sweeps.md
       - The Hill muscle and Kawakami's protocol: tutorials/hill.md

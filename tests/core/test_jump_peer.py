@@ -6,7 +6,10 @@ take-off velocity at the last sample before take-off. `PEER` states the same rul
 `JumpOptions`: the onset statistics over 0.5 s, 5 SD and 0.175 s for a counter-movement, 1 s,
 10 SD and 0.1 s for a squat jump (its `get_jump_events` defaults), the Savitzky-Golay window
 of 0.2 s, g = 9.81 m/s^2. Held within 0.5 %: body weight, take-off velocity, jump height from
-it and from the net impulse, peak force; events within two samples. The traces: constructed
+it, from the net impulse and from the flight time, peak force, time to take-off, the mean and
+peak rate of force development, a counter-movement's depth; events within two samples. (The
+net impulse here runs from the onset, jumpmetrics' from the start of its 2 s: the quiet stance
+between adds its noise, measured 0.15 % of the height at most.) The traces: constructed
 ones (quick), and the package's MuJoCo engine's (slow).
 """
 
@@ -55,15 +58,17 @@ def peer(force: np.ndarray, kind: str, weight_N: float) -> tuple[pd.Series, int]
     return frame["results_dataframe"].iloc[0], max(0, takeoff - 2 * int(RATE_HZ))
 
 
-def ours(force: np.ndarray, kind: str) -> JumpMetrics:
+def ours(force: np.ndarray, kind: str, quiet_start: int) -> JumpMetrics:
+    """This package's metrics, the quiet stance where jumpmetrics weighs the body (the start of
+    the 2 s it keeps)."""
     m = from_arrays(np.arange(force.size) / RATE_HZ, force, "vertical_force_N")
-    return jump_metrics(m, **PEER[kind])
+    return jump_metrics(m, quiet_start_s=quiet_start / RATE_HZ, **PEER[kind])
 
 
 def agreement(force: np.ndarray, kind: str, weight_N: float) -> tuple[dict, dict]:
     """Each metric's relative difference from jumpmetrics', and each event's in samples."""
     theirs, crop = peer(force, kind, weight_N)
-    mine = ours(force, kind)
+    mine = ours(force, kind, crop)
     their_weight = float(np.mean(force[crop:crop + 250]))  # its get_bodyweight, 0.25 s
     pairs = {
         "body_weight_N": (mine.body_weight_N, their_weight),
@@ -76,6 +81,15 @@ def agreement(force: np.ndarray, kind: str, weight_N: float) -> tuple[dict, dict
         "peak_force_N": (mine.peak_force_N, theirs.maximum_force),
         "time_to_takeoff_s": (mine.time_to_takeoff_s, theirs.movement_time),
     }
+    # the mean and the peak RFD from the braking start (a squat jump: the onset) to the peak
+    # force, the phase jumpmetrics names for them
+    phase = "propulsive" if kind == "squat" else "braking"
+    pairs["rfd_N_per_s"] = (mine.rfd_N_per_s, theirs[f"{phase}_peakforce_rfd_slope_between_events"])
+    pairs["peak_rfd_N_per_s"] = (
+        mine.peak_rfd_N_per_s, theirs[f"{phase}_peakforce_rfd_instantaneous_peak_between_events"])
+    if kind != "squat":
+        pairs["countermovement_depth_m"] = (mine.countermovement_depth_m,
+                                            -theirs.lowering_displacement)
     metrics = {name: a / b - 1.0 for name, (a, b) in pairs.items()}
     e = mine.events
     events = {"propulsion_start": e.propulsion_start.sample
