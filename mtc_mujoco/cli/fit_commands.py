@@ -11,25 +11,14 @@ import argparse
 import sys
 from pathlib import Path
 
-from mtc_mujoco.cli.run_args import add_flag, add_grammar, add_run_options, run_choices
+from mtc_mujoco.cli.run_args import (
+    add_data_options,
+    add_flag,
+    add_grammar,
+    add_run_options,
+    run_choices,
+)
 from mtc_mujoco.core.errors import ArgumentError
-
-
-def _add_data_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--data", type=Path, required=True,
-                   help="the recording: .csv (time_s and columns named with units), OpenSim "
-                   ".mot/.sto, or .c3d (a force platform's Fz)")
-    p.add_argument("--column", default=None,
-                   help="the column to read (CSV, .mot/.sto; default the only value column, or "
-                   "the one *_vy force of a .mot)")
-    p.add_argument("--platform", type=int, default=1, help="C3D: the force platform, from 1")
-    p.add_argument("--lowpass-hz", type=float, default=None,
-                   help="zero-lag low-pass cut-off in Hz (4th-order Butterworth, forwards and "
-                   "backwards; default none)")
-    add_flag(p, "--flip-sign",
-             "multiply the force by -1 (a plate that reports the force on itself)")
-    p.add_argument("--time-zero", type=float, default=None,
-                   help="the file's time in s that is the model's t = 0 (earlier samples dropped)")
 
 
 def _add_fit_options(p: argparse.ArgumentParser, required: bool) -> None:
@@ -61,7 +50,7 @@ def add_fit_parser(subparsers) -> None:
         "recording at its own times, over --window; write DIR/fit.json (values, standard "
         "errors, 95 % intervals, correlation), DIR/fit.png and DIR/fit_timeseries.csv.",
     )
-    _add_data_options(p)
+    add_data_options(p)
     p.add_argument("--output", required=True,
                    help="the model's time-series column fitted, e.g. toe_reaction_force_N, "
                    "tendon_force_N, body_height_m")
@@ -86,7 +75,7 @@ def add_estimate_parser(subparsers) -> None:
         "--fit, or fitted here over Eq. 1's three constants); write DIR/estimate.csv, "
         "DIR/estimate.json and DIR/estimate.png.",
     )
-    _add_data_options(p)
+    add_data_options(p)
     p.add_argument("--fit", type=Path, default=None, dest="fit_dir", metavar="FIT_DIR",
                    help="a folder written by fit: its model gives the toe-pivot tendon force")
     _add_fit_options(p, required=False)

@@ -8,14 +8,20 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import Any
 
-from mtc_mujoco.cli.run_args import add_flag, add_options_fields, options_from_args
+from mtc_mujoco.cli.run_args import (
+    add_data_options,
+    add_flag,
+    add_options_fields,
+    options_from_args,
+)
 from mtc_mujoco.core.jump_options import JumpOptions
 
 OUTPUT = "jump_metrics.json"
 
 
-def add_jump_metrics_parser(subparsers) -> None:
+def add_jump_metrics_parser(subparsers: Any) -> None:
     """Add the ``jump-metrics`` subcommand to ``subparsers``."""
     p = subparsers.add_parser(
         "jump-metrics",
@@ -25,18 +31,7 @@ def add_jump_metrics_parser(subparsers) -> None:
         "take-off and landing, and print the jump's metrics; with --out, write "
         f"DIR/{OUTPUT}.",
     )
-    p.add_argument("--data", type=Path, required=True,
-                   help="the recording: .csv (a time column and the force, e.g. Time (s), Fz "
-                   "(kN)), OpenSim .mot/.sto, or .c3d (a force platform's Fz)")
-    p.add_argument("--column", default=None,
-                   help="the force column (default the only value column, or the one *_vy "
-                   "force of a .mot)")
-    p.add_argument("--platform", type=int, default=1, help="C3D: the force platform, from 1")
-    add_flag(p, "--flip-sign",
-             "multiply the force by -1 (a plate that reports the force on itself)")
-    p.add_argument("--lowpass-hz", type=float, default=None,
-                   help="zero-lag low-pass cut-off in Hz (4th-order Butterworth, forwards and "
-                   "backwards; default none)")
+    add_data_options(p, time_zero=False)
     add_options_fields(p, JumpOptions)
     p.add_argument("--out", type=Path, default=None, help=f"folder for {OUTPUT}")
     add_flag(p, "--force", f"replace an earlier {OUTPUT} in --out")

@@ -241,6 +241,32 @@ def add_allow_long(parser: argparse.ArgumentParser, what: str = "a run") -> None
              f"run {what} estimated at more than an hour in all (refused without it)")
 
 
+def add_data_options(p: argparse.ArgumentParser, time_zero: bool = True) -> None:
+    """Add the options that read a recording (`core.measurement_readers.read_measurement`):
+    --data, --column, --platform, --lowpass-hz, --flip-sign and (``time_zero``) --time-zero."""
+    p.add_argument("--data", type=Path, required=True,
+                   help="the recording: .csv (a time column and columns named with units: "
+                   "time_s,vertical_force_N or Time (s),Fz (kN)), OpenSim .mot/.sto, or .c3d (a "
+                   "force platform's Fz)")
+    p.add_argument("--column", default=None,
+                   help="the column to read (CSV, .mot/.sto; default the only value column, the "
+                   "vertical force of several, or the one *_vy force of a .mot)")
+    p.add_argument("--platform", type=int, default=1, help="C3D: the force platform, from 1")
+    p.add_argument("--lowpass-hz", type=float, default=None,
+                   help="zero-lag low-pass cut-off in Hz (4th-order Butterworth, forwards and "
+                   "backwards; default none)")
+    add_flag(p, "--flip-sign",
+             "multiply the force by -1 (a plate that reports the force on itself)")
+    if time_zero:
+        p.add_argument("--time-zero", type=float, default=None,
+                       help="the file's time in s that is the model's t = 0 (earlier samples "
+                       "dropped)")
+
+
+# an options field's unit suffix -> the metavar of its option (`add_options_fields`)
+METAVARS = {"_s": "S", "_N": "N", "_m_per_s2": "M_PER_S2", "_hz": "HZ"}
+
+
 def add_options_fields(parser: argparse.ArgumentParser, options_class: type,
                        skip: tuple[str, ...] = ()) -> None:
     """Add one option per field of an options class (`core.options.Options`): its flag
@@ -261,8 +287,10 @@ def add_options_fields(parser: argparse.ArgumentParser, options_class: type,
             parser.set_defaults(**{f.name: f.default})
             continue
         kind = float if "float" in annotation else int if "int" in annotation else str
+        metavar = meta.get("metavar") or next(
+            (m for suffix, m in METAVARS.items() if f.name.endswith(suffix)), None)
         parser.add_argument(flag, dest=f.name, type=kind, default=f.default,
-                            choices=meta.get("choices"), metavar=meta.get("metavar"), help=text)
+                            choices=meta.get("choices"), metavar=metavar, help=text)
     # the API's names in refusals -> this command's options (`cli.main.option_names`)
     names = {f.name: f.metadata.get("flag") or "--" + f.name.replace("_", "-")
              for f in dataclasses.fields(options_class)

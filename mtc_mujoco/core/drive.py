@@ -13,27 +13,15 @@
   constants are not read (under an excitation table, force_offset_N alone: the start force).
 
 Interpolation: one scheme per kind (`drive_kinds.DriveKind.interpolation`), the same in every
-engine.
-
-* A force table (``muscle_force_N``): the natural cubic spline through the samples
-  (``scipy.interpolate.CubicSpline(bc_type="natural")``: twice continuously differentiable,
-  zero second derivative at both ends). Its derivative is F'(t) wherever an engine needs the
-  force's rate (the closed form's tendon rate, the bond graph's derivative causality, the
-  start's tendon rate). OpenSim follows the same interpolant (`opensim.GCVSpline` of degree 3
-  without smoothing is the natural cubic spline), MuJoCo takes its values at the step times as
-  its controls. Why this scheme: it interpolates the samples (a measured value is kept), it has
-  a continuous F' (the closed form and the bond graph differentiate the force), a sample's pull
-  on the curve decays by a factor 2 - sqrt(3) = 0.27 per knot away from it, and OpenSim offers
-  it. The spline's error on a smooth signal sampled every h is about h^4 max|F''''| / 384 (a
-  sine of amplitude A and rate omega: A (h omega)^4 / 384).
-* A bounded table (``activation_1``, ``excitation_1``, in [0, 1]): the shape-preserving
-  piecewise cubic Hermite interpolant (``scipy.interpolate.PchipInterpolator``, Fritsch and
-  Carlson 1980): monotone where the samples are, it never leaves the range of the two samples
-  around it, so a table inside [0, 1] stays inside, where a natural spline through an envelope
-  that touches 1 overshoots it between samples. It is once continuously differentiable; no
-  engine differentiates an activation or an excitation. The bond graph and MuJoCo read it alike
-  (`hill_control`, `activation_function`; MuJoCo at its step times); OpenSim takes force tables
-  only.
+engine (docs/tutorials/drive.md says why and how well). A force table: the natural cubic
+spline (``scipy.interpolate.CubicSpline(bc_type="natural")``), twice continuously
+differentiable; its derivative is F'(t) wherever an engine needs the force's rate (the closed
+form's tendon rate, the bond graph's derivative causality); OpenSim's `GCVSpline` of degree 3
+without smoothing is the same curve; MuJoCo takes its values at the step times as controls. A
+bounded table (``activation_1``, ``excitation_1``): PCHIP (``scipy.interpolate.
+PchipInterpolator``), shape-preserving, never outside the range of the samples around it, so
+never outside [0, 1]; the bond graph and MuJoCo (at its step times) read it alike through
+`hill_control` and `activation_function`; OpenSim takes force tables only.
 
 Never extrapolated: a run reads the table on [0, t_N], its last sample, which must lie inside
 the table's span (`TableDrive.check_window`); the spline is built without extrapolation, so a

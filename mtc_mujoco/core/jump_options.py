@@ -41,17 +41,18 @@ class JumpOptions(Options):
         "first of the two)", choices=JUMP_KINDS)
     quiet_s: float = option(
         0.25, "the quiet stance's length in s: body weight and noise are the mean and standard "
-        "deviation of its force (jumpmetrics' weighing time)", flag="--quiet")
+        "deviation of its force (jumpmetrics' weighing time)", flag="--quiet-stance")
     quiet_start_s: float | None = option(
         None, "the file's time in s where quiet stance begins (default: the first window of "
-        "--quiet seconds on the plate that is still, see --still-fraction)", flag="--quiet-start")
+        "--quiet-stance seconds on the plate that is still, see --still-fraction)",
+        flag="--quiet-stance-start")
     still_fraction: float = option(
         0.02, "a window is still (quiet stance) when its force's standard deviation is at most "
         "this fraction of its mean: standing sway and plate noise are well under a hundredth of "
         "the weight, a movement many times that")
     onset_statistics_s: float | None = option(
         None, "the span in s, from the quiet stance's start, whose mean and standard deviation "
-        "set the onset band, and after which the onset is looked for (default --quiet; "
+        "set the onset band, and after which the onset is looked for (default --quiet-stance; "
         "jumpmetrics: 0.5 s for a counter-movement, 1 s for a squat jump)",
         flag="--onset-statistics")
     onset_sd: float = option(
