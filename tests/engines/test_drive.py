@@ -307,7 +307,7 @@ BAD_CSV = {
     "lbf.csv": ("time_s,muscle_force_lbf\n0,1\n0.1,2\n0.2,3\n0.3,4\n", "unknown unit 'lbf'"),
     "kind.csv": ("time_s,force\n0,1\n0.1,2\n0.2,3\n0.3,4\n", "'force' is not a drive kind"),
     "three.csv": ("time_s,muscle_force_N,x\n0,1,1\n0.1,2,2\n0.2,3,3\n0.3,4,4\n",
-                  "has 3 columns"),
+                  "holds 2 value columns"),
     "short.csv": ("time_s,muscle_force_N\n0,1\n0.1,2\n0.2,3\n", "needs at least 4"),
     "text.csv": ("time_s,muscle_force_N\n0,1\n0.1,two\n0.2,3\n0.3,4\n", "'two', not a number"),
     "push.csv": ("time_s,muscle_force_N\n0,1\n0.1,-2\n0.2,3\n0.3,4\n", "a muscle cannot push"),
