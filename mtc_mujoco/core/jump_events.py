@@ -21,10 +21,11 @@ evenly sampled) by the rules of `JumpOptions`, in this order:
    lowest point (the least displacement after the braking start); a squat jump's propulsion
    starts at the onset. The peak force is the largest force from the onset to take-off.
 
-Sample counts are ``round(seconds * rate)``. These are jumpmetrics' rules (its find_unweighting_
-start, get_start_of_braking_phase_using_velocity, get_start_of_propulsive_phase_using_
-displacement, find_frame_when_off_plate and find_landing_frame); `JumpOptions` names where the
-defaults depart from it.
+Sample counts are ``round(seconds * rate)``. These are jumpmetrics' rules (its functions
+``find_unweighting_start``, ``get_start_of_propulsive_phase`` of a squat jump,
+``get_start_of_braking_phase_using_velocity``,
+``get_start_of_propulsive_phase_using_displacement``, ``find_frame_when_off_plate`` and
+``find_landing_frame``); `JumpOptions` names where the defaults depart from them.
 """
 
 from __future__ import annotations
