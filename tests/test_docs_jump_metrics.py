@@ -1,33 +1,27 @@
-"""The jump-metrics page's example prints what the page shows: its python block is run and its
-output compared with the text block after it, character for character (seeded noise, the
-MuJoCo engine's deterministic run)."""
+"""The jump-metrics page's example prints what the page shows: its first python block is run
+(`docs_blocks`, as every page's blocks are) and what it prints compared with the text block
+after it, character for character (seeded noise, the MuJoCo engine's deterministic run)."""
 
 from __future__ import annotations
 
 import contextlib
 import io
-import os
-import re
-from pathlib import Path
 
 import pytest
+from docs_blocks import ROOT, blocks, run_python
 
-PAGE = Path(__file__).resolve().parents[1] / "docs" / "tutorials" / "jump-metrics.md"
+PAGE = ROOT / "docs" / "tutorials" / "jump-metrics.md"
 
 
 @pytest.mark.slow
-def test_the_pages_example_prints_what_the_page_shows(tmp_path):
-    text = PAGE.read_text(encoding="utf-8")
-    match = re.search(r"```python\n(.*?)```\n\nIt prints:\n\n```text\n(.*?)```", text, re.S)
-    assert match, "the page's example and its printed output"
-    code, shown = match.groups()
+def test_the_pages_example_prints_what_the_page_shows(tmp_path, monkeypatch):
+    page = blocks(PAGE)
+    first = next(i for i, b in enumerate(page) if b.language == "python")
+    example, shown = page[first], page[first + 1]
+    assert shown.language == "text", "the example's output follows it"
+    monkeypatch.chdir(tmp_path)  # the example writes trial.csv where it runs
     out = io.StringIO()
-    here = os.getcwd()
-    os.chdir(tmp_path)  # the example writes trial.csv where it runs
-    try:
-        with contextlib.redirect_stdout(out):
-            exec(compile(code, str(PAGE), "exec"), {"__name__": "__main__"})
-    finally:
-        os.chdir(here)
-    assert out.getvalue() == shown
+    with contextlib.redirect_stdout(out):
+        run_python(example, {"__name__": "__docs__"})
+    assert out.getvalue() == shown.code + "\n" * (not shown.code.endswith("\n"))
     assert (tmp_path / "trial.csv").read_text().startswith("Time (s),Fz (kN)\n")
