@@ -21,6 +21,10 @@ The public API, each callable any number of times:
   trace, a `FitResult` (values; Wald, profile and bootstrap 95 % intervals; correlation; the
   verdict on the model), its choices a `FitOptions`; `fit_trials(files, ...)`: several trials
   at once, a pandas DataFrame of their values and intervals;
+- `jump_metrics(data, ...)`: a force-plate jump's events (quiet stance, onset, take-off,
+  landing) and metrics (body weight, take-off velocity, jump heights, peak force, rate of force
+  development, peak power), a `JumpMetrics` holding its `JumpEvents`, by the rules of a
+  `JumpOptions`;
 - `estimate(data, ...)`: the tendon force a force-plate trace implies under the ankle pivot and
   under the toe-pivot model, an `Estimate` (its choices an `EstimateOptions`);
 - `build_model(scenario, params)`, `build_spec(scenario, params)`: the MuJoCo model;
@@ -55,6 +59,9 @@ from mtc_mujoco.core.errors import (
     SimulationDiverged,
     UnsupportedRun,
 )
+from mtc_mujoco.core.jump_events import JumpEvents
+from mtc_mujoco.core.jump_metrics import JumpMetrics, jump_metrics
+from mtc_mujoco.core.jump_options import JumpOptions
 from mtc_mujoco.core.measurement import Measurement
 from mtc_mujoco.core.measurement_readers import read_measurement
 from mtc_mujoco.core.parameters import Parameters
@@ -101,6 +108,9 @@ __all__ = [
     "EstimateOptions",
     "FitOptions",
     "FitResult",
+    "JumpEvents",
+    "JumpMetrics",
+    "JumpOptions",
     "Measurement",
     "MissingDependency",
     "MtcError",
@@ -122,6 +132,7 @@ __all__ = [
     "fit",
     "fit_trials",
     "figures",
+    "jump_metrics",
     "load",
     "make_plan",
     "optimize",

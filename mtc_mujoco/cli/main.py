@@ -18,6 +18,7 @@ from pathlib import Path
 
 from mtc_mujoco.cli import (
     fit_commands,
+    jump_commands,
     kawakami_commands,
     optimal_commands,
     outputs_commands,
@@ -58,6 +59,7 @@ EXTENSIONS = (
     studies_commands.add_bead_study_parser,
     fit_commands.add_fit_parser,
     fit_commands.add_estimate_parser,
+    jump_commands.add_jump_metrics_parser,
     studies_commands.add_hill_step_study_parser,
     optimal_commands.add_optimize_parser,
     kawakami_commands.add_kawakami_parser,

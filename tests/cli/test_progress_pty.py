@@ -16,7 +16,7 @@ import termios
 import time
 
 import pytest
-from test_progress import LONG
+from test_progress_commands import LONG
 
 FIRST_PROGRESS_S = 2.0  # the bound: a long command is never silent longer than this
 QUIET_WINDOW_S = 8.0  # how long a --quiet command is watched (or to its end, if sooner)

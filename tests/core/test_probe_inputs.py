@@ -6,8 +6,8 @@ cut short or out of any leg's range."""
 from __future__ import annotations
 
 import os
+import signal
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -46,10 +46,18 @@ KINDS = {"fifo": "FIFO", "dev_zero": "character device", "folder": "folder",
 
 
 def _refused_fast(capsys, argv: list[str], message: str, code: int = 2) -> None:
-    start = time.perf_counter()
-    assert main(argv) == code
-    # the refusal comes from a stat and an open, not from reading (a FIFO would hang)
-    assert time.perf_counter() - start < 1.0 + 4.0  # a second, and slack for a loaded machine
+    # The refusal comes from a stat and an open, not from reading: a FIFO read would block
+    # for ever, so an alarm turns a hang into a failure (not a timing: 60 s is no budget).
+    def hung(signum, frame):
+        raise AssertionError(f"{argv[0]} blocked reading its input")
+
+    previous = signal.signal(signal.SIGALRM, hung)
+    signal.alarm(60)
+    try:
+        assert main(argv) == code
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, previous)
     lines = capsys.readouterr().err.strip().splitlines()
     assert len(lines) == 1 and message in lines[0], lines
 
@@ -68,7 +76,7 @@ def _commands(path: Path, tmp_path: Path) -> dict[str, list[str]]:
 @pytest.mark.parametrize("kind", KINDS)
 @pytest.mark.parametrize("command", ["simulate --drive", "render --drive", "fit --data",
                                      "estimate --data"])
-def test_a_hostile_input_file_is_refused_in_one_line_within_a_second(tmp_path, capsys, kind,
+def test_a_hostile_input_file_is_refused_in_one_line_without_reading_it(tmp_path, capsys, kind,
                                                                      command):
     path = _hostile(tmp_path, kind, ".csv")
     _refused_fast(capsys, _commands(path, tmp_path)[command], KINDS[kind])

@@ -220,11 +220,10 @@ def test_sensitivity_checks_its_files_first_and_has_force(tmp_path, capsys):
             "morris", "--engine", "analytic"]
     out = tmp_path / "s"
     (out / "sensitivity.csv").mkdir(parents=True)
-    start = time.perf_counter()
     assert main([*args, "--out", str(out)]) == 2
     err = capsys.readouterr().err
     assert "sensitivity.csv is a folder where a result file goes" in err
-    assert time.perf_counter() - start < 5 and not (out / "sweep.csv").exists()  # no run
+    assert not (out / "sweep.csv").exists()  # refused before its runs
     (out / "sensitivity.csv").rmdir()
     (out / "sensitivity.png").write_text("someone's plot")
     assert main([*args, "--out", str(out)]) == 2

@@ -112,13 +112,16 @@ def _weights(m: Measurement, weights: Any) -> tuple[np.ndarray, str | None]:
     return values, "array"
 
 
-def check_time_origin(m: Measurement, start_s: float, fitted_zero: bool) -> None:
+def check_time_origin(m: Measurement, start_s: float, fitted_zero: bool,
+                      given: bool = True) -> None:
     """The model starts at t = 0: a window before it is refused unless the time zero is fitted
-    (the model is then at rest before it)."""
+    (the model is then at rest before it); ``given``: the window was the caller's, not the
+    data's own span."""
     if start_s < 0.0 and not fitted_zero:
+        what = "the window" if given else "the data"
         raise ArgumentError(
-            f"the window starts at {start_s:g} s, before the model's t = 0 (the start of the "
-            "push); give <time_zero_s>, a <window_s> from 0, or fit time_zero_s")
+            f"{what} starts at {start_s:g} s, before the model's t = 0 (the start of the "
+            "push); give <time_zero_s> or a <window_s> from 0")
 
 
 def _window(m: Measurement, options: FitOptions, trial: trials.TrialDefaults,
@@ -134,7 +137,7 @@ def _window(m: Measurement, options: FitOptions, trial: trials.TrialDefaults,
         start, end = trial.window_s
     else:
         start, end = float(m.time_s[0]), float(m.time_s[-1])
-    check_time_origin(m, start, fitted_zero)
+    check_time_origin(m, start, fitted_zero, given is not None)
     if min(end, float(m.time_s[-1])) > MAX_DURATION_S:
         what = "the data runs" if given is None else "<window_s> runs"
         raise ArgumentError(
