@@ -32,9 +32,9 @@ The public API, each callable any number of times:
   `MissingDependency`, `SimulationDiverged`, `ResultRefused`);
 - `__version__`.
 
-Importing the package does not import mujoco (MUJOCO_GL is read at that import): the names that
-need it (`build_model`, `build_spec`, `render_clip`, `view`, and `figures`, which imports
-matplotlib) are loaded on first use.
+Importing the package imports none of these: each name is loaded on first use, so that the
+command line starts without numpy, mujoco or matplotlib, and mujoco is imported only when a
+name needs it (MUJOCO_GL is read at that import).
 """
 
 from __future__ import annotations
@@ -42,45 +42,70 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING
 
-from mtc_mujoco.core.drive import EquationOneDrive, TableDrive
-from mtc_mujoco.core.drive_files import read_drive
-from mtc_mujoco.core.errors import (
-    ArgumentError,
-    MissingDependency,
-    MtcError,
-    ResultRefused,
-    RunFailure,
-    SimulationDiverged,
-    UnsupportedRun,
-)
-from mtc_mujoco.core.measurement import Measurement
-from mtc_mujoco.core.measurement_readers import read_measurement
-from mtc_mujoco.core.parameters import Parameters
-from mtc_mujoco.core.plan import RunPlan
-from mtc_mujoco.core.provenance import package_version
-from mtc_mujoco.core.results import BatchRow, Result, load
-from mtc_mujoco.core.schema import SUMMARY_SCHEMA, SummaryKey
-from mtc_mujoco.engines.registry import make_plan
-from mtc_mujoco.engines.simulate import run_plan, simulate
-from mtc_mujoco.outputs.fit_outputs import estimate, fit
-from mtc_mujoco.studies.compare import Comparison, compare
-from mtc_mujoco.studies.fit import FitResult
-from mtc_mujoco.studies.sensitivity import run_sensitivity as sensitivity
-from mtc_mujoco.studies.sweep import run_sweep as sweep
-from mtc_mujoco.studies.tendon_estimate import Estimate
-
-if TYPE_CHECKING:  # the names loaded on first use, for type checkers and IDEs
+if TYPE_CHECKING:  # every name is loaded on first use; here for type checkers and IDEs
+    from mtc_mujoco.core.drive import EquationOneDrive, TableDrive
+    from mtc_mujoco.core.drive_files import read_drive
+    from mtc_mujoco.core.errors import (
+        ArgumentError,
+        MissingDependency,
+        MtcError,
+        ResultRefused,
+        RunFailure,
+        SimulationDiverged,
+        UnsupportedRun,
+    )
+    from mtc_mujoco.core.measurement import Measurement
+    from mtc_mujoco.core.measurement_readers import read_measurement
+    from mtc_mujoco.core.parameters import Parameters
+    from mtc_mujoco.core.plan import RunPlan
+    from mtc_mujoco.core.results import BatchRow, Result, load
+    from mtc_mujoco.core.schema import SUMMARY_SCHEMA, SummaryKey
     from mtc_mujoco.engines.mujoco.model import build_model, build_spec
+    from mtc_mujoco.engines.registry import make_plan
+    from mtc_mujoco.engines.simulate import run_plan, simulate
     from mtc_mujoco.outputs.figures import write_figures as figures
+    from mtc_mujoco.outputs.fit_outputs import estimate, fit
     from mtc_mujoco.outputs.optimal_outputs import optimize
     from mtc_mujoco.outputs.rendering import render_clip
     from mtc_mujoco.outputs.viewer import view
+    from mtc_mujoco.studies.compare import Comparison, compare
+    from mtc_mujoco.studies.fit import FitResult
+    from mtc_mujoco.studies.sensitivity import run_sensitivity as sensitivity
+    from mtc_mujoco.studies.sweep import run_sweep as sweep
+    from mtc_mujoco.studies.tendon_estimate import Estimate
 
-__version__ = package_version()
-"""The installed package's version (PEP 440), as `mtc-mujoco --version` prints it."""
+    __version__: str
+    """The installed package's version (PEP 440), as `mtc-mujoco --version` prints it."""
 
-# public names that import mujoco -> (module, attribute), loaded on first use
+_ERRORS = "mtc_mujoco.core.errors"
+# public name -> (module, attribute), loaded on first use
 _LAZY = {
+    "EquationOneDrive": ("mtc_mujoco.core.drive", "EquationOneDrive"),
+    "TableDrive": ("mtc_mujoco.core.drive", "TableDrive"),
+    "read_drive": ("mtc_mujoco.core.drive_files", "read_drive"),
+    **{name: (_ERRORS, name) for name in (
+        "ArgumentError", "MissingDependency", "MtcError", "ResultRefused", "RunFailure",
+        "SimulationDiverged", "UnsupportedRun")},
+    "Measurement": ("mtc_mujoco.core.measurement", "Measurement"),
+    "read_measurement": ("mtc_mujoco.core.measurement_readers", "read_measurement"),
+    "Parameters": ("mtc_mujoco.core.parameters", "Parameters"),
+    "RunPlan": ("mtc_mujoco.core.plan", "RunPlan"),
+    "BatchRow": ("mtc_mujoco.core.results", "BatchRow"),
+    "Result": ("mtc_mujoco.core.results", "Result"),
+    "load": ("mtc_mujoco.core.results", "load"),
+    "SUMMARY_SCHEMA": ("mtc_mujoco.core.schema", "SUMMARY_SCHEMA"),
+    "SummaryKey": ("mtc_mujoco.core.schema", "SummaryKey"),
+    "make_plan": ("mtc_mujoco.engines.registry", "make_plan"),
+    "run_plan": ("mtc_mujoco.engines.simulate", "run_plan"),
+    "simulate": ("mtc_mujoco.engines.simulate", "simulate"),
+    "estimate": ("mtc_mujoco.outputs.fit_outputs", "estimate"),
+    "fit": ("mtc_mujoco.outputs.fit_outputs", "fit"),
+    "Comparison": ("mtc_mujoco.studies.compare", "Comparison"),
+    "compare": ("mtc_mujoco.studies.compare", "compare"),
+    "FitResult": ("mtc_mujoco.studies.fit", "FitResult"),
+    "sensitivity": ("mtc_mujoco.studies.sensitivity", "run_sensitivity"),
+    "sweep": ("mtc_mujoco.studies.sweep", "run_sweep"),
+    "Estimate": ("mtc_mujoco.studies.tendon_estimate", "Estimate"),
     "build_model": ("mtc_mujoco.engines.mujoco.model", "build_model"),
     "build_spec": ("mtc_mujoco.engines.mujoco.model", "build_spec"),
     "render_clip": ("mtc_mujoco.outputs.rendering", "render_clip"),
@@ -131,11 +156,16 @@ __all__ = [
 
 
 def __getattr__(name: str):
-    """Load a name that imports mujoco on first use and keep it in the package's namespace."""
-    if name not in _LAZY:
+    """Load a public name on first use and keep it in the package's namespace."""
+    if name == "__version__":
+        from mtc_mujoco.core.provenance import package_version
+
+        value: object = package_version()
+    elif name in _LAZY:
+        module_name, attribute = _LAZY[name]
+        value = getattr(importlib.import_module(module_name), attribute)
+    else:
         raise AttributeError(f"module 'mtc_mujoco' has no attribute {name!r}")
-    module_name, attribute = _LAZY[name]
-    value = getattr(importlib.import_module(module_name), attribute)
     globals()[name] = value
     return value
 

@@ -24,11 +24,10 @@ from mtc_mujoco.cli.run_args import (
     plan_from_args,
     run_choices,
 )
+from mtc_mujoco.core.choices import MUSCLE_MODELS, PIVOTS, SCENARIOS, TENDON_LAWS
 from mtc_mujoco.core.errors import ArgumentError
 from mtc_mujoco.core.files import check_output_file
-from mtc_mujoco.core.parameters import MUSCLE_MODELS, TENDON_LAWS
 from mtc_mujoco.core.reference import PAPER_VALUES
-from mtc_mujoco.core.run_options import PIVOTS, SCENARIOS
 from mtc_mujoco.core.schema import table_keys
 from mtc_mujoco.core.transactions import OutputSet, Terminated
 from mtc_mujoco.core.validation import failures_at_run_time
@@ -56,16 +55,30 @@ class UsageError(ArgumentError):
     """Bad input from the user (exit 2)."""
 
 
+class VersionAction(argparse.Action):
+    """``--version``: print the installed version and exit, the version read only then
+    (importlib.metadata costs more to import than the rest of the parser)."""
+
+    def __init__(self, option_strings, dest=argparse.SUPPRESS, default=argparse.SUPPRESS,
+                 help="show the program's version number and exit"):
+        super().__init__(option_strings, dest, nargs=0, default=default, help=help)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        """Print ``mtc-mujoco <version>`` to stdout and exit 0."""
+        from mtc_mujoco.core.provenance import package_version
+
+        print(f"{parser.prog} {package_version()}")
+        parser.exit()
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``mtc-mujoco`` argument parser with every subcommand (does not import mujoco)."""
     parser = Parser(
         prog="mtc-mujoco",
         description="Bond-graph and MuJoCo reproduction of the toe-pivot muscle-tendon jump model.",
     )
-    from mtc_mujoco.core.provenance import package_version
-
     parser.add_argument("--debug", action="store_true", help="show tracebacks")
-    parser.add_argument("--version", action="version", version=f"%(prog)s {package_version()}")
+    parser.add_argument("--version", action=VersionAction)
     parser.add_argument("--quiet", action="store_true", help="no log lines, only results")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
     _add_run_parsers(sub)
@@ -341,10 +354,10 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point of ``mtc-mujoco``: parse ``argv`` and run its handler.
 
     Returns the exit status: 0, 2 for bad usage, 1 for a run-time failure."""
+    parser = build_parser()
+    args = parser.parse_args(argv)  # --help and --version end here, before any heavy import
     from tqdm.contrib.logging import logging_redirect_tqdm
 
-    parser = build_parser()
-    args = parser.parse_args(argv)
     handler = COMMANDS.get(args.command) or args.handler
     logger = _setup_logging(args.quiet, args.debug)
     try:

@@ -5,14 +5,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from mtc_mujoco.core.muscle_law import HILL_CURVES
-from mtc_mujoco.core.parameters import TENDON_LAWS
+from mtc_mujoco.core.choices import HILL_CURVES, TENDON_LAWS
 
 
 def add_optimize_parser(subparsers) -> None:
     """Add the ``optimize`` subcommand to ``subparsers``."""
-    from mtc_mujoco.outputs.optimal_outputs import SOLVERS
-    from mtc_mujoco.studies.optimal import GOALS, MAX_MESH, MIN_MESH
+    from mtc_mujoco.outputs.defaults import SOLVERS
+    from mtc_mujoco.studies.optimal_choices import GOALS, MAX_MESH, MIN_MESH
 
     p = subparsers.add_parser(
         "optimize",

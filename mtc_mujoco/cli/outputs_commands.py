@@ -12,9 +12,7 @@ from pathlib import Path
 from mtc_mujoco.cli.run_args import add_allow_long, add_run_options, plan_from_args
 from mtc_mujoco.core.transactions import OutputSet
 from mtc_mujoco.core.validation import check_count
-from mtc_mujoco.outputs.rendering import BACKENDS, DEFAULT_FPS, MIN_CLIP_S
-from mtc_mujoco.outputs.report import DEFAULT_CLIP
-from mtc_mujoco.outputs.viewer import DEFAULT_SLOWDOWN
+from mtc_mujoco.outputs.defaults import BACKENDS, DEFAULT_FPS, DEFAULT_SLOWDOWN, MIN_CLIP_S
 
 
 def add_figures_parser(subparsers) -> argparse.ArgumentParser:
@@ -57,7 +55,7 @@ def add_report_parser(subparsers) -> argparse.ArgumentParser:
 
 def cmd_report(args) -> int:
     """``report``: every run, the figures, a clip and report.md into ``--out``; returns 0."""
-    from mtc_mujoco.outputs.report import write_report
+    from mtc_mujoco.outputs.report import DEFAULT_CLIP, write_report
 
     if not args.clip and (args.clip_size or args.clip_format):
         raise ValueError("--clip-size and --clip-format describe the clip; drop them or --no-clip")

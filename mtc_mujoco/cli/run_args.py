@@ -12,18 +12,21 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from mtc_mujoco.core.drive_kinds import KINDS
-from mtc_mujoco.core.errors import ArgumentError
-from mtc_mujoco.core.parameters import (
-    COUNTER_MOVEMENT_START,
+from mtc_mujoco.core.choices import (
+    DRIVE_KINDS,
+    ENGINES,
     HILL_ACTIVATIONS,
     MUSCLE_MODELS,
+    PIVOTS,
+    SCENARIOS,
     TENDON_LAWS,
-    parse_assignment,
 )
-from mtc_mujoco.core.plan import RunPlan
-from mtc_mujoco.core.run_options import ENGINES, PIVOTS, SCENARIOS
+from mtc_mujoco.core.errors import ArgumentError
+
+if TYPE_CHECKING:  # the parser is built from `core.choices` alone; the rest loads on use
+    from mtc_mujoco.core.plan import RunPlan
 
 
 class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
@@ -99,7 +102,7 @@ def add_run_options(
     )
     parser.add_argument("--drive-column", default=None, metavar="NAME",
                         help="the --drive file's value column, where it has several")
-    parser.add_argument("--drive-kind", choices=tuple(KINDS), default=None,
+    parser.add_argument("--drive-kind", choices=DRIVE_KINDS, default=None,
                         help="the value column's kind, where its name does not say")
     # the API's names in refusals -> this command's options (`cli.main.option_names`)
     parser.set_defaults(fixed_option=fixed_flag, option_names={
@@ -118,6 +121,8 @@ def run_overrides(args) -> dict:
     """The Parameters fields the options set (the fixed assignments, --tendon, --muscle,
     --hill-activation), each given once; an option and an assignment that disagree are
     refused."""
+    from mtc_mujoco.core.parameters import parse_assignment
+
     overrides: dict = {}
     for text in args.fixed:
         name, value = parse_assignment(text)
@@ -141,6 +146,8 @@ def run_choices(args, engine: str | None = None) -> dict:
     """`make_plan`'s keyword arguments from the options (``engine`` for a command without
     --engine): scenario, engine, pivot, duration_s, timestep_s, counter_movement and the
     Parameters overrides."""
+    from mtc_mujoco.core.parameters import COUNTER_MOVEMENT_START
+
     overrides = run_overrides(args)
     explicit = sorted(set(COUNTER_MOVEMENT_START) & set(overrides))
     if args.counter_movement and explicit:

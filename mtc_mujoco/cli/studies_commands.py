@@ -11,7 +11,7 @@ import sys
 from pathlib import Path
 
 from mtc_mujoco.cli.run_args import add_allow_long, add_run_options, run_choices
-from mtc_mujoco.core.run_options import BACKENDS
+from mtc_mujoco.core.choices import BACKENDS
 
 # The sweep's default plots (also the sweep module's default), named here so the parser needs no
 # import of the sweep module.

@@ -24,20 +24,14 @@ bond graph's v_f = v_max FV^-1(F_CE / (a F_max FL)), stays defined.
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any, Literal, Protocol, get_args
+from typing import Any, Protocol
 
 import numpy as np
 import numpy.typing as npt
 
 from mtc_mujoco.core.arrays import Real
+from mtc_mujoco.core.choices import HILL_ACTIVATIONS, HillActivation  # (the module docstring)
 from mtc_mujoco.core.errors import ArgumentError
-
-# How the Hill muscle is activated (the module docstring): Eq. 1's derived activation itself, or
-# an excitation through first-order activation dynamics (Eq. 1's derived activation as the
-# excitation, a step excitation, or u = 1, a maximal effort). The choices of every engine's
-# `Capabilities.hill_activations`, re-exported by `core.run_options` beside the other choices.
-HillActivation = Literal["derived", "dynamics", "excitation", "maximal"]
-HILL_ACTIVATIONS: tuple[str, ...] = get_args(HillActivation)
 
 # The modes driven through the first-order activation dynamics (MuJoCo's dyntype "muscle",
 # one actuator state): ctrl is an excitation, the activation a state.

@@ -42,6 +42,7 @@ from mtc_mujoco.core.activation import (
     peak_activation,
 )
 from mtc_mujoco.core.arrays import Real
+from mtc_mujoco.core.choices import HILL_CURVES  # noqa: F401 (the curve sets, named here too)
 from mtc_mujoco.core.errors import ArgumentError
 
 __all__ = ["activation_dynamics", "activation_rate"]  # the activation, from core.activation
@@ -77,8 +78,6 @@ MUJOCO_LMIN, MUJOCO_LMAX = 0.5, 1.6
 # MuJoCo's <muscle> default activation and deactivation time constants (dynprm), the same as
 # Thelen (2003) and the Leg39 OpenSim model: 10 ms and 40 ms.
 MUJOCO_TAU_ACTIVATION_S, MUJOCO_TAU_DEACTIVATION_S = 0.01, 0.04
-# The Hill muscle's curve sets (`hill_curves`): MuJoCo's (the default) and De Groote's.
-HILL_CURVES = ("mujoco", "degroote2016")
 # MuJoCo's default operating range of normalised length (gainprm[0:2]); any range gives the same
 # curves once the lengthrange is chosen from it (`lengthrange`).
 MUJOCO_RANGE = (0.75, 1.05)

@@ -18,13 +18,11 @@ from numpy.typing import ArrayLike
 from mtc_mujoco.core import muscle_law
 from mtc_mujoco.core.activation import HILL_ACTIVATIONS, OPENSIM_MINIMUM_ACTIVATION
 from mtc_mujoco.core.arrays import Real
+from mtc_mujoco.core.choices import HILL_CURVES, MUSCLE_MODELS, TENDON_LAWS  # defined there
 from mtc_mujoco.core.reference import PAPER_PEAK_TENDON_ELONGATION_M, PAPER_PEAK_TENDON_FORCE_N
 from mtc_mujoco.core.scale import UNBOUNDED, refuse_scale, scale_bounds
 from mtc_mujoco.core.validation import ArgumentError, real_number
 
-TENDON_LAWS = ("quadratic", "linear", "thelen")
-MUSCLE_MODELS = ("eq1", "hill")
-HILL_CURVES = muscle_law.HILL_CURVES  # ("mujoco", "degroote2016")
 # Fields that take names, not numbers, and their choices.
 CHOICE_FIELDS = {
     "tendon_law": TENDON_LAWS,

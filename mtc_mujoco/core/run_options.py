@@ -11,29 +11,30 @@ from __future__ import annotations
 import importlib.util
 import math
 from collections.abc import Iterable
-from typing import TYPE_CHECKING, Literal, get_args
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from mtc_mujoco.core.activation import HILL_ACTIVATIONS, HillActivation
+from mtc_mujoco.core.choices import (  # the choices, defined once there
+    BACKENDS,
+    ENGINES,
+    HILL_ACTIVATIONS,
+    PIVOTS,
+    SCENARIOS,
+    Backend,
+    EngineName,
+    HillActivation,
+    Pivot,
+    Scenario,
+)
 from mtc_mujoco.core.errors import ArgumentError, MissingDependency, either
 
-__all__ = ["HILL_ACTIVATIONS", "HillActivation"]  # the Hill activation's choices, from there
+__all__ = ["BACKENDS", "ENGINES", "HILL_ACTIVATIONS", "PIVOTS", "SCENARIOS", "Backend",
+           "EngineName", "HillActivation", "Pivot", "Scenario"]
 
 if TYPE_CHECKING:
     from mtc_mujoco.core.parameters import Parameters
 
-Scenario = Literal["paper", "free"]
-EngineName = Literal["analytic", "bondgraph", "mujoco", "opensim"]
-Pivot = Literal["toe", "ankle"]
-# How the MuJoCo engine steps: "cpu" (C MuJoCo, mujoco.rollout) or "warp" (MuJoCo Warp, on a
-# CPU or CUDA device). MuJoCo Warp is a backend of the MuJoCo engine, not an engine of its own:
-# the same model, controls and measurements, stepped elsewhere.
-Backend = Literal["cpu", "warp"]
-SCENARIOS: tuple[str, ...] = get_args(Scenario)
-ENGINES: tuple[str, ...] = get_args(EngineName)
-PIVOTS: tuple[str, ...] = get_args(Pivot)
-BACKENDS: tuple[str, ...] = get_args(Backend)
 DEFAULT_SAMPLE_S = 1e-4  # output sampling of the analytic and bond-graph engines
 MAX_DURATION_S = 10.0  # Eq. 1 is one push; longer runs are refused rather than left to crawl
 MAX_SAMPLES = 2_000_000

@@ -13,8 +13,6 @@ import math
 import numbers
 from collections.abc import Iterator
 
-import numpy as np
-
 from mtc_mujoco.core.errors import ArgumentError, RunFailure
 
 __all__ = ["ArgumentError", "RunFailure", "check_count", "failures_at_run_time",
@@ -33,6 +31,8 @@ def real_number(name: str, value: object) -> float:
     """
     if type(value) is float and math.isfinite(value):  # the common case, without the ABC checks
         return value
+    import numpy as np  # (here: the command line checks its options without loading numpy)
+
     if isinstance(value, bool | np.bool_):
         raise ArgumentError(f"<{name}> must be a number, got the boolean {value!r}")
     if not isinstance(value, numbers.Real):

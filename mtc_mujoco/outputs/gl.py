@@ -22,10 +22,10 @@ import subprocess
 import sys
 
 from mtc_mujoco.core.errors import RunFailure
+from mtc_mujoco.outputs.defaults import BACKENDS  # the headless backends the renderers use
 
 log = logging.getLogger(__name__)
 
-BACKENDS = ("egl", "osmesa")  # the headless backends the renderers use
 # Values MuJoCo 4 accepts on Linux (mujoco/rendering/classic/gl_context.py), and those that
 # turn its GL off.
 DISABLED = ("disable", "disabled", "off", "false", "0")

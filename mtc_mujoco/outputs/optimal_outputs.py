@@ -21,10 +21,10 @@ from typing import Any
 from mtc_mujoco.core.errors import ArgumentError
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.transactions import OutputSet
+from mtc_mujoco.outputs.defaults import SOLVERS  # the command line's choices
 from mtc_mujoco.outputs.optimal_figures import draw_jump
 from mtc_mujoco.studies import optimal, optimal_checks
 
-SOLVERS = ("own", "moco")
 CSV_COLUMNS = ("time_s", "excitation", "activation", "foot_angle_rad", "foot_rate_rad_per_s",
                "body_height_m", "body_velocity_m_per_s", "fibre_length_m",
                "fibre_velocity_m_per_s", "contractile_force_N", "tendon_elongation_m",

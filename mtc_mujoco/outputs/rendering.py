@@ -30,6 +30,7 @@ from mtc_mujoco.core.validation import ArgumentError, real_number
 
 # mjcf_files, not engines.mujoco.model: that imports mujoco, which fixes the GL backend.
 from mtc_mujoco.engines.mujoco.mjcf_files import scene_xml
+from mtc_mujoco.outputs.defaults import DEFAULT_FPS, MIN_CLIP_S  # the command line's defaults
 from mtc_mujoco.outputs.gl import (  # noqa: F401  (re-exported: the renderers' GL names)
     BACKENDS,
     GL_FIX,
@@ -51,14 +52,10 @@ log = logging.getLogger(__name__)
 
 EXTENSIONS = (".mp4", ".gif")
 DEFAULT_SIZE = (640, 360)
-DEFAULT_FPS = 30.0
 MAX_FPS = 240.0
 MAX_FRAMES = 5000  # a clip longer than this is refused rather than left to run for an hour
 FORCE_COLOR_MAX_N = PAPER_PEAK_TENDON_FORCE_N  # top of the tendon colour scale
 COLORMAP = "plasma"
-# A default clip lasts at least this long on screen: the paper run (0.57 s) and the free run
-# (0.22 s to take-off) are over too fast to watch in real time.
-MIN_CLIP_S = 3.0
 
 # ----------------------------------------------------------------------------- options
 

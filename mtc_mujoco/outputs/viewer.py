@@ -30,14 +30,12 @@ from mtc_mujoco.core.errors import ArgumentError
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.takeoff import REASONS, takeoff_margins
+from mtc_mujoco.outputs.defaults import DEFAULT_SLOWDOWN  # the command line's default
 from mtc_mujoco.outputs.gl import GLUnavailable, display_fault, gl_fault
 from mtc_mujoco.outputs.rendering import FORCE_COLOR_MAX_N, tendon_rgba
 
 log = logging.getLogger(__name__)
 
-# Simulation runs this many times slower than the wall clock by default: the paper run
-# (0.571 s) then lasts 5.7 s on screen, the free run's push (0.224 s to take-off) 2.2 s.
-DEFAULT_SLOWDOWN = 10.0
 MAX_SLOWDOWN = 1000.0
 FRAME_S = 1.0 / 60.0  # wall-clock time between viewer syncs
 

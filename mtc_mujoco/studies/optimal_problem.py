@@ -12,15 +12,13 @@ import numpy as np
 
 from mtc_mujoco.core.errors import ArgumentError
 from mtc_mujoco.core.parameters import Parameters
+from mtc_mujoco.studies.optimal_choices import (  # the goals and limits, defined there
+    GOALS,
+    MAX_MESH,
+    MIN_MESH,
+)
 from mtc_mujoco.studies.optimal_model import JumpModel
 
-GOALS = ("jump_height", "takeoff_speed", "effort")
-# The coarsest mesh accepted: below it the trapezoidal defects misstate the 10 ms activation
-# rise and the take-off speed by more than a per cent (`tests/test_optimal.py` halves meshes).
-MIN_MESH = 20
-# The finest: twenty times the default, so that a mistyped mesh is refused rather than built
-# (the transcription's expressions and IPOPT's time grow with it)
-MAX_MESH = 2000
 # The latest take-off [s] by default: ten times the maximal-effort run's contact
 MAX_TAKEOFF_TIME_S = 2.0
 IPOPT_TOLERANCE = 1e-8
