@@ -185,18 +185,20 @@ def _walk(value: object, path: str) -> Iterator[tuple[str, object]]:
 
 def _all_finite_floats(mapping: dict) -> bool:
     """True if every value of ``mapping`` (nested dicts included) is a finite float or a
-    string: the common summary, checked without building a path per entry."""
+    string: the common summary, checked without building a path per entry (the floats summed
+    at once: a sum is finite only if every term is, barring an overflow, which goes on to the
+    walk)."""
+    floats = []
     for value in mapping.values():
         kind = type(value)
         if kind is float:
-            if not math.isfinite(value):
-                return False
+            floats.append(value)
         elif kind is dict:
             if not _all_finite_floats(value):
                 return False
         elif kind is not str:
             return False
-    return True
+    return math.isfinite(sum(floats))
 
 
 def _check_finite(summary: dict, timeseries: dict) -> None:
@@ -213,9 +215,12 @@ def _check_finite(summary: dict, timeseries: dict) -> None:
                 f"summary key {path} is {value!r}, not a finite number; the run diverged or the "
                 "parameters are degenerate: use a smaller <timestep_s> or other parameters"
             )
+    # A sum is finite only if every term is (or it overflowed: the exact test follows): all the
+    # columns' values at once, then column by column to name the first bad one.
+    if _sum_is_finite(timeseries.values()):
+        return
     for name, column in timeseries.items():
         column = np.asarray(column, dtype=float)
-        # a sum is finite only if every term is (or it overflowed: the exact test follows)
         if math.isfinite(np.add.reduce(column, axis=None)):
             continue
         bad = ~np.isfinite(column)
@@ -224,6 +229,17 @@ def _check_finite(summary: dict, timeseries: dict) -> None:
                 f"non-finite values in {name} (first at sample {int(np.argmax(bad))}); the run "
                 "diverged: use a smaller <timestep_s>"
             )
+
+
+def _sum_is_finite(columns) -> bool:
+    """Whether the sum of every value of the 1-D ``columns`` is a finite real number (False
+    where they do not join into one array of real numbers: the caller checks them one by
+    one)."""
+    try:
+        total = np.add.reduce(np.concatenate(list(columns)))
+        return isinstance(total, float | np.floating | int | np.integer) and math.isfinite(total)
+    except (TypeError, ValueError, OverflowError):
+        return False
 
 
 def _check_held_plate(engine: str, pivot: str, params: Parameters, ts: dict) -> None:
@@ -249,8 +265,14 @@ def _check_held_plate(engine: str, pivot: str, params: Parameters, ts: dict) -> 
         ("toe reaction", reaction, expected_r, tol_r, what[0], "N"),
         ("toe moment", moment, expected_m, tol_m, what[1], "N m"),
     ):
+        # A constant is held at the series' extremes (the rounded difference from it is
+        # monotone in the value, so this is the same test); np.max / np.min without their
+        # wrappers; NaN compares false and falls through to the test sample by sample.
+        if isinstance(expected, float) and (np.maximum.reduce(got) - expected <= tol
+                                            and expected - np.minimum.reduce(got) <= tol):
+            continue
         off = np.abs(got - expected)
-        if np.maximum.reduce(off) <= tol:  # np.max without its wrapper; NaN falls through
+        if np.maximum.reduce(off) <= tol:
             continue
         i = int(np.argmax(off))
         if not off[i] <= tol:
@@ -294,10 +316,14 @@ def _check_free(engine: str, params: Parameters, summary: dict, ts: dict,
 
 def _check_foot_angle(params: Parameters, angle: np.ndarray) -> None:
     angle = np.asarray(angle, dtype=float)
+    low, limit = -MAX_INITIAL_DORSIFLEXION_RAD, params.plantarflexion_limit_rad
+    lowest, highest = np.minimum.reduce(angle), np.maximum.reduce(angle)
+    if low <= lowest and highest <= limit:
+        return  # within the limit itself, whatever the step's travel (NaN compares false)
     steps = np.abs(angle[1:] - angle[:-1])  # np.diff's own operation
     travel = float(np.maximum.reduce(steps)) if len(angle) > 1 else 0.0
-    low, high = -MAX_INITIAL_DORSIFLEXION_RAD, params.plantarflexion_limit_rad + travel
-    if low <= np.minimum.reduce(angle) and np.maximum.reduce(angle) <= high:
+    high = limit + travel
+    if low <= lowest and highest <= high:
         return  # (NaN compares false, so it goes on to the message below)
     i = int(np.argmax((angle < low) | (angle > high)))
     if not low <= angle[i] <= high:

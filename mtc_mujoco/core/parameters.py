@@ -370,6 +370,10 @@ class Parameters:
     def as_dict(self) -> dict:
         """Every field and its value, in declaration order (the resolved weight and gravity):
         ``Parameters(**p.as_dict()) == p``, with both weight and gravity then given."""
+        values = dict(self.__dict__)  # the fields in declaration order, then what was given
+        del values["_weight_given"]
+        if len(values) == len(_field_names()):
+            return values
         values = self.__dict__
         return {name: values[name] for name in _field_names()}
 

@@ -135,8 +135,11 @@ def check_fields_read(reads: dict[str, frozenset[str]], label: str, scenario: st
                       params: Parameters,
                       names: Iterable[str], drive: Drive | None = None) -> None:
     """Refuse, in one line, a field in ``names`` (those set) that this run does not read."""
+    names = set(names)
+    if not names:  # nothing set: nothing to refuse
+        return
     read = fields_read(reads, scenario, params, drive)
-    for name in sorted(set(names) - read):
+    for name in sorted(names - read):
         why = why_unread(name, scenario, label, params, drive)
         raise ArgumentError(f"{name} is set but not read by this run ({why}); drop it")
 

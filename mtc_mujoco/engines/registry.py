@@ -131,9 +131,7 @@ def make_plan(
     if check_reads:
         check_fields_read(capabilities.reads, capabilities.label, scenario, params, given, table)
     check_plan(engine, scenario, params, table)
-    base = RunPlan(scenario, engine, params, duration_s or 0.0, timestep_s or 0.0, pivot,
-                   backend, None, duration_s is not None, timestep_s is not None, table)
-    return plan_variant(base, params)
+    return _resolved(scenario, engine, pivot, backend, table, duration_s, timestep_s, params)
 
 
 def run_parameters(scenario: str, params: Parameters | None, overrides: dict,
@@ -201,48 +199,57 @@ def plan_variant(base: RunPlan, params: Parameters) -> RunPlan:
     the engine's default, lowered to its stability bound) of this variant, and the limits on
     both. Raises ArgumentError for a step above the bound, a window or sample count over the
     limits, a window outside the drive table, or a run estimated over MAX_RUN_ESTIMATE_S."""
-    engine = REGISTRY[base.engine]
-    drive = base.drive
+    return _resolved(base.scenario, base.engine, base.pivot, base.backend, base.drive,
+                     base.duration_s if base.duration_given else None,
+                     base.timestep_s if base.timestep_given else None, params)
+
+
+def _resolved(scenario: str, engine_name: str, pivot: str, backend: str, drive: Drive,
+              duration_s: float | None, timestep_s: float | None,
+              params: Parameters) -> RunPlan:
+    """`plan_variant` of the choices: the window and step given (None: the defaults)."""
+    engine = REGISTRY[engine_name]
+    duration_given, timestep_given = duration_s is not None, timestep_s is not None
     duration = None
-    if base.duration_given or not drive.is_table:
-        duration = base.duration_s if base.duration_given else params.half_period_s
-        check_duration(duration, base.duration_given, params.force_frequency_rad_per_s)
+    if duration_given or not drive.is_table:
+        duration = duration_s if duration_given else params.half_period_s
+        check_duration(duration, duration_given, params.force_frequency_rad_per_s)
     if duration is not None and not drive.is_table:
         check_activation_window(params, duration)
-    limit = engine.stability_limit_s(base.scenario, params, drive)
-    if base.timestep_given:
-        step = base.timestep_s
+    limit = engine.stability_limit_s(scenario, params, drive)
+    if timestep_given:
+        step = timestep_s
         if step > limit:
             raise ArgumentError(
                 f"<timestep_s> {step:g} s is above the stability bound {limit:.3g} s for "
                 "this tendon stiffness and junction mass; use a smaller <timestep_s>"
             )
     else:  # the engine's default, unless these parameters need a finer one
-        step = min(engine.default_timestep_s(base.scenario, params), limit)
+        step = min(engine.default_timestep_s(scenario, params), limit)
     if duration is None:  # a table's own window: its end, on this step
         duration = table_window_s(drive, params, step)
     check_steps(duration, step)
     if drive.is_table:  # the last sample of `time_grid(duration, step)`, inside the table
         drive.check_window(duration, max(1, int(round(duration / step))) * step)
-    key = cost_key(base.engine, params)
-    estimate = estimate_run_s(key, base.scenario, duration, step)
+    key = cost_key(engine_name, params)
+    estimate = estimate_run_s(key, scenario, duration, step)
     if estimate > MAX_RUN_ESTIMATE_S:
         raise ArgumentError(
-            f"{duration:g} s at a {step:g} s step on the {base.engine} engine would take "
+            f"{duration:g} s at a {step:g} s step on the {engine_name} engine would take "
             f"about {estimate / 60:.0f} min (limit {MAX_RUN_ESTIMATE_S / 60:.0f} min)"
             + either("; use ", LARGER_STEP, SHORTER_WINDOW)
         )
     return RunPlan(
-        scenario=base.scenario,
-        engine=base.engine,
+        scenario=scenario,
+        engine=engine_name,
         params=params,
         duration_s=duration,
         timestep_s=step,
-        pivot=base.pivot,
-        backend=base.backend,
+        pivot=pivot,
+        backend=backend,
         stability_limit_s=None if math.isinf(limit) else limit,
-        duration_given=base.duration_given,
-        timestep_given=base.timestep_given,
+        duration_given=duration_given,
+        timestep_given=timestep_given,
         drive=drive,
     )
 

@@ -119,14 +119,16 @@ def thread_runner() -> BatchRunner:
 
 @functools.lru_cache(maxsize=32)
 def _prepared(plan: RunPlan, key: tuple):
-    """A single run's own model (not a pool's), start state and controls, kept for reruns of
-    the same plan (what `BatchRunner.initial_states` and `controls` give for a batch of one)."""
+    """A single run's own model (not a pool's), start state, sample times and controls, kept
+    for reruns of the same plan (what `BatchRunner.initial_states`, `RunPlan.times` and
+    `controls` give for a batch of one)."""
     model = copy.copy(template(key))
     initial = thread_runner().initial_states([model], [plan], key)
-    ctrl = controls([plan], plan.times)
-    for array in (initial, ctrl):
+    times = plan.times
+    ctrl = controls([plan], times)
+    for array in (initial, times, ctrl):
         array.flags.writeable = False  # shared between calls
-    return model, initial, ctrl
+    return model, initial, times, ctrl
 
 
 # --------------------------------------------------------------------------------------------
@@ -138,18 +140,19 @@ class Rolled:
 
     def __init__(self, count: int, nsample: int, sensordata: np.ndarray | None = None):
         self.sensordata = sensordata  # (B, n, ns); set by the roll-out
-        self.ends = np.full(count, nsample)
+        self.ends = [nsample] * count
         self.takeoffs: list[Takeoff] = [Takeoff(float("nan"), "none")] * count
         self.errors: list[str | None] = [None] * count
         self.qpos: list[list[np.ndarray]] = [[] for _ in range(count)]
 
 
 def roll_group(runner, models, initial, plans: list[RunPlan], key, want_states=False,
-               ctrl: np.ndarray | None = None) -> Rolled:
+               ctrl: np.ndarray | None = None, times: np.ndarray | None = None) -> Rolled:
     """Roll a group (one structure, sample count and step) out: the paper scenario in one chunk
     over the window, the free scenario in CHUNK_S chunks, each variant dropped at its take-off
-    (`measure.takeoff_index`) or when it diverged. ``ctrl``: the group's `controls`, if made."""
-    times = plans[0].times
+    (`measure.takeoff_index`) or when it diverged. ``ctrl``, ``times``: the group's `controls`
+    and sample times, if made."""
+    times = plans[0].times if times is None else times
     count, nq = len(plans), models[0].nq
     free = plans[0].scenario == "free"
     ctrl = controls(plans, times) if ctrl is None else ctrl
@@ -161,7 +164,7 @@ def roll_group(runner, models, initial, plans: list[RunPlan], key, want_states=F
         _check_chunk(out, models, sd, times, ix, np.arange(count))
         if want_states:
             for i in range(count):  # positions at t_k: the state before each step
-                out.qpos[i].append(np.concatenate([initial[i][None], st[i, :-1]])[:, 1 : 1 + nq])
+                out.qpos[i].append(_positions(initial[i], st[i], nq))
         return out
     state = np.array(initial)
     out.sensordata = np.zeros((count, len(times), models[0].nsensordata))
@@ -180,8 +183,7 @@ def roll_group(runner, models, initial, plans: list[RunPlan], key, want_states=F
                      axis=1)
         if want_states:
             for j, i in enumerate(live):  # positions at t_k: the state before each step
-                full = np.concatenate([state[i][None], st[j, :-1]])
-                out.qpos[i].append(full[:, 1 : 1 + nq])
+                out.qpos[i].append(_positions(state[i], st[j], nq))
         state[live] = st[:, -1]
         out.sensordata[live, start : start + len(span)] = sd
         for j in np.flatnonzero(good & hit):  # cut at take-off
@@ -192,6 +194,15 @@ def roll_group(runner, models, initial, plans: list[RunPlan], key, want_states=F
             if want_states:
                 out.qpos[i][-1] = out.qpos[i][-1][: index + 1]
         live = live[np.flatnonzero(good & ~hit)]
+    return out
+
+
+def _positions(start: np.ndarray, states: np.ndarray, nq: int) -> np.ndarray:
+    """(n, nq) positions at t_k of a chunk: the start state's, then those of the states after
+    each step but the last (FULLPHYSICS states: the time, then qpos)."""
+    out = np.empty((len(states), nq))
+    out[0] = start[1 : 1 + nq]
+    out[1:] = states[:-1, 1 : 1 + nq]
     return out
 
 
@@ -241,63 +252,64 @@ def header(plan: RunPlan, timestep_s: float) -> dict:
     }
 
 
-def _peak_times(t: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """`results.peak_time` row by row: a parabola through the samples around each maximum
-    (the same operations in the same order, so the same bits). ``t`` and ``y`` are (B, n)
-    and C-contiguous (the three samples are gathered by flat index)."""
+def _times_and_peaks(t: np.ndarray, y: np.ndarray) -> list[tuple[float, float, float]]:
+    """Each row's (duration, step, time of the maximum of ``y``): t[-1] - t[0], t[1] - t[0]
+    and `results.peak_time`, a parabola through the samples around the maximum (the same
+    operations in the same order, on the same doubles, so the same bits). ``t`` and ``y`` are
+    (B, n) and C-contiguous: the samples are gathered by flat index in one call each."""
     count, n = y.shape
-    i = np.argmax(y, axis=1)
-    # flat indices of k-1, k, k+1 in each row, held inside the row at its ends
-    around = np.minimum(np.maximum(i[:, None] + _NEIGHBOURS, 0), n - 1)
-    around += (np.arange(count) * n)[:, None]
-    ys, ts = y.reshape(-1)[around], t.reshape(-1)[around]
-    y0, y1, y2 = ys[:, 0], ys[:, 1], ys[:, 2]
-    denom = y0 - 2.0 * y1 + y2
-    # Where the sample is an end or the parabola opens upwards the peak stays on the sample;
-    # there the refinement is not used, so its divisor is replaced rather than warned about.
-    use = (i > 0) & (i < n - 1) & (denom < 0.0)
-    safe = np.where(use, denom, -1.0)
-    refined = ts[:, 1] + 0.5 * (y0 - y2) / safe * (ts[:, 2] - ts[:, 0]) / 2.0
-    return np.where(use, refined, ts[:, 1])
+    at = np.argmax(y, axis=1).tolist()
+    around = [r * n + j for r, k in enumerate(at) for j in (max(k - 1, 0), k, min(k + 1, n - 1))]
+    ends = [r * n + j for r in range(count) for j in (0, 1, n - 1)]
+    ys = y.reshape(-1)[around].tolist()
+    ts = t.reshape(-1)[around + ends].tolist()
+    out = []
+    for r, k in enumerate(at):
+        y0, y1, y2 = ys[3 * r : 3 * r + 3]
+        t0, t1, t2 = ts[3 * r : 3 * r + 3]
+        first, second, last = ts[3 * (count + r) : 3 * (count + r) + 3]
+        denom = y0 - 2.0 * y1 + y2
+        # at an end, or where the parabola opens upwards, the peak stays on the sample
+        peak = (t1 + 0.5 * (y0 - y2) / denom * (t2 - t0) / 2.0
+                if 0 < k < n - 1 and denom < 0.0 else t1)
+        out.append((last - first, second - first, peak))
+    return out
 
 
-_NEIGHBOURS = np.array([-1, 0, 1])
-# The maxima and minima a summary reports: (key, column, np.maximum or np.minimum), reduced as
-# ufuncs (np.max's and np.min's own reductions, without their wrappers).
-_EXTREMA = (
-    ("tendon_force_peak_N", "tendon_force_N", np.maximum),
-    ("tendon_elongation_peak_mm", "tendon_elongation_m", np.maximum),
-    ("tendon_velocity_max_m_per_s", "tendon_velocity_m_per_s", np.maximum),
-    ("tendon_velocity_min_m_per_s", "tendon_velocity_m_per_s", np.minimum),
-    ("tendon_power_max_W", "tendon_power_W", np.maximum),
-    ("tendon_power_min_W", "tendon_power_W", np.minimum),
-    ("toe_reaction_force_peak_N", "toe_reaction_force_N", np.maximum),
-    ("toe_moment_peak_Nm", "toe_moment_Nm", np.maximum),
-    ("constraint_violation_max_mm", "constraint_violation_m", np.maximum),
-)
+# The summary keys `paper_summaries` reduces over the columns' block (`measure.EXTREMA`'s
+# maxima, then its minima, then the stored energy), in the order of its table
+_REDUCED = ("toe_reaction_force_peak_N", "tendon_velocity_max_m_per_s", "tendon_power_max_W",
+            "tendon_force_peak_N", "tendon_elongation_peak_mm", "toe_moment_peak_Nm",
+            "constraint_violation_max_mm", "tendon_velocity_min_m_per_s", "tendon_power_min_W",
+            "tendon_energy_stored_J")
+_MM = ("tendon_elongation_peak_mm", "constraint_violation_max_mm")  # measured in m
 
 
-def paper_summaries(models, plans: list[RunPlan], columns: dict) -> list:
+def paper_summaries(models, plans: list[RunPlan], columns: measure.Columns) -> list:
     """Each paper variant's summary (the keys of `results.summarize` + the MuJoCo entries) from
-    its `measure.columns` (B, n): the operations of `results.summarize`, over the batch (a
-    sweep's fast path; `summarize` is its reference, and a test holds them equal)."""
-    t, force, power = columns["time_s"], columns["tendon_force_N"], columns["tendon_power_W"]
-    out = {key: extreme.reduce(columns[name], axis=1) for key, name, extreme in _EXTREMA}
+    its `measure.columns` (B, n): the operations of `results.summarize`, over the batch (its
+    reference; a test holds them equal), the maxima and the minima each reduced in one call
+    over the columns' block."""
+    extrema = columns.extrema
+    t, power = columns["time_s"], columns["tendon_power_W"]
     positive = np.maximum(power, 0.0)
-    out["tendon_elongation_peak_mm"] = out["tendon_elongation_peak_mm"] * 1e3
-    out["constraint_violation_max_mm"] = out["constraint_violation_max_mm"] * 1e3
-    out["duration_s"] = t[:, -1] - t[:, 0]
-    out["tendon_force_peak_time_s"] = _peak_times(t, force)
-    out["tendon_energy_stored_J"] = (
-        (t[:, 1:] - t[:, :-1]) * (positive[:, 1:] + positive[:, :-1]) / 2.0
-    ).sum(axis=1)
-    values = {k: v.tolist() for k, v in out.items()}
+    # (ufunc reductions: np.max's, np.min's and np.sum's own, without their wrappers)
+    table = np.concatenate([
+        np.maximum.reduce(extrema[measure.MAXIMA], axis=2),
+        np.minimum.reduce(extrema[measure.MINIMA], axis=2),
+        np.add.reduce((t[:, 1:] - t[:, :-1]) * (positive[:, 1:] + positive[:, :-1]) / 2.0,
+                      axis=1)[None],
+    ]).T.tolist()
     results = []
-    for r, (model, plan) in enumerate(zip(models, plans, strict=True)):
-        row = header(plan, float(t[r, 1] - t[r, 0]))
-        for key in SUMMARY_KEYS:
-            row[key] = values[key][r]
-        row.update(measure.engine_entries(plan, model, values["constraint_violation_max_mm"][r]))
+    for values, (duration, step, peak), model, plan in zip(
+            table, _times_and_peaks(t, columns["tendon_force_N"]), models, plans, strict=True):
+        found = dict(zip(_REDUCED, values, strict=True))
+        for key in _MM:
+            found[key] = found[key] * 1e3
+        found["duration_s"], found["tendon_force_peak_time_s"] = duration, peak
+        row = header(plan, step)
+        row.update((key, found[key]) for key in SUMMARY_KEYS)
+        row.update(measure.engine_entries(plan, model, found["constraint_violation_max_mm"]))
         results.append(row)
     return results
 
@@ -307,6 +319,7 @@ def measure_group(models, plans: list[RunPlan], rolled: Rolled, data, want_serie
     vectorised = plans[0].scenario == "paper" and plans[0].params.muscle_model == "eq1"
     cols = measure.columns(models, rolled.sensordata)
     summaries = paper_summaries(models, plans, cols) if vectorised else None
+    samples = rolled.sensordata.shape[1]
     rows = []
     for i, plan in enumerate(plans):
         if rolled.errors[i] is not None:
@@ -315,8 +328,12 @@ def measure_group(models, plans: list[RunPlan], rolled: Rolled, data, want_serie
         end = rolled.ends[i]
         ts = None
         if summaries is None or want_series:
-            ts = {name: column[i, :end] for name, column in cols.items()}
-        qpos = np.concatenate(rolled.qpos[i]) if want_series else None
+            ts = ({name: column[i] for name, column in cols.items()} if end == samples
+                  else {name: column[i, :end] for name, column in cols.items()})
+        qpos = None
+        if want_series:
+            chunks = rolled.qpos[i]
+            qpos = chunks[0] if len(chunks) == 1 else np.concatenate(chunks)
         try:
             if summaries is not None:
                 summary = summaries[i]
@@ -361,14 +378,14 @@ def run_plans(plans: list[RunPlan], want_series: bool = False) -> list[BatchRow]
         for start in range(0, len(members), POOL_SIZE):
             part = members[start : start + POOL_SIZE]
             group = [plans[i] for i in part]
-            ctrl = None
+            ctrl = times = None
             if len(group) == 1 and want_series:
-                model, initial, ctrl = _prepared(group[0], key)
+                model, initial, times, ctrl = _prepared(group[0], key)
                 models = [model]
             else:
                 models = runner.models(key, len(group))
                 initial = runner.initial_states(models, group, key)
-            rolled = roll_group(runner, models, initial, group, key, want_series, ctrl)
+            rolled = roll_group(runner, models, initial, group, key, want_series, ctrl, times)
             out = measure_group(models, group, rolled, runner.data(key), want_series)
             for i, row in zip(part, out, strict=True):
                 rows[i] = row

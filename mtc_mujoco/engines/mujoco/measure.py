@@ -96,22 +96,32 @@ def _sensor(model: mujoco.MjModel, sensordata: np.ndarray, name: str) -> np.ndar
     return sensordata[:, adr : adr + dim]
 
 
-def _achilles_pieces(model: mujoco.MjModel):
-    """(dead band, a, b, c) of each piece of the Achilles tendon: the MJCF's "achilles" and,
-    for the Thelen law, its spline pieces "achilles_spline_<k>" (same sites, same length)."""
+def _achilles_ids(model: mujoco.MjModel):
+    """The tendons of the Achilles: the MJCF's "achilles" and, for the Thelen law, its spline
+    pieces "achilles_spline_<k>" (same sites, same length): which tendons they are is structure
+    (found once per model), as a slice where they are consecutive (they are in the MJCF), and
+    how many there are."""
     ids = _ACHILLES_IDS.get(model)
-    if ids is None:  # which tendons they are is structure (made once per model); their numbers
-        ids = _ACHILLES_IDS[model] = [  # are read each time
-            tid
-            for tid in range(model.ntendon)
-            if (name := model.tendon(tid).name) == "achilles"
-            or name.startswith("achilles_spline_")
-        ]
-    pieces = []
-    for tid in ids:
-        b, c = model.tendon_stiffnesspoly[tid]
-        pieces.append((model.tendon_lengthspring[tid, 1], model.tendon_stiffness[tid], b, c))
-    return pieces
+    if ids is None:
+        found = [tid for tid in range(model.ntendon)
+                 if (name := model.tendon(tid).name) == "achilles"
+                 or name.startswith("achilles_spline_")]
+        consecutive = found == list(range(found[0], found[0] + len(found)))
+        ids = _ACHILLES_IDS[model] = (
+            slice(found[0], found[0] + len(found)) if consecutive else found, len(found))
+    return ids
+
+
+def achilles_pieces(models) -> np.ndarray:
+    """(B, pieces, 4): (dead band, a, b, c) of each piece of each model's Achilles tendon, read
+    from the models (their numbers change from variant to variant)."""
+    ids, count = _achilles_ids(models[0])  # one structure: the same tendons in every model
+    out = np.empty((len(models), count, 4))
+    for piece, m in zip(out, models, strict=True):
+        piece[:, 0] = m.tendon_lengthspring[ids, 1]
+        piece[:, 1] = m.tendon_stiffness[ids]
+        piece[:, 2:] = m.tendon_stiffnesspoly[ids]
+    return out
 
 
 _ACHILLES_IDS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
@@ -120,7 +130,7 @@ _ACHILLES_IDS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 def _tendon_force(model: mujoco.MjModel, length: np.ndarray) -> np.ndarray:
     """The achilles tendon's passive force from MuJoCo's own polynomial law and dead band."""
     force = np.zeros_like(np.asarray(length, dtype=float))
-    for dead, a, b, c in _achilles_pieces(model):
+    for dead, a, b, c in achilles_pieces([model])[0]:
         x = np.maximum(length - dead, 0.0)
         force = force + a * x + b * x**2 + c * x**3
     return force
@@ -129,7 +139,7 @@ def _tendon_force(model: mujoco.MjModel, length: np.ndarray) -> np.ndarray:
 def _tendon_energy(model: mujoco.MjModel, length: np.ndarray) -> np.ndarray:
     """Its elastic energy, the integral of that force over the stretch."""
     energy = np.zeros_like(np.asarray(length, dtype=float))
-    for dead, a, b, c in _achilles_pieces(model):
+    for dead, a, b, c in achilles_pieces([model])[0]:
         x = np.maximum(length - dead, 0.0)
         energy = energy + a * x**2 / 2.0 + b * x**3 / 3.0 + c * x**4 / 4.0
     return energy
@@ -236,54 +246,97 @@ def free_measurements(
     }
 
 
-def _sensor_rows(table: dict, by_sensor: np.ndarray, name: str) -> np.ndarray:
-    """Rows of a (ns, B, n) transposed sensor array for one sensor: (dim, B, n)."""
-    adr, dim = table[name]
-    return by_sensor[adr : adr + dim]
+# `columns`' (ns + 7, B, n) block: the sensor data transposed (a row per sensor component),
+# then the `EXTREMA`, the columns a summary takes the maximum of (the second and third,
+# velocity and power, also the minimum), so that `batch.paper_summaries` reduces them in two
+# calls: two sensor rows copied, then the columns computed from the sensors.
+EXTREMA = ("toe_reaction_force_N", "tendon_velocity_m_per_s", "tendon_power_W", "tendon_force_N",
+           "tendon_elongation_m", "toe_moment_Nm", "constraint_violation_m")
+MAXIMA, MINIMA = slice(0, 7), slice(1, 3)  # of the rows `Columns.extrema`
+# The time series' columns in their order (the mapping `columns` returns), and the sensor
+# (component) of those read as they are
+SERIES = ("time_s", "muscle_force_N", "tendon_force_N", "tendon_elongation_m",
+          "tendon_velocity_m_per_s", "tendon_power_W", "toe_reaction_force_N", "toe_moment_Nm",
+          "body_height_m", "foot_angle_rad", "body_velocity_m_per_s", "constraint_violation_m")
+SENSED = {"time_s": ("clock", 0), "muscle_force_N": ("contractile_force", 0),
+          "body_height_m": ("body_height", 0), "foot_angle_rad": ("foot_angle", 0),
+          "body_velocity_m_per_s": ("body_velocity", 0)}
+# Below this stretch [m] a polynomial term with a zero coefficient adds exactly +0 (its power
+# of the stretch is finite), so it is left out; above it (a run gone wild) every term is added
+TERM_FREE_STRETCH_M = 1e100
 
 
-def columns(models, sensordata: np.ndarray) -> dict[str, np.ndarray]:
+class Columns(dict):
+    """`columns`' mapping, name -> (B, n) column in `SERIES` order, every column a row of one
+    block; ``extrema``: its rows `EXTREMA` (the block's last seven)."""
+
+    def __init__(self, block: np.ndarray, rows: dict[str, np.ndarray]):
+        super().__init__(zip(SERIES, map(rows.__getitem__, SERIES)))
+        self.extrema = block[-len(EXTREMA):]
+
+
+def _rows(model: mujoco.MjModel) -> dict[str, int]:
+    """The block's row of each sensor (its first component), of each sensed column and of the
+    `EXTREMA` (made once a model)."""
+    rows = _ROWS.get(model)
+    if rows is None:
+        table = _sensor_table(model)
+        rows = {name: adr for name, (adr, _) in table.items()}
+        rows.update((name, table[sensor][0] + k) for name, (sensor, k) in SENSED.items())
+        rows.update((name, model.nsensordata + k) for k, name in enumerate(EXTREMA))
+        _ROWS[model] = rows
+    return rows
+
+
+_ROWS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def columns(models, sensordata: np.ndarray) -> Columns:
     """The schema's columns and MuJoCo's extras, each (B, n), from (B, n, ns) sensor data of B
     variants of one structure (one row each, sampled at t_k before step k).
 
-    The sensor data is transposed once so that every column is contiguous; the tendon force is
-    each model's own dead-band polynomial (summed over the Thelen spline's pieces)."""
-    table = _sensor_table(models[0])
-    by_sensor = np.ascontiguousarray(sensordata.transpose(2, 0, 1))  # (ns, B, n)
+    The sensor data is transposed once, so that every column is contiguous (`Columns`); the
+    tendon force is each model's own dead-band polynomial (summed over the Thelen spline's
+    pieces), the loop closure the distance between the ankle's two sites."""
+    at = _rows(models[0])
+    count, n, sensors = sensordata.shape
+    block = np.empty((sensors + len(EXTREMA), count, n))
+    block[:sensors] = sensordata.transpose(2, 0, 1)
+    row = dict(zip(EXTREMA, block[sensors:], strict=True))
+    for name in SENSED:
+        row[name] = block[at[name]]
+    # The force plate is the sensor's body: positive z is the ground pushing the toe up.
+    row["toe_reaction_force_N"][:] = block[at["toe_force"] + 2]
+    row["tendon_velocity_m_per_s"][:] = block[at["achilles_velocity"]]
+    length = block[at["achilles_length"]]
+    pieces = achilles_pieces(models)
+    _tendon_force_into(row["tendon_force_N"], length, pieces)
+    np.multiply(row["tendon_force_N"], row["tendon_velocity_m_per_s"], out=row["tendon_power_W"])
+    np.subtract(length, pieces[:, :1, 0], out=row["tendon_elongation_m"])
+    # The torque sensor reports what the ground must supply; the moment the forces on the
+    # plate exert about the toe (plantar-flexing positive, +y) is its negative.
+    np.negative(block[at["toe_torque"] + 1], out=row["toe_moment_Nm"])
+    tibia, foot = at["ankle_tibia_pos"], at["ankle_foot_pos"]
+    gap = block[tibia : tibia + 3] - block[foot : foot + 3]  # (3, B, n)
+    # np.linalg.norm's own sum of squares (in the same order), without its checks
+    np.sqrt(np.add.reduce(gap * gap, axis=0), out=row["constraint_violation_m"])
+    return Columns(block, row)
 
-    def one(name: str) -> np.ndarray:
-        return _sensor_rows(table, by_sensor, name)[0]
 
-    length = one("achilles_length")
-    velocity = one("achilles_velocity")
-    pieces = np.array([_achilles_pieces(m) for m in models])  # (B, pieces, 4)
-    force = np.zeros_like(length)
-    for k in range(pieces.shape[1]):
-        dead, a, b, c = (pieces[:, k, j][:, None] for j in range(4))
+def _tendon_force_into(force: np.ndarray, length: np.ndarray, pieces: np.ndarray) -> None:
+    """`_tendon_force` of (B, n) lengths into ``force``, (B, pieces, 4) `achilles_pieces`: the
+    same terms added in the same order (0 + a x + b x^2 + c x^3 a piece), but for those whose
+    coefficient is zero in every model, which add exactly +0 below `TERM_FREE_STRETCH_M`."""
+    force.fill(0.0)
+    numbers = pieces.tolist()
+    for k, (dead, a, b, c) in enumerate(pieces.transpose(1, 2, 0)[:, :, :, None]):  # (B, 1) each
+        none = [all(model[k][j] == 0.0 for model in numbers) for j in (1, 2, 3)]
         x = np.maximum(length - dead, 0.0)
-        # each piece added term by term, as `_tendon_force` does (0 + a x is a x exactly)
-        force = force + a * x + b * x**2 + c * x**3
-    gap = _sensor_rows(table, by_sensor, "ankle_tibia_pos") - _sensor_rows(
-        table, by_sensor, "ankle_foot_pos"
-    )  # (3, B, n)
-    return {
-        "time_s": one("clock"),
-        "muscle_force_N": one("contractile_force"),
-        "tendon_force_N": force,
-        "tendon_elongation_m": length - pieces[:, 0, 0][:, None],
-        "tendon_velocity_m_per_s": velocity,
-        "tendon_power_W": force * velocity,
-        # The force plate is the sensor's body: positive z is the ground pushing the toe up.
-        "toe_reaction_force_N": _sensor_rows(table, by_sensor, "toe_force")[2],
-        # The torque sensor reports what the ground must supply; the moment the forces on the
-        # plate exert about the toe (plantar-flexing positive, +y) is its negative.
-        "toe_moment_Nm": -_sensor_rows(table, by_sensor, "toe_torque")[1],
-        "body_height_m": one("body_height"),
-        "foot_angle_rad": one("foot_angle"),
-        "body_velocity_m_per_s": one("body_velocity"),
-        # np.linalg.norm's own sum of squares (in the same order), without its checks
-        "constraint_violation_m": np.sqrt((gap * gap).sum(axis=0)),
-    }
+        if any(none) and not np.maximum.reduce(x, axis=None) <= TERM_FREE_STRETCH_M:
+            none = [False, False, False]  # (NaN compares false: every term then too)
+        for coefficient, power, skip in ((a, 1, none[0]), (b, 2, none[1]), (c, 3, none[2])):
+            if not skip:
+                force += coefficient * (x if power == 1 else x**power)
 
 
 def engine_entries(plan: RunPlan, model: mujoco.MjModel, violation_mm: float) -> dict:
