@@ -90,9 +90,11 @@ def cmd_sweep(args) -> int:
 
     specs = [sweep.parse_param_spec(text) for text in args.param]
     choices = run_choices(args)
-    if specs:
-        print(_sweep_time_line(args, specs, choices), file=sys.stderr)
     choices.pop("pivot")  # a sweep turns the plate about the toe
+
+    def announce(plans) -> None:  # the estimate, from the sweep's own plans, before any work
+        print(_sweep_time_line(args, plans), file=sys.stderr)
+
     report = sweep.run_sweep(
         specs=specs,
         out=args.out,
@@ -101,6 +103,7 @@ def cmd_sweep(args) -> int:
         plots=args.plot,
         dask=args.dask,
         backend=args.backend,
+        announce=announce,
         **choices,
     )
     print(
@@ -114,22 +117,17 @@ def cmd_sweep(args) -> int:
     return 1 if report.failed else 0
 
 
-def _sweep_time_line(args, specs, choices: dict) -> str:
-    """The sweep's estimated time, stated before it starts; above an hour --allow-long is needed.
-    (Checked here, before the sweep module runs anything.)"""
+def _sweep_time_line(args, plans) -> str:
+    """The sweep's estimated time from its variants' plans, stated before it starts; above an
+    hour --allow-long is needed (refused before any work)."""
     import os
 
     from mtc_mujoco.core.run_options import check_sweep_time
-    from mtc_mujoco.engines.registry import estimate_plans_s, make_plan
-    from mtc_mujoco.studies import sweep
+    from mtc_mujoco.engines.registry import estimate_plans_s
 
-    base = make_plan(**choices, backend=args.backend)
-    grid = sweep.expand_grid(specs)
-    variants = sweep.variant_parameters(grid, base.params)
-    plans = sweep.variant_plans(base, variants, grid)  # a refused variant stops it here
     threads = args.threads or os.cpu_count() or 1
     estimate = estimate_plans_s(plans, max(1, threads))
-    return "sweep: " + check_sweep_time(estimate, len(variants), args.allow_long)
+    return "sweep: " + check_sweep_time(estimate, len(plans), args.allow_long)
 
 
 def add_bench_parser(subparsers) -> None:

@@ -213,8 +213,14 @@ class Parameters:
     thelen_max_force_N: float = muscle_law.LUMPED["F_max_N"]
 
     def __post_init__(self) -> None:
+        self._check(_field_names())
+
+    def _check(self, names: Iterable[str]) -> None:
+        """Check and normalise the fields ``names`` one by one (in declaration order), then
+        the relations between all of them (W = m g, the Hill muscle, the levers, Eq. 1, the
+        ranges): `replace` checks only the fields it changed, the others were when made."""
         values = self.__dict__
-        for name in _field_names():
+        for name in names:
             value = values[name]
             if name in CHOICE_FIELDS:
                 if value not in CHOICE_FIELDS[name]:
@@ -398,7 +404,8 @@ class Parameters:
         if not gravity_given:
             values["gravity_m_per_s2"] = None
         values.update(overrides)
-        copy.__post_init__()
+        changed = set(overrides).union(_FOLLOWING_FIELDS)  # (those two follow W = m g again)
+        copy._check([name for name in _field_names() if name in changed])
         return copy
 
 

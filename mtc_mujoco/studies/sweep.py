@@ -55,7 +55,7 @@ from mtc_mujoco.studies.sweep_grid import (  # noqa: F401  (re-exported: part of
     parse_param_spec,
     variant_parameters,
 )
-from mtc_mujoco.studies.sweep_plots import check_plot_columns, write_plots
+from mtc_mujoco.studies.sweep_plots import check_plot_columns, unplotted, write_plots
 from mtc_mujoco.studies.sweep_store import (  # noqa: F401  (re-exported: part of this API)
     STORE_NAME,
     check_unique,
@@ -296,17 +296,21 @@ def run_grid(
     advance=None,
     params_list: list[Parameters] | None = None,
     dask: str | None = None,
+    announce=None,
 ) -> tuple[Path, int, int, list[str]]:
     """Run the variants of `grid` (dicts of `names` applied to the base plan's parameters) not
     yet in `out`/sweep.csv and append their rows; (csv path, how many ran, how many of those
     failed, notes). `config` is kept beside the CSV (sweep.json) and a folder holding another
-    run's is refused; `advance(n)` replaces the built-in progress bar. Used by `run_sweep` and
-    by the sensitivity study."""
+    run's is refused; `advance(n)` replaces the built-in progress bar; `announce(plans)` is
+    called with every variant's plan before any work (it may refuse them). Used by
+    `run_sweep` and by the sensitivity study."""
     check_scenario_fields(base.scenario, names, None if "muscle_model" in names else "eq1")
     check_swept_drive(base, names)
     if params_list is None:
         params_list = variant_parameters(grid, base.params)
     plans = variant_plans(base, params_list, grid)  # every refusal before any folder is made
+    if announce is not None:
+        announce(plans)
     keys = check_unique(config, grid, names)
     columns = columns_for(names, base.engine, base.scenario)
     _prepare_out(out)
@@ -370,6 +374,7 @@ def run_sweep(
     *,
     params: Parameters | None = None,
     counter_movement: bool = False,
+    announce=None,
     **overrides,
 ) -> SweepReport:
     """Run the full grid of `specs` and write one CSV row per variant (see the module doc).
@@ -392,6 +397,8 @@ def run_sweep(
         backend: "cpu" (C MuJoCo) or "warp" (MuJoCo Warp, MuJoCo engine only).
         params: the base `Parameters` every variant changes, as for `simulate`.
         counter_movement: the free scenario's counter-movement start, as for `simulate`.
+        announce: called with every variant's `RunPlan` once they are made, before any work
+            (the command line states the sweep's estimate there, and may refuse it).
         **overrides: `Parameters` fields of the base run, as for `simulate` (e.g.
             ``muscle_model="hill"``).
 
@@ -405,9 +412,11 @@ def run_sweep(
     out = Path(out)
     csv_path, ran, failed, notes = run_grid(
         base, names, grid, out, sweep_config(base, names),
-        threads, batch, progress_stream, params_list=params_list, dask=dask,
+        threads, batch, progress_stream, params_list=params_list, dask=dask, announce=announce,
     )
-    rows = read_results(out) if plots or ran < len(grid) else []
+    # (the rows are read back for the plots, or to count a resumed sweep's failures)
+    drawn = bool(plots) and unplotted(specs) is None
+    rows = read_results(out) if drawn or ran < len(grid) else []
     written = _plots_and_notes(rows, specs, plots, out, notes)
     notes += _unread_notes(base, params_list, names)
     if ran < len(grid):  # resumed: the failures among the rows already there count too

@@ -110,6 +110,7 @@ def _rows(grid, indices, results, columns) -> list[list[str]]:
     """CSV rows (cells as text) of the variants ``indices`` of ``grid`` from their BatchRows."""
     known = set(columns)
     rows = []
+    text = float.__repr__  # `_cell`'s, written out in the loop below
     for i, result in zip(indices, results, strict=True):
         row = dict(grid[i])
         if result.error is not None:
@@ -120,7 +121,8 @@ def _rows(grid, indices, results, columns) -> list[list[str]]:
                 raise RuntimeError(f"sweep columns lack the summary keys {unknown}")
             row.update(result.summary)
         get = row.get
-        rows.append([_cell(get(c)) for c in columns])
+        rows.append(["" if (v := get(c)) is None else text(v) if isinstance(v, float) else str(v)
+                     for c in columns])
     return rows
 
 

@@ -82,11 +82,25 @@ def variant_key(config: dict, values: dict, names: list[str]) -> str:
     )
 
 
+def variant_keys(config: dict, grid: list[dict], names: list[str]) -> list[str]:
+    """`variant_key` of every variant of ``grid``, the same text: the settings' part encoded
+    once, each variant's values by JSON's own string encoder."""
+    settings = {k: v for k, v in config.items() if k not in ("engine", "scenario")}
+    head = json.dumps([config.get("engine"), config.get("scenario"), settings], sort_keys=True)
+    head = head[:-1] + ", ["  # the list goes on with the values' list
+    text = json.encoder.encode_basestring_ascii  # (json.dumps' own, ensure_ascii)
+    return [
+        head + ", ".join(f"[{text(n)}, {text(normal_value(n, values[n]))}]" for n in names)
+        + "]]"
+        for values in grid
+    ]
+
+
 def check_unique(config: dict, grid: list[dict], names: list[str]) -> list[str]:
     """Every variant's key; two variants with one key (``30`` and ``30.0``) are refused."""
     keys, seen = [], {}
-    for i, values in enumerate(grid):
-        key = variant_key(config, values, names)
+    for i, key in enumerate(variant_keys(config, grid, names)):
+        values = grid[i]
         if key in seen:
             raise ArgumentError(
                 f"variants {seen[key] + 1} and {i + 1} are the same run "
@@ -113,10 +127,13 @@ def _aside(path: Path, tag: str) -> Path:
     raise RuntimeError(f"no free name beside {path} to keep it under; move some files away")
 
 
-def _csv_text(columns: list[str], rows) -> bytes:
+def _csv_text(columns: list[str] | None, rows) -> bytes:
+    """The CSV lines of ``rows`` (None cells empty), under a header of ``columns`` (None: no
+    header; the lines of rows added to an export)."""
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
-    writer.writerow(columns)
+    if columns is not None:
+        writer.writerow(columns)
     writer.writerows(["" if c is None else c for c in row] for row in rows)
     return buffer.getvalue().encode()
 
@@ -132,6 +149,11 @@ class SweepStore:
         self.notes: list[str] = []
         self._exported = -math.inf
         self._dirty = False
+        # The export's text so far: the database's rows read once (at the first export), then
+        # each appended batch's lines, so that an export does not read and format every row
+        # again (the text is the same: the cells go in as the text they are written as).
+        self._text: list[bytes] | None = None
+        self._rows = 0
 
     def _query(self, sql: str, args=()):
         try:
@@ -161,16 +183,22 @@ class SweepStore:
             _insert(self.db, self.columns, keys, rows)
         except sqlite3.DatabaseError as error:
             raise _damaged(self.path, error) from None
+        if self._text is not None:
+            self._text.append(_csv_text(None, rows))
+            self._rows += len(rows)
         self._dirty = True
         if time.monotonic() - self._exported >= EXPORT_INTERVAL_S:
             self.export()
 
     def export(self) -> None:
         """Rewrite sweep.csv from the database (temporary file, fsync, rename)."""
-        rows = self.cells()
-        if not rows and not self.csv_path.exists():
+        if self._text is None:
+            rows = self.cells()
+            self._text, self._rows = [_csv_text(self.columns, rows)], len(rows)
+        if not self._rows and not self.csv_path.exists():
             return  # no header-only CSV for a sweep that has no row yet
-        data = _csv_text(self.columns, rows)
+        data = b"".join(self._text)
+        self._text = [data]
         with replacing(self.csv_path) as (tmp,):
             with open(tmp, "wb") as handle:
                 handle.write(data)

@@ -271,7 +271,7 @@ class Columns(dict):
     block; ``extrema``: its rows `EXTREMA` (the block's last seven)."""
 
     def __init__(self, block: np.ndarray, rows: dict[str, np.ndarray]):
-        super().__init__(zip(SERIES, map(rows.__getitem__, SERIES)))
+        super().__init__(zip(SERIES, map(rows.__getitem__, SERIES), strict=True))
         self.extrema = block[-len(EXTREMA):]
 
 
