@@ -182,3 +182,32 @@ def test_the_csv_is_the_databases_export(tmp_path):
         store.close()
     assert math.isclose(sweep.read_sweep_csv(out / sweep.CSV_NAME)[-1]["force_amplitude_N"],
                         1234.5, rel_tol=0.0)  # (exact: the cell's own text read back)
+
+
+def test_unread_fields_are_found_once_per_choice_set():
+    """`unread_by` asks `fields_read` once per set of choices; the answer is the union over
+    every variant's own."""
+    from mtc_mujoco.core.reads import fields_read, unread_by
+    from mtc_mujoco.engines.registry import REGISTRY
+
+    reads = REGISTRY["mujoco"].capabilities.reads
+    variants = [Parameters(tendon_law=law, body_mass_kg=m, muscle_model=muscle)
+                for law in ("quadratic", "linear", "thelen") for m in (40.0, 50.0)
+                for muscle in ("eq1", "hill")]
+    names = ["tendon_quadratic_stiffness_N_per_m2", "tendon_compliance_m_per_N", "body_mass_kg",
+             "hill_max_isometric_force_N", "thelen_max_force_N"]
+    union = sorted({n for p in variants for n in set(names) - fields_read(reads, "paper", p)})
+    assert unread_by(reads, "paper", variants, names) == union
+    assert len(union) == 4  # all but the mass go unread by some variant
+
+
+def test_the_command_line_sweep_is_named_as_such():
+    from mtc_mujoco.studies import benchmark
+
+    figures = {"variants": 10_000, "failed": 0, "wall_s": 8.0, "steps": 2_290_000,
+               "bare_rate": 150_000.0, "bare_all_cores_rate": 280_000.0, "threads": 2}
+    assert "run_sweep in this process" in benchmark._sweep_lines(figures, "free")[0]
+    lines = benchmark._sweep_lines({**figures, "command_line": True}, "paper")
+    # 2.29e6 steps in 8 s: 286,250 steps/s against 2 x 150,000: 0.954
+    assert "all in from the command line (process start to exit): 8.00 s" in lines[0]
+    assert "ratio sweep / (2 x bare) 0.954 (target >= 0.8): met" in lines[2]

@@ -150,6 +150,12 @@ def unread_by(reads: dict[str, frozenset[str]], scenario: str, params_list: Iter
     (under ``drive``)."""
     names = set(names)
     unread: set[str] = set()
+    seen = set()
     for params in params_list:
-        unread |= names - fields_read(reads, scenario, params, drive)
+        # what a run reads follows from its choices alone (`fields_read`): once per choice set
+        choices = (params.muscle_model, params.tendon_law, params.hill_curves,
+                   params.hill_activation)
+        if choices not in seen:
+            seen.add(choices)
+            unread |= names - fields_read(reads, scenario, params, drive)
     return sorted(unread)

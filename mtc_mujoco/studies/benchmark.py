@@ -3,13 +3,17 @@
 (a) one MuJoCo paper run (`simulate("paper", "mujoco")`: plan, write the model, roll out, measure,
     summarise, check) against bare `mujoco.mj_step(model, data, nstep=N)` of the same model and
     steps, best CPU times of the two alternating; target <= 1.2x.
-(b) sweeps of thousands of variants through `run_sweep`, everything included (set-up, stepping,
-    measurement, CSV), in steps/s against cores x the single-thread bare `mj_step` rate of the
-    same variants' models (each stepped from its keyframe, again and again for 1 s); targets
-    >= 0.8x (paper), >= 0.7x (free). Beside it, the bare rate of as many processes at once as
+(b) sweeps of thousands of variants, everything included, in steps/s against cores x the
+    single-thread bare `mj_step` rate of the same variants' models (each stepped from its
+    keyframe, again and again for 1 s); targets >= 0.8x (paper), >= 0.7x (free). The paper
+    sweep is 10,000 variants (20 x 20 x 25 grid of body mass, heel lever, force amplitude;
+    1,000 with --quick) all in from the command line: `python -m mtc_mujoco sweep` in a
+    process of its own, timed from its start to its exit (the interpreter and imports, the
+    plans, the workers, stepping, measurement, database and CSV); the free sweep runs through
+    `run_sweep` in this process. Beside each, the bare rate of as many processes at once as
     the sweep has workers, measured right after it: what the cores delivered at the time.
-(c) 10,000 paper variants (20 x 20 x 25 grid of body mass, heel lever, force amplitude), wall
-    time; target <= 20 s on the 2-core reference machine.
+(c) the 10,000 paper variants of (b), wall time; target <= 20 s on the 2-core reference
+    machine.
 (d) a Sobol' analysis of 6 parameters with N = 512 (7,168 runs) of the paper scenario through
     `run_sensitivity`, wall time; target <= 30 s.
 (e) the bond-graph engine's paper run against a hand-written `scipy.integrate.solve_ivp` of the
@@ -21,12 +25,15 @@ The machine's load average is printed beside the figures: other work on it slows
 from __future__ import annotations
 
 import os
+import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
+from mtc_mujoco.core.errors import RunFailure
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.run_options import DEFAULT_SAMPLE_S
 from mtc_mujoco.core.validation import check_count
@@ -42,6 +49,7 @@ BONDGRAPH_TARGET = 3.0  # (e) at most
 # estimate of its own, and a best of more only lengthens it
 MAX_REPEATS = 100
 GRID_10K = ("body_mass_kg=30:60:20", "toe_to_heel_m=0.18:0.24:20", "force_amplitude_N=800:1300:25")
+GRID_1K = ("body_mass_kg=30:60:10", "toe_to_heel_m=0.18:0.24:10", "force_amplitude_N=800:1300:10")
 SOBOL_RANGES = (
     ("body_mass_kg", 30.0, 60.0),
     ("toe_to_heel_m", 0.18, 0.24),
@@ -80,25 +88,50 @@ def _single_run(repeats: int) -> dict:
 
 
 # --------------------------------------------------------------------------------------------
-# (b, c) sweeps through run_sweep, CSV included
+# (b, c) sweeps: the paper one all in from the command line, the free one through run_sweep
 # --------------------------------------------------------------------------------------------
 def _sweep(scenario: str, specs_text, threads: int, folder: Path) -> dict:
+    """A sweep through `run_sweep` in this process, and its figures (`_sweep_figures`)."""
+    from mtc_mujoco.studies.sweep import expand_grid, parse_param_spec, run_sweep
+
+    specs = [parse_param_spec(t) for t in specs_text]
+    out = folder / f"{scenario}_{len(expand_grid(specs))}"
+    start = time.perf_counter()
+    run_sweep(scenario, "mujoco", specs, out, threads=threads, plots=None)
+    return _sweep_figures(scenario, specs, out, time.perf_counter() - start, threads)
+
+
+def _command_line_sweep(specs_text, threads: int, folder: Path) -> dict:
+    """The paper sweep all in from the command line: ``python -m mtc_mujoco sweep`` in a
+    process of its own, timed from its start to its exit; its figures (`_sweep_figures`)."""
+    from mtc_mujoco.studies.sweep import expand_grid, parse_param_spec
+
+    specs = [parse_param_spec(t) for t in specs_text]
+    out = folder / f"command_line_{len(expand_grid(specs))}"
+    command = [sys.executable, "-m", "mtc_mujoco", "--quiet", "sweep", "--engine", "mujoco",
+               "--scenario", "paper", *(a for t in specs_text for a in ("--param", t)),
+               "--threads", str(threads), "--out", str(out)]
+    start = time.perf_counter()
+    done = subprocess.run(command, capture_output=True, text=True, check=False)
+    wall = time.perf_counter() - start
+    if done.returncode != 0:
+        lines = (done.stderr or done.stdout).strip().splitlines() or ["no output"]
+        raise RunFailure(f"bench: the command-line sweep failed ({lines[-1]})")
+    return {**_sweep_figures("paper", specs, out, wall, threads), "command_line": True}
+
+
+def _sweep_figures(scenario: str, specs, out: Path, wall: float, threads: int) -> dict:
+    """A finished sweep's figures: its variants, failures, wall time and steps, and the bare
+    stepping rates of a sample of the same variants' models (one thread; all workers)."""
     from mtc_mujoco.engines.mujoco.model import variant_model
     from mtc_mujoco.engines.registry import make_plan, plan_variant
     from mtc_mujoco.studies.sweep import (
         CSV_NAME,
         expand_grid,
-        parse_param_spec,
         read_sweep_csv,
-        run_sweep,
         variant_parameters,
     )
 
-    specs = [parse_param_spec(t) for t in specs_text]
-    out = folder / f"{scenario}_{len(expand_grid(specs))}"
-    start = time.perf_counter()
-    report = run_sweep(scenario, "mujoco", specs, out, threads=threads, plots=None)
-    wall = time.perf_counter() - start
     rows = read_sweep_csv(out / CSV_NAME)
     # Steps each variant took: the sensors are read before each step, one sample per step, and
     # a free run's series ends at its take-off (duration_s is its contact time).
@@ -111,8 +144,8 @@ def _sweep(scenario: str, specs_text, threads: int, folder: Path) -> dict:
     models = [variant_model(plan_variant(base, params[i])) for i in pick]
     picked_steps = [steps[i] for i in pick]
     return {
-        "variants": report.total,
-        "failed": report.failed,
+        "variants": len(rows),
+        "failed": sum(bool(r.get("error")) for r in rows),
         "wall_s": wall,
         "steps": sum(steps),
         "bare_rate": _bare_single_rate(models, picked_steps),
@@ -291,20 +324,20 @@ def run_bench(
     repeats: int = 5, threads: int | None = None, quick: bool = False
 ) -> dict:
     """Every figure; `repeats` best-of runs for the single runs (the bond graph at most 2).
-    `quick` shrinks the sweeps (1,000 paper and 200 free variants, Sobol' N = 64) and skips
-    the 10,000 grid."""
+    `quick` shrinks the sweeps (1,000 paper and 200 free variants, Sobol' N = 64), so that (c),
+    the 10,000 grid, is skipped."""
     check_count("repeats", repeats, 1, MAX_REPEATS, "a best of more only lengthens the bench")
     threads = threads or os.cpu_count() or 1
     bench = {"load_before": os.getloadavg(), "cores": os.cpu_count(), "quick": quick}
     bench["single"] = _single_run(repeats)
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
-        paper = ("body_mass_kg=30:60:40", "force_amplitude_N=800:1300:" + ("25" if quick else "75"))
         free = ("body_mass_kg=30:60:20", "force_amplitude_N=800:1300:" + ("10" if quick else "100"))
-        bench["sweep_paper"] = _sweep("paper", paper, threads, folder)
+        bench["sweep_paper"] = _command_line_sweep(GRID_1K if quick else GRID_10K, threads,
+                                                   folder)
         bench["sweep_free"] = _sweep("free", free, threads, folder)
         if not quick:
-            bench["grid_10k"] = _sweep("paper", GRID_10K, threads, folder)
+            bench["grid_10k"] = bench["sweep_paper"]  # (c): the same run's wall time
         bench["sobol"] = _sobol(threads, folder, 64 if quick else 512)
     bench["bond"] = _bond_graph(max(4 * repeats, 20))
     bench["load_after"] = os.getloadavg()
@@ -351,9 +384,11 @@ def _sweep_lines(w: dict, label: str) -> list[str]:
     target = SWEEP_TARGETS[label]
     r = rate / (w["threads"] * w["bare_rate"])
     now = w["bare_all_cores_rate"]
+    how = ("all in from the command line (process start to exit)" if w.get("command_line")
+           else "run_sweep in this process, CSV included")
     return [
         f"(b) {label} sweep, {w['variants']:,} variants ({w['failed']} failed), "
-        f"{w['threads']} workers, CSV included: {w['wall_s']:.2f} s",
+        f"{w['threads']} workers, {how}: {w['wall_s']:.2f} s",
         f"  sweep {rate:12,.0f} steps/s; bare single-thread mj_step {w['bare_rate']:12,.0f}"
         " steps/s (same variants' models)",
         f"  ratio sweep / ({w['threads']} x bare) {r:.3f} (target >= {target}): "

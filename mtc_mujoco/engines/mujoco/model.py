@@ -327,16 +327,20 @@ def apply_batch(models, data: mujoco.MjData, plans: list[RunPlan]) -> None:
     if key.muscle_model == "hill":
         write_hill_fields(fields, ix, params_list, scenario, drives)
     _check_copies(models, data, base)
+    rows = [(name, list(values)) for name, values in fields.items()]  # each variant's row
     for i, (m, plan) in enumerate(zip(models, plans, strict=True)):
-        m.opt.gravity[:] = (0.0, 0.0, -plan.params.gravity_m_per_s2)
-        m.opt.timestep = plan.timestep_s
-        for name, values in fields.items():
+        opt = m.opt
+        opt.gravity[:] = (0.0, 0.0, -plan.params.gravity_m_per_s2)
+        opt.timestep = plan.timestep_s
+        for name, values in rows:
             getattr(m, name)[:] = values[i]
         mujoco.mj_setConst(m, data)
         # mj_setConst leaves mjStatistic alone: the compiler's meaninertia (trace of M(qpos0) /
-        # nv, which scales the constraint solver's tolerance) and meanmass are rewritten here.
-        m.stat.meaninertia = float(np.sum(m.dof_M0)) / m.nv
-        m.stat.meanmass = float(np.sum(m.body_mass[1:])) / (m.nbody - 1)
+        # nv, which scales the constraint solver's tolerance) and meanmass are rewritten here
+        # (np.sum's own reduction, without its wrapper).
+        stat = m.stat
+        stat.meaninertia = float(np.add.reduce(m.dof_M0)) / m.nv
+        stat.meanmass = float(np.add.reduce(m.body_mass[1:])) / (m.nbody - 1)
 
 
 def _check_copies(models, data: mujoco.MjData, base: mujoco.MjModel) -> None:
