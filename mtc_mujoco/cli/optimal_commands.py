@@ -6,14 +6,12 @@ from __future__ import annotations
 from pathlib import Path
 
 from mtc_mujoco.cli.run_args import add_flag, add_grammar, add_preset, refuse_param
-from mtc_mujoco.core.muscle_law import HILL_CURVES
-from mtc_mujoco.core.parameters import TENDON_LAWS
+from mtc_mujoco.core.choices import HILL_CURVES, TENDON_LAWS
 
 
 def add_optimize_parser(subparsers) -> None:
     """Add the ``optimize`` subcommand to ``subparsers``."""
-    from mtc_mujoco.studies.optimal.files import SOLVERS
-    from mtc_mujoco.studies.optimal.solve import GOALS, MAX_MESH, MIN_MESH
+    from mtc_mujoco.studies.optimal.choices import GOALS, MAX_MESH, MIN_MESH, SOLVERS
 
     p = subparsers.add_parser(
         "optimize",

@@ -18,13 +18,11 @@ from numpy.typing import ArrayLike
 from mtc_mujoco.core import muscle_law
 from mtc_mujoco.core.activation import HILL_ACTIVATIONS, OPENSIM_MINIMUM_ACTIVATION
 from mtc_mujoco.core.arrays import Real
+from mtc_mujoco.core.choices import HILL_CURVES, MUSCLE_MODELS, TENDON_LAWS  # defined there
 from mtc_mujoco.core.reference import PAPER_PEAK_TENDON_ELONGATION_M, PAPER_PEAK_TENDON_FORCE_N
 from mtc_mujoco.core.scale import UNBOUNDED, refuse_scale, scale_bounds
 from mtc_mujoco.core.validation import ArgumentError, real_number
 
-TENDON_LAWS = ("quadratic", "linear", "thelen")
-MUSCLE_MODELS = ("eq1", "hill")
-HILL_CURVES = muscle_law.HILL_CURVES  # ("mujoco", "degroote2016")
 # Fields that take names, not numbers, and their choices.
 CHOICE_FIELDS = {
     "tendon_law": TENDON_LAWS,
@@ -215,8 +213,14 @@ class Parameters:
     thelen_max_force_N: float = muscle_law.LUMPED["F_max_N"]
 
     def __post_init__(self) -> None:
+        self._check(_field_names())
+
+    def _check(self, names: Iterable[str]) -> None:
+        """Check and normalise the fields ``names`` one by one (in declaration order), then
+        the relations between all of them (W = m g, the Hill muscle, the levers, Eq. 1, the
+        ranges): `replace` checks only the fields it changed, the others were when made."""
         values = self.__dict__
-        for name in _field_names():
+        for name in names:
             value = values[name]
             if name in CHOICE_FIELDS:
                 if value not in CHOICE_FIELDS[name]:
@@ -380,6 +384,10 @@ class Parameters:
     def as_dict(self) -> dict:
         """Every field and its value, in declaration order (the resolved weight and gravity):
         ``Parameters(**p.as_dict()) == p``, with both weight and gravity then given."""
+        values = dict(self.__dict__)  # the fields in declaration order, then what was given
+        del values["_weight_given"]
+        if len(values) == len(_field_names()):
+            return values
         values = self.__dict__
         return {name: values[name] for name in _field_names()}
 
@@ -404,7 +412,8 @@ class Parameters:
         if not gravity_given:
             values["gravity_m_per_s2"] = None
         values.update(overrides)
-        copy.__post_init__()
+        changed = set(overrides).union(_FOLLOWING_FIELDS)  # (those two follow W = m g again)
+        copy._check([name for name in _field_names() if name in changed])
         return copy
 
 
