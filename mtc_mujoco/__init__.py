@@ -69,20 +69,20 @@ if TYPE_CHECKING:  # every name is loaded on first use; here for type checkers a
     from mtc_mujoco.core.plan import RunPlan
     from mtc_mujoco.core.results import BatchRow, Result, load
     from mtc_mujoco.core.schema import SUMMARY_SCHEMA, SummaryKey
+    from mtc_mujoco.engines.mujoco.model import build_model, build_spec
     from mtc_mujoco.engines.registry import make_plan
     from mtc_mujoco.engines.simulate import run_plan, simulate
-    from mtc_mujoco.studies.compare.engines import Comparison, compare
-    from mtc_mujoco.studies.fit.estimate import Estimate
-    from mtc_mujoco.studies.fit.result import FitResult
-    from mtc_mujoco.studies.fit.options import EstimateOptions, FitOptions
-    from mtc_mujoco.studies.fit.outputs import estimate, fit, fit_trials
-    from mtc_mujoco.studies.sensitivity.analysis import run_sensitivity as sensitivity
-    from mtc_mujoco.studies.sweep.run import run_sweep as sweep
-    from mtc_mujoco.engines.mujoco.model import build_model, build_spec
     from mtc_mujoco.outputs.main_job import write_figures as figures
     from mtc_mujoco.outputs.rendering import render_clip
     from mtc_mujoco.outputs.study_clips import optimize
     from mtc_mujoco.outputs.viewer import view
+    from mtc_mujoco.studies.compare.engines import Comparison, compare
+    from mtc_mujoco.studies.fit.estimate import Estimate
+    from mtc_mujoco.studies.fit.options import EstimateOptions, FitOptions
+    from mtc_mujoco.studies.fit.outputs import estimate, fit, fit_trials
+    from mtc_mujoco.studies.fit.result import FitResult
+    from mtc_mujoco.studies.sensitivity.analysis import run_sensitivity as sensitivity
+    from mtc_mujoco.studies.sweep.run import run_sweep as sweep
 
     __version__: str
     """The installed package's version (PEP 440), as `mtc-mujoco --version` prints it."""
@@ -182,7 +182,7 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str):
+def __getattr__(name: str) -> object:
     """Load a public name on first use and keep it in the package's namespace."""
     if name == "__version__":
         from mtc_mujoco.core.provenance import package_version

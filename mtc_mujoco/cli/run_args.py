@@ -101,7 +101,7 @@ def add_preset(parser: argparse.ArgumentParser, repeatable: bool = False,
                default: object = None, help: str | None = None) -> None:
     """Add ``--preset NAME``: a named parameter set (`core.presets`), which --set and the
     muscle and tendon options change after it (``repeatable``: several, as a list)."""
-    from mtc_mujoco.core.presets import PRESET_NAMES
+    from mtc_mujoco.core.choices import PRESET_NAMES
 
     text = help or (f"a named parameter set: {', '.join(PRESET_NAMES)} (default the paper's "
                     "Table 1 and Eq. 1); --set applies after it")

@@ -36,3 +36,5 @@ HILL_CURVES = ("mujoco", "degroote2016")
 # The kinds of drive table (`core.drive_kinds.KINDS`, in this order): the muscle force for the
 # Eq. 1 muscle, the Hill muscle's activation or excitation.
 DRIVE_KINDS = ("muscle_force_N", "activation_1", "excitation_1")
+# The named parameter sets (`core.presets`): the paper's Table 1 and Eq. 1, and the in-vivo one.
+PRESET_NAMES = ("paper", "in-vivo")

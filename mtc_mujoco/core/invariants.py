@@ -40,7 +40,7 @@ from __future__ import annotations
 
 import math
 import numbers
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 
 import numpy as np
 
@@ -249,7 +249,7 @@ def _check_finite(summary: dict, timeseries: dict) -> None:
             )
 
 
-def _sum_is_finite(columns) -> bool:
+def _sum_is_finite(columns: Iterable[object]) -> bool:
     """Whether the sum of every value of the 1-D ``columns`` is a finite real number (False
     where they do not join into one array of real numbers: the caller checks them one by
     one)."""

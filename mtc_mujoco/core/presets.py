@@ -20,10 +20,9 @@ from collections.abc import Hashable
 from dataclasses import dataclass
 from typing import Protocol
 
+from mtc_mujoco.core.choices import PRESET_NAMES  # the names, defined there
 from mtc_mujoco.core.errors import ArgumentError
 from mtc_mujoco.core.muscle_law import HillFields
-
-PRESET_NAMES = ("paper", "in-vivo")
 
 # Peltonen, Cronin, Stenroth, Finni, Avela (2010), "Achilles tendon stiffness is unchanged one
 # hour after a marathon", J Exp Biol 213:1259-1265: maximal Achilles tendon force and tendon

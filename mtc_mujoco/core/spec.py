@@ -12,12 +12,14 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
+from mtc_mujoco.core.choices import BACKENDS, ENGINES, PIVOTS, SCENARIOS
 from mtc_mujoco.core.errors import ArgumentError
 from mtc_mujoco.core.options import Options, option
-from mtc_mujoco.core.parameters import Parameters, field_names
-from mtc_mujoco.core.run_options import BACKENDS, ENGINES, PIVOTS, SCENARIOS
+
+if TYPE_CHECKING:  # the command line reads this class's docs without loading numpy
+    from mtc_mujoco.core.parameters import Parameters
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -77,6 +79,8 @@ class RunSpec(Options):
         mine, rest = cls.split(fields)
         if engine is not None:
             mine["engine"] = engine
+        from mtc_mujoco.core.parameters import field_names
+
         unknown = sorted(set(rest) - set(field_names()))
         if unknown:
             own = ", ".join(n for n in cls.field_names() if n != "overrides")

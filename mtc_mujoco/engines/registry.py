@@ -218,15 +218,15 @@ def _resolved(scenario: str, engine_name: str, pivot: str, backend: str, drive: 
     four choices are among their Literals (`_checked_choices` refused anything else)."""
     engine = REGISTRY[engine_name]
     duration_given, timestep_given = duration_s is not None, timestep_s is not None
-    duration = None
-    if duration_given or not drive.is_table:
-        duration = duration_s if duration_given else params.half_period_s
+    duration: float | None = None
+    if duration_s is not None or not drive.is_table:
+        duration = duration_s if duration_s is not None else params.half_period_s
         check_duration(duration, duration_given, params.force_frequency_rad_per_s)
     if duration is not None and not drive.is_table:
         check_activation_window(params, duration)
         check_muscle_force_window(params, duration)
     limit = engine.stability_limit_s(scenario, params, drive)
-    if timestep_given:
+    if timestep_s is not None:
         step = timestep_s
         if step > limit:
             raise ArgumentError(

@@ -189,12 +189,12 @@ def roll_group(runner: BatchRunner, models: list[mujoco.MjModel], initial: np.nd
         hit = np.any((sd[:, :, toe_z] <= 0.0) | (flex_limit[live] - sd[:, :, angle] <= 0.0),
                      axis=1)
         if want_states:
-            for j, i in enumerate(live):  # positions at t_k: the state before each step
+            for j, i in enumerate(live.tolist()):  # positions at t_k: the state before each step
                 out.qpos[i].append(_positions(state[i], st[j], nq))
         state[live] = st[:, -1]
         out.sensordata[live, start : start + len(span)] = sd
-        for j in np.flatnonzero(good & hit):  # cut at take-off
-            i = live[j]
+        for j in np.flatnonzero(good & hit).tolist():  # cut at take-off
+            i = int(live[j])
             index, reason = measure.takeoff_index(plans[i].params, models[i], sd[j])
             assert index is not None  # the row hit a margin in this chunk
             out.takeoffs[i] = Takeoff(float(span[index]), reason, start + index)

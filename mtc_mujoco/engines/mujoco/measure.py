@@ -112,7 +112,7 @@ def _achilles_ids(model: mujoco.MjModel) -> tuple[slice | list[int], int]:
     return ids
 
 
-def achilles_pieces(models) -> np.ndarray:
+def achilles_pieces(models: list[mujoco.MjModel]) -> np.ndarray:
     """(B, pieces, 4): (dead band, a, b, c) of each piece of each model's Achilles tendon, read
     from the models (their numbers change from variant to variant)."""
     ids, count = _achilles_ids(models[0])  # one structure: the same tendons in every model

@@ -17,8 +17,8 @@ from mtc_mujoco.core.errors import ArgumentError, ResultRefused
 from mtc_mujoco.core.parameters import Parameters, field_names
 from mtc_mujoco.engines.mujoco import measure
 from mtc_mujoco.engines.simulate import simulate
-from mtc_mujoco.studies import sweep
-from mtc_mujoco.studies.sweep_store import (
+from mtc_mujoco.studies.sweep import run as sweep
+from mtc_mujoco.studies.sweep.store import (
     _csv_text,
     open_store,
     sweep_config,
@@ -135,7 +135,7 @@ def test_replace_is_a_new_parameter_set(changes):
 
 @pytest.mark.parametrize("changes", [
     {"body_mass_kg": -1.0}, {"tendon_law": "cubic"}, {"toe_to_heel_m": 0.1},
-    {"force_amplitude_N": 2000.0}, {"body_mass_kg": float("nan")}, {"shank_length_m": True},
+    {"force_amplitude_N": -1.0}, {"body_mass_kg": float("nan")}, {"shank_length_m": True},
 ])
 def test_replace_refuses_as_a_new_parameter_set_does(changes):
     with pytest.raises(ArgumentError) as built:
@@ -202,7 +202,7 @@ def test_unread_fields_are_found_once_per_choice_set():
 
 
 def test_the_command_line_sweep_is_named_as_such():
-    from mtc_mujoco.studies import benchmark
+    from mtc_mujoco.studies.bench import suite as benchmark
 
     figures = {"variants": 10_000, "failed": 0, "wall_s": 8.0, "steps": 2_290_000,
                "bare_rate": 150_000.0, "bare_all_cores_rate": 280_000.0, "threads": 2}
