@@ -7,6 +7,14 @@ import pytest
 from docs_blocks import ROOT, Block, blocks, check_install, run_bash, run_python, runnable
 
 PAGES = sorted(p for p in (ROOT / "docs").rglob("*.md") if runnable(p))
+# Pages whose every block together runs over ~30 s on one core (their engines' runs, OpenSim's
+# model building): they run whole in the slow suite (CI), not in the quick one.
+HEAVY = {"tutorials/opensim.md", "model/agreement.md", "tutorials/drive.md",
+         "getting-started.md"}
+
+
+def _name(page) -> str:
+    return str(page.relative_to(ROOT / "docs"))
 
 
 def _run(page, slow: bool) -> int:
@@ -27,7 +35,8 @@ def _run(page, slow: bool) -> int:
     return ran
 
 
-@pytest.mark.parametrize("page", PAGES, ids=lambda p: str(p.relative_to(ROOT / "docs")))
+@pytest.mark.parametrize("page", [pytest.param(p, marks=pytest.mark.slow) if _name(p) in HEAVY
+                                  else p for p in PAGES], ids=_name)
 def test_the_blocks_of_a_page_run_and_show_what_they_give(page, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     monkeypatch.setenv("MPLBACKEND", "Agg")
@@ -36,7 +45,7 @@ def test_the_blocks_of_a_page_run_and_show_what_they_give(page, tmp_path, monkey
 
 @pytest.mark.slow
 @pytest.mark.parametrize("page", [p for p in PAGES if any(b.mark == "slow" for b in blocks(p))],
-                         ids=lambda p: str(p.relative_to(ROOT / "docs")))
+                         ids=_name)
 def test_the_slow_blocks_of_a_page_run(page, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     monkeypatch.setenv("MPLBACKEND", "Agg")
@@ -58,3 +67,8 @@ def test_an_unmarked_shell_command_that_is_not_the_package_fails():
     block = Block("page.md", 1, "bash", "pip install something")
     with pytest.raises(AssertionError, match="not a mtc-mujoco command"):
         run_bash(block)
+
+
+def test_the_heavy_pages_are_pages_with_blocks():
+    # a renamed page would otherwise leave the quick suite running it unnoticed
+    assert HEAVY <= {_name(p) for p in PAGES}

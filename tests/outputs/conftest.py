@@ -33,3 +33,11 @@ def written_report(tmp_path_factory):
                                        studies=False, desc="report")
     path = out / "report.md"
     return path, path.read_text(), make_clip, job
+
+
+def pytest_collection_modifyitems(items):
+    """The tests of `written_report` in one xdist group (one worker runs them all, so the
+    report is written once per session, not once per worker: ``--dist loadgroup``)."""
+    for item in items:
+        if "written_report" in getattr(item, "fixturenames", ()):
+            item.add_marker(pytest.mark.xdist_group("report"))

@@ -97,6 +97,7 @@ def test_figures_command_refuses_a_file_as_folder(tmp_path):
         args.handler(args)
 
 
+@pytest.mark.slow  # every figure drawn again as a 300 dpi PDF; the PNG and SVG ones are quick
 def test_print_figures_pdf_at_300_dpi(job, tmp_path):
     from PIL import Image
 

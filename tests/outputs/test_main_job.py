@@ -41,6 +41,7 @@ def _files(folder: Path) -> dict[str, bytes]:
             for p in sorted(folder.rglob("*")) if p.is_file()}
 
 
+@pytest.mark.slow  # the graph twice, on one and on two workers
 def test_a_part_of_the_graph_writes_the_same_bytes_on_one_and_two_workers(tmp_path):
     written = {}
     for name, run in (("one", lambda t: run_tasks(t, 1)), ("two", lambda t: run_tasks(t, 2)),

@@ -62,6 +62,7 @@ def _kill_a_busy_worker(client, killed: dict) -> None:
         time.sleep(0.01)
 
 
+@pytest.mark.slow  # a cluster started, a worker killed and replaced
 def test_a_sweep_survives_a_killed_worker(tmp_path):
     _sweep(tmp_path / "local")
     with dask_client("local:2") as client:  # the test's own cluster, so it can kill a worker

@@ -60,7 +60,8 @@ def _survivors(pid: int, out: Path, children_only: bool = False) -> list[int]:
     return found
 
 
-@pytest.mark.parametrize("signum", [signal.SIGKILL, signal.SIGTERM])
+@pytest.mark.parametrize("signum", [pytest.param(signal.SIGKILL, marks=pytest.mark.slow),
+                                    signal.SIGTERM])  # SIGKILL: the slow suite
 def test_a_killed_sweep_leaves_no_worker_and_no_lock(tmp_path, signum):
     out = tmp_path / "sweep"
     proc = subprocess.Popen(
