@@ -17,10 +17,16 @@ The public API, each callable any number of times:
   Morris indices;
 - `read_measurement(path, ...)`: a recorded trace (CSV, OpenSim .mot/.sto, C3D) as a
   `Measurement` in SI units;
-- `fit(data, output, ranges, ...)`: chosen `Parameters` fields fitted to a measured trace, a
-  `FitResult` (values, standard errors, 95 % intervals, correlation);
+- `fit(data, output, ranges, spec, options)`: chosen `Parameters` fields fitted to a measured
+  trace, a `FitResult` (values; Wald, profile and bootstrap 95 % intervals; correlation; the
+  verdict on the model), its choices a `FitOptions`; `fit_trials(files, ...)`: several trials
+  at once, a pandas DataFrame of their values and intervals;
+- `jump_metrics(data, ...)`: a force-plate jump's events (quiet stance, onset, take-off,
+  landing) and metrics (body weight, take-off velocity, jump heights, peak force, rate of force
+  development, peak power), a `JumpMetrics` holding its `JumpEvents`, by the rules of a
+  `JumpOptions`;
 - `estimate(data, ...)`: the tendon force a force-plate trace implies under the ankle pivot and
-  under the toe-pivot model, an `Estimate`;
+  under the toe-pivot model, an `Estimate` (its choices an `EstimateOptions`);
 - `build_model(scenario, params)`, `build_spec(scenario, params)`: the MuJoCo model;
 - `optimize(out, goal, curves, mesh, ...)`: the optimal free jump with the Hill muscle (direct
   collocation with CasADi and IPOPT, the optional extra ``optimal``), replayed through the bond
@@ -32,9 +38,9 @@ The public API, each callable any number of times:
   `MissingDependency`, `SimulationDiverged`, `ResultRefused`);
 - `__version__`.
 
-Importing the package does not import mujoco (MUJOCO_GL is read at that import): the names that
-need it (`build_model`, `build_spec`, `render_clip`, `view`, and `figures`, which imports
-matplotlib) are loaded on first use.
+Importing the package imports none of these: each name is loaded on first use, so that the
+command line starts without numpy, mujoco or matplotlib, and mujoco is imported only when a
+name needs it (MUJOCO_GL is read at that import).
 """
 
 from __future__ import annotations
@@ -42,49 +48,88 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING
 
-from mtc_mujoco.core.drive import EquationOneDrive, TableDrive
-from mtc_mujoco.core.drive_files import read_drive
-from mtc_mujoco.core.errors import (
-    ArgumentError,
-    MissingDependency,
-    MtcError,
-    ResultRefused,
-    RunFailure,
-    SimulationDiverged,
-    UnsupportedRun,
-)
-from mtc_mujoco.core.measurement import Measurement
-from mtc_mujoco.core.measurement_readers import read_measurement
-from mtc_mujoco.core.parameters import Parameters
-from mtc_mujoco.core.plan import RunPlan
-from mtc_mujoco.core.provenance import package_version
-from mtc_mujoco.core.results import BatchRow, Result, load
-from mtc_mujoco.core.schema import SUMMARY_SCHEMA, SummaryKey
-from mtc_mujoco.engines.registry import make_plan
-from mtc_mujoco.engines.simulate import run_plan, simulate
-from mtc_mujoco.studies.compare.engines import Comparison, compare
-from mtc_mujoco.studies.fit.estimate import Estimate
-from mtc_mujoco.studies.fit.fitting import FitResult
-from mtc_mujoco.studies.fit.outputs import estimate, fit
-from mtc_mujoco.studies.sensitivity.analysis import run_sensitivity as sensitivity
-from mtc_mujoco.studies.sweep.run import run_sweep as sweep
-
-if TYPE_CHECKING:  # the names loaded on first use, for type checkers and IDEs
+if TYPE_CHECKING:  # every name is loaded on first use; here for type checkers and IDEs
+    from mtc_mujoco.core.drive import EquationOneDrive, TableDrive
+    from mtc_mujoco.core.drive_files import read_drive
+    from mtc_mujoco.core.errors import (
+        ArgumentError,
+        MissingDependency,
+        MtcError,
+        ResultRefused,
+        RunFailure,
+        SimulationDiverged,
+        UnsupportedRun,
+    )
+    from mtc_mujoco.core.jump_events import JumpEvents
+    from mtc_mujoco.core.jump_metrics import JumpMetrics, jump_metrics
+    from mtc_mujoco.core.jump_options import JumpOptions
+    from mtc_mujoco.core.measurement import Measurement
+    from mtc_mujoco.core.measurement_readers import read_measurement
+    from mtc_mujoco.core.parameters import Parameters
+    from mtc_mujoco.core.plan import RunPlan
+    from mtc_mujoco.core.results import BatchRow, Result, load
+    from mtc_mujoco.core.schema import SUMMARY_SCHEMA, SummaryKey
     from mtc_mujoco.engines.mujoco.model import build_model, build_spec
-    from mtc_mujoco.outputs.figures import write_figures as figures
+    from mtc_mujoco.engines.registry import make_plan
+    from mtc_mujoco.engines.simulate import run_plan, simulate
+    from mtc_mujoco.outputs.main_job import write_figures as figures
     from mtc_mujoco.outputs.rendering import render_clip
     from mtc_mujoco.outputs.study_clips import optimize
     from mtc_mujoco.outputs.viewer import view
+    from mtc_mujoco.studies.compare.engines import Comparison, compare
+    from mtc_mujoco.studies.fit.estimate import Estimate
+    from mtc_mujoco.studies.fit.options import EstimateOptions, FitOptions
+    from mtc_mujoco.studies.fit.outputs import estimate, fit, fit_trials
+    from mtc_mujoco.studies.fit.result import FitResult
+    from mtc_mujoco.studies.sensitivity.analysis import run_sensitivity as sensitivity
+    from mtc_mujoco.studies.sweep.run import run_sweep as sweep
 
-__version__ = package_version()
-"""The installed package's version (PEP 440), as `mtc-mujoco --version` prints it."""
+    __version__: str
+    """The installed package's version (PEP 440), as `mtc-mujoco --version` prints it."""
 
-# public names that import mujoco -> (module, attribute), loaded on first use
+# public name -> (module, attribute), loaded on first use
 _LAZY = {
+    "EquationOneDrive": ("mtc_mujoco.core.drive", "EquationOneDrive"),
+    "TableDrive": ("mtc_mujoco.core.drive", "TableDrive"),
+    "read_drive": ("mtc_mujoco.core.drive_files", "read_drive"),
+    "ArgumentError": ("mtc_mujoco.core.errors", "ArgumentError"),
+    "MissingDependency": ("mtc_mujoco.core.errors", "MissingDependency"),
+    "MtcError": ("mtc_mujoco.core.errors", "MtcError"),
+    "ResultRefused": ("mtc_mujoco.core.errors", "ResultRefused"),
+    "RunFailure": ("mtc_mujoco.core.errors", "RunFailure"),
+    "SimulationDiverged": ("mtc_mujoco.core.errors", "SimulationDiverged"),
+    "UnsupportedRun": ("mtc_mujoco.core.errors", "UnsupportedRun"),
+    "JumpEvents": ("mtc_mujoco.core.jump_events", "JumpEvents"),
+    "JumpMetrics": ("mtc_mujoco.core.jump_metrics", "JumpMetrics"),
+    "jump_metrics": ("mtc_mujoco.core.jump_metrics", "jump_metrics"),
+    "JumpOptions": ("mtc_mujoco.core.jump_options", "JumpOptions"),
+    "Measurement": ("mtc_mujoco.core.measurement", "Measurement"),
+    "read_measurement": ("mtc_mujoco.core.measurement_readers", "read_measurement"),
+    "Parameters": ("mtc_mujoco.core.parameters", "Parameters"),
+    "RunPlan": ("mtc_mujoco.core.plan", "RunPlan"),
+    "BatchRow": ("mtc_mujoco.core.results", "BatchRow"),
+    "Result": ("mtc_mujoco.core.results", "Result"),
+    "load": ("mtc_mujoco.core.results", "load"),
+    "SUMMARY_SCHEMA": ("mtc_mujoco.core.schema", "SUMMARY_SCHEMA"),
+    "SummaryKey": ("mtc_mujoco.core.schema", "SummaryKey"),
+    "make_plan": ("mtc_mujoco.engines.registry", "make_plan"),
+    "run_plan": ("mtc_mujoco.engines.simulate", "run_plan"),
+    "simulate": ("mtc_mujoco.engines.simulate", "simulate"),
+    "Comparison": ("mtc_mujoco.studies.compare.engines", "Comparison"),
+    "compare": ("mtc_mujoco.studies.compare.engines", "compare"),
+    "Estimate": ("mtc_mujoco.studies.fit.estimate", "Estimate"),
+    "FitResult": ("mtc_mujoco.studies.fit.result", "FitResult"),
+    "EstimateOptions": ("mtc_mujoco.studies.fit.options", "EstimateOptions"),
+    "FitOptions": ("mtc_mujoco.studies.fit.options", "FitOptions"),
+    "estimate": ("mtc_mujoco.studies.fit.outputs", "estimate"),
+    "fit": ("mtc_mujoco.studies.fit.outputs", "fit"),
+    "fit_trials": ("mtc_mujoco.studies.fit.outputs", "fit_trials"),
+    "sensitivity": ("mtc_mujoco.studies.sensitivity.analysis", "run_sensitivity"),
+    "sweep": ("mtc_mujoco.studies.sweep.run", "run_sweep"),
     "build_model": ("mtc_mujoco.engines.mujoco.model", "build_model"),
     "build_spec": ("mtc_mujoco.engines.mujoco.model", "build_spec"),
     "render_clip": ("mtc_mujoco.outputs.rendering", "render_clip"),
-    "figures": ("mtc_mujoco.outputs.figures", "write_figures"),
+    "figures": ("mtc_mujoco.outputs.main_job", "write_figures"),
     "view": ("mtc_mujoco.outputs.viewer", "view"),
     "optimize": ("mtc_mujoco.outputs.study_clips", "optimize"),
 }
@@ -95,7 +140,12 @@ __all__ = [
     "Comparison",
     "EquationOneDrive",
     "Estimate",
+    "EstimateOptions",
+    "FitOptions",
     "FitResult",
+    "JumpEvents",
+    "JumpMetrics",
+    "JumpOptions",
     "Measurement",
     "MissingDependency",
     "MtcError",
@@ -115,7 +165,9 @@ __all__ = [
     "compare",
     "estimate",
     "fit",
+    "fit_trials",
     "figures",
+    "jump_metrics",
     "load",
     "make_plan",
     "optimize",
@@ -130,12 +182,17 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str):
-    """Load a name that imports mujoco on first use and keep it in the package's namespace."""
-    if name not in _LAZY:
+def __getattr__(name: str) -> object:
+    """Load a public name on first use and keep it in the package's namespace."""
+    if name == "__version__":
+        from mtc_mujoco.core.provenance import package_version
+
+        value: object = package_version()
+    elif name in _LAZY:
+        module_name, attribute = _LAZY[name]
+        value = getattr(importlib.import_module(module_name), attribute)
+    else:
         raise AttributeError(f"module 'mtc_mujoco' has no attribute {name!r}")
-    module_name, attribute = _LAZY[name]
-    value = getattr(importlib.import_module(module_name), attribute)
     globals()[name] = value
     return value
 

@@ -8,6 +8,7 @@ the traceback. Results go to stdout; progress bars (tqdm) and log lines to stder
 from __future__ import annotations
 
 import argparse
+import contextlib
 import logging
 import os
 import signal
@@ -15,21 +16,30 @@ import sys
 import warnings
 from pathlib import Path
 
-from mtc_mujoco.cli import fit_commands, optimal_commands, outputs_commands, studies_commands
+from mtc_mujoco.cli import (
+    fit_commands,
+    jump_commands,
+    kawakami_commands,
+    optimal_commands,
+    outputs_commands,
+    studies_commands,
+)
 from mtc_mujoco.cli.failures import error_report, route_warnings
 from mtc_mujoco.cli.run_args import (
     Parser,
     add_allow_long,
     add_flag,
+    add_jobs,
     add_run_options,
+    long_running,
     plan_from_args,
     run_choices,
 )
+from mtc_mujoco.core import progress
+from mtc_mujoco.core.choices import MUSCLE_MODELS, PIVOTS, SCENARIOS, TENDON_LAWS
 from mtc_mujoco.core.errors import ArgumentError
 from mtc_mujoco.core.files import check_output_file
-from mtc_mujoco.core.parameters import MUSCLE_MODELS, TENDON_LAWS
 from mtc_mujoco.core.reference import PAPER_VALUES
-from mtc_mujoco.core.run_options import PIVOTS, SCENARIOS
 from mtc_mujoco.core.schema import table_keys
 from mtc_mujoco.core.transactions import OutputSet, Terminated
 from mtc_mujoco.core.validation import failures_at_run_time
@@ -48,13 +58,31 @@ EXTENSIONS = (
     studies_commands.add_bead_study_parser,
     fit_commands.add_fit_parser,
     fit_commands.add_estimate_parser,
+    jump_commands.add_jump_metrics_parser,
     studies_commands.add_hill_step_study_parser,
     optimal_commands.add_optimize_parser,
+    kawakami_commands.add_kawakami_parser,
 )
 
 
 class UsageError(ArgumentError):
     """Bad input from the user (exit 2)."""
+
+
+class VersionAction(argparse.Action):
+    """``--version``: print the installed version and exit, the version read only then
+    (importlib.metadata costs more to import than the rest of the parser)."""
+
+    def __init__(self, option_strings, dest=argparse.SUPPRESS, default=argparse.SUPPRESS,
+                 help="show the program's version number and exit"):
+        super().__init__(option_strings, dest, nargs=0, default=default, help=help)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        """Print ``mtc-mujoco <version>`` to stdout and exit 0."""
+        from mtc_mujoco.core.provenance import package_version
+
+        print(f"{parser.prog} {package_version()}")
+        parser.exit()
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -63,11 +91,9 @@ def build_parser() -> argparse.ArgumentParser:
         prog="mtc-mujoco",
         description="Bond-graph and MuJoCo reproduction of the toe-pivot muscle-tendon jump model.",
     )
-    from mtc_mujoco.core.provenance import package_version
-
     add_flag(parser, "--debug", "show tracebacks")
-    parser.add_argument("--version", action="version", version=f"%(prog)s {package_version()}")
-    add_flag(parser, "--quiet", "no log lines, only results")
+    parser.add_argument("--version", action=VersionAction)
+    add_flag(parser, "--quiet", "no progress and no log lines, only results")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
     _add_run_parsers(sub)
     _add_study_parsers(sub)
@@ -85,8 +111,9 @@ def _add_run_parsers(sub) -> None:
         "--format",
         choices=("csv", "sto", "both"),
         default=None,
-        help="time-series files in --out: timeseries.csv; OpenSim's timeseries.sto and "
-        "coordinates.mot (degrees); or both (default)",
+        help="time-series files in --out: timeseries.csv; OpenSim's timeseries.sto, "
+        "coordinates.mot (degrees) and the force plate as grf.mot with external_loads.xml; or "
+        "both (default)",
     )
     add_flag(p, "--force", "overwrite existing results in --out")
 
@@ -101,6 +128,7 @@ def _add_run_parsers(sub) -> None:
     add_run_options(p, window=False)
     p.add_argument("--timestep", type=float, default=None,
                    help="MuJoCo's step in seconds (default its own); the others sample on it")
+    long_running(p)
 
 
 def _add_study_parsers(sub) -> None:
@@ -123,10 +151,13 @@ def _add_study_parsers(sub) -> None:
         help="comma-separated steps in seconds",
     )
     add_allow_long(p, "a study")
+    long_running(p)
 
     p = sub.add_parser("reproduce", help="the main job: every engine and reading, with a table")
     p.add_argument("--out", type=Path, default=Path("renders"))
     add_flag(p, "--force", "overwrite existing results in --out")
+    add_jobs(p)
+    long_running(p)
 
 
 def cmd_simulate(args) -> int:
@@ -233,13 +264,25 @@ def cmd_graph(args) -> int:
 
 def cmd_timestep_study(args) -> int:
     """``timestep-study``: MuJoCo's deviation from the bond graph per step [s]; 1 if none passes."""
-    from mtc_mujoco.studies.steps.estimates import check_study_time, timestep_study_s
-    from mtc_mujoco.studies.steps.timestep import format_study, parse_timesteps, run_study
+    from mtc_mujoco.core.parameters import Parameters
+    from mtc_mujoco.studies.steps.estimates import (
+        check_study_time,
+        study_memory_bytes,
+        timestep_study_s,
+    )
+    from mtc_mujoco.studies.steps.timestep import (
+        STUDIED_BEAD,
+        format_study,
+        parse_timesteps,
+        run_study,
+    )
 
     steps = parse_timesteps(args.timesteps)
     estimate, runs = timestep_study_s(steps)
-    line = check_study_time(estimate, runs, args.allow_long, "give fewer or larger --timesteps")
-    print(f"timestep-study: {line}", file=sys.stderr)
+    memory = study_memory_bytes(Parameters().replace(**STUDIED_BEAD), steps)
+    line = check_study_time(estimate, runs, args.allow_long, "give fewer or larger --timesteps",
+                            memory)
+    logging.getLogger("mtc_mujoco.cli").info("timestep-study: %s", line)
     rows, chosen = run_study(steps)
     print(format_study(rows, chosen))
     return 0 if chosen is not None else 1
@@ -249,7 +292,7 @@ def cmd_reproduce(args) -> int:
     """``reproduce``: the main job (every run, figure, clip, report) into ``--out``; exit status."""
     from mtc_mujoco.outputs.reproduce import reproduce
 
-    return reproduce(args.out, force=args.force)
+    return reproduce(args.out, force=args.force, jobs=args.jobs)
 
 
 COMMANDS = {
@@ -348,19 +391,21 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point of ``mtc-mujoco``: parse ``argv`` and run its handler.
 
     Returns the exit status: 0, 2 for bad usage, 1 for a run-time failure."""
-    from tqdm.contrib.logging import logging_redirect_tqdm
-
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(argv)  # --help and --version end here, before any heavy import
     handler = COMMANDS.get(args.command) or args.handler
     logger = _setup_logging(args.quiet, args.debug)
+    progress.set_quiet(args.quiet)
     try:
-        with warnings.catch_warnings():
+        # log lines above the bars; a long command is a stage from its start (on a terminal:
+        # a status line, erased when it ends, so a refusal stays one line)
+        with warnings.catch_warnings(), progress.redirect_logging(logger), (
+                progress.stage(args.command, line=False)
+                if getattr(args, "long_running", False) else contextlib.nullcontext()):
             route_warnings()  # a library's warnings: one debug line each (`failures`)
             settle_gl(args)
             _quiet_mujoco_warnings()
-            with logging_redirect_tqdm(loggers=[logger]):  # log lines above the bars
-                return handler(args)
+            return handler(args)
     except BrokenPipeError:
         # The reader of stdout left (`mtc-mujoco graph | head`): end quietly, and keep Python
         # from reporting the failed flush of stdout at exit.

@@ -10,8 +10,8 @@ import dataclasses
 from pathlib import Path
 from typing import Any
 
-from mtc_mujoco.cli.run_args import add_flag, add_grammar, refuse_param
-from mtc_mujoco.core.parameters import TENDON_LAWS
+from mtc_mujoco.cli.run_args import add_flag, add_grammar, add_preset, refuse_param
+from mtc_mujoco.core.choices import TENDON_LAWS
 
 
 class _Replaced(argparse.Action):
@@ -65,6 +65,7 @@ def add_optimize_parser(subparsers: Any) -> None:
                    "quiet standing", dest="refused_allow_counter_movement")
     p.add_argument("--tendon", choices=TENDON_LAWS, default=None,
                    help="tendon law (default quadratic, k2 calibrated on 2600 N at 25.8 mm)")
+    add_preset(p)
     add_grammar(p, "--set", "fixed")
     refuse_param(p, "--set")
     p.add_argument("--out", type=Path, required=True,
@@ -92,11 +93,13 @@ def options_from_args(args: argparse.Namespace) -> Any:
 
 def cmd_optimize(args: argparse.Namespace) -> int:
     """``optimize``: search, solve, check, write; print the optimum and its certificate."""
-    from mtc_mujoco.cli.run_args import run_overrides
+    from mtc_mujoco.cli.run_args import preset_choice, run_overrides
     from mtc_mujoco.outputs.study_clips import optimize
 
     options = options_from_args(args)
-    result = optimize(args.out, options, fixed=run_overrides(args), force=args.force)
+    fixed = run_overrides(args)
+    result = optimize(args.out, options, params=preset_choice(args, fixed).get("params"),
+                      fixed=fixed, force=args.force)
     _print_result(result)
     print(f"wrote {args.out}")
     return 0

@@ -4,17 +4,22 @@ reproduce, in `main`). The output modules that import mujoco are imported inside
 from __future__ import annotations
 
 import argparse
+import logging
 import os
-import sys
 import time
 from pathlib import Path
 
-from mtc_mujoco.cli.run_args import add_allow_long, add_flag, add_run_options, plan_from_args
+from mtc_mujoco.cli.run_args import (
+    add_allow_long,
+    add_flag,
+    add_jobs,
+    add_run_options,
+    long_running,
+    plan_from_args,
+)
 from mtc_mujoco.core.transactions import OutputSet
 from mtc_mujoco.core.validation import check_count
-from mtc_mujoco.outputs.rendering import BACKENDS, DEFAULT_FPS, MIN_CLIP_S
-from mtc_mujoco.outputs.report import DEFAULT_CLIP
-from mtc_mujoco.outputs.viewer import DEFAULT_SLOWDOWN
+from mtc_mujoco.outputs.defaults import BACKENDS, DEFAULT_FPS, DEFAULT_SLOWDOWN, MIN_CLIP_S
 
 
 def add_figures_parser(subparsers) -> argparse.ArgumentParser:
@@ -28,17 +33,20 @@ def add_figures_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--format", default="png,svg",
                    help="comma-separated formats from png, svg, pdf (default png,svg)")
     add_flag(p, "--force", "overwrite existing figures in --out")
+    add_jobs(p)
+    long_running(p)
     p.set_defaults(handler=cmd_figures)
     return p
 
 
 def cmd_figures(args) -> int:
     """``figures``: write the figures into ``--out`` in each ``--format``; returns 0."""
-    from mtc_mujoco.outputs.figures import check_figure_options, write_figures
+    from mtc_mujoco.outputs.figures import check_figure_options
+    from mtc_mujoco.outputs.main_job import write_figures
 
     formats = [f.strip() for f in args.format.split(",") if f.strip()]
     check_figure_options(args.dpi, formats)  # before any run
-    for path in write_figures(args.out, args.dpi, formats, args.force):
+    for path in write_figures(args.out, args.dpi, formats, args.force, args.jobs):
         print(f"wrote {path} ({path.stat().st_size / 1e3:.0f} kB)")
     return 0
 
@@ -51,13 +59,15 @@ def add_report_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--clip-format", choices=("gif", "mp4"), default=None, help="default gif")
     add_flag(p, "--clip", "the short clip of the free jump", default=True)
     add_flag(p, "--force", "overwrite an existing report")
+    add_jobs(p)
+    long_running(p)
     p.set_defaults(handler=cmd_report, option_names={"size": "--clip-size"})
     return p
 
 
 def cmd_report(args) -> int:
     """``report``: every run, the figures, a clip and report.md into ``--out``; returns 0."""
-    from mtc_mujoco.outputs.report import write_report
+    from mtc_mujoco.outputs.report import DEFAULT_CLIP, write_report
 
     if not args.clip and (args.clip_size or args.clip_format):
         raise ValueError("--clip-size and --clip-format describe the clip; drop them or --no-clip")
@@ -65,7 +75,8 @@ def cmd_report(args) -> int:
         "size": args.clip_size or DEFAULT_CLIP["size"],
         "extension": f".{args.clip_format or 'gif'}",
     }
-    report = write_report(args.out, clip=clip, make_clip=args.clip, force=args.force)
+    report = write_report(args.out, clip=clip, make_clip=args.clip, force=args.force,
+                          jobs=args.jobs)
     print(f"report: {os.fspath(report)}")
     return 0
 
@@ -92,6 +103,7 @@ def add_render_parsers(subparsers) -> argparse.ArgumentParser:
         help="FILE.mp4 or FILE.gif (default renders/clip_<scenario>.mp4)",
     )
     add_flag(p, "--force", "overwrite an existing clip")
+    long_running(p)
     p.set_defaults(handler=cmd_render)
 
     b = subparsers.add_parser(
@@ -122,6 +134,7 @@ def add_render_parsers(subparsers) -> argparse.ArgumentParser:
         help=f"comma-separated GL backends (default {','.join(BACKENDS)})",
     )
     add_allow_long(b, "a benchmark")
+    long_running(b)
     b.set_defaults(handler=cmd_render_bench)
     return p
 
@@ -173,7 +186,7 @@ def cmd_render_bench(args) -> int:
     estimate = render_bench_s(args.frames, args.repeats, len(backends))
     what = f"{len(backends)} backends x {args.repeats} x {args.frames} frames"
     line = check_command_time(estimate, what, args.allow_long, "give fewer --frames")
-    print(f"render-bench: {line}", file=sys.stderr)
+    logging.getLogger("mtc_mujoco.cli").info("render-bench: %s", line)
     load_before = os.getloadavg()
     rows = [benchmark_fps(backend, args.frames, size, args.repeats) for backend in backends]
     print(format_bench(rows, load_before, os.getloadavg()))

@@ -1,9 +1,10 @@
 """The run-defining options every running command shares, defined once, and the plan they make.
 
 `add_run_options` adds --scenario, --engine and --pivot (where the command offers a choice),
---muscle, --hill-activation, --tendon, --counter-movement, the fixed field assignments
-(--set NAME=VALUE), the muscle's drive (--drive FILE, with --drive-column and --drive-kind
-where the file's names do not say), --duration and --timestep. The grammar is one for every
+--muscle, --hill-activation, --tendon, --counter-movement, a named parameter set (--preset
+NAME), the fixed field assignments applied after it (--set NAME=VALUE), the muscle's drive
+(--drive FILE, with --drive-column and --drive-kind where the file's names do not say),
+--duration and --timestep. The grammar is one for every
 command (`GRAMMAR`): --set fixes a field, --grid gives a sweep's values, --range a fit's or a
 sensitivity analysis's bounds; --param is refused, naming the option meant.
 `run_choices(args)` turns them into `make_plan`'s arguments; `plan_from_args` makes the plan.
@@ -12,19 +13,28 @@ sensitivity analysis's bounds; --param is refused, naming the option meant.
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import logging
+import typing
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
-from mtc_mujoco.core.drive_kinds import KINDS
-from mtc_mujoco.core.errors import ArgumentError
-from mtc_mujoco.core.parameters import (
-    COUNTER_MOVEMENT_START,
+from mtc_mujoco.core.choices import (
+    DRIVE_KINDS,
+    ENGINES,
     HILL_ACTIVATIONS,
     MUSCLE_MODELS,
+    PIVOTS,
+    SCENARIOS,
     TENDON_LAWS,
-    parse_assignment,
 )
-from mtc_mujoco.core.plan import RunPlan
-from mtc_mujoco.core.run_options import ENGINES, PIVOTS, SCENARIOS
+from mtc_mujoco.core.errors import ArgumentError
+from mtc_mujoco.core.options import Options
+
+if TYPE_CHECKING:  # the parser is built from `core.choices` alone; the rest loads on use
+    from mtc_mujoco.core.plan import RunPlan
+
+OptionsT = typing.TypeVar("OptionsT", bound=Options)
 
 
 class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
@@ -79,10 +89,73 @@ def add_grammar(parser: argparse.ArgumentParser, flag: str, dest: str,
 
 
 def add_flag(parser: argparse.ArgumentParser, flag: str, help: str,
-             default: bool | None = False) -> None:
+             default: bool | None = False, dest: str | None = None) -> None:
     """Add a boolean option, the one pattern of every flag: ``--name`` and ``--no-name``
-    (default False, True, or None where the command decides)."""
-    parser.add_argument(flag, action=argparse.BooleanOptionalAction, default=default, help=help)
+    (default False, True, or None where the command decides; ``dest`` default the name)."""
+    extra = {} if dest is None else {"dest": dest}
+    parser.add_argument(flag, action=argparse.BooleanOptionalAction, default=default,
+                        help=help, **extra)
+
+
+def add_preset(parser: argparse.ArgumentParser, repeatable: bool = False,
+               default: object = None, help: str | None = None) -> None:
+    """Add ``--preset NAME``: a named parameter set (`core.presets`), which --set and the
+    muscle and tendon options change after it (``repeatable``: several, as a list)."""
+    from mtc_mujoco.core.choices import PRESET_NAMES
+
+    text = help or (f"a named parameter set: {', '.join(PRESET_NAMES)} (default the paper's "
+                    "Table 1 and Eq. 1); --set applies after it")
+    parser.add_argument("--preset", action="append" if repeatable else "store", default=default,
+                        metavar="NAME", help=text)
+
+
+def add_options(parser: argparse.ArgumentParser, cls: type[Options],
+                skip: tuple[str, ...] = ()) -> None:
+    """Add the fields of an options class (`core.options`) as options: the field's flag, its
+    documentation as the help, its default stated from the class (the one place it is written)
+    and parsed as its type (a tuple field repeatable, a bool --name/--no-name). An option not
+    given leaves its field to the class (dest None; `options_from_args`)."""
+    hints = typing.get_type_hints(cls)
+    for f in dataclasses.fields(cls):  # type: ignore[arg-type]
+        meta = f.metadata
+        if not meta.get("cli", True) or f.name in skip:
+            continue
+        flag = meta.get("flag") or "--" + f.name.replace("_", "-")
+        default = cls.default(f.name)
+        kind = _field_type(hints[f.name])
+        shown = " ".join(default) if isinstance(default, tuple) else default
+        text = str(meta.get("doc", ""))
+        if "default" not in text:
+            text += f" (default: {shown})"
+        text = text.replace("%", "%%")  # argparse formats the help with %
+        if kind is bool:
+            parser.add_argument(flag, dest=f.name, action=argparse.BooleanOptionalAction,
+                                default=None, help=text)
+            continue
+        parsed: dict[str, Any] = {} if kind in (tuple, str) else {"type": kind}
+        parser.add_argument(flag, dest=f.name, default=None, help=text,
+                            metavar=meta.get("metavar"), choices=meta.get("choices"),
+                            action="append" if kind is tuple else "store", **parsed)
+
+
+def _field_type(hint: object) -> type:
+    """The type a field's value is parsed as: its annotation without None (tuple for tuples)."""
+    if typing.get_origin(hint) is tuple:
+        return tuple
+    args = [a for a in typing.get_args(hint) if a is not type(None)]
+    if args:
+        return _field_type(args[0])
+    return hint if isinstance(hint, type) else str
+
+
+def options_from_args(args: argparse.Namespace, cls: type[OptionsT]) -> OptionsT:
+    """The options the command line gave: the class's defaults with each given option."""
+    given = {}
+    for name in cls.field_names():
+        value = getattr(args, name, None)
+        if value is not None:
+            given[name] = tuple(value) if isinstance(value, list) else value
+    return cls.make(None, **given)
 
 
 def refuse_param(parser: argparse.ArgumentParser, meant: str = "--set") -> None:
@@ -103,7 +176,7 @@ def add_run_options(
     engines: tuple[str, ...] = ENGINES,
     pivot: bool = False,
     window: bool = True,
-    scenario: str = "paper",
+    scenario: str | None = "paper",
     param_means: str = "--set",
 ) -> None:
     """Add the run specification's options (`core.spec.RunSpec`, whose fields document them)
@@ -136,17 +209,20 @@ def add_run_options(
         help="tendon law (default quadratic, k2 calibrated on 2600 N at 25.8 mm)",
     )
     add_flag(parser, "--counter-movement", _spec_help("counter_movement"))
+    add_preset(parser)
     add_grammar(parser, "--set", "fixed")
     refuse_param(parser, param_means)
     parser.add_argument(
         "--drive", type=Path, default=None, metavar="FILE",
         help="drive the muscle by a table instead of Eq. 1: a .csv (time_s,muscle_force_N for "
         "the eq1 muscle, time_s,activation_1 or time_s,excitation_1 for hill), .sto or .mot; "
-        "natural cubic spline, never extrapolated (default window: the table's end)",
+        "natural cubic spline for a force, PCHIP (never outside [0, 1]) for an activation or "
+        "excitation; never extrapolated (default window: the table's end)",
     )
     parser.add_argument("--drive-column", default=None, metavar="NAME",
-                        help="the --drive file's value column, where it has several")
-    parser.add_argument("--drive-kind", choices=tuple(KINDS), default=None,
+                        help="the --drive file's value column, where it has several (any CSV, "
+                        "e.g. optimize's optimal_timeseries.csv with --drive-kind)")
+    parser.add_argument("--drive-kind", choices=DRIVE_KINDS, default=None,
                         help="the value column's kind, where its name does not say")
     # the API's names in refusals -> this command's options (`cli.main.option_names`)
     parser.set_defaults(option_names={
@@ -165,6 +241,8 @@ def run_overrides(args) -> dict:
     """The Parameters fields the options set (the fixed assignments, --tendon, --muscle,
     --hill-activation), each given once; an option and an assignment that disagree are
     refused."""
+    from mtc_mujoco.core.parameters import parse_assignment
+
     overrides: dict = {}
     for text in args.fixed:
         name, value = parse_assignment(text)
@@ -184,10 +262,36 @@ def run_overrides(args) -> dict:
     return overrides
 
 
-def run_choices(args, engine: str | None = None) -> dict:
+# the option that sets a Parameters field besides --set (for the preset's log lines)
+_FIELD_FLAGS = {"tendon_law": "--tendon", "muscle_model": "--muscle",
+                "hill_activation": "--hill-activation"}
+
+
+def preset_choice(args, overrides: dict, named: bool = False) -> dict:
+    """The --preset of ``args`` as run choices: {"preset": NAME} (``named``: the plan records
+    it) or {"params": its Parameters}, {} without one; a field that ``overrides`` gives and the
+    preset sets too is named in a log line saying which wins (the given one)."""
+    name = getattr(args, "preset", None)
+    if name is None:
+        return {}
+    from mtc_mujoco.core.parameters import Parameters
+    from mtc_mujoco.core.presets import get_preset, overlap_lines
+
+    params = Parameters.preset(name)  # an unknown name is refused here, listing the presets
+    given_flags = {field: flag for field, flag in _FIELD_FLAGS.items()
+                   if getattr(args, flag[2:].replace("-", "_"), None) is not None}
+    for line in overlap_lines(get_preset(name, Parameters()), overrides, given_flags):
+        logging.getLogger(__name__).info(line)
+    return {"preset": name} if named else {"params": params}
+
+
+def run_choices(args, engine: str | None = None, named_preset: bool = False) -> dict:
     """`make_plan`'s keyword arguments from the options (``engine`` for a command without
-    --engine): scenario, engine, pivot, duration_s, timestep_s, counter_movement and the
+    --engine): scenario, engine, pivot, duration_s, timestep_s, counter_movement, the preset
+    (`preset_choice`: its name where ``named_preset``, else its parameters) and the
     Parameters overrides."""
+    from mtc_mujoco.core.parameters import COUNTER_MOVEMENT_START
+
     overrides = run_overrides(args)
     explicit = sorted(set(COUNTER_MOVEMENT_START) & set(overrides))
     if args.counter_movement and explicit:
@@ -202,6 +306,7 @@ def run_choices(args, engine: str | None = None) -> dict:
         "duration_s": getattr(args, "duration", None),
         "timestep_s": getattr(args, "timestep", None),
         "counter_movement": args.counter_movement,
+        **preset_choice(args, overrides, named_preset),
         **overrides,
     }
     drive = drive_from_args(args)
@@ -229,11 +334,27 @@ def plan_from_args(args, engine: str | None = None) -> RunPlan:
     """The run plan the options describe (`registry.make_plan`, every choice checked)."""
     from mtc_mujoco.engines.registry import make_plan
 
-    return make_plan(**run_choices(args, engine))
+    return make_plan(**run_choices(args, engine, named_preset=True))
+
+
+def add_jobs(parser: argparse.ArgumentParser) -> None:
+    """Add ``--jobs N``: the worker processes of the command's task graph (`core.tasks`)."""
+    parser.add_argument("--jobs", type=int, default=None, metavar="N",
+                        help="worker processes (default: one per core); the files written are "
+                        "the same for any number")
+
+
+def long_running(parser: argparse.ArgumentParser) -> None:
+    """Mark a command that can run longer than a few seconds: `main` shows it as a stage from
+    its start (`core.progress`: on a terminal a status line; elsewhere its stages' lines name
+    it)."""
+    parser.set_defaults(long_running=True)
 
 
 def add_allow_long(parser: argparse.ArgumentParser, what: str = "a run") -> None:
     """Add ``--allow-long``: the command's whole estimate, stated before it starts, may exceed
-    an hour (refused without it)."""
+    half an hour or half the machine's memory (refused without it)."""
     add_flag(parser, "--allow-long",
-             f"run {what} estimated at more than an hour in all (refused without it)")
+             f"run {what} estimated at more than half an hour, or half the machine's memory, "
+             "in all (refused without it)")
+

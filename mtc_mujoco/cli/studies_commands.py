@@ -15,9 +15,10 @@ from mtc_mujoco.cli.run_args import (
     add_flag,
     add_grammar,
     add_run_options,
+    long_running,
     run_choices,
 )
-from mtc_mujoco.core.run_options import BACKENDS
+from mtc_mujoco.core.choices import BACKENDS
 
 # The sweep's default plots (also the sweep module's default), named here so the parser needs no
 # import of the sweep module.
@@ -49,9 +50,10 @@ def add_sweep_parser(subparsers) -> None:
     p.add_argument(
         "--plot",
         nargs="+",
-        default=list(SWEEP_DEFAULT_PLOTS),
+        action="extend",
+        default=None,
         metavar="COLUMN",
-        help=f"outputs to plot (default {' '.join(SWEEP_DEFAULT_PLOTS)})",
+        help=f"outputs to plot, repeatable (default {' '.join(SWEEP_DEFAULT_PLOTS)})",
     )
     p.add_argument(
         "--out",
@@ -90,17 +92,20 @@ def cmd_sweep(args) -> int:
 
     specs = [sweep.parse_param_spec(text) for text in args.grid]
     choices = run_choices(args)
-    if specs:
-        print(_sweep_time_line(args, specs, choices), file=sys.stderr)
     choices.pop("pivot")  # a sweep turns the plate about the toe
+
+    def announce(plans) -> None:  # the estimate, from the sweep's own plans, before any work
+        print(_sweep_time_line(args, plans), file=sys.stderr)
+
     report = sweep.run_sweep(
         specs=specs,
         out=args.out,
         threads=args.threads,
         batch=args.batch,
-        plots=args.plot,
+        plots=args.plot or list(SWEEP_DEFAULT_PLOTS),
         dask=args.dask,
         backend=args.backend,
+        announce=announce,
         **choices,
     )
     print(
@@ -114,22 +119,17 @@ def cmd_sweep(args) -> int:
     return 1 if report.failed else 0
 
 
-def _sweep_time_line(args, specs, choices: dict) -> str:
-    """The sweep's estimated time, stated before it starts; above an hour --allow-long is needed.
-    (Checked here, before the sweep module runs anything.)"""
+def _sweep_time_line(args, plans) -> str:
+    """The sweep's estimated time from its variants' plans, stated before it starts; above half
+    an hour --allow-long is needed (refused before any work)."""
     import os
 
     from mtc_mujoco.core.run_options import check_sweep_time
-    from mtc_mujoco.engines.registry import estimate_plans_s, make_plan
-    from mtc_mujoco.studies.sweep import run as sweep
+    from mtc_mujoco.engines.registry import estimate_plans_s
 
-    base = make_plan(**choices, backend=args.backend)
-    grid = sweep.expand_grid(specs)
-    variants = sweep.variant_parameters(grid, base.params)
-    plans = sweep.variant_plans(base, variants, grid)  # a refused variant stops it here
     threads = args.threads or os.cpu_count() or 1
     estimate = estimate_plans_s(plans, max(1, threads))
-    return "sweep: " + check_sweep_time(estimate, len(variants), args.allow_long)
+    return "sweep: " + check_sweep_time(estimate, len(plans), args.allow_long)
 
 
 def add_bench_parser(subparsers) -> None:
@@ -143,6 +143,7 @@ def add_bench_parser(subparsers) -> None:
     p.add_argument("--threads", type=int, default=None, help="sweep threads (default: cores)")
     add_flag(p, "--quick",
              "smaller sweeps (1,000 paper and 200 free variants, Sobol' N = 64), no 10,000 grid")
+    long_running(p)
     p.set_defaults(handler=cmd_bench)
 
 
@@ -186,6 +187,7 @@ def add_integrator_study_parser(subparsers) -> None:
     p.add_argument("--repeats", type=int, default=3, help="best of this many timed runs")
     p.add_argument("--out", type=Path, default=Path("renders"), help="folder for the plot")
     add_allow_long(p, "a study")
+    long_running(p)
     p.set_defaults(handler=cmd_integrator_study)
 
 
@@ -197,12 +199,18 @@ def cmd_integrator_study(args) -> int:
     steps = parse_timesteps(args.timesteps)
     integrators = [s.strip() for s in args.integrators.split(",") if s.strip()]
     study.check_plot_folder(args.out)
-    from mtc_mujoco.studies.steps.estimates import check_study_time, integrator_study_s
+    from mtc_mujoco.core.parameters import Parameters
+    from mtc_mujoco.studies.steps.estimates import (
+        check_study_time,
+        integrator_study_s,
+        study_memory_bytes,
+    )
 
     estimate, runs = integrator_study_s(steps, integrators, args.repeats)
     fewer = "give fewer --timesteps, --integrators or --repeats"
-    line = check_study_time(estimate, runs, args.allow_long, fewer)
-    print(f"integrator-study: {line}", file=sys.stderr)
+    memory = study_memory_bytes(Parameters(paper_junction_mass_kg=study.STUDIED_BEAD_KG), steps)
+    line = check_study_time(estimate, runs, args.allow_long, fewer, memory)
+    logging.getLogger("mtc_mujoco.cli").info("integrator-study: %s", line)
     rows = study.run_integrator_study(steps, integrators, args.repeats)
     print(study.format_table(rows))
     print(f"wrote {study.write_plot(rows, args.out)}")
@@ -291,6 +299,7 @@ def add_bead_study_parser(subparsers) -> None:
         "bead-study",
         help="MuJoCo junction-bead mass against step: steps per run and the held tolerances",
     )
+    long_running(p)
     p.set_defaults(handler=cmd_bead_study)
 
 
@@ -322,6 +331,7 @@ def add_hill_step_study_parser(subparsers) -> None:
     )
     p.add_argument("--timesteps", default="0.0008,0.0002,0.000025",
                    help="comma-separated steps in seconds")
+    long_running(p)
     p.set_defaults(handler=cmd_hill_step_study)
 
 

@@ -12,19 +12,18 @@
   start force F(0) being Eq. 1's C as under the step excitation. Under a table the Eq. 1
   constants are not read (under an excitation table, force_offset_N alone: the start force).
 
-Interpolation: one scheme for every engine, the natural cubic spline through the samples
-(``scipy.interpolate.CubicSpline(bc_type="natural")``: twice continuously differentiable, zero
-second derivative at both ends). Its derivative is F'(t) wherever an engine needs the force's
-rate (the closed form's tendon rate, the bond graph's derivative causality, the start's tendon
-rate). OpenSim follows the same interpolant (`opensim.GCVSpline` of degree 3 without smoothing
-is the natural cubic spline), MuJoCo takes its values at the step times as its controls. Why
-this scheme: it interpolates the samples (a measured value is kept), it has a continuous F'
-(the closed form and the bond graph differentiate the force), a sample's pull on the curve
-decays by a factor 2 - sqrt(3) = 0.27 per knot away from it, and OpenSim offers it. The
-spline's error on a smooth signal sampled every h is about h^4 max|F''''| / 384 (a sine of
-amplitude A and rate omega: A (h omega)^4 / 384).
+Interpolation: one scheme per kind (`drive_kinds.DriveKind.interpolation`), the same in every
+engine (docs/tutorials/drive.md says why and how well). A force table: the natural cubic
+spline (``scipy.interpolate.CubicSpline(bc_type="natural")``), twice continuously
+differentiable; its derivative is F'(t) wherever an engine needs the force's rate (the closed
+form's tendon rate, the bond graph's derivative causality); OpenSim's `GCVSpline` of degree 3
+without smoothing is the same curve; MuJoCo takes its values at the step times as controls. A
+bounded table (``activation_1``, ``excitation_1``): PCHIP (``scipy.interpolate.
+PchipInterpolator``), shape-preserving, never outside the range of the samples around it, so
+never outside [0, 1]; the bond graph and MuJoCo (at its step times) read it alike through
+`hill_control` and `activation_function`; OpenSim takes force tables only.
 
-A held excitation (``interpolation="held"``, kind ``excitation_1`` only) is the other reading:
+A held excitation (``held=True``, kind ``excitation_1`` only) is the other reading:
 u(t) is the value of the last sample at or before t, piecewise constant, the parametrised
 excitations of the optimal jump's search (`studies.optimal.schedules`); its dynamics are
 integrated in pieces between the samples, where u jumps.
@@ -191,20 +190,20 @@ EQUATION_ONE = EquationOneDrive()
 class TableDrive(Drive):
     """A drive read from samples: ``time_s`` [s] (strictly increasing) and ``values`` of
     ``kind`` (a `KINDS` name: ``muscle_force_N`` in N, ``activation_1`` dimensionless),
-    interpolated by the natural cubic spline (see the module's docstring). ``source`` names
+    interpolated by its kind's scheme, the natural cubic spline or PCHIP (see the module's
+    docstring). ``source`` names
     where the samples came from (a file's name, "DataFrame", "arrays"), ``column`` the column
-    read there; both are kept for provenance only. ``interpolation`` is "spline" (the natural
-    cubic spline) or "held" (an excitation held from each sample to the next: the module's
-    docstring). Two tables of the same kind, interpolation and samples are equal (and hash
-    equal) whatever their source: the identity is ``sha256``, of those and the samples'
-    bytes."""
+    read there; both are kept for provenance only. ``held``: an excitation held from each
+    sample to the next (the module's docstring). Two tables of the same kind, reading and
+    samples are equal (and hash equal) whatever their source: the identity is ``sha256``, of
+    those and the samples' bytes."""
 
     time_s: np.ndarray = field(compare=False, repr=False)
     values: np.ndarray = field(compare=False, repr=False)
     kind: str = "muscle_force_N"
     source: str = field(default="arrays", compare=False)
     column: str | None = field(default=None, compare=False)
-    interpolation: str = "spline"
+    held: bool = False
     sha256: str = field(init=False, default="")
     is_table = True
 
@@ -214,11 +213,10 @@ class TableDrive(Drive):
             raise ArgumentError(
                 f"unknown drive kind {self.kind!r}; the kinds are {', '.join(KINDS)}"
             )
-        if self.interpolation not in INTERPOLATIONS or (
-                self.interpolation == "held" and self.kind != "excitation_1"):
+        if self.held and self.kind != "excitation_1":
             raise ArgumentError(
-                f"<interpolation> must be one of {', '.join(INTERPOLATIONS)} (held: an "
-                f"excitation_1 table only), got {self.interpolation!r} for {self.kind}"
+                f"a held table is an excitation_1 table only, got kind {self.kind}; hold an "
+                "excitation or give the table without <held>"
             )
         t, v = check_samples(self.source, self.time_s, self.values)
         object.__setattr__(self, "time_s", t)
@@ -242,18 +240,25 @@ class TableDrive(Drive):
         return hash((self.kind, self.sha256))
 
     @property
-    def held(self) -> bool:
-        """Whether each sample's value is held to the next (a piecewise-constant excitation)."""
-        return self.interpolation == "held"
+    def interpolation(self) -> str:
+        """How the samples are read between them: "natural" or "pchip" (by the kind), or
+        "held" (``held``)."""
+        return "held" if self.held else KINDS[self.kind].interpolation
 
     @property
     def spline(self) -> Any:
-        """The natural cubic spline of the samples (scipy CubicSpline, not extrapolating)."""
+        """The interpolant of the samples, not extrapolating: the natural cubic spline (scipy
+        CubicSpline) or, for a bounded kind, PCHIP (scipy PchipInterpolator); both piecewise
+        cubic polynomials (scipy PPoly)."""
         spline = self.__dict__.get("_spline")
         if spline is None:
-            from scipy.interpolate import CubicSpline
+            from scipy.interpolate import CubicSpline, PchipInterpolator
 
-            spline = CubicSpline(self.time_s, self.values, bc_type="natural", extrapolate=False)
+            if self.interpolation == "pchip":
+                spline = PchipInterpolator(self.time_s, self.values, extrapolate=False)
+            else:
+                spline = CubicSpline(self.time_s, self.values, bc_type="natural",
+                                     extrapolate=False)
             self.__dict__["_spline"] = spline
         return spline
 
@@ -268,8 +273,8 @@ class TableDrive(Drive):
         return f"{self.source}" + (f" (column {self.column})" if self.column else "")
 
     def value_range(self) -> tuple[float, float]:
-        """The spline's smallest and largest value over its span: at the samples or where its
-        derivative vanishes between them."""
+        """The interpolant's smallest and largest value over its span: at the samples or where
+        its derivative vanishes between them (a held table's: its samples')."""
         if self.held:
             return float(np.min(self.values)), float(np.max(self.values))
         spline = self.spline
@@ -320,7 +325,7 @@ class TableDrive(Drive):
         return self._value(t, 1)
 
     def hill_control(self, params: Parameters, t: npt.ArrayLike) -> Real:
-        """The spline's activation at times ``t`` [s], or its excitation u(t), floored at the
+        """The table's activation at times ``t`` [s], or its excitation u(t), floored at the
         minimum activation and capped at 1 (`activation.floored_excitation`)."""
         if self.kind == "excitation_1":
             from mtc_mujoco.core.activation import floored_excitation
@@ -330,7 +335,7 @@ class TableDrive(Drive):
         return self._value(t)
 
     def activation_function(self, params: Parameters, t_final_s: float) -> TimeFunction:
-        """The spline itself (an activation table), or the first-order activation dynamics of
+        """The interpolant itself (an activation table), or the first-order activation dynamics of
         the excitation table's u(t) (`hill_control`) from the holding activation a0, integrated
         to ``t_final_s`` [s] plus `activation.DYNAMICS_MARGIN_S`, or to the table's end where
         that comes first (the module's docstring)."""
@@ -446,8 +451,6 @@ class TableDrive(Drive):
         return out | ({"interpolation": "held"} if self.held else {})
 
 
-# How a table is read between its samples (the module's docstring)
-INTERPOLATIONS = ("spline", "held")
 # The table's samples in a run folder, beside summary.json.
 DRIVE_FILE = "drive.csv"
 
@@ -513,6 +516,7 @@ def check_drive(drive: Drive, params: Parameters) -> None:
         )
     if not drive.muscle_rest_length_m(params) > 0.0:
         raise ArgumentError(
-            "shank_length_m must exceed tendon_slack_length_m plus the tendon's stretch under "
-            f"the drive's start force {start:g} N, got {params.shank_length_m}"
+            f"the drive table {drive.label} starts at {start:.4g} N, which stretches the "
+            "tendon past the shank (shank_length_m must exceed tendon_slack_length_m plus that "
+            f"stretch, got {params.shank_length_m:g} m); start the table at a smaller force"
         )

@@ -135,8 +135,11 @@ def check_fields_read(reads: dict[str, frozenset[str]], label: str, scenario: st
                       params: Parameters,
                       names: Iterable[str], drive: Drive | None = None) -> None:
     """Refuse, in one line, a field in ``names`` (those set) that this run does not read."""
+    names = set(names)
+    if not names:  # nothing set: nothing to refuse
+        return
     read = fields_read(reads, scenario, params, drive)
-    for name in sorted(set(names) - read):
+    for name in sorted(names - read):
         why = why_unread(name, scenario, label, params, drive)
         raise ArgumentError(f"{name} is set but not read by this run ({why}); drop it")
 
@@ -147,6 +150,12 @@ def unread_by(reads: dict[str, frozenset[str]], scenario: str, params_list: Iter
     (under ``drive``)."""
     names = set(names)
     unread: set[str] = set()
+    seen = set()
     for params in params_list:
-        unread |= names - fields_read(reads, scenario, params, drive)
+        # what a run reads follows from its choices alone (`fields_read`): once per choice set
+        choices = (params.muscle_model, params.tendon_law, params.hill_curves,
+                   params.hill_activation)
+        if choices not in seen:
+            seen.add(choices)
+            unread |= names - fields_read(reads, scenario, params, drive)
     return sorted(unread)

@@ -15,15 +15,19 @@ it when it runs.
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, cast
 
 from mtc_mujoco.core.drive import EQUATION_ONE, Drive, check_drive
 from mtc_mujoco.core.drive_files import read_drive
 from mtc_mujoco.core.engine import Engine
 from mtc_mujoco.core.errors import ArgumentError, MissingDependency, UnsupportedRun, either
-from mtc_mujoco.core.invariants import check_activation_window, check_plan
+from mtc_mujoco.core.invariants import (
+    check_activation_window,
+    check_muscle_force_window,
+    check_plan,
+)
 from mtc_mujoco.core.parameters import COUNTER_MOVEMENT_START, Parameters, check_scenario_fields
-from mtc_mujoco.core.plan import RunPlan
+from mtc_mujoco.core.plan import Backend, EngineName, Pivot, RunPlan, Scenario
 from mtc_mujoco.core.reads import check_fields_read
 from mtc_mujoco.core.run_options import (
     BACKENDS,
@@ -104,6 +108,7 @@ def make_plan(spec: RunSpec | str | None = None, engine: str | None = None, /, *
     # studies and compare do), so what it holds is not held against this run.
     given = set(overrides)
     table = read_drive(s.drive, s.drive_column, s.drive_kind)
+    params = preset_base(s.preset, params)
     params = run_parameters(scenario, params, dict(overrides), s.counter_movement)
     capabilities = REGISTRY[engine].capabilities
     params = engine_curves(capabilities.hill_curves, params, given)
@@ -111,12 +116,32 @@ def make_plan(spec: RunSpec | str | None = None, engine: str | None = None, /, *
     if check_reads:
         check_fields_read(capabilities.reads, capabilities.label, scenario, params, given, table)
     check_plan(engine, scenario, params, table)
-    base = RunPlan(scenario, engine, params, duration_s or 0.0, timestep_s or 0.0, pivot,
-                   backend, None, duration_s is not None, timestep_s is not None, table)
-    return plan_variant(base, params)
+    return _resolved(scenario, engine, pivot, backend, table, duration_s, timestep_s, params,
+                     s.preset)
 
 
-def run_parameters(scenario: str, params: Parameters | None, overrides: dict,
+def check_made(plan: object) -> None:
+    """`make_plan`'s checks of a plan made anywhere (read back by `load`, built by hand): its
+    choices, window and step, taken as given, must be a plan `make_plan` makes (the engine
+    runs them, the step is within its stability bound, the limits hold)."""
+    if not isinstance(plan, RunPlan):
+        raise ArgumentError(f"<plan> must be a RunPlan, got {type(plan).__name__}")
+    make_plan(plan.scenario, plan.engine, pivot=plan.pivot, duration_s=plan.duration_s,
+              timestep_s=plan.timestep_s, params=plan.params, backend=plan.backend,
+              check_reads=False, drive=plan.drive)
+
+
+def preset_base(preset: str | None, params: Parameters | None) -> Parameters | None:
+    """The run's base parameters: the named ``preset``'s (`Parameters.preset`), else
+    ``params``; both at once are refused."""
+    if preset is None:
+        return params
+    if params is not None:
+        raise ArgumentError("<preset> and <params> both give the run's parameters; give one")
+    return Parameters.preset(preset)
+
+
+def run_parameters(scenario: str, params: Parameters | None, overrides: dict[str, Any],
                    counter_movement: bool = False) -> Parameters:
     """The run's Parameters: ``params`` (or the defaults) with ``overrides`` and the
     counter-movement start, checked (a junction bead the scenario does not read is refused)."""
@@ -181,49 +206,61 @@ def plan_variant(base: RunPlan, params: Parameters) -> RunPlan:
     the engine's default, lowered to its stability bound) of this variant, and the limits on
     both. Raises ArgumentError for a step above the bound, a window or sample count over the
     limits, a window outside the drive table, or a run estimated over MAX_RUN_ESTIMATE_S."""
-    engine = REGISTRY[base.engine]
-    drive = base.drive
-    duration = None
-    if base.duration_given or not drive.is_table:
-        duration = base.duration_s if base.duration_given else params.half_period_s
-        check_duration(duration, base.duration_given, params.force_frequency_rad_per_s)
+    return _resolved(base.scenario, base.engine, base.pivot, base.backend, base.drive,
+                     base.duration_s if base.duration_given else None,
+                     base.timestep_s if base.timestep_given else None, params, base.preset)
+
+
+def _resolved(scenario: str, engine_name: str, pivot: str, backend: str, drive: Drive,
+              duration_s: float | None, timestep_s: float | None,
+              params: Parameters, preset: str | None) -> RunPlan:
+    """`plan_variant` of the choices: the window and step given (None: the defaults). The
+    four choices are among their Literals (`_checked_choices` refused anything else)."""
+    engine = REGISTRY[engine_name]
+    duration_given, timestep_given = duration_s is not None, timestep_s is not None
+    duration: float | None = None
+    if duration_s is not None or not drive.is_table:
+        duration = duration_s if duration_s is not None else params.half_period_s
+        check_duration(duration, duration_given, params.force_frequency_rad_per_s)
     if duration is not None and not drive.is_table:
         check_activation_window(params, duration)
-    limit = engine.stability_limit_s(base.scenario, params, drive)
-    if base.timestep_given:
-        step = base.timestep_s
+        check_muscle_force_window(params, duration)
+    limit = engine.stability_limit_s(scenario, params, drive)
+    if timestep_s is not None:
+        step = timestep_s
         if step > limit:
             raise ArgumentError(
                 f"<timestep_s> {step:g} s is above the stability bound {limit:.3g} s for "
                 "this tendon stiffness and junction mass; use a smaller <timestep_s>"
             )
     else:  # the engine's default, unless these parameters need a finer one
-        step = min(engine.default_timestep_s(base.scenario, params), limit)
+        step = min(engine.default_timestep_s(scenario, params), limit)
     if duration is None:  # a table's own window: its end, on this step
         duration = table_window_s(drive, params, step)
     check_steps(duration, step)
     if drive.is_table:  # the last sample of `time_grid(duration, step)`, inside the table
         drive.check_window(duration, max(1, int(round(duration / step))) * step)
-    key = cost_key(base.engine, params)
-    estimate = estimate_run_s(key, base.scenario, duration, step)
+    key = cost_key(engine_name, params)
+    estimate = estimate_run_s(key, scenario, duration, step)
     if estimate > MAX_RUN_ESTIMATE_S:
         raise ArgumentError(
-            f"{duration:g} s at a {step:g} s step on the {base.engine} engine would take "
+            f"{duration:g} s at a {step:g} s step on the {engine_name} engine would take "
             f"about {estimate / 60:.0f} min (limit {MAX_RUN_ESTIMATE_S / 60:.0f} min)"
             + either("; use ", LARGER_STEP, SHORTER_WINDOW)
         )
     return RunPlan(
-        scenario=base.scenario,
-        engine=base.engine,
+        scenario=cast(Scenario, scenario),
+        engine=cast(EngineName, engine_name),
         params=params,
         duration_s=duration,
         timestep_s=step,
-        pivot=base.pivot,
-        backend=base.backend,
+        pivot=cast(Pivot, pivot),
+        backend=cast(Backend, backend),
         stability_limit_s=None if math.isinf(limit) else limit,
-        duration_given=base.duration_given,
-        timestep_given=base.timestep_given,
+        duration_given=duration_given,
+        timestep_given=timestep_given,
         drive=drive,
+        preset=preset,
     )
 
 

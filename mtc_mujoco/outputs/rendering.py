@@ -30,6 +30,7 @@ from mtc_mujoco.core.validation import ArgumentError, real_number
 
 # mjcf_files, not engines.mujoco.model: that imports mujoco, which fixes the GL backend.
 from mtc_mujoco.engines.mujoco.mjcf_files import scene_xml
+from mtc_mujoco.outputs.defaults import DEFAULT_FPS, MIN_CLIP_S  # the command line's defaults
 from mtc_mujoco.outputs.gl import (  # noqa: F401  (re-exported: the renderers' GL names)
     BACKENDS,
     GL_FIX,
@@ -51,14 +52,10 @@ log = logging.getLogger(__name__)
 
 EXTENSIONS = (".mp4", ".gif")
 DEFAULT_SIZE = (640, 360)
-DEFAULT_FPS = 30.0
 MAX_FPS = 240.0
 MAX_FRAMES = 5000  # a clip longer than this is refused rather than left to run for an hour
 FORCE_COLOR_MAX_N = PAPER_PEAK_TENDON_FORCE_N  # top of the tendon colour scale
 COLORMAP = "plasma"
-# A default clip lasts at least this long on screen: the paper run (0.57 s) and the free run
-# (0.22 s to take-off) are over too fast to watch in real time.
-MIN_CLIP_S = 3.0
 
 # ----------------------------------------------------------------------------- options
 
@@ -102,10 +99,15 @@ def parse_size(text: str, extension: str = ".mp4") -> tuple[int, int]:
         raise ArgumentError(
             f"<size> {text!r} is not WIDTHxHEIGHT in pixels; use e.g. <size> 640x360"
         )
-    if not (16 <= width <= max_w and 16 <= height <= max_h):
+    if width < 16 or height < 16:
         raise ArgumentError(
-            f"<size> {text} is outside 16x16 .. {max_w}x{max_h} (the scene's offscreen buffer "
-            f"over the {SUPERSAMPLE:g}x supersampling); use a smaller <size>"
+            f"<size> {text} is below 16x16 pixels, too small to show the leg; use a larger "
+            "<size>, e.g. 640x360"
+        )
+    if width > max_w or height > max_h:
+        raise ArgumentError(
+            f"<size> {text} is beyond {max_w}x{max_h} (the scene's offscreen buffer over the "
+            f"{SUPERSAMPLE:g}x supersampling); use a smaller <size>"
         )
     if extension == ".mp4" and (width % 2 or height % 2):
         raise ArgumentError(f"<size> {text}: H.264 needs even width and height; use e.g. 640x360")
@@ -398,21 +400,20 @@ class ClipScene:
 
 
 def _bar(options: ClipOptions, count: int, progress: bool):
-    from mtc_mujoco.core.progress import tqdm
+    """The frame indices, counted on a progress bar (`core.progress`) unless ``progress`` is
+    false."""
+    from mtc_mujoco.core import progress as shown
 
-    return tqdm(
-        range(count),
-        desc=f"render {options.out.name}",
-        unit="frame",
-        disable=None if progress else True,
-    )
+    if not progress:
+        return range(count)
+    return shown.bar(count, f"render {options.out.name}", unit="frame").iterate(range(count))
 
 
 def render_frames(result, options: ClipOptions, progress: bool = True):
     """Frames (uint8, H x W x 3, anti-aliased, with the overlay if asked) at the clip's frame
     times, and those times [s].
 
-    progress: a tqdm bar (shown in a terminal or a notebook, not in a log file)."""
+    progress: a bar (`core.progress`: a terminal's or a notebook's, lines in a log file)."""
     plan = plan_clip(result, options)
     with ClipScene(result.plan, options.size) as scene:
         frames = [
@@ -448,7 +449,9 @@ def write_clip(frames, path: Path, fps: float) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     codec = "gif" if path.suffix.lower() == ".gif" else "h264"
     with replacing(path) as (tmp,):
-        mediapy.write_video(tmp, frames, fps=fps, codec=codec)
+        encoded = tmp.with_suffix(tmp.suffix.lower())  # mediapy knows ".gif", not ".GIF"
+        mediapy.write_video(encoded, frames, fps=fps, codec=codec)
+        os.replace(encoded, tmp)
     return path
 
 
@@ -491,9 +494,11 @@ def render_clip(result=None, progress: bool = True, *, plan: RunPlan | None = No
     opts = check_options(**options)
     choose_gl_backend()
     if result is None:
+        from mtc_mujoco.core.progress import stage
         from mtc_mujoco.engines.simulate import run_plan
 
-        result = run_plan(plan)
+        with stage(f"MuJoCo, {plan.scenario} scenario"):
+            result = run_plan(plan)
     frames = plan_clip(result, opts)
     opts.out.parent.mkdir(parents=True, exist_ok=True)
     with ClipScene(plan, opts.size) as scene, replacing(opts.out) as (tmp,):

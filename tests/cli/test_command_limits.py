@@ -5,7 +5,7 @@ the digits that make it true."""
 
 from __future__ import annotations
 
-import time
+import tracemalloc
 
 import pytest
 
@@ -24,10 +24,14 @@ def _error(capsys) -> str:
 
 def test_a_huge_range_is_refused_before_its_values_are_made(tmp_path, capsys):
     out = tmp_path / "sweep"
-    start = time.perf_counter()
     args = ["sweep", "--engine", "analytic", "--grid", "body_mass_kg=1:2:100000000000"]
-    assert main([*args, "--out", str(out)]) == 2
-    assert time.perf_counter() - start < 5.0  # no 3.8 GB list first (5 s: a loaded machine)
+    tracemalloc.start()
+    try:
+        assert main([*args, "--out", str(out)]) == 2
+        peak_bytes = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak_bytes < 2**30  # the values' list would be 3.8 GB: refused before it is made
     assert "N = 100000000000 is more than a sweep's 100000 variants" in _error(capsys)
     assert not out.exists()
 

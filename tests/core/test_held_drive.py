@@ -1,4 +1,4 @@
-"""A held excitation table (core.drive.TableDrive, interpolation "held"): the piecewise-constant
+"""A held excitation table (core.drive.TableDrive, held): the piecewise-constant
 excitation of the optimal jump's search, read alike by MuJoCo and the bond graph."""
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ from mtc_mujoco.core.drive import TableDrive
 from mtc_mujoco.core.errors import ArgumentError
 
 STEP = TableDrive(np.array([0.0, 0.2, 0.4, 0.5]), np.array([0.01, 1.0, 1.0, 1.0]),
-                  kind="excitation_1", interpolation="held")
+                  kind="excitation_1", held=True)
 
 
 def test_a_held_table_holds_each_sample_to_the_next():
@@ -30,7 +30,7 @@ def test_a_held_table_holds_each_sample_to_the_next():
 def test_held_and_spline_tables_are_different_drives():
     values = np.array([0.2, 0.4, 0.6, 0.8])  # a ramp: its spline stays in [0, 1]
     spline = TableDrive(STEP.time_s, values, kind="excitation_1")
-    held = TableDrive(STEP.time_s, values, kind="excitation_1", interpolation="held")
+    held = TableDrive(STEP.time_s, values, kind="excitation_1", held=True)
     assert spline != held and spline.sha256 != held.sha256
     assert held.to_dict()["interpolation"] == "held"
     assert "interpolation" not in spline.to_dict()
@@ -38,8 +38,8 @@ def test_held_and_spline_tables_are_different_drives():
 
 @pytest.mark.parametrize("kind", ["activation_1", "muscle_force_N"])
 def test_only_an_excitation_is_held(kind):
-    with pytest.raises(ArgumentError, match="held: an excitation_1 table only"):
-        TableDrive(STEP.time_s, STEP.values, kind=kind, interpolation="held")
+    with pytest.raises(ArgumentError, match="a held table is an excitation_1 table only"):
+        TableDrive(STEP.time_s, STEP.values, kind=kind, held=True)
 
 
 def test_mujoco_runs_a_held_table_as_the_step_excitation():

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import shutil
@@ -37,9 +38,11 @@ def test_a_set_replaces_only_what_its_owner_wrote(tmp_path):
     (out / "notes.txt").write_text("mine")
     assert main([*args, "--format", "sto", "--force"]) == 0
     # the earlier run's timeseries.csv is gone with its set; the user's file stays
-    assert _visible(out) == ["coordinates.mot", "notes.txt", "summary.json", "timeseries.sto"]
+    assert _visible(out) == ["coordinates.mot", "external_loads.xml", "grf.mot", "notes.txt",
+                             "summary.json", "timeseries.sto"]
     assert read_manifest(out) == {
-        "simulate": ["coordinates.mot", "summary.json", "timeseries.sto"]
+        "simulate": ["coordinates.mot", "external_loads.xml", "grf.mot", "summary.json",
+                     "timeseries.sto"]
     }
     assert (out / "notes.txt").read_text() == "mine"
 
@@ -110,7 +113,8 @@ def test_staging_sits_inside_the_target_so_a_read_only_parent_works(tmp_path):
 
         assert _in_child_without_write_rights(parent_refused_then_simulate) == 0
         assert sorted(p.name for p in parent.iterdir()) == ["volume"]
-        written = ["coordinates.mot", "summary.json", "timeseries.csv", "timeseries.sto"]
+        written = ["coordinates.mot", "external_loads.xml", "grf.mot", "summary.json",
+                   "timeseries.csv", "timeseries.sto"]
         assert _visible(out) == written
         assert not [p for p in out.iterdir() if p.name.startswith(STAGING_PREFIX)]
     finally:
@@ -132,14 +136,16 @@ def _killed_mid_swap(out, moved):
     (out / "a.txt").write_text("old a")
     (out / "b.txt").write_text("old b")
     (out / "stale.txt").write_text("old set's file")
-    (out / MANIFEST).write_text(json.dumps({"owners": {"job": ["a.txt", "b.txt", "stale.txt"]}}))
+    stale = hashlib.sha256(b"old set's file").hexdigest()
+    (out / MANIFEST).write_text(json.dumps({"owners": {"job": ["a.txt", "b.txt", "stale.txt"]},
+                                            "sha256": {"stale.txt": stale}}))
     staging = out / f"{STAGING_PREFIX}999999999-dead"
     staging.mkdir()
     (staging / "a.txt").write_text("new a")
     (staging / "b.txt").write_text("new b")
     (staging / MANIFEST).write_text(json.dumps({"owners": {"job": ["a.txt", "b.txt"]}}))
     install = ["a.txt", "b.txt", MANIFEST]
-    journal = {"staging": staging.name, "install": install, "remove": ["stale.txt"]}
+    journal = {"staging": staging.name, "install": install, "remove": {"stale.txt": stale}}
     (out / JOURNAL).write_text(json.dumps(journal))
     for name in install[:moved]:
         os.replace(staging / name, out / name)
@@ -214,11 +220,10 @@ def test_sensitivity_checks_its_files_first_and_has_force(tmp_path, capsys):
             "morris", "--engine", "analytic"]
     out = tmp_path / "s"
     (out / "sensitivity.csv").mkdir(parents=True)
-    start = time.perf_counter()
     assert main([*args, "--out", str(out)]) == 2
     err = capsys.readouterr().err
     assert "sensitivity.csv is a folder where a result file goes" in err
-    assert time.perf_counter() - start < 5 and not (out / "sweep.csv").exists()  # no run
+    assert not (out / "sweep.csv").exists()  # refused before its runs
     (out / "sensitivity.csv").rmdir()
     (out / "sensitivity.png").write_text("someone's plot")
     assert main([*args, "--out", str(out)]) == 2

@@ -24,6 +24,7 @@ from __future__ import annotations
 import copy
 import functools
 import threading
+from typing import Any
 
 import numpy as np
 from mujoco import rollout
@@ -37,6 +38,7 @@ from mtc_mujoco.engines.mujoco import measure
 from mtc_mujoco.engines.mujoco.controller import control_sequence
 from mtc_mujoco.engines.mujoco.model import apply_batch, model_index, structure, template
 from mtc_mujoco.engines.mujoco.quiet import mujoco
+from mtc_mujoco.engines.mujoco.variant_fields import ModelIndex
 
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
 CHUNK_S = 0.01  # the free scenario is rolled out in chunks of this length to stop at take-off
@@ -65,7 +67,7 @@ class BatchRunner:
     """A pool of model copies per structure, one MjData each and a serial Rollout, for one
     thread."""
 
-    def __init__(self):
+    def __init__(self) -> None:
         self.pools: dict[tuple, list[mujoco.MjModel]] = {}
         self.datas: dict[tuple, mujoco.MjData] = {}
         self.runner = rollout.Rollout(nthread=0)
@@ -83,7 +85,8 @@ class BatchRunner:
             pool.append(copy.copy(template(key)))  # 0.2-0.5 ms each, once per thread
         return pool[:count]
 
-    def initial_states(self, models, plans: list[RunPlan], key: tuple) -> np.ndarray:
+    def initial_states(self, models: list[mujoco.MjModel], plans: list[RunPlan],
+                       key: tuple) -> np.ndarray:
         """Write each plan into its model; (B, nstate) FULLPHYSICS states at the keyframe."""
         data = self.data(key)
         out = np.empty((len(models), mujoco.mj_stateSize(models[0], STATE_SPEC)))
@@ -94,7 +97,8 @@ class BatchRunner:
             mujoco.mj_getState(model, data, out[i], STATE_SPEC)
         return out
 
-    def roll(self, models, initial, ctrl, key: tuple, want_states: bool = False):
+    def roll(self, models: list[mujoco.MjModel], initial: np.ndarray, ctrl: np.ndarray, key: tuple,
+             want_states: bool = False) -> tuple[np.ndarray, np.ndarray | None]:
         """One rollout of len(ctrl[0]) steps: (sensordata (B, n, ns), states or None)."""
         count, nstep = ctrl.shape[:2]
         sensordata = np.empty((count, nstep, models[0].nsensordata))
@@ -118,15 +122,18 @@ def thread_runner() -> BatchRunner:
 
 
 @functools.lru_cache(maxsize=32)
-def _prepared(plan: RunPlan, key: tuple):
-    """A single run's own model (not a pool's), start state and controls, kept for reruns of
-    the same plan (what `BatchRunner.initial_states` and `controls` give for a batch of one)."""
+def _prepared(plan: RunPlan, key: tuple
+              ) -> tuple[mujoco.MjModel, np.ndarray, np.ndarray, np.ndarray]:
+    """A single run's own model (not a pool's), start state, sample times and controls, kept
+    for reruns of the same plan (what `BatchRunner.initial_states`, `RunPlan.times` and
+    `controls` give for a batch of one)."""
     model = copy.copy(template(key))
     initial = thread_runner().initial_states([model], [plan], key)
-    ctrl = controls([plan], plan.times)
-    for array in (initial, ctrl):
+    times = plan.times
+    ctrl = controls([plan], times)
+    for array in (initial, times, ctrl):
         array.flags.writeable = False  # shared between calls
-    return model, initial, ctrl
+    return model, initial, times, ctrl
 
 
 # --------------------------------------------------------------------------------------------
@@ -138,18 +145,20 @@ class Rolled:
 
     def __init__(self, count: int, nsample: int, sensordata: np.ndarray | None = None):
         self.sensordata = sensordata  # (B, n, ns); set by the roll-out
-        self.ends = np.full(count, nsample)
+        self.ends = [nsample] * count
         self.takeoffs: list[Takeoff] = [Takeoff(float("nan"), "none")] * count
         self.errors: list[str | None] = [None] * count
         self.qpos: list[list[np.ndarray]] = [[] for _ in range(count)]
 
 
-def roll_group(runner, models, initial, plans: list[RunPlan], key, want_states=False,
-               ctrl: np.ndarray | None = None) -> Rolled:
+def roll_group(runner: BatchRunner, models: list[mujoco.MjModel], initial: np.ndarray,
+               plans: list[RunPlan], key: tuple, want_states: bool = False,
+               ctrl: np.ndarray | None = None, times: np.ndarray | None = None) -> Rolled:
     """Roll a group (one structure, sample count and step) out: the paper scenario in one chunk
     over the window, the free scenario in CHUNK_S chunks, each variant dropped at its take-off
-    (`measure.takeoff_index`) or when it diverged. ``ctrl``: the group's `controls`, if made."""
-    times = plans[0].times
+    (`measure.takeoff_index`) or when it diverged. ``ctrl``, ``times``: the group's `controls`
+    and sample times, if made."""
+    times = plans[0].times if times is None else times
     count, nq = len(plans), models[0].nq
     free = plans[0].scenario == "free"
     ctrl = controls(plans, times) if ctrl is None else ctrl
@@ -159,9 +168,9 @@ def roll_group(runner, models, initial, plans: list[RunPlan], key, want_states=F
         sd, st = runner.roll(models, initial, ctrl, key, want_states)
         out.sensordata = sd
         _check_chunk(out, models, sd, times, ix, np.arange(count))
-        if want_states:
+        if st is not None:  # want_states
             for i in range(count):  # positions at t_k: the state before each step
-                out.qpos[i].append(np.concatenate([initial[i][None], st[i, :-1]])[:, 1 : 1 + nq])
+                out.qpos[i].append(_positions(initial[i], st[i], nq))
         return out
     state = np.array(initial)
     out.sensordata = np.zeros((count, len(times), models[0].nsensordata))
@@ -175,18 +184,19 @@ def roll_group(runner, models, initial, plans: list[RunPlan], key, want_states=F
         span = times[start : start + chunk]
         sub = [models[i] for i in live]
         sd, st = runner.roll(sub, state[live], ctrl[live, start : start + len(span)], key, True)
+        assert st is not None  # asked for: the chunk's last state starts the next
         good = _check_chunk(out, models, sd, span, ix, live)
         hit = np.any((sd[:, :, toe_z] <= 0.0) | (flex_limit[live] - sd[:, :, angle] <= 0.0),
                      axis=1)
         if want_states:
-            for j, i in enumerate(live):  # positions at t_k: the state before each step
-                full = np.concatenate([state[i][None], st[j, :-1]])
-                out.qpos[i].append(full[:, 1 : 1 + nq])
+            for j, i in enumerate(live.tolist()):  # positions at t_k: the state before each step
+                out.qpos[i].append(_positions(state[i], st[j], nq))
         state[live] = st[:, -1]
         out.sensordata[live, start : start + len(span)] = sd
-        for j in np.flatnonzero(good & hit):  # cut at take-off
-            i = live[j]
+        for j in np.flatnonzero(good & hit).tolist():  # cut at take-off
+            i = int(live[j])
             index, reason = measure.takeoff_index(plans[i].params, models[i], sd[j])
+            assert index is not None  # the row hit a margin in this chunk
             out.takeoffs[i] = Takeoff(float(span[index]), reason, start + index)
             out.ends[i] = start + index + 1
             if want_states:
@@ -195,7 +205,17 @@ def roll_group(runner, models, initial, plans: list[RunPlan], key, want_states=F
     return out
 
 
-def _check_chunk(out: Rolled, models, sd: np.ndarray, span: np.ndarray, ix, live) -> np.ndarray:
+def _positions(start: np.ndarray, states: np.ndarray, nq: int) -> np.ndarray:
+    """(n, nq) positions at t_k of a chunk: the start state's, then those of the states after
+    each step but the last (FULLPHYSICS states: the time, then qpos)."""
+    out = np.empty((len(states), nq))
+    out[0] = start[1 : 1 + nq]
+    out[1:] = states[:-1, 1 : 1 + nq]
+    return out
+
+
+def _check_chunk(out: Rolled, models: list[mujoco.MjModel], sd: np.ndarray, span: np.ndarray,
+                 ix: ModelIndex, live: np.ndarray) -> np.ndarray:
     """Which rows of a chunk ran: every sensor value finite (a sum of finite values is finite,
     barring overflow) and the clock on the grid (MuJoCo resets a diverged state, so its clock
     jumps back); the others get their error text in ``out``. Returns the (len(live),) mask."""
@@ -209,7 +229,7 @@ def _check_chunk(out: Rolled, models, sd: np.ndarray, span: np.ndarray, ix, live
     return good
 
 
-def _diverged_text(model, times, clock) -> str:
+def _diverged_text(model: mujoco.MjModel, times: np.ndarray, clock: np.ndarray) -> str:
     """The diverged run's message: MuJoCo resets a diverged state, so its clock jumps back
     there (the first sample off the grid); a run that went non-finite on the grid is dated at
     its end."""
@@ -221,7 +241,8 @@ def _diverged_text(model, times, clock) -> str:
 # --------------------------------------------------------------------------------------------
 # Summaries
 # --------------------------------------------------------------------------------------------
-def mujoco_summary(plan: RunPlan, ts: dict, entries: dict) -> dict:
+def mujoco_summary(plan: RunPlan, ts: dict[str, np.ndarray],
+                   entries: dict[str, Any]) -> dict[str, Any]:
     """A MuJoCo run's summary from its time series and engine entries: the header (from the
     plan), the schema's common keys (`summarize`), then the engine's entries."""
     summary = summarize(ts, **header(plan, float(ts["time_s"][1] - ts["time_s"][0])))
@@ -229,7 +250,7 @@ def mujoco_summary(plan: RunPlan, ts: dict, entries: dict) -> dict:
     return summary
 
 
-def header(plan: RunPlan, timestep_s: float) -> dict:
+def header(plan: RunPlan, timestep_s: float) -> dict[str, Any]:
     """The summary's header keys (`schema.HEADER_KEYS`) of a plan run at ``timestep_s`` [s]
     (the step its clock shows)."""
     return {
@@ -241,82 +262,92 @@ def header(plan: RunPlan, timestep_s: float) -> dict:
     }
 
 
-def _peak_times(t: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """`results.peak_time` row by row: a parabola through the samples around each maximum
-    (the same operations in the same order, so the same bits). ``t`` and ``y`` are (B, n)
-    and C-contiguous (the three samples are gathered by flat index)."""
+def _times_and_peaks(t: np.ndarray, y: np.ndarray) -> list[tuple[float, float, float]]:
+    """Each row's (duration, step, time of the maximum of ``y``): t[-1] - t[0], t[1] - t[0]
+    and `results.peak_time`, a parabola through the samples around the maximum (the same
+    operations in the same order, on the same doubles, so the same bits). ``t`` and ``y`` are
+    (B, n) and C-contiguous: the samples are gathered by flat index in one call each."""
     count, n = y.shape
-    i = np.argmax(y, axis=1)
-    # flat indices of k-1, k, k+1 in each row, held inside the row at its ends
-    around = np.minimum(np.maximum(i[:, None] + _NEIGHBOURS, 0), n - 1)
-    around += (np.arange(count) * n)[:, None]
-    ys, ts = y.reshape(-1)[around], t.reshape(-1)[around]
-    y0, y1, y2 = ys[:, 0], ys[:, 1], ys[:, 2]
-    denom = y0 - 2.0 * y1 + y2
-    # Where the sample is an end or the parabola opens upwards the peak stays on the sample;
-    # there the refinement is not used, so its divisor is replaced rather than warned about.
-    use = (i > 0) & (i < n - 1) & (denom < 0.0)
-    safe = np.where(use, denom, -1.0)
-    refined = ts[:, 1] + 0.5 * (y0 - y2) / safe * (ts[:, 2] - ts[:, 0]) / 2.0
-    return np.where(use, refined, ts[:, 1])
+    at = np.argmax(y, axis=1).tolist()
+    around = [r * n + j for r, k in enumerate(at) for j in (max(k - 1, 0), k, min(k + 1, n - 1))]
+    ends = [r * n + j for r in range(count) for j in (0, 1, n - 1)]
+    ys = y.reshape(-1)[around].tolist()
+    ts = t.reshape(-1)[around + ends].tolist()
+    out = []
+    for r, k in enumerate(at):
+        y0, y1, y2 = ys[3 * r : 3 * r + 3]
+        t0, t1, t2 = ts[3 * r : 3 * r + 3]
+        first, second, last = ts[3 * (count + r) : 3 * (count + r) + 3]
+        denom = y0 - 2.0 * y1 + y2
+        # at an end, or where the parabola opens upwards, the peak stays on the sample
+        peak = (t1 + 0.5 * (y0 - y2) / denom * (t2 - t0) / 2.0
+                if 0 < k < n - 1 and denom < 0.0 else t1)
+        out.append((last - first, second - first, peak))
+    return out
 
 
-_NEIGHBOURS = np.array([-1, 0, 1])
-# The maxima and minima a summary reports: (key, column, np.maximum or np.minimum), reduced as
-# ufuncs (np.max's and np.min's own reductions, without their wrappers).
-_EXTREMA = (
-    ("tendon_force_peak_N", "tendon_force_N", np.maximum),
-    ("tendon_elongation_peak_mm", "tendon_elongation_m", np.maximum),
-    ("tendon_velocity_max_m_per_s", "tendon_velocity_m_per_s", np.maximum),
-    ("tendon_velocity_min_m_per_s", "tendon_velocity_m_per_s", np.minimum),
-    ("tendon_power_max_W", "tendon_power_W", np.maximum),
-    ("tendon_power_min_W", "tendon_power_W", np.minimum),
-    ("toe_reaction_force_peak_N", "toe_reaction_force_N", np.maximum),
-    ("toe_moment_peak_Nm", "toe_moment_Nm", np.maximum),
-    ("constraint_violation_max_mm", "constraint_violation_m", np.maximum),
-)
+# The summary keys `paper_summaries` reduces over the columns' block (`measure.EXTREMA`'s
+# maxima, then its minima, then the stored energy), in the order of its table
+_REDUCED = ("toe_reaction_force_peak_N", "tendon_velocity_max_m_per_s", "tendon_power_max_W",
+            "tendon_force_peak_N", "tendon_elongation_peak_mm", "toe_moment_peak_Nm",
+            "constraint_violation_max_mm", "tendon_velocity_min_m_per_s", "tendon_power_min_W",
+            "tendon_energy_stored_J")
+_MM = ("tendon_elongation_peak_mm", "constraint_violation_max_mm")  # measured in m
 
 
-def paper_summaries(models, plans: list[RunPlan], columns: dict) -> list:
+def paper_summaries(models: list[mujoco.MjModel], plans: list[RunPlan],
+                    columns: measure.Columns) -> list[dict[str, Any]]:
     """Each paper variant's summary (the keys of `results.summarize` + the MuJoCo entries) from
-    its `measure.columns` (B, n): the operations of `results.summarize`, over the batch (a
-    sweep's fast path; `summarize` is its reference, and a test holds them equal)."""
-    t, force, power = columns["time_s"], columns["tendon_force_N"], columns["tendon_power_W"]
-    out = {key: extreme.reduce(columns[name], axis=1) for key, name, extreme in _EXTREMA}
+    its `measure.columns` (B, n): the operations of `results.summarize`, over the batch (its
+    reference; a test holds them equal), the maxima and the minima each reduced in one call
+    over the columns' block."""
+    extrema = columns.extrema
+    t, power = columns["time_s"], columns["tendon_power_W"]
     positive = np.maximum(power, 0.0)
-    out["tendon_elongation_peak_mm"] = out["tendon_elongation_peak_mm"] * 1e3
-    out["constraint_violation_max_mm"] = out["constraint_violation_max_mm"] * 1e3
-    out["duration_s"] = t[:, -1] - t[:, 0]
-    out["tendon_force_peak_time_s"] = _peak_times(t, force)
-    out["tendon_energy_stored_J"] = (
-        (t[:, 1:] - t[:, :-1]) * (positive[:, 1:] + positive[:, :-1]) / 2.0
-    ).sum(axis=1)
-    values = {k: v.tolist() for k, v in out.items()}
+    # (ufunc reductions: np.max's, np.min's and np.sum's own, without their wrappers)
+    table = np.concatenate([
+        np.maximum.reduce(extrema[measure.MAXIMA], axis=2),
+        np.minimum.reduce(extrema[measure.MINIMA], axis=2),
+        np.add.reduce((t[:, 1:] - t[:, :-1]) * (positive[:, 1:] + positive[:, :-1]) / 2.0,
+                      axis=1)[None],
+    ]).T.tolist()
     results = []
-    for r, (model, plan) in enumerate(zip(models, plans, strict=True)):
-        row = header(plan, float(t[r, 1] - t[r, 0]))
-        for key in SUMMARY_KEYS:
-            row[key] = values[key][r]
-        row.update(measure.engine_entries(plan, model, values["constraint_violation_max_mm"][r]))
+    for values, (duration, step, peak), model, plan in zip(
+            table, _times_and_peaks(t, columns["tendon_force_N"]), models, plans, strict=True):
+        found = dict(zip(_REDUCED, values, strict=True))
+        for key in _MM:
+            found[key] = found[key] * 1e3
+        found["duration_s"], found["tendon_force_peak_time_s"] = duration, peak
+        row = header(plan, step)
+        row.update((key, found[key]) for key in SUMMARY_KEYS)
+        row.update(measure.engine_entries(plan, model, found["constraint_violation_max_mm"]))
         results.append(row)
     return results
 
 
-def measure_group(models, plans: list[RunPlan], rolled: Rolled, data, want_series: bool):
+def measure_group(models: list[mujoco.MjModel], plans: list[RunPlan], rolled: Rolled,
+                  data: mujoco.MjData, want_series: bool) -> list[BatchRow]:
     """The group's rows: a summary (and, if asked, the time series and positions) or an error."""
     vectorised = plans[0].scenario == "paper" and plans[0].params.muscle_model == "eq1"
+    assert rolled.sensordata is not None  # set by roll_group
     cols = measure.columns(models, rolled.sensordata)
     summaries = paper_summaries(models, plans, cols) if vectorised else None
+    samples = rolled.sensordata.shape[1]
     rows = []
     for i, plan in enumerate(plans):
-        if rolled.errors[i] is not None:
-            rows.append(BatchRow.failed(plan, rolled.errors[i]))
+        error = rolled.errors[i]
+        if error is not None:
+            rows.append(BatchRow.failed(plan, error))
             continue
         end = rolled.ends[i]
         ts = None
         if summaries is None or want_series:
-            ts = {name: column[i, :end] for name, column in cols.items()}
-        qpos = np.concatenate(rolled.qpos[i]) if want_series else None
+            ts = ({name: column[i] for name, column in cols.items()} if end == samples
+                  else {name: column[i, :end] for name, column in cols.items()})
+        qpos = None
+        if want_series:
+            chunks = rolled.qpos[i]
+            qpos = chunks[0] if len(chunks) == 1 else np.concatenate(chunks)
         try:
             if summaries is not None:
                 summary = summaries[i]
@@ -328,11 +359,11 @@ def measure_group(models, plans: list[RunPlan], rolled: Rolled, data, want_serie
                     plan, models[i], rolled.sensordata[i, :end], rolled.takeoffs[i], data, ts
                 )
                 summary = mujoco_summary(plan, ts, entries)
-        except SimulationDiverged as error:
-            rows.append(BatchRow.failed(plan, error.template))
+        except SimulationDiverged as diverged:
+            rows.append(BatchRow.failed(plan, diverged.template))
             continue
-        except FloatingPointError as error:
-            rows.append(BatchRow.failed(plan, str(error)))
+        except FloatingPointError as failed:
+            rows.append(BatchRow.failed(plan, str(failed)))
             continue
         rows.append(BatchRow(plan, summary=summary, timeseries=ts if want_series else None,
                              arrays={"qpos": qpos} if want_series else None))
@@ -361,14 +392,14 @@ def run_plans(plans: list[RunPlan], want_series: bool = False) -> list[BatchRow]
         for start in range(0, len(members), POOL_SIZE):
             part = members[start : start + POOL_SIZE]
             group = [plans[i] for i in part]
-            ctrl = None
+            ctrl = times = None
             if len(group) == 1 and want_series:
-                model, initial, ctrl = _prepared(group[0], key)
+                model, initial, times, ctrl = _prepared(group[0], key)
                 models = [model]
             else:
                 models = runner.models(key, len(group))
                 initial = runner.initial_states(models, group, key)
-            rolled = roll_group(runner, models, initial, group, key, want_series, ctrl)
+            rolled = roll_group(runner, models, initial, group, key, want_series, ctrl, times)
             out = measure_group(models, group, rolled, runner.data(key), want_series)
             for i, row in zip(part, out, strict=True):
                 rows[i] = row

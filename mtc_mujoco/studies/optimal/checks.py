@@ -22,8 +22,8 @@ from mtc_mujoco.studies.optimal.problem import path_holds
 from mtc_mujoco.studies.optimal.results import Guess, MeshCheck, OptimalJump, Replay
 from mtc_mujoco.studies.optimal.solve import solve
 
-# Samples of the replay's table per mesh interval: the drive's natural cubic spline through
-# the collocation's piecewise-linear activation then keeps within [0, 1] where a bends at 1.
+# Samples of the replay's table per mesh interval: the drive's PCHIP through the collocation's
+# piecewise-linear activation then keeps close to its straight pieces.
 TABLE_SAMPLES_PER_INTERVAL = 8
 # How far past the optimum's take-off a replay runs (a fraction of the contact), so that a
 # forward run reaches its own take-off

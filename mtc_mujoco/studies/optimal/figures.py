@@ -91,5 +91,5 @@ def draw_study(study: dict[str, Any], fig: Any) -> None:
     bottom.legend(fontsize=7, loc="best")
     for ax in (top, middle, bottom):
         ax.grid(alpha=0.3)
-    fig.suptitle("The optimal jump from quiet standing (MuJoCo's curves; sweep on "
-                 f"{study['sweep_mesh']} intervals)", fontsize=10)
+    fig.suptitle("The optimal jump from quiet standing (MuJoCo's curves; the sweep De Groote's, "
+                 f"on {study['sweep_mesh']} intervals)", fontsize=10)

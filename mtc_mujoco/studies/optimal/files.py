@@ -12,18 +12,18 @@ every solve converged and the optimum holds against its search.
 from __future__ import annotations
 
 import csv
-import json
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, Protocol
 
 from mtc_mujoco.core.errors import ArgumentError
+from mtc_mujoco.core.files import json_text
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.results import Result
 from mtc_mujoco.core.transactions import OutputSet
 from mtc_mujoco.studies.optimal.figures import draw_jump
 from mtc_mujoco.studies.optimal.options import OptimalOptions
-from mtc_mujoco.studies.optimal.problem import check_fixed
+from mtc_mujoco.studies.optimal.problem import check_fixed, check_target, standing_params
 from mtc_mujoco.studies.optimal.results import OptimalJump, OptimalResult, to_json
 
 CSV_COLUMNS = ("time_s", "excitation", "activation", "foot_angle_rad", "foot_rate_rad_per_s",
@@ -72,8 +72,7 @@ def optimize(out: str | Path | None = None, options: OptimalOptions | None = Non
     result = _solved(params, options)
     if outputs is not None:
         with outputs as staging:
-            text = json.dumps(to_json(result), indent=2, allow_nan=False) + "\n"
-            (staging / "optimal.json").write_text(text)
+            (staging / "optimal.json").write_text(json_text(to_json(result)))
             shown = result.jump if result.moco is None else result.moco.moco  # Moco's own
             _write_csv(staging / "optimal_timeseries.csv", shown.timeseries)
             draw_jump(shown, staging / "optimal.png")
@@ -105,6 +104,7 @@ def _check(params: Parameters, options: OptimalOptions, can_draw: bool) -> bool:
     from mtc_mujoco.studies.optimal.model import JumpModel
 
     JumpModel(params.replace(muscle_model="hill"))  # refuses a tendon law it cannot express
+    check_target(standing_params(params), options)
     if options.solver == "moco" and (options.goal != "takeoff_speed" or options.hill_curves
                                      != "degroote2016" or options.problem != "squat"):
         raise ArgumentError(

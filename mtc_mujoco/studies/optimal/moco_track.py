@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from mtc_mujoco.core.errors import RunFailure
+from mtc_mujoco.core.interrupts import interrupts_kept
 from mtc_mujoco.core.isolation import run_apart
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.studies.optimal.moco import (
@@ -89,7 +90,7 @@ def _track_here(params: Parameters, time_s: np.ndarray, force_N: np.ndarray, wei
     configure_solver(solver, mesh, 1000)
     solver.setGuess(_guess(solver, params, guess))
     clock = time.perf_counter()
-    with tempfile.TemporaryDirectory() as folder, contextlib.chdir(folder):
+    with tempfile.TemporaryDirectory() as folder, contextlib.chdir(folder), interrupts_kept():
         solution = study.solve()
     wall = time.perf_counter() - clock
     ok = bool(solution.success())

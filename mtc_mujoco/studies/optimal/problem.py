@@ -137,3 +137,27 @@ def describe(options: OptimalOptions) -> dict[str, str | float]:
             "initial_state": "quiet standing: at rest, the toe's reaction the body's weight, the "
                      "muscle holding W l1 / (l2 - l1)",
             "max_contact_s": options.max_contact_s}
+
+
+def flight_bound_m(params: Parameters) -> float:
+    """A flight [m] no excitation can exceed: the work the muscle can do, at most its largest
+    force (F_max times the force-velocity curve's largest factor, 1 or more) over the whole
+    start length of its fibre, plus the tendon's start energy, at most F(0) times its start
+    stretch (the force grows with the stretch), all turned into height, W / (m g)."""
+    from mtc_mujoco.core.tendon_law import tendon_law
+
+    fibre_m = params.hill_start_fibre_length_per_optimal * params.hill_optimal_fibre_length_m
+    muscle_J = params.hill_max_isometric_force_N * max(1.0, params.hill_fvmax) * fibre_m
+    start_N = params.force_offset_N
+    tendon_J = start_N * float(tendon_law(params).elongation(start_N))
+    return (muscle_J + tendon_J) / params.body_weight_N
+
+
+def check_target(params: Parameters, options: OptimalOptions) -> None:
+    """Refuse an effort goal's flight that no excitation reaches (`flight_bound_m`)."""
+    target, bound = options.target_jump_height_m, flight_bound_m(params)
+    if target is not None and target > bound:
+        raise ArgumentError(
+            f"<target_jump_height_m> {target:g} m is out of reach: the muscle and tendon can "
+            f"give the body at most {bound:.3g} m of flight (all of the muscle's strongest "
+            "force over its whole fibre, and the tendon's start energy); give a lower height")

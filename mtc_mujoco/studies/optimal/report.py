@@ -12,6 +12,8 @@ from typing import Any
 import numpy as np
 
 from mtc_mujoco.core.parameters import Parameters
+from mtc_mujoco.core.report_section import FigureSpec, MainRuns, ReportSection
+from mtc_mujoco.core.tasks import Task, run_tasks
 from mtc_mujoco.studies.optimal.found import Found
 from mtc_mujoco.studies.optimal.moco import ACTIVATION_SMOOTHING, MocoComparison
 from mtc_mujoco.studies.optimal.options import (
@@ -28,7 +30,8 @@ from mtc_mujoco.studies.optimal.study import (
     JobResult,
     MocoTask,
     OptimalJob,
-    run_tasks,
+    job_task,
+    moco_task,
     tendon_label,
     tendon_sweep_params,
 )
@@ -58,24 +61,40 @@ def _jobs(base: Parameters) -> list[OptimalJob]:
     return [*main, *sweep]
 
 
-def collect(progress: Callable[[str], None] | None = print) -> dict[str, Any]:
-    """Every optimisation of the section, on every core: {"main", "sweep", "moco"} or
-    {"skipped": why}."""
+def tasks() -> list[Task]:
+    """Every optimisation of the section as tasks of the main job (`core.tasks`): the three
+    problems (each with its search, mesh check and replays), the sweep's (one per problem and
+    tendon, each with its own search) and, with OpenSim, Moco's cross-check; the task keyed
+    "optimal" gives the section's data: {"main", "sweep", "moco", "sweep_mesh"}, or
+    {"skipped": why} without casadi."""
     why = available()
     if why:
-        return {"skipped": why}
+        return [Task(key="optimal", call=_skipped, args=(why,), here=True)]
     base = Parameters()
     jobs = _jobs(base)
-    tasks: list[OptimalJob | MocoTask] = list(jobs)
+    out = [job_task(job, f"optimal.job{i}") for i, job in enumerate(jobs)]
     if importlib.util.find_spec("opensim") is not None:
-        tasks.append(MocoTask(params=base.replace(hill_curves="degroote2016"), mesh=MOCO_MESH))
-    if progress:
-        progress(f"[optimal] {len(tasks)} tasks: the three problems, the tendon sweep per "
-                 "problem (each with its global search), OpenSim Moco's cross-check ...")
-    results = run_tasks(tasks)
+        out.append(moco_task(MocoTask(params=base.replace(hill_curves="degroote2016"),
+                                      mesh=MOCO_MESH), "optimal.moco"))
+    out.append(Task(key="optimal", call=_study, args=(len(jobs),),
+                    needs=tuple(t.key for t in out), here=True))
+    return out
+
+
+def collect(jobs: int | None = None) -> dict[str, Any]:
+    """The section's data, its tasks on ``jobs`` workers (default every core)."""
+    return run_tasks(tasks(), jobs, desc="optimal")["optimal"]
+
+
+def _skipped(why: str) -> dict[str, Any]:
+    return {"skipped": why}
+
+
+def _study(count: int, *results: Any) -> dict[str, Any]:
+    """The section's data from its tasks' results (`tasks`' order: the jobs, then Moco's)."""
     main = {r.job.label: r for r in results[:len(PROBLEMS)]}
-    sweep = results[len(PROBLEMS):len(jobs)]
-    moco = results[len(jobs)] if len(results) > len(jobs) else "opensim is not installed"
+    sweep = list(results[len(PROBLEMS):count])
+    moco = results[count] if len(results) > count else "opensim is not installed"
     return {"main": main, "sweep": sweep, "moco": moco, "sweep_mesh": SWEEP_MESH}
 
 
@@ -283,3 +302,29 @@ def _moco_lines(moco: MocoComparison | str) -> list[str]:
         "where the package eliminates it, and Moco leaves the fibre length unbounded.",
     ]
     return lines
+
+
+def draw(study: dict[str, Any], fig: Any) -> None:
+    """The section's figure (`figures.draw_study`), or a notice where the study was not run."""
+    if "skipped" in study:
+        fig.text(0.5, 0.5, f"the optimal jump: {study['skipped']}", ha="center", va="center")
+        return
+    from mtc_mujoco.studies.optimal.figures import draw_study
+
+    draw_study(study, fig)
+
+
+def text(runs: MainRuns, study: dict[str, Any]) -> str:
+    """The section's markdown (`section`: the study's data alone)."""
+    return section(study)
+
+
+def _not_collected() -> dict[str, Any]:
+    return {"skipped": NOT_COLLECTED}
+
+
+SECTION = ReportSection(
+    name="optimal", order=700, heading="The optimal jump: predictive simulation by direct "
+    "collocation", text=text, tasks=tasks,
+    figures=(FigureSpec(name=FIGURE_NAME, draw=draw, size_in=(8.0, 10.0), data="optimal"),),
+    main_job_only=True, skipped=_not_collected)

@@ -3,7 +3,7 @@
 A schedule holds u = levels[0] from t = 0, then levels[i] from switch_times_s[i - 1] on (up
 to `MAX_SWITCHES` switches, levels in [a_min, 1]). `Schedules` is a batch of them, read at a
 time by the forward batch (`studies.optimal.forward`) and turned into held excitation tables
-(`core.drive.TableDrive`, interpolation "held") for the engines. `search_schedules` makes the
+(`core.drive.TableDrive`, ``held``) for the engines. `search_schedules` makes the
 search's batch: the constant excitations, the single counter-movement family (a_min until an
 onset, then 1) and random schedules of three switches (numpy's seeded generator).
 """
@@ -78,7 +78,7 @@ class Schedules:
         times.append(float(end_s))
         values.append(values[-1])
         return TableDrive(np.array(times), np.array(values), kind="excitation_1",
-                          source=f"schedule {index}", interpolation="held")
+                          source=f"schedule {index}", held=True)
 
     def describe(self, index: int) -> str:
         """Schedule ``index`` in words: "u 0.01 until 0.2 s, then 1"."""

@@ -3,26 +3,32 @@ baselines, OpenSim Moco's cross-check, and the sweep over the tendon's stiffness
 every optimum found by its own global search; the optimisations run side by side on every core.
 
 `OptimalJob` is one optimisation (parameters, options, whether to run the mesh check and the
-replays); `study_task` runs a job or the Moco comparison in a spawned worker
-(`core.isolation.map_apart`), each returning a picklable result (`JobResult`,
-`MocoComparison`, or the failure's message); `tendon_sweep_params` gives the sweep's tendons.
+replays); `job_task` and `moco_task` make a job and the Moco comparison tasks of the main job's
+graph (`core.tasks`), each returning a picklable result (`JobResult`, `MocoComparison`, or the
+failure's message); `run_jobs` runs such tasks on spawned workers; `tendon_sweep_params` gives
+the sweep's tendons.
 """
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass, field
 from typing import Any
 
 from mtc_mujoco.core.errors import MtcError, RunFailure
-from mtc_mujoco.core.isolation import map_apart
 from mtc_mujoco.core.parameters import Parameters
+from mtc_mujoco.core.tasks import Task, run_tasks
 from mtc_mujoco.core.tendon_law import tendon_law
 from mtc_mujoco.studies.optimal.found import Found, optimal_jump, problem_params
 from mtc_mujoco.studies.optimal.options import K2_FACTORS, OptimalOptions
 
 # The force at which the sweep states a tendon's stiffness [N]: the paper's peak tendon force
 STIFFNESS_AT_N = 2600.0
+# Rough durations of the tasks on one core [s], which order the main job's graph (the longest
+# remaining path first; a wrong one changes the order, never a result): an optimisation with
+# its search (measured 10-140 s, the stiff tendons' longest; the main ones with the mesh check
+# and the replays about twice that), OpenSim Moco's comparison (93-174 s)
+JOB_COST_S = 40.0
+MOCO_COST_S = 150.0
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -100,15 +106,28 @@ def run_moco(task: MocoTask) -> Any:
         return str(failure)
 
 
-def study_task(task: OptimalJob | MocoTask) -> Any:
-    """One task of a study, for `map_apart`: an `OptimalJob` (`run_job`) or a `MocoTask`
-    (`run_moco`)."""
-    return run_job(task) if isinstance(task, OptimalJob) else run_moco(task)
+def job_task(job: OptimalJob, key: str) -> Task:
+    """``job`` (`run_job`) as a task of the main job's graph, keyed ``key``."""
+    cost = JOB_COST_S * (2.0 if job.mesh_check or job.replay else 1.0)
+    return Task(key=key, call=run_job, args=(job,), library="casadi",
+                label=f"the optimal jump, {job.label.replace('|', ', ')}", cost_s=cost)
 
 
-def run_tasks(tasks: list[OptimalJob | MocoTask], workers: int | None = None) -> list[Any]:
-    """`study_task` of every task on ``workers`` spawned processes (default every core)."""
-    return map_apart(study_task, tasks, workers or os.cpu_count() or 1)
+def moco_task(task: MocoTask, key: str) -> Task:
+    """The Moco comparison (`run_moco`) as a task: OpenSim in a worker that has run nothing
+    else (`moco.check_activation_dynamics`); the package's solve of the same problem runs
+    apart from it (`core.isolation`)."""
+    return Task(key=key, call=run_moco, args=(task,), library="opensim", label="OpenSim Moco",
+                cost_s=MOCO_COST_S, fresh=True)
+
+
+def run_jobs(items: list[OptimalJob | MocoTask], workers: int | None = None) -> list[Any]:
+    """Every job and Moco comparison of ``items`` on ``workers`` spawned processes (default
+    every core; `core.tasks.run_tasks`), their results in the items' order."""
+    tasks = [job_task(item, f"item{i}") if isinstance(item, OptimalJob)
+             else moco_task(item, f"item{i}") for i, item in enumerate(items)]
+    results = run_tasks(tasks, workers, desc="optimal")
+    return [results[f"item{i}"] for i in range(len(items))]
 
 
 def bench_lines(quick: bool = False) -> list[str]:

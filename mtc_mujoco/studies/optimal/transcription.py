@@ -25,6 +25,7 @@ from mtc_mujoco.core.activation import activation_rate_of
 from mtc_mujoco.core.degroote_curves import DEGROOTE_FIBRE_DOMAIN
 from mtc_mujoco.core.errors import RunFailure
 from mtc_mujoco.core.geometry import free_start
+from mtc_mujoco.core.interrupts import interrupts_kept
 from mtc_mujoco.core.muscle_law import HillMuscle
 from mtc_mujoco.core.parameters import MAX_INITIAL_DORSIFLEXION_RAD
 from mtc_mujoco.core.tendon_law import tendon_law
@@ -254,7 +255,8 @@ def solve_from(ca: Any, model: JumpModel, options: OptimalOptions, guess: Guess,
     clock = time.perf_counter()
     opti.callback(_progress(opti, problem, guess.label, clock))
     try:
-        values = opti.solve().value
+        with interrupts_kept():  # CasADi turns Ctrl-C into a failed solve; it stops the command
+            values = opti.solve().value
     except RuntimeError:
         values = opti.debug.value
     stats = opti.stats()

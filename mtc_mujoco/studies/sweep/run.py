@@ -30,23 +30,26 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from mtc_mujoco.core.errors import ArgumentError, RunFailure
+from mtc_mujoco.core.files import check_output_dir
 from mtc_mujoco.core.invariants import check_plan
 from mtc_mujoco.core.parameters import Parameters, check_scenario_fields
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.progress import tqdm
-from mtc_mujoco.core.reads import EQ1_CONSTANTS, unread_by
+from mtc_mujoco.core.reads import EQ1_CONSTANTS
 from mtc_mujoco.core.results import BatchRow
 from mtc_mujoco.core.validation import count_text
-from mtc_mujoco.engines.registry import REGISTRY, check_engine, make_plan, plan_variant
+from mtc_mujoco.engines.registry import check_engine, make_plan, plan_variant
 from mtc_mujoco.studies.sweep import table as sweep_csv
 from mtc_mujoco.studies.sweep.grid import (  # noqa: F401  (re-exported: part of this API)
     MAX_VARIANTS,
+    check_swept_read,
+    checked_specs,
     describe_variant,
     expand_grid,
     parse_param_spec,
     variant_parameters,
 )
-from mtc_mujoco.studies.sweep.plots import check_plot_columns, write_plots
+from mtc_mujoco.studies.sweep.plots import check_plot_columns, plot_names, unplotted, write_plots
 from mtc_mujoco.studies.sweep.store import (  # noqa: F401  (re-exported: part of this API)
     STORE_NAME,
     check_unique,
@@ -90,7 +93,10 @@ def variant_plans(base: RunPlan, params_list: list[Parameters],
     """Each variant's plan (`registry.plan_variant`: its own window and step under the engine's
     rule), made before any run: a refused variant (a step above its stability bound, a run
     known to break an invariant, a choice the engine lacks) stops the sweep before any work,
-    named by its number and its values (``grid``)."""
+    named by its number and its values (``grid``); so does a field ``grid`` varies that some
+    variant does not read (`check_swept_read`)."""
+    if grid:
+        check_swept_read(base, params_list, list(grid[0]))
     out = []
     for i, params in enumerate(params_list):
         try:
@@ -296,17 +302,21 @@ def run_grid(
     advance=None,
     params_list: list[Parameters] | None = None,
     dask: str | None = None,
+    announce=None,
 ) -> tuple[Path, int, int, list[str]]:
     """Run the variants of `grid` (dicts of `names` applied to the base plan's parameters) not
     yet in `out`/sweep.csv and append their rows; (csv path, how many ran, how many of those
     failed, notes). `config` is kept beside the CSV (sweep.json) and a folder holding another
-    run's is refused; `advance(n)` replaces the built-in progress bar. Used by `run_sweep` and
-    by the sensitivity study."""
+    run's is refused; `advance(n)` replaces the built-in progress bar; `announce(plans)` is
+    called with every variant's plan before any work (it may refuse them). Used by
+    `run_sweep` and by the sensitivity study."""
     check_scenario_fields(base.scenario, names, None if "muscle_model" in names else "eq1")
     check_swept_drive(base, names)
     if params_list is None:
         params_list = variant_parameters(grid, base.params)
     plans = variant_plans(base, params_list, grid)  # every refusal before any folder is made
+    if announce is not None:
+        announce(plans)
     keys = check_unique(config, grid, names)
     columns = columns_for(names, base.engine, base.scenario)
     _prepare_out(out)
@@ -370,6 +380,7 @@ def run_sweep(
     *,
     params: Parameters | None = None,
     counter_movement: bool = False,
+    announce=None,
     **overrides,
 ) -> SweepReport:
     """Run the full grid of `specs` and write one CSV row per variant (see the module doc).
@@ -377,8 +388,9 @@ def run_sweep(
     Args:
         scenario: as for `simulate`, "paper" or "free".
         engine: as for `simulate`, "analytic", "bondgraph", "mujoco" or "opensim".
-        specs: (field name, values) pairs; every combination runs, the last varying fastest
-            (`parse_param_spec` reads ``NAME=START:STOP:N`` and ``NAME=v1,v2``).
+        specs: (field name, values) pairs, or a dict of each name's values; every
+            combination runs, the last varying fastest (`parse_param_spec` reads
+            ``NAME=START:STOP:N`` and ``NAME=v1,v2``).
         out: the sweep folder (sweep.csv, sweep.json, plots); a folder of the same sweep is
             resumed, one of another is refused.
         threads: worker processes (default: every core).
@@ -392,11 +404,14 @@ def run_sweep(
         backend: "cpu" (C MuJoCo) or "warp" (MuJoCo Warp, MuJoCo engine only).
         params: the base `Parameters` every variant changes, as for `simulate`.
         counter_movement: the free scenario's counter-movement start, as for `simulate`.
+        announce: called with every variant's `RunPlan` once they are made, before any work
+            (the command line states the sweep's estimate there, and may refuse it).
         **overrides: `Parameters` fields of the base run, as for `simulate` (e.g.
             ``muscle_model="hill"``).
 
     Returns a SweepReport (the CSV's path, variants in all, skipped, ran, failed, plots).
     """
+    specs = checked_specs(specs)
     base = make_plan(scenario, engine, duration_s=duration_s, timestep_s=timestep_s,
                      params=params, counter_movement=counter_movement, backend=backend,
                      **overrides)
@@ -404,13 +419,15 @@ def run_sweep(
     check_backend(base, dask)
     names, grid, params_list = _checked_grid(base, specs, overrides, plots)
     out = Path(out)
+    check_output_dir(out, plot_names(plots or ()), force=True)  # a folder at a plot's name
     csv_path, ran, failed, notes = run_grid(
         base, names, grid, out, sweep_config(base, names),
-        threads, batch, progress_stream, params_list=params_list, dask=dask,
+        threads, batch, progress_stream, params_list=params_list, dask=dask, announce=announce,
     )
-    rows = read_results(out) if plots or ran < len(grid) else []
+    # (the rows are read back for the plots, or to count a resumed sweep's failures)
+    drawn = bool(plots) and unplotted(specs) is None
+    rows = read_results(out) if drawn or ran < len(grid) else []
     written = _plots_and_notes(rows, specs, plots, out, notes)
-    notes += _unread_notes(base, params_list, names)
     if ran < len(grid):  # resumed: the failures among the rows already there count too
         failed = _failures(rows, grid, names)
     return SweepReport(csv_path, len(grid), len(grid) - ran, ran, failed, written, notes)
@@ -427,13 +444,6 @@ def _checked_grid(base: RunPlan, specs, overrides: dict, plots):
     return names, grid, params_list
 
 
-def _unread_notes(base: RunPlan, params_list: list[Parameters], names: list[str]) -> list[str]:
-    """A note on the swept fields some variants' runs do not read (their rows repeat)."""
-    unread = unread_by(REGISTRY[base.engine].capabilities.reads, base.scenario, params_list,
-                       names, base.drive)
-    if not unread:
-        return []
-    return [f"{', '.join(unread)} not read by some variants on the {base.engine} engine"]
 
 
 def check_swept_drive(base: RunPlan, names: list[str]) -> None:

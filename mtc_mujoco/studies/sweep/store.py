@@ -27,7 +27,13 @@ import time
 from pathlib import Path
 
 from mtc_mujoco.core.errors import ArgumentError
-from mtc_mujoco.core.files import replacing
+from mtc_mujoco.core.files import json_text, replacing
+from mtc_mujoco.core.input_files import (
+    check_input,
+    read_input_bytes,
+    read_input_json,
+    read_input_text,
+)
 from mtc_mujoco.core.parameters import CHOICE_FIELDS
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.provenance import provenance
@@ -40,6 +46,8 @@ from mtc_mujoco.studies.sweep.table import (
 )
 
 STORE_NAME = "sweep.sqlite"
+# A database of ten million rows stays below it; a larger file is no sweep of the package's.
+MAX_STORE_BYTES = 16 * 2**30
 EXPORT_INTERVAL_S = 1.0  # while a sweep runs, the CSV is rewritten at most this often
 
 
@@ -82,11 +90,25 @@ def variant_key(config: dict, values: dict, names: list[str]) -> str:
     )
 
 
+def variant_keys(config: dict, grid: list[dict], names: list[str]) -> list[str]:
+    """`variant_key` of every variant of ``grid``, the same text: the settings' part encoded
+    once, each variant's values by JSON's own string encoder."""
+    settings = {k: v for k, v in config.items() if k not in ("engine", "scenario")}
+    head = json.dumps([config.get("engine"), config.get("scenario"), settings], sort_keys=True)
+    head = head[:-1] + ", ["  # the list goes on with the values' list
+    text = json.encoder.encode_basestring_ascii  # (json.dumps' own, ensure_ascii)
+    return [
+        head + ", ".join(f"[{text(n)}, {text(normal_value(n, values[n]))}]" for n in names)
+        + "]]"
+        for values in grid
+    ]
+
+
 def check_unique(config: dict, grid: list[dict], names: list[str]) -> list[str]:
     """Every variant's key; two variants with one key (``30`` and ``30.0``) are refused."""
     keys, seen = [], {}
-    for i, values in enumerate(grid):
-        key = variant_key(config, values, names)
+    for i, key in enumerate(variant_keys(config, grid, names)):
+        values = grid[i]
         if key in seen:
             raise ArgumentError(
                 f"variants {seen[key] + 1} and {i + 1} are the same run "
@@ -113,10 +135,24 @@ def _aside(path: Path, tag: str) -> Path:
     raise RuntimeError(f"no free name beside {path} to keep it under; move some files away")
 
 
-def _csv_text(columns: list[str], rows) -> bytes:
+def _first_other_line(found: bytes | None, export: bytes) -> int:
+    """The first line number at which ``found`` is not ``export`` (1 for no readable file)."""
+    if found is None:
+        return 1
+    ours = export.split(b"\n")
+    for number, line in enumerate(found.split(b"\n"), start=1):
+        if number > len(ours) or line != ours[number - 1]:
+            return number
+    return len(ours)
+
+
+def _csv_text(columns: list[str] | None, rows) -> bytes:
+    """The CSV lines of ``rows`` (None cells empty), under a header of ``columns`` (None: no
+    header; the lines of rows added to an export)."""
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
-    writer.writerow(columns)
+    if columns is not None:
+        writer.writerow(columns)
     writer.writerows(["" if c is None else c for c in row] for row in rows)
     return buffer.getvalue().encode()
 
@@ -132,6 +168,11 @@ class SweepStore:
         self.notes: list[str] = []
         self._exported = -math.inf
         self._dirty = False
+        # The export's text so far: the database's rows read once (at the first export), then
+        # each appended batch's lines, so that an export does not read and format every row
+        # again (the text is the same: the cells go in as the text they are written as).
+        self._text: list[bytes] | None = None
+        self._rows = 0
 
     def _query(self, sql: str, args=()):
         try:
@@ -161,16 +202,22 @@ class SweepStore:
             _insert(self.db, self.columns, keys, rows)
         except sqlite3.DatabaseError as error:
             raise _damaged(self.path, error) from None
+        if self._text is not None:
+            self._text.append(_csv_text(None, rows))
+            self._rows += len(rows)
         self._dirty = True
         if time.monotonic() - self._exported >= EXPORT_INTERVAL_S:
             self.export()
 
     def export(self) -> None:
         """Rewrite sweep.csv from the database (temporary file, fsync, rename)."""
-        rows = self.cells()
-        if not rows and not self.csv_path.exists():
+        if self._text is None:
+            rows = self.cells()
+            self._text, self._rows = [_csv_text(self.columns, rows)], len(rows)
+        if not self._rows and not self.csv_path.exists():
             return  # no header-only CSV for a sweep that has no row yet
-        data = _csv_text(self.columns, rows)
+        data = b"".join(self._text)
+        self._text = [data]
         with replacing(self.csv_path) as (tmp,):
             with open(tmp, "wb") as handle:
                 handle.write(data)
@@ -179,15 +226,32 @@ class SweepStore:
         self._exported, self._dirty = time.monotonic(), False
 
     def keep_edited_csv(self) -> None:
-        """A sweep.csv that is not the database's export is kept aside, with a note."""
-        if not self.csv_path.exists():
+        """A sweep.csv that is not the database's export is kept aside, with a note naming its
+        first line the database lacks; one that is an earlier export (the database's rows up
+        to a batch: what a sweep killed before its export leaves) is rewritten, and said so."""
+        if not (self.csv_path.exists() or self.csv_path.is_symlink()):
             return
-        if self.csv_path.read_bytes() != _csv_text(self.columns, self.cells()):
-            kept = _aside(self.csv_path, "edited")
+        export = _csv_text(self.columns, self.cells())
+        try:
+            found = read_input_bytes(self.csv_path, "the sweep's export")
+        except ArgumentError:
+            found = None  # no readable file (a folder, a FIFO): kept aside as it is
+        if found == export:
+            return
+        if found is not None and found.endswith(b"\n") and export.startswith(found):
+            missing = export.count(b"\n") - found.count(b"\n")
             self.notes.append(
-                f"{self.csv_path} was not the export of {self.path.name} (edited?); it is kept "
-                f"as {kept.name} and rewritten from the database"
+                f"{self.csv_path} lagged {self.path.name} by {missing} row(s) (its sweep "
+                "stopped before exporting them); it is rewritten from the database"
             )
+            return
+        line = _first_other_line(found, export)
+        kept = _aside(self.csv_path, "edited")
+        self.notes.append(
+            f"{self.csv_path} line {line} is not the export of {self.path.name} (edited?); "
+            f"the file is kept as {kept.name} and rewritten from the database, which holds "
+            "every row the sweep ran"
+        )
 
     def close(self) -> None:
         """Export what the last batches added and close the database."""
@@ -217,6 +281,8 @@ def _damaged(path: Path, error: Exception) -> DamagedSweepFile:
 
 
 def _connect(path: Path) -> sqlite3.Connection:
+    if path.exists() or path.is_symlink():
+        check_input(path, "the sweep's database", MAX_STORE_BYTES)
     connection = sqlite3.connect(path)
     connection.execute("PRAGMA synchronous = FULL")
     return connection
@@ -254,7 +320,7 @@ def _settings(record: dict) -> dict:
 
 def _write_json(out: Path, record: dict) -> None:
     with replacing(out / CONFIG_NAME) as (tmp,):
-        tmp.write_text(json.dumps(record, indent=2) + "\n")
+        tmp.write_text(json_text(record))
 
 
 def open_store(out: Path, config: dict, columns: list[str], names: list[str]) -> SweepStore:
@@ -285,12 +351,9 @@ def open_store(out: Path, config: dict, columns: list[str], names: list[str]) ->
         os.replace(fresh, path)  # the database appears whole, with its imported rows
         store = SweepStore(out, _connect(path), columns)
         store.notes += notes
-    if (out / CONFIG_NAME).exists():
-        try:
-            shown = json.loads((out / CONFIG_NAME).read_text())
-        except (OSError, ValueError):
-            shown = None
-    else:
+    try:
+        shown = read_input_json(out / CONFIG_NAME, "the sweep's settings")
+    except ArgumentError:  # missing or unreadable: written again from the database
         shown = None
     if shown != record:
         _write_json(out, record)  # the human-readable copy of the database's settings
@@ -309,7 +372,7 @@ def _read_old(out: Path, config: dict, columns: list[str], names: list[str]):
         return [], [refusal]
     try:
         header, rows, bad, repeats = _old_rows(csv_path, config, columns, names)
-    except (csv.Error, UnicodeDecodeError, OSError) as error:
+    except (csv.Error, ArgumentError) as error:
         kept = _aside(csv_path, "unimported")
         return [], [f"{csv_path} could not be read ({error}); it is kept as {kept.name}"]
     if header != columns:
@@ -335,9 +398,9 @@ def _unimportable(out: Path, csv_path: Path, config: dict) -> str | None:
     """Why an older folder's rows cannot be this sweep's (the CSV is then kept aside), or None;
     an older sweep of other settings is refused (ArgumentError)."""
     try:
-        old = json.loads((out / CONFIG_NAME).read_text())
-        old_settings = _settings(old)
-    except (OSError, ValueError, AttributeError, TypeError):
+        old = read_input_json(out / CONFIG_NAME, "the sweep's settings")
+        old_settings = _settings(old)  # type: ignore[arg-type]
+    except (ArgumentError, AttributeError, TypeError):
         old = None
     if not isinstance(old, dict):
         kept = _aside(csv_path, "unimported")
@@ -365,22 +428,28 @@ def _old_rows(csv_path: Path, config: dict, columns: list[str], names: list[str]
     """(header, rows as (key, cells), line numbers that could not be read, repeated rows) of an
     older sweep.csv; rows are read only under this sweep's header."""
     rows, bad, repeats = [], [], 0
-    with open(csv_path, newline="", encoding="utf-8-sig") as handle:
-        reader = csv.reader(handle)
-        header = next(reader, None)
-        if header == columns:
-            seen = set()
-            for cells in reader:
-                line = reader.line_num
-                if not _whole(cells, columns, names):
-                    bad.append(line)
-                    continue
-                key = variant_key(config, dict(zip(columns, cells, strict=True)), names)
-                if key in seen:
-                    repeats += 1
-                    continue
-                seen.add(key)
-                rows.append((key, cells))
+    reader = csv.reader(read_input_text(csv_path, "the sweep's table").splitlines())
+    header = next(reader, None)
+    if header == columns:
+        seen = set()
+        while True:
+            try:
+                cells = next(reader)
+            except StopIteration:
+                break
+            except csv.Error:  # a cell the csv module cannot hold: that line, and on
+                bad.append(reader.line_num)
+                continue
+            line = reader.line_num
+            if not _whole(cells, columns, names):
+                bad.append(line)
+                continue
+            key = variant_key(config, dict(zip(columns, cells, strict=True)), names)
+            if key in seen:
+                repeats += 1
+                continue
+            seen.add(key)
+            rows.append((key, cells))
     return header, rows, bad, repeats
 
 

@@ -18,7 +18,7 @@ from mtc_mujoco.studies.optimal.options import (
 )
 from mtc_mujoco.studies.optimal.study import (
     OptimalJob,
-    run_tasks,
+    run_jobs,
     tendon_label,
     tendon_sweep_params,
 )
@@ -59,7 +59,7 @@ def test_a_stiff_tendons_optimum_is_found_in_a_worker():
                              hill_curves=SWEEP_CURVES)  # the sweep's curves
     jobs = [OptimalJob(label=f"{t.tendon_quadratic_stiffness_N_per_m2:g}", params=t,
                        options=options) for t in (HILL, stiff)]
-    results = run_tasks(jobs, workers=2)
+    results = run_jobs(jobs, workers=2)
     assert [r.failure for r in results] == [None, None]
     for r in results:
         c = r.found.certificate
