@@ -76,6 +76,7 @@ def _track_here(params: Parameters, time_s: np.ndarray, force_N: np.ndarray, wei
     goal = osim.MocoOutputTrackingGoal("toe_reaction", 1.0 / weight_N**2)
     goal.setOutputPath(TOE_REACTION_OUTPUT)
     goal.setOutputIndex(TOE_REACTION_INDEX)
+    goal.setExponent(2)  # the squared residual (Moco's default exponent 1 integrates it signed)
     trace = osim.PiecewiseLinearFunction()
     for t, f in zip(time_s, force_N, strict=True):
         trace.addPoint(float(t), float(f))

@@ -113,9 +113,10 @@ def path_holds(problem: str, height_m: np.ndarray, velocity_m_per_s: np.ndarray,
     """Whether each path (rows of (B, n) samples in contact, NaN past its end) keeps the
     problem's rule (`RULES`) and the plate above -pi/4, to ``tolerance`` [m/s]."""
     v, h = np.atleast_2d(velocity_m_per_s), np.atleast_2d(height_m)
-    ok = np.nanmin(np.atleast_2d(foot_angle_rad), axis=1) >= -MAX_INITIAL_DORSIFLEXION_RAD
+    # fmin ignores NaN; a path of no sample (a run that never started) keeps no rule
+    ok = np.fmin.reduce(np.atleast_2d(foot_angle_rad), axis=1) >= -MAX_INITIAL_DORSIFLEXION_RAD
     if problem == "squat":
-        return ok & (np.nanmin(v, axis=1) >= -tolerance)
+        return ok & (np.fmin.reduce(v, axis=1) >= -tolerance)
     if problem == "counter-movement":
         # the lowest sample's own speed has either sign (the turn lies within its step)
         lowest = np.nanargmin(np.where(np.isnan(h), np.inf, h), axis=1)
