@@ -20,7 +20,8 @@ class _Replaced(argparse.Action):
     def __init__(self, option_strings: list[str], dest: str, meant: str,
                  **kwargs: Any) -> None:
         self.meant = meant
-        super().__init__(option_strings, dest, nargs=0, help=argparse.SUPPRESS, **kwargs)
+        # a value is taken and ignored (nargs "?"): the option is refused, not a flag
+        super().__init__(option_strings, dest, nargs="?", help=argparse.SUPPRESS, **kwargs)
 
     def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace,
                  values: Any, option_string: str | None = None) -> None:

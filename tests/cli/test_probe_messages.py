@@ -52,7 +52,7 @@ def test_data_before_zero_names_no_window_it_was_not_given(tmp_path, capsys):
 def test_a_target_flight_without_the_effort_goal_is_named_as_such(tmp_path, capsys):
     line = _one_line(capsys, ["optimize", "--target-jump-height", "0.1", "--out",
                               str(tmp_path / "o")])
-    assert "--target-jump-height is the effort goal's flight, and the goal is jump_height" in line
+    assert "--target-jump-height is the effort goal's flight, and the goal is rise" in line
     assert "must be > 0" not in line
 
 

@@ -84,9 +84,15 @@ TEXT_VALUES = {
     "--drive-column": ("no_such_column",),
     "--engines": (",", "vulkan"),
     "--preset": ("invivo",),
+    # optimize's choices, checked by OptimalOptions (a refusal in one line, before any work)
+    "--problem": ("nope",),
+    "--goal": ("nope", "jump_height"),
+    "--curves": ("nope",),
+    "--search-engine": ("nope",),
+    "--solver": ("nope",),
 }
 # An option whose bad value is a file or folder in the wrong place, made by the test
-PATH_OPTIONS = ("--out", "--data", "--fit", "--drive")
+PATH_OPTIONS = ("--out", "--data", "--fit", "--drive", "--track")
 # Options that can only be probed in combination (CASES below) or are plain flags
 FLAGS_AND_COMBINED = {"--set", "--grid", "--range", "--counter-movement", "--force",
                       "--allow-long", "--latex", "--overlay", "--clip", "--close-at-end",

@@ -174,10 +174,12 @@ class OptimalOptions(Options):
             raise ArgumentError(
                 f"<max_contact_s> must be from 0.05 to 10 s, got {self.max_contact_s!r}")
         target = self.target_jump_height_m
-        if target is not None and not (self.goal == "effort" and target > 0.0):
+        if target is not None and self.goal != "effort":
             raise ArgumentError(
-                f"<target_jump_height_m> is the effort goal's flight and must be > 0, got "
-                f"{target!r} with goal {self.goal}; give a positive height with goal effort")
+                f"<target_jump_height_m> is the effort goal's flight, and the goal is "
+                f"{self.goal}; give <goal> effort with it, or drop it")
+        if target is not None and not target > 0.0:
+            raise ArgumentError(f"<target_jump_height_m> must be a flight > 0 m, got {target!r}")
         if self.search_engine == "mujoco" and self.hill_curves != "mujoco":
             raise ArgumentError("<search_engine> mujoco runs MuJoCo's curves only; use "
                                 "<hill_curves> mujoco or <search_engine> model")
