@@ -22,6 +22,8 @@ import re
 import uuid
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
+from types import ModuleType
+from typing import Any
 
 from mtc_mujoco.core.errors import ArgumentError, MissingDependency, RunFailure
 
@@ -71,7 +73,7 @@ def parse_dask_address(text: str) -> DaskSpec:
     return DaskSpec(f"{scheme}://{match.group(2)}:{match.group(3)}")
 
 
-def _distributed():
+def _distributed() -> ModuleType:
     try:
         import distributed
     except ImportError:
@@ -82,7 +84,7 @@ def _distributed():
 
 
 @contextlib.contextmanager
-def dask_client(spec: DaskSpec | str, timeout_s: float = 30.0) -> Iterator:
+def dask_client(spec: DaskSpec | str, timeout_s: float = 30.0) -> Iterator[Any]:
     """A connected `distributed.Client` for the spec (a DaskSpec or --dask text); a LocalCluster
     it started is closed on exit. A scheduler that does not answer within `timeout_s` is a
     one-line RunFailure naming the option."""
@@ -121,12 +123,12 @@ class BatchLost(RunFailure):
 
 
 def map_batches(
-    client,
-    batch_fn: Callable,
-    batches: Sequence,
-    on_result: Callable[[int, object], None],
-    args: tuple = (),
-    kwargs: dict | None = None,
+    client: Any,
+    batch_fn: Callable[..., Any],
+    batches: Sequence[Any],
+    on_result: Callable[[int, Any], None],
+    args: tuple[Any, ...] = (),
+    kwargs: dict[str, Any] | None = None,
     ordered: bool = False,
 ) -> None:
     """Run ``batch_fn(batch, *args, **kwargs)`` for every batch as one task and call
@@ -166,7 +168,7 @@ def map_batches(
         client.cancel([f for _, f in futures.values() if not f.done()])  # after an error
 
 
-def _result(distributed, future, index: int):
+def _result(distributed: ModuleType, future: Any, index: int) -> Any:
     try:
         return future.result()
     except distributed.KilledWorker as error:

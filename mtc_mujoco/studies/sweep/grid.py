@@ -1,10 +1,13 @@
-"""A sweep's grid: ``NAME=START:STOP:N`` and ``NAME=v1,v2`` specs, their Cartesian product, and
-each variant's Parameters (used by `mtc_mujoco.studies.sweep.run`, which re-exports these names)."""
+"""A sweep's grid: ``NAME=START:STOP:N`` and ``NAME=v1,v2`` specs, their Cartesian product,
+each variant's Parameters, and the key of a variant (used by `mtc_mujoco.studies.sweep.run`,
+which re-exports these names)."""
 
 from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 from mtc_mujoco.core.errors import ArgumentError
 from mtc_mujoco.core.parameters import CHOICE_FIELDS, Parameters, field_names
@@ -12,8 +15,26 @@ from mtc_mujoco.core.validation import count_text
 
 MAX_VARIANTS = 100_000
 
+GridSpec = tuple[str, Sequence[Any]]  # a swept field and its values
+Variant = dict[str, Any]  # one variant's swept values, by field
 
-def parse_param_spec(text: str) -> tuple[str, list]:
+
+def normal_value(name: str, value: Any) -> str:
+    """A swept value as a variant's key holds it: a choice's name, a number's float ``repr``
+    (so ``30`` and ``30.0`` are one value)."""
+    if name in CHOICE_FIELDS:
+        return str(value)
+    return repr(float(value))
+
+
+def variant_key(values: Mapping[str, Any], names: Sequence[str]) -> tuple[str, ...]:
+    """The key of a variant: its swept values (``names``, in order) normalised. Rows read
+    back and grid points match by it, and the sweep's store keys its rows by it with the
+    sweep's settings (`store.store_key`)."""
+    return tuple(normal_value(n, values[n]) for n in names)
+
+
+def parse_param_spec(text: str) -> tuple[str, list[Any]]:
     """``NAME=START:STOP:N`` (N values, ends included) or ``NAME=v1,v2,...`` or ``NAME=v``."""
     name, sep, raw = text.partition("=")
     name, raw = name.strip(), raw.strip()
@@ -24,6 +45,7 @@ def parse_param_spec(text: str) -> tuple[str, list]:
         )
     if name not in field_names():
         raise ArgumentError(f"unknown parameter {name!r}; valid names: {', '.join(field_names())}")
+    values: list[Any]
     if name in CHOICE_FIELDS:
         if ":" in raw:
             raise ArgumentError(
@@ -92,7 +114,7 @@ def grid_points(start: float, stop: float, count: int) -> list[float]:
     return rounded if len(set(rounded)) == count else [float(v) for v in exact]
 
 
-def expand_grid(specs: list[tuple[str, list]]) -> list[dict]:
+def expand_grid(specs: Sequence[GridSpec]) -> list[Variant]:
     """The Cartesian product, the last parameter varying fastest."""
     names = [name for name, _ in specs]
     if len(set(names)) != len(names):
@@ -110,12 +132,12 @@ def expand_grid(specs: list[tuple[str, list]]) -> list[dict]:
     ]
 
 
-def _check_distinct(name: str, values) -> None:
+def _check_distinct(name: str, values: Sequence[Any]) -> None:
     """Refuse a value given twice, however it is written (``30`` and ``30.0`` are one run)."""
-    seen: dict = {}
+    seen: dict[str, Any] = {}
     for value in values:
         try:
-            normal = str(value) if name in CHOICE_FIELDS else repr(float(value))
+            normal = normal_value(name, value)
         except (TypeError, ValueError):
             continue  # not a number: `variant_parameters` refuses it, naming its variant
         if normal in seen:
@@ -126,12 +148,13 @@ def _check_distinct(name: str, values) -> None:
         seen[normal] = value
 
 
-def describe_variant(values: dict) -> str:
+def describe_variant(values: Mapping[str, Any]) -> str:
     """A variant's values as "name=value, ..." for messages."""
     return ", ".join(f"{k}={v}" for k, v in values.items())
 
 
-def variant_parameters(grid: list[dict], base: Parameters | None = None) -> list[Parameters]:
+def variant_parameters(grid: Sequence[Mapping[str, Any]],
+                       base: Parameters | None = None) -> list[Parameters]:
     """Every variant's Parameters; a refused value names its variant."""
     base = base or Parameters()
     out = []

@@ -24,35 +24,39 @@ import math
 import os
 import sqlite3
 import time
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
-from mtc_mujoco.core.errors import ArgumentError
+from mtc_mujoco.core.errors import ArgumentError, RunFailure
 from mtc_mujoco.core.files import replacing
 from mtc_mujoco.core.parameters import CHOICE_FIELDS
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.provenance import provenance
+from mtc_mujoco.studies.sweep.grid import normal_value, variant_key
 from mtc_mujoco.studies.sweep.table import (
     CONFIG_NAME,
     CSV_NAME,
     STRING_COLUMNS,
     DamagedSweepFile,
-    _parse_cell,
+    Row,
+    parse_cell,
 )
 
 STORE_NAME = "sweep.sqlite"
 EXPORT_INTERVAL_S = 1.0  # while a sweep runs, the CSV is rewritten at most this often
 
 
-def sweep_config(base: RunPlan, names: list[str]) -> dict:
+def sweep_config(base: RunPlan, names: Sequence[str]) -> dict[str, Any]:
     """sweep.json's settings: what must match for a folder's sweep to be resumed (the engine,
     scenario, given step and window, swept fields; the backend, the base run's changes and a
     drive table, by its content, when they are not the defaults)."""
-    config = {
+    config: dict[str, Any] = {
         "engine": base.engine,
         "scenario": base.scenario,
         "timestep_s": base.timestep_s if base.timestep_given else None,
         "duration_s": base.duration_s if base.duration_given else None,
-        "parameters": names,
+        "parameters": list(names),
     }
     if base.backend != "cpu":  # its rows are not C MuJoCo's: a CSV holds one backend's
         config["backend"] = base.backend
@@ -65,28 +69,25 @@ def sweep_config(base: RunPlan, names: list[str]) -> dict:
     return config
 
 
-def normal_value(name: str, value) -> str:
-    """A swept value as the key holds it: a choice's name, a number's float ``repr``."""
-    if name in CHOICE_FIELDS:
-        return str(value)
-    return repr(float(value))
-
-
-def variant_key(config: dict, values: dict, names: list[str]) -> str:
-    """The unique key of a variant: its engine, scenario, run settings and normalised values."""
+def store_key(config: Mapping[str, Any], values: Mapping[str, Any],
+              names: Sequence[str]) -> str:
+    """The unique key of a variant's row in the store: the sweep's engine, scenario and run
+    settings, and the variant's key (`grid.variant_key`, its normalised values)."""
     settings = {k: v for k, v in config.items() if k not in ("engine", "scenario")}
     return json.dumps(
         [config.get("engine"), config.get("scenario"), settings,
-         [[n, normal_value(n, values[n])] for n in names]],
+         [list(pair) for pair in zip(names, variant_key(values, names), strict=True)]],
         sort_keys=True,
     )
 
 
-def check_unique(config: dict, grid: list[dict], names: list[str]) -> list[str]:
+def check_unique(config: Mapping[str, Any], grid: Sequence[Mapping[str, Any]],
+                 names: Sequence[str]) -> list[str]:
     """Every variant's key; two variants with one key (``30`` and ``30.0``) are refused."""
-    keys, seen = [], {}
+    keys: list[str] = []
+    seen: dict[str, int] = {}
     for i, values in enumerate(grid):
-        key = variant_key(config, values, names)
+        key = store_key(config, values, names)
         if key in seen:
             raise ArgumentError(
                 f"variants {seen[key] + 1} and {i + 1} are the same run "
@@ -110,10 +111,10 @@ def _aside(path: Path, tag: str) -> Path:
         if not target.exists():
             os.replace(path, target)
             return target
-    raise RuntimeError(f"no free name beside {path} to keep it under; move some files away")
+    raise RunFailure(f"no free name beside {path} to keep it under; move some files away")
 
 
-def _csv_text(columns: list[str], rows) -> bytes:
+def _csv_text(columns: Sequence[str], rows: Iterable[Sequence[str | None]]) -> bytes:
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
     writer.writerow(columns)
@@ -125,7 +126,7 @@ class SweepStore:
     """The open database of one sweep folder (`open_store`); `append` a batch, `close` at the
     end (the last export)."""
 
-    def __init__(self, out: Path, connection: sqlite3.Connection, columns: list[str]):
+    def __init__(self, out: Path, connection: sqlite3.Connection, columns: list[str]) -> None:
         self.out, self.db, self.columns = out, connection, columns
         self.path = out / STORE_NAME
         self.csv_path = out / CSV_NAME
@@ -133,7 +134,7 @@ class SweepStore:
         self._exported = -math.inf
         self._dirty = False
 
-    def _query(self, sql: str, args=()):
+    def _query(self, sql: str, args: Sequence[Any] = ()) -> list[Any]:
         try:
             return self.db.execute(sql, args).fetchall()
         except sqlite3.DatabaseError as error:
@@ -143,15 +144,15 @@ class SweepStore:
         """The keys of the variants that have a row."""
         return {key for (key,) in self._query("SELECT variant FROM rows")}
 
-    def cells(self) -> list[tuple]:
+    def cells(self) -> list[tuple[str | None, ...]]:
         """Every row's cells as text (None for an empty one), in the order written."""
         cols = ", ".join(_quote(c) for c in self.columns)
         return self._query(f"SELECT {cols} FROM rows ORDER BY rowid")
 
-    def results(self) -> list[dict]:
+    def results(self) -> list[Row]:
         """Every row with numbers as floats and empty cells as None, in the order written."""
         return [
-            {c: _parse_cell(c, v or "") for c, v in zip(self.columns, row, strict=True)}
+            {c: parse_cell(c, v or "") for c, v in zip(self.columns, row, strict=True)}
             for row in self.cells()
         ]
 
@@ -198,7 +199,8 @@ class SweepStore:
             self.db.close()
 
 
-def _insert(connection, columns: list[str], keys: list[str], rows: list[list[str]]) -> None:
+def _insert(connection: sqlite3.Connection, columns: Sequence[str], keys: Sequence[str],
+            rows: Sequence[Sequence[str]]) -> None:
     cols = ", ".join(["variant", *(_quote(c) for c in columns)])
     marks = ", ".join("?" * (len(columns) + 1))
     with connection:  # one transaction: all the rows or none
@@ -222,7 +224,7 @@ def _connect(path: Path) -> sqlite3.Connection:
     return connection
 
 
-def _create(path: Path, record: dict, columns: list[str]) -> sqlite3.Connection:
+def _create(path: Path, record: Mapping[str, Any], columns: Sequence[str]) -> sqlite3.Connection:
     connection = _connect(path)
     cols = ", ".join(f"{_quote(c)} TEXT" for c in columns)
     with connection:
@@ -235,7 +237,7 @@ def _create(path: Path, record: dict, columns: list[str]) -> sqlite3.Connection:
     return connection
 
 
-def _stored(path: Path) -> tuple[sqlite3.Connection, dict, list[str]]:
+def _stored(path: Path) -> tuple[sqlite3.Connection, dict[str, Any], list[str]]:
     try:
         connection = _connect(path)
     except sqlite3.DatabaseError as error:
@@ -248,16 +250,17 @@ def _stored(path: Path) -> tuple[sqlite3.Connection, dict, list[str]]:
         raise _damaged(path, error) from None
 
 
-def _settings(record: dict) -> dict:
+def _settings(record: Mapping[str, Any]) -> dict[str, Any]:
     return {k: v for k, v in record.items() if k not in ("provenance", "store")}
 
 
-def _write_json(out: Path, record: dict) -> None:
+def _write_json(out: Path, record: Mapping[str, Any]) -> None:
     with replacing(out / CONFIG_NAME) as (tmp,):
         tmp.write_text(json.dumps(record, indent=2) + "\n")
 
 
-def open_store(out: Path, config: dict, columns: list[str], names: list[str]) -> SweepStore:
+def open_store(out: Path, config: Mapping[str, Any], columns: list[str],
+               names: Sequence[str]) -> SweepStore:
     """The folder's store for the sweep `config`: opened (a database of other settings or
     columns is refused), or made, importing a folder of the older layout once."""
     path = out / STORE_NAME
@@ -298,7 +301,8 @@ def open_store(out: Path, config: dict, columns: list[str], names: list[str]) ->
     return store
 
 
-def _read_old(out: Path, config: dict, columns: list[str], names: list[str]):
+def _read_old(out: Path, config: Mapping[str, Any], columns: list[str],
+              names: Sequence[str]) -> tuple[list[tuple[str, list[str]]], list[str]]:
     """The rows of an older folder's sweep.csv that can be results of this sweep, as (key,
     cells); and the notes on what was left out (the CSV is then kept aside)."""
     csv_path = out / CSV_NAME
@@ -331,7 +335,7 @@ def _read_old(out: Path, config: dict, columns: list[str], names: list[str]):
     return rows, notes
 
 
-def _unimportable(out: Path, csv_path: Path, config: dict) -> str | None:
+def _unimportable(out: Path, csv_path: Path, config: Mapping[str, Any]) -> str | None:
     """Why an older folder's rows cannot be this sweep's (the CSV is then kept aside), or None;
     an older sweep of other settings is refused (ArgumentError)."""
     try:
@@ -361,21 +365,25 @@ def _unimportable(out: Path, csv_path: Path, config: dict) -> str | None:
     return None
 
 
-def _old_rows(csv_path: Path, config: dict, columns: list[str], names: list[str]):
+def _old_rows(csv_path: Path, config: Mapping[str, Any], columns: list[str],
+              names: Sequence[str]) -> tuple[list[str] | None, list[tuple[str, list[str]]],
+                                             list[int], int]:
     """(header, rows as (key, cells), line numbers that could not be read, repeated rows) of an
     older sweep.csv; rows are read only under this sweep's header."""
-    rows, bad, repeats = [], [], 0
+    rows: list[tuple[str, list[str]]] = []
+    bad: list[int] = []
+    repeats = 0
     with open(csv_path, newline="", encoding="utf-8-sig") as handle:
         reader = csv.reader(handle)
         header = next(reader, None)
         if header == columns:
-            seen = set()
+            seen: set[str] = set()
             for cells in reader:
                 line = reader.line_num
                 if not _whole(cells, columns, names):
                     bad.append(line)
                     continue
-                key = variant_key(config, dict(zip(columns, cells, strict=True)), names)
+                key = store_key(config, dict(zip(columns, cells, strict=True)), names)
                 if key in seen:
                     repeats += 1
                     continue
@@ -384,7 +392,7 @@ def _old_rows(csv_path: Path, config: dict, columns: list[str], names: list[str]
     return header, rows, bad, repeats
 
 
-def _whole(cells: list[str], columns: list[str], names: list[str]) -> bool:
+def _whole(cells: list[str], columns: list[str], names: Sequence[str]) -> bool:
     """Whether a CSV row has the header's cells, its swept values and numbers all readable."""
     if len(cells) != len(columns):
         return False
@@ -404,7 +412,7 @@ def _whole(cells: list[str], columns: list[str], names: list[str]) -> bool:
     return True
 
 
-def read_results(out: str | os.PathLike) -> list[dict]:
+def read_results(out: str | os.PathLike) -> list[Row]:
     """The rows of the sweep in folder `out`, read from its database (numbers as floats,
     empty cells as None), in the order they were written."""
     path = Path(out) / STORE_NAME

@@ -8,53 +8,34 @@ from __future__ import annotations
 
 import csv
 import os
+from collections.abc import Iterable, Sequence
 from pathlib import Path
+from typing import Any
 
 from mtc_mujoco.core.errors import RunFailure
 from mtc_mujoco.core.files import check_output_dir
-from mtc_mujoco.core.geometry import FREE_SUMMARY_KEYS
 from mtc_mujoco.core.parameters import CHOICE_FIELDS
-from mtc_mujoco.core.schema import SUMMARY_KEYS
+from mtc_mujoco.core.results import BatchRow
+from mtc_mujoco.core.schema import STRING_KEYS, summary_keys
 
 CSV_NAME = "sweep.csv"
 CONFIG_NAME = "sweep.json"
-# Summary keys, in the order `simulate(...)` builds them (tests/studies/sweep/test_sweep.py holds
-# them to it).
-HEADER_KEYS = ("scenario", "engine", "pivot", "tendon_law", "timestep_s")
+ERROR_COLUMN = "error"  # empty, or the one line that refused or ended the variant's run
+STRING_COLUMNS = frozenset({ERROR_COLUMN, *STRING_KEYS, *CHOICE_FIELDS})
 
-MUJOCO_KEYS = ("integrator", "constraint_violation_max_mm", "stability_limit_timestep_s")
-OPENSIM_KEYS = (
-    "integrator",
-    "integrator_accuracy",
-    "opensim_version",
-    "constraint_violation_max_mm",
-)
-FREE_KEYS = FREE_SUMMARY_KEYS  # the jump summary, defined once beside the take-off rule
-STRING_COLUMNS = frozenset(
-    {"error", "scenario", "engine", "pivot", "integrator", "takeoff_reason", *CHOICE_FIELDS}
-    | {"opensim_version"}
-)
+Row = dict[str, Any]  # a sweep row read back: numbers as floats, empty cells as None
 
 
-def columns_for(param_names: list[str], engine: str, scenario: str) -> list[str]:
+def columns_for(param_names: Sequence[str], engine: str, scenario: str) -> list[str]:
     """The sweep CSV's columns: the swept fields, error, then every summary key `simulate`
-    reports for this engine and scenario (in its order)."""
-    cols = [*param_names, "error", *HEADER_KEYS, *SUMMARY_KEYS]
-    if engine == "mujoco":
-        cols += MUJOCO_KEYS
-        if scenario == "free":
-            cols += FREE_KEYS
-    elif engine == "opensim":
-        cols += OPENSIM_KEYS + (FREE_KEYS if scenario == "free" else ())
-    elif engine == "bondgraph" and scenario == "free":
-        cols += (*FREE_KEYS, "loop_drift_max_m")  # the free graph's own check of its geometry
-    return cols
+    reports for this engine and scenario (`schema.summary_keys`, in its order)."""
+    return [*param_names, ERROR_COLUMN, *summary_keys(engine, scenario)]
 
 
 # --------------------------------------------------------------------------------------------
 # The CSV
 # --------------------------------------------------------------------------------------------
-def _cell(value) -> str:
+def _cell(value: object) -> str:
     if value is None:
         return ""
     if isinstance(value, float):
@@ -62,7 +43,9 @@ def _cell(value) -> str:
     return str(value)
 
 
-def _parse_cell(column: str, text: str):
+def parse_cell(column: str, text: str) -> float | str | None:
+    """A cell's text as its value: None for an empty cell, text in a string column, else a
+    float (a cell that is no number stays text)."""
     if text == "":
         return None
     if column in STRING_COLUMNS:
@@ -77,11 +60,11 @@ class DamagedSweepFile(RunFailure):
     """A sweep CSV that cannot be read as one (a run-time fault: exit 1)."""
 
 
-def read_sweep_csv(path: str | os.PathLike) -> list[dict]:
+def read_sweep_csv(path: str | os.PathLike) -> list[Row]:
     """Rows of a sweep CSV with numbers as floats and empty cells as None; a row with more or
     fewer cells than the header, or an unreadable file, raises DamagedSweepFile naming the
     line and the fix."""
-    rows = []
+    rows: list[Row] = []
     try:
         with open(path, newline="", encoding="utf-8-sig") as handle:
             reader = csv.DictReader(handle)
@@ -91,10 +74,10 @@ def read_sweep_csv(path: str | os.PathLike) -> list[dict]:
                     cells += len(row.get(None) or ())
                     raise DamagedSweepFile(
                         f"{path} line {reader.line_num} has {cells} cells where the header "
-                        f"has {len(reader.fieldnames)}; it is damaged: the sweep's "
+                        f"has {len(reader.fieldnames or ())}; it is damaged: the sweep's "
                         "sweep.sqlite holds its rows (a rerun of the sweep exports it again)"
                     )
-                rows.append({k: _parse_cell(k, v) for k, v in row.items()})
+                rows.append({k: parse_cell(k, v) for k, v in row.items()})
     except (csv.Error, UnicodeDecodeError) as error:
         raise DamagedSweepFile(
             f"{path} cannot be read as a sweep CSV ({error}); a rerun of its sweep exports it "
@@ -103,28 +86,27 @@ def read_sweep_csv(path: str | os.PathLike) -> list[dict]:
     return rows
 
 
-def _variant_key(values: dict, names: list[str]) -> tuple:
-    return tuple(values[n] if n in CHOICE_FIELDS else float(values[n]) for n in names)
-
-
-def _rows(grid, indices, results, columns) -> list[list[str]]:
+def csv_rows(grid: Sequence[dict[str, Any]], indices: Iterable[int],
+             results: Sequence[BatchRow], columns: Sequence[str]) -> list[list[str]]:
     """CSV rows (cells as text) of the variants ``indices`` of ``grid`` from their BatchRows."""
     known = set(columns)
     rows = []
     for i, result in zip(indices, results, strict=True):
         row = dict(grid[i])
         if result.error is not None:
-            row["error"] = result.error
+            row[ERROR_COLUMN] = result.error
         else:
-            if not known.issuperset(result.summary):
-                unknown = set(result.summary) - known
-                raise RuntimeError(f"sweep columns lack the summary keys {unknown}")
-            row.update(result.summary)
+            summary = result.summary or {}
+            if not known.issuperset(summary):
+                unknown = set(summary) - known
+                raise RunFailure(f"the sweep's columns lack the summary keys {sorted(unknown)}")
+            row.update(summary)
         get = row.get
         rows.append([_cell(get(c)) for c in columns])
     return rows
 
 
-def _prepare_out(out: Path) -> None:
-    check_output_dir(out, [], force=True)  # rows are appended and resumed by design
+def prepare_out(out: Path) -> None:
+    """Check the sweep folder and make it (rows are appended and resumed by design)."""
+    check_output_dir(out, [], force=True)
     out.mkdir(parents=True, exist_ok=True)

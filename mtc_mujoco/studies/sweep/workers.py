@@ -20,6 +20,8 @@ import signal
 import sys
 import threading
 import time
+from collections.abc import Iterator
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 from mtc_mujoco.core.errors import RunFailure
@@ -72,7 +74,7 @@ def _watch_parent(parent_pid: int) -> None:
     os._exit(1)
 
 
-def executor(workers: int):
+def executor(workers: int) -> ProcessPoolExecutor:
     """Worker processes, one per core, each ended with this process (see the module doc).
 
     Processes, not threads: MuJoCo's rollout releases the GIL, but a batch's Python side
@@ -84,7 +86,6 @@ def executor(workers: int):
     workers from the thread that submits the first batch, which stays in the sweep until the
     pool is shut down."""
     import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
 
     method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
     return ProcessPoolExecutor(
@@ -96,7 +97,7 @@ def executor(workers: int):
 
 
 @contextlib.contextmanager
-def one_writer(out: Path):
+def one_writer(out: Path) -> Iterator[None]:
     """Hold an exclusive lock on `out` for the sweep: a second sweep into the same folder, from
     this process or another, is refused in one line instead of appending duplicate rows. The
     lock is a POSIX record lock on `out`/.sweep.lock, released when this process ends however

@@ -158,7 +158,7 @@ def test_bad_sweeps_are_refused(tmp_path):
         run_sweep("paper", "mujoco", _specs(MASSES), blocker / "out")
     with pytest.raises(ValueError, match="given twice"):
         run_sweep("paper", "mujoco", _specs(MASSES, "body_mass_kg=20,25"), tmp_path / "d")
-    with pytest.raises(ValueError, match="^plot 'nope'"):  # the API's name (the CLI's --plot)
+    with pytest.raises(ValueError, match="^plots 'nope'"):  # the API's name (the CLI's --plot)
         run_sweep("paper", "mujoco", _specs(MASSES), tmp_path / "e", plots=["nope"])
     # A folder written by another sweep is not mixed in.
     run_sweep("paper", "mujoco", _specs(MASSES), tmp_path / "f", plots=None)

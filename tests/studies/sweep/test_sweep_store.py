@@ -113,7 +113,7 @@ def test_an_excel_byte_order_mark_is_not_other_columns(tmp_path):
     path = out / sweep.CSV_NAME
     path.write_bytes(b"\xef\xbb\xbf" + path.read_bytes().replace(b"\n", b"\r\n"))
     report = _run(out)
-    assert (report.ran, report.skipped, report.notes) == (0, 3, [])
+    assert (report.ran, report.skipped, report.notes) == (0, 3, ())
 
 
 def test_a_repeated_value_is_refused_however_written(tmp_path):
@@ -137,7 +137,7 @@ def test_an_old_folder_is_imported_once_cell_by_cell(tmp_path):
     assert f"{path}: line 3 could not be read" in note and "sweep.unimported.csv" in note
     assert sorted(sweep.read_results(out), key=str) == sorted(expected, key=str)
     assert "store" in json.loads((out / sweep.CONFIG_NAME).read_text())
-    assert _run(out).ran == 0 and _run(out).notes == []  # imported once
+    assert _run(out).ran == 0 and _run(out).notes == ()  # imported once
 
 
 def test_an_old_mass_sweep_is_not_imported(tmp_path):
