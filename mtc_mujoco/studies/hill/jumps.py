@@ -50,7 +50,7 @@ def run_choices_sensitivity() -> dict:
         with open(Path(folder) / "sweep.csv", newline="") as handle:
             points = list(csv.DictReader(handle))
     return {
-        "rows": report.rows,
+        "rows": [row.as_dict() for row in report.rows],
         "reasons": Counter(row["takeoff_reason"] for row in points),
         "flights_m": [float(row["jump_height_m"]) for row in points if row["jump_height_m"]],
         "rises_m": [float(row["body_rise_peak_m"]) for row in points],
