@@ -17,28 +17,40 @@ from __future__ import annotations
 import os
 import sys
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import IO
 
 import numpy as np
 
 from mtc_mujoco.core.errors import ArgumentError, MissingDependency
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.plan import RunPlan
+from mtc_mujoco.core.results import BatchRow
 from mtc_mujoco.core.takeoff import Takeoff
 from mtc_mujoco.engines.registry import make_plan, plan_variant
 
+QUICK_VARIANTS, VARIANTS = 64, 256  # the bench's backend sweep, quick and full
 
-@dataclass
+
+def backend_bench_count(quick: bool) -> int:
+    """Variants of the bench's backend sweep (`BenchOptions.quick`: fewer)."""
+    return QUICK_VARIANTS if quick else VARIANTS
+
+
+@dataclass(frozen=True, kw_only=True)
 class BackendSpeed:
-    """One backend's figures for a sweep of `variants` runs of `steps` steps in all."""
+    """One backend's figures for a sweep of `variants` runs of `steps` steps in all: wall time
+    [s] (compile, step, measure), stepping alone [s], warp's first call in the process (kernel
+    load or compile, untimed) [s], and the rows (a summary or an error each)."""
 
     backend: str
     variants: int
     steps: int
-    wall_s: float  # compile + step + measure
-    step_s: float  # stepping alone
-    warmup_s: float = 0.0  # warp: first call in the process (kernel load/compile), untimed
-    rows: list | None = None  # the rows (BatchRow: a summary or an error)
+    wall_s: float
+    step_s: float
+    warmup_s: float = 0.0
+    rows: tuple[BatchRow, ...] = ()
 
     @property
     def variants_per_s(self) -> float:
@@ -113,9 +125,8 @@ def _run_c(variants: list[Parameters], threads: int) -> BackendSpeed:
     rows = [summary_row(w, sensordata[i], none) for i, w in enumerate(worlds)]
     wall_s = time.perf_counter() - start
     steps = sum(len(w.times) for w in worlds)
-    return BackendSpeed(
-        f"mujoco-c ({threads} threads)", len(variants), steps, wall_s, step_s, rows=rows
-    )
+    return BackendSpeed(backend=f"mujoco-c ({threads} threads)", variants=len(variants),
+                        steps=steps, wall_s=wall_s, step_s=step_s, rows=tuple(rows))
 
 
 def _run_warp(variants: list[Parameters], device: str) -> BackendSpeed:
@@ -125,15 +136,15 @@ def _run_warp(variants: list[Parameters], device: str) -> BackendSpeed:
     start = time.perf_counter()
     run_warp_batch(bench_plans([Parameters(body_mass_kg=41.0)]), device=device)
     warmup_s = time.perf_counter() - start
-    timings: dict = {}
+    timings: dict[str, float] = {}
     plans = bench_plans(variants)
     start = time.perf_counter()
     rows = run_warp_batch(plans, device=device, timings=timings)
     wall_s = time.perf_counter() - start
     steps = sum(p.samples for p in plans)
-    return BackendSpeed(
-        f"warp {device}", len(variants), steps, wall_s, timings["step_s"], warmup_s, rows
-    )
+    return BackendSpeed(backend=f"warp {device}", variants=len(variants), steps=steps,
+                        wall_s=wall_s, step_s=timings["step_s"], warmup_s=warmup_s,
+                        rows=tuple(rows))
 
 
 def measure_backends(
@@ -148,24 +159,25 @@ def measure_backends(
         elif name.startswith("warp:"):
             out.append(_run_warp(variants, name.removeprefix("warp:")))
         else:
-            raise ValueError(
+            raise ArgumentError(
                 f"unknown backend {name!r}; choose from {', '.join(available_backends())}"
             )
     return out
 
 
-def largest_peak_difference(results: list[BackendSpeed], key="tendon_force_peak_N") -> float:
+def largest_peak_difference(results: Sequence[BackendSpeed],
+                            key: str = "tendon_force_peak_N") -> float:
     """Largest relative difference of a summary value between the first backend and the others."""
     ref = results[0].rows
     worst = 0.0
     for other in results[1:]:
         for a, b in zip(ref, other.rows, strict=True):
-            if a.ok and b.ok:
+            if a.summary is not None and b.summary is not None:
                 worst = max(worst, abs(b.summary[key] - a.summary[key]) / abs(a.summary[key]))
     return worst
 
 
-def format_backend_table(results: list[BackendSpeed]) -> str:
+def format_backend_table(results: Sequence[BackendSpeed]) -> str:
     """The figures as a text table, one line per backend."""
     lines = [
         f"{'backend':<26} {'variants':>8} {'variants/s':>11} {'steps/s':>11} "
@@ -184,7 +196,8 @@ def format_backend_table(results: list[BackendSpeed]) -> str:
     return "\n".join(lines)
 
 
-def print_backend_bench(count: int = 256, backends: list[str] | None = None, stream=None) -> list:
+def print_backend_bench(count: int = VARIANTS, backends: list[str] | None = None,
+                        stream: IO[str] | None = None) -> list[BackendSpeed]:
     """Measure `count` variants on every available backend and print the table (for `bench`)."""
     results = measure_backends(bench_variants(count), backends)
     print(format_backend_table(results), file=stream or sys.stdout)

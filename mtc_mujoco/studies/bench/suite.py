@@ -23,15 +23,21 @@ from __future__ import annotations
 import os
 import tempfile
 import time
+from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
+from mtc_mujoco.core.errors import RunFailure
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.run_options import DEFAULT_SAMPLE_S
 from mtc_mujoco.core.validation import check_count
 from mtc_mujoco.engines.mujoco.quiet import mujoco
 from mtc_mujoco.engines.simulate import simulate
+from mtc_mujoco.studies.bench.options import BenchOptions
+
+Figures = dict[str, Any]  # one measurement's figures, by name
 
 FULL_RUN_TARGET = 1.2  # (a) at most
 SWEEP_TARGETS = {"paper": 0.8, "free": 0.7}  # (b) at least
@@ -55,15 +61,17 @@ SOBOL_RANGES = (
 # --------------------------------------------------------------------------------------------
 # (a) one paper run against bare stepping
 # --------------------------------------------------------------------------------------------
-def _single_run(repeats: int) -> dict:
+def _single_run(repeats: int) -> Figures:
     from mtc_mujoco.engines.mujoco.model import variant_model
 
     result = simulate("paper", "mujoco")
     steps = len(result.timeseries["time_s"])
+    if result.plan is None:  # simulate's Result holds the plan that made it
+        raise RunFailure("the bench's paper run has no plan")
     model = variant_model(result.plan)
     data = mujoco.MjData(model)
 
-    def bare():
+    def bare() -> None:
         mujoco.mj_resetDataKeyframe(model, data, 0)
         mujoco.mj_step(model, data, nstep=steps)
 
@@ -82,7 +90,7 @@ def _single_run(repeats: int) -> dict:
 # --------------------------------------------------------------------------------------------
 # (b, c) sweeps through run_sweep, CSV included
 # --------------------------------------------------------------------------------------------
-def _sweep(scenario: str, specs_text, threads: int, folder: Path) -> dict:
+def _sweep(scenario: str, specs_text: Sequence[str], threads: int, folder: Path) -> Figures:
     from mtc_mujoco.engines.mujoco.model import variant_model
     from mtc_mujoco.engines.registry import make_plan, plan_variant
     from mtc_mujoco.studies.sweep.run import (
@@ -121,14 +129,15 @@ def _sweep(scenario: str, specs_text, threads: int, folder: Path) -> dict:
     }
 
 
-_BARE_WORK: tuple = ()  # (models, steps) for the bare-stepping worker processes (forked)
+# (models, steps) for the bare-stepping worker processes (forked)
+_BARE_WORK: tuple[list[Any], list[int]] | tuple[()] = ()
 
 
-def _bare_share(args) -> float:
+def _bare_share(args: tuple[int, int, float]) -> float:
     """One process's bare stepping rate [steps/s]: its share of the models, stepped from their
     keyframes again and again for `seconds`."""
     share, workers, seconds = args
-    models, steps = _BARE_WORK
+    models, steps = _BARE_WORK or ([], [])
     mine = [(models[i], steps[i], mujoco.MjData(models[i]))
             for i in range(share, len(models), workers)]
     done, start = 0, time.perf_counter()
@@ -140,7 +149,7 @@ def _bare_share(args) -> float:
     return done / (time.perf_counter() - start)
 
 
-def _bare_single_rate(models, steps, seconds: float = 1.0) -> float:
+def _bare_single_rate(models: list[Any], steps: list[int], seconds: float = 1.0) -> float:
     """Single-thread bare stepping [steps/s]: `_bare_share`'s loop in this process."""
     global _BARE_WORK
     _BARE_WORK = (models, steps)
@@ -150,7 +159,8 @@ def _bare_single_rate(models, steps, seconds: float = 1.0) -> float:
         _BARE_WORK = ()
 
 
-def _bare_all_cores_rate(models, steps, workers: int, seconds: float = 1.0) -> float:
+def _bare_all_cores_rate(models: list[Any], steps: list[int], workers: int,
+                         seconds: float = 1.0) -> float:
     """What the cores deliver right now: the same models stepped bare in `workers` processes at
     once for `seconds` (as the sweep's worker processes do), in steps/s summed. On an idle
     machine with independent cores this is about workers x the single-thread rate; below
@@ -170,14 +180,14 @@ def _bare_all_cores_rate(models, steps, workers: int, seconds: float = 1.0) -> f
 # --------------------------------------------------------------------------------------------
 # (d) Sobol' through run_sensitivity
 # --------------------------------------------------------------------------------------------
-def _sobol(threads: int, folder: Path, samples: int = 512) -> dict:
-    from mtc_mujoco.studies.sensitivity.analysis import run_sensitivity
+def _sobol(threads: int, folder: Path, samples: int = 512) -> Figures:
+    from mtc_mujoco.studies.sensitivity.analysis import SensitivityOptions, run_sensitivity
 
+    options = SensitivityOptions(method="sobol", samples=samples,
+                                 outputs=("tendon_force_peak_N",), threads=threads)
     start = time.perf_counter()
-    report = run_sensitivity(
-        "paper", "mujoco", "sobol", list(SOBOL_RANGES), samples, ["tendon_force_peak_N"],
-        folder / "sobol", threads=threads, progress=False,
-    )
+    report = run_sensitivity("paper", "mujoco", ranges=SOBOL_RANGES, out=folder / "sobol",
+                             options=options, progress=False)
     return {"runs": report.runs, "wall_s": time.perf_counter() - start}
 
 
@@ -201,7 +211,7 @@ def hand_written_toe_pivot(params: Parameters, times: np.ndarray) -> dict[str, n
     weight, mass = params.body_weight_N, params.body_mass_kg
     plate = inertia / (inertia + mass * l1 * l1)
 
-    def rates(t, x):
+    def rates(t: float, x: np.ndarray) -> np.ndarray:
         q, p = x
         omega = p / inertia
         force = law.force(q)
@@ -234,7 +244,7 @@ def hand_written_toe_pivot(params: Parameters, times: np.ndarray) -> dict[str, n
     }
 
 
-def _bond_graph(repeats: int) -> dict:
+def _bond_graph(repeats: int) -> Figures:
     from mtc_mujoco.bondgraph import codegen
     from mtc_mujoco.engines.graphs import paper_graphs
     params = Parameters()
@@ -275,7 +285,7 @@ def _bond_graph(repeats: int) -> dict:
     }
 
 
-def _best_interleaved(repeats: int, *functions) -> list[float]:
+def _best_interleaved(repeats: int, *functions: Callable[[], object]) -> list[float]:
     """Best CPU time of each function, the functions alternating: a few ms each, so a shared
     machine's other work (which wall time would count) falls on none of them."""
     best = [float("inf")] * len(functions)
@@ -287,16 +297,20 @@ def _best_interleaved(repeats: int, *functions) -> list[float]:
     return best
 
 
-def run_bench(
-    repeats: int = 5, threads: int | None = None, quick: bool = False
-) -> dict:
-    """Every figure; `repeats` best-of runs for the single runs (the bond graph at most 2).
-    `quick` shrinks the sweeps (1,000 paper and 200 free variants, Sobol' N = 64) and skips
-    the 10,000 grid."""
-    check_count("repeats", repeats, 1, MAX_REPEATS, "a best of more only lengthens the bench")
-    threads = threads or os.cpu_count() or 1
-    bench = {"load_before": os.getloadavg(), "cores": os.cpu_count(), "quick": quick}
-    bench["single"] = _single_run(repeats)
+def run_bench(options: BenchOptions | None = None, /, **fields: Any) -> Figures:
+    """Every figure of ``options`` (a `BenchOptions`, or its fields as keywords): `repeats`
+    best-of runs for the single runs (the bond graph at most 2); `quick` shrinks the sweeps
+    (1,000 paper and 200 free variants, Sobol' N = 64) and skips the 10,000 grid."""
+    chosen = BenchOptions.make(options, **fields)
+    check_count("repeats", chosen.repeats, 1, MAX_REPEATS,
+                "a best of more only lengthens the bench")
+    if chosen.threads is not None:
+        from mtc_mujoco.studies.sweep.workers import check_workers
+
+        check_workers("threads", chosen.threads)
+    threads, quick = chosen.threads or os.cpu_count() or 1, chosen.quick
+    bench: Figures = {"load_before": os.getloadavg(), "cores": os.cpu_count(), "quick": quick}
+    bench["single"] = _single_run(chosen.repeats)
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         paper = ("body_mass_kg=30:60:40", "force_amplitude_N=800:1300:" + ("25" if quick else "75"))
@@ -306,16 +320,16 @@ def run_bench(
         if not quick:
             bench["grid_10k"] = _sweep("paper", GRID_10K, threads, folder)
         bench["sobol"] = _sobol(threads, folder, 64 if quick else 512)
-    bench["bond"] = _bond_graph(max(4 * repeats, 20))
+    bench["bond"] = _bond_graph(max(4 * chosen.repeats, 20))
     bench["load_after"] = os.getloadavg()
     return bench
 
 
-def _load(b) -> str:
+def _load(b: Sequence[float]) -> str:
     return " / ".join(f"{v:.2f}" for v in b)
 
 
-def format_bench(b: dict) -> str:
+def format_bench(b: Figures) -> str:
     """The bench figures as printable text: ratios within one process, with the machine's load."""
     lines = _single_lines(b)
     for key, label in (("sweep_paper", "paper"), ("sweep_free", "free")):
@@ -326,7 +340,7 @@ def format_bench(b: dict) -> str:
     return "\n".join(lines)
 
 
-def _single_lines(b: dict) -> list[str]:
+def _single_lines(b: Figures) -> list[str]:
     """(a) the machine's load, and one paper run [ms] against bare mj_step."""
     s = b["single"]
     ratio = s["full_run_s"] / s["mj_step_s"]
@@ -345,7 +359,7 @@ def _single_lines(b: dict) -> list[str]:
     ]
 
 
-def _sweep_lines(w: dict, label: str) -> list[str]:
+def _sweep_lines(w: Figures, label: str) -> list[str]:
     """(b) one scenario's sweep [steps/s] against bare single-thread and all-thread mj_step."""
     rate = w["steps"] / w["wall_s"]
     target = SWEEP_TARGETS[label]
@@ -367,7 +381,7 @@ def _sweep_lines(w: dict, label: str) -> list[str]:
     ]
 
 
-def _grid_line(b: dict) -> str:
+def _grid_line(b: Figures) -> str:
     """(c) the 10,000-variant grid's wall time [s] against its target (or: skipped)."""
     if "grid_10k" not in b:
         return "(c) 10,000 paper variants: skipped (--quick)"
@@ -382,7 +396,7 @@ def _grid_line(b: dict) -> str:
     )
 
 
-def _sobol_line(b: dict) -> str:
+def _sobol_line(b: Figures) -> str:
     """(d) the Sobol' study's wall time [s] against its target."""
     so = b["sobol"]
     return (
@@ -394,7 +408,7 @@ def _sobol_line(b: dict) -> str:
     )
 
 
-def _bond_lines(b: dict) -> list[str]:
+def _bond_lines(b: Figures) -> list[str]:
     """(e) the compiled bond graph's paper run [ms] against hand-written solve_ivp code."""
     bd = b["bond"]
     bg = bd["bondgraph_s"] / bd["hand_s"]

@@ -3,15 +3,21 @@ the functions that make them sample by sample or from summary entries, and their
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
+from mtc_mujoco.core.errors import RunFailure
 from mtc_mujoco.core.results import Result
+
+# (tolerance relative to the reference's peak, absolute tolerance): one of them None
+Tolerance = tuple[float | None, float | None]
+Tolerances = Mapping[str, Tolerance]
 
 # MuJoCo's paper-scenario tolerances against the bond graph, by column: (relative to the
 # reference's peak, absolute); `compare` holds MuJoCo to them, `compare_opensim_hill` OpenSim.
-MUJOCO_TOLERANCES = {
+MUJOCO_TOLERANCES: dict[str, Tolerance] = {
     "tendon_force_N": (5e-3, None),
     "tendon_elongation_m": (5e-3, None),
     "tendon_velocity_m_per_s": (5e-2, None),
@@ -22,7 +28,7 @@ MUJOCO_TOLERANCES = {
     "foot_angle_rad": (None, 1e-5),
 }
 
-@dataclass
+@dataclass(frozen=True)
 class Deviation:
     """One engine output's maximal deviation from its reference, with its tolerance."""
 
@@ -45,13 +51,22 @@ class Deviation:
         return bool(self.relative <= self.tolerance)
 
 
-def deviations(result, reference, engine, reference_name, tolerances) -> list[Deviation]:
+def relative_tolerance(tolerances: Tolerances, column: str) -> float:
+    """The tolerance of ``column`` relative to the reference's peak (a relative one)."""
+    relative = tolerances[column][0]
+    if relative is None:
+        raise KeyError(f"{column} is held to an absolute tolerance")
+    return relative
+
+
+def deviations(result: Result, reference: Result, engine: str, reference_name: str,
+               tolerances: Tolerances) -> list[Deviation]:
     """Largest deviation of each column, sample by sample on the shared time grid."""
     t_a, t_b = result.timeseries["time_s"], reference.timeseries["time_s"]
     n = min(len(t_a), len(t_b))
     # The engines run on one grid; in the free scenario one may stop a sample earlier at take-off.
     if abs(len(t_a) - len(t_b)) > 1 or not np.allclose(t_a[:n], t_b[:n], rtol=0, atol=1e-9):
-        raise RuntimeError(
+        raise RunFailure(
             f"{engine} and {reference_name} were sampled at different times "
             f"({len(t_a)} and {len(t_b)} samples); they cannot be compared sample by sample"
         )
@@ -64,11 +79,13 @@ def deviations(result, reference, engine, reference_name, tolerances) -> list[De
                 Deviation(engine, reference_name, column, max_abs, float(np.max(np.abs(b))), rel)
             )
         else:
-            rows.append(Deviation(engine, reference_name, column, max_abs, 1.0, abs_tol, True))
+            rows.append(Deviation(engine, reference_name, column, max_abs, 1.0,
+                                  float(abs_tol or 0.0), True))
     return rows
 
 
-def summary_deviations(result, reference, engine, reference_name, tolerances) -> list[Deviation]:
+def summary_deviations(result: Result, reference: Result, engine: str, reference_name: str,
+                       tolerances: Tolerances) -> list[Deviation]:
     """Rows for scalar summary entries (a take-off time, a jump height)."""
     rows = []
     for key, (rel, abs_tol) in tolerances.items():
@@ -80,11 +97,12 @@ def summary_deviations(result, reference, engine, reference_name, tolerances) ->
         if rel is not None:
             rows.append(Deviation(engine, reference_name, key, max_abs, abs(float(b)), rel))
         else:
-            rows.append(Deviation(engine, reference_name, key, max_abs, 1.0, abs_tol, True))
+            rows.append(Deviation(engine, reference_name, key, max_abs, 1.0,
+                                  float(abs_tol or 0.0), True))
     return rows
 
 
-def every(result, k: int):
+def every(result: Result, k: int) -> Result:
     """The result with every k-th sample of its time series (the same object for k = 1)."""
     if k == 1:
         return result
@@ -92,7 +110,7 @@ def every(result, k: int):
     return Result(summary=result.summary, timeseries=ts, extras=result.extras, plan=result.plan)
 
 
-def format_rows(rows: list[Deviation]) -> str:
+def format_rows(rows: Sequence[Deviation]) -> str:
     """The deviation rows as a printable table."""
     vs = max([10] + [len(r.reference) for r in rows])
     lines = [

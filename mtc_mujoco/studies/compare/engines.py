@@ -22,29 +22,34 @@ Tolerances, and why each is right:
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from mtc_mujoco.core.errors import ArgumentError
-from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.results import Result
 from mtc_mujoco.core.run_options import opensim_available
+from mtc_mujoco.core.spec import RunSpec
 from mtc_mujoco.engines.registry import make_plan
 from mtc_mujoco.engines.simulate import run_plan
 from mtc_mujoco.studies.compare import opensim_hill as compare_opensim_hill
 from mtc_mujoco.studies.compare.deviations import (  # noqa: F401 (format_rows: the table, named here too)
     MUJOCO_TOLERANCES,
     Deviation,
+    Tolerance,
     deviations,
     every,
     format_rows,
+    relative_tolerance,
     summary_deviations,
 )
+from mtc_mujoco.studies.compare.options import CompareOptions
 
 # (column, relative-to-peak tolerance or None, absolute tolerance or None)
-ANALYTIC_TOLERANCES = {
+ANALYTIC_TOLERANCES: dict[str, Tolerance] = {
     "tendon_force_N": (1e-6, None),
     "tendon_elongation_m": (1e-6, None),
     "tendon_velocity_m_per_s": (1e-6, None),
@@ -77,7 +82,7 @@ ANALYTIC_TOLERANCES = {
 #   reported.
 
 
-FREE_TOLERANCES = {
+FREE_TOLERANCES: dict[str, Tolerance] = {
     "tendon_force_N": (1e-2, None),
     "tendon_elongation_m": (1e-2, None),
     "tendon_velocity_m_per_s": (5e-2, None),
@@ -86,7 +91,7 @@ FREE_TOLERANCES = {
     "foot_angle_rad": (None, 6.7e-3),
     "body_velocity_m_per_s": (1e-2, None),
 }
-FREE_SUMMARY_TOLERANCES = {
+FREE_SUMMARY_TOLERANCES: dict[str, Tolerance] = {
     "takeoff_time_s": (None, 2e-3),
     "jump_height_m": (2e-2, None),
     "takeoff_velocity_m_per_s": (1e-2, None),
@@ -107,12 +112,13 @@ FREE_SUMMARY_TOLERANCES = {
 #   jump height 2 %), and the tendon speed and power held at 5 % of the peak (the paper's
 #   tolerance for them) rather than reported: the bead's ringing that MuJoCo's explicit step
 #   samples at full size is resolved by OpenSim's error control (measured 0.14 % of the peak).
-OPENSIM_PEAK_TOLERANCES = {
+OPENSIM_PEAK_TOLERANCES: dict[str, Tolerance] = {
     "tendon_force_peak_N": (5e-3, None),
     "tendon_force_peak_time_s": (5e-3, None),
     "tendon_elongation_peak_mm": (5e-3, None),
 }
-OPENSIM_FREE_SPEED_TOLERANCES = {  # the speed itself is in FREE_TOLERANCES already
+# the speed itself is in FREE_TOLERANCES already
+OPENSIM_FREE_SPEED_TOLERANCES: dict[str, Tolerance] = {
     "tendon_power_W": (5e-2, None),
 }
 
@@ -143,14 +149,14 @@ OPENSIM_FREE_SPEED_TOLERANCES = {  # the speed itself is in FREE_TOLERANCES alre
 #   peak at 0.8 ms (first order in the step: 0.5 % at 0.2 ms) and by 0.4 % as the step goes to
 #   zero, the 0.05 kg junction bead riding on the body (0.1 % with a 0.01 kg bead;
 #   docs/tutorials/hill.md); the jump's take-off speed is held through the jump height.
-HILL_EXTRA_TOLERANCES = {
+HILL_EXTRA_TOLERANCES: dict[str, Tolerance] = {
     "fibre_length_m": (5e-3, None),
     "contractile_force_N": (1e-2, None),
     "fibre_velocity_m_per_s": (5e-2, None),
     "contractile_power_W": (5e-2, None),
     "activation": (1e-3, None),
 }
-HILL_FREE_TOLERANCES = {
+HILL_FREE_TOLERANCES: dict[str, Tolerance] = {
     **FREE_TOLERANCES,
     "fibre_length_m": (1e-2, None),
     "fibre_velocity_m_per_s": (5e-2, None),
@@ -160,12 +166,12 @@ HILL_FREE_TOLERANCES = {
 # The contractile element's work over the run is reported, not held, for the Hill muscle: in
 # the counter-movement it is the small difference of eccentric and concentric work (measured
 # 1.6 % apart, 0.08 J); its power, whose integral it is, is held above at 5 %.
-HILL_FREE_REPORTED_SUMMARY = {"muscle_work_J": (float("inf"), None)}
+HILL_FREE_REPORTED_SUMMARY: dict[str, Tolerance] = {"muscle_work_J": (float("inf"), None)}
 HILL_GRAPH_SAMPLE_S = 1e-4
 JUMP_HEIGHT_ABSOLUTE_M = 1e-4  # 0.1 mm: the jump height's tolerance where 2 % is less
 
 
-def sensor_speed_row(mujoco_result, graph) -> Deviation:
+def sensor_speed_row(mujoco_result: Result, graph: Result) -> Deviation:
     """MuJoCo's tendon velocity sensor against the graph's tendon speed: reported, not held."""
     a = mujoco_result.timeseries["tendon_velocity_sensor_m_per_s"]
     b = graph.timeseries["tendon_velocity_m_per_s"]
@@ -181,7 +187,7 @@ def sensor_speed_row(mujoco_result, graph) -> Deviation:
     )
 
 
-def power_row(mujoco_result, graph, speed_tolerance: float = 5e-2) -> Deviation:
+def power_row(mujoco_result: Result, graph: Result, speed_tolerance: float = 5e-2) -> Deviation:
     """Tendon power held at speed_tolerance x peak speed x peak force [W] (see above)."""
     a = mujoco_result.timeseries["tendon_power_W"]
     b = graph.timeseries["tendon_power_W"]
@@ -201,7 +207,7 @@ def power_row(mujoco_result, graph, speed_tolerance: float = 5e-2) -> Deviation:
     )
 
 
-@dataclass
+@dataclass(frozen=True, kw_only=True)
 class Comparison:
     """What `compare` found: the deviation rows, each engine's Result, and why OpenSim's rows
     were left out (None when they were not). Unpacks as ``rows, results``."""
@@ -210,7 +216,7 @@ class Comparison:
     results: dict[str, Result]
     skipped: str | None = None
 
-    def __iter__(self):
+    def __iter__(self) -> Iterator[Any]:
         return iter((self.rows, self.results))
 
 
@@ -223,12 +229,13 @@ def on_grid(base: RunPlan, engine: str, timestep_s: float,
                      drive=base.drive)
 
 
-def jump_height_row(result, reference, engine: str) -> Deviation:
+def jump_height_row(result: Result, reference: Result, engine: str) -> Deviation:
     """The jump height held at 2 % of the reference's or 0.1 mm, whichever is larger [m]."""
     a, b = result.summary.get("jump_height_m"), reference.summary.get("jump_height_m")
     if a is None or b is None:  # a take-off in one engine only: fails visibly
         return Deviation(engine, "bondgraph", "jump_height_m", float("inf"), 1.0, 0.0, True)
-    tolerance = max(FREE_SUMMARY_TOLERANCES["jump_height_m"][0] * abs(b), JUMP_HEIGHT_ABSOLUTE_M)
+    relative = relative_tolerance(FREE_SUMMARY_TOLERANCES, "jump_height_m")
+    tolerance = max(relative * abs(b), JUMP_HEIGHT_ABSOLUTE_M)
     return Deviation(engine, "bondgraph", "jump_height_m", abs(a - b), 1.0, tolerance, True)
 
 
@@ -254,7 +261,7 @@ def compare_free_hill(base: RunPlan, opensim: bool | None = None) -> Comparison:
     rows += summary_deviations(mujoco_result, graph, "mujoco", "bondgraph", summary_tolerances)
     if any(jumped):
         rows.append(jump_height_row(mujoco_result, graph, "mujoco"))
-    comparison = Comparison(rows, {"bondgraph": graph, "mujoco": mujoco_result})
+    comparison = Comparison(rows=rows, results={"bondgraph": graph, "mujoco": mujoco_result})
     return with_opensim_hill(base, comparison, opensim)
 
 
@@ -267,9 +274,9 @@ def with_opensim_hill(base: RunPlan, comparison: Comparison,
         return comparison
     skipped = None if opensim else compare_opensim_hill.why_not(base)
     if skipped is not None:
-        return Comparison(comparison.rows, comparison.results, skipped)
+        return Comparison(rows=comparison.rows, results=comparison.results, skipped=skipped)
     rows, results = compare_opensim_hill.opensim_hill_rows(base)
-    return Comparison(comparison.rows + rows, comparison.results | results)
+    return Comparison(rows=comparison.rows + rows, results=comparison.results | results)
 
 
 def compare_free(base: RunPlan, opensim: bool | None = None) -> Comparison:
@@ -296,7 +303,7 @@ def compare_free(base: RunPlan, opensim: bool | None = None) -> Comparison:
             osim_result, graph, "opensim", "bondgraph", FREE_SUMMARY_TOLERANCES
         )
         results["opensim"] = osim_result
-    return Comparison(rows, results, skipped)
+    return Comparison(rows=rows, results=results, skipped=skipped)
 
 
 def _with_opensim(requested: bool | None, base: RunPlan) -> tuple[bool, str | None]:
@@ -318,53 +325,55 @@ def _with_opensim(requested: bool | None, base: RunPlan) -> tuple[bool, str | No
     return requested, None
 
 
-def _check_choices(overrides: dict) -> None:
+def _check_choices(spec: RunSpec, fields: dict[str, Any]) -> None:
     """Refuse the choices compare makes itself: the engine, pivot and window, and the Hill
     curves (each set is held on the engine that evaluates it)."""
-    for name in ("engine", "pivot", "duration_s"):
-        if name in overrides:
-            raise ArgumentError(
-                "compare runs every engine on the toe-pivot model over its default window "
-                "(pi/omega, where every tolerance was set, or a drive table's end); drop "
-                f"<{name}>"
-            )
-    if "hill_curves" in overrides:
+    given: list[str] = [name for name in ("engine", "pivot", "duration_s") if name in fields]
+    given += [name for name, default in (("pivot", "toe"), ("duration_s", None))
+              if getattr(spec, name) != default and name not in given]
+    if given:
+        raise ArgumentError(
+            "compare runs every engine on the toe-pivot model over its default window "
+            "(pi/omega, where every tolerance was set, or a drive table's end); drop "
+            f"<{given[0]}>"
+        )
+    if "hill_curves" in spec.overrides:
         raise ArgumentError(
             "compare holds the Hill muscle of each curve set against the bond graph with the "
             "same curves (MuJoCo's on MuJoCo, De Groote's on OpenSim); drop hill_curves"
         )
 
 
-def compare(
-    scenario: str = "paper",
-    timestep_s: float | None = None,
-    opensim: bool | None = None,
-    *,
-    params: Parameters | None = None,
-    counter_movement: bool = False,
-    **overrides,
-) -> Comparison:
+def compare(spec: RunSpec | str | None = None, options: CompareOptions | None = None, /,
+            **fields: Any) -> Comparison:
     """Run the engines on one time grid and hold each against the bond graph.
 
-    Args:
-        scenario: "paper" (closed form, MuJoCo and OpenSim against the paper's graph) or
-            "free" (MuJoCo and OpenSim against the free graph, up to take-off).
-        timestep_s: MuJoCo's step [s] (default its own); the other engines sample on it.
-        opensim: include OpenSim (True), leave it out (False), or include it when installed
-            and it builds the variant (None).
-        params: the run's `Parameters`, as for `simulate`.
-        counter_movement: the free scenario's counter-movement start, as for `simulate`.
-        **overrides: `Parameters` fields, as for `simulate` (``drive=`` a table included: every
-            engine follows it, over its default window).
+    ``spec`` is the run compared, a `RunSpec` or the scenario's name with the spec's fields
+    among ``fields``, as for `simulate`: scenario "paper" (closed form, MuJoCo and OpenSim
+    against the paper's graph) or "free" (MuJoCo and OpenSim against the free graph, up to
+    take-off); timestep_s MuJoCo's step [s] (default its own; the other engines sample on it);
+    params, counter_movement, drive (a table: every engine follows it, over its default window)
+    and `Parameters` fields. The engine, pivot and window are compare's own (refused).
+    ``options`` (a `CompareOptions`, or its fields among ``fields``): opensim, include
+    OpenSim (True), leave it out (False), or include it when installed and it builds the
+    variant (None).
 
     Returns a Comparison (rows, results by engine, why OpenSim was skipped); it unpacks as
     ``rows, results``.
     """
-    _check_choices(overrides)
-    base = make_plan(scenario, "mujoco", timestep_s=timestep_s, params=params,
-                     counter_movement=counter_movement, **overrides)
-    if scenario == "free":
+    mine, rest = CompareOptions.split(fields)
+    opensim = CompareOptions.make(options, **mine).opensim
+    spec = RunSpec.of(spec, **{k: v for k, v in rest.items() if k != "engine"})
+    _check_choices(spec, rest)
+    base = make_plan(spec, "mujoco")
+    if base.scenario == "free":
         return compare_free(base, opensim)
+    return compare_paper(base, opensim)
+
+
+def compare_paper(base: RunPlan, opensim: bool | None = None) -> Comparison:
+    """The closed form, MuJoCo and OpenSim against the paper's bond graph on MuJoCo's step
+    grid (the Hill muscle, which has no closed form: `_compare_paper_hill`)."""
     mujoco_result = run_plan(base)
     step = mujoco_result.summary["timestep_s"]
     duration = mujoco_result.summary["duration_s"]
@@ -383,7 +392,7 @@ def compare(
             osim_result, closed, "opensim", "analytic", OPENSIM_PEAK_TOLERANCES
         )
         results["opensim"] = osim_result
-    return Comparison(rows, results, skipped)
+    return Comparison(rows=rows, results=results, skipped=skipped)
 
 
 def _compare_paper_hill(base: RunPlan, mujoco_result: Result, graph: Result,
@@ -392,7 +401,7 @@ def _compare_paper_hill(base: RunPlan, mujoco_result: Result, graph: Result,
     form), the toe moment held to the toe reaction's tolerance carried by the lever l1; and
     OpenSim's Hill muscle where it runs (`with_opensim_hill`)."""
     toe_moment_N_m = (  # the toe reaction's 2 % carried by the lever l1 (see above)
-        MUJOCO_TOLERANCES["toe_reaction_force_N"][0]
+        relative_tolerance(MUJOCO_TOLERANCES, "toe_reaction_force_N")
         * float(np.max(np.abs(graph.timeseries["toe_reaction_force_N"])))
         * graph.summary["parameters"]["toe_to_ankle_m"]
     )
@@ -400,6 +409,5 @@ def _compare_paper_hill(base: RunPlan, mujoco_result: Result, graph: Result,
         MUJOCO_TOLERANCES | HILL_EXTRA_TOLERANCES | {"toe_moment_Nm": (None, toe_moment_N_m)}
     )
     rows = deviations(mujoco_result, graph, "mujoco", "bondgraph", tolerances)
-    return with_opensim_hill(
-        base, Comparison(rows, {"bondgraph": graph, "mujoco": mujoco_result}), opensim
-    )
+    comparison = Comparison(rows=rows, results={"bondgraph": graph, "mujoco": mujoco_result})
+    return with_opensim_hill(base, comparison, opensim)

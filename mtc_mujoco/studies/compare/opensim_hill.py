@@ -33,6 +33,7 @@ from mtc_mujoco.engines.simulate import run_plan
 from mtc_mujoco.studies.compare.deviations import (
     MUJOCO_TOLERANCES,
     Deviation,
+    Tolerance,
     deviations,
     summary_deviations,
 )
@@ -44,7 +45,7 @@ SAMPLE_S = 1e-3
 # compared on MuJoCo's grid for them (`engines.mujoco.steps.HILL_JUMP_TIMESTEP_S`, 0.1 ms).
 JUMP_SAMPLE_S = 1e-4
 PAPER_TOLERANCES = MUJOCO_TOLERANCES  # those held for MuJoCo's Hill muscle (module docstring)
-FREE_TOLERANCES = {
+FREE_TOLERANCES: dict[str, Tolerance] = {
     "tendon_force_N": (1e-2, None),
     "tendon_elongation_m": (1e-2, None),
     "tendon_velocity_m_per_s": (5e-2, None),
@@ -54,23 +55,23 @@ FREE_TOLERANCES = {
     "foot_angle_rad": (None, 6.7e-3),
     "body_velocity_m_per_s": (1e-2, None),
 }
-MUSCLE_TOLERANCES = {
+MUSCLE_TOLERANCES: dict[str, Tolerance] = {
     "fibre_length_m": (5e-3, None),
     "contractile_force_N": (1e-2, None),
     "fibre_velocity_m_per_s": (5e-2, None),
     "contractile_power_W": (5e-2, None),
     "activation": (1e-3, None),
 }
-PEAK_TOLERANCES = {
+PEAK_TOLERANCES: dict[str, Tolerance] = {
     "tendon_force_peak_N": (1e-2, None),
     "tendon_elongation_peak_mm": (1e-2, None),
 }
-JUMP_TOLERANCES = {
+JUMP_TOLERANCES: dict[str, Tolerance] = {
     "takeoff_time_s": (None, 2e-3),
     "jump_height_m": (2e-2, None),
     "takeoff_velocity_m_per_s": (1e-2, None),
 }
-ENERGY_TOLERANCES = {
+ENERGY_TOLERANCES: dict[str, Tolerance] = {
     "muscle_work_J": (1e-2, None),
     "tendon_energy_stored_J": (1e-2, None),
 }

@@ -3,20 +3,41 @@
 
 from __future__ import annotations
 
+from typing import Any, TypedDict
+
 import numpy as np
 from scipy.optimize import brentq
 
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.reference import PAPER_PEAK_TENDON_FORCE_N
+from mtc_mujoco.core.results import Result
 from mtc_mujoco.engines.simulate import simulate
 
 
-def contact_peak_tendon_force_N(result) -> float:
+class LoadFinding(TypedDict):
+    """The body load that lets the tendon reach the paper's peak in contact (`load_for_paper_peak`):
+    the engine, the weight [N] and mass [kg], the run's take-off (time [s], reason, height [m]),
+    the contact's peak tendon force [N] against the paper's, its shortfall (relative) and how
+    many runs the bisection took."""
+
+    engine: str
+    body_weight_N: float
+    body_mass_kg: float
+    takeoff_time_s: float | None
+    takeoff_reason: str
+    jump_height_m: float | None
+    tendon_force_peak_in_contact_N: float
+    paper_peak_N: float
+    shortfall_relative: float
+    evaluations: int
+
+
+def contact_peak_tendon_force_N(result: Result) -> float:
     """The peak tendon force [N] of a run's timeseries."""
     return float(np.max(result.timeseries["tendon_force_N"]))
 
 
-def table1_jump(engine: str = "bondgraph", **overrides) -> dict:
+def table1_jump(engine: str = "bondgraph", **overrides: Any) -> dict[str, Any]:
     """Take-off time, reason, speed, height and the tendon force reached in contact."""
     s = simulate("free", engine, **overrides).summary
     keys = (
@@ -33,7 +54,7 @@ def table1_jump(engine: str = "bondgraph", **overrides) -> dict:
     return {k: s[k] for k in keys}
 
 
-def _load_overrides(weight_N: float, params: Parameters) -> dict:
+def _load_overrides(weight_N: float, params: Parameters) -> dict[str, float]:
     """Body weight W and mass W / g, both given: gravity stays the base's (10 m/s^2 by default)
     and the run's weight is W exactly, not (W / g) g."""
     g = params.gravity_m_per_s2
@@ -46,7 +67,7 @@ def load_for_paper_peak(
     xtol_N: float = 0.05,
     bracket_N: tuple[float, float] | None = None,
     timestep_s: float | None = 8e-4,
-) -> dict:
+) -> LoadFinding:
     """The smallest body weight (mass = W / g) whose contact lasts to the Eq. 1 peak.
 
     Contact that lasts to t = pi/(2 omega) lets the tendon reach the Eq. 1 peak (2600 N by
@@ -62,9 +83,9 @@ def load_for_paper_peak(
         base.body_weight_N,
         (base.force_offset_N + base.force_amplitude_N / 2) / 3,
     )
-    runs: dict[float, object] = {}
+    runs: dict[float, Result] = {}
 
-    def run(weight):
+    def run(weight: float) -> Result:
         if weight not in runs:
             p = base.replace(**_load_overrides(weight, base))
             runs[weight] = simulate(
@@ -72,7 +93,7 @@ def load_for_paper_peak(
             )
         return runs[weight]
 
-    def gap(weight):
+    def gap(weight: float) -> float:
         # The bond graph's exact event time keeps the function smooth for the root finder.
         s = run(weight).summary
         t = s.get("takeoff_event_time_s") or s["takeoff_time_s"]

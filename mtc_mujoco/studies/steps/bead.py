@@ -13,39 +13,36 @@ free scenario, and pass or fail.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 from mtc_mujoco.core.parameters import JUNCTION_MASS_FIELD, Parameters
+from mtc_mujoco.studies.steps.options import BEAD_CANDIDATES, BeadStudyOptions
 
-# (bead mass kg, step s): each step ~0.8-0.9 of the bead's bound 1.8 / omega_max at the defaults
-# (0.897, 1.268, 1.793, 2.835, 4.01 ms for 0.05, 0.1, 0.2, 0.5, 1 kg).
-CANDIDATES = (
-    (0.05, 8e-4),
-    (0.1, 1.2e-3),
-    (0.2, 1.6e-3),
-    (0.2, 1.75e-3),
-    (0.5, 2.5e-3),
-    (1.0, 3.5e-3),
-    (2.0, 5e-3),
-)
+CANDIDATES = BEAD_CANDIDATES  # (bead mass kg, step s), `options.BEAD_CANDIDATES`
 # A default must hold the tolerances for the sweeps' variants too, not only at Table 1: the
 # recommended candidate keeps every held deviation within this fraction of its tolerance.
 MARGIN = 0.5
+LOOP_CLOSURE_TOLERANCE_MM = 0.1  # the loop closure's held gap, as compare holds it
 
 
-@dataclass
+@dataclass(frozen=True, kw_only=True)
 class BeadRow:
-    """One candidate of the bead study: bead mass [kg] and step [s] against the held tolerances."""
+    """One candidate of the bead study: bead mass [kg] and step [s] against the held
+    tolerances: its steps, the bound 1.8 / omega_max [s], the held output closest to (or past)
+    its tolerance and that fraction, each held output's deviation / tolerance, the free
+    scenario's tendon-speed ringing (of its peak, reported), or the error that refused it."""
 
     scenario: str
     bead_kg: float
     timestep_s: float
     steps: int = 0
-    bound_s: float = float("nan")  # 1.8 / omega_max
-    worst: str = ""  # the held output closest to (or past) its tolerance
-    worst_fraction: float = float("nan")  # its deviation / tolerance
-    deviations: dict = field(default_factory=dict)  # output -> deviation / tolerance (held)
-    ringing: float = float("nan")  # free: tendon-speed deviation of its peak (reported)
+    bound_s: float = math.nan
+    worst: str = ""
+    worst_fraction: float = math.nan
+    deviations: dict[str, float] = field(default_factory=dict)
+    ringing: float = math.nan
     error: str = ""
 
     @property
@@ -60,34 +57,34 @@ def run_candidate(scenario: str, bead_kg: float, timestep_s: float) -> BeadRow:
     from mtc_mujoco.engines.mujoco.steps import stability_limit_s
     from mtc_mujoco.studies.compare.engines import compare
 
-    row = BeadRow(scenario, bead_kg, timestep_s)
-    bead = {JUNCTION_MASS_FIELD[scenario]: bead_kg}
-    row.bound_s = stability_limit_s(Parameters(**bead), scenario)
+    bead: dict[str, Any] = {JUNCTION_MASS_FIELD[scenario]: bead_kg}
+    row: dict[str, Any] = {"scenario": scenario, "bead_kg": bead_kg, "timestep_s": timestep_s,
+                           "bound_s": stability_limit_s(Parameters(**bead), scenario)}
     try:
         rows, results = compare(scenario, timestep_s=timestep_s, **bead)
     except (SimulationDiverged, ValueError, RuntimeError) as error:
-        row.error = str(error)
-        return row
+        return BeadRow(**row, error=str(error))
     mj = [r for r in rows if r.engine == "mujoco"]
-    row.steps = len(results["mujoco"].timeseries["time_s"])
     held = {r.column: r.relative / r.tolerance for r in mj if math.isfinite(r.tolerance)}
     violation = results["mujoco"].summary["constraint_violation_max_mm"]
-    held["loop_closure_mm"] = violation / 0.1
-    row.deviations = held
-    row.worst = max(held, key=held.get)
-    row.worst_fraction = held[row.worst]
-    for r in mj:
-        if r.column == "tendon_velocity_m_per_s" and not math.isfinite(r.tolerance):
-            row.ringing = r.relative
-    return row
+    held["loop_closure_mm"] = violation / LOOP_CLOSURE_TOLERANCE_MM
+    worst = max(held, key=lambda name: held[name])
+    ringing = [r.relative for r in mj
+               if r.column == "tendon_velocity_m_per_s" and not math.isfinite(r.tolerance)]
+    return BeadRow(**row, steps=len(results["mujoco"].timeseries["time_s"]), worst=worst,
+                   worst_fraction=held[worst], deviations=held,
+                   ringing=ringing[-1] if ringing else math.nan)
 
 
-def run_bead_study(candidates=CANDIDATES, scenarios=("paper", "free")) -> list[BeadRow]:
-    """Run every (bead mass [kg], step [s]) candidate on every scenario; one row each."""
-    return [run_candidate(s, m, dt) for s in scenarios for m, dt in candidates]
+def run_bead_study(options: BeadStudyOptions | None = None, /, **fields: Any) -> list[BeadRow]:
+    """Run every (bead mass [kg], step [s]) candidate of ``options`` (a `BeadStudyOptions`,
+    or its fields as keywords) on every scenario of it; one row each."""
+    chosen = BeadStudyOptions.make(options, **fields)
+    return [run_candidate(s, m, dt) for s in chosen.scenarios for m, dt in chosen.candidates]
 
 
-def cheapest_passing(rows: list[BeadRow], scenario: str, margin: float = 1.0) -> BeadRow | None:
+def cheapest_passing(rows: Sequence[BeadRow], scenario: str,
+                     margin: float = 1.0) -> BeadRow | None:
     """The candidate of `scenario` with the fewest steps whose every held deviation is within
     `margin` of its tolerance (1: passing; `MARGIN`: the recommended default)."""
     passing = [
@@ -96,7 +93,7 @@ def cheapest_passing(rows: list[BeadRow], scenario: str, margin: float = 1.0) ->
     return min(passing, key=lambda r: r.steps) if passing else None
 
 
-def format_bead_study(rows: list[BeadRow]) -> str:
+def format_bead_study(rows: Sequence[BeadRow]) -> str:
     """The bead-study rows as a markdown table."""
     lines = [
         "| scenario | bead kg | dt ms | bound 1.8/w ms | steps | worst held output "

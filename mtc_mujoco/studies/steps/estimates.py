@@ -8,6 +8,8 @@ study estimate their variants' plans (`registry.estimate_plans_s`); the step stu
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.run_options import check_command_time, estimate_run_s
 
@@ -31,7 +33,7 @@ def _reference_s(params: Parameters, longest_step_s: float) -> float:
     return estimate_run_s("bondgraph", "paper", duration, REFERENCE_SAMPLE_S)
 
 
-def timestep_study_s(timesteps: list[float]) -> tuple[float, int]:
+def timestep_study_s(timesteps: Sequence[float]) -> tuple[float, int]:
     """(estimated seconds, runs) of `timestep_study.run_study`: the reference and one MuJoCo
     paper run per step."""
     from mtc_mujoco.studies.steps.timestep import STUDIED_BEAD, check_study_steps
@@ -43,7 +45,7 @@ def timestep_study_s(timesteps: list[float]) -> tuple[float, int]:
     return total, 1 + len(timesteps)
 
 
-def integrator_study_s(timesteps: list[float], integrators: list[str],
+def integrator_study_s(timesteps: Sequence[float], integrators: Sequence[str],
                        repeats: int) -> tuple[float, int]:
     """(estimated seconds, runs) of `integrator_study.run_integrator_study`: the reference, and
     per step and integrator one measured run and ``repeats`` timed ones."""

@@ -17,27 +17,38 @@ from __future__ import annotations
 
 import math
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass, field
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from mtc_mujoco.core.parameters import COUNTER_MOVEMENT_START
 from mtc_mujoco.core.plan import RunPlan
+from mtc_mujoco.core.results import Result
+from mtc_mujoco.studies.steps.options import HILL_CASES, LAYOUTS, HillStepStudyOptions
 
-LAYOUTS = ("world", "tibia")
-STEPS_S = (8e-4, 2e-4, 2.5e-5)
+STEPS_S = HillStepStudyOptions.default("timesteps")
 # name: the Parameters overrides of each case (the Hill muscle, the free scenario)
-CASES = {
-    "rest": {},
-    "counter-movement": dict(COUNTER_MOVEMENT_START),
-    "dynamics": {"hill_activation": "dynamics"},
-    "maximal": {"hill_activation": "maximal"},
-    "maximal, counter-movement": {"hill_activation": "maximal", **COUNTER_MOVEMENT_START},
-}
+CASES: dict[str, dict[str, Any]] = dict(zip(HILL_CASES, (
+    {},
+    dict(COUNTER_MOVEMENT_START),
+    {"hill_activation": "dynamics"},
+    {"hill_activation": "maximal"},
+    {"hill_activation": "maximal", **COUNTER_MOVEMENT_START},
+), strict=True))
 REFERENCE_SAMPLE_S = 1e-4  # the bond graph's grid: every studied step's samples lie on it
 
 
-def world_hung_model(plan: RunPlan):
+def _child(element: ET.Element, path: str) -> ET.Element:
+    """The element at ``path`` under ``element`` (the packaged MJCF has each one)."""
+    found = element.find(path)
+    if found is None:
+        raise KeyError(f"the model's MJCF has no {path}")
+    return found
+
+
+def world_hung_model(plan: RunPlan) -> Any:
     """The plan's MuJoCo model with the junction bead hung from the world (its sliders in world
     coordinates): the layout in which the muscle's ends are on different branches."""
     from mtc_mujoco.core.geometry import free_start
@@ -46,9 +57,9 @@ def world_hung_model(plan: RunPlan):
     from mtc_mujoco.engines.mujoco.quiet import mujoco
 
     root = ET.parse(model_xml()).getroot()
-    world = root.find("worldbody")
-    tibia = world.find("body[@name='tibia']")
-    junction = tibia.find("body[@name='junction']")
+    world = _child(root, "worldbody")
+    tibia = _child(world, "body[@name='tibia']")
+    junction = _child(tibia, "body[@name='junction']")
     tibia.remove(junction)
     junction.set("childclass", "mtc_leg")
     world.append(junction)
@@ -67,7 +78,7 @@ def world_hung_model(plan: RunPlan):
     return spec.compile()
 
 
-@dataclass
+@dataclass(frozen=True, kw_only=True)
 class Probe:
     """One layout's implicit step from the keyframe: the muscle's damping [N s/m] in qDeriv
     (the junction_z and tibia_slide diagonals and their cross term), and the tibia's (or the
@@ -111,7 +122,8 @@ def probe(plan: RunPlan, layout: str) -> Probe:
     m_tibia = plan.params.body_mass_kg + plan.params.ankle_slot_mass_kg
     hc, bead = model.opt.timestep * c, plan.params.junction_mass_kg
     extra = hc if layout == "world" else bead * hc / (bead + hc)
-    return Probe(layout, c, dense, ratio, float(mass[1, 1]), m_tibia / (m_tibia + extra))
+    return Probe(layout=layout, damping_N_s_per_m=c, qderiv=dense, step_over_solver=ratio,
+                 tibia_mass_kg=float(mass[1, 1]), expected=m_tibia / (m_tibia + extra))
 
 
 def root_cause(timestep_s: float = 8e-4) -> list[Probe]:
@@ -122,7 +134,7 @@ def root_cause(timestep_s: float = 8e-4) -> list[Probe]:
     return [probe(plan, layout) for layout in LAYOUTS]
 
 
-@dataclass
+@dataclass(frozen=True, kw_only=True)
 class StepRow:
     """One case, layout and step against the bond graph: the largest tendon-force deviation
     [N] (and of the graph's peak), the body speed's (of its peak), and the jump's take-off
@@ -139,7 +151,6 @@ class StepRow:
     flight_m: float | None = None
     graph_flight_m: float | None = None
     error: str = ""
-    extra: dict = field(default_factory=dict)
 
     @property
     def force_fraction(self) -> float:
@@ -147,7 +158,7 @@ class StepRow:
         return self.force_error_N / self.force_peak_N
 
 
-def event_flight_m(result) -> float | None:
+def event_flight_m(result: Result) -> float | None:
     """The flight v^2 / (2 g) [m] with v the body speed interpolated to the take-off event (a
     grid-free measure of the jump: each engine's own sample past the event differs by up to
     one step's deceleration)."""
@@ -159,35 +170,35 @@ def event_flight_m(result) -> float | None:
     return max(v, 0.0) ** 2 / (2.0 * s["parameters"]["gravity_m_per_s2"])
 
 
-def _row(case: str, layout: str, plan: RunPlan, graph) -> StepRow:
+def _row(case: str, layout: str, plan: RunPlan, graph: Result) -> StepRow:
     from mtc_mujoco.core.results import build_result
     from mtc_mujoco.engines.mujoco.batch import run_on_models
     from mtc_mujoco.engines.mujoco.model import variant_model
 
-    row = StepRow(case, layout, plan.timestep_s)
     model = world_hung_model(plan) if layout == "world" else variant_model(plan)
     out = run_on_models([plan], [model])[0]
-    if out.error is not None:
-        row.error = out.error
-        return row
+    if out.error is not None or out.timeseries is None:
+        return StepRow(case=case, layout=layout, timestep_s=plan.timestep_s,
+                       error=out.error or "no time series")
     result = build_result(plan, out.timeseries, {}, {}, summary=out.summary)
     ts, ref = result.timeseries, graph.timeseries
     k = np.rint(ts["time_s"] / REFERENCE_SAMPLE_S).astype(int)
     on_grid = (np.abs(k * REFERENCE_SAMPLE_S - ts["time_s"]) < 1e-9) & (k < len(ref["time_s"]))
-    for name in ("tendon_force_N", "body_velocity_m_per_s"):
-        a, b = ts[name][on_grid], ref[name][k[on_grid]]
-        row.extra[name] = float(np.max(np.abs(a - b)))
-    row.force_error_N = row.extra["tendon_force_N"]
-    row.force_peak_N = float(np.max(ref["tendon_force_N"]))
-    row.speed_error = row.extra["body_velocity_m_per_s"] / float(
-        np.max(np.abs(ref["body_velocity_m_per_s"])))
-    row.takeoff_s = result.summary.get("takeoff_event_time_s")
-    row.graph_takeoff_s = graph.summary.get("takeoff_event_time_s")
-    row.flight_m, row.graph_flight_m = event_flight_m(result), event_flight_m(graph)
-    return row
+    error = {name: float(np.max(np.abs(ts[name][on_grid] - ref[name][k[on_grid]])))
+             for name in ("tendon_force_N", "body_velocity_m_per_s")}
+    return StepRow(
+        case=case, layout=layout, timestep_s=plan.timestep_s,
+        force_error_N=error["tendon_force_N"],
+        force_peak_N=float(np.max(ref["tendon_force_N"])),
+        speed_error=error["body_velocity_m_per_s"] / float(
+            np.max(np.abs(ref["body_velocity_m_per_s"]))),
+        takeoff_s=result.summary.get("takeoff_event_time_s"),
+        graph_takeoff_s=graph.summary.get("takeoff_event_time_s"),
+        flight_m=event_flight_m(result), graph_flight_m=event_flight_m(graph),
+    )
 
 
-def check_step_study(steps, cases=tuple(CASES)) -> None:
+def check_step_study(steps: Sequence[float], cases: Sequence[str] = HILL_CASES) -> None:
     """Each step [s] against each case's run window (`check_study_steps`: not longer than it,
     at most MAX_SAMPLES steps of it), before any work."""
     from mtc_mujoco.engines.registry import make_plan
@@ -198,28 +209,31 @@ def check_step_study(steps, cases=tuple(CASES)) -> None:
         check_study_steps(list(steps), window_s)
 
 
-def run_step_study(cases=tuple(CASES), steps=STEPS_S, layouts=LAYOUTS) -> list[StepRow]:
-    """Each case (`CASES`) at each step [s] in each layout against one Hill bond-graph run
-    sampled every REFERENCE_SAMPLE_S (MuJoCo's samples on that grid compared). A step above
-    the stability bound is run anyway (the study shows what it does)."""
+def run_step_study(options: HillStepStudyOptions | None = None, /,
+                   **fields: Any) -> list[StepRow]:
+    """Each case of ``options`` (a `HillStepStudyOptions`, or its fields as keywords; `CASES`)
+    at each step [s] in each layout against one Hill bond-graph run sampled every
+    REFERENCE_SAMPLE_S (MuJoCo's samples on that grid compared). A step above the stability
+    bound is run anyway (the study shows what it does)."""
     from mtc_mujoco.engines.registry import make_plan
     from mtc_mujoco.engines.simulate import run_plan
 
-    check_step_study(steps, cases)
+    chosen = HillStepStudyOptions.make(options, **fields)
+    check_step_study(chosen.timesteps, chosen.cases)
     rows = []
-    for case in cases:
+    for case in chosen.cases:
         overrides = {"muscle_model": "hill", **CASES[case]}
         graph = run_plan(make_plan("free", "bondgraph", timestep_s=REFERENCE_SAMPLE_S,
                                    **overrides))
         base = make_plan("free", "mujoco", **overrides)
-        for step in steps:
+        for step in chosen.timesteps:
             plan = RunPlan(base.scenario, base.engine, base.params, base.duration_s, step,
                            stability_limit_s=base.stability_limit_s, timestep_given=True)
-            rows += [_row(case, layout, plan, graph) for layout in layouts]
+            rows += [_row(case, layout, plan, graph) for layout in chosen.layouts]
     return rows
 
 
-def format_root_cause(probes: list[Probe]) -> str:
+def format_root_cause(probes: Sequence[Probe]) -> str:
     """The probes as a markdown table (qDeriv entries, the tibia's first-step ratio)."""
     lines = [
         "| bead hangs from | qDeriv junction_z [N s/m] | qDeriv tibia_slide [N s/m] | qDeriv "
@@ -243,7 +257,7 @@ def _mm(value: float | None) -> str:
     return "-" if value is None else f"{value * 1e3:.3f}"
 
 
-def format_step_study(rows: list[StepRow]) -> str:
+def format_step_study(rows: Sequence[StepRow]) -> str:
     """The step study as a markdown table."""
     lines = [
         "| case | bead hangs from | dt [ms] | max tendon-force error [N] | of peak "

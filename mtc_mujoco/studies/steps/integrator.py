@@ -10,10 +10,13 @@ blows up is reported as "diverged".
 
 from __future__ import annotations
 
+import math
 import os
 import time
-from dataclasses import dataclass
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -28,7 +31,8 @@ from mtc_mujoco.engines.mujoco.measure import MAX_CONSTRAINT_VIOLATION_M
 from mtc_mujoco.engines.mujoco.model import spec_for
 from mtc_mujoco.engines.mujoco.quiet import mujoco
 from mtc_mujoco.engines.mujoco.steps import stability_limit_s
-from mtc_mujoco.studies.compare.engines import MUJOCO_TOLERANCES
+from mtc_mujoco.studies.compare.engines import MUJOCO_TOLERANCES, relative_tolerance
+from mtc_mujoco.studies.steps.options import INTEGRATOR_NAMES, IntegratorStudyOptions
 from mtc_mujoco.studies.steps.timestep import (
     STUDIED,
     check_study_steps,
@@ -38,14 +42,11 @@ from mtc_mujoco.studies.steps.timestep import (
 )
 
 INTEGRATORS = {
-    "euler": mujoco.mjtIntegrator.mjINT_EULER,
-    "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
-    "rk4": mujoco.mjtIntegrator.mjINT_RK4,
+    name: getattr(mujoco.mjtIntegrator, f"mjINT_{name.upper()}") for name in INTEGRATOR_NAMES
 }
-DEFAULT_TIMESTEPS = (1e-3, 8e-4, 5e-4, 2e-4, 1e-4)
 
 
-def check_study_counts(integrators, repeats: int) -> None:
+def check_study_counts(integrators: Iterable[str], repeats: int) -> None:
     """The integrators (known names) and the timed repeats (1 to MAX_COUNT) of the study."""
     if not list(integrators):
         raise ArgumentError("<integrators> is empty; give e.g. <integrators> euler,rk4")
@@ -55,22 +56,26 @@ def check_study_counts(integrators, repeats: int) -> None:
                 f"<integrators>: unknown integrator {name!r}; choose from {', '.join(INTEGRATORS)}"
             )
     check_count("repeats", repeats)
+
+
 DEFAULT_INTEGRATOR, DEFAULT_TIMESTEP_S = "implicitfast", 8e-4
 # The study's bead: 0.05 kg, the free scenario's (and the paper scenario's before the bead study,
 # `mtc_mujoco.studies.steps.bead`, let the paper scenario carry 0.5 kg at 2.5 ms).
 STUDIED_BEAD_KG = 0.05
 
 
-@dataclass
+@dataclass(frozen=True, kw_only=True)
 class IntegratorRow:
-    """One (step [s], integrator) point: its cost and deviations from the bond graph."""
+    """One (step [s], integrator) point: its cost (steps; the best wall time [s] of one run,
+    rollout and measurements, the model compiled) and its deviations from the bond graph
+    (column -> max |dev| / peak of the reference), the pivot violation [mm], or its error."""
 
     timestep_s: float
     integrator: str
-    steps: int
-    wall_s: float  # best wall time of one run (rollout + measurements), model compiled
-    deviations: dict  # column -> max |dev| / peak of the reference
-    violation_mm: float
+    steps: int = 0
+    wall_s: float = math.nan
+    deviations: dict[str, float] = field(default_factory=dict)
+    violation_mm: float = math.nan
     error: str = ""
 
     @property
@@ -90,21 +95,23 @@ def compiled_model(params: Parameters, timestep_s: float, integrator: str) -> mu
     return spec.compile()
 
 
-def study_plan(params: Parameters, timestep_s: float, duration_s=None) -> RunPlan:
+def study_plan(params: Parameters, timestep_s: float,
+               duration_s: float | None = None) -> RunPlan:
     """The paper run at this step [s], made directly: the study runs steps above the stability
     bound on purpose (the plan records the bound; `make_plan` would refuse such a step)."""
     return RunPlan("paper", "mujoco", params, duration_s or params.half_period_s, timestep_s,
                    stability_limit_s=stability_limit_s(params, "paper"), timestep_given=True)
 
 
-def _run(plan: RunPlan, integrator: str):
+def _run(plan: RunPlan, integrator: str) -> Any:
     """The plan on a fresh model with this integrator: the engine's own roll-out and
     measurement (`batch.run_on_models`)."""
     model = compiled_model(plan.params, plan.timestep_s, integrator)
     return run_on_models([plan], [model])[0]
 
 
-def run_variant(params: Parameters, timestep_s: float, integrator: str, duration_s=None):
+def run_variant(params: Parameters, timestep_s: float, integrator: str,
+                duration_s: float | None = None) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
     """One paper run with this step and integrator: (time series, summary); may raise
     SimulationDiverged."""
     with np.errstate(all="ignore"):
@@ -118,47 +125,41 @@ def run_variant(params: Parameters, timestep_s: float, integrator: str, duration
     return ts, row.summary
 
 
-def run_integrator_study(
-    timesteps=DEFAULT_TIMESTEPS,
-    integrators=tuple(INTEGRATORS),
-    repeats: int = 3,
-    params: Parameters | None = None,
-) -> list[IntegratorRow]:
-    """Run every step [s] with every MuJoCo integrator; best wall time of ``repeats`` runs each."""
+def run_integrator_study(options: IntegratorStudyOptions | None = None, /, *,
+                         params: Parameters | None = None, **fields: Any) -> list[IntegratorRow]:
+    """Run every step [s] of ``options`` (an `IntegratorStudyOptions`, or its fields as
+    keywords) with every MuJoCo integrator of it on the paper model (``params``, default the
+    0.05 kg bead); best wall time of ``repeats`` runs each."""
+    chosen = IntegratorStudyOptions.make(options, **fields)
     params = params or Parameters(paper_junction_mass_kg=STUDIED_BEAD_KG)
-    timesteps = [float(t) for t in timesteps]
+    timesteps = [float(t) for t in chosen.timesteps]
     check_study_steps(timesteps, params.half_period_s)
-    check_study_counts(integrators, repeats)
+    check_study_counts(chosen.integrators, chosen.repeats)
     reference = reference_run(max(timesteps), params=params)
-    rows = []
-    for dt in sorted(timesteps, reverse=True):
-        for name in integrators:
-            try:
-                ts, extras = run_variant(params, dt, name)
-            except (SimulationDiverged, FloatingPointError) as error:
-                rows.append(IntegratorRow(dt, name, 0, float("nan"), {}, float("nan"), str(error)))
-                continue
-            wall = float("inf")
-            plan = study_plan(params, dt)
-            for _ in range(repeats):  # the model is compiled again each time, but not timed
-                model = compiled_model(params, dt, name)
-                start = time.perf_counter()
-                run_on_models([plan], [model])
-                wall = min(wall, time.perf_counter() - start)
-            rows.append(
-                IntegratorRow(
-                    dt,
-                    name,
-                    len(ts["time_s"]),
-                    wall,
-                    deviations(ts, reference),
-                    extras["constraint_violation_max_mm"],
-                )
-            )
-    return rows
+    return [_row(params, dt, name, chosen.repeats, reference)
+            for dt in sorted(timesteps, reverse=True) for name in chosen.integrators]
 
 
-def format_table(rows: list[IntegratorRow]) -> str:
+def _row(params: Parameters, dt: float, name: str, repeats: int,
+         reference: dict[str, np.ndarray]) -> IntegratorRow:
+    """One (step, integrator) point: its measured run, then its best of ``repeats`` timings."""
+    try:
+        ts, extras = run_variant(params, dt, name)
+    except (SimulationDiverged, FloatingPointError) as error:
+        return IntegratorRow(timestep_s=dt, integrator=name, error=str(error))
+    wall = float("inf")
+    plan = study_plan(params, dt)
+    for _ in range(repeats):  # the model is compiled again each time, but not timed
+        model = compiled_model(params, dt, name)
+        start = time.perf_counter()
+        run_on_models([plan], [model])
+        wall = min(wall, time.perf_counter() - start)
+    return IntegratorRow(timestep_s=dt, integrator=name, steps=len(ts["time_s"]), wall_s=wall,
+                         deviations=deviations(ts, reference),
+                         violation_mm=extras["constraint_violation_max_mm"])
+
+
+def format_table(rows: Sequence[IntegratorRow]) -> str:
     """The integrator-study rows as a printable table."""
     cols = " ".join(f"{c.split('_')[1]:>11}" for c in STUDIED)
     lines = [
@@ -195,12 +196,12 @@ def format_table(rows: list[IntegratorRow]) -> str:
 PLOT_NAME = "integrator_study.png"
 
 
-def check_plot_folder(out) -> Path:
+def check_plot_folder(out: str | os.PathLike) -> Path:
     """The plot's folder, checked; nothing is created (the plot is regenerated by design)."""
     return check_output_dir(out, [PLOT_NAME], force=True)  # the plot is regenerated by design
 
 
-def write_plot(rows: list[IntegratorRow], out: str | os.PathLike) -> Path:
+def write_plot(rows: Sequence[IntegratorRow], out: str | os.PathLike) -> Path:
     """Deviation against wall time per run, one line per integrator, for force and speed."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
@@ -227,7 +228,8 @@ def write_plot(rows: list[IntegratorRow], out: str | os.PathLike) -> Path:
                     textcoords="offset points",
                     xytext=(3, 3),
                 )
-        ax.axhline(MUJOCO_TOLERANCES[column][0], color="k", ls="--", lw=0.8, label="tolerance")
+        ax.axhline(relative_tolerance(MUJOCO_TOLERANCES, column), color="k", ls="--", lw=0.8,
+                   label="tolerance")
         ax.set_xlabel("wall time per run [ms]")
         ax.set_ylabel(f"max |dev| / peak, {column}")
         ax.grid(True, which="both", alpha=0.3)

@@ -8,27 +8,36 @@ peak) with the tolerances of `mtc_mujoco.studies.compare.engines`, plus the loop
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 from mtc_mujoco.core.errors import ArgumentError, SimulationDiverged
 from mtc_mujoco.core.invariants import MAX_LOOP_GAP_M
+from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.run_options import MAX_SAMPLES, exact_text
 from mtc_mujoco.engines.simulate import simulate
-from mtc_mujoco.studies.compare.engines import MUJOCO_TOLERANCES
+from mtc_mujoco.studies.compare.engines import MUJOCO_TOLERANCES, relative_tolerance
+from mtc_mujoco.studies.steps.options import (  # noqa: F401  (parse_timesteps: this API)
+    TimestepStudyOptions,
+    parse_timesteps,
+)
 
 STUDIED = ("tendon_force_N", "tendon_elongation_m", "tendon_velocity_m_per_s", "tendon_power_W")
+Series = Mapping[str, np.ndarray]  # a run's time series, by column
 
 
-@dataclass
+@dataclass(frozen=True, kw_only=True)
 class StudyRow:
-    """One MuJoCo step [s]: its deviations from the bond graph and the pivot violation [mm]."""
+    """One MuJoCo step [s]: its deviations from the bond graph (column -> max |dev| / peak),
+    the pivot violation [mm], the steps it took, or the error that refused or ended it."""
 
     timestep_s: float
-    deviations: dict  # column -> max |dev| / peak
-    violation_mm: float
-    wall_steps: int
+    deviations: dict[str, float] = field(default_factory=dict)
+    violation_mm: float = math.nan
+    wall_steps: int = 0
     error: str = ""
 
     @property
@@ -37,26 +46,13 @@ class StudyRow:
         return not self.error and within_tolerances(self.deviations, self.violation_mm)
 
 
-def within_tolerances(deviations: dict, violation_mm: float) -> bool:
+def within_tolerances(deviations: Mapping[str, float], violation_mm: float) -> bool:
     """The MuJoCo-vs-bond-graph tolerances of `compare` and the loop-closure limit."""
-    within = all(deviations[c] <= MUJOCO_TOLERANCES[c][0] for c in STUDIED)
+    within = all(deviations[c] <= relative_tolerance(MUJOCO_TOLERANCES, c) for c in STUDIED)
     return within and violation_mm <= MAX_LOOP_GAP_M["mujoco"] * 1e3
 
 
-def parse_timesteps(text: str) -> list[float]:
-    """``--timesteps 0.001,0.0005`` as seconds; one-line ArgumentError otherwise."""
-    if not text.strip():
-        raise ArgumentError("<timesteps> is empty; give e.g. <timesteps> 0.001,0.0005")
-    try:
-        steps = [float(s) for s in text.split(",")]
-    except ValueError:
-        raise ArgumentError(f"<timesteps> {text!r} must be comma-separated seconds") from None
-    if not all(math.isfinite(s) and s > 0 for s in steps):
-        raise ArgumentError(f"<timesteps> {text!r} must be positive numbers of seconds")
-    return steps
-
-
-def check_study_steps(timesteps: list[float], duration_s: float) -> None:
+def check_study_steps(timesteps: Sequence[float], duration_s: float) -> None:
     """Each studied step [s] against the studied run of `duration_s` [s] (pi/omega): not
     longer than it, and not more than MAX_SAMPLES steps of it (ArgumentError, one line)."""
     for dt in timesteps:
@@ -78,10 +74,9 @@ def check_study_steps(timesteps: list[float], duration_s: float) -> None:
 REFERENCE_SAMPLE_S = 1e-4  # the bond graph's sampling; interpolation error < 1e-7 of each peak
 
 
-def reference_run(longest_step_s: float, params=None, **overrides) -> dict:
+def reference_run(longest_step_s: float, params: Parameters | None = None,
+                  **overrides: Any) -> dict[str, np.ndarray]:
     """One bond-graph paper run long enough to cover the last MuJoCo sample of any step."""
-    from mtc_mujoco.core.parameters import Parameters
-
     params = (params or Parameters()).replace(**overrides)
     duration = params.half_period_s + longest_step_s
     return simulate(
@@ -89,7 +84,7 @@ def reference_run(longest_step_s: float, params=None, **overrides) -> dict:
     ).timeseries
 
 
-def deviations(ts: dict, reference: dict) -> dict:
+def deviations(ts: Series, reference: Series) -> dict[str, float]:
     """Largest |MuJoCo - bond graph| / peak of each studied column, on MuJoCo's samples."""
     devs = {}
     for column in STUDIED:
@@ -102,11 +97,15 @@ def deviations(ts: dict, reference: dict) -> dict:
 STUDIED_BEAD = {"paper_junction_mass_kg": 0.05}
 
 
-def run_study(timesteps: list[float], **overrides) -> tuple[list[StudyRow], float | None]:
-    """Each step in the paper scenario with the 0.05 kg bead, against the bond graph."""
+def run_study(options: TimestepStudyOptions | None = None, /,
+              **fields: Any) -> tuple[list[StudyRow], float | None]:
+    """Each step of ``options`` (a `TimestepStudyOptions`, or its fields among ``fields``) in
+    the paper scenario with the 0.05 kg bead, against the bond graph; the other ``fields`` are
+    `Parameters` overrides. Returns the rows, largest step first, and the largest passing step
+    (None if none passes)."""
+    mine, overrides = TimestepStudyOptions.split(fields)
+    timesteps = [float(t) for t in TimestepStudyOptions.make(options, **mine).timesteps]
     overrides = {**STUDIED_BEAD, **overrides}
-    from mtc_mujoco.core.parameters import Parameters
-
     check_study_steps(timesteps, Parameters().replace(**overrides).half_period_s)
     reference = reference_run(max(timesteps), **overrides)
     rows = []
@@ -114,17 +113,17 @@ def run_study(timesteps: list[float], **overrides) -> tuple[list[StudyRow], floa
         try:
             run = simulate("paper", "mujoco", timestep_s=dt, **overrides)
         except (SimulationDiverged, ValueError) as error:
-            rows.append(StudyRow(dt, {}, float("nan"), 0, str(error)))
+            rows.append(StudyRow(timestep_s=dt, error=str(error)))
             continue
-        devs = deviations(run.timeseries, reference)
         # mj_step calls: one per sample, as the sensors are read before each step.
-        steps = len(run.timeseries["time_s"])
-        rows.append(StudyRow(dt, devs, run.summary["constraint_violation_max_mm"], steps))
+        rows.append(StudyRow(timestep_s=dt, deviations=deviations(run.timeseries, reference),
+                             violation_mm=run.summary["constraint_violation_max_mm"],
+                             wall_steps=len(run.timeseries["time_s"])))
     passing = [r.timestep_s for r in rows if r.passed]
     return rows, (max(passing) if passing else None)
 
 
-def format_study(rows: list[StudyRow], chosen: float | None) -> str:
+def format_study(rows: Sequence[StudyRow], chosen: float | None) -> str:
     """The timestep-study rows as a printable table, the chosen step marked."""
     head = f"{'dt [s]':>9} {'steps':>6} " + " ".join(f"{c.split('_')[1]:>11}" for c in STUDIED)
     lines = [head + f" {'violation':>10}  result"]

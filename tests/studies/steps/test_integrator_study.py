@@ -17,7 +17,8 @@ from mtc_mujoco.studies.steps.timestep import STUDIED
 
 @pytest.fixture(scope="module")
 def rows():
-    return run_integrator_study([1e-3, DEFAULT_TIMESTEP_S], tuple(INTEGRATORS), repeats=1)
+    return run_integrator_study(timesteps=(1e-3, DEFAULT_TIMESTEP_S),
+                                integrators=tuple(INTEGRATORS), repeats=1)
 
 
 def test_table_holds_every_combination(rows, tmp_path):
@@ -52,6 +53,6 @@ def test_above_the_stability_bound_fails(rows):
 
 def test_bad_input_is_refused():
     with pytest.raises(ValueError, match="unknown integrator 'rk5'"):
-        run_integrator_study([8e-4], ["rk5"])
+        run_integrator_study(timesteps=[8e-4], integrators=["rk5"])
     with pytest.raises(ValueError, match="not a positive number"):
-        run_integrator_study([-1e-3], ["euler"])
+        run_integrator_study(timesteps=[-1e-3], integrators=["euler"])
