@@ -70,7 +70,8 @@ def measure(
     slowmo = (frames - 1) / (CLIP_FPS * duration_s)
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "bench.mp4"
-        options = check_options("paper", camera, CLIP_FPS, size, slowmo, out, overlay=True)
+        options = check_options("paper", camera=camera, fps=CLIP_FPS, size=size, slowmo=slowmo,
+                                out=out, overlay=True)
         plan = plan_clip(result, options)
         count = len(plan.times_s)
         start = time.perf_counter()

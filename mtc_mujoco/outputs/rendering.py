@@ -14,10 +14,10 @@ from __future__ import annotations
 
 import logging
 import math
-import os
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -25,11 +25,18 @@ from mtc_mujoco.core.files import replacing
 from mtc_mujoco.core.palette import OKABE_ITO
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.reference import PAPER_PEAK_TENDON_FORCE_N
+from mtc_mujoco.core.results import Result
 from mtc_mujoco.core.run_options import SCENARIOS, check_choice
+from mtc_mujoco.core.spec import RunSpec
 from mtc_mujoco.core.validation import ArgumentError, real_number
 
 # mjcf_files, not engines.mujoco.model: that imports mujoco, which fixes the GL backend.
 from mtc_mujoco.engines.mujoco.mjcf_files import scene_xml
+from mtc_mujoco.outputs.clip_options import (  # noqa: F401  (re-exported: this API)
+    DEFAULT_FPS,
+    MIN_CLIP_S,
+    ClipOptions,
+)
 from mtc_mujoco.outputs.gl import (  # noqa: F401  (re-exported: the renderers' GL names)
     BACKENDS,
     GL_FIX,
@@ -50,15 +57,12 @@ from mtc_mujoco.outputs.pipeline import (  # noqa: F401  (find_ffmpeg re-exporte
 log = logging.getLogger(__name__)
 
 EXTENSIONS = (".mp4", ".gif")
-DEFAULT_SIZE = (640, 360)
-DEFAULT_FPS = 30.0
 MAX_FPS = 240.0
 MAX_FRAMES = 5000  # a clip longer than this is refused rather than left to run for an hour
 FORCE_COLOR_MAX_N = PAPER_PEAK_TENDON_FORCE_N  # top of the tendon colour scale
 COLORMAP = "plasma"
-# A default clip lasts at least this long on screen: the paper run (0.57 s) and the free run
-# (0.22 s to take-off) are over too fast to watch in real time.
-MIN_CLIP_S = 3.0
+# A default clip lasts at least MIN_CLIP_S on screen (`clip_options`): the paper run (0.57 s)
+# and the free run (0.22 s to take-off) are over too fast to watch in real time.
 
 # ----------------------------------------------------------------------------- options
 
@@ -112,21 +116,22 @@ def parse_size(text: str, extension: str = ".mp4") -> tuple[int, int]:
     return width, height
 
 
-@dataclass
-class ClipOptions:
-    """What a clip shows: scenario, camera, frame rate [1/s], size [px], slow motion, file,
-    overlay."""
+@dataclass(frozen=True)
+class CheckedClip:
+    """A clip's options checked for a run's scenario (`check_options`): scenario, camera,
+    frame rate [1/s], size [px], slow motion (None: from the run's length, `default_slowmo`),
+    file, overlay."""
 
-    scenario: str = "paper"
-    camera: str = "side"
-    fps: float = DEFAULT_FPS
-    size: tuple[int, int] = DEFAULT_SIZE
-    slowmo: float | None = None  # None: chosen from the run's length (`default_slowmo`)
-    out: Path = Path("renders/clip_paper.mp4")
-    overlay: bool = True
+    scenario: str
+    camera: str
+    fps: float
+    size: tuple[int, int]
+    slowmo: float | None
+    out: Path
+    overlay: bool
 
 
-def _number_or_nan(name: str, value) -> float:
+def _number_or_nan(name: str, value: object) -> float:
     """A real number as a float (numpy included); NaN for anything else, refused by the range."""
     try:
         return real_number(name, value)
@@ -134,18 +139,13 @@ def _number_or_nan(name: str, value) -> float:
         return float("nan")
 
 
-def check_options(
-    scenario: str = "paper",
-    camera: str = "side",
-    fps: float = DEFAULT_FPS,
-    size: str | tuple[int, int] = DEFAULT_SIZE,
-    slowmo: float | None = None,
-    out: str | os.PathLike | None = None,
-    overlay: bool = True,
-) -> ClipOptions:
-    """Every option checked (ValueError, one line) before any work is done."""
+def check_options(scenario: str = "paper", options: ClipOptions | None = None,
+                  **fields: object) -> CheckedClip:
+    """The clip's options (a `ClipOptions`, or its fields as keywords) checked for a run of
+    ``scenario`` (ArgumentError, one line) before any work is done."""
     check_choice("scenario", scenario, SCENARIOS)
-    out = Path(out) if out is not None else Path("renders") / f"clip_{scenario}.mp4"
+    clip = ClipOptions.make(options, **fields)
+    out = Path(clip.out) if clip.out is not None else Path("renders") / f"clip_{scenario}.mp4"
     extension = out.suffix.lower()
     if extension not in EXTENSIONS:
         raise ArgumentError(
@@ -153,23 +153,21 @@ def check_options(
             f"use one of {', '.join(EXTENSIONS)}"
         )
     cameras, _ = scene_cameras_and_buffer()
-    if camera not in cameras:
-        raise ArgumentError(f"unknown camera {camera!r}; choose one of {', '.join(cameras)}")
-    if not 1 <= _number_or_nan("fps", fps) <= MAX_FPS:
+    if clip.camera not in cameras:
+        raise ArgumentError(f"unknown camera {clip.camera!r}; choose one of {', '.join(cameras)}")
+    if not 1 <= _number_or_nan("fps", clip.fps) <= MAX_FPS:
         raise ArgumentError(
-            f"<fps> {fps!r} must be a number from 1 to {MAX_FPS:g}; use e.g. <fps> 30"
+            f"<fps> {clip.fps!r} must be a number from 1 to {MAX_FPS:g}; use e.g. <fps> 30"
         )
+    slowmo = clip.slowmo
     if slowmo is not None and not 0 < _number_or_nan("slowmo", slowmo) <= 1000:
         raise ArgumentError(
             f"<slowmo> {slowmo!r} must be a number above 0 and at most 1000; e.g. 4"
         )
-    if isinstance(size, str):
-        size = parse_size(size, extension)
-    else:
-        size = parse_size(f"{size[0]}x{size[1]}", extension)
+    size = clip.size if isinstance(clip.size, str) else f"{clip.size[0]}x{clip.size[1]}"
     find_ffmpeg()  # a missing encoder is found before the run, not after it
-    slowmo = None if slowmo is None else float(slowmo)
-    return ClipOptions(scenario, camera, float(fps), size, slowmo, out, overlay)
+    return CheckedClip(scenario, clip.camera, float(clip.fps), parse_size(size, extension),
+                       None if slowmo is None else float(slowmo), out, clip.overlay)
 
 
 # ----------------------------------------------------------------------------- frames
@@ -335,7 +333,7 @@ class ClipPlan:
         )
 
 
-def plan_clip(result, options: ClipOptions) -> ClipPlan:
+def plan_clip(result, options: CheckedClip) -> ClipPlan:
     """The frames of a clip of a MuJoCo run (`simulate(..., "mujoco")`): the run sampled at the
     frame times, the tendon's colour and width from its force (vectorised over the frames)."""
     ts = result.timeseries
@@ -397,7 +395,7 @@ class ClipScene:
         self.close()
 
 
-def _bar(options: ClipOptions, count: int, progress: bool):
+def _bar(options: CheckedClip, count: int, progress: bool):
     from mtc_mujoco.core.progress import tqdm
 
     return tqdm(
@@ -408,7 +406,7 @@ def _bar(options: ClipOptions, count: int, progress: bool):
     )
 
 
-def render_frames(result, options: ClipOptions, progress: bool = True):
+def render_frames(result, options: CheckedClip, progress: bool = True):
     """Frames (uint8, H x W x 3, anti-aliased, with the overlay if asked) at the clip's frame
     times, and those times [s].
 
@@ -423,7 +421,7 @@ def render_frames(result, options: ClipOptions, progress: bool = True):
 
 
 def stream_clip(
-    scene: ClipScene, plan: ClipPlan, options: ClipOptions, path: Path, progress: bool = True
+    scene: ClipScene, plan: ClipPlan, options: CheckedClip, path: Path, progress: bool = True
 ) -> int:
     """Render every frame of `plan` in this thread while a `ClipWriter` filters, draws the
     overlay and encodes them to `path` in another; returns the number of frames written."""
@@ -452,43 +450,24 @@ def write_clip(frames, path: Path, fps: float) -> Path:
     return path
 
 
-CLIP_OPTIONS = ("scenario", "camera", "fps", "size", "slowmo", "out", "overlay")
-
-
-def render_clip(result=None, progress: bool = True, *, plan: RunPlan | None = None,
-                **options) -> Path:
+def render_clip(result: Result | None = None, progress: bool = True, *,
+                plan: RunPlan | None = None, spec: RunSpec | None = None,
+                options: ClipOptions | None = None, **fields: Any) -> Path:
     """Check the options, run the MuJoCo engine (unless given its result), render, write.
 
     result: a MuJoCo Result to draw (its own plan's model and scenario); plan: a MuJoCo run
-    plan to run and draw; else the run is made from ``scenario`` and the run options among
-    ``options`` (params, counter_movement, duration_s, timestep_s, drive and Parameters fields,
-    as for `simulate`). Clip options (see `check_options`): scenario ("paper" or "free"),
-    camera, fps, size ("WxH" or a pair), slowmo (None: slow enough for the clip to last at least
-    MIN_CLIP_S = 3 s), out (.mp4 or .gif; default renders/clip_<scenario>.mp4), overlay.
-    Returns the clip's path. An unusable MUJOCO_GL is refused in one line (GLUnavailable)
-    before any run. Frames are encoded while the next ones render (`stream_clip`); the clip
-    appears only when complete.
+    plan to run and draw; else the run of ``spec`` (a `RunSpec`) and the spec's fields among
+    ``fields`` (scenario, params, counter_movement, duration_s, timestep_s, drive and
+    Parameters fields, as for `simulate`). ``options`` (a `ClipOptions`, or its fields among
+    ``fields``): camera, fps, size ("WxH" or a pair), slowmo (None: slow enough for the clip to
+    last at least MIN_CLIP_S = 3 s), out (.mp4 or .gif; default renders/clip_<scenario>.mp4),
+    overlay. Returns the clip's path. An unusable MUJOCO_GL is refused in one line
+    (GLUnavailable) before any run. Frames are encoded while the next ones render
+    (`stream_clip`); the clip appears only when complete.
     """
-    run = {k: options.pop(k) for k in list(options) if k not in CLIP_OPTIONS}
-    if "engine" in run:
-        raise ArgumentError("a clip draws a MuJoCo run; drop <engine>")
-    if result is not None:
-        if result.plan is None or result.plan.engine != "mujoco" or "qpos" not in result.extras:
-            raise ArgumentError("<result> must be a MuJoCo run (simulate(..., \"mujoco\"))")
-        if run or plan is not None:
-            raise ArgumentError("give <result> or the run's options (or <plan>), not both")
-        plan = result.plan
-    elif plan is not None and plan.engine != "mujoco":
-        raise ArgumentError(f"<plan> is a {plan.engine} plan; a clip draws a MuJoCo run")
-    if plan is None:
-        from mtc_mujoco.engines.registry import make_plan
-
-        plan = make_plan(options.get("scenario", "paper"), "mujoco", **run)
-    if options.setdefault("scenario", plan.scenario) != plan.scenario:
-        raise ArgumentError(
-            f"<scenario> {options['scenario']!r} is not the run's ({plan.scenario!r}); drop one"
-        )
-    opts = check_options(**options)
+    mine, run = ClipOptions.split(fields)
+    plan = _clip_plan(result, plan, spec, run)
+    opts = check_options(plan.scenario, options, **mine)
     choose_gl_backend()
     if result is None:
         from mtc_mujoco.engines.simulate import run_plan
@@ -500,3 +479,31 @@ def render_clip(result=None, progress: bool = True, *, plan: RunPlan | None = No
         stream_clip(scene, frames, opts, tmp, progress)
     return opts.out
 
+
+def _clip_plan(result: Result | None, plan: RunPlan | None, spec: RunSpec | None,
+               run: dict[str, Any]) -> RunPlan:
+    """The MuJoCo plan a clip draws: the result's, the plan given, or the run's (``spec`` and
+    ``run``, its fields); ``scenario`` among ``run`` must be the plan's."""
+    scenario = run.pop("scenario", None)
+    if "engine" in run:
+        raise ArgumentError("a clip draws a MuJoCo run; drop <engine>")
+    if result is not None:
+        if result.plan is None or result.plan.engine != "mujoco" or "qpos" not in result.extras:
+            raise ArgumentError("<result> must be a MuJoCo run (simulate(..., \"mujoco\"))")
+        if run or plan is not None or spec is not None:
+            raise ArgumentError("give <result> or the run's options (or <plan>), not both")
+        plan = result.plan
+    elif plan is not None and plan.engine != "mujoco":
+        raise ArgumentError(f"<plan> is a {plan.engine} plan; a clip draws a MuJoCo run")
+    elif plan is not None and (run or spec is not None):
+        raise ArgumentError("give <plan> or the run's options, not both")
+    if plan is None:
+        from mtc_mujoco.engines.registry import make_plan
+
+        given = {} if scenario is None else {"scenario": scenario}
+        plan = make_plan(RunSpec.of(spec, "mujoco", **given, **run))
+    if scenario is not None and scenario != plan.scenario:
+        raise ArgumentError(
+            f"<scenario> {scenario!r} is not the run's ({plan.scenario!r}); drop one"
+        )
+    return plan

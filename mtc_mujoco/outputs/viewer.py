@@ -23,21 +23,20 @@ import os
 import sys
 import threading
 import time
+from typing import Any
 
 import numpy as np
 
 from mtc_mujoco.core.errors import ArgumentError
-from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.plan import RunPlan
+from mtc_mujoco.core.spec import RunSpec
 from mtc_mujoco.core.takeoff import REASONS, takeoff_margins
+from mtc_mujoco.outputs.clip_options import DEFAULT_SLOWDOWN, ViewOptions  # noqa: F401
 from mtc_mujoco.outputs.gl import GLUnavailable, display_fault, gl_fault
 from mtc_mujoco.outputs.rendering import FORCE_COLOR_MAX_N, tendon_rgba
 
 log = logging.getLogger(__name__)
 
-# Simulation runs this many times slower than the wall clock by default: the paper run
-# (0.571 s) then lasts 5.7 s on screen, the free run's push (0.224 s to take-off) 2.2 s.
-DEFAULT_SLOWDOWN = 10.0
 MAX_SLOWDOWN = 1000.0
 FRAME_S = 1.0 / 60.0  # wall-clock time between viewer syncs
 
@@ -154,34 +153,30 @@ class LiveRun:
         self.model.tendon_width[self.tendon] = self.base_width * (1.0 + force / FORCE_COLOR_MAX_N)
 
 
-def view(
-    scenario: str = "paper",
-    params: Parameters | None = None,
-    slowdown: float = DEFAULT_SLOWDOWN,
-    close_at_end: bool = False,
-    duration_s: float | None = None,
-    timestep_s: float | None = None,
-    *,
-    counter_movement: bool = False,
-    **overrides,
-) -> dict:
+def view(spec: RunSpec | str | None = None, options: ViewOptions | None = None, /,
+         **fields: Any) -> dict[str, Any]:
     """Run the scenario live in MuJoCo's viewer; return how it ended.
 
-    scenario, params, duration_s, timestep_s, counter_movement, overrides: the MuJoCo run, as
-    for `simulate`; slowdown: simulation runs this many times slower than the wall clock.
-    Returns {"scenario", "reason" ("plantarflexion_limit", "toe_reaction_zero", "end of run",
-    "window closed" or "diverged"), "end_time_s" (simulation time), "steps", "slowdown"}.
+    ``spec``: the MuJoCo run, a `RunSpec` or the scenario's name with the spec's fields among
+    ``fields`` (params, duration_s, timestep_s, counter_movement, drive, `Parameters`
+    fields), as for `simulate`; ``options`` (a `ViewOptions`, or its fields among ``fields``):
+    slowdown, how many times slower than the wall clock the simulation runs, and
+    close_at_end. Returns {"scenario", "reason" ("plantarflexion_limit", "toe_reaction_zero",
+    "end of run", "window closed" or "diverged"), "end_time_s" (simulation time), "steps",
+    "slowdown"}.
     """
     from mtc_mujoco.engines.registry import make_plan
 
-    plan = make_plan(scenario, "mujoco", duration_s=duration_s, timestep_s=timestep_s,
-                     params=params, counter_movement=counter_movement, **overrides)
-    return view_plan(plan, slowdown, close_at_end)
+    mine, run = ViewOptions.split(fields)
+    plan = make_plan(RunSpec.of(spec, "mujoco", **run))
+    return view_plan(plan, ViewOptions.make(options, **mine))
 
 
-def view_plan(plan: RunPlan, slowdown: float = DEFAULT_SLOWDOWN,
-              close_at_end: bool = False) -> dict:
+def view_plan(plan: RunPlan, options: ViewOptions | None = None, /,
+              **fields: Any) -> dict[str, Any]:
     """`view` of a plan made by `make_plan` (its engine MuJoCo)."""
+    chosen = ViewOptions.make(options, **fields)
+    slowdown, close_at_end = chosen.slowdown, chosen.close_at_end
     if plan.engine != "mujoco":
         raise ArgumentError(f"<plan> is a {plan.engine} plan; the viewer runs MuJoCo")
     scenario = plan.scenario
