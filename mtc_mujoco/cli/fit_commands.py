@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import Any
 
 from mtc_mujoco.cli.run_args import add_flag, add_grammar, add_run_options, run_choices
 from mtc_mujoco.core.errors import ArgumentError
@@ -48,11 +49,11 @@ def _add_fit_options(p: argparse.ArgumentParser, required: bool) -> None:
                    help="seconds (default the engine's step)")
 
 
-def _names(p: argparse.ArgumentParser, extra: dict) -> None:
+def _names(p: argparse.ArgumentParser, extra: dict[str, str]) -> None:
     p.set_defaults(option_names={**p.get_default("option_names"), **extra})
 
 
-def add_fit_parser(subparsers) -> None:
+def add_fit_parser(subparsers: Any) -> None:
     """Add the ``fit`` subcommand to ``subparsers``."""
     p = subparsers.add_parser(
         "fit",
@@ -75,7 +76,7 @@ def add_fit_parser(subparsers) -> None:
     p.set_defaults(handler=cmd_fit)
 
 
-def add_estimate_parser(subparsers) -> None:
+def add_estimate_parser(subparsers: Any) -> None:
     """Add the ``estimate`` subcommand to ``subparsers``."""
     p = subparsers.add_parser(
         "estimate",
@@ -126,17 +127,17 @@ def parse_starts(texts: list[str]) -> dict[str, float]:
     return out
 
 
-def _data_kwargs(args) -> dict:
+def _data_kwargs(args: argparse.Namespace) -> dict[str, Any]:
     return {"column": args.column, "platform": args.platform, "lowpass_hz": args.lowpass_hz,
             "flip_sign": args.flip_sign, "time_zero_s": args.time_zero}
 
 
-def _fit_kwargs(args) -> dict:
+def _fit_kwargs(args: argparse.Namespace) -> dict[str, Any]:
     return {"start": parse_starts(args.start), "window_s": parse_window(args.window),
             "starts": args.starts, "seed": args.seed}
 
 
-def cmd_fit(args) -> int:
+def cmd_fit(args: argparse.Namespace) -> int:
     """``fit``: fit the --range fields to --data; print the table, write --out; returns 0."""
     from mtc_mujoco.studies.fit.fitting import format_fit
     from mtc_mujoco.studies.fit.outputs import fit
@@ -152,7 +153,7 @@ def cmd_fit(args) -> int:
     return 0
 
 
-def _options_without_fit(args) -> list[str]:
+def _options_without_fit(args: argparse.Namespace) -> list[str]:
     """The options given that only a fit made here reads."""
     pairs = (("--range", args.ranges), ("--start", args.start), ("--window", args.window),
              ("--set", args.fixed), ("--muscle", args.muscle), ("--tendon", args.tendon),
@@ -160,7 +161,7 @@ def _options_without_fit(args) -> list[str]:
     return [flag for flag, value in pairs if value]
 
 
-def cmd_estimate(args) -> int:
+def cmd_estimate(args: argparse.Namespace) -> int:
     """``estimate``: the ankle-pivot and toe-pivot tendon forces of --data; returns 0."""
     from mtc_mujoco.studies.fit.estimate import format_estimate
     from mtc_mujoco.studies.fit.outputs import estimate

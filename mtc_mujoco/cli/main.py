@@ -13,17 +13,24 @@ import os
 import signal
 import sys
 import warnings
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any, TextIO
 
-from mtc_mujoco.cli import fit_commands, optimal_commands, outputs_commands, studies_commands
+from mtc_mujoco.cli import (
+    fit_commands,
+    optimal_commands,
+    outputs_commands,
+    steps_commands,
+    studies_commands,
+)
 from mtc_mujoco.cli.failures import error_report, route_warnings
 from mtc_mujoco.cli.run_args import (
     Parser,
-    add_allow_long,
     add_flag,
     add_run_options,
     plan_from_args,
-    run_choices,
+    spec_from_args,
 )
 from mtc_mujoco.core.errors import ArgumentError
 from mtc_mujoco.core.files import check_output_file
@@ -34,21 +41,25 @@ from mtc_mujoco.core.schema import table_keys
 from mtc_mujoco.core.transactions import OutputSet, Terminated
 from mtc_mujoco.core.validation import failures_at_run_time
 
-# Subcommands of the studies and outputs layers, registered in this order after main's own.
+Subparsers = Any  # argparse's _SubParsersAction (private)
+Handler = Callable[[argparse.Namespace], int]  # a subcommand's handler: its exit status
+
+# Subcommands of the studies and outputs layers, registered in this order after main's own;
+# each parser names its handler (``set_defaults(handler=...)``), the one dispatch of `main`.
 # None of their modules may import mujoco at import time (MUJOCO_GL is read at that import).
-EXTENSIONS = (
+EXTENSIONS: tuple[Callable[[Subparsers], object], ...] = (
     outputs_commands.add_render_parsers,
     outputs_commands.add_view_parser,
     outputs_commands.add_figures_parser,
     outputs_commands.add_report_parser,
     studies_commands.add_sweep_parser,
     studies_commands.add_bench_parser,
-    studies_commands.add_integrator_study_parser,
+    steps_commands.add_integrator_study_parser,
     studies_commands.add_sensitivity_parser,
-    studies_commands.add_bead_study_parser,
+    steps_commands.add_bead_study_parser,
     fit_commands.add_fit_parser,
     fit_commands.add_estimate_parser,
-    studies_commands.add_hill_step_study_parser,
+    steps_commands.add_hill_step_study_parser,
     optimal_commands.add_optimize_parser,
 )
 
@@ -76,7 +87,7 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _add_run_parsers(sub) -> None:
+def _add_run_parsers(sub: Subparsers) -> None:
     """The subcommands that run one scenario: simulate, export-osim, compare."""
     p = sub.add_parser("simulate", help="run one engine, print its peaks, write its results")
     add_run_options(p, engine="bondgraph", pivot=True)
@@ -89,6 +100,7 @@ def _add_run_parsers(sub) -> None:
         "coordinates.mot (degrees); or both (default)",
     )
     add_flag(p, "--force", "overwrite existing results in --out")
+    p.set_defaults(handler=cmd_simulate)
 
     p = sub.add_parser(
         "export-osim", help="write the OpenSim model (.osim) of a scenario, ready to run"
@@ -96,14 +108,16 @@ def _add_run_parsers(sub) -> None:
     add_run_options(p, window=False)
     p.add_argument("--out", type=Path, required=True, help="the .osim file to write")
     add_flag(p, "--force", "overwrite an existing --out")
+    p.set_defaults(handler=cmd_export_osim)
 
     p = sub.add_parser("compare", help="run the engines side by side; exit 1 on a deviation")
     add_run_options(p, window=False)
     p.add_argument("--timestep", type=float, default=None,
                    help="MuJoCo's step in seconds (default its own); the others sample on it")
+    p.set_defaults(handler=cmd_compare)
 
 
-def _add_study_parsers(sub) -> None:
+def _add_study_parsers(sub: Subparsers) -> None:
     """graph, timestep-study and reproduce."""
     p = sub.add_parser(
         "graph", help="print a bond graph's bonds, causality and state equations"
@@ -115,21 +129,17 @@ def _add_study_parsers(sub) -> None:
                    help="tendon law (default quadratic)")
     p.add_argument("--muscle", choices=MUSCLE_MODELS, default="eq1", help="muscle model")
     add_flag(p, "--latex", "also print the symbolic state equations in LaTeX")
+    p.set_defaults(handler=cmd_graph)
 
-    p = sub.add_parser("timestep-study", help="MuJoCo step size against the bond graph")
-    p.add_argument(
-        "--timesteps",
-        default="0.001,0.0009,0.0008,0.0005,0.0002,0.0001",
-        help="comma-separated steps in seconds",
-    )
-    add_allow_long(p, "a study")
+    steps_commands.add_timestep_study_parser(sub)
 
     p = sub.add_parser("reproduce", help="the main job: every engine and reading, with a table")
     p.add_argument("--out", type=Path, default=Path("renders"))
     add_flag(p, "--force", "overwrite existing results in --out")
+    p.set_defaults(handler=cmd_reproduce)
 
 
-def cmd_simulate(args) -> int:
+def cmd_simulate(args: argparse.Namespace) -> int:
     """``simulate``: run one engine and scenario, write its files, print the summary; returns 0."""
     from mtc_mujoco.core.results import FORMATS, result_files
     from mtc_mujoco.core.run_options import NOTE_RUN_ESTIMATE_S, format_seconds
@@ -158,7 +168,7 @@ def cmd_simulate(args) -> int:
     return 0
 
 
-def cmd_export_osim(args) -> int:
+def cmd_export_osim(args: argparse.Namespace) -> int:
     """``export-osim``: write the model as an OpenSim .osim file; returns 0."""
     path = check_output_file(args.out, (".osim",), args.force)
     outputs = OutputSet(path.parent, [path.name], args.force)
@@ -180,7 +190,7 @@ def cmd_export_osim(args) -> int:
     return 0
 
 
-def format_summary(summary: dict) -> str:
+def format_summary(summary: dict[str, Any]) -> str:
     """A run's summary dict as printable text: a title line, then one line per quantity."""
     title = (
         f"{summary['engine']} engine, {summary['scenario']} scenario, {summary['pivot']} "
@@ -198,14 +208,11 @@ def format_summary(summary: dict) -> str:
     return "\n".join(lines)
 
 
-def cmd_compare(args) -> int:
+def cmd_compare(args: argparse.Namespace) -> int:
     """``compare``: run every engine on a scenario and print the deviation table; returns 0 or 1."""
     from mtc_mujoco.studies.compare.engines import compare, format_rows
 
-    choices = run_choices(args, engine="mujoco")
-    for name in ("engine", "pivot", "duration_s"):
-        choices.pop(name)
-    comparison = compare(**choices)
+    comparison = compare(spec_from_args(args, engine="mujoco"))
     rows = comparison.rows
     print(format_rows(rows))
     if comparison.skipped:
@@ -220,7 +227,7 @@ def cmd_compare(args) -> int:
     return 0
 
 
-def cmd_graph(args) -> int:
+def cmd_graph(args: argparse.Namespace) -> int:
     """``graph``: print a bond graph's bonds, causality and symbolic equations; returns 0."""
     from mtc_mujoco.engines.graphs.describe import describe_graphs
 
@@ -231,38 +238,14 @@ def cmd_graph(args) -> int:
     return 0
 
 
-def cmd_timestep_study(args) -> int:
-    """``timestep-study``: MuJoCo's deviation from the bond graph per step [s]; 1 if none passes."""
-    from mtc_mujoco.studies.steps.estimates import check_study_time, timestep_study_s
-    from mtc_mujoco.studies.steps.timestep import format_study, parse_timesteps, run_study
-
-    steps = parse_timesteps(args.timesteps)
-    estimate, runs = timestep_study_s(steps)
-    line = check_study_time(estimate, runs, args.allow_long, "give fewer or larger --timesteps")
-    print(f"timestep-study: {line}", file=sys.stderr)
-    rows, chosen = run_study(steps)
-    print(format_study(rows, chosen))
-    return 0 if chosen is not None else 1
-
-
-def cmd_reproduce(args) -> int:
+def cmd_reproduce(args: argparse.Namespace) -> int:
     """``reproduce``: the main job (every run, figure, clip, report) into ``--out``; exit status."""
     from mtc_mujoco.outputs.reproduce import reproduce
 
     return reproduce(args.out, force=args.force)
 
 
-COMMANDS = {
-    "simulate": cmd_simulate,
-    "export-osim": cmd_export_osim,
-    "compare": cmd_compare,
-    "graph": cmd_graph,
-    "timestep-study": cmd_timestep_study,
-    "reproduce": cmd_reproduce,
-}
-
-
-def draws(args) -> str | None:
+def draws(args: argparse.Namespace) -> str | None:
     """What the command draws with: "offscreen" (render, report with a clip, reproduce),
     "window" (view), or None."""
     if args.command == "view":
@@ -274,7 +257,7 @@ def draws(args) -> str | None:
     return None  # render-bench sets MUJOCO_GL itself in each benchmark's own process
 
 
-def settle_gl(args) -> None:
+def settle_gl(args: argparse.Namespace) -> None:
     """Decide MUJOCO_GL before anything imports mujoco (it is read, and checked, at that import).
 
     A command that draws nothing unsets an unusable value, since nothing will draw; a renderer
@@ -305,11 +288,11 @@ class _StderrHandler(logging.StreamHandler):
     """Writes to whatever sys.stderr is at the time (a notebook or a test may replace it)."""
 
     @property
-    def stream(self):
+    def stream(self) -> TextIO:
         return sys.stderr
 
     @stream.setter
-    def stream(self, value) -> None:
+    def stream(self, value: TextIO) -> None:
         pass
 
 
@@ -333,11 +316,11 @@ def option_string(action: argparse.Action) -> str:
     return max(action.option_strings, key=len)
 
 
-def option_names(parser: argparse.ArgumentParser, args) -> dict[str, str]:
+def option_names(parser: argparse.ArgumentParser, args: argparse.Namespace) -> dict[str, str]:
     """Argument names of the Python API -> this command's options (duration_s -> --duration),
     so that a refusal names only the options the command has."""
     sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
-    names = {}
+    names: dict[str, str] = {}
     for action in sub.choices[args.command]._actions:
         if action.option_strings:
             names[action.dest] = names[f"{action.dest}_s"] = option_string(action)
@@ -352,7 +335,7 @@ def main(argv: list[str] | None = None) -> int:
 
     parser = build_parser()
     args = parser.parse_args(argv)
-    handler = COMMANDS.get(args.command) or args.handler
+    handler: Handler = args.handler
     logger = _setup_logging(args.quiet, args.debug)
     try:
         with warnings.catch_warnings():

@@ -3,14 +3,16 @@ OpenSim Moco)."""
 
 from __future__ import annotations
 
+import argparse
 from pathlib import Path
+from typing import Any
 
 from mtc_mujoco.cli.run_args import add_flag, add_grammar, refuse_param
 from mtc_mujoco.core.muscle_law import HILL_CURVES
 from mtc_mujoco.core.parameters import TENDON_LAWS
 
 
-def add_optimize_parser(subparsers) -> None:
+def add_optimize_parser(subparsers: Any) -> None:
     """Add the ``optimize`` subcommand to ``subparsers``."""
     from mtc_mujoco.studies.optimal.files import SOLVERS
     from mtc_mujoco.studies.optimal.solve import GOALS, MAX_MESH, MIN_MESH
@@ -53,7 +55,7 @@ def add_optimize_parser(subparsers) -> None:
     p.set_defaults(handler=cmd_optimize, option_names={"tendon_law": "--tendon", "fixed": "--set"})
 
 
-def cmd_optimize(args) -> int:
+def cmd_optimize(args: argparse.Namespace) -> int:
     """``optimize``: solve, check, write; print the goal, mesh check and replays; returns 0."""
     from mtc_mujoco.cli.run_args import run_overrides
     from mtc_mujoco.core.parameters import Parameters
@@ -70,7 +72,7 @@ def cmd_optimize(args) -> int:
     return 0
 
 
-def _print_summary(s: dict) -> None:
+def _print_summary(s: dict[str, Any]) -> None:
     """The goal, the solver's statistics, the mesh check, the bound and the replays."""
     solver = s["solver"]
     print(f"goal {s['goal']} = {s['goal_value']:.6g}: take-off {s['takeoff_time_s'] * 1e3:.2f} ms, "

@@ -8,16 +8,21 @@ import os
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
+from mtc_mujoco.cli.grammar import add_options, options_from_args
 from mtc_mujoco.cli.run_args import add_allow_long, add_flag, add_run_options, plan_from_args
+from mtc_mujoco.core.errors import ArgumentError
 from mtc_mujoco.core.transactions import OutputSet
 from mtc_mujoco.core.validation import check_count
-from mtc_mujoco.outputs.rendering import BACKENDS, DEFAULT_FPS, MIN_CLIP_S
+from mtc_mujoco.outputs.clip_options import ClipOptions, ViewOptions
+from mtc_mujoco.outputs.rendering import BACKENDS
 from mtc_mujoco.outputs.report import DEFAULT_CLIP
-from mtc_mujoco.outputs.viewer import DEFAULT_SLOWDOWN
+
+Subparsers = Any  # argparse's _SubParsersAction (private)
 
 
-def add_figures_parser(subparsers) -> argparse.ArgumentParser:
+def add_figures_parser(subparsers: Subparsers) -> argparse.ArgumentParser:
     """Add the ``figures`` subcommand to ``subparsers``; returns its parser."""
     p = subparsers.add_parser(
         "figures", help="the paper's Fig. 8 and 15 rebuilt, and the free and Hill figures"
@@ -32,7 +37,7 @@ def add_figures_parser(subparsers) -> argparse.ArgumentParser:
     return p
 
 
-def cmd_figures(args) -> int:
+def cmd_figures(args: argparse.Namespace) -> int:
     """``figures``: write the figures into ``--out`` in each ``--format``; returns 0."""
     from mtc_mujoco.outputs.figures import check_figure_options, write_figures
 
@@ -43,7 +48,7 @@ def cmd_figures(args) -> int:
     return 0
 
 
-def add_report_parser(subparsers) -> argparse.ArgumentParser:
+def add_report_parser(subparsers: Subparsers) -> argparse.ArgumentParser:
     """Add the ``report`` subcommand to ``subparsers``; returns its parser."""
     p = subparsers.add_parser("report", help="every run, figures, a clip and report.md")
     p.add_argument("--out", type=Path, default=Path("renders"), help="folder (default renders/)")
@@ -55,12 +60,13 @@ def add_report_parser(subparsers) -> argparse.ArgumentParser:
     return p
 
 
-def cmd_report(args) -> int:
+def cmd_report(args: argparse.Namespace) -> int:
     """``report``: every run, the figures, a clip and report.md into ``--out``; returns 0."""
     from mtc_mujoco.outputs.report import write_report
 
     if not args.clip and (args.clip_size or args.clip_format):
-        raise ValueError("--clip-size and --clip-format describe the clip; drop them or --no-clip")
+        raise ArgumentError(
+            "--clip-size and --clip-format describe the clip; drop them or --no-clip")
     clip = {
         "size": args.clip_size or DEFAULT_CLIP["size"],
         "extension": f".{args.clip_format or 'gif'}",
@@ -70,27 +76,11 @@ def cmd_report(args) -> int:
     return 0
 
 
-def add_render_parsers(subparsers) -> argparse.ArgumentParser:
+def add_render_parsers(subparsers: Subparsers) -> argparse.ArgumentParser:
     """Add the ``render`` and ``render-bench`` subcommands; returns the ``render`` parser."""
     p = subparsers.add_parser("render", help="render a MuJoCo clip (tendon coloured by force)")
     add_run_options(p)
-    p.add_argument("--camera", default="side", help="camera in mjcf/scene.xml (default side)")
-    p.add_argument("--fps", type=float, default=DEFAULT_FPS, help="frames per second of the clip")
-    p.add_argument("--size", default="640x360", help="WIDTHxHEIGHT (default 640x360)")
-    p.add_argument(
-        "--slowmo",
-        type=float,
-        default=None,
-        help=f"play FACTOR times slower (default: the smallest whole factor that makes the clip "
-        f"last at least {MIN_CLIP_S:g} s: 6 for the paper run, 14 for the free one)",
-    )
-    add_flag(p, "--overlay", "the text and the inset over the clip", default=True)
-    p.add_argument(
-        "--out",
-        type=Path,
-        default=None,
-        help="FILE.mp4 or FILE.gif (default renders/clip_<scenario>.mp4)",
-    )
+    add_options(p, ClipOptions, parse={"size": str})
     add_flag(p, "--force", "overwrite an existing clip")
     p.set_defaults(handler=cmd_render)
 
@@ -126,25 +116,17 @@ def add_render_parsers(subparsers) -> argparse.ArgumentParser:
     return p
 
 
-def cmd_render(args) -> int:
+def cmd_render(args: argparse.Namespace) -> int:
     """``render``: write a MuJoCo clip with the tendon coloured by its force [N]; returns 0."""
     from mtc_mujoco.outputs.rendering import check_options, render_clip
 
     plan = plan_from_args(args, engine="mujoco")
-    options = dict(
-        scenario=args.scenario,
-        camera=args.camera,
-        fps=args.fps,
-        size=args.size,
-        slowmo=args.slowmo,
-        out=args.out,
-        overlay=getattr(args, "overlay", True),
-    )
-    opts = check_options(**options)
+    options = options_from_args(args, ClipOptions)
+    opts = check_options(args.scenario, options)
     outputs = OutputSet(opts.out.parent, [opts.out.name], getattr(args, "force", False))
     start = time.perf_counter()
     with outputs as staging:
-        render_clip(plan=plan, **{**options, "out": staging / opts.out.name})
+        render_clip(plan=plan, options=options.replace(out=staging / opts.out.name))
     path = opts.out
     print(
         f"wrote {path} ({path.stat().st_size / 1e3:.0f} kB) in {time.perf_counter() - start:.1f} s"
@@ -152,7 +134,7 @@ def cmd_render(args) -> int:
     return 0
 
 
-def cmd_render_bench(args) -> int:
+def cmd_render_bench(args: argparse.Namespace) -> int:
     """``render-bench``: print frames per second of each backend, bare and for the clip
     pipeline, against the targets; returns 1 if no backend could run."""
     from mtc_mujoco.outputs.render_bench import benchmark_fps, format_bench
@@ -161,10 +143,11 @@ def cmd_render_bench(args) -> int:
     size = parse_size(args.size)
     backends = [b.strip() for b in args.backends.split(",") if b.strip()]
     if not backends:
-        raise ValueError("--backends is empty; give e.g. --backends egl,osmesa")
+        raise ArgumentError("--backends is empty; give e.g. --backends egl,osmesa")
     for backend in backends:
         if backend not in BACKENDS:
-            raise ValueError(f"unknown backend {backend!r}; choose from {', '.join(BACKENDS)}")
+            raise ArgumentError(
+                f"unknown backend {backend!r}; choose from {', '.join(BACKENDS)}")
     check_count("frames", args.frames, 2)
     check_count("repeats", args.repeats, 1)
     from mtc_mujoco.core.run_options import check_command_time
@@ -180,7 +163,7 @@ def cmd_render_bench(args) -> int:
     return 0 if any("error" not in r for r in rows) else 1
 
 
-def add_view_parser(subparsers) -> argparse.ArgumentParser:
+def add_view_parser(subparsers: Subparsers) -> argparse.ArgumentParser:
     """Add the ``view`` subcommand to ``subparsers``; returns its parser."""
     p = subparsers.add_parser(
         "view",
@@ -190,27 +173,19 @@ def add_view_parser(subparsers) -> argparse.ArgumentParser:
         "its force; the free scenario stops at take-off.",
     )
     add_run_options(p)
-    p.add_argument(
-        "--speed",
-        type=float,
-        default=DEFAULT_SLOWDOWN,
-        metavar="FACTOR",
-        help=f"run FACTOR times slower than real time (default {DEFAULT_SLOWDOWN:g}: the paper "
-        "run lasts 5.7 s, the free push 2.2 s)",
-    )
-    add_flag(p, "--close-at-end", "close the window when it ends")
-    p.set_defaults(handler=cmd_view, option_names={**p.get_default("option_names"),
-                                                   "slowdown": "--speed"})
+    add_options(p, ViewOptions)
+    p.set_defaults(handler=cmd_view)
     return p
 
 
-def cmd_view(args) -> int:
+def cmd_view(args: argparse.Namespace) -> int:
     """``view``: run a scenario live in mujoco.viewer, slowed down; returns 1 if it diverged."""
     from mtc_mujoco.outputs.viewer import check_slowdown, view_plan
 
     plan = plan_from_args(args, engine="mujoco")
-    check_slowdown(args.speed)
-    ended = view_plan(plan, slowdown=args.speed, close_at_end=args.close_at_end)
+    options = options_from_args(args, ViewOptions)
+    check_slowdown(options.slowdown)
+    ended = view_plan(plan, options)
     print(
         f"{ended['scenario']} scenario: {ended['reason']} at t = {ended['end_time_s']:.4f} s "
         f"({ended['steps']} steps, {ended['slowdown']:g}x slower than real time)"

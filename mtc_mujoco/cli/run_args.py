@@ -12,7 +12,9 @@ sensitivity analysis's bounds; --param is refused, naming the option meant.
 from __future__ import annotations
 
 import argparse
+from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 from mtc_mujoco.core.drive_kinds import KINDS
 from mtc_mujoco.core.errors import ArgumentError
@@ -25,6 +27,7 @@ from mtc_mujoco.core.parameters import (
 )
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.run_options import ENGINES, PIVOTS, SCENARIOS
+from mtc_mujoco.core.spec import RunSpec
 
 
 class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
@@ -35,13 +38,16 @@ class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
         flag = isinstance(action, argparse._StoreTrueAction | argparse._StoreFalseAction)
         if flag or "default" in text or action.default in (None, [], argparse.SUPPRESS):
             return text
+        if isinstance(action.default, list | tuple):  # several values: as they are typed
+            shown = " ".join(str(v) for v in action.default).replace("%", "%%")
+            return f"{text} (default: {shown})"
         return super()._get_help_string(action)
 
 
 class Parser(argparse.ArgumentParser):
     """An argument parser whose --help shows the defaults (`HelpFormatter`)."""
 
-    def __init__(self, *args, **kwargs):
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
         kwargs.setdefault("formatter_class", HelpFormatter)
         super().__init__(*args, **kwargs)
 
@@ -60,11 +66,13 @@ GRAMMAR = {
 class _Refused(argparse.Action):
     """An option that is not the package's grammar: refused in one line naming the one meant."""
 
-    def __init__(self, option_strings, dest, meant: str, **kwargs):
+    def __init__(self, option_strings: Sequence[str], dest: str, meant: str,
+                 **kwargs: Any) -> None:
         self.meant = meant
         super().__init__(option_strings, dest, nargs=1, help=argparse.SUPPRESS, **kwargs)
 
-    def __call__(self, parser, namespace, values, option_string=None):
+    def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace,
+                 values: Any, option_string: str | None = None) -> None:
         metavar, text = GRAMMAR[self.meant]
         parser.exit(2, f"mtc-mujoco: error: {option_string} is not an option; use {self.meant} "
                     f"{metavar}: {text}\n")
@@ -79,10 +87,15 @@ def add_grammar(parser: argparse.ArgumentParser, flag: str, dest: str,
 
 
 def add_flag(parser: argparse.ArgumentParser, flag: str, help: str,
-             default: bool | None = False) -> None:
+             default: bool | None = False, dest: str | None = None) -> None:
     """Add a boolean option, the one pattern of every flag: ``--name`` and ``--no-name``
-    (default False, True, or None where the command decides)."""
-    parser.add_argument(flag, action=argparse.BooleanOptionalAction, default=default, help=help)
+    (default False, True, or None where the command decides; ``dest`` default the name)."""
+    if dest is None:
+        parser.add_argument(flag, action=argparse.BooleanOptionalAction, default=default,
+                            help=help)
+    else:
+        parser.add_argument(flag, action=argparse.BooleanOptionalAction, default=default,
+                            help=help, dest=dest)
 
 
 def refuse_param(parser: argparse.ArgumentParser, meant: str = "--set") -> None:
@@ -91,8 +104,6 @@ def refuse_param(parser: argparse.ArgumentParser, meant: str = "--set") -> None:
 
 
 def _spec_help(name: str) -> str:
-    from mtc_mujoco.core.spec import RunSpec
-
     return RunSpec.doc(name)
 
 
@@ -153,6 +164,8 @@ def add_run_options(
         "muscle_model": "--muscle", "tendon_law": "--tendon", "fixed": "--set",
         "hill_activation": "--hill-activation",
         "counter_movement": "--counter-movement",
+        # the fields --counter-movement sets are given as --set NAME=VALUE
+        **{name: f"--set {name}" for name in COUNTER_MOVEMENT_START},
     })
     if window:
         parser.add_argument("--duration", type=float, default=None,
@@ -161,11 +174,11 @@ def add_run_options(
                             help=_spec_help("timestep_s"))
 
 
-def run_overrides(args) -> dict:
+def run_overrides(args: argparse.Namespace) -> dict[str, Any]:
     """The Parameters fields the options set (the fixed assignments, --tendon, --muscle,
     --hill-activation), each given once; an option and an assignment that disagree are
     refused."""
-    overrides: dict = {}
+    overrides: dict[str, Any] = {}
     for text in args.fixed:
         name, value = parse_assignment(text)
         if name in overrides:
@@ -184,18 +197,12 @@ def run_overrides(args) -> dict:
     return overrides
 
 
-def run_choices(args, engine: str | None = None) -> dict:
+def run_choices(args: argparse.Namespace, engine: str | None = None) -> dict[str, Any]:
     """`make_plan`'s keyword arguments from the options (``engine`` for a command without
     --engine): scenario, engine, pivot, duration_s, timestep_s, counter_movement and the
     Parameters overrides."""
     overrides = run_overrides(args)
-    explicit = sorted(set(COUNTER_MOVEMENT_START) & set(overrides))
-    if args.counter_movement and explicit:
-        raise ArgumentError(
-            f"--counter-movement sets {', '.join(COUNTER_MOVEMENT_START)}; drop it or "
-            f"--set {explicit[0]}"
-        )
-    choices = {
+    choices: dict[str, Any] = {
         "scenario": args.scenario,
         "engine": engine or args.engine,
         "pivot": getattr(args, "pivot", "toe"),
@@ -204,13 +211,15 @@ def run_choices(args, engine: str | None = None) -> dict:
         "counter_movement": args.counter_movement,
         **overrides,
     }
+    if getattr(args, "backend", None) is not None:
+        choices["backend"] = args.backend
     drive = drive_from_args(args)
     if drive is not None:
         choices["drive"] = drive
     return choices
 
 
-def drive_from_args(args):
+def drive_from_args(args: argparse.Namespace) -> Any:
     """The table --drive names (read and checked: `core.drive_files.read_drive`), or None for
     Eq. 1; --drive-column or --drive-kind without --drive is refused."""
     from mtc_mujoco.core.drive_files import read_drive
@@ -225,7 +234,13 @@ def drive_from_args(args):
     return read_drive(path, column, kind)
 
 
-def plan_from_args(args, engine: str | None = None) -> RunPlan:
+def spec_from_args(args: argparse.Namespace, engine: str | None = None) -> RunSpec:
+    """The run specification the options describe (`RunSpec.of`; each choice is checked when
+    the run is planned)."""
+    return RunSpec.of(**run_choices(args, engine))
+
+
+def plan_from_args(args: argparse.Namespace, engine: str | None = None) -> RunPlan:
     """The run plan the options describe (`registry.make_plan`, every choice checked)."""
     from mtc_mujoco.engines.registry import make_plan
 
