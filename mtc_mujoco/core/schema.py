@@ -241,3 +241,58 @@ COLUMN_SCHEMA: tuple[Column, ...] = (
     Column("contractile_power_W", "W", "power delivered by the contractile element (positive "
            "while it shortens)", _HILL),
 )
+
+
+@dataclass(frozen=True)
+class StudyKey:
+    """One key or column a study's file holds beside the run summary's keys (a sweep's CSV
+    holds those too): its name, SI unit ("" for names and ratios), meaning and file."""
+
+    name: str
+    unit: str
+    meaning: str
+    file: str
+
+
+_SWEEP_JSON = "sweep.json"
+_SENSITIVITY = "sensitivity.csv"
+STUDY_SCHEMA: tuple[StudyKey, ...] = (
+    StudyKey("error", "", "empty, or the one line that refused or ended the variant's run",
+             "sweep.csv"),
+    StudyKey("engine", "", "the engine every variant runs on", _SWEEP_JSON),
+    StudyKey("scenario", "", "paper or free", _SWEEP_JSON),
+    StudyKey("timestep_s", "s", "the step given for every variant (null: each its own)",
+             _SWEEP_JSON),
+    StudyKey("duration_s", "s", "the window given for every variant (null: each its own)",
+             _SWEEP_JSON),
+    StudyKey("parameters", "", "the swept Parameters fields, in the CSV's order", _SWEEP_JSON),
+    StudyKey("backend", "", "MuJoCo's backend, when not cpu", _SWEEP_JSON),
+    StudyKey("base", "", "the base run's Parameters fields that differ from the defaults",
+             _SWEEP_JSON),
+    StudyKey("drive", "", "the drive table (kind, samples, span, sha256), when not Eq. 1",
+             _SWEEP_JSON),
+    StudyKey("provenance", "", "the versions that started the sweep", _SWEEP_JSON),
+    StudyKey("store", "", "the database holding the rows (sweep.sqlite)", _SWEEP_JSON),
+    StudyKey("method", "", "a sensitivity analysis's method: sobol or morris", _SWEEP_JSON),
+    StudyKey("ranges", "", "a sensitivity analysis's [low, high] of each swept field",
+             _SWEEP_JSON),
+    StudyKey("samples", "", "a sensitivity analysis's N (Sobol' base samples, Morris "
+             "trajectories)", _SWEEP_JSON),
+    StudyKey("seed", "", "a sensitivity analysis's sampling and bootstrap seed", _SWEEP_JSON),
+    StudyKey("output", "", "the summary key analysed", _SENSITIVITY),
+    StudyKey("parameter", "", "the Parameters field its indices are of", _SENSITIVITY),
+    StudyKey("S1", "", "Sobol' first-order index", _SENSITIVITY),
+    StudyKey("S1_conf", "", "its 95 % bootstrap half-width", _SENSITIVITY),
+    StudyKey("ST", "", "Sobol' total index", _SENSITIVITY),
+    StudyKey("ST_conf", "", "its 95 % bootstrap half-width", _SENSITIVITY),
+    StudyKey("mu_star", "output's", "Morris: mean absolute elementary effect", _SENSITIVITY),
+    StudyKey("mu_star_conf", "output's", "its 95 % bootstrap half-width", _SENSITIVITY),
+    StudyKey("sigma", "output's", "Morris: the elementary effects' spread", _SENSITIVITY),
+)
+"""Every key a sweep (sweep.csv's own column, sweep.json) or a sensitivity analysis
+(sweep.json's design keys, sensitivity.csv) writes beside the run summary's keys."""
+
+
+def study_keys(file: str) -> tuple[str, ...]:
+    """The keys `STUDY_SCHEMA` lists for one file, in its order."""
+    return tuple(key.name for key in STUDY_SCHEMA if key.file == file)

@@ -129,7 +129,7 @@ def run_parameters(scenario: str, params: Parameters | None, overrides: dict,
         if explicit:
             raise ArgumentError(
                 f"<counter_movement> sets {', '.join(COUNTER_MOVEMENT_START)}; drop it or "
-                f"{explicit[0]}"
+                f"<{explicit[0]}>"
             )
         overrides = {**COUNTER_MOVEMENT_START, **overrides}
     params = params or _DEFAULT
