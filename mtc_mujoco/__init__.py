@@ -15,6 +15,9 @@ The public API, each callable any number of times:
 - `sweep(scenario, engine, specs, out, ...)`: a resumable parameter sweep (sweep.csv);
 - `sensitivity(scenario, engine, method, ranges, samples, outputs, out, ...)`: Sobol' or
   Morris indices;
+- `RunSpec`: one run's choices as asked, which `simulate`, `make_plan`, `compare`, `sweep`,
+  `sensitivity`, `render_clip` and `view` take in place of the scenario and its keywords;
+  `SweepOptions`, `SensitivityOptions`, `CompareOptions`: a study's options in one object;
 - `read_measurement(path, ...)`: a recorded trace (CSV, OpenSim .mot/.sto, C3D) as a
   `Measurement` in SI units;
 - `fit(data, output, ranges, ...)`: chosen `Parameters` fields fitted to a measured trace, a
@@ -59,14 +62,18 @@ from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.provenance import package_version
 from mtc_mujoco.core.results import BatchRow, Result, load
+from mtc_mujoco.core.spec import RunSpec
 from mtc_mujoco.core.schema import SUMMARY_SCHEMA, SummaryKey
 from mtc_mujoco.engines.registry import make_plan
 from mtc_mujoco.engines.simulate import run_plan, simulate
 from mtc_mujoco.studies.compare.engines import Comparison, compare
+from mtc_mujoco.studies.compare.options import CompareOptions
 from mtc_mujoco.studies.fit.estimate import Estimate
 from mtc_mujoco.studies.fit.fitting import FitResult
 from mtc_mujoco.studies.fit.outputs import estimate, fit
 from mtc_mujoco.studies.sensitivity.analysis import run_sensitivity as sensitivity
+from mtc_mujoco.studies.sensitivity.options import SensitivityOptions
+from mtc_mujoco.studies.sweep.options import SweepOptions
 from mtc_mujoco.studies.sweep.run import run_sweep as sweep
 
 if TYPE_CHECKING:  # the names loaded on first use, for type checkers and IDEs
@@ -92,6 +99,7 @@ _LAZY = {
 __all__ = [
     "ArgumentError",
     "BatchRow",
+    "CompareOptions",
     "Comparison",
     "EquationOneDrive",
     "Estimate",
@@ -104,9 +112,12 @@ __all__ = [
     "ResultRefused",
     "RunFailure",
     "RunPlan",
+    "RunSpec",
     "SUMMARY_SCHEMA",
+    "SensitivityOptions",
     "SimulationDiverged",
     "SummaryKey",
+    "SweepOptions",
     "TableDrive",
     "UnsupportedRun",
     "__version__",

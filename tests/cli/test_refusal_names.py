@@ -234,9 +234,19 @@ def _api_only_names() -> set[str]:
     from mtc_mujoco.studies.sensitivity.analysis import run_sensitivity
     from mtc_mujoco.studies.sweep.run import run_sweep
 
+    from mtc_mujoco.core.spec import RunSpec
+    from mtc_mujoco.outputs.clip_options import ClipOptions, ViewOptions
+    from mtc_mujoco.studies.compare.options import CompareOptions
+    from mtc_mujoco.studies.sensitivity.options import SensitivityOptions
+    from mtc_mujoco.studies.sweep.options import SweepOptions
+
     names = set()
     for function in (make_plan, simulate, render_clip, view, compare, run_sensitivity, run_sweep):
         names |= {n for n in inspect.signature(function).parameters if "_" in n}
+    # the entries' keyword fields: the run specification's and the options objects'
+    for options in (RunSpec, SweepOptions, SensitivityOptions, CompareOptions, ClipOptions,
+                    ViewOptions):
+        names |= {n for n in options.field_names() if "_" in n}
     return names - set(field_names())
 
 
