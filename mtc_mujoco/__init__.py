@@ -62,8 +62,8 @@ from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.provenance import package_version
 from mtc_mujoco.core.results import BatchRow, Result, load
-from mtc_mujoco.core.spec import RunSpec
 from mtc_mujoco.core.schema import SUMMARY_SCHEMA, SummaryKey
+from mtc_mujoco.core.spec import RunSpec
 from mtc_mujoco.engines.registry import make_plan
 from mtc_mujoco.engines.simulate import run_plan, simulate
 from mtc_mujoco.studies.compare.engines import Comparison, compare

@@ -149,16 +149,7 @@ def add_run_options(
     add_flag(parser, "--counter-movement", _spec_help("counter_movement"))
     add_grammar(parser, "--set", "fixed")
     refuse_param(parser, param_means)
-    parser.add_argument(
-        "--drive", type=Path, default=None, metavar="FILE",
-        help="drive the muscle by a table instead of Eq. 1: a .csv (time_s,muscle_force_N for "
-        "the eq1 muscle, time_s,activation_1 or time_s,excitation_1 for hill), .sto or .mot; "
-        "natural cubic spline, never extrapolated (default window: the table's end)",
-    )
-    parser.add_argument("--drive-column", default=None, metavar="NAME",
-                        help="the --drive file's value column, where it has several")
-    parser.add_argument("--drive-kind", choices=tuple(KINDS), default=None,
-                        help="the value column's kind, where its name does not say")
+    _add_drive_options(parser)
     # the API's names in refusals -> this command's options (`cli.main.option_names`)
     parser.set_defaults(option_names={
         "muscle_model": "--muscle", "tendon_law": "--tendon", "fixed": "--set",
@@ -172,6 +163,20 @@ def add_run_options(
                             help=_spec_help("duration_s"))
         parser.add_argument("--timestep", type=float, default=None,
                             help=_spec_help("timestep_s"))
+
+
+def _add_drive_options(parser: argparse.ArgumentParser) -> None:
+    """--drive FILE, with --drive-column and --drive-kind where the file's names do not say."""
+    parser.add_argument(
+        "--drive", type=Path, default=None, metavar="FILE",
+        help="drive the muscle by a table instead of Eq. 1: a .csv (time_s,muscle_force_N for "
+        "the eq1 muscle, time_s,activation_1 or time_s,excitation_1 for hill), .sto or .mot; "
+        "natural cubic spline, never extrapolated (default window: the table's end)",
+    )
+    parser.add_argument("--drive-column", default=None, metavar="NAME",
+                        help="the --drive file's value column, where it has several")
+    parser.add_argument("--drive-kind", choices=tuple(KINDS), default=None,
+                        help="the value column's kind, where its name does not say")
 
 
 def run_overrides(args: argparse.Namespace) -> dict[str, Any]:

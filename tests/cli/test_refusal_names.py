@@ -226,19 +226,18 @@ def test_the_probe_covers_every_subcommand_and_option():
 def _api_only_names() -> set[str]:
     """Argument names of the Python API that the command line spells otherwise (duration_s is
     --duration): those of the API's entry points, less the Parameters fields."""
+    from mtc_mujoco.core.spec import RunSpec
     from mtc_mujoco.engines.registry import make_plan
     from mtc_mujoco.engines.simulate import simulate
+    from mtc_mujoco.outputs.clip_options import ClipOptions, ViewOptions
     from mtc_mujoco.outputs.rendering import render_clip
     from mtc_mujoco.outputs.viewer import view
     from mtc_mujoco.studies.compare.engines import compare
-    from mtc_mujoco.studies.sensitivity.analysis import run_sensitivity
-    from mtc_mujoco.studies.sweep.run import run_sweep
-
-    from mtc_mujoco.core.spec import RunSpec
-    from mtc_mujoco.outputs.clip_options import ClipOptions, ViewOptions
     from mtc_mujoco.studies.compare.options import CompareOptions
+    from mtc_mujoco.studies.sensitivity.analysis import run_sensitivity
     from mtc_mujoco.studies.sensitivity.options import SensitivityOptions
     from mtc_mujoco.studies.sweep.options import SweepOptions
+    from mtc_mujoco.studies.sweep.run import run_sweep
 
     names = set()
     for function in (make_plan, simulate, render_clip, view, compare, run_sensitivity, run_sweep):

@@ -133,20 +133,10 @@ def run_sensitivity(
     store beside them is resumed. Returns a SensitivityReport."""
     given = {"method": method, "samples": samples, "outputs": outputs}
     options, spec = sensitivity_arguments(options, spec, engine, given, fields)
-    check_seed_and_outputs(options.seed, options.outputs)
-    if out is None:
-        raise ArgumentError("give <out>, the analysis's folder")
-    base = make_plan(spec)
-    threads, batch = sweep.check_run_settings(options.threads, options.batch)
-    sweep.check_backend(base, options.dask)
-    check_design(options.method, options.samples, ranges)
+    base, folder, threads, batch, analysed = _checked(options, spec, ranges, out)
     names = [n for n, _, _ in ranges]
-    sweep.check_swept(base, names)
-    analysed = check_outputs(options.outputs or DEFAULT_OUTPUTS[base.scenario], names,
-                             base.engine, base.scenario)
     design = _design(base, options, ranges)
     check_design_time(design.variants, threads, allow_long, on_estimate)
-    folder = Path(out)
     written = OutputSet(folder, [CSV_NAME, PLOT_NAME], force, owner="sensitivity")
     ran = _run_points(design.variants, folder, _config(base, options, ranges), threads, batch,
                       progress, options.dask)
@@ -159,6 +149,25 @@ def run_sensitivity(
     return SensitivityReport(csv_path=folder / CSV_NAME, plot_path=folder / PLOT_NAME,
                              runs=len(design.grid), ran=ran,
                              distinct=len(design.variants.grid), rows=tuple(rows))
+
+
+def _checked(options: SensitivityOptions, spec: RunSpec, ranges: Sequence[Range],
+             out: str | os.PathLike | None
+             ) -> tuple[RunPlan, Path, int, int | None, tuple[str, ...]]:
+    """(the base plan, the folder, threads, batch, the outputs analysed): every choice checked
+    before any work."""
+    check_seed_and_outputs(options.seed, options.outputs)
+    if out is None:
+        raise ArgumentError("give <out>, the analysis's folder")
+    base = make_plan(spec)
+    threads, batch = sweep.check_run_settings(options.threads, options.batch)
+    sweep.check_backend(base, options.dask)
+    check_design(options.method, options.samples, ranges)
+    names = [n for n, _, _ in ranges]
+    sweep.check_swept(base, names)
+    analysed = check_outputs(options.outputs or DEFAULT_OUTPUTS[base.scenario], names,
+                             base.engine, base.scenario)
+    return base, Path(out), threads, batch, analysed
 
 
 def _design(base: RunPlan, options: SensitivityOptions, ranges: Sequence[Range]) -> Design:
