@@ -8,7 +8,13 @@ cannot fall behind it:
 - ``summary-schema``: every `summary.json` key with its unit and meaning (`SUMMARY_SCHEMA`);
 - ``timeseries-columns``: the time-series columns (`core.schema.COLUMN_SCHEMA`);
 - ``sensitivity-columns``: `sensitivity.csv`'s columns per method;
+- ``muscle-analysis``: how OpenSim's MuscleAnalysis outputs read against the time-series columns
+  (`core.schema.MUSCLE_ANALYSIS_READINGS`);
 - ``api-names``: the names of `mtc_mujoco.__all__`, each linked to its entry on the API page;
+- ``architecture``: every module of the package by layer, with the first sentence of its
+  docstring (read from the source, nothing imported);
+- ``extras``: the optional extras of `pyproject.toml`, each with what it adds
+  (`[tool.mtc_mujoco.extras]`) and its packages;
 - ``sample TITLE``: the section TITLE of the committed sample's `renders/report.md` or
   `renders/reproduction.md`, as `reproduce` wrote it (its figure links pointed at renders/).
 
@@ -85,6 +91,24 @@ def timeseries_columns() -> str:
     return "\n".join(lines)
 
 
+def muscle_analysis() -> str:
+    """How each output of OpenSim's MuscleAnalysis reads against the package's columns."""
+    from mtc_mujoco.core.schema import MUSCLE_ANALYSIS_READINGS
+
+    symbols = {"cos_alpha": "cos α", "l_opt_m": "l_opt", "v_max_m_per_s": "v_max l_opt"}
+    lines = ["| MuscleAnalysis output | the package's column | reads as |", "|---|---|---|"]
+    for reading in MUSCLE_ANALYSIS_READINGS:
+        if reading.column:
+            name = reading.factor.removeprefix("1/")
+            factor = "" if name == "1" else f" {'/' if name != reading.factor else '·'} "
+            factor += symbols.get(name, "")
+            column = f"`{reading.column}` = `{reading.output}`{factor}"
+        else:
+            column = "–"
+        lines.append(f"| `{reading.output}` | {column} | {_cell(reading.meaning)} |")
+    return "\n".join(lines)
+
+
 def sensitivity_columns() -> str:
     """`sensitivity.csv`'s columns for each method."""
     from mtc_mujoco.studies.sensitivity.analysis import COLUMNS
@@ -117,6 +141,52 @@ def sample_section(title: str, depth: int) -> str:
     raise KeyError(f"no section {title!r} in renders/report.md or renders/reproduction.md")
 
 
+# The layers from the top down, as `pyproject.toml`'s import-linter contract orders them
+LAYERS = ("cli", "outputs", "studies", "engines", "bondgraph", "core")
+
+
+def _first_sentence(path: Path) -> str:
+    """The first sentence of a module's docstring (its first paragraph up to a full stop)."""
+    import ast
+
+    doc = ast.get_docstring(ast.parse(path.read_text())) or ""
+    paragraph = " ".join(doc.split("\n\n")[0].split())
+    found = re.match(r"(.+?\.)(\s|$)", paragraph)
+    return (found.group(1) if found else paragraph).rstrip(".")
+
+
+def architecture() -> str:
+    """Every module of the package, by layer (top down) and folder, with what it holds."""
+    package = ROOT / "mtc_mujoco"
+    lines = ["| layer | package | module | what it holds |", "|---|---|---|---|"]
+    for layer in ("(package)", *LAYERS):
+        base = package if layer == "(package)" else package / layer
+        paths = sorted(base.glob("*.py")) if layer == "(package)" else sorted(
+            base.rglob("*.py"), key=lambda p: (p.parent != base, p.parent, p.name))
+        shown_layer = layer if layer == "(package)" else f"`{layer}/`"
+        last = None
+        for path in paths:
+            folder = path.parent.relative_to(base).as_posix()
+            cell = f"`{folder}/`" if folder != "." and folder != last else ""
+            lines.append(f"| {shown_layer} | {cell} | `{path.name}` | "
+                         f"{_cell(_first_sentence(path))} |")
+            shown_layer, last = "", folder
+    return "\n".join(lines)
+
+
+def extras() -> str:
+    """The optional extras: what each adds, and its packages (pyproject.toml)."""
+    import tomllib
+
+    pyproject = tomllib.loads((ROOT / "pyproject.toml").read_text())
+    described = pyproject["tool"]["mtc_mujoco"]["extras"]
+    lines = ["| extra | what it adds | packages |", "|---|---|---|"]
+    for name, packages in pyproject["project"]["optional-dependencies"].items():
+        cells = ", ".join(f"`{p}`" for p in packages)
+        lines.append(f"| `{name}` | {_cell(described[name])} | {cells} |")
+    return "\n".join(lines)
+
+
 def _cell(text: str) -> str:
     return text.replace("|", "\\|")
 
@@ -126,7 +196,10 @@ PARTS = {
     "summary-schema": summary_schema,
     "timeseries-columns": timeseries_columns,
     "sensitivity-columns": sensitivity_columns,
+    "muscle-analysis": muscle_analysis,
     "api-names": api_names,
+    "architecture": architecture,
+    "extras": extras,
 }
 
 

@@ -7,7 +7,8 @@ else ``--field-name``), its help (the field's doc), its default (the field's), `
 
 - ``bool`` (or ``bool | None``): a ``--name/--no-name`` flag (`run_args.add_flag`);
 - ``int``, ``float``, ``str``, ``Path`` (each maybe ``| None``): one value of that type;
-- ``tuple[X, ...]`` (maybe ``| None``): one or more values (``nargs="+"``), given as a tuple;
+- ``tuple[X, ...]`` (maybe ``| None``): one or more values, the option repeatable
+  (``--plot a b --plot c``), given as a tuple;
 - any of them listed in ``parse``: one text, handed to its function by `options_from_args`
   (e.g. comma-separated steps: ``parse={"timesteps": parse_timesteps}``), so that a bad text
   is refused by the study's own one-line message rather than by argparse.
@@ -93,16 +94,20 @@ def _add_one(parser: argparse.ArgumentParser, field: dataclasses.Field, annotati
     kwargs: dict[str, Any] = {"dest": field.name, "help": doc}
     if default is dataclasses.MISSING:
         kwargs["required"] = True
+    elif many and not parsed:  # extended from nothing: an absent option keeps the default
+        kwargs["default"] = None
+        if default:
+            shown = " ".join(str(v) for v in default).replace("%", "%%")
+            kwargs["help"] = f"{doc}, repeatable (default: {shown})"
     else:
-        kwargs["default"] = _as_text(default) if parsed else (
-            list(default) if many and default is not None else default)
+        kwargs["default"] = _as_text(default) if parsed else default
     if not parsed:
         if kind not in _SCALARS:
             raise TypeError(f"{field.name}: {annotation} is not an option's type; give it a "
                             "parse function")
         kwargs["type"] = _SCALARS[kind]
         if many:
-            kwargs["nargs"] = "+"
+            kwargs.update(nargs="+", action="extend")
     for key in ("choices", "metavar"):
         if meta.get(key) is not None:
             kwargs[key] = meta[key]
@@ -140,12 +145,15 @@ def comma_separated(text: str) -> tuple[str, ...]:
 def options_from_args(args: argparse.Namespace, options: type[OptionsT],
                       **given: Any) -> OptionsT:
     """The ``options`` object of the parsed ``args``: the fields `add_options` added for it
-    (texts read by their parse functions, sequences as tuples), with ``given`` fields set by
-    the handler itself; the other fields keep their defaults."""
+    (texts read by their parse functions, sequences as tuples; an option absent with no
+    default of its own keeps the field's), with ``given`` fields set by the handler itself;
+    the other fields keep their defaults."""
     binding: _Binding = getattr(args, _BINDINGS, {}).get(options, _Binding((), {}))
     values: dict[str, Any] = {}
     for name in binding.fields:
         value = getattr(args, name)
+        if value is None:  # absent (a repeatable option): the field's default
+            continue
         if name in binding.parse and isinstance(value, str):
             value = binding.parse[name](value)
         elif isinstance(value, list):

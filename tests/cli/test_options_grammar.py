@@ -52,7 +52,7 @@ def test_no_option_given_is_the_class_defaults():
 
 def test_each_kind_of_field_is_read():
     got = _options("--count", "5", "--scale", "2.5", "--name", "b", "--dir", "there", "--fast",
-                   "--tags", "p", "q", "r", "--steps", "1,2")
+                   "--tags", "p", "q", "--tags", "r", "--steps", "1,2")
     assert got == Example(count=5, scale=2.5, name="b", folder=Path("there"), fast=True,
                           tags=("p", "q", "r"), steps=(1.0, 2.0))
     assert _options("--fast", "--no-fast").fast is False
@@ -63,7 +63,8 @@ def test_help_is_the_field_doc_and_the_default_is_the_fields():
     for doc in ("how many", "a scale", "go fast", "steps, comma-separated"):
         assert doc in text
     assert "not on the command line" not in text and "--hidden" not in text
-    assert "(default: 3)" in text and "(default: x y)" in text and "(default: 0.5,0.25)" in text
+    assert "(default: 3)" in text and "tags, repeatable (default: x y)" in text
+    assert "(default: 0.5,0.25)" in text
 
 
 def test_choices_flag_and_parse_errors():
