@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from mtc_mujoco.core.errors import RunFailure
 from mtc_mujoco.core.parameters import COUNTER_MOVEMENT_START
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.results import Result
@@ -44,7 +45,7 @@ def _child(element: ET.Element, path: str) -> ET.Element:
     """The element at ``path`` under ``element`` (the packaged MJCF has each one)."""
     found = element.find(path)
     if found is None:
-        raise KeyError(f"the model's MJCF has no {path}")
+        raise RunFailure(f"the packaged MJCF has no {path}; reinstall mtc_mujoco")
     return found
 
 
