@@ -20,10 +20,16 @@ The public API, each callable any number of times:
   `SweepOptions`, `SensitivityOptions`, `CompareOptions`: a study's options in one object;
 - `read_measurement(path, ...)`: a recorded trace (CSV, OpenSim .mot/.sto, C3D) as a
   `Measurement` in SI units;
-- `fit(data, output, ranges, ...)`: chosen `Parameters` fields fitted to a measured trace, a
-  `FitResult` (values, standard errors, 95 % intervals, correlation);
+- `fit(data, output, ranges, spec, options)`: chosen `Parameters` fields fitted to a measured
+  trace, a `FitResult` (values; Wald, profile and bootstrap 95 % intervals; correlation; the
+  verdict on the model), its choices a `FitOptions`; `fit_trials(files, ...)`: several trials
+  at once, a pandas DataFrame of their values and intervals;
+- `jump_metrics(data, ...)`: a force-plate jump's events (quiet stance, onset, take-off,
+  landing) and metrics (body weight, take-off velocity, jump heights, peak force, rate of force
+  development, peak power), a `JumpMetrics` holding its `JumpEvents`, by the rules of a
+  `JumpOptions`;
 - `estimate(data, ...)`: the tendon force a force-plate trace implies under the ankle pivot and
-  under the toe-pivot model, an `Estimate`;
+  under the toe-pivot model, an `Estimate` (its choices an `EstimateOptions`);
 - `build_model(scenario, params)`, `build_spec(scenario, params)`: the MuJoCo model;
 - `optimize(out, goal, curves, mesh, ...)`: the optimal free jump with the Hill muscle (direct
   collocation with CasADi and IPOPT, the optional extra ``optimal``), replayed through the bond
@@ -43,7 +49,7 @@ matplotlib) are loaded on first use.
 from __future__ import annotations
 
 import importlib
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from mtc_mujoco.core.drive import EquationOneDrive, TableDrive
 from mtc_mujoco.core.drive_files import read_drive
@@ -56,6 +62,9 @@ from mtc_mujoco.core.errors import (
     SimulationDiverged,
     UnsupportedRun,
 )
+from mtc_mujoco.core.jump_events import JumpEvents
+from mtc_mujoco.core.jump_metrics import JumpMetrics, jump_metrics
+from mtc_mujoco.core.jump_options import JumpOptions
 from mtc_mujoco.core.measurement import Measurement
 from mtc_mujoco.core.measurement_readers import read_measurement
 from mtc_mujoco.core.parameters import Parameters
@@ -70,7 +79,8 @@ from mtc_mujoco.studies.compare.engines import Comparison, compare
 from mtc_mujoco.studies.compare.options import CompareOptions
 from mtc_mujoco.studies.fit.estimate import Estimate
 from mtc_mujoco.studies.fit.fitting import FitResult
-from mtc_mujoco.studies.fit.outputs import estimate, fit
+from mtc_mujoco.studies.fit.options import EstimateOptions, FitOptions
+from mtc_mujoco.studies.fit.outputs import estimate, fit, fit_trials
 from mtc_mujoco.studies.sensitivity.analysis import run_sensitivity as sensitivity
 from mtc_mujoco.studies.sensitivity.options import SensitivityOptions
 from mtc_mujoco.studies.sweep.options import SweepOptions
@@ -78,7 +88,7 @@ from mtc_mujoco.studies.sweep.run import run_sweep as sweep
 
 if TYPE_CHECKING:  # the names loaded on first use, for type checkers and IDEs
     from mtc_mujoco.engines.mujoco.model import build_model, build_spec
-    from mtc_mujoco.outputs.figures import write_figures as figures
+    from mtc_mujoco.outputs.main_job import write_figures as figures
     from mtc_mujoco.outputs.rendering import render_clip
     from mtc_mujoco.outputs.study_clips import optimize
     from mtc_mujoco.outputs.viewer import view
@@ -91,7 +101,7 @@ _LAZY = {
     "build_model": ("mtc_mujoco.engines.mujoco.model", "build_model"),
     "build_spec": ("mtc_mujoco.engines.mujoco.model", "build_spec"),
     "render_clip": ("mtc_mujoco.outputs.rendering", "render_clip"),
-    "figures": ("mtc_mujoco.outputs.figures", "write_figures"),
+    "figures": ("mtc_mujoco.outputs.main_job", "write_figures"),
     "view": ("mtc_mujoco.outputs.viewer", "view"),
     "optimize": ("mtc_mujoco.outputs.study_clips", "optimize"),
 }
@@ -103,7 +113,12 @@ __all__ = [
     "Comparison",
     "EquationOneDrive",
     "Estimate",
+    "EstimateOptions",
+    "FitOptions",
     "FitResult",
+    "JumpEvents",
+    "JumpMetrics",
+    "JumpOptions",
     "Measurement",
     "MissingDependency",
     "MtcError",
@@ -126,7 +141,9 @@ __all__ = [
     "compare",
     "estimate",
     "fit",
+    "fit_trials",
     "figures",
+    "jump_metrics",
     "load",
     "make_plan",
     "optimize",
@@ -141,7 +158,7 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str):
+def __getattr__(name: str) -> Any:
     """Load a name that imports mujoco on first use and keep it in the package's namespace."""
     if name not in _LAZY:
         raise AttributeError(f"module 'mtc_mujoco' has no attribute {name!r}")

@@ -2,18 +2,20 @@
 option, so a default and its meaning are written once, in the class.
 
 `add_options(parser, SomeOptions)` adds an option per field: its flag (the field's ``flag``,
-else ``--field-name``), its help (the field's doc), its default (the field's), ``choices`` and
+else ``--field-name``), its help (the field's doc and default), ``choices`` and
 ``metavar`` from the field, and its kind from the field's annotation:
 
 - ``bool`` (or ``bool | None``): a ``--name/--no-name`` flag (`run_args.add_flag`);
 - ``int``, ``float``, ``str``, ``Path`` (each maybe ``| None``): one value of that type;
 - ``tuple[X, ...]`` (maybe ``| None``): one or more values, the option repeatable
-  (``--plot a b --plot c``), given as a tuple;
+  (``--plot a b``, ``--plot a --plot b``), given as a tuple;
 - any of them listed in ``parse``: one text, handed to its function by `options_from_args`
   (e.g. comma-separated steps: ``parse={"timesteps": parse_timesteps}``), so that a bad text
   is refused by the study's own one-line message rather than by argparse.
 
-A field with no default is a required option; a field declared with ``cli=False`` gets none.
+Every option's parser default is None, so an option not given leaves its field to the class
+(the one place its default is written); the help states that default. A field with no default
+is a required option; a field declared with ``cli=False`` gets none.
 Each option's ``dest`` is the field's name, so the API's ``<field>`` in a message is rendered
 as the option (`main.option_names`). The handler then calls `options_from_args(args,
 SomeOptions)` for the options object. This module imports nothing heavy: it runs when the
@@ -79,6 +81,25 @@ def _default(field: dataclasses.Field) -> Any:
     return dataclasses.MISSING
 
 
+def _shown(default: Any, kind: Any, flag: str, parsed: bool) -> str:
+    """The default as the help states it: as typed (values of a tuple apart, a parsed
+    sequence comma-separated, a flag as the option that gives it)."""
+    if kind is bool and not parsed:
+        return flag if default else "--no-" + flag[2:]
+    if isinstance(default, tuple | list):
+        return _as_text(default) if parsed else " ".join(str(v) for v in default)
+    return str(default)
+
+
+def _help(doc: str, default: Any, kind: Any, flag: str, many: bool, parsed: bool) -> str:
+    """The field's doc, ``repeatable`` for a tuple's option, and the class's default unless
+    the doc states it; escaped for argparse's %-formatting."""
+    text = f"{doc}, repeatable" if many and not parsed else doc
+    if default is not None and default is not dataclasses.MISSING and "default" not in doc:
+        text += f" (default: {_shown(default, kind, flag, parsed)})"
+    return text.replace("%", "%%")
+
+
 def _add_one(parser: argparse.ArgumentParser, field: dataclasses.Field, annotation: Any,
              parsed: bool) -> None:
     """The option of one field (see the module doc)."""
@@ -88,25 +109,20 @@ def _add_one(parser: argparse.ArgumentParser, field: dataclasses.Field, annotati
         raise TypeError(f"{field.name} has no doc; an option's help is its field's doc")
     flag, default = _flag(field.name, meta), _default(field)
     kind, many = (str, False) if parsed else _kind(annotation)
+    text = _help(doc, default, kind, flag, many, parsed)
     if kind is bool and not parsed:
-        add_flag(parser, flag, doc, default=default, dest=field.name)
+        add_flag(parser, flag, text, default=None, dest=field.name)
         return
-    kwargs: dict[str, Any] = {"dest": field.name, "help": doc}
+    # absent: None, and the class's default holds (`options_from_args`)
+    kwargs: dict[str, Any] = {"dest": field.name, "help": text, "default": None}
     if default is dataclasses.MISSING:
         kwargs["required"] = True
-    elif many and not parsed:  # extended from nothing: an absent option keeps the default
-        kwargs["default"] = None
-        if default:
-            shown = " ".join(str(v) for v in default).replace("%", "%%")
-            kwargs["help"] = f"{doc}, repeatable (default: {shown})"
-    else:
-        kwargs["default"] = _as_text(default) if parsed else default
     if not parsed:
         if kind not in _SCALARS:
             raise TypeError(f"{field.name}: {annotation} is not an option's type; give it a "
                             "parse function")
         kwargs["type"] = _SCALARS[kind]
-        if many:
+        if many:  # --x a b and --x a --x b alike
             kwargs.update(nargs="+", action="extend")
     for key in ("choices", "metavar"):
         if meta.get(key) is not None:
@@ -145,14 +161,14 @@ def comma_separated(text: str) -> tuple[str, ...]:
 def options_from_args(args: argparse.Namespace, options: type[OptionsT],
                       **given: Any) -> OptionsT:
     """The ``options`` object of the parsed ``args``: the fields `add_options` added for it
-    (texts read by their parse functions, sequences as tuples; an option absent with no
-    default of its own keeps the field's), with ``given`` fields set by the handler itself;
+    (texts read by their parse functions, sequences as tuples; an option not given keeps the
+    field's default), with ``given`` fields set by the handler itself;
     the other fields keep their defaults."""
     binding: _Binding = getattr(args, _BINDINGS, {}).get(options, _Binding((), {}))
     values: dict[str, Any] = {}
     for name in binding.fields:
         value = getattr(args, name)
-        if value is None:  # absent (a repeatable option): the field's default
+        if value is None:  # not given: the field's default
             continue
         if name in binding.parse and isinstance(value, str):
             value = binding.parse[name](value)

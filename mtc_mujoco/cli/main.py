@@ -8,6 +8,7 @@ the traceback. Results go to stdout; progress bars (tqdm) and log lines to stder
 from __future__ import annotations
 
 import argparse
+import contextlib
 import logging
 import os
 import signal
@@ -19,6 +20,8 @@ from typing import Any, TextIO
 
 from mtc_mujoco.cli import (
     fit_commands,
+    jump_commands,
+    kawakami_commands,
     optimal_commands,
     outputs_commands,
     steps_commands,
@@ -28,10 +31,13 @@ from mtc_mujoco.cli.failures import error_report, route_warnings
 from mtc_mujoco.cli.run_args import (
     Parser,
     add_flag,
+    add_jobs,
     add_run_options,
+    long_running,
     plan_from_args,
     spec_from_args,
 )
+from mtc_mujoco.core import progress
 from mtc_mujoco.core.errors import ArgumentError
 from mtc_mujoco.core.files import check_output_file
 from mtc_mujoco.core.parameters import MUSCLE_MODELS, TENDON_LAWS
@@ -59,8 +65,10 @@ EXTENSIONS: tuple[Callable[[Subparsers], object], ...] = (
     steps_commands.add_bead_study_parser,
     fit_commands.add_fit_parser,
     fit_commands.add_estimate_parser,
+    jump_commands.add_jump_metrics_parser,
     steps_commands.add_hill_step_study_parser,
     optimal_commands.add_optimize_parser,
+    kawakami_commands.add_kawakami_parser,
 )
 
 
@@ -78,7 +86,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     add_flag(parser, "--debug", "show tracebacks")
     parser.add_argument("--version", action="version", version=f"%(prog)s {package_version()}")
-    add_flag(parser, "--quiet", "no log lines, only results")
+    add_flag(parser, "--quiet", "no progress and no log lines, only results")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
     _add_run_parsers(sub)
     _add_study_parsers(sub)
@@ -115,6 +123,7 @@ def _add_run_parsers(sub: Subparsers) -> None:
     add_run_options(p, window=False)
     p.add_argument("--timestep", type=float, default=None,
                    help="MuJoCo's step in seconds (default its own); the others sample on it")
+    long_running(p)
     p.set_defaults(handler=cmd_compare)
 
 
@@ -137,6 +146,8 @@ def _add_study_parsers(sub: Subparsers) -> None:
     p = sub.add_parser("reproduce", help="the main job: every engine and reading, with a table")
     p.add_argument("--out", type=Path, default=Path("renders"))
     add_flag(p, "--force", "overwrite existing results in --out")
+    add_jobs(p)
+    long_running(p)
     p.set_defaults(handler=cmd_reproduce)
 
 
@@ -243,7 +254,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     """``reproduce``: the main job (every run, figure, clip, report) into ``--out``; exit status."""
     from mtc_mujoco.outputs.reproduce import reproduce
 
-    return reproduce(args.out, force=args.force)
+    return reproduce(args.out, force=args.force, jobs=args.jobs)
 
 
 def draws(args: argparse.Namespace) -> str | None:
@@ -332,19 +343,21 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point of ``mtc-mujoco``: parse ``argv`` and run its handler.
 
     Returns the exit status: 0, 2 for bad usage, 1 for a run-time failure."""
-    from tqdm.contrib.logging import logging_redirect_tqdm
-
     parser = build_parser()
     args = parser.parse_args(argv)
     handler: Handler = args.handler
     logger = _setup_logging(args.quiet, args.debug)
+    progress.set_quiet(args.quiet)
     try:
-        with warnings.catch_warnings():
+        # log lines above the bars; a long command is a stage from its start (on a terminal:
+        # a status line, erased when it ends, so a refusal stays one line)
+        with warnings.catch_warnings(), progress.redirect_logging(logger), (
+                progress.stage(args.command, line=False)
+                if getattr(args, "long_running", False) else contextlib.nullcontext()):
             route_warnings()  # a library's warnings: one debug line each (`failures`)
             settle_gl(args)
             _quiet_mujoco_warnings()
-            with logging_redirect_tqdm(loggers=[logger]):  # log lines above the bars
-                return handler(args)
+            return handler(args)
     except BrokenPipeError:
         # The reader of stdout left (`mtc-mujoco graph | head`): end quietly, and keep Python
         # from reporting the failed flush of stdout at exit.

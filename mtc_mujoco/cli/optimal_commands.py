@@ -7,7 +7,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from mtc_mujoco.cli.run_args import add_flag, add_grammar, refuse_param
+from mtc_mujoco.cli.run_args import add_flag, add_grammar, add_preset, refuse_param
 from mtc_mujoco.core.muscle_law import HILL_CURVES
 from mtc_mujoco.core.parameters import TENDON_LAWS
 
@@ -42,6 +42,7 @@ def add_optimize_parser(subparsers: Any) -> None:
                    "the exported model (goal takeoff_speed, curves degroote2016)")
     p.add_argument("--tendon", choices=TENDON_LAWS, default=None,
                    help="tendon law (default quadratic, k2 calibrated on 2600 N at 25.8 mm)")
+    add_preset(p)
     add_grammar(p, "--set", "fixed")
     refuse_param(p, "--set")
     add_flag(p, "--replay", "the replays of the optimal activation in the bond graph and MuJoCo",
@@ -52,21 +53,22 @@ def add_optimize_parser(subparsers: Any) -> None:
                    help="folder for optimal.json, optimal_timeseries.csv, optimal.png, "
                    "optimal.mp4")
     add_flag(p, "--force", "overwrite an earlier optimize's files")
-    p.set_defaults(handler=cmd_optimize, option_names={"tendon_law": "--tendon", "fixed": "--set"})
+    p.set_defaults(handler=cmd_optimize,
+                   option_names={"tendon_law": "--tendon", "fixed": "--set",
+                                 "target_jump_height_m": "--target-jump-height"})
 
 
 def cmd_optimize(args: argparse.Namespace) -> int:
     """``optimize``: solve, check, write; print the goal, mesh check and replays; returns 0."""
-    from mtc_mujoco.cli.run_args import run_overrides
-    from mtc_mujoco.core.parameters import Parameters
+    from mtc_mujoco.cli.run_args import preset_choice, run_overrides
     from mtc_mujoco.outputs.study_clips import optimize
 
-    params = Parameters(**{"muscle_model": "hill", **run_overrides(args)})
+    overrides = run_overrides(args)
     s = optimize(args.out, goal=args.goal, curves=args.curves, mesh=args.mesh, force=args.force,
-                 replay=args.replay, params=params,
+                 replay=args.replay, params=preset_choice(args, overrides).get("params"),
                  target_jump_height_m=args.target_jump_height,
                  allow_counter_movement=args.allow_counter_movement, solver=args.solver,
-                 clip=args.clip)
+                 clip=args.clip, **overrides)
     _print_summary(s)
     print(f"wrote {args.out}")
     return 0

@@ -1,9 +1,10 @@
 """The run-defining options every running command shares, defined once, and the plan they make.
 
 `add_run_options` adds --scenario, --engine and --pivot (where the command offers a choice),
---muscle, --hill-activation, --tendon, --counter-movement, the fixed field assignments
-(--set NAME=VALUE), the muscle's drive (--drive FILE, with --drive-column and --drive-kind
-where the file's names do not say), --duration and --timestep. The grammar is one for every
+--muscle, --hill-activation, --tendon, --counter-movement, a named parameter set (--preset
+NAME), the fixed field assignments applied after it (--set NAME=VALUE), the muscle's drive
+(--drive FILE, with --drive-column and --drive-kind where the file's names do not say),
+--duration and --timestep. The grammar is one for every
 command (`GRAMMAR`): --set fixes a field, --grid gives a sweep's values, --range a fit's or a
 sensitivity analysis's bounds; --param is refused, naming the option meant.
 `run_choices(args)` turns them into `make_plan`'s arguments; `plan_from_args` makes the plan.
@@ -12,6 +13,7 @@ sensitivity analysis's bounds; --param is refused, naming the option meant.
 from __future__ import annotations
 
 import argparse
+import logging
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -98,6 +100,19 @@ def add_flag(parser: argparse.ArgumentParser, flag: str, help: str,
                             help=help, dest=dest)
 
 
+def add_preset(parser: argparse.ArgumentParser, repeatable: bool = False,
+               default: object = None, help: str | None = None) -> None:
+    """Add ``--preset NAME``: a named parameter set (`core.presets`), which --set and the
+    muscle and tendon options change after it (``repeatable``: several, as a list)."""
+    from mtc_mujoco.core.presets import PRESET_NAMES
+
+    text = help or (f"a named parameter set: {', '.join(PRESET_NAMES)} (default the paper's "
+                    "Table 1 and Eq. 1); --set applies after it")
+    parser.add_argument("--preset", action="append" if repeatable else "store", default=default,
+                        metavar="NAME", help=text)
+
+
+
 def refuse_param(parser: argparse.ArgumentParser, meant: str = "--set") -> None:
     """Refuse --param in one line naming ``meant``, this command's option for what it meant."""
     parser.add_argument("--param", action=_Refused, meant=meant, dest="refused_param")
@@ -114,7 +129,7 @@ def add_run_options(
     engines: tuple[str, ...] = ENGINES,
     pivot: bool = False,
     window: bool = True,
-    scenario: str = "paper",
+    scenario: str | None = "paper",
     param_means: str = "--set",
 ) -> None:
     """Add the run specification's options (`core.spec.RunSpec`, whose fields document them)
@@ -147,6 +162,7 @@ def add_run_options(
         help="tendon law (default quadratic, k2 calibrated on 2600 N at 25.8 mm)",
     )
     add_flag(parser, "--counter-movement", _spec_help("counter_movement"))
+    add_preset(parser)
     add_grammar(parser, "--set", "fixed")
     refuse_param(parser, param_means)
     _add_drive_options(parser)
@@ -171,10 +187,12 @@ def _add_drive_options(parser: argparse.ArgumentParser) -> None:
         "--drive", type=Path, default=None, metavar="FILE",
         help="drive the muscle by a table instead of Eq. 1: a .csv (time_s,muscle_force_N for "
         "the eq1 muscle, time_s,activation_1 or time_s,excitation_1 for hill), .sto or .mot; "
-        "natural cubic spline, never extrapolated (default window: the table's end)",
+        "natural cubic spline for a force, PCHIP (never outside [0, 1]) for an activation or "
+        "excitation; never extrapolated (default window: the table's end)",
     )
     parser.add_argument("--drive-column", default=None, metavar="NAME",
-                        help="the --drive file's value column, where it has several")
+                        help="the --drive file's value column, where it has several (any CSV, "
+                        "e.g. optimize's optimal_timeseries.csv with --drive-kind)")
     parser.add_argument("--drive-kind", choices=tuple(KINDS), default=None,
                         help="the value column's kind, where its name does not say")
 
@@ -202,9 +220,35 @@ def run_overrides(args: argparse.Namespace) -> dict[str, Any]:
     return overrides
 
 
-def run_choices(args: argparse.Namespace, engine: str | None = None) -> dict[str, Any]:
+# the option that sets a Parameters field besides --set (for the preset's log lines)
+_FIELD_FLAGS = {"tendon_law": "--tendon", "muscle_model": "--muscle",
+                "hill_activation": "--hill-activation"}
+
+
+def preset_choice(args: argparse.Namespace, overrides: dict[str, Any],
+                  named: bool = False) -> dict[str, Any]:
+    """The --preset of ``args`` as run choices: {"preset": NAME} (``named``: the plan records
+    it) or {"params": its Parameters}, {} without one; a field that ``overrides`` gives and the
+    preset sets too is named in a log line saying which wins (the given one)."""
+    name = getattr(args, "preset", None)
+    if name is None:
+        return {}
+    from mtc_mujoco.core.parameters import Parameters
+    from mtc_mujoco.core.presets import get_preset, overlap_lines
+
+    params = Parameters.preset(name)  # an unknown name is refused here, listing the presets
+    given_flags = {field: flag for field, flag in _FIELD_FLAGS.items()
+                   if getattr(args, flag[2:].replace("-", "_"), None) is not None}
+    for line in overlap_lines(get_preset(name, Parameters()), overrides, given_flags):
+        logging.getLogger(__name__).info(line)
+    return {"preset": name} if named else {"params": params}
+
+
+def run_choices(args: argparse.Namespace, engine: str | None = None,
+                named_preset: bool = False) -> dict[str, Any]:
     """`make_plan`'s keyword arguments from the options (``engine`` for a command without
-    --engine): scenario, engine, pivot, duration_s, timestep_s, counter_movement and the
+    --engine): scenario, engine, pivot, duration_s, timestep_s, counter_movement, the preset
+    (`preset_choice`: its name where ``named_preset``, else its parameters) and the
     Parameters overrides."""
     overrides = run_overrides(args)
     choices: dict[str, Any] = {
@@ -214,6 +258,7 @@ def run_choices(args: argparse.Namespace, engine: str | None = None) -> dict[str
         "duration_s": getattr(args, "duration", None),
         "timestep_s": getattr(args, "timestep", None),
         "counter_movement": args.counter_movement,
+        **preset_choice(args, overrides, named_preset),
         **overrides,
     }
     if getattr(args, "backend", None) is not None:
@@ -249,11 +294,27 @@ def plan_from_args(args: argparse.Namespace, engine: str | None = None) -> RunPl
     """The run plan the options describe (`registry.make_plan`, every choice checked)."""
     from mtc_mujoco.engines.registry import make_plan
 
-    return make_plan(**run_choices(args, engine))
+    return make_plan(**run_choices(args, engine, named_preset=True))
+
+
+def add_jobs(parser: argparse.ArgumentParser) -> None:
+    """Add ``--jobs N``: the worker processes of the command's task graph (`core.tasks`)."""
+    parser.add_argument("--jobs", type=int, default=None, metavar="N",
+                        help="worker processes (default: one per core); the files written are "
+                        "the same for any number")
+
+
+def long_running(parser: argparse.ArgumentParser) -> None:
+    """Mark a command that can run longer than a few seconds: `main` shows it as a stage from
+    its start (`core.progress`: on a terminal a status line; elsewhere its stages' lines name
+    it)."""
+    parser.set_defaults(long_running=True)
 
 
 def add_allow_long(parser: argparse.ArgumentParser, what: str = "a run") -> None:
     """Add ``--allow-long``: the command's whole estimate, stated before it starts, may exceed
-    an hour (refused without it)."""
+    half an hour or half the machine's memory (refused without it)."""
     add_flag(parser, "--allow-long",
-             f"run {what} estimated at more than an hour in all (refused without it)")
+             f"run {what} estimated at more than half an hour, or half the machine's memory, "
+             "in all (refused without it)")
+

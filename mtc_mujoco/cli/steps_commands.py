@@ -6,12 +6,13 @@ handlers."""
 from __future__ import annotations
 
 import argparse
-import sys
+import logging
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from mtc_mujoco.cli.grammar import add_options, comma_separated, options_from_args
-from mtc_mujoco.cli.run_args import add_allow_long
+from mtc_mujoco.cli.run_args import add_allow_long, long_running
 from mtc_mujoco.studies.steps.options import (
     HillStepStudyOptions,
     IntegratorStudyOptions,
@@ -19,8 +20,12 @@ from mtc_mujoco.studies.steps.options import (
     parse_timesteps,
 )
 
+if TYPE_CHECKING:
+    from mtc_mujoco.core.parameters import Parameters
+
 Subparsers = Any  # argparse's _SubParsersAction (private)
 STEPS = {"timesteps": parse_timesteps}
+_log = logging.getLogger("mtc_mujoco.cli")
 
 
 def add_timestep_study_parser(subparsers: Subparsers) -> None:
@@ -28,21 +33,33 @@ def add_timestep_study_parser(subparsers: Subparsers) -> None:
     p = subparsers.add_parser("timestep-study", help="MuJoCo step size against the bond graph")
     add_options(p, TimestepStudyOptions, parse=STEPS)
     add_allow_long(p, "a study")
+    long_running(p)
     p.set_defaults(handler=cmd_timestep_study)
 
 
 def cmd_timestep_study(args: argparse.Namespace) -> int:
     """``timestep-study``: MuJoCo's deviation from the bond graph per step [s]; 1 if none passes."""
-    from mtc_mujoco.studies.steps.estimates import check_study_time, timestep_study_s
-    from mtc_mujoco.studies.steps.timestep import format_study, run_study
+    from mtc_mujoco.core.parameters import Parameters
+    from mtc_mujoco.studies.steps.estimates import timestep_study_s
+    from mtc_mujoco.studies.steps.timestep import STUDIED_BEAD, format_study, run_study
 
     options = options_from_args(args, TimestepStudyOptions)
-    estimate, runs = timestep_study_s(options.timesteps)
-    line = check_study_time(estimate, runs, args.allow_long, "give fewer or larger --timesteps")
-    print(f"timestep-study: {line}", file=sys.stderr)
+    _check_time(args, timestep_study_s(options.timesteps), Parameters().replace(**STUDIED_BEAD),
+                options.timesteps, "give fewer or larger --timesteps")
     rows, chosen = run_study(options)
     print(format_study(rows, chosen))
     return 0 if chosen is not None else 1
+
+
+def _check_time(args: argparse.Namespace, estimate: tuple[float, int], params: Parameters,
+                timesteps: Sequence[float], fewer: str) -> None:
+    """A step study's estimated time and memory (``estimate``: seconds and runs; the finest of
+    ``timesteps`` on ``params``), refused above the limits unless --allow-long, else logged."""
+    from mtc_mujoco.studies.steps.estimates import check_study_time, study_memory_bytes
+
+    memory = study_memory_bytes(params, timesteps)
+    line = check_study_time(*estimate, args.allow_long, fewer, memory)
+    _log.info("%s: %s", args.command, line)
 
 
 def add_integrator_study_parser(subparsers: Subparsers) -> None:
@@ -54,20 +71,21 @@ def add_integrator_study_parser(subparsers: Subparsers) -> None:
     add_options(p, IntegratorStudyOptions, parse={**STEPS, "integrators": comma_separated})
     p.add_argument("--out", type=Path, default=Path("renders"), help="folder for the plot")
     add_allow_long(p, "a study")
+    long_running(p)
     p.set_defaults(handler=cmd_integrator_study)
 
 
 def cmd_integrator_study(args: argparse.Namespace) -> int:
     """``integrator-study``: print cost against deviation per step [s] and integrator; returns 0."""
+    from mtc_mujoco.core.parameters import Parameters
     from mtc_mujoco.studies.steps import integrator as study
-    from mtc_mujoco.studies.steps.estimates import check_study_time, integrator_study_s
+    from mtc_mujoco.studies.steps.estimates import integrator_study_s
 
     options = options_from_args(args, IntegratorStudyOptions)
     study.check_plot_folder(args.out)
-    estimate, runs = integrator_study_s(options.timesteps, options.integrators, options.repeats)
-    fewer = "give fewer --timesteps, --integrators or --repeats"
-    line = check_study_time(estimate, runs, args.allow_long, fewer)
-    print(f"integrator-study: {line}", file=sys.stderr)
+    _check_time(args, integrator_study_s(options.timesteps, options.integrators, options.repeats),
+                Parameters(paper_junction_mass_kg=study.STUDIED_BEAD_KG), options.timesteps,
+                "give fewer --timesteps, --integrators or --repeats")
     rows = study.run_integrator_study(options)
     print(study.format_table(rows))
     print(f"wrote {study.write_plot(rows, args.out)}")
@@ -80,6 +98,7 @@ def add_bead_study_parser(subparsers: Subparsers) -> None:
         "bead-study",
         help="MuJoCo junction-bead mass against step: steps per run and the held tolerances",
     )
+    long_running(p)
     p.set_defaults(handler=cmd_bead_study)
 
 
@@ -110,6 +129,7 @@ def add_hill_step_study_parser(subparsers: Subparsers) -> None:
         "tibia, qDeriv and the step study against the Hill bond graph",
     )
     add_options(p, HillStepStudyOptions, parse=STEPS)
+    long_running(p)
     p.set_defaults(handler=cmd_hill_step_study)
 
 

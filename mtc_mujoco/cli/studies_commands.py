@@ -21,6 +21,7 @@ from mtc_mujoco.cli.run_args import (
     add_flag,
     add_grammar,
     add_run_options,
+    long_running,
     spec_from_args,
 )
 from mtc_mujoco.core.spec import RunSpec
@@ -135,6 +136,7 @@ def add_bench_parser(subparsers: Subparsers) -> None:
         "bond graph against hand-written code, the optimal jump's collocation"
     )
     add_options(p, BenchOptions)
+    long_running(p)
     p.set_defaults(handler=cmd_bench)
 
 

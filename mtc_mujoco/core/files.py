@@ -8,11 +8,16 @@ temporary name beside the target and a rename, so no file is ever seen half-writ
 from __future__ import annotations
 
 import contextlib
+import json
+import math
 import os
+import shutil
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
+from mtc_mujoco.core.input_files import size_text
 from mtc_mujoco.core.validation import ArgumentError
 
 
@@ -64,16 +69,19 @@ def atomic_write(path: str | os.PathLike, text: str) -> None:
     write_files(path.parent, {path.name: text})
 
 
-def check_output_dir(out: str | os.PathLike, names: list[str], force: bool = False) -> Path:
+def check_output_dir(out: str | os.PathLike, names: list[str], force: bool = False,
+                     size_bytes: float = 0.0) -> Path:
     """Check that every file in `names` (paths relative to `out`) can be written; create nothing.
 
     Raises ArgumentError (a usage error) naming the problem and the fix: `out` is a file or a
     broken symbolic link, a result file's place is taken by a folder (or a folder's by a file),
-    a file already exists (without force), a name is too long for the file system, or nothing
-    can be created there.
+    a file already exists (without force), a name is too long for the file system, nothing
+    can be created there, or its file system has less room than twice ``size_bytes`` (the
+    files' estimated size: the new set and its staging copy while the earlier set remains).
     """
     out = Path(out)
     _check_name_lengths(out, names)  # first: a stat of a too-long name fails itself
+    check_not_system(out)
     if out.is_symlink() and not out.exists():
         raise ArgumentError(
             f"<out> {out} is a broken or looping symbolic link; remove it or name another folder"
@@ -111,7 +119,42 @@ def check_output_dir(out: str | os.PathLike, names: list[str], force: bool = Fal
         raise ArgumentError(
             f"<out> {out} cannot be written ({error.strerror}); choose a writable folder"
         ) from None
+    free = shutil.disk_usage(ancestor).free
+    if free < 2 * size_bytes:
+        raise ArgumentError(
+            f"<out> {out} has {size_text(free)} free, less than the {size_text(2 * size_bytes)} "
+            "the command writes there (its files, staged beside the earlier ones); free some "
+            "space or choose another <out>"
+        )
     return out
+
+
+# Folders no command writes into, even as root: the file system's root, /run and /usr
+# themselves, anything in the system's own trees (its configuration, programs, libraries and
+# the kernel's virtual file systems), and the package's own folder (its source) with anything
+# in it.
+SYSTEM_FOLDERS = ("/", "/run", "/usr")
+SYSTEM_TREES = ("/bin", "/boot", "/dev", "/etc", "/lib", "/lib32", "/lib64", "/proc", "/sbin",
+                "/sys")
+PACKAGE_DIR = Path(__file__).resolve().parents[1]
+
+
+def check_not_system(out: Path) -> None:
+    """Refuse an output folder that resolves (links followed) to a system folder, into a
+    system tree, or into the package's own folder (ArgumentError, one line)."""
+    real = Path(os.path.realpath(out))
+    text = real.as_posix()
+    inside = [v for v in SYSTEM_TREES if text == v or text.startswith(v + "/")]
+    if text in SYSTEM_FOLDERS or inside:
+        where = f" (it resolves to {real})" if real != out.absolute() else ""
+        raise ArgumentError(
+            f"<out> {out} is a system folder{where}; the package writes only into folders of "
+            "your own: choose another <out>"
+        )
+    if real == PACKAGE_DIR or PACKAGE_DIR in real.parents:
+        raise ArgumentError(
+            f"<out> {out} lies in the package's own folder {PACKAGE_DIR}; choose another <out>"
+        )
 
 
 def _check_name_lengths(out: Path, names: list[str]) -> None:
@@ -140,3 +183,24 @@ def check_output_file(path: str | os.PathLike, suffixes: tuple[str, ...], force:
         )
     check_output_dir(path.parent, [path.name], force)
     return path
+
+
+def json_value(value: Any) -> Any:
+    """``value`` as JSON holds it: mappings and sequences (numpy arrays too) element by element,
+    numpy scalars as Python numbers, and a float that is not finite as None (JSON has no NaN;
+    a result that must be finite is refused by its own checks before it is written)."""
+    if isinstance(value, dict):
+        return {key: json_value(item) for key, item in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_value(item) for item in value]
+    if hasattr(value, "tolist") and callable(value.tolist):  # numpy arrays and scalars
+        return json_value(value.tolist())
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def json_text(value: Any) -> str:
+    """The package's one JSON writer: ``value`` (`json_value`) indented by 2, keys in their
+    order, ASCII, a final newline. Every JSON file the package writes is this text."""
+    return json.dumps(json_value(value), indent=2, allow_nan=False) + "\n"

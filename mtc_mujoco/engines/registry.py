@@ -15,15 +15,19 @@ it when it runs.
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, cast
 
 from mtc_mujoco.core.drive import EQUATION_ONE, Drive, check_drive
 from mtc_mujoco.core.drive_files import read_drive
 from mtc_mujoco.core.engine import Engine
 from mtc_mujoco.core.errors import ArgumentError, MissingDependency, UnsupportedRun, either
-from mtc_mujoco.core.invariants import check_activation_window, check_plan
+from mtc_mujoco.core.invariants import (
+    check_activation_window,
+    check_muscle_force_window,
+    check_plan,
+)
 from mtc_mujoco.core.parameters import COUNTER_MOVEMENT_START, Parameters, check_scenario_fields
-from mtc_mujoco.core.plan import RunPlan
+from mtc_mujoco.core.plan import Backend, EngineName, Pivot, RunPlan, Scenario
 from mtc_mujoco.core.reads import check_fields_read
 from mtc_mujoco.core.run_options import (
     BACKENDS,
@@ -104,6 +108,7 @@ def make_plan(spec: RunSpec | str | None = None, engine: str | None = None, /, *
     # studies and compare do), so what it holds is not held against this run.
     given = set(overrides)
     table = read_drive(s.drive, s.drive_column, s.drive_kind)
+    params = preset_base(s.preset, params)
     params = run_parameters(scenario, params, dict(overrides), s.counter_movement)
     capabilities = REGISTRY[engine].capabilities
     params = engine_curves(capabilities.hill_curves, params, given)
@@ -111,12 +116,36 @@ def make_plan(spec: RunSpec | str | None = None, engine: str | None = None, /, *
     if check_reads:
         check_fields_read(capabilities.reads, capabilities.label, scenario, params, given, table)
     check_plan(engine, scenario, params, table)
-    base = RunPlan(scenario, engine, params, duration_s or 0.0, timestep_s or 0.0, pivot,
-                   backend, None, duration_s is not None, timestep_s is not None, table)
+    # the four choices are among their Literals: `_checked_choices` refused anything else
+    base = RunPlan(cast(Scenario, scenario), cast(EngineName, engine), params,
+                   duration_s or 0.0, timestep_s or 0.0, cast(Pivot, pivot),
+                   cast(Backend, backend), None, duration_s is not None,
+                   timestep_s is not None, table, s.preset)
     return plan_variant(base, params)
 
 
-def run_parameters(scenario: str, params: Parameters | None, overrides: dict,
+def check_made(plan: object) -> None:
+    """`make_plan`'s checks of a plan made anywhere (read back by `load`, built by hand): its
+    choices, window and step, taken as given, must be a plan `make_plan` makes (the engine
+    runs them, the step is within its stability bound, the limits hold)."""
+    if not isinstance(plan, RunPlan):
+        raise ArgumentError(f"<plan> must be a RunPlan, got {type(plan).__name__}")
+    make_plan(plan.scenario, plan.engine, pivot=plan.pivot, duration_s=plan.duration_s,
+              timestep_s=plan.timestep_s, params=plan.params, backend=plan.backend,
+              check_reads=False, drive=plan.drive)
+
+
+def preset_base(preset: str | None, params: Parameters | None) -> Parameters | None:
+    """The run's base parameters: the named ``preset``'s (`Parameters.preset`), else
+    ``params``; both at once are refused."""
+    if preset is None:
+        return params
+    if params is not None:
+        raise ArgumentError("<preset> and <params> both give the run's parameters; give one")
+    return Parameters.preset(preset)
+
+
+def run_parameters(scenario: str, params: Parameters | None, overrides: dict[str, Any],
                    counter_movement: bool = False) -> Parameters:
     """The run's Parameters: ``params`` (or the defaults) with ``overrides`` and the
     counter-movement start, checked (a junction bead the scenario does not read is refused)."""
@@ -189,6 +218,7 @@ def plan_variant(base: RunPlan, params: Parameters) -> RunPlan:
         check_duration(duration, base.duration_given, params.force_frequency_rad_per_s)
     if duration is not None and not drive.is_table:
         check_activation_window(params, duration)
+        check_muscle_force_window(params, duration)
     limit = engine.stability_limit_s(base.scenario, params, drive)
     if base.timestep_given:
         step = base.timestep_s
@@ -224,6 +254,7 @@ def plan_variant(base: RunPlan, params: Parameters) -> RunPlan:
         duration_given=base.duration_given,
         timestep_given=base.timestep_given,
         drive=drive,
+        preset=base.preset,
     )
 
 

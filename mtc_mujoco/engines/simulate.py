@@ -9,7 +9,7 @@ from mtc_mujoco.core.invariants import check_result
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.results import Result
 from mtc_mujoco.core.spec import RunSpec
-from mtc_mujoco.engines.registry import REGISTRY, make_plan
+from mtc_mujoco.engines.registry import REGISTRY, check_made, make_plan
 
 
 def simulate(spec: RunSpec | str | None = None, engine: str | None = None, /,
@@ -40,7 +40,8 @@ def simulate(spec: RunSpec | str | None = None, engine: str | None = None, /,
             activation (``activation_1``) or the excitation (``excitation_1``, with
             hill_activation "excitation") for the Hill muscle: a .csv (``time_s,<kind>``),
             .sto or .mot file, a pandas DataFrame or Series, a mapping of columns or a
-            `TableDrive`; interpolated by the natural cubic spline, never extrapolated
+            `TableDrive`; interpolated by the natural cubic spline (a force) or PCHIP (an
+            activation or excitation, never outside [0, 1]), never extrapolated
             (`mtc_mujoco.core.drive`). drive_column, drive_kind: the value column and its
             kind where the file's column names do not say.
 
@@ -58,10 +59,12 @@ def simulate(spec: RunSpec | str | None = None, engine: str | None = None, /,
 
 
 def run_plan(plan: RunPlan) -> Result:
-    """Run a plan made by `make_plan` on its engine; returns its Result, checked
+    """Run a plan on its engine; returns its Result, checked
     (`check_result`: every number finite and the scenario's invariants held) before it is
     handed out. Raises SimulationDiverged when the run went unstable, ResultRefused when it
-    broke an invariant (both RunFailure)."""
+    broke an invariant (both RunFailure). Every plan, one read back or built by hand too, is
+    held to `make_plan`'s checks first (`registry.check_made`)."""
+    check_made(plan)
     try:
         result = REGISTRY[plan.engine].run(plan)  # a plan's engine was checked when it was made
     except MtcError:
@@ -84,11 +87,18 @@ def failed_run_message(plan: RunPlan, error: Exception) -> str:
         text = " ".join(str(error).split()) or type(error).__name__
         if len(text) > 160:
             text = text[:157] + "..."
-    changed = [name for name, value in plan.params.changed_fields().items()
-               if not isinstance(value, str)]
-    fix = (f": bring {', '.join(changed[:3])} nearer the default" if changed
-           else either(": use ", "a smaller <timestep_s>"))
+    changed = plan.params.changed_fields()
+    numbers = [name for name, value in changed.items() if not isinstance(value, str)]
+    choices = [f"{name} {value}" for name, value in changed.items() if isinstance(value, str)]
+    if numbers:
+        fix = f"bring {', '.join(numbers[:3])} nearer the default"
+    elif choices:  # the defaults' numbers under other choices: another engine may run them
+        fix = (f"run {', '.join(choices[:3])} on another <engine>, or rerun with --debug and "
+               "report it")
+    else:
+        fix = "rerun with --debug and report it"
     return (
         f"the {plan.engine} run of the {plan.scenario} scenario failed ({text}); its numbers "
-        f"lie outside what the engine can integrate{fix}"
+        f"lie outside what the engine can integrate: {fix}"
+        + either("; or use ", "a smaller <timestep_s>")
     )

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import logging
 import math
+import os
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
@@ -106,10 +107,15 @@ def parse_size(text: str, extension: str = ".mp4") -> tuple[int, int]:
         raise ArgumentError(
             f"<size> {text!r} is not WIDTHxHEIGHT in pixels; use e.g. <size> 640x360"
         )
-    if not (16 <= width <= max_w and 16 <= height <= max_h):
+    if width < 16 or height < 16:
         raise ArgumentError(
-            f"<size> {text} is outside 16x16 .. {max_w}x{max_h} (the scene's offscreen buffer "
-            f"over the {SUPERSAMPLE:g}x supersampling); use a smaller <size>"
+            f"<size> {text} is below 16x16 pixels, too small to show the leg; use a larger "
+            "<size>, e.g. 640x360"
+        )
+    if width > max_w or height > max_h:
+        raise ArgumentError(
+            f"<size> {text} is beyond {max_w}x{max_h} (the scene's offscreen buffer over the "
+            f"{SUPERSAMPLE:g}x supersampling); use a smaller <size>"
         )
     if extension == ".mp4" and (width % 2 or height % 2):
         raise ArgumentError(f"<size> {text}: H.264 needs even width and height; use e.g. 640x360")
@@ -396,21 +402,20 @@ class ClipScene:
 
 
 def _bar(options: CheckedClip, count: int, progress: bool):
-    from mtc_mujoco.core.progress import tqdm
+    """The frame indices, counted on a progress bar (`core.progress`) unless ``progress`` is
+    false."""
+    from mtc_mujoco.core import progress as shown
 
-    return tqdm(
-        range(count),
-        desc=f"render {options.out.name}",
-        unit="frame",
-        disable=None if progress else True,
-    )
+    if not progress:
+        return range(count)
+    return shown.bar(count, f"render {options.out.name}", unit="frame").iterate(range(count))
 
 
 def render_frames(result, options: CheckedClip, progress: bool = True):
     """Frames (uint8, H x W x 3, anti-aliased, with the overlay if asked) at the clip's frame
     times, and those times [s].
 
-    progress: a tqdm bar (shown in a terminal or a notebook, not in a log file)."""
+    progress: a bar (`core.progress`: a terminal's or a notebook's, lines in a log file)."""
     plan = plan_clip(result, options)
     with ClipScene(result.plan, options.size) as scene:
         frames = [
@@ -446,7 +451,9 @@ def write_clip(frames, path: Path, fps: float) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     codec = "gif" if path.suffix.lower() == ".gif" else "h264"
     with replacing(path) as (tmp,):
-        mediapy.write_video(tmp, frames, fps=fps, codec=codec)
+        encoded = tmp.with_suffix(tmp.suffix.lower())  # mediapy knows ".gif", not ".GIF"
+        mediapy.write_video(encoded, frames, fps=fps, codec=codec)
+        os.replace(encoded, tmp)
     return path
 
 
@@ -470,9 +477,11 @@ def render_clip(result: Result | None = None, progress: bool = True, *,
     opts = check_options(plan.scenario, options, **mine)
     choose_gl_backend()
     if result is None:
+        from mtc_mujoco.core.progress import stage
         from mtc_mujoco.engines.simulate import run_plan
 
-        result = run_plan(plan)
+        with stage(f"MuJoCo, {plan.scenario} scenario"):
+            result = run_plan(plan)
     frames = plan_clip(result, opts)
     opts.out.parent.mkdir(parents=True, exist_ok=True)
     with ClipScene(plan, opts.size) as scene, replacing(opts.out) as (tmp,):

@@ -31,7 +31,8 @@ MISUSES = [
     (["simulate", "--set", "tendon_quadratic_stiffness_N_per_m2=0"], 2, "must be > 0"),
     (["simulate", "--set", "force_frequency_rad_per_s=0"], 2, "must be > 0"),
     (["simulate", "--set", "toe_to_heel_m=0.1"], 2, "heel lies beyond the ankle"),
-    (["simulate", "--set", "force_amplitude_N=5000"], 2, "a muscle cannot push"),
+    (["simulate", "--set", "force_amplitude_N=5000", "--duration", "1"], 2, "a muscle cannot push"),
+    (["simulate", "--set", "force_amplitude_N=-1"], 2, "force_amplitude_N must be >= 0"),
     (["simulate", "--set", "tendon_law=cubic"], 2, "tendon_law must be one of"),
     # simulate: duration and step
     (["simulate", "--duration", "0"], 2, "--duration must be a positive number"),
@@ -70,7 +71,7 @@ MISUSES = [
     (["render", "--out", "{out}/c.avi"], 2, "extension"),
     (["render", "--scenario", "moon", "--out", "{out}/c.mp4"], 2, "invalid choice: 'moon'"),
     # report
-    (["report", "--out", "/proc/mtc_mujoco_report"], 2, "cannot be written"),
+    (["report", "--out", "/proc/mtc_mujoco_report"], 2, "is a system folder"),
     (["report", "--clip-size", "12", "--out", "{out}"], 2, "--clip-size '12' is not WIDTHxHEIGHT"),
     # sweep
     (["sweep", "--grid", "body_mass_kg=1:2", "--out", "{out}"], 2, "body_mass_kg=1:2"),
@@ -175,8 +176,8 @@ def test_output_folder_problems_are_refused(tmp_path, capsys):
     cases = [
         (["simulate", "--out", str(a_file)], "is a file; name a folder"),
         (["simulate", "--out", str(a_file / "below")], "lies under the file"),
-        (["simulate", "--out", "/proc/mtc_mujoco"], "cannot be written"),
-        (["reproduce", "--out", "/proc/mtc_mujoco"], "cannot be written"),
+        (["simulate", "--out", "/proc/mtc_mujoco"], "is a system folder"),
+        (["reproduce", "--out", "/proc/mtc_mujoco"], "is a system folder"),
     ]
     for args, message in cases:
         assert main(args) == 2

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import shutil
@@ -135,14 +136,16 @@ def _killed_mid_swap(out, moved):
     (out / "a.txt").write_text("old a")
     (out / "b.txt").write_text("old b")
     (out / "stale.txt").write_text("old set's file")
-    (out / MANIFEST).write_text(json.dumps({"owners": {"job": ["a.txt", "b.txt", "stale.txt"]}}))
+    stale = hashlib.sha256(b"old set's file").hexdigest()
+    (out / MANIFEST).write_text(json.dumps({"owners": {"job": ["a.txt", "b.txt", "stale.txt"]},
+                                            "sha256": {"stale.txt": stale}}))
     staging = out / f"{STAGING_PREFIX}999999999-dead"
     staging.mkdir()
     (staging / "a.txt").write_text("new a")
     (staging / "b.txt").write_text("new b")
     (staging / MANIFEST).write_text(json.dumps({"owners": {"job": ["a.txt", "b.txt"]}}))
     install = ["a.txt", "b.txt", MANIFEST]
-    journal = {"staging": staging.name, "install": install, "remove": ["stale.txt"]}
+    journal = {"staging": staging.name, "install": install, "remove": {"stale.txt": stale}}
     (out / JOURNAL).write_text(json.dumps(journal))
     for name in install[:moved]:
         os.replace(staging / name, out / name)
@@ -217,11 +220,10 @@ def test_sensitivity_checks_its_files_first_and_has_force(tmp_path, capsys):
             "morris", "--engine", "analytic"]
     out = tmp_path / "s"
     (out / "sensitivity.csv").mkdir(parents=True)
-    start = time.perf_counter()
     assert main([*args, "--out", str(out)]) == 2
     err = capsys.readouterr().err
     assert "sensitivity.csv is a folder where a result file goes" in err
-    assert time.perf_counter() - start < 5 and not (out / "sweep.csv").exists()  # no run
+    assert not (out / "sweep.csv").exists()  # refused before its runs
     (out / "sensitivity.csv").rmdir()
     (out / "sensitivity.png").write_text("someone's plot")
     assert main([*args, "--out", str(out)]) == 2

@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from mtc_mujoco.core import progress
 from mtc_mujoco.core.errors import RunFailure
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.run_options import DEFAULT_SAMPLE_S
@@ -310,17 +311,22 @@ def run_bench(options: BenchOptions | None = None, /, **fields: Any) -> Figures:
         check_workers("threads", chosen.threads)
     threads, quick = chosen.threads or os.cpu_count() or 1, chosen.quick
     bench: Figures = {"load_before": os.getloadavg(), "cores": os.cpu_count(), "quick": quick}
-    bench["single"] = _single_run(chosen.repeats)
+    with progress.stage("(a) one MuJoCo run against bare mj_step"):
+        bench["single"] = _single_run(chosen.repeats)
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         paper = ("body_mass_kg=30:60:40", "force_amplitude_N=800:1300:" + ("25" if quick else "75"))
         free = ("body_mass_kg=30:60:20", "force_amplitude_N=800:1300:" + ("10" if quick else "100"))
-        bench["sweep_paper"] = _sweep("paper", paper, threads, folder)
-        bench["sweep_free"] = _sweep("free", free, threads, folder)
+        with progress.stage("(b) the paper and free sweeps"):
+            bench["sweep_paper"] = _sweep("paper", paper, threads, folder)
+            bench["sweep_free"] = _sweep("free", free, threads, folder)
         if not quick:
-            bench["grid_10k"] = _sweep("paper", GRID_10K, threads, folder)
-        bench["sobol"] = _sobol(threads, folder, 64 if quick else 512)
-    bench["bond"] = _bond_graph(max(4 * chosen.repeats, 20))
+            with progress.stage("(c) 10,000 paper variants"):
+                bench["grid_10k"] = _sweep("paper", GRID_10K, threads, folder)
+        with progress.stage("(d) Sobol' sensitivity"):
+            bench["sobol"] = _sobol(threads, folder, 64 if quick else 512)
+    with progress.stage("(e) the bond graph against hand-written code"):
+        bench["bond"] = _bond_graph(max(4 * chosen.repeats, 20))
     bench["load_after"] = os.getloadavg()
     return bench
 

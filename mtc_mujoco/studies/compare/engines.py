@@ -28,6 +28,7 @@ from typing import Any
 
 import numpy as np
 
+from mtc_mujoco.core import progress
 from mtc_mujoco.core.errors import ArgumentError
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.results import Result
@@ -207,6 +208,17 @@ def power_row(mujoco_result: Result, graph: Result, speed_tolerance: float = 5e-
     )
 
 
+ENGINE_WORDS = {"analytic": "closed form", "bondgraph": "bond graph", "mujoco": "MuJoCo",
+                "opensim": "OpenSim"}
+
+
+def _run(plan: RunPlan) -> Result:
+    """`run_plan` as a stage of the command's progress ("MuJoCo, paper scenario")."""
+    with progress.stage(f"{ENGINE_WORDS.get(plan.engine, plan.engine)}, {plan.scenario} "
+                        "scenario"):
+        return run_plan(plan)
+
+
 @dataclass(frozen=True, kw_only=True)
 class Comparison:
     """What `compare` found: the deviation rows, each engine's Result, and why OpenSim's rows
@@ -243,10 +255,10 @@ def compare_free_hill(base: RunPlan, opensim: bool | None = None) -> Comparison:
     """The Hill muscle's free jump: MuJoCo at its step, the graph on the same grid (a multiple
     of it for steps finer than HILL_GRAPH_SAMPLE_S); and OpenSim's Hill muscle against the
     graph with De Groote's curves (`with_opensim_hill`)."""
-    mujoco_result = run_plan(base)
+    mujoco_result = _run(base)
     step = mujoco_result.summary["timestep_s"]
     k = max(1, int(round(HILL_GRAPH_SAMPLE_S / step)))
-    graph = run_plan(on_grid(base, "bondgraph", k * step))
+    graph = _run(on_grid(base, "bondgraph", k * step))
     sampled = every(mujoco_result, k)
     rows = deviations(sampled, graph, "mujoco", "bondgraph", HILL_FREE_TOLERANCES)
     rows.append(power_row(sampled, graph))
@@ -284,9 +296,9 @@ def compare_free(base: RunPlan, opensim: bool | None = None) -> Comparison:
     (the Hill muscle: `compare_free_hill`)."""
     if base.params.muscle_model == "hill":
         return compare_free_hill(base, opensim)
-    mujoco_result = run_plan(base)
+    mujoco_result = _run(base)
     step = mujoco_result.summary["timestep_s"]
-    graph = run_plan(on_grid(base, "bondgraph", step))
+    graph = _run(on_grid(base, "bondgraph", step))
     rows = deviations(mujoco_result, graph, "mujoco", "bondgraph", FREE_TOLERANCES)
     rows.append(power_row(mujoco_result, graph))
     rows.append(sensor_speed_row(mujoco_result, graph))
@@ -294,7 +306,7 @@ def compare_free(base: RunPlan, opensim: bool | None = None) -> Comparison:
     results = {"bondgraph": graph, "mujoco": mujoco_result}
     use, skipped = _with_opensim(opensim, base)
     if use:
-        osim_result = run_plan(on_grid(base, "opensim", step))
+        osim_result = _run(on_grid(base, "opensim", step))
         rows += deviations(osim_result, graph, "opensim", "bondgraph", FREE_TOLERANCES)
         rows += deviations(
             osim_result, graph, "opensim", "bondgraph", OPENSIM_FREE_SPEED_TOLERANCES
@@ -374,19 +386,19 @@ def compare(spec: RunSpec | str | None = None, options: CompareOptions | None = 
 def compare_paper(base: RunPlan, opensim: bool | None = None) -> Comparison:
     """The closed form, MuJoCo and OpenSim against the paper's bond graph on MuJoCo's step
     grid (the Hill muscle, which has no closed form: `_compare_paper_hill`)."""
-    mujoco_result = run_plan(base)
+    mujoco_result = _run(base)
     step = mujoco_result.summary["timestep_s"]
     duration = mujoco_result.summary["duration_s"]
-    graph = run_plan(on_grid(base, "bondgraph", step, duration))
+    graph = _run(on_grid(base, "bondgraph", step, duration))
     if base.params.muscle_model == "hill":  # no closed form for the Hill muscle
         return _compare_paper_hill(base, mujoco_result, graph, opensim)
-    closed = run_plan(on_grid(base, "analytic", step, duration))
+    closed = _run(on_grid(base, "analytic", step, duration))
     rows = deviations(closed, graph, "analytic", "bondgraph", ANALYTIC_TOLERANCES)
     rows += deviations(mujoco_result, graph, "mujoco", "bondgraph", MUJOCO_TOLERANCES)
     results = {"analytic": closed, "bondgraph": graph, "mujoco": mujoco_result}
     use, skipped = _with_opensim(opensim, base)
     if use:
-        osim_result = run_plan(on_grid(base, "opensim", step, duration))
+        osim_result = _run(on_grid(base, "opensim", step, duration))
         rows += deviations(osim_result, graph, "opensim", "bondgraph", MUJOCO_TOLERANCES)
         rows += summary_deviations(
             osim_result, closed, "opensim", "analytic", OPENSIM_PEAK_TOLERANCES

@@ -127,7 +127,7 @@ def run_sensitivity(
     "sobol" or "morris", samples N, outputs the summary keys analysed, seed, threads, batch,
     dask), its fields also given by position (method, samples, outputs) or among ``fields``.
     The design's distinct points are planned before any work and their total time estimated
-    (`registry.estimate_plans_s`); above an hour it is refused unless `allow_long`, and
+    (`registry.estimate_plans_s`); above half an hour it is refused unless `allow_long`, and
     `on_estimate(line)` is told the estimate. sensitivity.csv and sensitivity.png are one
     output set, checked before any run (`force=False` refuses them if they exist); the sweep's
     store beside them is resumed. Returns a SensitivityReport."""
@@ -202,7 +202,7 @@ def _run_points(variants: Variants, out: Path, config: dict[str, Any], threads: 
 def check_design_time(variants: Variants, threads: int, allow_long: bool,
                       on_estimate: Callable[[str], object] | None) -> None:
     """The distinct points' total estimated time (each its own window and step), refused
-    above an hour unless `allow_long`."""
+    above half an hour (or half the memory) unless `allow_long`."""
     estimate = estimate_plans_s(variants.plans, threads)
     line = check_command_time(estimate, f"{len(variants.grid)} distinct points", allow_long,
                               "use a smaller <samples>")

@@ -17,6 +17,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+from mtc_mujoco.core import progress
 from mtc_mujoco.core.parameters import JUNCTION_MASS_FIELD, Parameters
 from mtc_mujoco.studies.steps.options import BEAD_CANDIDATES, BeadStudyOptions
 
@@ -80,7 +81,9 @@ def run_bead_study(options: BeadStudyOptions | None = None, /, **fields: Any) ->
     """Run every (bead mass [kg], step [s]) candidate of ``options`` (a `BeadStudyOptions`,
     or its fields as keywords) on every scenario of it; one row each."""
     chosen = BeadStudyOptions.make(options, **fields)
-    return [run_candidate(s, m, dt) for s in chosen.scenarios for m, dt in chosen.candidates]
+    cases = [(s, m, dt) for s in chosen.scenarios for m, dt in chosen.candidates]
+    with progress.bar(len(cases), "bead study", unit="run") as bar:
+        return [run_candidate(s, m, dt) for s, m, dt in bar.iterate(cases)]
 
 
 def cheapest_passing(rows: Sequence[BeadRow], scenario: str,

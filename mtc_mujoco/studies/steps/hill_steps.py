@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from mtc_mujoco.core import progress
 from mtc_mujoco.core.errors import RunFailure
 from mtc_mujoco.core.parameters import COUNTER_MOVEMENT_START
 from mtc_mujoco.core.plan import RunPlan
@@ -222,7 +223,8 @@ def run_step_study(options: HillStepStudyOptions | None = None, /,
     chosen = HillStepStudyOptions.make(options, **fields)
     check_step_study(chosen.timesteps, chosen.cases)
     rows = []
-    for case in chosen.cases:
+    for case in progress.bar(len(chosen.cases), "Hill step study",
+                             unit="case").iterate(chosen.cases):
         overrides = {"muscle_model": "hill", **CASES[case]}
         graph = run_plan(make_plan("free", "bondgraph", timestep_s=REFERENCE_SAMPLE_S,
                                    **overrides))

@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from mtc_mujoco.core import progress
 from mtc_mujoco.core.errors import ArgumentError, RunFailure, SimulationDiverged
 from mtc_mujoco.core.files import check_output_dir
 from mtc_mujoco.core.parameters import Parameters
@@ -136,8 +137,13 @@ def run_integrator_study(options: IntegratorStudyOptions | None = None, /, *,
     check_study_steps(timesteps, params.half_period_s)
     check_study_counts(chosen.integrators, chosen.repeats)
     reference = reference_run(max(timesteps), params=params)
-    return [_row(params, dt, name, chosen.repeats, reference)
-            for dt in sorted(timesteps, reverse=True) for name in chosen.integrators]
+    cases = [(dt, name) for dt in sorted(timesteps, reverse=True) for name in chosen.integrators]
+    with progress.bar(len(cases), "integrator study", unit="variant") as bar:
+        rows: list[IntegratorRow] = []
+        for dt, name in bar.iterate(cases):
+            bar.set_stage(f"{name}, {dt:g} s")
+            rows.append(_row(params, dt, name, chosen.repeats, reference))
+    return rows
 
 
 def _row(params: Parameters, dt: float, name: str, repeats: int,

@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from mtc_mujoco.core import progress
 from mtc_mujoco.core.errors import ArgumentError, SimulationDiverged
 from mtc_mujoco.core.invariants import MAX_LOOP_GAP_M
 from mtc_mujoco.core.parameters import Parameters
@@ -109,7 +110,8 @@ def run_study(options: TimestepStudyOptions | None = None, /,
     check_study_steps(timesteps, Parameters().replace(**overrides).half_period_s)
     reference = reference_run(max(timesteps), **overrides)
     rows = []
-    for dt in sorted(timesteps, reverse=True):
+    steps = sorted(timesteps, reverse=True)
+    for dt in progress.bar(len(steps), "timestep study", unit="step").iterate(steps):
         try:
             run = simulate("paper", "mujoco", timestep_s=dt, **overrides)
         except (SimulationDiverged, ValueError) as error:

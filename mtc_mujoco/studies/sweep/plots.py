@@ -18,6 +18,11 @@ from mtc_mujoco.studies.sweep.table import STRING_COLUMNS, Row
 Value = Callable[[dict[str, float], str], float]  # (swept values, output) -> the row's value
 
 
+def plot_names(outputs: Sequence[str]) -> list[str]:
+    """The plots' file names, one per plotted output."""
+    return [f"sweep_{output}.png" for output in outputs]
+
+
 def write_plots(results: Sequence[Row], specs: Sequence[GridSpec], outputs: Sequence[str],
                 out: Path) -> tuple[list[Path], str]:
     """A line plot per output for one swept parameter, a heat map for two, of the sweep's rows
@@ -38,7 +43,7 @@ def write_plots(results: Sequence[Row], specs: Sequence[GridSpec], outputs: Sequ
         return float(v) if isinstance(v, float) else float("nan")
 
     paths: list[Path] = []
-    plot_set = OutputSet(out, [f"sweep_{output}.png" for output in outputs], force=True)
+    plot_set = OutputSet(out, plot_names(outputs), force=True)
     with plot_set as staging:
         for output in outputs:
             _plot(staging / f"sweep_{output}.png", swept, output, value)

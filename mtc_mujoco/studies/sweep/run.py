@@ -24,22 +24,22 @@ a killed sweep keeps each batch it finished. `sweep.csv` is exported from the da
 from __future__ import annotations
 
 import os
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Any
 
 from mtc_mujoco.core.errors import ArgumentError
+from mtc_mujoco.core.files import check_output_dir
 from mtc_mujoco.core.invariants import check_plan
 from mtc_mujoco.core.parameters import Parameters, check_scenario_fields
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.progress import tqdm
-from mtc_mujoco.core.reads import EQ1_CONSTANTS, unread_by
+from mtc_mujoco.core.reads import EQ1_CONSTANTS
 from mtc_mujoco.core.run_options import check_sweep_time
 from mtc_mujoco.core.spec import RunSpec
 from mtc_mujoco.core.validation import count_text
 from mtc_mujoco.engines.registry import (
-    REGISTRY,
     check_engine,
     estimate_plans_s,
     make_plan,
@@ -50,6 +50,8 @@ from mtc_mujoco.studies.sweep.grid import (  # noqa: F401  (re-exported: part of
     MAX_VARIANTS,
     GridSpec,
     Variant,
+    check_swept_read,
+    checked_specs,
     describe_variant,
     expand_grid,
     parse_param_spec,
@@ -57,7 +59,7 @@ from mtc_mujoco.studies.sweep.grid import (  # noqa: F401  (re-exported: part of
     variant_parameters,
 )
 from mtc_mujoco.studies.sweep.options import DEFAULT_PLOTS, SweepOptions  # noqa: F401
-from mtc_mujoco.studies.sweep.plots import check_plot_columns, write_plots
+from mtc_mujoco.studies.sweep.plots import check_plot_columns, plot_names, write_plots
 from mtc_mujoco.studies.sweep.store import (  # noqa: F401  (re-exported: part of this API)
     STORE_NAME,
     check_unique,
@@ -86,7 +88,10 @@ def variant_plans(base: RunPlan, params_list: Sequence[Parameters],
     """Each variant's plan (`registry.plan_variant`: its own window and step under the engine's
     rule), made before any run: a refused variant (a step above its stability bound, a run
     known to break an invariant, a choice the engine lacks) stops the sweep before any work,
-    named by its number and its values (``grid``)."""
+    named by its number and its values (``grid``); so does a field ``grid`` varies that some
+    variant does not read (`check_swept_read`)."""
+    if grid:
+        check_swept_read(base, params_list, list(grid[0]))
     out = []
     for i, params in enumerate(params_list):
         try:
@@ -105,7 +110,7 @@ def variant_plans(base: RunPlan, params_list: Sequence[Parameters],
 @dataclass(frozen=True, kw_only=True)
 class SweepReport:
     """What a sweep did: its CSV, variants in all, skipped (resumed), ran and failed, the plots
-    it wrote and its notes (fields some variants do not read, a CSV kept aside)."""
+    it wrote and its notes (a CSV kept aside or rewritten, why no plots were written)."""
 
     csv_path: Path
     total: int
@@ -204,7 +209,8 @@ def sweep_arguments(options: SweepOptions | None, spec: RunSpec | str | None,
 
 
 def run_sweep(spec: RunSpec | str | None = None, engine: str | None = None, /,
-              specs: Sequence[GridSpec] = (), out: str | os.PathLike | None = None,
+              specs: Sequence[GridSpec] | Mapping[str, Sequence[Any]] = (),
+              out: str | os.PathLike | None = None,
               options: SweepOptions | None = None, *,
               progress_stream: IO[str] | None = None, allow_long: bool = True,
               on_estimate: Callable[[str], object] | None = None,
@@ -217,33 +223,36 @@ def run_sweep(spec: RunSpec | str | None = None, engine: str | None = None, /,
             duration_s: the same for every variant, default each variant's own; backend "cpu"
             or "warp"; params, counter_movement, drive; `Parameters` fields of the base run),
             as for `simulate`.
-        specs: (field name, values) pairs; every combination runs, the last varying fastest
-            (`parse_param_spec` reads ``NAME=START:STOP:N`` and ``NAME=v1,v2``).
+        specs: (field name, values) pairs, or a dict of each name's values; every
+            combination runs, the last varying fastest (`parse_param_spec` reads
+            ``NAME=START:STOP:N`` and ``NAME=v1,v2``).
         out: the sweep folder (sweep.sqlite, sweep.csv, sweep.json, plots); a folder of the
             same sweep is resumed, one of another is refused.
         options: a `SweepOptions` (threads, batch, plots, dask); its fields may be given among
             ``fields`` instead.
         progress_stream: where the progress bar is drawn (default stderr, on a terminal).
-        allow_long: run a sweep estimated at more than an hour (refused when False);
+        allow_long: run a sweep estimated at more than half an hour (refused when False);
             ``on_estimate(line)`` is told the estimate before any run.
 
     Returns a SweepReport (the CSV's path, variants in all, skipped, ran, failed, plots).
     """
     options, spec = sweep_arguments(options, spec, engine, fields)
+    pairs = checked_specs(specs)
     if out is None:
         raise ArgumentError("give <out>, the sweep's folder")
     base = make_plan(spec)
     threads, batch = check_run_settings(options.threads, options.batch)
     check_backend(base, options.dask)
-    variants = _variants(base, specs, spec.overrides, options.plots)
+    variants = _variants(base, pairs, spec.overrides, options.plots)
     line = check_sweep_time(estimate_plans_s(variants.plans, threads), len(variants.grid),
                             allow_long)
     if on_estimate is not None:
         on_estimate(line)
     folder = Path(out)
+    check_output_dir(folder, plot_names(options.plots or ()), force=True)  # a plot's name
     done = run_grid(variants, folder, sweep_config(base, variants.names), threads, batch,
                     progress_stream=progress_stream, dask=options.dask)
-    return _report(variants, done, specs, options.plots, folder)
+    return _report(variants, done, pairs, options.plots, folder)
 
 
 def _report(variants: Variants, done: GridRun, specs: Sequence[GridSpec],
@@ -252,7 +261,7 @@ def _report(variants: Variants, done: GridRun, specs: Sequence[GridSpec],
     total = len(variants.grid)
     rows = read_results(out) if plots or done.ran < total else []
     written, note = write_plots(rows, specs, plots, out) if plots else ([], "")
-    notes = [*done.notes, *([note] if note else []), *_unread_notes(variants)]
+    notes = [*done.notes, *([note] if note else [])]
     failed = done.failed
     if done.ran < total:  # resumed: the failures among the rows already there count too
         failed = _failures(rows, variants.grid, variants.names)
@@ -274,14 +283,6 @@ def _variants(base: RunPlan, specs: Sequence[GridSpec], overrides: Any,
     return Variants(base=base, names=names, grid=grid, plans=plans, columns=columns)
 
 
-def _unread_notes(variants: Variants) -> list[str]:
-    """A note on the swept fields some variants' runs do not read (their rows repeat)."""
-    base = variants.base
-    unread = unread_by(REGISTRY[base.engine].capabilities.reads, base.scenario,
-                       [plan.params for plan in variants.plans], variants.names, base.drive)
-    if not unread:
-        return []
-    return [f"{', '.join(unread)} not read by some variants on the {base.engine} engine"]
 
 
 def check_swept_drive(base: RunPlan, names: Sequence[str]) -> None:
