@@ -55,8 +55,11 @@ def test_the_main_job_has_every_run_the_figures_draw(job):
 
 def test_the_figures_files_are_every_sections_figures():
     names = main_job.figure_files(("png",))
-    assert len(names) == len(set(names)) == 7
-    assert {"fig8_ankle_pivot.png", "hill_curves.png", "optimal_jump.png"} <= set(names)
+    # the paper's three, the free scenario's, the Hill study's two, the optimal jump's and
+    # Kawakami's protocol's: each section's own, none twice
+    assert len(names) == len(set(names)) == 8
+    assert {"fig8_ankle_pivot.png", "hill_curves.png", "optimal_jump.png",
+            "kawakami.png"} <= set(names)
 
 
 def test_every_figure_is_written_as_png_and_svg(written):

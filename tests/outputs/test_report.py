@@ -56,7 +56,7 @@ def test_quantity_table_equals_the_engines_summaries(written, mujoco_run):
         ("peak tendon force [N]", "tendon_force_peak_N"),
         ("at time [s]", "tendon_force_peak_time_s"),
         ("peak tendon elongation [mm]", "tendon_elongation_peak_mm"),
-        ("min elongation speed [m/s]", "tendon_velocity_min_m_per_s"),
+        ("min tendon speed [m/s]", "tendon_velocity_min_m_per_s"),
         ("max tendon power [W]", "tendon_power_max_W"),
         ("energy stored [J]", "tendon_energy_stored_J"),
         ("peak toe reaction [N]", "toe_reaction_force_peak_N"),
