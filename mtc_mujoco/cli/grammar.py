@@ -130,6 +130,16 @@ def _add_one(parser: argparse.ArgumentParser, field: dataclasses.Field, annotati
     parser.add_argument(flag, **kwargs)
 
 
+def _hint(options: type[Options], name: str) -> Any:
+    """The annotation of one field, evaluated in its class's module: only the fields offered
+    are read, so a field typed by a name its module imports for type checkers alone (RunSpec's
+    ``params``) is never evaluated."""
+    klass = next(k for k in options.__mro__ if name in vars(k).get("__annotations__", {}))
+    holder = type(klass.__name__, (), {"__annotations__": {name: klass.__annotations__[name]},
+                                       "__module__": klass.__module__})
+    return typing.get_type_hints(holder)[name]
+
+
 def add_options(parser: argparse.ArgumentParser, options: type[Options], *,
                 fields: Iterable[str] | None = None, exclude: Iterable[str] = (),
                 parse: Mapping[str, Callable[[str], Any]] | None = None) -> None:
@@ -137,7 +147,6 @@ def add_options(parser: argparse.ArgumentParser, options: type[Options], *,
     declared ``cli=False``, or only ``fields``; less ``exclude``), as the module doc says;
     ``parse`` names the fields read as one text and the function that reads it."""
     parse = dict(parse or {})
-    hints = typing.get_type_hints(options)
     by_name = {f.name: f for f in dataclasses.fields(options)}  # type: ignore[arg-type]
     wanted = list(fields) if fields is not None else [
         name for name, f in by_name.items() if f.metadata.get("cli", True)]
@@ -146,7 +155,7 @@ def add_options(parser: argparse.ArgumentParser, options: type[Options], *,
         raise TypeError(f"{options.__name__} has no field {unknown[0]!r}")
     chosen = tuple(name for name in wanted if name not in set(exclude))
     for name in chosen:
-        _add_one(parser, by_name[name], hints[name], name in parse)
+        _add_one(parser, by_name[name], _hint(options, name), name in parse)
     bindings = dict(parser.get_default(_BINDINGS) or {})
     bindings[options] = _Binding(chosen, {k: v for k, v in parse.items() if k in chosen})
     parser.set_defaults(**{_BINDINGS: bindings})

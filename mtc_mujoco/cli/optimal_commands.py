@@ -8,14 +8,12 @@ from pathlib import Path
 from typing import Any
 
 from mtc_mujoco.cli.run_args import add_flag, add_grammar, add_preset, refuse_param
-from mtc_mujoco.core.muscle_law import HILL_CURVES
-from mtc_mujoco.core.parameters import TENDON_LAWS
+from mtc_mujoco.core.choices import HILL_CURVES, TENDON_LAWS
 
 
 def add_optimize_parser(subparsers: Any) -> None:
     """Add the ``optimize`` subcommand to ``subparsers``."""
-    from mtc_mujoco.studies.optimal.files import SOLVERS
-    from mtc_mujoco.studies.optimal.solve import GOALS, MAX_MESH, MIN_MESH
+    from mtc_mujoco.studies.optimal.choices import GOALS, MAX_MESH, MIN_MESH, SOLVERS
 
     p = subparsers.add_parser(
         "optimize",

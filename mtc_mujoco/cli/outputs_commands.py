@@ -23,8 +23,7 @@ from mtc_mujoco.core.errors import ArgumentError
 from mtc_mujoco.core.transactions import OutputSet
 from mtc_mujoco.core.validation import check_count
 from mtc_mujoco.outputs.clip_options import ClipOptions, ViewOptions
-from mtc_mujoco.outputs.rendering import BACKENDS
-from mtc_mujoco.outputs.report import DEFAULT_CLIP
+from mtc_mujoco.outputs.defaults import BACKENDS
 
 Subparsers = Any  # argparse's _SubParsersAction (private)
 
@@ -74,7 +73,7 @@ def add_report_parser(subparsers: Subparsers) -> argparse.ArgumentParser:
 
 def cmd_report(args: argparse.Namespace) -> int:
     """``report``: every run, the figures, a clip and report.md into ``--out``; returns 0."""
-    from mtc_mujoco.outputs.report import write_report
+    from mtc_mujoco.outputs.report import DEFAULT_CLIP, write_report
 
     if not args.clip and (args.clip_size or args.clip_format):
         raise ArgumentError(

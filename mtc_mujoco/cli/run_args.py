@@ -16,20 +16,22 @@ import argparse
 import logging
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from mtc_mujoco.core.drive_kinds import KINDS
-from mtc_mujoco.core.errors import ArgumentError
-from mtc_mujoco.core.parameters import (
-    COUNTER_MOVEMENT_START,
+from mtc_mujoco.core.choices import (
+    DRIVE_KINDS,
+    ENGINES,
     HILL_ACTIVATIONS,
     MUSCLE_MODELS,
+    PIVOTS,
+    SCENARIOS,
     TENDON_LAWS,
-    parse_assignment,
 )
-from mtc_mujoco.core.plan import RunPlan
-from mtc_mujoco.core.run_options import ENGINES, PIVOTS, SCENARIOS
+from mtc_mujoco.core.errors import ArgumentError
 from mtc_mujoco.core.spec import RunSpec
+
+if TYPE_CHECKING:  # the parser is built from `core.choices` alone; the rest loads on use
+    from mtc_mujoco.core.plan import RunPlan
 
 
 class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
@@ -104,7 +106,7 @@ def add_preset(parser: argparse.ArgumentParser, repeatable: bool = False,
                default: object = None, help: str | None = None) -> None:
     """Add ``--preset NAME``: a named parameter set (`core.presets`), which --set and the
     muscle and tendon options change after it (``repeatable``: several, as a list)."""
-    from mtc_mujoco.core.presets import PRESET_NAMES
+    from mtc_mujoco.core.choices import PRESET_NAMES
 
     text = help or (f"a named parameter set: {', '.join(PRESET_NAMES)} (default the paper's "
                     "Table 1 and Eq. 1); --set applies after it")
@@ -171,8 +173,6 @@ def add_run_options(
         "muscle_model": "--muscle", "tendon_law": "--tendon", "fixed": "--set",
         "hill_activation": "--hill-activation",
         "counter_movement": "--counter-movement",
-        # the fields --counter-movement sets are given as --set NAME=VALUE
-        **{name: f"--set {name}" for name in COUNTER_MOVEMENT_START},
     })
     if window:
         parser.add_argument("--duration", type=float, default=None,
@@ -193,7 +193,7 @@ def _add_drive_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--drive-column", default=None, metavar="NAME",
                         help="the --drive file's value column, where it has several (any CSV, "
                         "e.g. optimize's optimal_timeseries.csv with --drive-kind)")
-    parser.add_argument("--drive-kind", choices=tuple(KINDS), default=None,
+    parser.add_argument("--drive-kind", choices=DRIVE_KINDS, default=None,
                         help="the value column's kind, where its name does not say")
 
 
@@ -201,6 +201,8 @@ def run_overrides(args: argparse.Namespace) -> dict[str, Any]:
     """The Parameters fields the options set (the fixed assignments, --tendon, --muscle,
     --hill-activation), each given once; an option and an assignment that disagree are
     refused."""
+    from mtc_mujoco.core.parameters import parse_assignment
+
     overrides: dict[str, Any] = {}
     for text in args.fixed:
         name, value = parse_assignment(text)

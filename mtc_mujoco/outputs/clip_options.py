@@ -8,13 +8,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from mtc_mujoco.core.options import Options, option
-
-DEFAULT_FPS = 30.0
-# The clip's slow motion, when none is given, makes it last at least this long [s].
-MIN_CLIP_S = 3.0
-# Simulation runs this many times slower than the wall clock by default: the paper run
-# (0.571 s) then lasts 5.7 s on screen, the free run's push (0.224 s to take-off) 2.2 s.
-DEFAULT_SLOWDOWN = 10.0
+from mtc_mujoco.outputs.defaults import DEFAULT_FPS, DEFAULT_SLOWDOWN, MIN_CLIP_S
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -33,10 +33,10 @@ from mtc_mujoco.core.validation import ArgumentError, real_number
 
 # mjcf_files, not engines.mujoco.model: that imports mujoco, which fixes the GL backend.
 from mtc_mujoco.engines.mujoco.mjcf_files import scene_xml
-from mtc_mujoco.outputs.clip_options import (  # noqa: F401  (re-exported: this API)
+from mtc_mujoco.outputs.clip_options import ClipOptions
+from mtc_mujoco.outputs.defaults import (  # noqa: F401  (re-exported: this API)
     DEFAULT_FPS,
     MIN_CLIP_S,
-    ClipOptions,
 )
 from mtc_mujoco.outputs.gl import (  # noqa: F401  (re-exported: the renderers' GL names)
     BACKENDS,
@@ -62,8 +62,8 @@ MAX_FPS = 240.0
 MAX_FRAMES = 5000  # a clip longer than this is refused rather than left to run for an hour
 FORCE_COLOR_MAX_N = PAPER_PEAK_TENDON_FORCE_N  # top of the tendon colour scale
 COLORMAP = "plasma"
-# A default clip lasts at least MIN_CLIP_S on screen (`clip_options`): the paper run (0.57 s)
-# and the free run (0.22 s to take-off) are over too fast to watch in real time.
+# A default clip lasts at least MIN_CLIP_S on screen (`outputs.defaults`): the paper run
+# (0.57 s) and the free run (0.22 s to take-off) are over too fast to watch in real time.
 
 # ----------------------------------------------------------------------------- options
 

@@ -31,7 +31,8 @@ from mtc_mujoco.core.errors import ArgumentError
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.spec import RunSpec
 from mtc_mujoco.core.takeoff import REASONS, takeoff_margins
-from mtc_mujoco.outputs.clip_options import DEFAULT_SLOWDOWN, ViewOptions  # noqa: F401
+from mtc_mujoco.outputs.clip_options import ViewOptions
+from mtc_mujoco.outputs.defaults import DEFAULT_SLOWDOWN  # noqa: F401  (re-exported: this API)
 from mtc_mujoco.outputs.gl import GLUnavailable, display_fault, gl_fault
 from mtc_mujoco.outputs.rendering import FORCE_COLOR_MAX_N, tendon_rgba
 

@@ -55,8 +55,11 @@ def test_the_main_job_has_every_run_the_figures_draw(job):
 
 def test_the_figures_files_are_every_sections_figures():
     names = main_job.figure_files(("png",))
-    assert len(names) == len(set(names)) == 7
-    assert {"fig8_ankle_pivot.png", "hill_curves.png", "optimal_jump.png"} <= set(names)
+    # the paper's three, the free scenario's, the Hill study's two, the optimal jump's and
+    # Kawakami's protocol's: each section's own, none twice
+    assert len(names) == len(set(names)) == 8
+    assert {"fig8_ankle_pivot.png", "hill_curves.png", "optimal_jump.png",
+            "kawakami.png"} <= set(names)
 
 
 def test_every_figure_is_written_as_png_and_svg(written):
@@ -97,6 +100,7 @@ def test_figures_command_refuses_a_file_as_folder(tmp_path):
         args.handler(args)
 
 
+@pytest.mark.slow  # every figure drawn again as a 300 dpi PDF; the PNG and SVG ones are quick
 def test_print_figures_pdf_at_300_dpi(job, tmp_path):
     from PIL import Image
 

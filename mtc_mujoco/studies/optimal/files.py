@@ -22,10 +22,10 @@ from mtc_mujoco.core.results import Result
 from mtc_mujoco.core.transactions import OutputSet
 from mtc_mujoco.studies.optimal import checks as optimal_checks
 from mtc_mujoco.studies.optimal import solve as optimal
+from mtc_mujoco.studies.optimal.choices import SOLVERS  # the command line's choices
 from mtc_mujoco.studies.optimal.figures import draw_jump
 from mtc_mujoco.studies.optimal.problem import check_fields_read
 
-SOLVERS = ("own", "moco")
 CSV_COLUMNS = ("time_s", "excitation", "activation", "foot_angle_rad", "foot_rate_rad_per_s",
                "body_height_m", "body_velocity_m_per_s", "fibre_length_m",
                "fibre_velocity_m_per_s", "contractile_force_N", "tendon_elongation_m",

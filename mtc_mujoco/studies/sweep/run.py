@@ -59,7 +59,12 @@ from mtc_mujoco.studies.sweep.grid import (  # noqa: F401  (re-exported: part of
     variant_parameters,
 )
 from mtc_mujoco.studies.sweep.options import DEFAULT_PLOTS, SweepOptions  # noqa: F401
-from mtc_mujoco.studies.sweep.plots import check_plot_columns, plot_names, write_plots
+from mtc_mujoco.studies.sweep.plots import (
+    check_plot_columns,
+    plot_names,
+    unplotted,
+    write_plots,
+)
 from mtc_mujoco.studies.sweep.store import (  # noqa: F401  (re-exported: part of this API)
     STORE_NAME,
     check_unique,
@@ -259,7 +264,9 @@ def _report(variants: Variants, done: GridRun, specs: Sequence[GridSpec],
             plots: Sequence[str] | None, out: Path) -> SweepReport:
     """The sweep's plots, notes and report once its variants have run."""
     total = len(variants.grid)
-    rows = read_results(out) if plots or done.ran < total else []
+    # (the rows are read back for the plots, or to count a resumed sweep's failures)
+    drawn = bool(plots) and unplotted(specs) is None
+    rows = read_results(out) if drawn or done.ran < total else []
     written, note = write_plots(rows, specs, plots, out) if plots else ([], "")
     notes = [*done.notes, *([note] if note else [])]
     failed = done.failed

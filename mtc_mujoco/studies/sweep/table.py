@@ -96,6 +96,7 @@ def csv_rows(grid: Sequence[dict[str, Any]], indices: Iterable[int],
     """CSV rows (cells as text) of the variants ``indices`` of ``grid`` from their BatchRows."""
     known = set(columns)
     rows = []
+    text = float.__repr__  # `_cell`'s, written out in the loop below
     for i, result in zip(indices, results, strict=True):
         row = dict(grid[i])
         if result.error is not None:
@@ -107,7 +108,8 @@ def csv_rows(grid: Sequence[dict[str, Any]], indices: Iterable[int],
                 raise RunFailure(f"the sweep's columns lack the summary keys {sorted(unknown)}")
             row.update(summary)
         get = row.get
-        rows.append([_cell(get(c)) for c in columns])
+        rows.append(["" if (v := get(c)) is None else text(v) if isinstance(v, float) else str(v)
+                     for c in columns])
     return rows
 
 
