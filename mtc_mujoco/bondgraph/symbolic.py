@@ -1,36 +1,14 @@
 """Symbolic state equations of a causal bond graph: the expression trees in sympy, and the
 elimination of the unknowns the numeric engine solves at every right-hand-side call.
 
-Leaves of the trees
--------------------
-* states, time, unknowns -> ``Symbol``;
-* numbers held as element data become *parameter symbols* whose values are bound at run time: a
-  TF / constant-MTF modulus ``n_<TF>``, a constant source ``<Se>``, and a law's own parameters
-  (``sympy_law``: ``C_<el>``, ``m_<el>``, ``R_<el>`` for the Linear laws).  A sweep over these
-  numbers therefore gives the same symbolic problem and reuses its derivation and code;
-* element laws: the law's ``sympy_law(element)`` hook (see :class:`~.elements.Law`), else a trace
-  (the method called on a sympy symbol; numbers are then baked in), else an *opaque* function;
-* callables (source ``f(t)``, MTF ``n(t, s)``): the element's :class:`~.elements.Symbolic` form,
-  else a trace, else an opaque function bound to the Python callable;
-* an expression node of a kind this module does not know: an opaque function of time, every
-  state and every unknown, evaluated by the numeric engine's own tree walk.
-
-An opaque function's partial derivatives (needed only where it sits inside a derivative-causality
-input) are central differences of that one scalar function: the numeric fallback, for that part
-only.  Every fallback used is listed by :meth:`~.codegen.CompiledGraph.equations`.
-
-Elimination
------------
-* derivative causality: the output ``u_k`` of a C (flow) / I (effort) in derivative causality is
-  ``dH_k/dt = dH_k/dt|_x + sum_i dH_k/dx_i * xdot_i(t, x, u)``, ``H_k(t, x)`` the element's
-  displacement / momentum of its imposed input; the gradient is exact (``sympy.diff``);
-* algebraic loops: the tear ``u_j = expr_j(t, x, u)``.
-
-Together these are ``A(t, x) u = b(t, x)`` when the residuals are linear in ``u`` (always for
-derivative causality through junctions and transformers with linear laws in the loop), solved
-symbolically (``Matrix.LUsolve``).  Residuals nonlinear in ``u`` (an R with a nonlinear law
-closing a loop) stay implicit: the generated code runs Newton on them with their symbolic
-Jacobian (the numeric fallback, for that block only).
+The trees' leaves are symbols (states, time, unknowns), parameter symbols bound at run time (so a
+sweep over the numbers reuses one derivation and its code), and the laws' and callables'
+symbolic forms (``sympy_law``, :class:`~.elements.Symbolic`), else a trace, else an opaque
+function whose partial derivatives are central differences: the numeric fallback, for that part
+only, listed by :meth:`~.codegen.CompiledGraph.equations`. Derivative-causality outputs
+(``dH/dt`` with an exact ``sympy.diff`` gradient) and algebraic-loop tears are solved together by
+LU when linear in the unknowns, else by Newton with their symbolic Jacobian in the generated code.
+The docs' bond-graph page gives the leaves, the elimination and what stays numeric.
 """
 
 from __future__ import annotations
