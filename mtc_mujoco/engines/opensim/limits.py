@@ -1,32 +1,15 @@
 """The exported model's plantar-flexion limit and its coordinates' ranges.
 
 The package's free runs end when the plate reaches the plantar-flexion limit
-(`plantarflexion_limit_rad`, `core.takeoff`). The exported model (`model.write_osim`) carries
-that limit as OpenSim's CoordinateLimitForce `plantarflexion_limit` on `toe_plantarflexion`, so
-a forward run in OpenSim stops the plate there instead of turning it on past the limit:
-
-  stiffness  K = 2 E / delta^2: a linear stop takes up the kinetic energy E the bodies bring
-             to it within the penetration delta = LIMIT_PENETRATION_RAD. E is the design energy
-             W * DESIGN_JUMP_HEIGHT_M, the body's kinetic energy at the take-off of a jump that
-             rises that high (W = m g); a jump with less energy stops sooner, as sqrt(E).
-  damping    critical for the body's inertia about the toe at the limit, 2 sqrt(K I) with
-             I = m (l1 cos theta_limit)^2 (the 40 kg body on the ankle's lever dominates the
-             plate, the pin and the bead), so the plate does not rebound off the stop.
-  transition LIMIT_TRANSITION_DEG: OpenSim ramps the stiffness and the damping from zero at
-             the limit to their full values over this many degrees (a C2 step).
-  lower      the same stop at -MAX_INITIAL_DORSIFLEXION_RAD, the deepest start the package
-             accepts (OpenSim's force has both ends; its damping divides by each stiffness,
-             so neither may be zero).
-
-Inside the range the force is exactly zero (OpenSim's stiffness step is zero up to the limit
-and the damping is scaled by it), so a run of the exported model is the engine's up to the
-limit. The engine's own model (`model.build_model`) does not carry it: a free run stops at the
-first sample at or past the limit, where the stop already pushes, and that sample gives the
-take-off state and the interpolated take-off time.
-
-The coordinates' ranges (the GUI's sliders) are those the mechanism reaches over the plate's
-range, from -MAX_INITIAL_DORSIFLEXION_RAD to the limit (`coordinate_ranges`); they are not
-enforced (the coordinates are unclamped; the limit force is what holds the plate).
+(`plantarflexion_limit_rad`, `core.takeoff`). The exported model (`model.write_osim`) carries that
+limit as OpenSim's CoordinateLimitForce `plantarflexion_limit` on `toe_plantarflexion`, so a
+forward run in OpenSim stops the plate there: a linear stop K = 2 E / delta^2 that takes up the
+design energy E = W * DESIGN_JUMP_HEIGHT_M within LIMIT_PENETRATION_RAD, critically damped for the
+body's inertia about the toe at the limit, ramped in over LIMIT_TRANSITION_DEG, and the same stop
+at -MAX_INITIAL_DORSIFLEXION_RAD. Inside the range the force is exactly zero, so a run of the
+exported model is the engine's up to the limit; the engine's own model leaves it out. The
+coordinates' ranges (`coordinate_ranges`, the GUI's sliders, not enforced) are those the
+mechanism reaches over the plate's range. The numbers: the docs' OpenSim model page.
 """
 
 from __future__ import annotations

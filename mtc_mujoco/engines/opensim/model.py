@@ -2,52 +2,15 @@
 
 The same mechanism as `mjcf/mtc_leg.xml` and the free bond graph, in OpenSim's convention: Y up,
 X forward, Z to the right (the hinge axis), the toe A at the origin; the package's frame (x
-forward, z up, y to the left) is OpenSim's (X, -Z, Y). With OpenSim's own components:
-
-  ground --PinJoint "toe_hinge" (about -Z)--> foot (the plate; heel (-l2, 0, 0), ankle (-l1, 0, 0))
-      coordinate toe_plantarflexion [rad]: the plate's angle about the toe, positive when the
-      heel rises (plantar flexion; OpenSim's ankle angles are positive in dorsiflexion, about +Z)
-  ground --SliderJoint "tibia_slide" (along +Y, at X = -l1)--> tibia (the 40 kg body, knee arm)
-      coordinate tibia_ty [m]: the body's height above its start from rest
-  tibia  --SliderJoint "ankle_slot" (along +X)--> ankle_pin (the pin in the tibia's slot)
-      coordinate ankle_slot_tx [m]: the pin's travel along the slot
-  ground --CustomJoint "junction_txty" (translations X, Y)--> junction (the 0.05 kg bead)
-      coordinates junction_tx, junction_ty [m]: the bead's position
-
-  PointOnLineConstraint "ankle_closure": the plate's ankle point lies on the line through the pin
-    along Z (the hinge axis). That fixes exactly the two in-plane components of the ankle point,
-    so the loop closes rigidly (Simbody projects it to the integrator's constraint tolerance) with
-    no redundant equation. (A CoordinateCouplerConstraint gave a wrong joint reaction.)
-  ExpressionBasedPointToPointForce "achilles": heel to junction, k2*max(0,d-L0)^2 (tension-only;
-    the linear law k*max(0,d-L0)). OpenSim's expression may hold only d and ddot (no time, no
-    spaces), so the numbers are written into it.
-  PointToPointSpring "muscle_parallel_spring": junction to knee, k_m, rest = muscle rest length.
-  PointToPointActuator "contractile_element": junction to knee, optimal force 1 N, driven by the
-    PrescribedController "equation_1" with Sine(amplitude -A, omega, phase 0, offset -C): a
-    positive control pushes the points apart, so Eq. 1's tension is a negative control. Under a
-    drive table (`core.drive.TableDrive`) the controller "drive_table" prescribes the table's
-    negated samples as a GCVSpline of degree 3 without smoothing: the natural cubic spline
-    through them, the interpolant every engine follows. The spline is read from its own XML
-    (`natural_spline`: GCVSpline.addPoint leaves the weights it stores unset), and the .osim
-    written gets the samples at full precision (OpenSim prints a list of numbers with six
-    significant digits; it recomputes the spline from them when it loads the file).
-  PrescribedForce "body_weight": -W along Y on the tibia, with gravity zero: in the paper's graph
-    only the body weighs (Se = 400 N). MuJoCo keeps gravity and gravity-compensates its light
-    bodies instead; here the toe reaction excludes the 0.1 kg plate's weight, as in the graph.
-
-The Hill muscle (muscle_model "hill") replaces the actuator, its controller and the parallel
-spring by one DeGrooteFregly2016Muscle `triceps_surae` from the junction to the knee and its
-PrescribedController `activation` (`engines.opensim.muscle`).
-
-Scenario `paper` adds the force plate's inertia (Table 1, 1e8 kg m^2) to the plate's inertia about
-Z (and Y, so the inertia stays physically valid), the analogue of MuJoCo's armature: the lever is
-held. `free` leaves the 0.1 kg box's own. The start (`core.geometry.free_start`, MuJoCo's keyframe)
-is stored as the coordinates' default values and speeds, so a printed .osim starts there too. The
-coordinates' ranges are the states the mechanism reaches over the plate's range
-(`limits.coordinate_ranges`). The toe hinge holds the toe to the ground: a free model is valid up
-to take-off, which its description states; the model written (`write_osim`) also carries the
-plantar-flexion limit as a CoordinateLimitForce (`limits`), which the engine's own runs, stopped
-at the limit, leave out.
+forward, z up, y to the left) is OpenSim's (X, -Z, Y). OpenSim's own components: the PinJoint
+``toe_hinge`` (coordinate ``toe_plantarflexion``, positive when the heel rises), the SliderJoints
+``tibia_slide`` and ``ankle_slot``, the CustomJoint ``junction_txty`` of the bead; the loop closed
+by a PointOnLineConstraint; the tendon an ExpressionBasedPointToPointForce; the muscle a spring
+and a prescribed actuator (Eq. 1 or a drive table), or for the Hill muscle a
+DeGrooteFregly2016Muscle (`engines.opensim.muscle`); the weight a PrescribedForce with gravity
+zero, as in the paper's graph. The start (`core.geometry.free_start`) is stored as the
+coordinates' defaults; the model written (`write_osim`) also carries the plantar-flexion limit
+(`limits`). Each choice and its reason: the docs' OpenSim model page.
 """
 
 from __future__ import annotations

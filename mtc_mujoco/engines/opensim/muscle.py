@@ -1,47 +1,16 @@
 """The Hill muscle in the OpenSim model: a DeGrooteFregly2016Muscle from the junction to the knee.
 
-The muscle is the package's lumped triceps surae with De Groote's curves (`hill_curves`
-"degroote2016", `core.muscle_law`), mapped onto OpenSim's class so that it pulls exactly as the
-bond graph's Hill muscle does:
-
-Pennation. The package's pennation is rigid: the line force is cos(alpha) F_max (a FL FV + FP),
-the fibre's length changes by cos(alpha) times the line's (l_f = l_start + cos(alpha) dL), and
-its velocity likewise. OpenSim's De Groote muscle keeps the fibre's thickness constant instead
-(the angle grows as the fibre shortens). Exactly the package's muscle is OpenSim's with no
-pennation and
-
-    max_isometric_force   = cos(alpha) F_max
-    optimal_fiber_length  = l_opt / cos(alpha)
-    tendon_slack_length   = L(0) - l_start / cos(alpha)   (L(0): the muscle line at the start)
-    max_contraction_velocity = v_max (in optimal fibre lengths per second, unchanged)
-
-since then OpenSim's normalised fibre length (L - slack) / (l_opt / cos(alpha)) is
-(l_start + cos(alpha) (L - L(0))) / l_opt, its normalised velocity is cos(alpha) (dL/dt) /
-(v_max l_opt), and its force along the line is cos(alpha) F_max (a FL FV + FP): the package's
-normalised length, velocity and line force, term by term.
-
-Tendon. OpenSim's De Groote tendon curve has one parameter, the strain at one normalised force
-(f_T = c1 exp(kT (l_T / l_s - c2)) - c3). The package's quadratic tendon F = k2 x^2 (or its
-linear one) is not of that form: over the working range (slack to Eq. 1's 2600 N) the best strain
-for the paper's law (0.248) still misses its force by 304 N, 12 % of the peak, and the linear
-law's by 7.6 % (`degroote_tendon_fit`). So the muscle's own tendon is rigid
-(`ignore_tendon_compliance`; its slack length above takes up the line's length beyond the fibre),
-and the Achilles tendon stays the model's ExpressionBasedPointToPointForce from the heel to the
-junction bead, the package's law exactly. The 0.05 kg bead between tendon and muscle is the
-MuJoCo model's construction; the bond graph's junction is massless.
-
-Activation. The muscle ignores OpenSim's activation dynamics and its control is the activation.
-"derived": the activation a(t) derived from Eq. 1, affine in sin(omega t), so an OpenSim `Sine`
-exactly. "dynamics": that signal is the excitation of the package's first-order dynamics
-(`core.muscle_law.activation_dynamics`, MuJoCo's form), solved once (the activation depends on
-time alone) as the bond graph does, and prescribed as a natural cubic spline (`SimmSpline`)
-through samples ACTIVATION_SAMPLE_S apart; "excitation" and "maximal" the same, with their own
-excitation u(t) from the holding activation a0 (1e-7 of the peak activation between them). OpenSim's
-own activation dynamics are not used: in OpenSim 4.6 the DeGrooteFregly2016Muscle keeps the
-time constants (and the tanh switch's steepness) of the first such muscle a process integrates
-in function-level statics, so a second run in the same process with other time constants gets
-the first one's (measured: tau_act 0.05 s after a 0.01 s run gave the 0.01 s activation, 11 %
-off), and its switch between activation and deactivation is a tanh where the package's is a step.
+The package's lumped triceps surae with De Groote's curves (`hill_curves` "degroote2016",
+`core.muscle_law`), mapped onto OpenSim's class so that it pulls exactly as the bond graph's Hill
+muscle does: no pennation in OpenSim, with max_isometric_force = cos(alpha) F_max,
+optimal_fiber_length = l_opt / cos(alpha) and tendon_slack_length = L(0) - l_start / cos(alpha)
+(the package's pennation is rigid, so these give its normalised length, velocity and line force
+term by term). The muscle's own tendon is rigid: De Groote's one-parameter tendon curve cannot
+follow the package's tendon laws, so the Achilles tendon stays the model's own force. The control
+is the activation (`ignore_activation_dynamics`): Eq. 1's derived activation as a `Sine`, or the
+package's activation dynamics solved once and prescribed as a `SimmSpline`. The mapping, the
+tendon's misfit and why OpenSim's own activation dynamics are not used: the OpenSim tutorial's
+Hill-muscle section.
 """
 
 from __future__ import annotations
