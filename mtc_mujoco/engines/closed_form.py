@@ -1,39 +1,15 @@
-r"""Closed-form solution of the paper reading (plate held by the force plate's inertia).
+"""Closed-form solution of the paper reading (plate held by the force plate's inertia).
 
-Derivation
-----------
-Let x be the tendon elongation, x_m the muscle's stretch (its parallel spring, stiffness
-k_m = 1/C_muscle, at rest at t = 0), T the force in the muscle-tendon complex (tension > 0), and
-F(t) the contractile force: Eq. 1's C + A sin(wt), or a drive table's natural cubic spline
-(`core.drive`), whose own derivative is F'(t) below.
-
-* Hill muscle: the contractile element and the parallel spring share the muscle's length change,
-  so their forces add:                 T = F(t) + k_m x_m
-* Series tendon, same force:           T = g(x)       (g(x) = k2 x^2, or x / C_tendon)
-* The plate is held (I = 1e8 on its rotation), so the knee, the ankle and the heel do not move
-  and the muscle-tendon length is constant: x_m + x = x0, with x0 = g^{-1}(F(0)) so that the muscle
-  spring is at rest at t = 0.
-
-Eliminating x_m:  g(x) + k_m x = F(t) + k_m x0.  For the quadratic law this is
-k2 x^2 + k_m x - (F + k_m x0) = 0, whose positive root is
+With the plate held the muscle-tendon length is constant, so the tendon's force g(x) plus the
+muscle spring's k_m x equals F(t) + k_m x0 (F(t): Eq. 1, or a drive table's natural cubic
+spline). For the quadratic law that is a quadratic in the elongation x, whose positive root is
 
     x(t) = (-k_m + sqrt(k_m^2 + 4 k2 (F(t) + k_m x0))) / (2 k2)
 
-and for the linear law x(t) = (F(t) + k_m x0) / (1/C_t + k_m). Then
-
-    T(t) = F(t) - k_m (x(t) - x0)          (the input less k_m times the muscle's shortening)
-    v(t) = dx/dt = F'(t) / (g'(x) + k_m),  F'(t) = A w cos(wt) (Eq. 1)
-    P(t) = T v                             (power into the tendon; > 0 while it stores energy)
-    E(t) = k2 x^3 / 3   or  x^2 / (2 C_t)  (elastic energy), and dE/dt = P exactly.
-
-Because k_m = 10 N/m is tiny, T is F(t) to within 0.1 N: the peak is 2600 N at t = pi/(2w),
-where v changes sign and P turns from storing to releasing.
-
-Reactions. Toe pivot: the body is still, so the tibia pushes the ankle with N_B = T + W, the
-toe's vertical reaction is R = N_B - T = W, and the moment the held plate must absorb about the toe
-is M = T l2 - N_B l1 = T (l2 - l1) - W l1 (plantar-flexing positive). Ankle pivot (weight ignored,
-the knee fixed): the toe force balances the tendon about the ankle, R = T (l2 - l1) / l1, and its
-moment about the ankle is M = R l1.
+(the linear law: x(t) = (F(t) + k_m x0) / (1/C_t + k_m)); then T = F - k_m (x - x0),
+v = F'(t) / (g'(x) + k_m), P = T v and the stored energy E with dE/dt = P. The reactions follow
+from the still body (toe pivot: R = W, M = T (l2 - l1) - W l1; ankle pivot: R = T (l2 - l1) / l1).
+The derivation: the docs' closed-form page.
 """
 
 from __future__ import annotations
