@@ -2,32 +2,16 @@
 stability bound that lowers or refuses a step. No mujoco import: plans are made before MuJoCo
 loads.
 
-Default steps, chosen by the studies (`mtc-mujoco timestep-study`, `bead-study`,
-docs/model/mujoco.md; docs/tutorials/hill.md for the Hill muscle): the largest step that keeps
-the MuJoCo-vs-bond-graph tolerances. The free scenario keeps its 0.05 kg bead and 0.8 ms; the
-paper scenario's 0.5 kg bead (`Parameters.paper_junction_mass_kg`) allows 2.5 ms.
-
-The Hill muscle: its force-velocity damping (5-40 kN s/m along the line) is integrated
-implicitly by implicitfast, and the junction bead hangs from the tibia so that the damping acts
-inside one branch of the kinematic tree (MuJoCo keeps implicit damping only within the mass
-matrix's sparsity). Its step error is then first order and small: tendon force within 0.5 % of
-the bond graph at 0.8 ms from rest, with the counter-movement and with activation dynamics.
-The maximal-effort and step-excitation jumps (hill_activation "maximal", "excitation") take off
-with a few millimetres of flight from a decelerating body, held at 2 % or 0.1 mm, whichever is
-larger; the same first-order error moves it by 0.24 mm at 0.5 ms and up to 0.69 of the
-tolerance at 0.2 ms: they step at `HILL_JUMP_TIMESTEP_S`, the largest step that keeps it within
-half the tolerance (0.41 and 0.48 of it from rest and with the counter-movement), the bead
-study's margin for a default.
-
-The bound: MuJoCo's integrators treat spring stiffness explicitly, so the stiffest mode, the
-junction bead (mass m_j) between the tendon (stiffness g'(x)) and the muscle, bounds the step
-at 2 / omega, omega = sqrt(g'(x_max) / m_j) at the largest force the run can reach. The Hill
-muscle's damping c widens the bead's stable range (h^2 g' < 4 m_j + 2 h c, `damped_bead_stable`),
-but it vanishes where FV is flat (fibres shortening at v_max, or lengthening past the eccentric
-plateau) and shrinks with the activation, so the bound does not count on it: it is taken at the
-muscle's largest line force (`HillMuscle.peak_line_force_N`, the eccentric plateau at the run's
-peak activation), and a run is checked afterwards against the damped condition at every sample
-(`engines.mujoco.hill.check_bead_mode`).
+The defaults are the largest steps that keep the MuJoCo-vs-bond-graph tolerances, as the timestep,
+bead and Hill-step studies find them: the free scenario's 0.05 kg bead at 0.8 ms, the paper
+scenario's 0.5 kg bead (`Parameters.paper_junction_mass_kg`) at 2.5 ms, the Hill muscle at
+0.8 ms and the jumps of its excitation modes at `HILL_JUMP_TIMESTEP_S`. The bound: MuJoCo treats
+spring stiffness explicitly, so the junction bead (mass m_j) between the tendon (stiffness g'(x))
+and the muscle bounds the step at 2 / omega, omega = sqrt(g'(x_max) / m_j) at the largest force
+the run can reach. The Hill muscle's damping widens that range (`damped_bead_stable`) but can
+vanish, so the bound does not count on it and a run is checked afterwards at every sample
+(`engines.mujoco.hill.check_bead_mode`). The studies' figures: the docs' MuJoCo model page and
+the Hill-muscle tutorial's step rule.
 """
 
 from __future__ import annotations
