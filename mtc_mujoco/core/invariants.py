@@ -4,36 +4,14 @@
 every engine's keys are merged, `Result.write` again on exactly what it writes; sweep rows of
 the non-MuJoCo engines come from `simulate`, MuJoCo batch rows pass `check_plan` and the batch's
 divergence and loop-closure checks). `check_plan(engine, scenario, params)` refuses, before any
-run, the parameter sets
-whose result is known in advance to break an invariant. A failure names what failed, by how much,
-the tolerance and why, and what to change.
+run, the parameter sets whose result is known in advance to break an invariant. A failure names
+what failed, by how much, the tolerance and why, and what to change.
 
-Tolerances (each derived from a stated source, not fitted to pass):
-  * held plate (paper scenario, toe pivot): R = W and M = T (l2 - l1) - W l1 (closed form). The
-    MuJoCo force plate also registers the foot's own weight m_f g (gravity compensation acts in
-    joint space, not on the sensor; g = W/m), at the foot's centre l2/2; the soft loop closure's
-    sag rings on top. Tolerance |R - W| <= m_f g + a, |M - M_cf| <= m_f g l2/2 + a l1. The sag
-    is the soft constraint's give under the load it carries, the ankle force N_B = W + T, so
-    its ringing is a fraction of that load: a = 5 % of (W + T_max), twenty times the largest
-    fraction measured (3.6 N of W + T(0) = 1700 N, 0.2 %, at the first sample of the default
-    run; docs/model/mujoco.md, "Known departures"). The ringing enters the moment through N_B
-    at lever l1. A leak m_f g above 5 % of W is refused up front: the sensor would then no longer
-    read the weight it holds. The ratio is m_f / m whatever g (W = m g), so a body under 2 kg
-    with the 0.1 kg foot is refused (body_mass_kg = 1e-6: a 1 N leak on a 1e-5 N weight).
-  * ankle pivot (graph engines only, no leak): R = T (l2 - l1) / l1 and M = R l1, same a.
-  * energy bookkeeping (free scenario): |losses| / |muscle work| <= 1e-3 for the bond graph (the
-    property test's bound for the trapezoid quadrature of the work at these samplings; measured
-    4e-7 to 6e-7) and <= 2e-2 for MuJoCo (its soft loop closure and the junction's ringing, the
-    same 2 % the property test allows MuJoCo; measured 1.2e-3 to 1.9e-3), and <= 1e-3 for
-    OpenSim (error-controlled at accuracy 1e-7 with the bond graph's sampling and quadrature, so
-    the bond graph's bound; measured 4e-7).
-  * loop closure: MuJoCo's gap <= 0.1 mm (the engine's own limit); the free graph's tendon drift
-    (integrated stretch against the geometry) <= 1e-4 of the initial stretch x0, ten times what
-    the per-state tolerance 1e-10 x0 accumulates over 1e5 solver steps.
-  * foot angle: within [-pi/4, the plantar-flexion limit] (the range starts are held to); the
-    run ends at the first sample at or past the limit, so the last may pass it by one sample's
-    travel, max |d theta| between samples.
-  * a free run must have a stance phase (take-off not at the first sample).
+The invariants: the held plate's toe reaction and moment (the closed form's, allowing MuJoCo's
+foot-weight leak and a fraction of the load for its soft loop closure's sag), the ankle pivot's
+lever balance, the free run's energy bookkeeping per engine, the loop closure, the foot angle's
+range and a stance phase. Each tolerance is derived from a stated source, not fitted to pass;
+the table of them, with what the engines give: the docs' agreement page.
 """
 
 from __future__ import annotations
