@@ -1,39 +1,17 @@
 """The muscle's drive: what the muscle is given over a run, followed alike by every engine.
 
 * `EquationOneDrive` (`EQUATION_ONE`, the default): the paper's Eq. 1, the contractile force
-  F(t) = C + A sin(omega t) of the Parameters' three constants (force_offset_N,
-  force_amplitude_N, force_frequency_rad_per_s); for the Hill muscle, the activation a(t)
-  derived from that force (`muscle_law.HillMuscle.derived_activation`).
-* `TableDrive`: a time series of one kind (`KINDS`): ``muscle_force_N``, the Eq. 1 muscle's
-  contractile force [N] (a tension, >= 0); ``activation_1``, the Hill muscle's activation
-  (dimensionless, in [0, 1]); ``excitation_1``, the Hill muscle's excitation u(t)
-  (dimensionless, in [0, 1], hill_activation "excitation"), floored at the minimum activation
-  and passed through the first-order activation dynamics from the holding activation a0, the
-  start force F(0) being Eq. 1's C as under the step excitation. Under a table the Eq. 1
-  constants are not read (under an excitation table, force_offset_N alone: the start force).
+  F(t) = C + A sin(omega t) of the Parameters' three constants; for the Hill muscle, the
+  activation a(t) derived from that force (`muscle_law.HillMuscle.derived_activation`).
+* `TableDrive`: a time series of one kind (`KINDS`): ``muscle_force_N`` (the Eq. 1 muscle's
+  contractile force, a tension), ``activation_1`` or ``excitation_1`` (the Hill muscle's, in
+  [0, 1]; an excitation passes through the activation dynamics from the holding activation).
 
-Interpolation: one scheme per kind (`drive_kinds.DriveKind.interpolation`), the same in every
-engine (docs/tutorials/drive.md says why and how well). A force table: the natural cubic
-spline (``scipy.interpolate.CubicSpline(bc_type="natural")``), twice continuously
-differentiable; its derivative is F'(t) wherever an engine needs the force's rate (the closed
-form's tendon rate, the bond graph's derivative causality); OpenSim's `GCVSpline` of degree 3
-without smoothing is the same curve; MuJoCo takes its values at the step times as controls. A
-bounded table (``activation_1``, ``excitation_1``): PCHIP (``scipy.interpolate.
-PchipInterpolator``), shape-preserving, never outside the range of the samples around it, so
-never outside [0, 1]; the bond graph and MuJoCo (at its step times) read it alike through
-`hill_control` and `activation_function`; OpenSim takes force tables only.
-
-Never extrapolated: a run reads the table on [0, t_N], its last sample, which must lie inside
-the table's span (`TableDrive.check_window`); the spline is built without extrapolation, so a
-read outside the span gives NaN, which every result check refuses (a grid time k dt rounded a
-few units in the last place past an end reads the end, `TableDrive.rounding_s`). The default
-window under a table is the table's own end (or the last step inside it).
-
-A new kind is one entry in `core.drive_kinds.KINDS` (its unit, the muscle model and activation
-modes that take it, its physical range) and its reading in `TableDrive.hill_control` and
-`TableDrive.activation_function`. An excitation table's dynamics are integrated to the window's
-end plus `activation.DYNAMICS_MARGIN_S` where the table reaches that far, else to its last
-sample (the table need only cover the run's window).
+One interpolation per kind, the same in every engine (`drive_kinds.DriveKind.interpolation`): a
+force table's natural cubic spline, whose derivative is F'(t) wherever an engine needs the
+force's rate; a bounded table's PCHIP, never outside [0, 1]. A table is never extrapolated: a
+run's window must lie inside its span (`TableDrive.check_window`). Why these schemes and how well
+the engines follow them: the docs' drive tutorial.
 """
 
 from __future__ import annotations
