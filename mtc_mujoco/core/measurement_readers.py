@@ -1,35 +1,20 @@
 """Reading a measured trace (a force plate's vertical force, or any column with a unit) from
 CSV, OpenSim .mot/.sto or C3D into a `Measurement`, in SI units.
 
-* CSV: a header row, then one row per sample. Headers are read by
-  `measurement_headers.parse_header`: ``vertical_force_kN``, ``Fz [kN]``, ``Force Z (N)``, a
-  bare ``Fz`` (newtons) or ``Time`` (seconds); units in `measurement.UNITS`. The time column is
-  the first time header (``time_s``, ``time_ms``, ``Time (s)``, ``Time``). Of several value
-  columns, the one vertical force is read (``Fz`` beside ``Fx``, ``Fy``), else `column` chooses.
-  Two columns ``cop_<axis>_<unit>`` (e.g. ``cop_x_m``, ``cop_y_m``) are the centre of pressure.
-  A weights column (`weights_column`) may have no unit. Every problem of the headers read (no
-  time column, a column without a unit or with an unknown one) is refused in one message.
-* OpenSim .mot/.sto: a header closed by ``endheader``, a row of labels starting with ``time``
-  (seconds), then the rows. A label ending with a unit of `UNITS` has that unit; otherwise
-  OpenSim's external-load convention: ``<name>_v[xyz]`` a force in N, ``<name>_p[xyz]`` a point
-  in m, ``<name>_torque_[xyz]`` a moment in N m (``inDegrees`` concerns coordinates, not
-  forces). Without `column`, the one ``*_vy`` label is read (OpenSim's Y is up), and its
-  ``<name>_px`` and ``<name>_pz`` are the centre of pressure.
-* C3D (through ezc3d): the force platform numbered `platform` (1-based) of the
-  FORCE_PLATFORM group: its analog channels (FORCE_PLATFORM:CHANNEL), as ezc3d gives them
-  (ANALOG:SCALE, OFFSET and GEN_SCALE applied), each in its ANALOG:UNITS unit, sampled at
-  ANALOG:RATE from the file's first sample (t = 0). The vertical force is the plate's Fz (type 1
-  and 2: its third channel; type 3: the sum of its four vertical channels). The centre of
-  pressure, in the plate's axes about the working surface's centre: type 1 its own channels;
-  type 2 from the moments with FORCE_PLATFORM:ORIGIN (a, b, c) (c <= 0: the transducer below the
-  surface; a positive c is negated, as ezc3d does),
-
-      COPx = (-My + c Fx) / Fz - a,    COPy = (Mx + c Fy) / Fz - b,
-
-  undefined (NaN) where |Fz| < COP_MIN_FORCE_N. A C3D without force platforms is refused.
+* CSV: a header row, then one row per sample; headers with their units are read by
+  `measurement_headers.parse_header` (units in `measurement.UNITS`), the time column is the first
+  time header, and of several value columns the one vertical force is read, else `column`
+  chooses. Every problem of the headers is refused in one message.
+* OpenSim .mot/.sto: labels with a unit of `UNITS`, else OpenSim's external-load convention
+  (``<name>_v[xyz]`` a force, ``<name>_p[xyz]`` a point, ``<name>_torque_[xyz]`` a moment);
+  without `column` the one ``*_vy`` label (OpenSim's Y is up), its ``_px``/``_pz`` the centre of
+  pressure.
+* C3D (through ezc3d): force platform `platform` (1-based), its vertical force Fz and centre of
+  pressure by the platform's type (undefined where |Fz| < COP_MIN_FORCE_N).
 
 Then, in this order: the sign rule (`measurement.check_vertical_sign`), the low-pass filter,
-the time shift (`time_zero_s`: the file's time that is the model's t = 0).
+the time shift (`time_zero_s`: the file's time that is the model's t = 0). Formats in full: the
+docs' fit tutorial.
 """
 
 from __future__ import annotations
