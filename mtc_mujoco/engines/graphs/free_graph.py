@@ -3,33 +3,11 @@
 Same mechanism and numbers as the MuJoCo `free` scenario (see `mtc_mujoco.core.geometry`
 for the geometry): the plate turns about the toe (angle theta, rate omega), the tibia slides
 vertically and meets the plate's ankle through a pin in a horizontal slot (rigid loop closure),
-the tendon runs from the heel to a junction bead, the muscle from the bead to the knee.
-
-Force-effort analogy; flows are velocities (omega on the plate), efforts forces (the moment on
-the plate). Direction cosines: u_t = (J - C)/|J - C| along the tendon, u_m = (K - J)/|K - J|
-along the muscle. Every lever arm and line direction changes with the motion, so each
-transformer is an MTF modulated by states (theta and the bead's position are states):
-
-  J1_plate (omega) -- I_plate (plate about the toe)
-    |-> MTF_ankle_z (l1 cos theta) -> J1_body (v_h): I_body (body 40 kg + pin 0.5 kg, which rides
-    |                          on the tibia), Se_weight (-W), -> MTF_knee (-u_mz) -> J0_muscle
-    |-> MTF_ankle_x (l1 sin theta) -> J1_pin_x (pin along the slot): I_pin_x (0.5 kg)
-    |-> MTF_heel (-l2 (u_tx sin theta + u_tz cos theta)) -> J0_tendon
-  J1_bead_x (v_Jx) -- I_bead_x; -> MTF_tendon_x (u_tx) -> J0_tendon
-                                -> MTF_muscle_x (u_mx) -> J0_muscle
-  J1_bead_z (v_Jz) -- I_bead_z; -> MTF_tendon_z (u_tz) -> J0_tendon
-                                -> MTF_muscle_z (u_mz) -> J0_muscle
-  J0_tendon (tendon force T; flows add up to the tendon's lengthening rate) -> C_tendon (k2 x^2)
-  J0_muscle (minus the muscle tension; flows add up to the shortening speed) -> J1_muscle
-  Se_muscle (the drive: Eq. 1 or a table) -> J1_muscle (shortening speed) -> C_muscle (parallel
-  spring, q = rest - L_m)
-
-SCAP (preferred order I_plate, I_bead_x, I_bead_z, C_tendon, C_muscle): I_plate, the bead's two
-I's and both C's integrate; I_body and I_pin_x get derivative causality (their speeds are the
-plate's rate through the lever: the rigid loop closure), which the library solves each step
-(Newton on the two unknown efforts). No algebraic loops. Auxiliary displacements: theta (plate
-bond) and the bead's x and z. The toe reaction is the plate's vertical balance,
-R = m_plate a_com,z + F_ankle,z - T u_tz (the plate is gravity-compensated, as in MuJoCo).
+the tendon runs from the heel to a junction bead, the muscle from the bead to the knee. Every
+lever arm and line direction changes with the motion, so each transformer is an MTF modulated
+by states. SCAP (preferred order I_plate, I_bead_x, I_bead_z, C_tendon, C_muscle) gives I_body
+and I_pin_x derivative causality: the rigid loop closure, which the library eliminates. The
+graph's structure and its toe reaction: the docs' free-jump page.
 """
 
 from __future__ import annotations
