@@ -1,30 +1,17 @@
 """Many MuJoCo variants as one batched MuJoCo Warp run, on the CPU or a CUDA GPU.
 
 `run_warp_batch(plans)` gives each plan's row in the form the C MuJoCo path gives it (the row a
-sweep writes): every variant's model is the C path's (`model.variant_model`, a copy of the
-structure's template with the plan's numbers; the step is the plan's), the model
-fields that differ between variants are uploaded with one entry per world
-(`mujoco_warp.put_model(batch_sizes=...)`), each world starts from its own keyframe `start`, the
-drive (Eq. 1 or a table, at the step times) is a device table (step, world) copied into the
-controls by a kernel, and one step (controls,
-`mujoco_warp.step`, recording the sensors) is captured once as a graph and replayed. The recorded
-sensor data go through the C path's own `measure.finish` and `batch.mujoco_summary`, so
-summaries are computed by the same functions from the same sensors.
+sweep writes): every variant's model is the C path's (`model.variant_model`), the fields that
+differ between variants are uploaded with one entry per world
+(`mujoco_warp.put_model(batch_sizes=...)`), each world starts from its own keyframe, the drive is
+a device table (step, world) copied into the controls by a kernel, and one step is captured as a
+graph and replayed. The sensors go through the C path's own `measure.finish` and
+`batch.mujoco_summary`, so summaries are computed by the same functions. The free scenario is
+stepped in `CHUNK_S` chunks like the C path, each world cut at its take-off.
 
-Scenarios: paper (the whole window in one go) and free (stepped in `CHUNK_S` chunks like the C
-path, each chunk from a zero solver warm start as `mujoco.rollout` starts it, each world cut at its
-take-off; stepping stops once every world has taken off).
-
-Precision: MuJoCo Warp computes in float32 (C MuJoCo in float64). Against C MuJoCo the peaks agree
-to ~1e-5 relative for the paper's parameters and to ~1e-4 for light bodies on stiff tendons (the
-stiff junction mode runs at 90 % of its explicit stability limit and amplifies the rounding), so a
-warp batch is for exploring, not for bit-identical rows. The simulated clock accumulates in float32
-too (5e-6 s off after 715 steps); it only enters the dynamics through the controls, which are
-tabulated at the grid times t_k, so the time column is the grid and the clock is only checked
-against it.
-
-The first call in a fresh kernel cache compiles mujoco_warp's kernels: ~50 s on a 2-core CPU, then
-~1 s from the cache (`kernel_cache_dir`: $WARP_CACHE_PATH, else ~/.cache/mtc_mujoco/warp).
+MuJoCo Warp computes in float32 (C MuJoCo in float64), so a warp batch is for exploring, not for
+bit-identical rows; its kernels compile on the first call in a fresh cache (`kernel_cache_dir`).
+How far it is from C MuJoCo and what the compilation costs: the docs' beyond-one-machine tutorial.
 """
 
 from __future__ import annotations
