@@ -1,27 +1,18 @@
 """The Hill muscle in the bond graphs: the contractile element as a modulated nonlinear R (MR).
 
 The muscle replaces Eq. 1's Se and the parallel spring of the paper's graphs (muscle_model =
-"hill"); the curves are `mtc_mujoco.core.muscle_law`'s, the set `hill_curves` names: MuJoCo's (the
-ones its muscle actuator uses) or De Groote et al.'s (2016) (OpenSim's DeGrooteFregly2016Muscle).
+"hill"); the curves are `mtc_mujoco.core.muscle_law`'s, the set `hill_curves` names: MuJoCo's or
+De Groote et al.'s (2016) (OpenSim's DeGrooteFregly2016Muscle).
 
     J0 (tendon force T) --> TF_pennation (cos alpha) --> J1_fibre (fibre velocity v_f)
                                J1_fibre --> MR_contractile: v_f = flow(F_CE, t, x)
                                J1_fibre --> C_passive: F_PE = F_max FP(q / l_opt)
 
-TF: the force along the line is cos(alpha) times the fibre force, the fibre velocity cos(alpha)
-times the line's lengthening rate (rigid pennation). J1_fibre: the contractile and passive
-elements are in parallel (common fibre velocity, forces add). C_passive's displacement is the
-fibre length itself, so q_C_passive = l_f. MR_contractile is in conductance form: the
-junction hands it its force F_CE = F_fibre - F_PE, and it returns the fibre velocity through
-the inverse force-velocity curve, v_f = v_max FV^-1(F_CE / (a(t) F_max FL(l_f))); it is
-modulated by time (activation a(t)) and by the state l_f. With the junction massless this
-form keeps the system non-stiff, so the library's explicit integrator serves.
-
-Paper graphs (toe and ankle pivots): the Hill muscle on J0_mtc in place of J1_muscle. Free
-graph: the muscle-tendon unit is one straight line from the heel to the knee (the junction
-massless, so it lies on the line in balance, tendon force = muscle line force), its lengthening
-rate driven by the plate and the body through MTFs; the rest (plate, tibia, loop closure) is
-`mtc_mujoco.engines.graphs.free_graph`'s.
+Rigid pennation (the TF), contractile and passive elements in parallel, C_passive's displacement
+the fibre length. The MR is in conductance form, v_f = v_max FV^-1(F_CE / (a(t) F_max FL(l_f))):
+with the junction massless this keeps the system non-stiff, so the library's explicit integrator
+serves. In the free graph the muscle-tendon unit is one straight heel-knee line driven through
+MTFs, the rest `mtc_mujoco.engines.graphs.free_graph`'s. The docs' Hill-muscle page says more.
 """
 
 from __future__ import annotations

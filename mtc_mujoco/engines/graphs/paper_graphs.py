@@ -4,27 +4,13 @@ Force-effort analogy: efforts are forces (moments on the plate), flows are veloc
 velocity on the plate). Velocities are positive upward, the plate's rotation positive when the
 heel rises (plantar flexion), forces in the muscle-tendon complex are tensions.
 
-Toe-pivot graph (Fig. 10-12, section 2.5), the "paper reading" (docs/model/index.md):
-
-    Se_muscle --> J1_muscle --> C_muscle            Hill muscle: contractile force F(t) and
-                      |                              parallel spring share the shortening speed
-                      v
-    J1_knee ----> J0_mtc -----> C_tendon            series tendon: same force T, speeds add
-    ^  |  |           |
-    |  |  v           v
-    |  | I_body    J1_heel --> TF_heel (1/l2) --+
-    |  +--> TF_ankle (1/l1) -------------------+--> J1_plate --> I_plate (1e8, the force plate)
-    Se_weight (-W)
-
-J1_knee is the knee and, through the rigid tibia, the ankle B. The body's I and the plate's I
-are rigidly tied by the lever (v_B = l1 * omega), so SCAP gives I_body derivative causality; the
-muscle's spring sits in series with the tendon under a force source, so C_muscle gets derivative
-causality too. The library resolves both (see its module docstring).
-
-Ankle-pivot graph (Fig. 6-7, section 2.3): the plate is balanced about the ankle; the weight on
-the ankle is ignored, so the ankle and the knee do not move (Sf_knee = 0); the heel acts through
-TF_heel = 1/(l2 - l1) and the toe through TF_toe = l1 on the force plate I_forceplate = 1e8 kg,
-"the earth mass"; the toe force is the effort on that bond.
+Toe-pivot graph (Fig. 10-12, section 2.5), the paper reading: the muscle (Eq. 1's source and the
+parallel spring on a 1-junction) in series with the tendon, pulling the heel (TF 1/l2) and the
+knee (TF 1/l1 through the rigid tibia) onto the plate's 1-junction with the force plate's I = 1e8;
+I_body and C_muscle get derivative causality, which the library resolves. Ankle-pivot graph
+(Fig. 6-7, section 2.3): the plate balanced about the ankle, the weight on it ignored (Sf_knee =
+0), the heel through TF 1/(l2 - l1), the toe through TF l1 on the force plate I = 1e8 kg, "the
+earth mass". Both graphs drawn: the docs' bond-graph page.
 """
 
 from __future__ import annotations
