@@ -1,24 +1,14 @@
 """The Hill muscle's activation: the modes, the excitation u(t) of each, the start activation,
 the first-order activation dynamics and the minimum activation.
 
-Modes (`Parameters.hill_activation`, `HILL_ACTIVATIONS`):
-  derived     a(t) derived from Eq. 1 (the isometric line force at the start length is F(t)),
-              used as the activation itself (no dynamics);
-  dynamics    that a(t) as the excitation u(t) of the first-order activation dynamics;
-  excitation  an excitation u(t) through the dynamics: `hill_excitation_initial` before
-              `hill_excitation_onset_s`, `hill_excitation` from it on, or, under a drive
-              table of kind ``excitation_1``, the table's u(t) (`core.drive.TableDrive`);
-  maximal     u = 1 from t = 0: a maximal effort.
-
-Every mode starts from the holding activation a0 (`HillMuscle.holding_activation`): the
-activation at which the muscle holds the start force F(0) at the start fibre length with its
-fibres still, the isometric start both engines share.
-
-The excitation is floored at the minimum activation a_min (`hill_minimum_activation`, default
-OpenSim's 0.01): with u >= a_min and a0 >= a_min the activation never falls below a_min in either
-engine (MuJoCo's explicit activation step is a convex combination of a and u while h < tau), so
-the contractile element keeps an isometric force a F_max FL > 0 and its conductance form, the
-bond graph's v_f = v_max FV^-1(F_CE / (a F_max FL)), stays defined.
+Modes (`Parameters.hill_activation`, `HILL_ACTIVATIONS`): "derived", a(t) derived from Eq. 1 and
+used as the activation itself; "dynamics", that a(t) as the excitation of the first-order
+dynamics; "excitation", a step excitation (or an ``excitation_1`` drive table) through the
+dynamics; "maximal", u = 1 from t = 0. Every mode starts from the holding activation a0
+(`HillMuscle.holding_activation`), the isometric start both engines share. The excitation is
+floored at the minimum activation a_min (`hill_minimum_activation`, default OpenSim's 0.01), so
+the activation never falls below it in either engine and the bond graph's conductance form
+v_f = v_max FV^-1(F_CE / (a F_max FL)) stays defined.
 """
 
 from __future__ import annotations

@@ -1,31 +1,17 @@
 """The events of a force-plate jump: quiet stance, movement onset, the phases, take-off, landing.
 
 `find_jump_events(measurement, options)` reads a vertical force trace (positive upward, in N,
-evenly sampled) by the rules of `JumpOptions`, in this order:
-
-1. quiet stance: the first window of ``quiet_s`` whose samples are all on the plate (|F| at or
-   above the take-off threshold) and whose standard deviation is at most ``still_fraction`` of
-   its mean (or the window at ``quiet_start_s``). Body weight W is its mean force, the noise its
-   standard deviation (numpy's, ddof 0, as jumpmetrics);
-2. onset: the mean m and standard deviation s of the first ``onset_statistics_s`` of quiet
-   stance set the band m +- k s (k = ``onset_sd``); the force, smoothed by a cubic
-   Savitzky-Golay filter of ``onset_smoothing_s`` (scipy.signal.savgol_filter), is tested from
-   that span's end: the onset is the first sample from which it stays below the band (a
-   counter-movement's unweighting) or above it (a squat jump's rise) for ``onset_hold_s``;
-3. take-off: the first sample after the onset from which |F| stays below ``takeoff_threshold_N``
-   for ``flight_min_s`` or to the record's end; landing: the first sample after take-off from
-   which F stays at or above ``landing_threshold_N`` for ``landing_hold_s`` (none: no landing);
-4. the phases, from the body's velocity v (the impulse-momentum integral of (F - W) / m, m =
-   W / g, trapezoidal, v = 0 at the quiet stance's start) and its displacement: a
-   counter-movement's braking starts at the lowest v after the onset, its propulsion at the
-   lowest point (the least displacement after the braking start); a squat jump's propulsion
-   starts at the onset. The peak force is the largest force from the onset to take-off.
-
-Sample counts are ``round(seconds * rate)``. These are jumpmetrics' rules (its functions
-``find_unweighting_start``, ``get_start_of_propulsive_phase`` of a squat jump,
+evenly sampled) by the rules of `JumpOptions`, in this order: the quiet stance (the first still
+window on the plate; body weight W its mean force, the noise its standard deviation), the onset
+(the smoothed force leaving the stance's band m +- k s for ``onset_hold_s``), take-off and
+landing (the force below, then again at or above, their thresholds for their hold times), and
+the phases from the body's velocity and displacement (the impulse-momentum integral of
+(F - W) / m): a counter-movement's braking and propulsion, a squat jump's propulsion from the
+onset. These are jumpmetrics' rules (its ``find_unweighting_start``,
 ``get_start_of_braking_phase_using_velocity``,
-``get_start_of_propulsive_phase_using_displacement``, ``find_frame_when_off_plate`` and
-``find_landing_frame``); `JumpOptions` names where the defaults depart from them.
+``get_start_of_propulsive_phase_using_displacement``, ``find_frame_when_off_plate``,
+``find_landing_frame``, ...); `JumpOptions` names where the defaults depart from them. Each rule
+in full: the docs' jump-metrics tutorial.
 """
 
 from __future__ import annotations

@@ -2,21 +2,11 @@
 
 From the events of `core.jump_events` (quiet stance, onset, take-off, landing) and the body's
 velocity v(t) (the impulse-momentum integral of (F - W) / m from the quiet stance's start, m =
-W / g):
-
-* take-off velocity v_to: v at the take-off sample (``velocity_at`` "takeoff") or at the sample
-  before it ("last-contact", jumpmetrics' reading); jump height v_to^2 / (2 g) (the flight's
-  rise, what force-plate tools call jump height);
-* net impulse J: the trapezoidal integral of F - W from the onset to that sample; jump height
-  from it (J / m)^2 / (2 g);
-* flight time T from take-off to landing (where the record has one); jump height g T^2 / 8;
-* peak force: the largest force from the onset to take-off;
-* rate of force development: the mean slope (F_peak - F_start) / (t_peak - t_start) from the
-  braking start (a counter-movement) or the onset (a squat jump) to the peak force, and the
-  largest central-difference slope in that span (jumpmetrics' "slope" and "instantaneous
-  peak" RFD);
-* peak power: the largest F v from the onset to take-off;
-* time to take-off: take-off less onset; a counter-movement's depth: the least displacement.
+W / g): the take-off velocity and jump height v_to^2 / (2 g) (at the take-off sample, or at the
+one before it, jumpmetrics' "last-contact"); the net impulse J and its jump height
+(J / m)^2 / (2 g); the flight time T and g T^2 / 8; the peak force; the rate of force
+development (jumpmetrics' "slope" and "instantaneous peak" RFD); the peak power F v; the time to
+take-off and a counter-movement's depth. Each definition: the docs' jump-metrics tutorial.
 """
 
 from __future__ import annotations

@@ -1,25 +1,17 @@
 """The Hill-type muscle shared by every engine: curves, lumped triceps-surae values, activation.
 
-Curves, two sets (`hill_curves`): MuJoCo's piecewise-quadratic force-length FL(L), force-velocity
-FV(V) and passive FP(L) (MuJoCo 4.0.1, engine_util_misc.c: mju_muscleGain / mju_muscleBias),
-written here once in Python, the default; and De Groote et al.'s (2016) smooth curves
-(`core.degroote_curves`, OpenSim's DeGrooteFregly2016Muscle). MuJoCo evaluates its set itself in
-a `<general>` actuator with gaintype/biastype "muscle", OpenSim De Groote's in its muscle class,
-and the bond graph and every Python check call these functions, so the engines that share a set
-use the same curves exactly. L = l_fibre / l_opt is the normalised fibre length;
-V = v_fibre / (v_max l_opt) the normalised fibre velocity (negative when shortening).
+Curves, two sets (`hill_curves`): MuJoCo's piecewise-quadratic FL(L), FV(V) and FP(L) (MuJoCo
+4.0.1, engine_util_misc.c: mju_muscleGain / mju_muscleBias), written here once, the default; and
+De Groote et al.'s (2016) (`core.degroote_curves`, OpenSim's DeGrooteFregly2016Muscle). The
+engines that share a set use the same curves exactly. L = l_fibre / l_opt, V = v_fibre /
+(v_max l_opt) (negative when shortening). Line force: T = cos(alpha) F_max (a FL FV + FP), with
+rigid pennation (the fibre velocity cos(alpha) times the line's, power-conserving; how it
+compares with constant thickness: the docs' Hill-muscle page).
 
-Force along the muscle-tendon line: T = cos(alpha) F_max (a FL(L) FV(V) + FP(L)). Pennation is
-rigid (alpha fixed at its value at l_opt): the fibre velocity is cos(alpha) times the line's,
-which conserves power. This is the first-order (constant-thickness) approximation; the exact
-constant-thickness model changes the paper run's peak force by 0.8 % (2291.0 N with the rigid
-angle, 2272.1 N with constant thickness, 2271.5 N without pennation).
-
-Parameters: the triceps surae of Rajagopal et al. (2016), "Full-body musculoskeletal model for
-muscle-driven simulation of human gait", IEEE Trans Biomed Eng 63:2068-2079; model file
-Models/Rajagopal/Rajagopal2016.osim of github.com/opensim-org/opensim-models (right leg,
-Millard2012EquilibriumMuscle): soleus, medial and lateral gastrocnemius, lumped into one muscle
-with weights w_i = F_i / sum F (`lumped_triceps_surae`).
+Parameters: the triceps surae of Rajagopal et al. (2016), IEEE Trans Biomed Eng 63:2068-2079,
+model file Models/Rajagopal/Rajagopal2016.osim of github.com/opensim-org/opensim-models (right
+leg): soleus, medial and lateral gastrocnemius lumped into one muscle with weights
+w_i = F_i / sum F (`lumped_triceps_surae`).
 """
 
 from __future__ import annotations

@@ -1,22 +1,12 @@
 """Which `Parameters` fields a run reads, so that a field set but not read is refused.
 
 Each engine declares, in its `Capabilities.reads`, the fields its model of each scenario reads
-(found by recording every field its code reads during a run, less those read only to be set
-aside: the free scenario zeroes the force plate's held inertia, the paper scenario starts every
-engine at rest with the plate flat, so neither the start fields nor the plantar-flexion limit
-ever act there). The fields of the muscle model, the tendon law and the Hill activation are
-added here by one rule for every engine: the Hill fields only for muscle "hill" (the shapes of
-MuJoCo's curves only for hill_curves "mujoco"), its time constants and minimum activation only
-for an activation through the dynamics (hill_activation "dynamics", "excitation", "maximal"), the
-step excitation's fields only for "excitation", Eq. 1's amplitude not for "excitation" and
-"maximal" (they take the start force F(0) alone), each tendon law's own constants only for that
-law.
-
-The body's mass, weight and gravity are one group (W = m g ties them): a run that reads any of
-them reads all three. Under a drive table (`core.drive.TableDrive`) the muscle is given the
-table, so Eq. 1's three constants are not read; under an excitation table (kind
-``excitation_1``) the start force force_offset_N is read (the start the step excitation's is)
-and the step excitation's fields are not.
+(every field its code reads during a run, less those read only to be set aside). The fields of
+the muscle model, the tendon law and the Hill activation are added here by one rule for every
+engine: each only where its muscle, curves, activation mode or tendon law is the run's. The
+body's mass, weight and gravity are one group (W = m g ties them). Under a drive table the
+muscle is given the table, so Eq. 1's three constants are not read (under an excitation table,
+force_offset_N alone, the start force).
 """
 
 from __future__ import annotations

@@ -1,27 +1,14 @@
 """OpenSim's text formats for results: a time series as .sto, the coordinates as .mot.
 
-Both are OpenSim "Storage" files: a header of `key=value` lines closed by `endheader`, then one
-tab-separated row of column labels starting with `time`, then one row per sample. They are written
-as text here (no OpenSim needed to write them, so every engine can), in the layout OpenSim's own
-`STOFileAdapter` writes and reads (`opensim.TimeSeriesTable(path)`, the GUI's File > Load Motion
-and its plotter):
-
-  timeseries.sto: every time-series column in SI units, labelled with its SI name
-                  (`tendon_force_N`, ...); `inDegrees=no`.
-  coordinates.mot: every coordinate of the OpenSim model (`engines.opensim.model`, the same
-                  names), the toe angle in degrees, the translations in metres; `inDegrees=yes`,
-                  so the GUI plays it on the exported model (`mtc-mujoco export-osim`).
-  grf.mot:        the force plate as OpenSim's ground reaction files hold one, in the model's
-                  ground frame (Y up): ground_force_vx/vy/vz [N], the force the ground exerts on
-                  the foot (vy: the run's toe reaction; the paper's force plate reads the vertical
-                  force, so vx and vz are zero), ground_force_px/py/pz [m], its point (the toe,
-                  the ground's origin), and ground_torque_x/y/z [N m], the moment the ground
-                  exerts on the foot about that point: zero at a free hinge, the held plate's
-                  toe moment about +Z in the paper scenario (plantar flexion turns the plate about
-                  -Z, and the ground resists it).
-  external_loads.xml: OpenSim's ExternalLoads with one ExternalForce `toe_reaction` applied to
-                  the model's `foot`, force and point expressed in ground, reading grf.mot (named
-                  relative to the .xml, so the two stay together).
+Both are OpenSim "Storage" files: a header of `key=value` lines closed by `endheader`, a
+tab-separated row of labels starting with `time`, then one row per sample, written as text here
+(no OpenSim needed) in the layout OpenSim's own `STOFileAdapter` reads. The files:
+timeseries.sto (every time-series column, SI names, `inDegrees=no`); coordinates.mot (the OpenSim
+model's coordinates, the toe angle in degrees, `inDegrees=yes`, so the GUI plays it on the
+exported model); grf.mot (the force plate as OpenSim's ground reaction files hold one, in the
+model's ground frame, Y up: force, point at the toe and torque); external_loads.xml (an
+ExternalLoads with one ExternalForce `toe_reaction` on the `foot`, reading grf.mot). Each column:
+the docs' file-formats page.
 """
 
 from __future__ import annotations
