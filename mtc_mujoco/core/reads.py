@@ -1,12 +1,13 @@
 """Which `Parameters` fields a run reads, so that a field set but not read is refused.
 
-Each engine declares, in its `Capabilities.reads`, the fields its model of each scenario reads
-(every field its code reads during a run, less those read only to be set aside). The fields of
-the muscle model, the tendon law and the Hill activation are added here by one rule for every
-engine: each only where its muscle, curves, activation mode or tendon law is the run's. The
-body's mass, weight and gravity are one group (W = m g ties them). Under a drive table the
-muscle is given the table, so Eq. 1's three constants are not read (under an excitation table,
-force_offset_N alone, the start force).
+Each engine declares, in its `Capabilities.reads`, the fields its model of each scenario reads,
+less those read only to be set aside (the free scenario zeroes the force plate's held inertia;
+the paper scenario starts at rest with the plate flat, so the start fields and the
+plantar-flexion limit never act there). The fields of the muscle model, the tendon law and the
+Hill activation are added here by one rule for every engine: each only where its muscle, curves,
+activation mode or tendon law is the run's. The body's mass, weight and gravity are one group
+(W = m g ties them). Under a drive table Eq. 1's three constants are not read (under an
+excitation table, force_offset_N alone, the start force).
 """
 
 from __future__ import annotations
