@@ -3,26 +3,13 @@ what was done to it.
 
 `Measurement` holds the samples in SI units (N, m, rad) with the name they carry
 (``vertical_force_N``), the file and column they came from, the centre of pressure when the file
-has one, and `history`: one line per step taken since the file (unit conversion, sign flip,
-time shift, filter, resampling), each with its numbers. The readers are
-`mtc_mujoco.core.measurement_readers` (CSV, OpenSim .mot/.sto, C3D).
-
-Rules, stated once:
-
-* units: a name ends with its unit (``_N``, ``_kN``, ``_lbf``, ``_m``, ``_mm``, ``_deg``, ...,
-  `UNITS`); values are converted to SI on reading; a unit not in `UNITS` is refused;
-* time: strictly increasing, finite; every value finite (NaN or inf refused, naming the row);
-* vertical force: positive upward (the plate pushing on the foot, as the model's toe reaction).
-  A force trace whose mean is negative is refused unless ``flip_sign`` is given, which multiplies
-  it by -1 (and says so in the history): a plate that reports the force on itself (negative
-  upward) needs it;
-* low-pass filter (`Measurement.lowpass`): a Butterworth filter (`scipy.signal.butter`, 4th
-  order by default) run forwards and backwards (`scipy.signal.sosfiltfilt`): no phase lag, the
-  magnitude response squared (8th order in all, -6 dB at the stated cut-off, where one pass is
-  -3 dB). It needs uniform sampling (steps equal to 1e-6 of the step);
-* resampling (`Measurement.resampled`): linear interpolation between samples (``linear``) or a
-  natural cubic spline (``cubic``, `scipy.interpolate.CubicSpline` with zero second derivative
-  at both ends), only inside the recorded span (never extrapolated).
+has one, and `history`: one line per step taken since the file, each with its numbers. The
+readers are `mtc_mujoco.core.measurement_readers`. Rules, stated once: a name ends with its unit
+(`UNITS`, converted to SI on reading); time strictly increasing and every value finite; the
+vertical force positive upward (a trace with a negative mean is refused unless ``flip_sign``);
+the low-pass filter a Butterworth filter run forwards and backwards (`scipy.signal.sosfiltfilt`:
+no phase lag, -6 dB at the stated cut-off), on uniform samples; resampling linear or a natural
+cubic spline, only inside the recorded span.
 """
 
 from __future__ import annotations

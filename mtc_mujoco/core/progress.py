@@ -7,17 +7,11 @@
     with progress.bar(len(points), "sweep", unit="variant") as bar:
         for point in bar.iterate(points):                # a step done as the next starts
             bar.set_stage(f"variant {point}")            # what runs now (optional)
-            ...
 
-On a terminal (and in a notebook) a stage is a status line with its elapsed time, refreshed
-every second, and a bar is a tqdm bar (the status line steps aside while it shows); elsewhere
-(a log file, a pipe) each stage and each bar's start, stage and end is one log line of the
-``mtc_mujoco`` logger. `set_quiet(True)` (the command line's ``--quiet``; every worker of
-`core.tasks`) shows nothing at all. Nested stages read "outer: inner".
-
-`tqdm.auto` draws a widget in a Jupyter kernel; in a kernel without ipywidgets it falls back to
-text with a `TqdmWarning` ("IProgress not found"). `tqdm` here makes that fallback without the
-warning (the `notebook` extra installs ipywidgets for the widget).
+On a terminal or in a notebook a stage is a status line with its elapsed time and a bar a tqdm
+bar; elsewhere each is a line of the ``mtc_mujoco`` logger. `set_quiet(True)` (``--quiet``; every
+worker of `core.tasks`) shows nothing. `tqdm` makes tqdm.auto's text fallback in a kernel without
+ipywidgets without its `TqdmWarning`.
 """
 
 from __future__ import annotations

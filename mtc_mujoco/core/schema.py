@@ -2,21 +2,11 @@
 
 One list, `SUMMARY_SCHEMA`, read by everything that names summary keys: the sweep CSV's columns
 (`summary_keys`), the command line's table (`label`, `fmt`), the report, `Result.summary_frame`
-and the documentation's file-format page (docs/reference/formats.md). Keys are SI-named
-(``_N``, ``_m``, ``_mm``, ``_s``, ``_J``, ``_W``); each belongs to a group that says which runs
-report it.
-
-Groups:
-  header    every run: what ran
-  common    every run: peaks and integrals of the time series (`results.summarize`)
-  ankle     runs with pivot "ankle": the tendon force read off the toe force
-  mujoco    MuJoCo runs: integrator and loop-closure checks
-  opensim   OpenSim runs: integrator, accuracy, version, loop closure
-  free      free-scenario runs: the jump (take-off keys are absent without a take-off)
-  graph_free  free runs of the bond graph: its own check of the geometry
-
-`COLUMN_SCHEMA` is the same for the time-series columns; `MUSCLE_ANALYSIS_READINGS` says how each
-output of OpenSim's MuscleAnalysis on the exported Hill model reads against them.
+and the documentation's file-format page. Keys are SI-named (``_N``, ``_m``, ``_mm``, ``_s``,
+``_J``, ``_W``); each belongs to a group (`GROUPS`: header, common, ankle, mujoco, opensim, free,
+graph_free) that says which runs report it. `COLUMN_SCHEMA` is the same for the time-series
+columns; `MUSCLE_ANALYSIS_READINGS` says how each output of OpenSim's MuscleAnalysis on the
+exported Hill model reads against them.
 """
 
 from __future__ import annotations

@@ -6,24 +6,12 @@
         ...write each name under staging...
     # here every file of the set is in place, or (on an exception) none is
 
-- Checked at declaration: `folder` can be written, no name's place is a folder, and no file of
-  the set exists unless `force` (`files.check_output_dir`).
-- Written into a staging folder *inside* `folder` (same file system, so a mount point or a
-  read-only parent works) and swapped in by renames. Several renames are not one atomic step, so
-  a journal (`JOURNAL`, in `folder`) lists them first; a swap stopped part-way, even by SIGKILL,
-  is rolled forward by the next `OutputSet` on that folder, and a staging folder left without a
-  journal (a killed process's) is removed: either way one whole set remains.
-- A set with an `owner` records its files, each with its sha256, in the folder's manifest
-  (`MANIFEST`). The next set of the same owner replaces those files and removes the ones it no
-  longer writes (another `--format`) while they still hold what it wrote; a file no set owns,
-  or one changed since, is never removed. The journal and the manifest are checked before use
-  (`set_records`): one naming anything outside the folder is refused and nothing is touched.
-- One writer per folder (`folder_lock`): a second command writing into it is refused in one
-  line. A reader (`read_set_files`, which `results.load` uses) finishes a stopped swap first
-  and reads again if a swap replaced a file while it read, so it never mixes two sets.
-- SIGTERM inside the block raises `Terminated`, so the staging folder is removed as for Ctrl-C or
-  a failure, and the earlier set stays as it was. A SIGTERM or Ctrl-C during the swap itself
-  waits for it.
+The set is checked at declaration (`files.check_output_dir`), written into a staging folder inside
+`folder` and swapped in by renames listed first in a journal (`JOURNAL`), so a swap stopped
+part-way, even by SIGKILL, is rolled forward by the next `OutputSet` on that folder. A set with an
+`owner` records its files with their sha256 in the manifest (`MANIFEST`) and removes only its own
+unchanged ones. One writer per folder (`folder_lock`); a reader (`read_set_files`) never mixes two
+sets; SIGTERM inside the block raises `Terminated`. The guarantees in full: the docs' errors page.
 """
 
 from __future__ import annotations
