@@ -1,21 +1,13 @@
 """Drive tables in: CSV, OpenSim .sto / .mot, pandas and arrays, read into a `TableDrive`.
 
 Column names carry their quantity and unit, ``<quantity>_<unit>`` (`COLUMN_UNITS`): the time
-``time_s`` or ``time_ms``; the kinds ``muscle_force_N`` or ``muscle_force_kN`` (read into
-newtons), ``activation_1`` and ``excitation_1`` (dimensionless). The value column's name gives
-the table's kind; a column named otherwise (an OpenSim column such as ``soleus_r``) needs the
-kind given (``drive_kind``), and its values are then read in that kind's SI unit. A name of a
-known quantity with an unknown unit (``muscle_force_lbf``) is refused.
-
-* CSV: a header row, the time and one value column, comma separated
-  (``time_s,muscle_force_N``); of a CSV with more columns (optimize's optimal_timeseries.csv),
-  ``drive_column`` names the one read.
-* OpenSim .sto / .mot: the header up to ``endheader``, then the labels (tab separated), the
-  first of them ``time`` in seconds (OpenSim's convention), then one row per sample; the value
-  column is ``drive_column`` or the only column besides time.
-* In the API: a `TableDrive` as it is; a pandas DataFrame of the CSV's columns (or one value
-  column with a time index named ``time_s``); a pandas Series named by its kind with its time in
-  the index; a mapping of the CSV's column names to arrays; or a path.
+``time_s`` or ``time_ms``; the kinds ``muscle_force_N`` or ``muscle_force_kN``, ``activation_1``
+and ``excitation_1``. The value column's name gives the table's kind; a column named otherwise
+(an OpenSim column such as ``soleus_r``) needs the kind given (``drive_kind``); a known quantity
+with an unknown unit is refused. A CSV has a header row (``drive_column`` picks one of several
+value columns); an OpenSim .sto / .mot its header up to ``endheader`` and ``time`` in seconds; in
+the API also a pandas DataFrame or Series, a mapping of column names to arrays, or a path. The
+formats: the docs' drive tutorial.
 """
 
 from __future__ import annotations

@@ -9,12 +9,9 @@ exit status.
         ├── SimulationDiverged               an engine's run went unstable
         └── ResultRefused                    a finished run broke one of the model's invariants
 
-A message names an argument as ``<duration_s>``; ``str(error)`` writes the Python argument's
-name (``duration_s``) and the command line renders the same error with its own option
-(``--duration``) through `render`, so neither names an option the caller lacks. Advice that
-needs an option some callers lack is written with `either` ("use a larger <timestep_s> or a
-shorter <duration_s>"): a caller that has only some of them (`render` with ``only=True``: the
-command line's options of one command) is given only those alternatives.
+A message names an argument as ``<duration_s>``: ``str(error)`` writes the Python name and the
+command line its own option (``--duration``) through `render`; advice written with `either`
+gives a caller only the alternatives it has.
 """
 
 from __future__ import annotations

@@ -1,19 +1,12 @@
 """What a recording's column header says: the quantity a column holds and its unit, and which
 model output a trace can be compared with.
 
-A header is read in one of three forms:
-
-* ``<name>_<unit>`` (``vertical_force_kN``, ``time_ms``): the package's own;
-* ``<name> (<unit>)`` or ``<name> [<unit>]`` (``Time (s)``, ``Fz [kN]``, ``Force Z (N)``): what
-  force-plate software writes;
-* a bare time or vertical-force name (``Time``, ``Fz``): seconds and newtons, the units
-  force-plate software writes them in.
-
-The unit is one of `measurement.UNITS` (or the model's compounds, ``m_per_s``, ``W``, ``J``),
-case as written (``kN``, ``mm``). The name is normalised (lower case, every run of other
-characters one underscore); the vertical force's names (`VERTICAL_FORCE_NAMES`: ``Fz``,
-``Force Z``, ``FZsum``, ``GRF z``, ...) all read as the quantity ``vertical_force``, which is
-the model's toe reaction (`MEASURED_OUTPUT`).
+A header is read as ``<name>_<unit>`` (``vertical_force_kN``, the package's own),
+``<name> (<unit>)`` or ``<name> [<unit>]`` (``Fz [kN]``, what force-plate software writes), or a
+bare time or vertical-force name (``Time``, ``Fz``: seconds and newtons). The unit is one of
+`measurement.UNITS` (or the model's compounds), case as written; the name is normalised, and the
+vertical force's names (`VERTICAL_FORCE_NAMES`) all read as ``vertical_force``, the model's toe
+reaction (`MEASURED_OUTPUT`).
 """
 
 from __future__ import annotations

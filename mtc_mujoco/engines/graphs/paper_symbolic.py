@@ -1,18 +1,14 @@
 """The paper graphs' symbolic state equations, and their reduction to the closed form.
 
-The bond-graph library derives the toe-pivot graph's state equations itself (derivative
-causality of I_body and C_muscle eliminated, `mtc_mujoco.bondgraph.symbolic`).  With the graph's
-parameter symbols replaced by the paper's names (n_ankle = 1/l1, n_heel = 1/l2, C_muscle = 1/k_m,
-the plate's inertia J, the body's mass m, the weight W, the tendon's k2), its taut-tendon branch
-must be, identically,
+With the toe-pivot graph's parameter symbols replaced by the paper's names (n_ankle = 1/l1,
+n_heel = 1/l2, C_muscle = 1/k_m, J, m, W, k2), its taut-tendon branch must be, identically,
 
     dq/dt = (F'(t) - k_m (l2 - l1) omega) / (g'(q) + k_m),     omega = p / J,
     dp/dt = J (g(q) (l2 - l1) - W l1) / (J + m l1^2),           g(q) = k2 q^2,
 
 the equations `studies.bench.suite.hand_written_toe_pivot` integrates; with the plate held
-(p = 0, the 1e8 force plate) dq/dt = F'(t) / (g'(q) + k_m), which the closed form's
-x(t) = (-k_m + sqrt(k_m^2 + 4 k2 (F(t) + k_m x0))) / (2 k2) solves (`engines.closed_form`).
-`toe_reduction` lets sympy show each difference simplifies to 0.
+(p = 0) the closed form's x(t) solves dq/dt (`engines.closed_form`). `toe_reduction` lets sympy
+show each difference simplifies to 0.
 """
 
 from __future__ import annotations
