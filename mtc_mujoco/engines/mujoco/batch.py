@@ -1,22 +1,14 @@
 """The MuJoCo engine's one path: run plans in batches; a single run is a batch of one.
 
-`run_plans(plans)` groups plans by (model structure, samples, step); each group
-
-* writes its variants' numbers into a pool of copies of the structure's compiled template
-  (`model.apply_batch`, bit-identical to a spec compile: no compile per variant);
-* builds every variant's controls at once (its drive at the step times: Eq. 1's tensions, a
-  table's spline, or the Hill muscle's activation);
-* rolls out with one `Rollout.rollout(..., skip_checks=True)` call per chunk for `POOL_SIZE`
-  variants (the paper scenario over the whole window in one chunk; the free scenario in `CHUNK_S`
-  chunks, each variant dropped at its take-off: every chunk starts from a zero solver warm start,
-  so the chunking is part of the result);
-* measures the group with `measure.columns` over (variants x samples); the paper scenario's
-  Eq. 1 summaries vectorised over the batch (`paper_summaries`, the operations of
-  `results.summarize`), every other variant's through `measure.finish` and `summarize`.
-
-Each thread keeps its own pool, MjData and serial `Rollout` (`thread_runner`), so several threads
-run batches side by side; the rollout releases the GIL. A plan is checked when it is made
-(`mtc_mujoco.engines.registry.make_plan`): nothing here re-checks a choice.
+`run_plans(plans)` groups plans by (model structure, samples, step); each group writes its
+variants' numbers into a pool of copies of the structure's compiled template
+(`model.apply_batch`, bit-identical to a spec compile), builds every variant's controls at once
+(its drive at the step times), rolls out with one `Rollout.rollout(..., skip_checks=True)` call
+per chunk for `POOL_SIZE` variants (the free scenario in `CHUNK_S` chunks, each variant dropped
+at its take-off; every chunk starts from a zero solver warm start, so the chunking is part of
+the result), and measures the group with `measure.columns` over (variants x samples). Each
+thread keeps its own pool, MjData and serial `Rollout` (`thread_runner`); the rollout releases
+the GIL. A plan is checked when it is made (`engines.registry.make_plan`), not here.
 """
 
 from __future__ import annotations

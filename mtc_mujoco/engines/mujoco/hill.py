@@ -1,18 +1,13 @@
 """The Hill muscle in MuJoCo: a `<general>` actuator with MuJoCo's muscle gain and bias.
 
-`apply_hill` edits the compiled spec from `Parameters` (the MJCF keeps its structure): the
-contractile_element actuator on the muscle tendon gets gaintype and biastype "muscle" with
-gainprm = biasprm from `mtc_mujoco.core.muscle_law.mujoco_muscle_prm` (force given explicitly),
-gear cos(alpha) (rigid pennation), and an explicit lengthrange chosen so that MuJoCo's
-normalised length is the fibre length over l_opt (MuJoCo's automatic length range is not used:
-it failed to converge on this model). So MuJoCo evaluates exactly the curves of
-`muscle_law`. ctrl is the activation a(t) (hill_activation "derived", dyntype none), or the
-excitation u(t) with MuJoCo's own first-order activation dynamics (dyntype muscle, dynprm = the
-two time constants; "dynamics", "excitation", "maximal"), the activation state starting at the
-holding activation a0. The muscle tendon's own spring k_m is removed: the Hill muscle's passive
-element is its FP curve.
-`write_hill_fields` writes the same numbers (`hill_actuator`) into a compiled Hill template's
-copies.
+`apply_hill` edits the compiled spec from `Parameters`: the contractile_element actuator gets
+gaintype and biastype "muscle" with gainprm = biasprm from `muscle_law.mujoco_muscle_prm`, gear
+cos(alpha) (rigid pennation) and an explicit lengthrange that makes MuJoCo's normalised length
+the fibre length over l_opt (MuJoCo's automatic length range does not converge on this model),
+so MuJoCo evaluates exactly the curves of `muscle_law`. ctrl is the activation a(t), or the
+excitation u(t) through MuJoCo's own activation dynamics (dyntype muscle) from the holding
+activation a0. The tendon's own spring k_m is removed (the passive element is FP).
+`write_hill_fields` writes the same numbers into a compiled Hill template's copies.
 """
 
 from __future__ import annotations

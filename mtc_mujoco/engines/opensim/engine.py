@@ -2,23 +2,14 @@
 measure it through OpenSim.
 
 Runs step OpenSim's error-controlled Runge-Kutta-Merson integrator (`opensim.Manager`) from sample
-to sample of the shared time grid (`core.run_options.time_grid`); after each sample the state is
-realised to Acceleration and measured with OpenSim's own calls: station positions and velocities
-in ground (tendon and muscle lengths and rates), the Achilles force's magnitude, the actuator's
-actuation, the toe hinge's reaction (`calcReactionOnChildExpressedInGround`), coordinate values,
-speeds and accelerations, and the kinetic energy of the matter subsystem.
-
-The free scenario stops at the first sample at or past take-off (`core.takeoff.find_takeoff`):
-OpenSim's Python API has no event handler, so the take-off margins are checked at each sample,
-and the event itself is interpolated between the last two samples (as for MuJoCo).
-
-Toe moment (scenario paper): the moment the held plate absorbs, I_fp * theta'' (the hinge passes
-no moment about its axis; the force plate's inertia is part of the plate's here).
-
-The Hill muscle (`engines.opensim.muscle`) is measured through OpenSim's muscle: its normalised
-fibre length and velocity, active fibre force and activation, turned back into the package's
-rigidly pennate fibre (l_f = L l_opt, v_f = V v_max l_opt, F_CE = active force / cos(alpha)),
-and its tendon force (the force along the line).
+to sample of the shared time grid (`core.run_options.time_grid`); each sample is realised to
+Acceleration and measured with OpenSim's own calls (station positions and velocities, the
+Achilles force, the actuation, the toe hinge's reaction, coordinates, kinetic energy). OpenSim's
+Python API has no event handler, so a free run stops at the first sample at or past take-off
+(`core.takeoff.find_takeoff`) and the event is interpolated between the last two samples, as for
+MuJoCo. The paper scenario's toe moment is I_fp * theta'', the moment the held plate absorbs. The
+Hill muscle is read through OpenSim's muscle and turned back into the package's rigidly pennate
+fibre (l_f = L l_opt, v_f = V v_max l_opt, F_CE = active force / cos(alpha)).
 """
 
 from __future__ import annotations
