@@ -66,7 +66,7 @@ JUNCTION_MASS_FIELD = {"paper": "paper_junction_mass_kg", "free": "junction_mass
 def junction_field(scenario: str, muscle_model: str = "eq1") -> str:
     """The Parameters field holding the junction bead's mass in this scenario's MuJoCo model:
     the paper scenario's own heavier bead for Eq. 1 (the bead study), the 0.05 kg bead of the
-    free scenario and of the Hill muscle (whose comparison was measured with it)."""
+    free scenario and of the Hill muscle (the bead its comparison holds at)."""
     if scenario == "paper" and muscle_model != "hill":
         return JUNCTION_MASS_FIELD["paper"]
     return JUNCTION_MASS_FIELD["free"]

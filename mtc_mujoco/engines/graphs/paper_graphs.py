@@ -176,8 +176,7 @@ def solve(params: Parameters, times: np.ndarray, pivot: str = "toe", compiled: b
     schema's columns.
 
     ``compiled`` (default): the generated code of the symbolic state equations; False: the
-    library's numeric engine (the two agree to ~1e-9 of each peak,
-    `tests/bondgraph/test_codegen.py`)."""
+    library's numeric engine (how closely the two agree: the docs' bond-graph page)."""
     g = build(params, pivot, drive)
     x0_m = drive.start_elongation_m(params)
     x0 = {"q_C_tendon": x0_m}

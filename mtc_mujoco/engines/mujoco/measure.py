@@ -174,9 +174,9 @@ def tendon_rate_from_length(times_s: np.ndarray, length_m: np.ndarray) -> np.nda
 
     In the free scenario the junction bead's mode sits at omega dt ~ 1.6 of the default step,
     near the symplectic Euler's limit 2. There the integrator's velocity state is not the rate
-    at which the positions move: MuJoCo's tendon length stays within 1.2 um of the bond graph's
-    while its tendon velocity sensor reads up to 24 % of the peak speed off (Table 1, from
-    rest). The rate of the measured length is within 3.4 % of the graph's.
+    at which the positions move, while the positions follow the bond graph's closely, so the
+    tendon speed is the rate of the sampled length (how far each is from the graph: the docs'
+    free-jump page).
     """
     if len(length_m) < 2:
         return np.zeros_like(length_m)
