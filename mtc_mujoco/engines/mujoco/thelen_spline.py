@@ -5,7 +5,8 @@ dead band d. Several such tendons between the same two sites (heel, junction) ad
 truncated-power cubic spline in L. With knots at 0, 1/4, 1/2, 3/4 and 1 of the toe strain, fitted
 by least squares to Thelen's exponential toe under four constraints at the toe's end (force
 F_toe, slope k_lin, no curvature, no third derivative) so that the sum is exactly Thelen's
-straight line beyond it, the spline is within 4e-5 F0 of the curve (0.4 N of 10.9 kN), monotonic.
+straight line beyond it, the spline is monotonic and close to the curve (how close: the docs'
+closed-form page).
 `apply_thelen` writes it into the spec: the MJCF's "achilles" tendon is the first piece, the
 others are added as invisible tendons "achilles_spline_<k>". `write_thelen_fields` writes the
 same numbers (`pieces`, one arithmetic for both) into a compiled Thelen template's copies.
