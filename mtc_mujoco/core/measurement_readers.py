@@ -1,20 +1,17 @@
 """Reading a measured trace (a force plate's vertical force, or any column with a unit) from
 CSV, OpenSim .mot/.sto or C3D into a `Measurement`, in SI units.
 
-* CSV: a header row, then one row per sample; headers with their units are read by
-  `measurement_headers.parse_header` (units in `measurement.UNITS`), the time column is the first
-  time header, and of several value columns the one vertical force is read, else `column`
-  chooses. Every problem of the headers is refused in one message.
+* CSV: a header row (read by `measurement_headers.parse_header`, units in `measurement.UNITS`),
+  then one row per sample; the time is the first time column, the value the one vertical force,
+  else `column`. Every problem of the headers is refused in one message.
 * OpenSim .mot/.sto: labels with a unit of `UNITS`, else OpenSim's external-load convention
   (``<name>_v[xyz]`` a force, ``<name>_p[xyz]`` a point, ``<name>_torque_[xyz]`` a moment);
-  without `column` the one ``*_vy`` label (OpenSim's Y is up), its ``_px``/``_pz`` the centre of
-  pressure.
-* C3D (through ezc3d): force platform `platform` (1-based), its vertical force Fz and centre of
-  pressure by the platform's type (undefined where |Fz| < COP_MIN_FORCE_N).
+  without `column` the one ``*_vy`` label (Y is up), its ``_px``/``_pz`` the centre of pressure.
+* C3D (through ezc3d): force platform `platform` (1-based), its Fz and centre of pressure by the
+  platform's type (undefined where |Fz| < COP_MIN_FORCE_N).
 
-Then, in this order: the sign rule (`measurement.check_vertical_sign`), the low-pass filter,
-the time shift (`time_zero_s`: the file's time that is the model's t = 0). Formats in full: the
-docs' fit tutorial.
+Then the sign rule (`measurement.check_vertical_sign`), the low-pass filter and the time shift
+(`time_zero_s`, the file's time that is the model's t = 0). The formats: the docs' fit tutorial.
 """
 
 from __future__ import annotations

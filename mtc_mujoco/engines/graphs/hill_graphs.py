@@ -1,8 +1,7 @@
 """The Hill muscle in the bond graphs: the contractile element as a modulated nonlinear R (MR).
 
 The muscle replaces Eq. 1's Se and the parallel spring of the paper's graphs (muscle_model =
-"hill"); the curves are `mtc_mujoco.core.muscle_law`'s, the set `hill_curves` names: MuJoCo's or
-De Groote et al.'s (2016) (OpenSim's DeGrooteFregly2016Muscle).
+"hill"); the curves are `mtc_mujoco.core.muscle_law`'s, the set `hill_curves` names.
 
     J0 (tendon force T) --> TF_pennation (cos alpha) --> J1_fibre (fibre velocity v_f)
                                J1_fibre --> MR_contractile: v_f = flow(F_CE, t, x)
