@@ -2,7 +2,7 @@
 as texts, and reading a fit folder back (`load_fit`). The folder, with its figure, is written
 by `mtc_mujoco.studies.fit.outputs`.
 
-fit.json's keys, with their units, are `core.schema.FIT_SCHEMA` (listed in the documentation);
+fit.json's keys, with their units, are `core.study_schema.FIT_SCHEMA` (listed in the documentation);
 each parameter's value, stderr and intervals are in the unit its name ends with.
 """
 

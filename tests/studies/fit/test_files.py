@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from mtc_mujoco.core.measurement import from_arrays
-from mtc_mujoco.core.schema import FIT_SCHEMA, SCHEMA, SHARED_FIT_KEYS, fit_keys
+from mtc_mujoco.core.schema import SCHEMA
+from mtc_mujoco.core.study_schema import FIT_SCHEMA, SHARED_FIT_KEYS, fit_keys
 from mtc_mujoco.engines.simulate import simulate
 from mtc_mujoco.studies.fit.intervals import disagreement
 from mtc_mujoco.studies.fit.outputs import estimate, fit

@@ -9,8 +9,8 @@ import json
 
 import pytest
 
-from mtc_mujoco.core.schema import study_keys
 from mtc_mujoco.core.spec import RunSpec
+from mtc_mujoco.core.study_schema import study_keys
 from mtc_mujoco.studies.sensitivity.analysis import (
     SensitivityOptions,
     SensitivityRow,

@@ -9,8 +9,9 @@ import json
 import pytest
 
 from mtc_mujoco.core.errors import ArgumentError
-from mtc_mujoco.core.schema import SCHEMA, study_keys
+from mtc_mujoco.core.schema import SCHEMA
 from mtc_mujoco.core.spec import RunSpec
+from mtc_mujoco.core.study_schema import study_keys
 from mtc_mujoco.studies.sweep import run as sweep
 from mtc_mujoco.studies.sweep.grid import variant_key
 from mtc_mujoco.studies.sweep.options import SweepOptions
