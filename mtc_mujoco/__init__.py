@@ -15,6 +15,9 @@ The public API, each callable any number of times:
 - `sweep(scenario, engine, specs, out, ...)`: a resumable parameter sweep (sweep.csv);
 - `sensitivity(scenario, engine, method, ranges, samples, outputs, out, ...)`: Sobol' or
   Morris indices;
+- `RunSpec`: one run's choices as asked, which `simulate`, `make_plan`, `compare`, `sweep`,
+  `sensitivity`, `render_clip` and `view` take in place of the scenario and its keywords;
+  `SweepOptions`, `SensitivityOptions`, `CompareOptions`: a study's options in one object;
 - `read_measurement(path, ...)`: a recorded trace (CSV, OpenSim .mot/.sto, C3D) as a
   `Measurement` in SI units;
 - `fit(data, output, ranges, spec, options)`: chosen `Parameters` fields fitted to a measured
@@ -69,6 +72,7 @@ if TYPE_CHECKING:  # every name is loaded on first use; here for type checkers a
     from mtc_mujoco.core.plan import RunPlan
     from mtc_mujoco.core.results import BatchRow, Result, load
     from mtc_mujoco.core.schema import SUMMARY_SCHEMA, SummaryKey
+    from mtc_mujoco.core.spec import RunSpec
     from mtc_mujoco.engines.mujoco.model import build_model, build_spec
     from mtc_mujoco.engines.registry import make_plan
     from mtc_mujoco.engines.simulate import run_plan, simulate
@@ -77,11 +81,14 @@ if TYPE_CHECKING:  # every name is loaded on first use; here for type checkers a
     from mtc_mujoco.outputs.study_clips import optimize
     from mtc_mujoco.outputs.viewer import view
     from mtc_mujoco.studies.compare.engines import Comparison, compare
+    from mtc_mujoco.studies.compare.options import CompareOptions
     from mtc_mujoco.studies.fit.estimate import Estimate
     from mtc_mujoco.studies.fit.options import EstimateOptions, FitOptions
     from mtc_mujoco.studies.fit.outputs import estimate, fit, fit_trials
     from mtc_mujoco.studies.fit.result import FitResult
     from mtc_mujoco.studies.sensitivity.analysis import run_sensitivity as sensitivity
+    from mtc_mujoco.studies.sensitivity.options import SensitivityOptions
+    from mtc_mujoco.studies.sweep.options import SweepOptions
     from mtc_mujoco.studies.sweep.run import run_sweep as sweep
 
     __version__: str
@@ -112,11 +119,13 @@ _LAZY = {
     "load": ("mtc_mujoco.core.results", "load"),
     "SUMMARY_SCHEMA": ("mtc_mujoco.core.schema", "SUMMARY_SCHEMA"),
     "SummaryKey": ("mtc_mujoco.core.schema", "SummaryKey"),
+    "RunSpec": ("mtc_mujoco.core.spec", "RunSpec"),
     "make_plan": ("mtc_mujoco.engines.registry", "make_plan"),
     "run_plan": ("mtc_mujoco.engines.simulate", "run_plan"),
     "simulate": ("mtc_mujoco.engines.simulate", "simulate"),
     "Comparison": ("mtc_mujoco.studies.compare.engines", "Comparison"),
     "compare": ("mtc_mujoco.studies.compare.engines", "compare"),
+    "CompareOptions": ("mtc_mujoco.studies.compare.options", "CompareOptions"),
     "Estimate": ("mtc_mujoco.studies.fit.estimate", "Estimate"),
     "FitResult": ("mtc_mujoco.studies.fit.result", "FitResult"),
     "EstimateOptions": ("mtc_mujoco.studies.fit.options", "EstimateOptions"),
@@ -125,6 +134,8 @@ _LAZY = {
     "fit": ("mtc_mujoco.studies.fit.outputs", "fit"),
     "fit_trials": ("mtc_mujoco.studies.fit.outputs", "fit_trials"),
     "sensitivity": ("mtc_mujoco.studies.sensitivity.analysis", "run_sensitivity"),
+    "SensitivityOptions": ("mtc_mujoco.studies.sensitivity.options", "SensitivityOptions"),
+    "SweepOptions": ("mtc_mujoco.studies.sweep.options", "SweepOptions"),
     "sweep": ("mtc_mujoco.studies.sweep.run", "run_sweep"),
     "build_model": ("mtc_mujoco.engines.mujoco.model", "build_model"),
     "build_spec": ("mtc_mujoco.engines.mujoco.model", "build_spec"),
@@ -137,6 +148,7 @@ _LAZY = {
 __all__ = [
     "ArgumentError",
     "BatchRow",
+    "CompareOptions",
     "Comparison",
     "EquationOneDrive",
     "Estimate",
@@ -154,9 +166,12 @@ __all__ = [
     "ResultRefused",
     "RunFailure",
     "RunPlan",
+    "RunSpec",
     "SUMMARY_SCHEMA",
+    "SensitivityOptions",
     "SimulationDiverged",
     "SummaryKey",
+    "SweepOptions",
     "TableDrive",
     "UnsupportedRun",
     "__version__",

@@ -8,7 +8,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from mtc_mujoco.cli.run_args import add_flag, add_options, options_from_args
+from mtc_mujoco.cli.grammar import add_options, options_from_args
+from mtc_mujoco.cli.run_args import add_flag
 from mtc_mujoco.studies.kawakami.options import KawakamiOptions
 
 

@@ -4,13 +4,14 @@ reading (Fig. 8); all from the main job's runs (`core.report_section.MainRuns`).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 from mtc_mujoco.core import reference as ref
 from mtc_mujoco.core import tables
 from mtc_mujoco.core.report_section import MainRuns, ReportSection
 from mtc_mujoco.core.tables import QuantityRow
-from mtc_mujoco.studies.compare.deviations import deviation_cells
+from mtc_mujoco.studies.compare.deviations import Deviation, deviation_cells
 
 # Table 1's quantities: the summary key, the paper's value and the experiment's, in words
 PAPER_ROWS = (
@@ -33,7 +34,9 @@ ENGINE_COLUMNS = (
     ("OpenSim", "opensim"),  # optional: a column only where it is installed
 )
 # The engines side by side: (label, run-key suffix, summary key, format, scale, reference engine)
-SIDE_BY_SIDE = (
+# (label, the run's name suffix, summary key, format, scale, the reference engine)
+SideBySideRow = tuple[str, str, str, str, float, str]
+SIDE_BY_SIDE: tuple[SideBySideRow, ...] = (
     ("paper: peak tendon force [N]", "", "tendon_force_peak_N", "{:.3f}", 1.0, "analytic"),
     ("paper: time of the peak [s]", "", "tendon_force_peak_time_s", "{:.5f}", 1.0, "analytic"),
     ("paper: peak elongation [mm]", "", "tendon_elongation_peak_mm", "{:.4f}", 1.0, "analytic"),
@@ -72,7 +75,7 @@ def quantity_table(runs: MainRuns) -> str:
     return tables.quantity_table(PAPER_ROWS, columns, right_align=True)
 
 
-def deviation_table(rows) -> str:
+def deviation_table(rows: Sequence[Deviation]) -> str:
     """Markdown table of the deviation rows: each engine's output against its reference
     (`deviations.deviation_cells`)."""
     lines = [
@@ -102,7 +105,8 @@ def paper_text(runs: MainRuns, data: Any = None) -> str:
     ])
 
 
-def _side_by_side_row(runs: MainRuns, columns, row) -> str:
+def _side_by_side_row(runs: MainRuns, columns: Sequence[tuple[str, str]],
+                      row: SideBySideRow) -> str:
     label, suffix, key, fmt, scale, reference = row
     values = {}
     for _, name in columns:

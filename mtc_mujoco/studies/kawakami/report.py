@@ -75,7 +75,7 @@ def tasks(options: KawakamiOptions = REPORT_OPTIONS, key: str = "hill.kawakami",
 def _band_runs(options: KawakamiOptions, start: int, count: int) -> tuple[list[Any], float]:
     """The band's runs ``start`` to ``start + count`` (one batch) and their time [s]."""
     from mtc_mujoco.studies.kawakami.band import band_plans
-    from mtc_mujoco.studies.sweep.run import run_batch
+    from mtc_mujoco.studies.sweep.batches import run_batch
 
     clock = time.perf_counter()
     rows = run_batch(band_plans(options)[start:start + count])

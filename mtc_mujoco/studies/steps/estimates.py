@@ -9,6 +9,8 @@ The sweep and the sensitivity study estimate their variants' plans
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.run_options import BYTES_PER_SAMPLE, check_command_time, estimate_run_s
 
@@ -36,7 +38,7 @@ def _single_mujoco_s(params: Parameters, step_s: float) -> float:
     return SINGLE_RUN_COST * estimate_run_s("mujoco", "paper", params.half_period_s, step_s)
 
 
-def study_memory_bytes(params: Parameters, timesteps: list[float]) -> float:
+def study_memory_bytes(params: Parameters, timesteps: Sequence[float]) -> float:
     """The step studies' peak memory: the reference run and the finest step's run, held at
     once (the rows keep numbers only)."""
     from mtc_mujoco.studies.steps.timestep import REFERENCE_SAMPLE_S
@@ -53,7 +55,7 @@ def _reference_s(params: Parameters, longest_step_s: float) -> float:
     return estimate_run_s("bondgraph", "paper", duration, REFERENCE_SAMPLE_S)
 
 
-def timestep_study_s(timesteps: list[float]) -> tuple[float, int]:
+def timestep_study_s(timesteps: Sequence[float]) -> tuple[float, int]:
     """(estimated seconds, runs) of `timestep_study.run_study`: the reference and one MuJoCo
     paper run per step."""
     from mtc_mujoco.studies.steps.timestep import STUDIED_BEAD, check_study_steps
@@ -65,7 +67,7 @@ def timestep_study_s(timesteps: list[float]) -> tuple[float, int]:
     return total, 1 + len(timesteps)
 
 
-def integrator_study_s(timesteps: list[float], integrators: list[str],
+def integrator_study_s(timesteps: Sequence[float], integrators: Sequence[str],
                        repeats: int) -> tuple[float, int]:
     """(estimated seconds, runs) of `integrator_study.run_integrator_study`: the reference, and
     per step and integrator one measured run and ``repeats`` timed ones."""

@@ -1,10 +1,13 @@
-"""A sweep's grid: ``NAME=START:STOP:N`` and ``NAME=v1,v2`` specs, their Cartesian product, and
-each variant's Parameters (used by `mtc_mujoco.studies.sweep.run`, which re-exports these names)."""
+"""A sweep's grid: ``NAME=START:STOP:N`` and ``NAME=v1,v2`` specs, their Cartesian product,
+each variant's Parameters, and the key of a variant (used by `mtc_mujoco.studies.sweep.run`,
+which re-exports these names)."""
 
 from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 from mtc_mujoco.core.errors import ArgumentError
 from mtc_mujoco.core.parameters import CHOICE_FIELDS, Parameters, field_names
@@ -15,8 +18,26 @@ from mtc_mujoco.engines.registry import REGISTRY
 
 MAX_VARIANTS = 100_000
 
+GridSpec = tuple[str, Sequence[Any]]  # a swept field and its values
+Variant = dict[str, Any]  # one variant's swept values, by field
 
-def parse_param_spec(text: str) -> tuple[str, list]:
+
+def normal_value(name: str, value: Any) -> str:
+    """A swept value as a variant's key holds it: a choice's name, a number's float ``repr``
+    (so ``30`` and ``30.0`` are one value)."""
+    if name in CHOICE_FIELDS:
+        return str(value)
+    return repr(float(value))
+
+
+def variant_key(values: Mapping[str, Any], names: Sequence[str]) -> tuple[str, ...]:
+    """The key of a variant: its swept values (``names``, in order) normalised. Rows read
+    back and grid points match by it, and the sweep's store keys its rows by it with the
+    sweep's settings (`store.store_key`)."""
+    return tuple(normal_value(n, values[n]) for n in names)
+
+
+def parse_param_spec(text: str) -> tuple[str, list[Any]]:
     """``NAME=START:STOP:N`` (N values, ends included) or ``NAME=v1,v2,...`` or ``NAME=v``."""
     name, sep, raw = text.partition("=")
     name, raw = name.strip(), raw.strip()
@@ -27,6 +48,7 @@ def parse_param_spec(text: str) -> tuple[str, list]:
         )
     if name not in field_names():
         raise ArgumentError(f"unknown parameter {name!r}; valid names: {', '.join(field_names())}")
+    values: list[Any]
     if name in CHOICE_FIELDS:
         if ":" in raw:
             raise ArgumentError(
@@ -95,7 +117,7 @@ def grid_points(start: float, stop: float, count: int) -> list[float]:
     return rounded if len(set(rounded)) == count else [float(v) for v in exact]
 
 
-def checked_specs(specs: object) -> list[tuple[str, list]]:
+def checked_specs(specs: object) -> list[GridSpec]:
     """``specs`` as (field name, values) pairs: a list of pairs, or a mapping of each name to
     its values (in its order). A string, a pair that is not one, or a field without values is
     refused naming the fix (`parse_param_spec` reads ``NAME=v1,v2``)."""
@@ -106,7 +128,7 @@ def checked_specs(specs: object) -> list[tuple[str, list]]:
             f"<specs> must be (name, values) pairs or a dict of name: values, got "
             f"{type(specs).__name__}; parse_param_spec reads a text such as 'NAME=v1,v2'"
         )
-    out = []
+    out: list[GridSpec] = []
     for spec in specs:
         if (not isinstance(spec, list | tuple) or len(spec) != 2 or not isinstance(spec[0], str)
                 or isinstance(spec[1], str | bytes) or not hasattr(spec[1], "__iter__")):
@@ -121,31 +143,31 @@ def checked_specs(specs: object) -> list[tuple[str, list]]:
     return out
 
 
-def expand_grid(specs: list[tuple[str, list]]) -> list[dict]:
+def expand_grid(specs: Sequence[GridSpec] | Mapping[str, Sequence[Any]]) -> list[Variant]:
     """The Cartesian product, the last parameter varying fastest."""
-    specs = checked_specs(specs)
-    names = [name for name, _ in specs]
+    pairs = checked_specs(specs)
+    names = [name for name, _ in pairs]
     if len(set(names)) != len(names):
         repeated = next(n for n in names if names.count(n) > 1)
         raise ArgumentError(f"{repeated} is given twice in <specs>; give each parameter once")
-    for name, values in specs:
+    for name, values in pairs:
         _check_distinct(name, values)
-    total = math.prod(len(values) for _, values in specs)
+    total = math.prod(len(values) for _, values in pairs)
     if total > MAX_VARIANTS:
         raise ArgumentError(
             f"the grid has {count_text(total)} variants, more than {MAX_VARIANTS}; use fewer"
         )
     return [
-        dict(zip(names, combo, strict=True)) for combo in itertools.product(*(v for _, v in specs))
+        dict(zip(names, combo, strict=True)) for combo in itertools.product(*(v for _, v in pairs))
     ]
 
 
-def _check_distinct(name: str, values) -> None:
+def _check_distinct(name: str, values: Sequence[Any]) -> None:
     """Refuse a value given twice, however it is written (``30`` and ``30.0`` are one run)."""
-    seen: dict = {}
+    seen: dict[str, Any] = {}
     for value in values:
         try:
-            normal = str(value) if name in CHOICE_FIELDS else repr(float(value))
+            normal = normal_value(name, value)
         except (TypeError, ValueError):
             continue  # not a number: `variant_parameters` refuses it, naming its variant
         if normal in seen:
@@ -156,12 +178,13 @@ def _check_distinct(name: str, values) -> None:
         seen[normal] = value
 
 
-def describe_variant(values: dict) -> str:
+def describe_variant(values: Mapping[str, Any]) -> str:
     """A variant's values as "name=value, ..." for messages."""
     return ", ".join(f"{k}={v}" for k, v in values.items())
 
 
-def variant_parameters(grid: list[dict], base: Parameters | None = None) -> list[Parameters]:
+def variant_parameters(grid: Sequence[Mapping[str, Any]],
+                       base: Parameters | None = None) -> list[Parameters]:
     """Every variant's Parameters; a refused value names its variant."""
     base = base or Parameters()
     out = []
@@ -175,7 +198,8 @@ def variant_parameters(grid: list[dict], base: Parameters | None = None) -> list
     return out
 
 
-def check_swept_read(base: RunPlan, params_list: list[Parameters], names: list[str]) -> None:
+def check_swept_read(base: RunPlan, params_list: Sequence[Parameters],
+                     names: Sequence[str]) -> None:
     """Refuse, before any work, a swept field that some variant's run does not read: its rows
     would repeat one another whatever the value (a field set and ignored)."""
     capabilities = REGISTRY[base.engine].capabilities
@@ -189,7 +213,7 @@ def check_swept_read(base: RunPlan, params_list: list[Parameters], names: list[s
             )
 
 
-def _variants_text(params: Parameters, names: list[str]) -> str:
+def _variants_text(params: Parameters, names: Sequence[str]) -> str:
     """The variants like ``params``, as a refusal names them ("the variants with muscle_model
     eq1"; "the runs" when no choice is swept)."""
     choices = [f"{name} {getattr(params, name)}" for name in names if name in CHOICE_FIELDS]

@@ -21,9 +21,9 @@ from mtc_mujoco.studies.sweep import run as sweep
 from mtc_mujoco.studies.sweep.store import (
     _csv_text,
     open_store,
+    store_key,
+    store_keys,
     sweep_config,
-    variant_key,
-    variant_keys,
 )
 
 
@@ -145,16 +145,16 @@ def test_replace_refuses_as_a_new_parameter_set_does(changes):
     assert str(replaced.value) == str(built.value)
 
 
-def test_variant_keys_are_each_variants_key():
+def test_store_keys_are_each_variants_key():
     base = sweep.make_plan("paper", "mujoco", counter_movement=False, body_weight_N=420.0)
     specs = [("body_mass_kg", [30, 42.5, 60.0]), ("tendon_law", ["quadratic", "thelen"]),
              ("force_amplitude_N", [800.0, 1.0e3])]
     names = [name for name, _ in specs]
     grid = sweep.expand_grid(specs)
     config = sweep_config(base, names)
-    assert variant_keys(config, grid, names) == [variant_key(config, v, names) for v in grid]
-    assert variant_keys(config, grid, []) == [variant_key(config, {}, [])] * len(grid)
-    json.loads(variant_keys(config, grid, names)[0])  # (and the text is JSON)
+    assert store_keys(config, grid, names) == [store_key(config, v, names) for v in grid]
+    assert store_keys(config, grid, []) == [store_key(config, {}, [])] * len(grid)
+    json.loads(store_keys(config, grid, names)[0])  # (and the text is JSON)
 
 
 def test_the_csv_is_the_databases_export(tmp_path):
