@@ -38,8 +38,8 @@ Where the problem differs from the package's (`studies.optimal.solve`):
     constants by a tanh of steepness `ACTIVATION_SMOOTHING` in (u - a); the package's
     (`core.activation.activation_rate_of`) switches by a step at u = a: at u = 1 the tanh
     slows the last rise (by 1e-3 of activation at most), and with the default parameters this
-    model takes off at 0.74615 m/s (`maximal_excitation_forward`) where the OpenSim engine's
-    maximal run does at 0.74640 m/s (measured);
+    model takes off at 0.74615 m/s (`moco_forward.maximal_excitation_forward`) where the
+    OpenSim engine's maximal run does at 0.74640 m/s (measured);
   - the coordinates are bounded only loosely (`state_bounds`); the package keeps the fibre
     inside its active range;
   - the loop closure is OpenSim's constraint (Posa2016), the package's is eliminated
@@ -103,7 +103,7 @@ GUESS_COLUMNS = {"toe_plantarflexion": "foot_angle_rad", "tibia_ty": "body_heigh
                  "junction_ty": "junction_z_m"}
 
 __all__ = ["MIN_MESH_INTERVALS", "MocoComparison", "MocoJump", "check_moco_problem",
-           "compare_moco", "maximal_excitation_forward", "moco_params", "solve_moco"]
+           "compare_moco", "moco_params", "solve_moco"]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -489,60 +489,3 @@ def _result(params: Parameters, model: Any, solution: Any,
         peak_tendon_force_N=float(np.max(ts["tendon_force_N"])),
         least_toe_reaction_N=float(np.min(ts["toe_reaction_force_N"])),
         objective=float(solution.getObjective()), solver_stats=stats, timeseries=ts)
-
-
-# The forward run's output grid [s] and the window it may take to reach take-off [s]
-FORWARD_STEP_S = 1e-4
-FORWARD_WINDOW_S = 0.5
-
-
-def maximal_excitation_forward(params: Parameters | None = None) -> dict[str, float]:
-    """The Moco problem's model (`moco_model`: the bead, De Groote's activation dynamics) run
-    forward by OpenSim's integrator (`engines.opensim.engine.run_rows`) at u = 1 from t = 0, to
-    the plate's plantar-flexion limit: a feasible control of the problem, the bound its optimum
-    must reach. Returns takeoff_time_s and takeoff_velocity_m_per_s, interpolated linearly to
-    the limit's crossing between the last two samples (`FORWARD_STEP_S` apart)."""
-    params = moco_params() if params is None else params
-    check_moco_problem(params, MIN_MESH_INTERVALS)
-    return run_apart("opensim", _forward_here, params)
-
-
-def _forward_here(params: Parameters) -> dict[str, float]:
-    """`maximal_excitation_forward` in this process."""
-    osim = osim_module()
-    from mtc_mujoco.core.run_options import time_grid
-    from mtc_mujoco.engines.opensim.engine import INTEGRATOR_ACCURACY, Handles, run_rows
-
-    model = moco_model(params)
-    check_activation_dynamics(model, params)
-    name = MUSCLE_PATH.rsplit("/", 1)[1]
-    controller = osim.PrescribedController()
-    controller.setName("maximal_excitation")
-    controller.addActuator(osim.Muscle.safeDownCast(model.getForceSet().get(name)))
-    controller.prescribeControlForActuator(name, osim.Constant(1.0))
-    model.addController(controller)
-    model.finalizeConnections()
-    rows, takeoff = run_rows(Handles.of(model, params, "free"), "free",
-                             time_grid(FORWARD_WINDOW_S, FORWARD_STEP_S), INTEGRATOR_ACCURACY)
-    if takeoff.reason != "plantarflexion_limit":
-        raise RunFailure(f"the maximal-excitation run of the Moco model ends by "
-                         f"{takeoff.reason!r}, not at the plantar-flexion limit")
-    before, after = rows[-2], rows[-1]
-    limit = params.plantarflexion_limit_rad
-    w = (limit - before["foot_angle_rad"]) / (after["foot_angle_rad"] - before["foot_angle_rad"])
-    return {key: float(before[col] + w * (after[col] - before[col])) for key, col in (
-        ("takeoff_time_s", "time_s"), ("takeoff_velocity_m_per_s", "body_velocity_m_per_s"))}
-
-
-def engine_maximal_summary(params: Parameters) -> dict[str, Any]:
-    """The OpenSim engine's free run of ``params`` at maximal excitation (the package's
-    activation dynamics, De Groote's curves): its summary, run where opensim can load."""
-    return run_apart("opensim", _engine_maximal_here, params)
-
-
-def _engine_maximal_here(params: Parameters) -> dict[str, Any]:
-    """`engine_maximal_summary` in this process."""
-    from mtc_mujoco.engines.simulate import simulate
-
-    return simulate("free", "opensim", params=replace(params, hill_activation="maximal"),
-                    hill_curves="degroote2016").summary

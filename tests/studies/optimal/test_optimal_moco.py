@@ -17,6 +17,7 @@ import pytest
 from mtc_mujoco.core.errors import ArgumentError, RunFailure
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.studies.optimal import moco as optimal_moco
+from mtc_mujoco.studies.optimal import moco_forward
 
 needs_opensim = pytest.mark.skipif(importlib.util.find_spec("opensim") is None,
                                    reason="opensim is not installed (the extra 'opensim')")
@@ -49,9 +50,9 @@ def moco_and_forward(tmp_path_factory):
         jump = optimal_moco.solve_moco(params, mesh=MESH)
     finally:
         os.chdir(here)
-    same_model = optimal_moco.maximal_excitation_forward(params)
+    same_model = moco_forward.maximal_excitation_forward(params)
     # in a fresh process where an earlier test loaded casadi (`core.isolation`)
-    engine = optimal_moco.engine_maximal_summary(params)
+    engine = moco_forward.engine_maximal_summary(params)
     return params, jump, sorted(os.listdir(folder)), same_model, engine
 
 
