@@ -16,15 +16,16 @@ import logging
 import math
 import os
 import xml.etree.ElementTree as ET
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from mtc_mujoco.core.files import replacing
-from mtc_mujoco.core.palette import OKABE_ITO
 from mtc_mujoco.core.plan import RunPlan
-from mtc_mujoco.core.reference import PAPER_PEAK_TENDON_FORCE_N
+from mtc_mujoco.core.results import Result
 from mtc_mujoco.core.run_options import SCENARIOS, check_choice
 from mtc_mujoco.core.validation import ArgumentError, real_number
 
@@ -41,6 +42,11 @@ from mtc_mujoco.outputs.gl import (  # noqa: F401  (re-exported: the renderers' 
     probe_backend,
     require_usable,
 )
+from mtc_mujoco.outputs.overlay import (  # noqa: F401  (re-exported: the tendon's colour scale)
+    FORCE_COLOR_MAX_N,
+    Overlay,
+    tendon_rgba,
+)
 from mtc_mujoco.outputs.pipeline import (  # noqa: F401  (find_ffmpeg re-exported)
     SUPERSAMPLE,
     ClipWriter,
@@ -54,8 +60,6 @@ EXTENSIONS = (".mp4", ".gif")
 DEFAULT_SIZE = (640, 360)
 MAX_FPS = 240.0
 MAX_FRAMES = 5000  # a clip longer than this is refused rather than left to run for an hour
-FORCE_COLOR_MAX_N = PAPER_PEAK_TENDON_FORCE_N  # top of the tendon colour scale
-COLORMAP = "plasma"
 
 # ----------------------------------------------------------------------------- options
 
@@ -70,14 +74,22 @@ def scene_cameras_and_buffer(scene: Path | None = None) -> tuple[list[str], tupl
         root = ET.parse(path).getroot()
         for element in root.iter():
             if element.tag == "include":
-                visit(path.parent / element.get("file"))
-            elif element.tag == "camera" and element.get("name"):
-                cameras.append(element.get("name"))
-            elif element.tag == "global" and element.get("offwidth"):
-                buffer = (int(element.get("offwidth")), int(element.get("offheight", buffer[1])))
+                visit(path.parent / _include_file(path, element))
+            elif element.tag == "camera" and (name := element.get("name")):
+                cameras.append(name)
+            elif element.tag == "global" and (offwidth := element.get("offwidth")):
+                buffer = (int(offwidth), int(element.get("offheight", buffer[1])))
 
     visit(Path(scene) if scene is not None else scene_xml())
     return cameras, buffer
+
+
+def _include_file(path: Path, element: ET.Element) -> str:
+    """The file an MJCF ``<include>`` names, refused in one line where it names none."""
+    name = element.get("file")
+    if name is None:
+        raise ArgumentError(f"{path}: an MJCF include without a file attribute; name its file")
+    return name
 
 
 def max_clip_size(scene: Path | None = None) -> tuple[int, int]:
@@ -91,14 +103,17 @@ def parse_size(text: str, extension: str = ".mp4") -> tuple[int, int]:
     """'WxH' -> (W, H), refused outside 16 px .. `max_clip_size` (and odd sizes for mp4)."""
     max_w, max_h = max_clip_size()
     parts = str(text).lower().split("x")
-    try:
-        width, height = (int(p) for p in parts) if len(parts) == 2 else (None, None)
-    except ValueError:
-        width = height = None
-    if width is None:
+    pair: tuple[int, int] | None = None
+    if len(parts) == 2:
+        try:
+            pair = int(parts[0]), int(parts[1])
+        except ValueError:
+            pair = None
+    if pair is None:
         raise ArgumentError(
             f"<size> {text!r} is not WIDTHxHEIGHT in pixels; use e.g. <size> 640x360"
         )
+    width, height = pair
     if width < 16 or height < 16:
         raise ArgumentError(
             f"<size> {text} is below 16x16 pixels, too small to show the leg; use a larger "
@@ -128,7 +143,7 @@ class ClipOptions:
     overlay: bool = True
 
 
-def _number_or_nan(name: str, value) -> float:
+def _number_or_nan(name: str, value: object) -> float:
     """A real number as a float (numpy included); NaN for anything else, refused by the range."""
     try:
         return real_number(name, value)
@@ -142,7 +157,7 @@ def check_options(
     fps: float = DEFAULT_FPS,
     size: str | tuple[int, int] = DEFAULT_SIZE,
     slowmo: float | None = None,
-    out: str | os.PathLike | None = None,
+    out: str | os.PathLike[str] | None = None,
     overlay: bool = True,
 ) -> ClipOptions:
     """Every option checked (ValueError, one line) before any work is done."""
@@ -202,7 +217,9 @@ def default_slowmo(duration_s: float, min_clip_s: float = MIN_CLIP_S) -> float:
     return float(max(1, math.ceil(min_clip_s / duration_s - 1e-9)))
 
 
-def plan_frames(duration_s: float, fps: float, slowmo: float | None = None):
+def plan_frames(
+    duration_s: float, fps: float, slowmo: float | None = None
+) -> tuple[np.ndarray, float]:
     """(frame times [s of simulation], slow-motion factor) for a clip of a run of duration_s.
 
     slowmo None chooses `default_slowmo`, so the clip lasts len(times) / fps >= MIN_CLIP_S.
@@ -217,96 +234,6 @@ def sample(times: np.ndarray, t: np.ndarray, values: np.ndarray) -> np.ndarray:
     if values.ndim == 1:
         return np.interp(t, times, values)
     return np.column_stack([np.interp(t, times, values[:, j]) for j in range(values.shape[1])])
-
-
-def tendon_rgba(force_N, force_max_N: float = FORCE_COLOR_MAX_N) -> np.ndarray:
-    """Colour (RGBA, float32) of the tendon for a force [N]: the colormap from 0 N to
-    force_max_N. A scalar gives shape (4,); an array of n forces gives (n, 4) in one call."""
-    from matplotlib import colormaps
-
-    level = np.clip(np.asarray(force_N, dtype=float) / force_max_N, 0.0, 1.0)
-    return np.asarray(colormaps[COLORMAP](level), dtype=np.float32)
-
-
-class Overlay:
-    """Text (time, force, elongation) and an inset of force vs time with a moving marker."""
-
-    def __init__(self, width: int, height: int, t: np.ndarray, force: np.ndarray, title: str):
-        from matplotlib import font_manager
-        from PIL import ImageFont
-
-        self.width, self.height = width, height
-        self.title = title
-        font_px = max(8, round(height / 24))
-        self.font = ImageFont.truetype(font_manager.findfont("DejaVu Sans"), font_px)
-        self.line_px = round(font_px * 1.3)
-        self.inset, self.to_pixel = self._inset(t, force)
-        # The tendon's colour scale, 0 N to FORCE_COLOR_MAX_N, under the text lines.
-        scale_w, scale_h = max(24, round(width * 0.22)), max(4, round(font_px * 0.7))
-        row = tendon_rgba(np.linspace(0.0, FORCE_COLOR_MAX_N, scale_w))[:, :3] * 255
-        self.scale = np.repeat(row.astype(np.uint8)[None], scale_h, axis=0)
-
-    def _inset(self, t, force):
-        from matplotlib.backends.backend_agg import FigureCanvasAgg
-        from matplotlib.figure import Figure
-
-        w, h = max(48, round(self.width * 0.34)), max(32, round(self.height * 0.30))
-        dpi = 100.0
-        fig = Figure(figsize=(w / dpi, h / dpi), dpi=dpi)
-        fig.patch.set_alpha(0.65)
-        canvas = FigureCanvasAgg(fig)
-        ax = fig.add_axes((0.2, 0.22, 0.76, 0.66))
-        ax.plot(t * 1e3, force, color=OKABE_ITO["vermillion"], lw=1.2)
-        ax.axhline(FORCE_COLOR_MAX_N, color="0.4", lw=0.6, ls="--")
-        ax.set_xlim(t[0] * 1e3, t[-1] * 1e3)
-        ax.set_ylim(0.0, max(float(np.max(force)), FORCE_COLOR_MAX_N) * 1.1)
-        small = max(4.0, h / 14.0)
-        ax.set_title("tendon force [N]", fontsize=small, pad=2)
-        ax.tick_params(labelsize=small * 0.85, length=2, pad=1)
-        ax.set_xlabel("t [ms]", fontsize=small * 0.85, labelpad=1)
-        canvas.draw()
-        image = np.asarray(canvas.buffer_rgba()).copy()
-        transform = ax.transData
-
-        def to_pixel(tk, fk):
-            x, y = transform.transform((tk, fk))
-            return x, image.shape[0] - y  # display y runs up, image rows run down
-
-        return image, to_pixel
-
-    def draw(self, frame: np.ndarray, t_s: float, force_N: float, elongation_mm: float):
-        """Draw the force inset (marker at ``t_s`` [s], ``force_N`` [N]) and the elongation [mm] on
-        ``frame``; returns the composed RGB array."""
-        from PIL import Image, ImageDraw
-
-        image = Image.fromarray(frame)
-        inset = Image.fromarray(self.inset)
-        draw_inset = ImageDraw.Draw(inset)
-        x, y = self.to_pixel(t_s * 1e3, force_N)
-        r = max(2, round(self.height / 90))
-        draw_inset.ellipse((x - r, y - r, x + r, y + r), fill=(20, 20, 20, 255))
-        left = self.width - inset.width - 4
-        image.paste(inset, (left, 4), inset)
-        draw = ImageDraw.Draw(image)
-        lines = (
-            self.title,
-            f"t = {t_s * 1e3:6.1f} ms",
-            f"tendon force {force_N:7.1f} N",
-            f"elongation {elongation_mm:6.2f} mm",
-        )
-        lines += (f"tendon colour: 0 to {FORCE_COLOR_MAX_N:.0f} N",)
-        for i, text in enumerate(lines):
-            pos = (6, 4 + i * self.line_px)
-            draw.text(
-                pos,
-                text,
-                font=self.font,
-                fill=(255, 255, 255),
-                stroke_width=2,
-                stroke_fill=(0, 0, 0),
-            )
-        image.paste(Image.fromarray(self.scale), (6, 6 + len(lines) * self.line_px))
-        return np.asarray(image)
 
 
 @dataclass
@@ -337,7 +264,7 @@ class ClipPlan:
         )
 
 
-def plan_clip(result, options: ClipOptions) -> ClipPlan:
+def plan_clip(result: Result, options: ClipOptions) -> ClipPlan:
     """The frames of a clip of a MuJoCo run (`simulate(..., "mujoco")`): the run sampled at the
     frame times, the tendon's colour and width from its force (vectorised over the frames)."""
     ts = result.timeseries
@@ -345,7 +272,7 @@ def plan_clip(result, options: ClipOptions) -> ClipPlan:
     frame_t, slowmo = plan_frames(float(times[-1] - times[0]), options.fps, options.slowmo)
     frame_t = frame_t + times[0]
     force = sample(times, frame_t, ts["tendon_force_N"])
-    overlay = None
+    overlay: Overlay | None = None
     if options.overlay:
         title = f"MuJoCo, {options.scenario} scenario" + (
             f", {slowmo:g}x slower" if slowmo != 1 else ""
@@ -395,11 +322,11 @@ class ClipScene:
     def __enter__(self) -> ClipScene:
         return self
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, *exc: object) -> None:
         self.close()
 
 
-def _bar(options: ClipOptions, count: int, progress: bool):
+def _bar(options: ClipOptions, count: int, progress: bool) -> Iterable[int]:
     """The frame indices, counted on a progress bar (`core.progress`) unless ``progress`` is
     false."""
     from mtc_mujoco.core import progress as shown
@@ -409,11 +336,15 @@ def _bar(options: ClipOptions, count: int, progress: bool):
     return shown.bar(count, f"render {options.out.name}", unit="frame").iterate(range(count))
 
 
-def render_frames(result, options: ClipOptions, progress: bool = True):
+def render_frames(
+    result: Result, options: ClipOptions, progress: bool = True
+) -> tuple[list[np.ndarray], np.ndarray]:
     """Frames (uint8, H x W x 3, anti-aliased, with the overlay if asked) at the clip's frame
     times, and those times [s].
 
     progress: a bar (`core.progress`: a terminal's or a notebook's, lines in a log file)."""
+    if result.plan is None:
+        raise ArgumentError("<result> must be a MuJoCo run (simulate(..., \"mujoco\"))")
     plan = plan_clip(result, options)
     with ClipScene(result.plan, options.size) as scene:
         frames = [
@@ -439,7 +370,7 @@ def stream_clip(
     return writer.frames_written
 
 
-def write_clip(frames, path: Path, fps: float) -> Path:
+def write_clip(frames: Iterable[np.ndarray], path: Path, fps: float) -> Path:
     """Write finished frames with mediapy (ffmpeg from PATH or imageio-ffmpeg) via a temporary
     name and rename."""
     import mediapy
@@ -458,8 +389,8 @@ def write_clip(frames, path: Path, fps: float) -> Path:
 CLIP_OPTIONS = ("scenario", "camera", "fps", "size", "slowmo", "out", "overlay")
 
 
-def render_clip(result=None, progress: bool = True, *, plan: RunPlan | None = None,
-                **options) -> Path:
+def render_clip(result: Result | None = None, progress: bool = True, *,
+                plan: RunPlan | None = None, **options: Any) -> Path:
     """Check the options, run the MuJoCo engine (unless given its result), render, write.
 
     result: a MuJoCo Result to draw (its own plan's model and scenario); plan: a MuJoCo run
