@@ -12,7 +12,9 @@ free_vs_paper           the free MuJoCo run beside the paper one, take-off marke
 from __future__ import annotations
 
 import logging
+from collections.abc import Iterable, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import matplotlib
 import numpy as np
@@ -29,6 +31,10 @@ from mtc_mujoco.core.reference import (
 from mtc_mujoco.core.reference import PAPER_PEAK_TENDON_ELONGATION_MM as PAPER_ELONGATION_MM
 from mtc_mujoco.core.reference import PAPER_PEAK_TENDON_FORCE_N as PAPER_FORCE_N
 from mtc_mujoco.core.report_section import FigureSpec, MainRuns, ReportSection
+from mtc_mujoco.core.results import Result
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 ENGINE_STYLE = {
     "analytic": dict(color=OKABE_ITO["black"], ls="-", lw=2.4, label="closed form"),
@@ -45,11 +51,11 @@ DEFAULT_DPI = 110  # the report's web figures; `figures --dpi 300` for print
 log = logging.getLogger(__name__)
 
 
-def _ms(result) -> np.ndarray:
+def _ms(result: Result) -> np.ndarray:
     return result.timeseries["time_s"] * 1e3
 
 
-def _fig8(runs: MainRuns, fig) -> None:
+def _fig8(runs: MainRuns, fig: Figure) -> None:
     graph, closed = runs.bondgraph_ankle, runs.analytic_ankle
     s = graph.summary
     ax = fig.add_subplot(1, 1, 1)
@@ -101,7 +107,12 @@ def _fig8(runs: MainRuns, fig) -> None:
     ax.grid(alpha=0.3)
 
 
-def _engines(runs: MainRuns, fig, columns, title):
+# (time-series column, scale to the plotted unit, axis label)
+Column = tuple[str, float, str]
+
+
+def _engines(runs: MainRuns, fig: Figure, columns: Sequence[Column], title: str) -> np.ndarray:
+    """One axes per column, each engine's run overlaid (`ENGINE_STYLE`); the axes, top down."""
     axes = fig.subplots(len(columns), 1, sharex=True)
     for ax, (column, scale, label) in zip(axes, columns, strict=True):
         for name, style in ENGINE_STYLE.items():
@@ -114,7 +125,7 @@ def _engines(runs: MainRuns, fig, columns, title):
     return axes
 
 
-def _fig15a(runs: MainRuns, fig) -> None:
+def _fig15a(runs: MainRuns, fig: Figure) -> None:
     axes = _engines(
         runs,
         fig,
@@ -150,7 +161,7 @@ def _fig15a(runs: MainRuns, fig) -> None:
         ax.legend(fontsize=7, loc="lower center", ncol=3)
 
 
-def _fig15b(runs: MainRuns, fig) -> None:
+def _fig15b(runs: MainRuns, fig: Figure) -> None:
     axes = _engines(
         runs,
         fig,
@@ -165,7 +176,7 @@ def _fig15b(runs: MainRuns, fig) -> None:
     axes[0].legend(fontsize=8)
 
 
-def _free(runs: MainRuns, fig) -> None:
+def _free(runs: MainRuns, fig: Figure) -> None:
     paper, free = runs.mujoco, runs.mujoco_free
     s = free.summary
     columns = (
@@ -219,14 +230,16 @@ def _free(runs: MainRuns, fig) -> None:
 _METADATA = {".svg": {"Date": None}, ".pdf": {"CreationDate": None, "ModDate": None}}
 
 
-def save(fig, path: Path, dpi: float = DEFAULT_DPI) -> None:
+def save(fig: Figure, path: Path, dpi: float = DEFAULT_DPI) -> None:
     """Save via a temporary name beside the target and rename, so no partial figure is left."""
     metadata = _METADATA.get(path.suffix, {})
     with replacing(path) as (tmp,), matplotlib.rc_context({"svg.hashsalt": "mtc_mujoco"}):
         fig.savefig(tmp, dpi=dpi, format=path.suffix[1:], metadata=metadata)
 
 
-def check_figure_options(dpi: float, formats) -> tuple[float, tuple[str, ...]]:
+def check_figure_options(
+    dpi: float, formats: Iterable[str]
+) -> tuple[float, tuple[str, ...]]:
     """The resolution and formats, checked: dpi a number in [10, 2400] (dots per inch of the
     PNGs; SVG and PDF are vector), formats some of png, svg, pdf, each once."""
     formats = tuple(formats)
@@ -241,7 +254,7 @@ def check_figure_options(dpi: float, formats) -> tuple[float, tuple[str, ...]]:
     return float(dpi), formats
 
 
-def _figures_text(runs: MainRuns, data=None) -> str:
+def _figures_text(runs: MainRuns, data: object = None) -> str:
     """The Figures section: the paper's figures rebuilt (the sections show their own)."""
     return "\n\n".join(f"![{f.name}]({f.name}.png) ([SVG]({f.name}.svg))"
                        for f in SECTION.figures)

@@ -20,11 +20,16 @@ import queue
 import threading
 from collections.abc import Callable
 from pathlib import Path
+from types import TracebackType
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from mtc_mujoco.core.validation import ArgumentError
 from mtc_mujoco.outputs.gl import make_renderer
+
+if TYPE_CHECKING:  # mujoco is imported only once the GL backend is chosen (`outputs.gl`)
+    import mujoco
 
 SUPERSAMPLE = 1.5  # rendered pixels per clip pixel, along each axis
 QUEUE_FRAMES = 4  # frames waiting for the encoder thread at most (bounded memory)
@@ -81,7 +86,9 @@ class SupersampledRenderer:
     clip's size (no anti-aliasing: MuJoCo's multisampling is off in the scene).
     """
 
-    def __init__(self, model, width: int, height: int, factor: float = SUPERSAMPLE):
+    def __init__(
+        self, model: mujoco.MjModel, width: int, height: int, factor: float = SUPERSAMPLE
+    ) -> None:
         if not factor >= 1.0:
             raise ArgumentError(f"<factor> {factor!r} must be at least 1")
         self.width, self.height = int(width), int(height)
@@ -95,7 +102,7 @@ class SupersampledRenderer:
             )
         self._renderer = make_renderer(model, self.raw_height, self.raw_width)
 
-    def update_scene(self, data, camera: str) -> None:
+    def update_scene(self, data: mujoco.MjData, camera: str) -> None:
         """Pose the scene from `data`, seen from `camera` (a name in the scene)."""
         self._renderer.update_scene(data, camera=camera)
 
@@ -118,7 +125,7 @@ class SupersampledRenderer:
     def __enter__(self) -> SupersampledRenderer:
         return self
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, *exc: object) -> None:
         self.close()
 
 
@@ -136,7 +143,7 @@ class ClipWriter:
         fps: float,
         size: tuple[int, int],
         finish: Callable[[int, np.ndarray], np.ndarray],
-    ):
+    ) -> None:
         import mediapy
 
         mediapy.set_ffmpeg(find_ffmpeg())
@@ -152,7 +159,7 @@ class ClipWriter:
             codec=codec,
         )
         self._finish = finish
-        self._queue: queue.Queue = queue.Queue(maxsize=QUEUE_FRAMES)
+        self._queue: queue.Queue[tuple[int, np.ndarray] | None] = queue.Queue(maxsize=QUEUE_FRAMES)
         self._error: BaseException | None = None
         self._count = 0
         self.frames_written = 0
@@ -183,7 +190,12 @@ class ClipWriter:
     def __enter__(self) -> ClipWriter:
         return self
 
-    def __exit__(self, exc_type, exc, tb) -> None:
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
         self._queue.put(None)
         self._thread.join()
         self._writer.__exit__(exc_type, exc, tb)
