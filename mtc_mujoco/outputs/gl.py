@@ -20,9 +20,13 @@ import os
 import platform
 import subprocess
 import sys
+from typing import TYPE_CHECKING
 
 from mtc_mujoco.core.errors import RunFailure
 from mtc_mujoco.outputs.defaults import BACKENDS  # the headless backends the renderers use
+
+if TYPE_CHECKING:  # imported at run time only once the backend is chosen
+    import mujoco
 
 log = logging.getLogger(__name__)
 
@@ -234,7 +238,7 @@ def check_gl() -> str:
     return backend
 
 
-def make_renderer(model, height: int, width: int):
+def make_renderer(model: mujoco.MjModel, height: int, width: int) -> mujoco.Renderer:
     """A mujoco.Renderer, choosing a headless backend first where that is still possible."""
     already = "mujoco" in sys.modules
     backend = check_gl()

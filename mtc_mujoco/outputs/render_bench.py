@@ -24,10 +24,15 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from mtc_mujoco.core.validation import ArgumentError, check_count
 from mtc_mujoco.outputs.gl import BACKENDS, probe_backend
+
+if TYPE_CHECKING:  # imported where measured, in the process whose MUJOCO_GL is chosen
+    from mtc_mujoco.outputs.rendering import ClipPlan, ClipScene
 
 BENCH_SIZE = (640, 480)  # the issue's size; `render-bench --size` measures another
 RENDER_TARGET_FPS = 15.0  # bare frames/s at BENCH_SIZE, at least
@@ -64,6 +69,7 @@ def measure(
     check_count("frames", frames, 2)
     check_count("repeats", repeats, 1)
     result = simulate("paper", "mujoco")
+    assert result.plan is not None, "simulate returns the plan it ran"
     times = result.timeseries["time_s"]
     duration_s = float(times[-1] - times[0])
     # floor(duration * fps * slowmo) + 1 = frames (frame_times allows the round-off).
@@ -96,7 +102,7 @@ def measure(
     }
 
 
-def _time_bare(scene, plan, camera: str) -> tuple[float, float]:
+def _time_bare(scene: ClipScene, plan: ClipPlan, camera: str) -> tuple[float, float]:
     """(wall time [s] of rendering all of the plan's frames bare, of which the box filter [s])."""
     filter_s, start = 0.0, time.perf_counter()
     for k in range(len(plan.times_s)):
@@ -176,7 +182,8 @@ def _row_lines(row: dict) -> list[str]:
     ]
 
 
-def format_bench(rows: list[dict], load_before=None, load_after=None) -> str:
+def format_bench(rows: list[dict], load_before: Sequence[float] | None = None,
+                 load_after: Sequence[float] | None = None) -> str:
     """The render benchmark as text: per backend the bare and pipeline frames/s with each
     target met or missed (by how much), and the load average before and after, if given."""
     lines = []
@@ -192,5 +199,5 @@ def format_bench(rows: list[dict], load_before=None, load_after=None) -> str:
     return "\n".join(lines)
 
 
-def _load(values) -> str:
+def _load(values: Sequence[float]) -> str:
     return " / ".join(f"{v:.2f}" for v in values)

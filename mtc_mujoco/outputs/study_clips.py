@@ -27,6 +27,7 @@ class ReplayClip:
         """Draw ``result`` into ``path`` (`outputs.rendering.render_clip`)."""
         from mtc_mujoco.outputs.rendering import render_clip
 
+        assert result.plan is not None, "the study hands down a run made from a plan"
         render_clip(result=result, out=path, progress=False, scenario=result.plan.scenario)
 
 

@@ -23,6 +23,7 @@ import os
 import sys
 import threading
 import time
+from typing import Any
 
 import numpy as np
 
@@ -161,7 +162,7 @@ def view(
     timestep_s: float | None = None,
     *,
     counter_movement: bool = False,
-    **overrides,
+    **overrides: Any,
 ) -> dict:
     """Run the scenario live in MuJoCo's viewer; return how it ended.
 
