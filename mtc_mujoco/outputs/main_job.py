@@ -9,15 +9,20 @@ is given (an output set's staging folder).
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import os
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from mtc_mujoco.core.report_section import RUNS_KEY, FigureSpec, MainRuns, ReportSection
+from mtc_mujoco.core.results import Result
 from mtc_mujoco.core.tasks import Task, run_tasks
 from mtc_mujoco.outputs.figures import DEFAULT_DPI, DEFAULT_FORMATS
 from mtc_mujoco.outputs.sections import figure_names, sections
+
+if TYPE_CHECKING:  # the studies' runs are imported in the tasks that make them
+    from mtc_mujoco.studies.compare.engines import Comparison
 
 # Rough durations [s] on one core of the development machine, for the order of the tasks
 # (the longest remaining path first); a wrong one changes the order, never a result.
@@ -102,14 +107,15 @@ def run(sections: tuple[ReportSection, ...], jobs: int | None = None, *, studies
     return MainJob(runs=results[RUNS_KEY], data=data)
 
 
-def figure_files(formats=DEFAULT_FORMATS) -> list[str]:
+def figure_files(formats: Sequence[str] = DEFAULT_FORMATS) -> list[str]:
     """Every file `make_figures` writes into its folder in these formats (checked before any
     work by the commands): every registered section's figures (`outputs.sections`)."""
     return [f"{name}.{ext}" for name in figure_names() for ext in formats]
 
 
-def write_figures(out="renders", dpi: float = DEFAULT_DPI, formats=DEFAULT_FORMATS,
-                  force: bool = False, jobs: int | None = None) -> list[Path]:
+def write_figures(out: str | os.PathLike[str] = "renders", dpi: float = DEFAULT_DPI,
+                  formats: Iterable[str] = DEFAULT_FORMATS, force: bool = False,
+                  jobs: int | None = None) -> list[Path]:
     """Run what the figures need and write them into `out`, as one output set.
 
     dpi: the PNGs' resolution [dots per inch] (the report's default 110; 300 for print).
@@ -129,7 +135,8 @@ def write_figures(out="renders", dpi: float = DEFAULT_DPI, formats=DEFAULT_FORMA
     return [Path(out) / name for name in names]
 
 
-def make_figures(out_dir, job, dpi: float = DEFAULT_DPI, formats=DEFAULT_FORMATS) -> list[Path]:
+def make_figures(out_dir: str | os.PathLike[str], job: MainJob, dpi: float = DEFAULT_DPI,
+                 formats: Iterable[str] = DEFAULT_FORMATS) -> list[Path]:
     """Write every section's figures from a collected `outputs.main_job.MainJob` into
     out_dir in `formats` (png, svg, pdf), PNGs at `dpi`, in this process; the paths written."""
     out = Path(out_dir)
@@ -164,19 +171,19 @@ def _skipped(section: ReportSection) -> Any:
     return section.skipped() if section.skipped is not None else None
 
 
-def _compare(scenario: str) -> Any:
+def _compare(scenario: str) -> Comparison:
     from mtc_mujoco.studies.compare.engines import compare
 
     return compare(scenario)
 
 
-def _simulate(scenario: str, engine: str, pivot: str, counter_movement: bool) -> Any:
+def _simulate(scenario: str, engine: str, pivot: str, counter_movement: bool) -> Result:
     from mtc_mujoco.engines.simulate import simulate
 
     return simulate(scenario, engine, pivot=pivot, counter_movement=counter_movement)
 
 
-def _opensim_counter_movement() -> Any:
+def _opensim_counter_movement() -> Result | None:
     """OpenSim's counter-movement start, None where OpenSim is not installed."""
     from mtc_mujoco.core.run_options import opensim_available
 
@@ -189,8 +196,9 @@ def _load_finding() -> dict[str, Any]:
     return load_for_paper_peak("mujoco")
 
 
-def _main_runs(paper: Any, bondgraph_ankle: Any, analytic_ankle: Any, free: Any,
-               mujoco_cm: Any, bondgraph_cm: Any, opensim_cm: Any, load: dict) -> MainRuns:
+def _main_runs(paper: Comparison, bondgraph_ankle: Result, analytic_ankle: Result,
+               free: Comparison, mujoco_cm: Result, bondgraph_cm: Result,
+               opensim_cm: Result | None, load: dict[str, Any]) -> MainRuns:
     """The `MainRuns` from the run tasks' results (`RUN_TASKS`' order)."""
     engines, free_runs = paper.results, free.results
     return MainRuns(
@@ -204,7 +212,7 @@ def _main_runs(paper: Any, bondgraph_ankle: Any, analytic_ankle: Any, free: Any,
         load_finding=load, opensim_skipped=paper.skipped)
 
 
-def _clip(clip: dict[str, Any], folder: Path, comparison: Any) -> str:
+def _clip(clip: dict[str, Any], folder: Path, comparison: Comparison) -> str:
     """The clip of the comparison's MuJoCo run into ``folder`` (its name is clip["out"])."""
     from mtc_mujoco.outputs import rendering
 

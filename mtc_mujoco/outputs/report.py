@@ -8,13 +8,17 @@ every other number is formatted from a run's summary.
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from mtc_mujoco.core.files import atomic_write
 from mtc_mujoco.core.provenance import provenance
 from mtc_mujoco.core.transactions import OutputSet
 from mtc_mujoco.core.validation import ArgumentError
+
+if TYPE_CHECKING:  # the main job imports every study; it is imported where a report is made
+    from mtc_mujoco.outputs.main_job import MainJob
 
 DEFAULT_CLIP = dict(scenario="free", camera="side", fps=20.0, size="480x270", slowmo=8.0)
 
@@ -42,7 +46,7 @@ def report_files(clip: dict | None = None, make_clip: bool = True) -> list[str]:
     return names
 
 
-def write_report(out_dir, clip: dict | None = None, make_clip: bool = True,
+def write_report(out_dir: str | os.PathLike[str], clip: dict | None = None, make_clip: bool = True,
                  force: bool = True, jobs: int | None = None) -> Path:
     """Run everything but the main job's own studies (`ReportSection.main_job_only`) on
     ``jobs`` workers (default every core), write figures, a clip and report.md under out_dir
@@ -72,7 +76,7 @@ def check_clip(out: Path, clip: dict | None, make_clip: bool) -> dict:
 
 
 def write_report_into(staging: Path, clip: dict | None, jobs: int | None, *, studies: bool,
-                      desc: str) -> Any:
+                      desc: str) -> MainJob:
     """The main job (`outputs.main_job`; with ``studies`` the main-job-only sections' too),
     its figures, the clip (None: none) and report.md into ``staging``; returns the MainJob."""
     from mtc_mujoco.outputs import main_job
@@ -87,7 +91,7 @@ def write_report_into(staging: Path, clip: dict | None, jobs: int | None, *, stu
     return job
 
 
-def report_text(job: Any, clip: dict | None) -> str:
+def report_text(job: MainJob, clip: dict | None) -> str:
     """report.md of a collected `MainJob`: the title, every section, the clip (None: none)
     and the provenance."""
     from mtc_mujoco.outputs.sections import sections
