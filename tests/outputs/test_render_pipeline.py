@@ -46,6 +46,20 @@ def test_supersampled_size_is_the_factor_times_the_clip():
     assert raw_w <= buffer[0] and raw_h <= buffer[1]
 
 
+def test_scene_reader_follows_includes_and_refuses_one_without_a_file(tmp_path):
+    (tmp_path / "cameras.xml").write_text(
+        '<mujoco><worldbody><camera name="front"/><camera/></worldbody></mujoco>')
+    (tmp_path / "scene.xml").write_text(
+        '<mujoco><include file="cameras.xml"/>'
+        '<visual><global offwidth="800" offheight="600"/></visual></mujoco>')
+    # the included file's named cameras (an unnamed one is no choice); the buffer in pixels
+    assert rendering.scene_cameras_and_buffer(tmp_path / "scene.xml") == (["front"], (800, 600))
+    (tmp_path / "broken.xml").write_text("<mujoco><include/></mujoco>")
+    with pytest.raises(rendering.ArgumentError, match="include without a file") as caught:
+        rendering.scene_cameras_and_buffer(tmp_path / "broken.xml")
+    assert "broken.xml" in str(caught.value) and "\n" not in str(caught.value)
+
+
 def test_scene_keeps_its_software_rendering_settings(gl_backend):
     # What makes the scene affordable on a software rasteriser (mjcf/scene.xml): no multisampling
     # (the renderer supersamples instead), one shadow-casting light, a 1024 shadow map and no
