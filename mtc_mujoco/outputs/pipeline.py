@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from mtc_mujoco.core.errors import MissingDependency
 from mtc_mujoco.core.validation import ArgumentError
 from mtc_mujoco.outputs.gl import make_renderer
 
@@ -47,7 +48,7 @@ def find_ffmpeg() -> str:
 
         return imageio_ffmpeg.get_ffmpeg_exe()
     except (ImportError, RuntimeError):
-        raise RuntimeError(
+        raise MissingDependency(
             "no ffmpeg program found to write the clip; run `pip install imageio-ffmpeg` "
             "(it ships one) or `apt-get install ffmpeg`"
         ) from None
