@@ -134,13 +134,19 @@ def run_python(block: Block, namespace: dict) -> None:
     for n, line in enumerate(code):
         shown = SHOWN.match(line)
         if shown and not line.lstrip().startswith("#"):
-            exec(compile("\n".join(chunk), where, "exec"), namespace)  # noqa: S102
+            exec(_compiled("\n".join(chunk), where, "exec"), namespace)  # noqa: S102
             chunk = []
-            value = eval(compile(shown.group("code").strip(), where, "eval"), namespace)  # noqa: S307
+            value = eval(_compiled(shown.group("code").strip(), where, "eval"), namespace)  # noqa: S307
             check_shown(value, shown.group("value"), f"{block.page}:{block.line + n}")
         else:
             chunk.append(line)
-    exec(compile("\n".join(chunk), where, "exec"), namespace)  # noqa: S102
+    exec(_compiled("\n".join(chunk), where, "exec"), namespace)  # noqa: S102
+
+
+def _compiled(source: str, where: str, mode: str):
+    """``source`` compiled as a reader's interpreter compiles it: without this module's
+    ``from __future__`` imports (a dataclass of a block keeps its annotations as types)."""
+    return compile(source, where, mode, dont_inherit=True)
 
 
 def commands(block: Block) -> list[tuple[str, int]]:

@@ -3,13 +3,15 @@ OpenSim Moco)."""
 
 from __future__ import annotations
 
+import argparse
 from pathlib import Path
+from typing import Any
 
 from mtc_mujoco.cli.run_args import add_flag, add_grammar, add_preset, refuse_param
 from mtc_mujoco.core.choices import HILL_CURVES, TENDON_LAWS
 
 
-def add_optimize_parser(subparsers) -> None:
+def add_optimize_parser(subparsers: Any) -> None:
     """Add the ``optimize`` subcommand to ``subparsers``."""
     from mtc_mujoco.studies.optimal.choices import GOALS, MAX_MESH, MIN_MESH, SOLVERS
 
@@ -54,7 +56,7 @@ def add_optimize_parser(subparsers) -> None:
                                  "target_jump_height_m": "--target-jump-height"})
 
 
-def cmd_optimize(args) -> int:
+def cmd_optimize(args: argparse.Namespace) -> int:
     """``optimize``: solve, check, write; print the goal, mesh check and replays; returns 0."""
     from mtc_mujoco.cli.run_args import preset_choice, run_overrides
     from mtc_mujoco.outputs.study_clips import optimize
@@ -70,7 +72,7 @@ def cmd_optimize(args) -> int:
     return 0
 
 
-def _print_summary(s: dict) -> None:
+def _print_summary(s: dict[str, Any]) -> None:
     """The goal, the solver's statistics, the mesh check, the bound and the replays."""
     solver = s["solver"]
     print(f"goal {s['goal']} = {s['goal_value']:.6g}: take-off {s['takeoff_time_s'] * 1e3:.2f} ms, "

@@ -13,9 +13,8 @@ sensitivity analysis's bounds; --param is refused, naming the option meant.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import logging
-import typing
+from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -29,12 +28,10 @@ from mtc_mujoco.core.choices import (
     TENDON_LAWS,
 )
 from mtc_mujoco.core.errors import ArgumentError
-from mtc_mujoco.core.options import Options
+from mtc_mujoco.core.spec import RunSpec
 
 if TYPE_CHECKING:  # the parser is built from `core.choices` alone; the rest loads on use
     from mtc_mujoco.core.plan import RunPlan
-
-OptionsT = typing.TypeVar("OptionsT", bound=Options)
 
 
 class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
@@ -45,13 +42,16 @@ class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
         flag = isinstance(action, argparse._StoreTrueAction | argparse._StoreFalseAction)
         if flag or "default" in text or action.default in (None, [], argparse.SUPPRESS):
             return text
+        if isinstance(action.default, list | tuple):  # several values: as they are typed
+            shown = " ".join(str(v) for v in action.default).replace("%", "%%")
+            return f"{text} (default: {shown})"
         return super()._get_help_string(action)
 
 
 class Parser(argparse.ArgumentParser):
     """An argument parser whose --help shows the defaults (`HelpFormatter`)."""
 
-    def __init__(self, *args, **kwargs):
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
         kwargs.setdefault("formatter_class", HelpFormatter)
         super().__init__(*args, **kwargs)
 
@@ -70,11 +70,13 @@ GRAMMAR = {
 class _Refused(argparse.Action):
     """An option that is not the package's grammar: refused in one line naming the one meant."""
 
-    def __init__(self, option_strings, dest, meant: str, **kwargs):
+    def __init__(self, option_strings: Sequence[str], dest: str, meant: str,
+                 **kwargs: Any) -> None:
         self.meant = meant
         super().__init__(option_strings, dest, nargs=1, help=argparse.SUPPRESS, **kwargs)
 
-    def __call__(self, parser, namespace, values, option_string=None):
+    def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace,
+                 values: Any, option_string: str | None = None) -> None:
         metavar, text = GRAMMAR[self.meant]
         parser.exit(2, f"mtc-mujoco: error: {option_string} is not an option; use {self.meant} "
                     f"{metavar}: {text}\n")
@@ -92,9 +94,12 @@ def add_flag(parser: argparse.ArgumentParser, flag: str, help: str,
              default: bool | None = False, dest: str | None = None) -> None:
     """Add a boolean option, the one pattern of every flag: ``--name`` and ``--no-name``
     (default False, True, or None where the command decides; ``dest`` default the name)."""
-    extra = {} if dest is None else {"dest": dest}
-    parser.add_argument(flag, action=argparse.BooleanOptionalAction, default=default,
-                        help=help, **extra)
+    if dest is None:
+        parser.add_argument(flag, action=argparse.BooleanOptionalAction, default=default,
+                            help=help)
+    else:
+        parser.add_argument(flag, action=argparse.BooleanOptionalAction, default=default,
+                            help=help, dest=dest)
 
 
 def add_preset(parser: argparse.ArgumentParser, repeatable: bool = False,
@@ -109,54 +114,6 @@ def add_preset(parser: argparse.ArgumentParser, repeatable: bool = False,
                         metavar="NAME", help=text)
 
 
-def add_options(parser: argparse.ArgumentParser, cls: type[Options],
-                skip: tuple[str, ...] = ()) -> None:
-    """Add the fields of an options class (`core.options`) as options: the field's flag, its
-    documentation as the help, its default stated from the class (the one place it is written)
-    and parsed as its type (a tuple field repeatable, a bool --name/--no-name). An option not
-    given leaves its field to the class (dest None; `options_from_args`)."""
-    hints = typing.get_type_hints(cls)
-    for f in dataclasses.fields(cls):  # type: ignore[arg-type]
-        meta = f.metadata
-        if not meta.get("cli", True) or f.name in skip:
-            continue
-        flag = meta.get("flag") or "--" + f.name.replace("_", "-")
-        default = cls.default(f.name)
-        kind = _field_type(hints[f.name])
-        shown = " ".join(default) if isinstance(default, tuple) else default
-        text = str(meta.get("doc", ""))
-        if "default" not in text:
-            text += f" (default: {shown})"
-        text = text.replace("%", "%%")  # argparse formats the help with %
-        if kind is bool:
-            parser.add_argument(flag, dest=f.name, action=argparse.BooleanOptionalAction,
-                                default=None, help=text)
-            continue
-        parsed: dict[str, Any] = {} if kind in (tuple, str) else {"type": kind}
-        parser.add_argument(flag, dest=f.name, default=None, help=text,
-                            metavar=meta.get("metavar"), choices=meta.get("choices"),
-                            action="append" if kind is tuple else "store", **parsed)
-
-
-def _field_type(hint: object) -> type:
-    """The type a field's value is parsed as: its annotation without None (tuple for tuples)."""
-    if typing.get_origin(hint) is tuple:
-        return tuple
-    args = [a for a in typing.get_args(hint) if a is not type(None)]
-    if args:
-        return _field_type(args[0])
-    return hint if isinstance(hint, type) else str
-
-
-def options_from_args(args: argparse.Namespace, cls: type[OptionsT]) -> OptionsT:
-    """The options the command line gave: the class's defaults with each given option."""
-    given = {}
-    for name in cls.field_names():
-        value = getattr(args, name, None)
-        if value is not None:
-            given[name] = tuple(value) if isinstance(value, list) else value
-    return cls.make(None, **given)
-
 
 def refuse_param(parser: argparse.ArgumentParser, meant: str = "--set") -> None:
     """Refuse --param in one line naming ``meant``, this command's option for what it meant."""
@@ -164,8 +121,6 @@ def refuse_param(parser: argparse.ArgumentParser, meant: str = "--set") -> None:
 
 
 def _spec_help(name: str) -> str:
-    from mtc_mujoco.core.spec import RunSpec
-
     return RunSpec.doc(name)
 
 
@@ -212,18 +167,7 @@ def add_run_options(
     add_preset(parser)
     add_grammar(parser, "--set", "fixed")
     refuse_param(parser, param_means)
-    parser.add_argument(
-        "--drive", type=Path, default=None, metavar="FILE",
-        help="drive the muscle by a table instead of Eq. 1: a .csv (time_s,muscle_force_N for "
-        "the eq1 muscle, time_s,activation_1 or time_s,excitation_1 for hill), .sto or .mot; "
-        "natural cubic spline for a force, PCHIP (never outside [0, 1]) for an activation or "
-        "excitation; never extrapolated (default window: the table's end)",
-    )
-    parser.add_argument("--drive-column", default=None, metavar="NAME",
-                        help="the --drive file's value column, where it has several (any CSV, "
-                        "e.g. optimize's optimal_timeseries.csv with --drive-kind)")
-    parser.add_argument("--drive-kind", choices=DRIVE_KINDS, default=None,
-                        help="the value column's kind, where its name does not say")
+    _add_drive_options(parser)
     # the API's names in refusals -> this command's options (`cli.main.option_names`)
     parser.set_defaults(option_names={
         "muscle_model": "--muscle", "tendon_law": "--tendon", "fixed": "--set",
@@ -237,13 +181,29 @@ def add_run_options(
                             help=_spec_help("timestep_s"))
 
 
-def run_overrides(args) -> dict:
+def _add_drive_options(parser: argparse.ArgumentParser) -> None:
+    """--drive FILE, with --drive-column and --drive-kind where the file's names do not say."""
+    parser.add_argument(
+        "--drive", type=Path, default=None, metavar="FILE",
+        help="drive the muscle by a table instead of Eq. 1: a .csv (time_s,muscle_force_N for "
+        "the eq1 muscle, time_s,activation_1 or time_s,excitation_1 for hill), .sto or .mot; "
+        "natural cubic spline for a force, PCHIP (never outside [0, 1]) for an activation or "
+        "excitation; never extrapolated (default window: the table's end)",
+    )
+    parser.add_argument("--drive-column", default=None, metavar="NAME",
+                        help="the --drive file's value column, where it has several (any CSV, "
+                        "e.g. optimize's optimal_timeseries.csv with --drive-kind)")
+    parser.add_argument("--drive-kind", choices=DRIVE_KINDS, default=None,
+                        help="the value column's kind, where its name does not say")
+
+
+def run_overrides(args: argparse.Namespace) -> dict[str, Any]:
     """The Parameters fields the options set (the fixed assignments, --tendon, --muscle,
     --hill-activation), each given once; an option and an assignment that disagree are
     refused."""
     from mtc_mujoco.core.parameters import parse_assignment
 
-    overrides: dict = {}
+    overrides: dict[str, Any] = {}
     for text in args.fixed:
         name, value = parse_assignment(text)
         if name in overrides:
@@ -267,7 +227,8 @@ _FIELD_FLAGS = {"tendon_law": "--tendon", "muscle_model": "--muscle",
                 "hill_activation": "--hill-activation"}
 
 
-def preset_choice(args, overrides: dict, named: bool = False) -> dict:
+def preset_choice(args: argparse.Namespace, overrides: dict[str, Any],
+                  named: bool = False) -> dict[str, Any]:
     """The --preset of ``args`` as run choices: {"preset": NAME} (``named``: the plan records
     it) or {"params": its Parameters}, {} without one; a field that ``overrides`` gives and the
     preset sets too is named in a log line saying which wins (the given one)."""
@@ -285,21 +246,14 @@ def preset_choice(args, overrides: dict, named: bool = False) -> dict:
     return {"preset": name} if named else {"params": params}
 
 
-def run_choices(args, engine: str | None = None, named_preset: bool = False) -> dict:
+def run_choices(args: argparse.Namespace, engine: str | None = None,
+                named_preset: bool = False) -> dict[str, Any]:
     """`make_plan`'s keyword arguments from the options (``engine`` for a command without
     --engine): scenario, engine, pivot, duration_s, timestep_s, counter_movement, the preset
     (`preset_choice`: its name where ``named_preset``, else its parameters) and the
     Parameters overrides."""
-    from mtc_mujoco.core.parameters import COUNTER_MOVEMENT_START
-
     overrides = run_overrides(args)
-    explicit = sorted(set(COUNTER_MOVEMENT_START) & set(overrides))
-    if args.counter_movement and explicit:
-        raise ArgumentError(
-            f"--counter-movement sets {', '.join(COUNTER_MOVEMENT_START)}; drop it or "
-            f"--set {explicit[0]}"
-        )
-    choices = {
+    choices: dict[str, Any] = {
         "scenario": args.scenario,
         "engine": engine or args.engine,
         "pivot": getattr(args, "pivot", "toe"),
@@ -309,13 +263,15 @@ def run_choices(args, engine: str | None = None, named_preset: bool = False) -> 
         **preset_choice(args, overrides, named_preset),
         **overrides,
     }
+    if getattr(args, "backend", None) is not None:
+        choices["backend"] = args.backend
     drive = drive_from_args(args)
     if drive is not None:
         choices["drive"] = drive
     return choices
 
 
-def drive_from_args(args):
+def drive_from_args(args: argparse.Namespace) -> Any:
     """The table --drive names (read and checked: `core.drive_files.read_drive`), or None for
     Eq. 1; --drive-column or --drive-kind without --drive is refused."""
     from mtc_mujoco.core.drive_files import read_drive
@@ -330,7 +286,13 @@ def drive_from_args(args):
     return read_drive(path, column, kind)
 
 
-def plan_from_args(args, engine: str | None = None) -> RunPlan:
+def spec_from_args(args: argparse.Namespace, engine: str | None = None) -> RunSpec:
+    """The run specification the options describe (`RunSpec.of`; each choice is checked when
+    the run is planned)."""
+    return RunSpec.of(**run_choices(args, engine))
+
+
+def plan_from_args(args: argparse.Namespace, engine: str | None = None) -> RunPlan:
     """The run plan the options describe (`registry.make_plan`, every choice checked)."""
     from mtc_mujoco.engines.registry import make_plan
 

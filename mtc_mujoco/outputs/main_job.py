@@ -191,9 +191,11 @@ def _opensim_counter_movement() -> Result | None:
 
 
 def _load_finding() -> dict[str, Any]:
+    """The load finding (a `LoadFinding`) as the plain dict `MainRuns` holds (core cannot name
+    the study's type)."""
     from mtc_mujoco.studies.free_jump.load_finding import load_for_paper_peak
 
-    return load_for_paper_peak("mujoco")
+    return dict(load_for_paper_peak("mujoco"))
 
 
 def _main_runs(paper: Comparison, bondgraph_ankle: Result, analytic_ankle: Result,

@@ -114,7 +114,7 @@ def run_band(options: KawakamiOptions,
              advance: Callable[[int], None] | None = None) -> ModelBand:
     """Run the draws (`band_plans`) in batches on ``options.threads`` worker processes (every
     core by default) and summarise the peaks; `advance(n)` after each batch."""
-    from mtc_mujoco.studies.sweep.run import default_batch, run_batch
+    from mtc_mujoco.studies.sweep.batches import default_batch, run_batch
     from mtc_mujoco.studies.sweep.workers import check_workers, executor
 
     plans = band_plans(options)

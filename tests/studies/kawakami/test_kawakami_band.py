@@ -49,7 +49,7 @@ def test_the_band_of_a_few_real_runs_and_a_failed_draw():
     # real MuJoCo runs of 3 draws, the second one's CM row replaced by a failure: the band
     # is of the 2 others, the failure counted and named (percentiles of 2 values lie between
     # them)
-    from mtc_mujoco.studies.sweep.run import run_batch
+    from mtc_mujoco.studies.sweep.batches import run_batch
 
     options = KawakamiOptions(samples=3, seed=2)
     rows = run_batch(band.band_plans(options))
