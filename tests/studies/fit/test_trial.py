@@ -18,7 +18,7 @@ from mtc_mujoco.studies.fit.synthetic import synthetic_trial, write_trial_csv
 
 TRUE = {"force_amplitude_N": 1100.0, "force_frequency_rad_per_s": 6.0}
 WEIGHT_N = 450.0
-HEADERS = ("time_s", "Fz_kN")
+HEADERS = ("Time (s)", "Fz (kN)")  # as force-plate software writes them
 
 
 def _trial(tmp_path, engine: str, seed: int = 0):
