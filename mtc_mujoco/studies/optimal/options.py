@@ -77,11 +77,12 @@ REPLAY_SPEED_TOLERANCE_M_PER_S = 1e-3
 TOE_LOADED_FRACTION = 0.02
 LIMIT_MARGIN_RAD = 0.01
 TAKEOFF_APPROACH_S = 5e-3
-# The report's study: Moco's cross-check on 50 Hermite-Simpson intervals (its take-off speed
-# moves by 3e-5 relative from 50 to 100), the tendon sweep on the optimisations' own 200
+# The report's study: Moco's cross-check on 25 Hermite-Simpson intervals (from quiet standing
+# IPOPT stops at its 1000 iterations on 50, after 23 min; on 25 it converges in about 90 s, the
+# slow test's mesh), the tendon sweep on the optimisations' own 200
 # intervals (each optimum is held against its search: on 50, the counter-movement optima's
 # replays fell 0.14-0.21 % below their search's best run, past the 0.1 % margin: measured)
-MOCO_MESH = 50
+MOCO_MESH = 25
 SWEEP_MESH = 200
 # The sweep's quadratic tendons: the calibrated k2 times these factors (stiffness at a given
 # force grows as sqrt(k2): up to 5.7 times the calibrated law's), then OpenSim's Thelen tendon
