@@ -54,13 +54,18 @@ def test_a_fit_whose_batch_would_fill_the_memory_is_refused(trace):
 
 @pytest.mark.slow
 def test_the_global_pass_holds_one_batch_at_a_time(trace):
-    from mtc_mujoco.studies.fit.fitting import make_problem, read_data
+    from mtc_mujoco.core.spec import RunSpec
+    from mtc_mujoco.studies.fit import trial as trials
+    from mtc_mujoco.studies.fit.options import FitOptions
+    from mtc_mujoco.studies.fit.problem import make_problem
     from mtc_mujoco.studies.fit.solve import GLOBAL_BATCH, global_pass
 
-    choices = {"scenario": "paper", "engine": "analytic", "pivot": "toe", "timestep_s": 1e-3,
-               "params": None, "counter_movement": False, "overrides": {}}
-    problem = make_problem(read_data(trace), "tendon_force_N",
-                           [("force_amplitude_N", 500.0, 1300.0)], None, choices)
+    options = FitOptions()
+    data = trials.read_data(trace, options)
+    trial = trials.read_trial(data, "tendon_force_N", options)
+    spec = RunSpec(scenario="paper", engine="analytic", timestep_s=1e-3)
+    problem = make_problem(data, "tendon_force_N", [("force_amplitude_N", 500.0, 1300.0)], spec,
+                           options, trial, {})
     starts = 4 * GLOBAL_BATCH
     tracemalloc.start()
     candidates, info = global_pass(problem, starts, 0)

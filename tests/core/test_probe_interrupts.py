@@ -61,8 +61,11 @@ def _interrupted(argv: list[str], ready, after_s: float = 0.5, limit_s: float = 
     stderr lines)` holds, and return its exit status."""
     import threading
 
+    # SIGINT as a terminal gives it, even where this test runs in the background (where the
+    # shell leaves SIGINT ignored, and a child would inherit that)
     proc = subprocess.Popen([sys.executable, "-m", "mtc_mujoco", *argv],
-                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+                            stderr=subprocess.PIPE, text=True, start_new_session=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     lines: list[str] = []
     reader = threading.Thread(target=lambda: lines.extend(proc.stderr), daemon=True)
     reader.start()
@@ -134,7 +137,7 @@ def test_ctrl_c_during_reproduce_exits_130_and_keeps_the_earlier_set(tmp_path):
     out = tmp_path / "r"
     before = _earlier_set(out, "reproduce", output_files()[:4])
     argv = ["reproduce", "--out", str(out), "--force"]
-    ready = lambda proc, lines: any("[run 2/" in line for line in lines)  # noqa: E731
+    ready = lambda proc, lines: any("[reproduce 2/" in line for line in lines)  # noqa: E731
     assert _interrupted(argv, ready) == 130
     assert _snapshot(out) == before
 
@@ -152,7 +155,8 @@ def test_ctrl_c_while_a_solver_runs_in_its_own_process_ends_that_process(tmp_pat
         "run_apart('casadi', time.sleep, 300)\n"
     )
     proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True,
-                            start_new_session=True)
+                            start_new_session=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     assert proc.stdout.readline().strip() == "ready"
     time.sleep(5.0)  # the worker spawned and sleeping
     os.kill(proc.pid, signal.SIGINT)  # the command alone (`kill -INT`): its worker must end too

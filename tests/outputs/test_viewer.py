@@ -174,7 +174,8 @@ def test_a_clip_draws_headless_when_the_display_is_unreachable(tmp_path):
         env.pop("MUJOCO_GL", None)
         if gl is not None:
             env["MUJOCO_GL"] = gl
-        clip = tmp_path / f"clip_{gl}.gif"
+        # (a file name without "glfw": the progress lines name the file)
+        clip = tmp_path / ("clip_set.gif" if gl else "clip_unset.gif")
         out = subprocess.run(
             [sys.executable, "-m", "mtc_mujoco", "render", "--size", "64x36", "--fps", "5",
              "--out", str(clip)],
@@ -183,7 +184,9 @@ def test_a_clip_draws_headless_when_the_display_is_unreachable(tmp_path):
         assert out.returncode == 0, out.stderr
         assert clip.stat().st_size > 0
         assert "GLFW" not in out.stderr and "glfw" not in out.stderr.replace("MUJOCO_GL=glfw", "")
-        lines = out.stderr.strip().splitlines()
+        # the command's own progress lines ("render ...") aside, the GL fallback's line
+        lines = [line for line in out.stderr.strip().splitlines()
+                 if not line.startswith("render")]
         assert len(lines) == log_lines, out.stderr
         if log_lines:
             assert f"no display is reachable at DISPLAY={display}" in lines[0]
