@@ -48,11 +48,10 @@ TAKEOFF_CONDITIONS = ("plantarflexion_limit", "toe_reaction_zero")
 SHORTEST_PHASE_S = 5e-3
 # How often IPOPT's progress is logged [s of wall time]
 PROGRESS_EVERY_S = 2.0
-# A guard against a solve that hangs [s of wall time], never what ends a solve here: a solve
-# ends by its iteration limit (`OptimalOptions.max_iterations`, deterministic: the same on
-# every machine), converged solves taking up to about 330 iterations and 2 minutes on two
-# busy cores, the slowest starts (u = 1 throughout) about 0.5 s an iteration
-SOLVE_WALL_LIMIT_S = 1800.0
+# The longest one solve may take [s of wall time]: a start IPOPT converges from takes seconds
+# (at most 20 s here with both cores busy); one whose regularisation grows without bound takes
+# minutes an iteration, and is recorded as not converged
+SOLVE_WALL_LIMIT_S = 120.0
 LOG = logging.getLogger("mtc_mujoco.optimal")
 
 
