@@ -22,6 +22,15 @@ RANGE, GRID = "--range", "--grid"  # a fit's range and a sweep's values, spelled
 
 
 def test_an_interrupt_a_library_swallowed_still_ends_the_block():
+    # SIGINT as a terminal gives it, even where the suite runs in the background (SIG_IGN)
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        _swallowed_interrupt_ends_the_block()
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def _swallowed_interrupt_ends_the_block():
     with pytest.raises(KeyboardInterrupt), interrupts_kept():
         try:  # what CasADi does with the KeyboardInterrupt its callback raised
             os.kill(os.getpid(), signal.SIGINT)

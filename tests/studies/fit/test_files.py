@@ -45,9 +45,11 @@ def test_one_name_a_quantity():
     # has one unit; the shared names are the summary's (or Parameters fields).
     from mtc_mujoco.core.parameters import field_names
 
+    # (the run summary's keys: optimal.json's, listed beside them, are another study's file)
+    summary = {name for name, key in SCHEMA.items() if key.group != "optimal"}
     units: dict[str, str] = {}
     for key in FIT_SCHEMA:
-        assert key.name not in SCHEMA, key.name
+        assert key.name not in summary, key.name
         assert units.setdefault(key.name, key.unit) == key.unit, key.name
     for group, names in SHARED_FIT_KEYS.items():
         for name in names:
