@@ -274,8 +274,8 @@ def _solve_moco_here(params: Parameters, mesh: int, max_iterations: int) -> Moco
             "/jointset/tibia_slide/tibia_ty/speed")).ravel()[-1])
         raise RunFailure(
             f"Moco did not converge ({stats.status}) after {stats.iterations} "
-            f"iterations ({wall:.0f} s), last take-off speed {speed:.4g} m/s; nothing "
-            "returned: try another <mesh> or more <max_iterations>"
+            f"iterations, last take-off speed {speed:.4g} m/s; nothing returned: try another "
+            "<mesh> or more <max_iterations>"  # (no wall time: the report's text reproduces)
         )
     return _result(params, model, solution, stats)
 
