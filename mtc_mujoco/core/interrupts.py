@@ -18,6 +18,7 @@ import os
 import signal
 import threading
 from collections.abc import Iterator
+from concurrent.futures import Executor
 from types import FrameType
 
 
@@ -79,3 +80,31 @@ def _drained(pipe: tuple[int, int]) -> bool:
     finally:
         os.close(read)
         os.close(write)
+
+
+def ignore_interrupts() -> None:
+    """A worker process's initializer: Ctrl-C is its parent's to handle (the parent ends its
+    workers, `stop_workers`), so no worker dies of it inside a task or a queue's lock, which
+    would break the pool (BrokenProcessPool) or leave its other workers waiting on the lock."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def stop_workers(pool: Executor) -> None:
+    """End a process pool's workers at once and shut it down without waiting for their jobs.
+    SIGKILL: a worker holds nothing to clean up (its results come back through the parent),
+    and one stuck in a lock or running a handler-less C loop would outlast SIGTERM."""
+    for process in list((getattr(pool, "_processes", None) or {}).values()):
+        process.kill()
+    pool.shutdown(wait=False, cancel_futures=True)
+
+
+@contextlib.contextmanager
+def workers_stopped_on_interrupt(pool: Executor) -> Iterator[None]:
+    """On Ctrl-C (or SIGTERM's exception) inside the block, `stop_workers` rather than wait
+    for their jobs (a solve of minutes, a worker that will never return), then let the
+    interrupt go on."""
+    try:
+        yield
+    except (KeyboardInterrupt, SystemExit):
+        stop_workers(pool)
+        raise

@@ -10,17 +10,24 @@ process otherwise; its result comes back pickled, its exceptions re-raised as th
 Importing opensim also puts its own folder first on LD_LIBRARY_PATH and PATH (and sets
 SIMBODY_HOME) for the process and its children; a spawned process would then load OpenSim's
 CasADi library again. The workers start with those entries taken out (`without_opensim_paths`).
+A process that inherited that path (a command started from a notebook or a test run that had
+imported opensim) finds OpenSim's CasADi library before the casadi package's own, since the
+loader searches LD_LIBRARY_PATH first and reads it once, at the process's start: there casadi
+runs in a fresh process too, started without the entry.
 """
 
 from __future__ import annotations
 
 import contextlib
+import importlib.util
 import multiprocessing
 import os
 import sys
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any, TypeVar
+
+from mtc_mujoco.core.interrupts import ignore_interrupts, workers_stopped_on_interrupt
 
 Result = TypeVar("Result")
 
@@ -35,7 +42,37 @@ def needs_fresh_process(library: str) -> bool:
     other is imported here (and ``library`` itself is not)."""
     if library not in CONFLICTS:
         raise ValueError(f"library must be one of {', '.join(CONFLICTS)}, got {library!r}")
-    return CONFLICTS[library] in sys.modules and library not in sys.modules
+    if library in sys.modules:
+        return False
+    if CONFLICTS[library] in sys.modules:
+        return True
+    return library == "casadi" and _opensim_on_loader_path()
+
+
+def _opensim_folder() -> str:
+    """The opensim package's folder (where its CasADi library lies), "" where it is absent;
+    found without importing it."""
+    module = sys.modules.get("opensim")
+    origin = getattr(module, "__file__", None) if module is not None else None
+    if origin is None:
+        try:
+            spec = importlib.util.find_spec("opensim")
+        except (ImportError, ValueError):
+            return ""
+        origin = spec.origin if spec is not None else None
+    return os.path.dirname(origin) if origin else ""
+
+
+def _same_folder(entry: str, folder: str) -> bool:
+    return bool(entry) and os.path.realpath(entry) == os.path.realpath(folder)
+
+
+def _opensim_on_loader_path() -> bool:
+    """Whether LD_LIBRARY_PATH names the opensim package's folder (inherited, as this process
+    has not imported opensim): its CasADi library would be the one casadi's extension loads."""
+    folder = _opensim_folder()
+    entries = os.environ.get("LD_LIBRARY_PATH", "").split(os.pathsep)
+    return bool(folder) and any(_same_folder(entry, folder) for entry in entries)
 
 
 def run_apart(library: str, job: Callable[..., Result], *args: Any, **kwargs: Any) -> Result:
@@ -43,10 +80,11 @@ def run_apart(library: str, job: Callable[..., Result], *args: Any, **kwargs: An
     a module-level function, its arguments and result picklable); returns its result."""
     if not needs_fresh_process(library):
         return job(*args, **kwargs)
-    with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
-        with without_opensim_paths():  # the worker starts here, with this environment
-            future = pool.submit(job, *args, **kwargs)
-        with _workers_stopped_on_interrupt(pool):
+    with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"),
+                             initializer=ignore_interrupts) as pool:
+        with workers_stopped_on_interrupt(pool):
+            with without_opensim_paths():  # the worker starts here, with this environment
+                future = pool.submit(job, *args, **kwargs)
             return future.result()
 
 
@@ -57,32 +95,20 @@ def map_apart(job: Callable[[Any], Result], items: Iterable[Any], workers: int) 
     if not items:
         return []
     with ProcessPoolExecutor(max(1, min(workers, len(items))),
-                             mp_context=multiprocessing.get_context("spawn")) as pool:
-        with without_opensim_paths():  # the workers start here, with this environment
-            futures = [pool.submit(job, item) for item in items]
-        with _workers_stopped_on_interrupt(pool):
+                             mp_context=multiprocessing.get_context("spawn"),
+                             initializer=ignore_interrupts) as pool:
+        with workers_stopped_on_interrupt(pool):
+            with without_opensim_paths():  # the workers start here, with this environment
+                futures = [pool.submit(job, item) for item in items]
             return [future.result() for future in futures]
-
-
-@contextlib.contextmanager
-def _workers_stopped_on_interrupt(pool: ProcessPoolExecutor) -> Iterator[None]:
-    """On Ctrl-C (or SIGTERM's exception) while waiting, end the pool's workers at once rather
-    than wait for their jobs (a solve of minutes), then let the interrupt go on."""
-    try:
-        yield
-    except (KeyboardInterrupt, SystemExit):
-        for process in list(getattr(pool, "_processes", {}).values()):
-            process.terminate()
-        pool.shutdown(wait=False, cancel_futures=True)
-        raise
 
 
 @contextlib.contextmanager
 def without_opensim_paths() -> Iterator[None]:
     """os.environ without the opensim package's folder on LD_LIBRARY_PATH and PATH and without
-    its SIMBODY_HOME, restored on leaving (a no-op where opensim is not imported)."""
-    module = sys.modules.get("opensim")
-    folder = os.path.dirname(getattr(module, "__file__", "") or "")
+    its SIMBODY_HOME (whether this process's own import put them there or it inherited them),
+    restored on leaving (a no-op where opensim is not installed)."""
+    folder = _opensim_folder()
     if not folder:
         yield
         return
@@ -91,9 +117,9 @@ def without_opensim_paths() -> Iterator[None]:
         for name in ("LD_LIBRARY_PATH", "PATH"):
             value = saved[name]
             if value is not None:
-                kept = [p for p in value.split(os.pathsep) if p != folder]
+                kept = [p for p in value.split(os.pathsep) if not _same_folder(p, folder)]
                 os.environ[name] = os.pathsep.join(kept)
-        if saved["SIMBODY_HOME"] == folder:
+        if saved["SIMBODY_HOME"] and _same_folder(saved["SIMBODY_HOME"], folder):
             del os.environ["SIMBODY_HOME"]
         yield
     finally:

@@ -125,21 +125,16 @@ def run_batches(variants: Variants, todo: list[int], write: Write, threads: int,
     batches = split_batches(todo, batch)
     if dask is not None and batches:
         return _run_on_dask(dask, variants, batches, write, advance)
-    pool = None
     if base.backend != "cpu" or threads == 1 or len(batches) <= 1:
         # here: a backend's one launch per batch on this process's device, or one worker
         stream: Iterable[tuple[list[int], Any]] = (
             (ix, batch_rows(*_arguments(variants, ix))) for ix in batches)
-    else:
-        pool = executor(threads)
+        return _write_stream(stream, variants, batches, write, advance)
+    with executor(threads) as pool:  # its exit: pending batches cancelled, Ctrl-C kills
         submit = pool.submit
         stream = _ordered_results(lambda ix: submit(batch_rows, *_arguments(variants, ix)),
                                   batches, threads)
-    try:
         return _write_stream(stream, variants, batches, write, advance)
-    finally:
-        if pool is not None:
-            pool.shutdown(wait=True, cancel_futures=True)
 
 
 def _arguments(variants: Variants, ix: list[int]) -> tuple[list[dict[str, Any]],

@@ -9,7 +9,9 @@ ends its workers and releases its lock, so a killed sweep can be resumed at once
   ``prctl(PR_SET_PDEATHSIG, SIGKILL)``), and ends itself at once should that process have
   ended before the request was made. Elsewhere (macOS, the BSDs) there is no such request: a
   worker there watches its parent and ends within about a second of its end, and holds no lock
-  meanwhile.
+  meanwhile;
+- a worker ignores Ctrl-C, which is the sweep's to handle: on Ctrl-C or SIGTERM's exception the
+  pool's exit kills its workers rather than wait for their batches (`core.interrupts`).
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 from mtc_mujoco.core.errors import RunFailure
+from mtc_mujoco.core.interrupts import ignore_interrupts, stop_workers
 
 LOCK_NAME = ".sweep.lock"  # held by the sweep writing into the folder
 PR_SET_PDEATHSIG = 1  # linux/prctl.h
@@ -55,7 +58,9 @@ _held_guard = threading.Lock()
 
 
 def _die_with_parent(parent_pid: int) -> None:
-    """A worker's initializer: end this worker when the sweep's process ends."""
+    """A worker's initializer: end this worker when the sweep's process ends; Ctrl-C left to
+    that process."""
+    ignore_interrupts()
     if sys.platform.startswith("linux"):
         import ctypes
 
@@ -74,6 +79,17 @@ def _watch_parent(parent_pid: int) -> None:
     os._exit(1)
 
 
+class _Pool(ProcessPoolExecutor):
+    """A process pool whose exit cancels the jobs not started, and on Ctrl-C or SIGTERM's
+    exception kills its workers at once (`stop_workers`) rather than wait for their jobs."""
+
+    def __exit__(self, kind: type[BaseException] | None, *rest: object) -> None:
+        if kind is not None and not issubclass(kind, Exception):
+            stop_workers(self)
+        else:
+            self.shutdown(wait=True, cancel_futures=True)
+
+
 def executor(workers: int) -> ProcessPoolExecutor:
     """Worker processes, one per core, each ended with this process (see the module doc).
 
@@ -88,7 +104,7 @@ def executor(workers: int) -> ProcessPoolExecutor:
     import multiprocessing
 
     method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
-    return ProcessPoolExecutor(
+    return _Pool(
         workers,
         mp_context=multiprocessing.get_context(method),
         initializer=_die_with_parent,

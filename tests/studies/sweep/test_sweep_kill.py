@@ -1,5 +1,6 @@
 """A sweep killed mid-run (SIGKILL or SIGTERM to its main process alone) leaves no worker behind
-and no lock: its resume starts at once and completes the grid. Real sweeps in real processes."""
+and no lock: its resume starts at once and completes the grid; Ctrl-C ends it at once even with
+its workers stuck. Real sweeps in real processes."""
 
 from __future__ import annotations
 
@@ -93,6 +94,41 @@ def test_a_killed_sweep_leaves_no_worker_and_no_lock(tmp_path, signum):
         masses = [float(row["body_mass_kg"]) for row in rows]
         assert len(masses) == VARIANTS and len(set(masses)) == VARIANTS  # exact: whole rows
     finally:  # whatever is left of this test's sweep: its own process group
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(proc.pid, signal.SIGKILL)
+        with contextlib.suppress(subprocess.TimeoutExpired):
+            proc.wait(timeout=10)
+        if proc.stderr is not None:
+            proc.stderr.close()
+
+
+def test_ctrl_c_ends_a_sweep_at_once_even_with_its_workers_stuck(tmp_path):
+    """A worker that never returns its batch (here: stopped) does not hold the sweep: Ctrl-C
+    to the group, as a terminal sends it, kills the workers and exits 130 within seconds."""
+    out = tmp_path / "sweep"
+    proc = subprocess.Popen(
+        _command(out), env=_env(), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+        start_new_session=True,  # SIGINT as a terminal gives it, even from a background run
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
+    try:
+        deadline = time.monotonic() + 60.0
+        while _rows(out) < 1:
+            assert proc.poll() is None, proc.stderr.read().decode() if proc.stderr else ""
+            assert time.monotonic() < deadline, "no row within 60 s"
+            time.sleep(0.05)
+        workers = _survivors(proc.pid, out, children_only=True)
+        assert len(workers) >= 2
+        for pid in workers:
+            os.kill(pid, signal.SIGSTOP)
+        os.killpg(proc.pid, signal.SIGINT)
+        assert proc.wait(timeout=20) == 130  # 20 s: a wait for the stuck batches never ends
+        assert "interrupted" in proc.stderr.read().decode()
+        deadline = time.monotonic() + 5.0
+        while _survivors(proc.pid, out) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert _survivors(proc.pid, out) == []
+    finally:
         with contextlib.suppress(ProcessLookupError):
             os.killpg(proc.pid, signal.SIGKILL)
         with contextlib.suppress(subprocess.TimeoutExpired):
