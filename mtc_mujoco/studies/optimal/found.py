@@ -86,10 +86,12 @@ def check_contact_bound(params: Parameters, options: OptimalOptions) -> None:
 
 
 def optimal_jump(params: Parameters, options: OptimalOptions, replay: bool = True,
-                 mesh_check: bool = True) -> Found:
+                 mesh_check: bool = True, both_conditions: bool = True) -> Found:
     """Search, solve, check and certify the problem of ``params`` (the parameters of
-    `problem_params`). Raises ArgumentError for a contact bound no run takes off within,
-    RunFailure when IPOPT converges from no start or its optimum falls below the search."""
+    `problem_params`); ``both_conditions`` False solves each start with its own take-off
+    condition only (`solve.conditions`). Raises ArgumentError for a contact bound no run takes
+    off within, RunFailure when IPOPT converges from no start or its optimum falls below the
+    search."""
     options = resolve_goal(params, options)
     check_contact_bound(params, options)
     found = search.run_search(params, options)
@@ -100,7 +102,7 @@ def optimal_jump(params: Parameters, options: OptimalOptions, replay: bool = Tru
             f"within <max_contact_s> {options.max_contact_s:g} s; give a longer "
             "<max_contact_s> or another <problem>")
     starts = tuple(search.guesses(params, options, found, indices))
-    solution = solve(params, options, starts)
+    solution = solve(params, options, starts, both=both_conditions)
     jump = solution.jump
     check = checks.mesh_check(params, options, jump) if mesh_check else None
     engines = checks.replay_engines(params, found.engine) if replay else (found.engine,)

@@ -148,11 +148,12 @@ COMPARED = ("takeoff_velocity_m_per_s", "takeoff_time_s", "peak_tendon_force_N")
 
 @dataclass(frozen=True, kw_only=True)
 class MocoComparison:
-    """The takeoff_speed problem solved by OpenSim Moco and by the package's collocation on
-    as many intervals: both solutions' quantities (`COMPARED`, and the least toe reaction [N])
-    and Moco's against the package's (relative)."""
+    """The takeoff_speed problem solved by OpenSim Moco (on ``mesh_intervals``) and by the
+    package's collocation (on ``own_mesh_intervals``): both solutions' quantities (`COMPARED`,
+    and the least toe reaction [N]) and Moco's against the package's (relative)."""
 
     mesh_intervals: int
+    own_mesh_intervals: int
     moco_transcription: str
     moco_takeoff_velocity_m_per_s: float
     own_takeoff_velocity_m_per_s: float
@@ -169,23 +170,27 @@ class MocoComparison:
 
 
 def compare_moco(params: Parameters, mesh: int, own: OptimalJump | None = None,
-                 max_iterations: int = MAX_ITERATIONS) -> MocoComparison:
+                 max_iterations: int = MAX_ITERATIONS,
+                 own_mesh: int | None = None) -> MocoComparison:
     """Moco's solution of the takeoff_speed problem of ``params`` (at quiet standing, De
-    Groote's curves) against the package's ``own`` (default: solved here from its search, on
-    ``mesh`` intervals): the one comparison of the two solvers."""
+    Groote's curves) on ``mesh`` intervals against the package's ``own`` (default: solved here
+    from its search, on ``own_mesh`` intervals, default ``mesh``): the one comparison of the
+    two solvers."""
     if own is None:
         from mtc_mujoco.studies.optimal.found import optimal_jump
         from mtc_mujoco.studies.optimal.options import OptimalOptions
 
         options = OptimalOptions(goal="takeoff_speed", problem="squat",
-                                 hill_curves="degroote2016", mesh_intervals=mesh)
+                                 hill_curves="degroote2016",
+                                 mesh_intervals=mesh if own_mesh is None else own_mesh)
         own = optimal_jump(params, options, replay=False, mesh_check=False).jump
     moco = solve_moco(params, mesh, max_iterations)
     values: dict[str, Any] = {}
     for key in COMPARED:
         values[f"moco_{key}"], values[f"own_{key}"] = getattr(moco, key), getattr(own, key)
         values[f"{key}_relative"] = getattr(moco, key) / getattr(own, key) - 1.0
-    return MocoComparison(mesh_intervals=mesh, moco_transcription=moco.solver_stats.transcription,
+    return MocoComparison(mesh_intervals=mesh, own_mesh_intervals=own.solver_stats.mesh_intervals,
+                          moco_transcription=moco.solver_stats.transcription,
                           moco_least_toe_reaction_N=moco.least_toe_reaction_N,
                           own_least_toe_reaction_N=own.least_toe_reaction_N, moco=moco,
                           **values)

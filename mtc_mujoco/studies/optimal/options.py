@@ -77,13 +77,21 @@ REPLAY_SPEED_TOLERANCE_M_PER_S = 1e-3
 TOE_LOADED_FRACTION = 0.02
 LIMIT_MARGIN_RAD = 0.01
 TAKEOFF_APPROACH_S = 5e-3
-# The report's study: Moco's cross-check on 25 Hermite-Simpson intervals (from quiet standing
-# IPOPT stops at its 1000 iterations on 50, after 23 min; on 25 it converges in about 90 s, the
-# slow test's mesh), the tendon sweep on the optimisations' own 200
-# intervals (each optimum is held against its search: on 50, the counter-movement optima's
-# replays fell 0.14-0.21 % below their search's best run, past the 0.1 % margin: measured)
-MOCO_MESH = 25
+# The report's study: Moco's cross-check on 20 Hermite-Simpson intervals against the package's
+# optimum on its own 200 (from quiet standing Moco converges on 20 in 74 iterations, 17 s; on
+# 25 and on 50 IPOPT stops at its 1000 iterations, after 5 and 23 min: measured; the package's
+# trapezoidal collocation on 20 takes off 1.1 % faster than on 200, its mesh's error), the
+# tendon sweep on the optimisations' own 200 intervals (each optimum is held against its
+# search: on 50, the counter-movement optima's replays fell 0.14-0.21 % below their search's
+# best run, past the 0.1 % margin: measured)
+MOCO_MESH = 20
 SWEEP_MESH = 200
+# The sweep's budget: each start solved with the take-off condition of its own forward run only
+# (the main problems solve their best start with both). With both, the 21 optima were the same
+# to 0.01 mm and took four times as long (497 s of a core against 115 s): the second condition
+# from a stiff tendon's squat start (u = 1, its run taking off at the limit) ran IPOPT to its
+# 120 s wall limit without converging (measured; a slow test holds the two budgets together)
+SWEEP_BOTH_CONDITIONS = False
 # The sweep's quadratic tendons: the calibrated k2 times these factors (stiffness at a given
 # force grows as sqrt(k2): up to 5.7 times the calibrated law's), then OpenSim's Thelen tendon
 K2_FACTORS = (1.0, 2.0, 4.0, 8.0, 16.0, 32.0)

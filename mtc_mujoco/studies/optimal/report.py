@@ -21,6 +21,7 @@ from mtc_mujoco.studies.optimal.options import (
     MOCO_MESH,
     PROBLEMS,
     SEARCH_MARGIN,
+    SWEEP_BOTH_CONDITIONS,
     SWEEP_CURVES,
     SWEEP_MESH,
     OptimalOptions,
@@ -48,15 +49,17 @@ def available() -> str | None:
     return None
 
 
-def _jobs(base: Parameters) -> list[OptimalJob]:
+def _jobs(base: Parameters, sweep_both_conditions: bool = SWEEP_BOTH_CONDITIONS
+          ) -> list[OptimalJob]:
     """The main optimisations (one per problem, with the mesh check and the replays), then
-    the sweep's (one per problem and tendon)."""
+    the sweep's (one per problem and tendon; its budget: `options.SWEEP_BOTH_CONDITIONS`)."""
     options = OptimalOptions()
     main = [OptimalJob(label=problem, params=base, options=options.replace(problem=problem),
                        mesh_check=True, replay=True) for problem in PROBLEMS]
     sweep = [OptimalJob(label=f"{problem}|{tendon_label(tendon)}", params=tendon,
                         options=options.replace(problem=problem, hill_curves=SWEEP_CURVES,
-                                                mesh_intervals=SWEEP_MESH))
+                                                mesh_intervals=SWEEP_MESH),
+                        both_conditions=sweep_both_conditions)
              for problem in PROBLEMS for tendon in tendon_sweep_params(base)]
     return [*main, *sweep]
 
@@ -249,7 +252,9 @@ def section(study: dict[str, Any]) -> str:
         "",
         f"**Tendon stiffness** ({study['sweep_mesh']} intervals; the calibrated quadratic "
         "tendon, 2 to 32 times its k2, and OpenSim's Thelen tendon; each optimum from its own "
-        "global search; De Groote's curves: under MuJoCo's the fibres of the tendons from 8 "
+        "global search, each start solved with the take-off condition of its own forward run "
+        "only, where the main problems' best start is solved with both; De Groote's curves: "
+        "under MuJoCo's the fibres of the tendons from 8 "
         "times k2 reach the end of their active range, 0.5 l_opt, before the plate reaches "
         "its limit, where the massless junction's Hill law leaves the fibre velocity "
         "undetermined, so that no forward run of them is valid):",
@@ -281,8 +286,9 @@ def _moco_lines(moco: MocoComparison | str) -> list[str]:
         "load checked afterwards (Moco's output constraints take scalars only, the toe's "
         "reaction is a spatial vector), De Groote's curves, solved by `MocoStudy` with "
         f"`MocoCasADiSolver` on the exported model ({moco.mesh_intervals} Hermite–Simpson "
-        "intervals) and by the package's trapezoidal collocation on as many (problem squat: "
-        "its v ≥ 0 holds at Moco's optimum too, u = 1):",
+        "intervals; on 25 and 50 its IPOPT stops at 1000 iterations from quiet standing) and "
+        f"by the package's trapezoidal collocation on {moco.own_mesh_intervals} (problem "
+        "squat: its v ≥ 0 holds at Moco's optimum too, u = 1):",
         "",
         "| | OpenSim Moco | the package | Moco against the package [%] |",
         "|---|---|---|---|",

@@ -26,21 +26,24 @@ STIFFNESS_AT_N = 2600.0
 # Rough durations of the tasks on one core [s], which order the main job's graph (the longest
 # remaining path first; a wrong one changes the order, never a result): an optimisation with
 # its search (measured 10-140 s, the stiff tendons' longest; the main ones with the mesh check
-# and the replays about twice that), OpenSim Moco's comparison (93-174 s)
+# and the replays about twice that), OpenSim Moco's comparison (about 40 s: Moco on 20
+# intervals, 23 s, and the package's solve of the same problem)
 JOB_COST_S = 40.0
-MOCO_COST_S = 150.0
+MOCO_COST_S = 40.0
 
 
 @dataclass(frozen=True, kw_only=True)
 class OptimalJob:
     """One optimisation of a study: its label, parameters (before quiet standing), options,
-    and whether to run the mesh check and the replays."""
+    whether to run the mesh check and the replays, and whether the best start is solved with
+    both take-off conditions (`solve.conditions`; else each start with its own only)."""
 
     label: str
     params: Parameters
     options: OptimalOptions
     mesh_check: bool = False
     replay: bool = False
+    both_conditions: bool = True
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -87,7 +90,8 @@ def run_job(job: OptimalJob) -> JobResult:
     params = problem_params(job.params, job.options)
     stiffness = stiffness_kN_per_m(params)
     try:
-        found = optimal_jump(params, job.options, replay=job.replay, mesh_check=job.mesh_check)
+        found = optimal_jump(params, job.options, replay=job.replay, mesh_check=job.mesh_check,
+                             both_conditions=job.both_conditions)
     except MtcError as failure:
         return JobResult(job=job, found=None, failure=str(failure),
                          stiffness_kN_per_m=stiffness)
@@ -95,13 +99,14 @@ def run_job(job: OptimalJob) -> JobResult:
 
 
 def run_moco(task: MocoTask) -> Any:
-    """The Moco comparison (`moco.compare_moco`) at quiet standing, or its failure's message."""
+    """The Moco comparison (`moco.compare_moco`) at quiet standing, Moco on the task's mesh
+    and the package on its own default, or the failure's message."""
     from mtc_mujoco.studies.optimal.moco import compare_moco
 
-    options = OptimalOptions(goal="takeoff_speed", problem="squat",
-                             hill_curves="degroote2016", mesh_intervals=task.mesh)
+    options = OptimalOptions(goal="takeoff_speed", problem="squat", hill_curves="degroote2016")
     try:
-        return compare_moco(problem_params(task.params, options), task.mesh)
+        return compare_moco(problem_params(task.params, options), task.mesh,
+                            own_mesh=options.mesh_intervals)
     except RunFailure as failure:
         return str(failure)
 

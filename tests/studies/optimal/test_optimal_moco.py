@@ -111,3 +111,21 @@ def test_a_solve_that_does_not_converge_is_a_run_failure_in_one_line():
                                          r"after 3 iterations") as caught:
         optimal_moco.solve_moco(mesh=optimal_moco.MIN_MESH_INTERVALS, max_iterations=3)
     assert "\n" not in str(caught.value)
+
+
+@needs_opensim
+@pytest.mark.slow  # Moco on 20 intervals (about 25 s) and the package's search and solve
+def test_the_reports_cross_check_converges_from_quiet_standing_and_agrees():
+    from mtc_mujoco.studies.optimal.options import MOCO_MESH, OptimalOptions
+    from mtc_mujoco.studies.optimal.study import MocoTask, run_moco
+
+    result = run_moco(MocoTask(params=Parameters(hill_curves="degroote2016"), mesh=MOCO_MESH))
+    assert not isinstance(result, str), result  # a message: Moco did not converge
+    assert result.mesh_intervals == MOCO_MESH
+    assert result.own_mesh_intervals == OptimalOptions().mesh_intervals
+    # the package on its own mesh against Moco on its coarser one: the tanh switch and both
+    # meshes' errors, the margin of the u = 1 comparison above (measured: 1.6e-4 m/s)
+    assert abs(result.moco_takeoff_velocity_m_per_s
+               - result.own_takeoff_velocity_m_per_s) <= SWITCH_MARGIN_M_PER_S
+    # the take-off to the forward runs' tolerance above (measured: 6e-4 relative)
+    assert result.moco_takeoff_time_s == pytest.approx(result.own_takeoff_time_s, rel=1e-3)

@@ -65,3 +65,24 @@ def test_a_stiff_tendons_optimum_is_found_in_a_worker():
         c = r.found.certificate
         assert c.replay_against_search_relative >= -SEARCH_MARGIN
     assert results[1].stiffness_kN_per_m > results[0].stiffness_kN_per_m
+
+
+@pytest.mark.skipif(importlib.util.find_spec("casadi") is None, reason="casadi missing")
+@pytest.mark.slow  # the report's 21 sweep optimisations on both budgets: about 10 min of a core
+def test_the_sweeps_budget_finds_the_optima_both_take_off_conditions_find():
+    from numpy.testing import assert_allclose
+
+    from mtc_mujoco.studies.optimal.options import PROBLEMS, SAME_OPTIMUM
+    from mtc_mujoco.studies.optimal.report import _jobs
+
+    base = Parameters()
+    budget = _jobs(base)[len(PROBLEMS):]  # the report's: each start's own condition
+    both = _jobs(base, sweep_both_conditions=True)[len(PROBLEMS):]
+    assert not any(job.both_conditions for job in budget)
+    results = run_jobs([*budget, *both])
+    for job, reduced, full in zip(budget, results[:len(budget)], results[len(budget):],
+                                  strict=True):
+        assert reduced.found is not None and full.found is not None, job.label
+        # the same optimum by the rule that counts two starts as one (SAME_OPTIMUM, 0.1 %)
+        assert_allclose(reduced.found.jump.goal_value, full.found.jump.goal_value,
+                        rtol=SAME_OPTIMUM, err_msg=job.label)
