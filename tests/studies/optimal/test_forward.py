@@ -64,3 +64,18 @@ def test_the_batch_is_the_bond_graphs_jump(curves):
     # relative (measured 2e-6 on MuJoCo's curves), the take-off to 0.1 ms
     assert_allclose(runs.rise_m[0], graph["body_rise_peak_m"], rtol=1e-4)
     assert_allclose(runs.takeoff_time_s[0], graph["takeoff_event_time_s"], atol=1e-4)
+
+
+def test_the_rise_is_the_highest_point_not_a_contact_peak_plus_the_flight():
+    """Two runs by hand: one higher in contact (0.30 m) than its flight's top (0.10 m + 0.05 m),
+    one whose flight's top (0.10 m + 0.20 m) is above its contact peak (0.12 m)."""
+    model = JumpModel(standing_params(Parameters(muscle_model="hill")))
+    g = model.params.gravity_m_per_s2
+    v = np.sqrt(2.0 * g * np.array([0.05, 0.20]))  # flights of 0.05 m and 0.20 m
+    h = np.array([[0.0, 0.30, 0.10, np.nan], [0.0, 0.12, 0.10, np.nan]])
+    keep = {"h": h, "v": np.zeros_like(h), "theta": np.zeros_like(h), "R": np.ones_like(h)}
+    out = {"t": np.array([0.3, 0.3]), "reason": np.array(["toe_reaction_zero"] * 2),
+           "v": v, "h": np.array([0.10, 0.10])}
+    runs = forward._runs(model, out, keep, np.linspace(0.0, 0.3, 4))
+    # exact sums of the numbers above, to rounding
+    assert_allclose(runs.rise_m, [0.30, 0.30], rtol=1e-12)

@@ -30,6 +30,13 @@ def _held_against_search(found) -> None:
     engine reach the search's best within the margin, the rule holds on the replay."""
     c = found.certificate
     assert c.starts_converged >= 1 and c.starts_tried >= c.starts_converged
+    # the rise reported is the body's highest point: the flight's top (take-off height plus
+    # v^2 / 2g) unless the body was higher in contact; for the rise goal, at least the goal
+    jump, h = found.jump, found.jump.timeseries["body_height_m"]
+    top = h[-1] - h[0] + jump.jump_height_m
+    assert jump.body_rise_peak_m == pytest.approx(max(top, h.max() - h[0]), rel=1e-12)
+    if jump.goal == "rise":  # the goal is the top: the same to the solver's tolerance
+        assert jump.body_rise_peak_m >= jump.goal_value * (1.0 - 1e-8)
     assert found.jump.goal_value >= c.best_search_value * (1.0 - SEARCH_MARGIN)
     assert c.replay_against_search_relative >= -SEARCH_MARGIN
     own = next(r for r in c.replays if r.replay_engine == c.search_engine)
