@@ -29,8 +29,9 @@ TABLE_SAMPLES_PER_INTERVAL = 8
 # forward run reaches its own take-off
 REPLAY_MARGIN = 0.2
 # The replays' steps [s]: MuJoCo's of the search's excitations (its default step for an
-# activation table, 0.8 ms, diverged where a pumping optimum slackens the tendon)
-REPLAY_STEP_S = {"mujoco": 1e-4}
+# activation table, 0.8 ms, diverged where a pumping optimum slackens the tendon); the bond
+# graph's output grid, its default
+REPLAY_STEP_S = {"mujoco": 1e-4, "bondgraph": 1e-4}
 # The replays' quantities: (the optimum's key, the engine summary's key)
 REPLAYED = (("takeoff_time_s", "takeoff_event_time_s"), ("jump_height_m", "jump_height_m"),
             ("body_rise_peak_m", "body_rise_peak_m"),
@@ -88,9 +89,13 @@ def activation_table(jump: OptimalJump) -> Any:
     """The optimal activation a(t) as a drive table (kind activation_1): the nodes' values
     joined linearly (the trapezoidal rule's reading), `TABLE_SAMPLES_PER_INTERVAL` samples per
     interval, held at the take-off value for `REPLAY_MARGIN` of the contact after it."""
+    return activation_table_of(jump.timeseries["time_s"], jump.timeseries["activation"])
+
+
+def activation_table_of(t: np.ndarray, a: np.ndarray) -> Any:
+    """`activation_table` of the nodes' times ``t`` [s] and activations ``a``."""
     from mtc_mujoco.core.drive import TableDrive
 
-    t, a = jump.timeseries["time_s"], jump.timeseries["activation"]
     count = (len(t) - 1) * TABLE_SAMPLES_PER_INTERVAL
     step = float(t[-1]) / count
     extra = max(int(count * REPLAY_MARGIN), 2)
@@ -99,6 +104,14 @@ def activation_table(jump: OptimalJump) -> Any:
     values = np.concatenate([np.interp(inside, t, a), np.full(extra, a[-1])])
     return TableDrive(time_s=times, values=np.clip(values, 0.0, 1.0), kind="activation_1",
                       source="optimal activation")
+
+
+def replay_duration_s(table: Any, engine: str) -> float:
+    """How long ``engine`` replays ``table``: a table step and the engine's own fixed step
+    (`REPLAY_STEP_S`) short of its end, since an engine with a fixed step rounds the run's last
+    sample up by up to one step, and on a fine mesh the table's step is the shorter."""
+    end, before = float(table.time_s[-1]), float(table.time_s[-2])
+    return end - (end - before) - REPLAY_STEP_S[engine]
 
 
 def replay_engines(params: Parameters, search_engine: str) -> tuple[str, ...]:
@@ -121,8 +134,8 @@ def replay_run(params: Parameters, jump: OptimalJump, engine: str) -> Result:
     # its own; the reads are the optimal jump's (`problem.check_fixed`)
     plan = make_plan("free", engine, params=params.replace(hill_activation="derived"),
                      drive=table, hill_curves=params.hill_curves,
-                     duration_s=float(table.time_s[-2]), check_reads=False,
-                     timestep_s=REPLAY_STEP_S.get(engine))
+                     duration_s=replay_duration_s(table, engine), check_reads=False,
+                     timestep_s=REPLAY_STEP_S[engine])
     return run_plan(plan)
 
 
