@@ -61,20 +61,38 @@ def _survivors(pid: int, out: Path, children_only: bool = False) -> list[int]:
     return found
 
 
+def _started(out: Path) -> subprocess.Popen:
+    """The sweep in its own process group (so that the cleanup can end it all), SIGINT as a
+    terminal gives it even from a background run, once its first row is written."""
+    proc = subprocess.Popen(
+        _command(out), env=_env(), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+        start_new_session=True, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
+    deadline = time.monotonic() + 60.0
+    while _rows(out) < 1:
+        if proc.poll() is not None or time.monotonic() >= deadline:
+            _end(proc)
+            raise AssertionError(f"no row within 60 s (exit {proc.returncode})")
+        time.sleep(0.05)
+    return proc
+
+
+def _end(proc: subprocess.Popen) -> None:
+    """Whatever is left of a test's sweep: its own process group."""
+    with contextlib.suppress(ProcessLookupError):
+        os.killpg(proc.pid, signal.SIGKILL)
+    with contextlib.suppress(subprocess.TimeoutExpired):
+        proc.wait(timeout=10)
+    if proc.stderr is not None:
+        proc.stderr.close()
+
+
 @pytest.mark.parametrize("signum", [pytest.param(signal.SIGKILL, marks=pytest.mark.slow),
                                     signal.SIGTERM])  # SIGKILL: the slow suite
 def test_a_killed_sweep_leaves_no_worker_and_no_lock(tmp_path, signum):
     out = tmp_path / "sweep"
-    proc = subprocess.Popen(
-        _command(out), env=_env(), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-        start_new_session=True,  # its own group, so that the cleanup below can end it all
-    )
+    proc = _started(out)
     try:
-        deadline = time.monotonic() + 60.0
-        while _rows(out) < 1:
-            assert proc.poll() is None, proc.stderr.read().decode() if proc.stderr else ""
-            assert time.monotonic() < deadline, "no row within 60 s"
-            time.sleep(0.05)
         assert _rows(out) < VARIANTS, "the sweep ended before it could be killed"
         assert len(_survivors(proc.pid, out, children_only=True)) >= 2  # its workers, found
         os.kill(proc.pid, signum)  # the main process alone, not its group
@@ -93,30 +111,16 @@ def test_a_killed_sweep_leaves_no_worker_and_no_lock(tmp_path, signum):
         rows = sweep.read_sweep_csv(out / sweep.CSV_NAME)
         masses = [float(row["body_mass_kg"]) for row in rows]
         assert len(masses) == VARIANTS and len(set(masses)) == VARIANTS  # exact: whole rows
-    finally:  # whatever is left of this test's sweep: its own process group
-        with contextlib.suppress(ProcessLookupError):
-            os.killpg(proc.pid, signal.SIGKILL)
-        with contextlib.suppress(subprocess.TimeoutExpired):
-            proc.wait(timeout=10)
-        if proc.stderr is not None:
-            proc.stderr.close()
+    finally:
+        _end(proc)
 
 
 def test_ctrl_c_ends_a_sweep_at_once_even_with_its_workers_stuck(tmp_path):
     """A worker that never returns its batch (here: stopped) does not hold the sweep: Ctrl-C
     to the group, as a terminal sends it, kills the workers and exits 130 within seconds."""
     out = tmp_path / "sweep"
-    proc = subprocess.Popen(
-        _command(out), env=_env(), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-        start_new_session=True,  # SIGINT as a terminal gives it, even from a background run
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
-    )
+    proc = _started(out)
     try:
-        deadline = time.monotonic() + 60.0
-        while _rows(out) < 1:
-            assert proc.poll() is None, proc.stderr.read().decode() if proc.stderr else ""
-            assert time.monotonic() < deadline, "no row within 60 s"
-            time.sleep(0.05)
         workers = _survivors(proc.pid, out, children_only=True)
         assert len(workers) >= 2
         for pid in workers:
@@ -129,9 +133,4 @@ def test_ctrl_c_ends_a_sweep_at_once_even_with_its_workers_stuck(tmp_path):
             time.sleep(0.05)
         assert _survivors(proc.pid, out) == []
     finally:
-        with contextlib.suppress(ProcessLookupError):
-            os.killpg(proc.pid, signal.SIGKILL)
-        with contextlib.suppress(subprocess.TimeoutExpired):
-            proc.wait(timeout=10)
-        if proc.stderr is not None:
-            proc.stderr.close()
+        _end(proc)
