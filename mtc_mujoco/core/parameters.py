@@ -219,34 +219,44 @@ class Parameters:
         """Check and normalise the fields ``names`` one by one (in declaration order), then
         the relations between all of them (W = m g, the Hill muscle, the levers, Eq. 1, the
         ranges): `replace` checks only the fields it changed, the others were when made."""
-        values = self.__dict__
         for name in names:
-            value = values[name]
-            if name in CHOICE_FIELDS:
-                if value not in CHOICE_FIELDS[name]:
-                    raise ArgumentError(
-                        f"{name} must be one of {', '.join(CHOICE_FIELDS[name])}, got {value!r}"
-                    )
-                continue
-            # Any real number type (numpy scalars, ints, fractions) is stored as a float, so
-            # equal parameter sets compare and hash equal; the rest is refused naming the field.
-            # (A finite float is kept as it is: a sweep builds thousands of these.)
-            if type(value) is not float or not math.isfinite(value):
-                if value is None and name in _FOLLOWING_FIELDS:
-                    continue  # resolved below
-                value = real_number(name, value)
-                object.__setattr__(self, name, value)
-            if name in POSITIVE_FIELDS and value <= 0:
-                raise ArgumentError(f"{name} must be > 0, got {value!r}")
-            low, high = _scale_bounds().get(name, UNBOUNDED)
-            if not low <= value <= high:
-                refuse_scale(name, value, (low, high))
+            self._check_field(name)
         self._resolve_weight()
+        values = self.__dict__
         for name, given in zip(_FOLLOWING_FIELDS, self.given_weight(), strict=True):
             low, high = _scale_bounds()[name]
             if not given and not low <= values[name] <= high:
                 refuse_scale(name, values[name], (low, high), "W = m g: change the mass or gravity")
         self._check_hill()
+        self._check_relations()
+
+    def _check_field(self, name: str) -> None:
+        """Check and normalise one field: a choice among its names, or a real number (stored
+        as a float) within its range."""
+        value = self.__dict__[name]
+        if name in CHOICE_FIELDS:
+            if value not in CHOICE_FIELDS[name]:
+                raise ArgumentError(
+                    f"{name} must be one of {', '.join(CHOICE_FIELDS[name])}, got {value!r}"
+                )
+            return
+        # Any real number type (numpy scalars, ints, fractions) is stored as a float, so
+        # equal parameter sets compare and hash equal; the rest is refused naming the field.
+        # (A finite float is kept as it is: a sweep builds thousands of these.)
+        if type(value) is not float or not math.isfinite(value):
+            if value is None and name in _FOLLOWING_FIELDS:
+                return  # resolved by _resolve_weight
+            value = real_number(name, value)
+            object.__setattr__(self, name, value)
+        if name in POSITIVE_FIELDS and value <= 0:
+            raise ArgumentError(f"{name} must be > 0, got {value!r}")
+        low, high = _scale_bounds().get(name, UNBOUNDED)
+        if not low <= value <= high:
+            refuse_scale(name, value, (low, high))
+
+    def _check_relations(self) -> None:
+        """The relations between fields: the levers, Eq. 1's amplitude, the plate's range, the
+        muscle's rest length."""
         if self.toe_to_heel_m <= self.toe_to_ankle_m:
             raise ArgumentError(
                 "toe_to_heel_m must be greater than toe_to_ankle_m (the heel lies beyond the "
