@@ -243,9 +243,8 @@ def _takeoffs(model: JumpModel, out: dict[str, np.ndarray], which: np.ndarray,
 
 def _runs(model: JumpModel, out: dict[str, np.ndarray], keep: dict[str, np.ndarray],
           times: np.ndarray) -> ForwardRuns:
-    """The batch's `ForwardRuns` (rise: the highest point, the flight's top, take-off
-    height plus v^2 / 2g, unless the body was higher at a contact sample; none without a
-    take-off)."""
+    """The batch's `ForwardRuns` (rise: `results.body_top_m` of each run, by rows; none
+    without a take-off)."""
     g = model.params.gravity_m_per_s2
     flight = np.maximum(out["v"], 0.0) ** 2 / (2.0 * g)
     highest = np.fmax(np.nanmax(keep["h"], axis=1), out["h"] + flight)

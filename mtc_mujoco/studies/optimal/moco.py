@@ -69,7 +69,7 @@ from mtc_mujoco.core.interrupts import interrupts_kept
 from mtc_mujoco.core.isolation import map_apart, run_apart
 from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.studies.optimal.options import MIN_MESH, MOCO_MESH
-from mtc_mujoco.studies.optimal.results import OptimalJump, series_field
+from mtc_mujoco.studies.optimal.results import OptimalJump, body_top_m, series_field
 
 # The coarsest mesh accepted (intervals): the package's collocation's, which resolves the 10 ms
 # activation rise, so that both solve on the same meshes.
@@ -487,11 +487,10 @@ def _result(params: Parameters, model: Any, solution: Any,
     ts["excitation"] = np.asarray(solution.getControlMat(MUSCLE_PATH), dtype=float).ravel()
     v, g = float(ts["body_velocity_m_per_s"][-1]), params.gravity_m_per_s2
     flight = max(v, 0.0) ** 2 / (2.0 * g)
-    height = ts["body_height_m"] - ts["body_height_m"][0]
     return MocoJump(
         takeoff_time_s=float(solution.getFinalTime()), takeoff_velocity_m_per_s=v,
         jump_height_m=flight,
-        body_rise_peak_m=max(float(np.max(height)), float(height[-1]) + flight),  # the top
+        body_rise_peak_m=body_top_m(ts["body_height_m"], flight),
         peak_tendon_force_N=float(np.max(ts["tendon_force_N"])),
         least_toe_reaction_N=float(np.min(ts["toe_reaction_force_N"])),
         objective=float(solution.getObjective()), solver_stats=stats, timeseries=ts)

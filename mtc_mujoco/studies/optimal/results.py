@@ -35,6 +35,14 @@ def to_json(value: Any) -> Any:
     return _json(value)
 
 
+def body_top_m(height_m: np.ndarray, flight_m: float) -> float:
+    """The body's highest point above its start [m], the rise every result reports: the
+    flight's top (the take-off height, the last sample, plus the flight v^2 / 2g), or a contact
+    sample where the body was higher (a pumping path can rise above its take-off height)."""
+    rise = np.asarray(height_m, dtype=float) - float(height_m[0])
+    return max(float(np.max(rise)), float(rise[-1]) + flight_m)
+
+
 def series_field() -> Any:
     """A result's time series: compared by nothing, written to the CSV rather than JSON."""
     return field(default_factory=dict, compare=False, repr=False, metadata={"json": False})

@@ -40,7 +40,7 @@ from mtc_mujoco.studies.optimal.options import (
     TOE_LOADED_FRACTION,
     OptimalOptions,
 )
-from mtc_mujoco.studies.optimal.results import Guess, OptimalJump, SolverStats
+from mtc_mujoco.studies.optimal.results import Guess, OptimalJump, SolverStats, body_top_m
 
 OMEGA_SCALE_RAD_PER_S = 10.0
 TAKEOFF_CONDITIONS = ("plantarflexion_limit", "toe_reaction_zero")
@@ -343,7 +343,6 @@ def result(model: JumpModel, options: OptimalOptions, nodes: dict[str, np.ndarra
     v = float(ts["body_velocity_m_per_s"][-1])
     at_limit = float(theta[-1]) >= p.plantarflexion_limit_rad - AT_LIMIT_RAD
     flight = max(v, 0.0) ** 2 / (2.0 * p.gravity_m_per_s2)
-    height = ts["body_height_m"] - ts["body_height_m"][0]
     return OptimalJump(
         goal=options.goal, problem=options.problem,
         goal_value=objective if options.goal in ("effort", "track") else -objective,
@@ -351,8 +350,7 @@ def result(model: JumpModel, options: OptimalOptions, nodes: dict[str, np.ndarra
         takeoff_reason="plantarflexion_limit" if at_limit else "toe_reaction_zero",
         takeoff_foot_angle_rad=float(theta[-1]), takeoff_velocity_m_per_s=v,
         jump_height_m=flight,
-        # the highest point: in contact, or the flight's top (take-off height plus flight)
-        body_rise_peak_m=max(float(np.max(height)), float(height[-1]) + flight),
+        body_rise_peak_m=body_top_m(ts["body_height_m"], flight),
         takeoff_body_height_m=float(ts["body_height_m"][-1]),
         lowest_body_height_m=float(np.min(ts["body_height_m"])),
         lowest_foot_angle_rad=float(np.min(theta)),
