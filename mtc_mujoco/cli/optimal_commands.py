@@ -130,7 +130,10 @@ def _print_result(result: Any) -> None:
         if r.failure is not None:
             print(f"replay {r.replay_engine}: refused: {r.failure}")
             continue
-        rel = ("-" if r.body_rise_peak_m_relative is None
-               else f"{r.body_rise_peak_m_relative * 100:+.3f} %")
         rule = "kept" if r.path_rule_holds else "broken"
-        print(f"replay {r.replay_engine}: rise {rel}, rule {rule}")
+        print(f"replay {r.replay_engine}: rise {_percent(r.body_rise_peak_m_relative)}, flight "
+              f"{_percent(r.jump_height_m_relative)}, rule {rule}")
+
+
+def _percent(relative: float | None) -> str:
+    return "-" if relative is None else f"{relative * 100:+.3f} %"

@@ -21,7 +21,6 @@ from mtc_mujoco.core.parameters import MAX_INITIAL_DORSIFLEXION_RAD, Parameters
 from mtc_mujoco.studies.optimal.options import (
     COUNTER_MOVEMENT_DIP_M,
     LIMIT_MARGIN_RAD,
-    SPEED_TOLERANCE_M_PER_S,
     TAKEOFF_APPROACH_S,
     TOE_LOADED_FRACTION,
     OptimalOptions,
@@ -108,8 +107,7 @@ def contact_held(reaction_N: np.ndarray, foot_angle_rad: np.ndarray, time_s: np.
 
 
 def path_holds(problem: str, height_m: np.ndarray, velocity_m_per_s: np.ndarray,
-               foot_angle_rad: np.ndarray,
-               tolerance: float = SPEED_TOLERANCE_M_PER_S) -> np.ndarray:
+               foot_angle_rad: np.ndarray, tolerance: float) -> np.ndarray:
     """Whether each path (rows of (B, n) samples in contact, NaN past its end) keeps the
     problem's rule (`RULES`) and the plate above -pi/4, to ``tolerance`` [m/s]."""
     v, h = np.atleast_2d(velocity_m_per_s), np.atleast_2d(height_m)

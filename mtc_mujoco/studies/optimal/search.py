@@ -23,7 +23,7 @@ from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.progress import tqdm
 from mtc_mujoco.studies.optimal import forward
 from mtc_mujoco.studies.optimal.model import NUMPY, JumpModel
-from mtc_mujoco.studies.optimal.options import OptimalOptions
+from mtc_mujoco.studies.optimal.options import SPEED_TOLERANCE_M_PER_S, OptimalOptions
 from mtc_mujoco.studies.optimal.problem import contact_held, path_holds
 from mtc_mujoco.studies.optimal.results import Guess
 from mtc_mujoco.studies.optimal.schedules import Schedules, search_schedules
@@ -93,7 +93,8 @@ def run_search(params: Parameters, options: OptimalOptions) -> Search:
         outcome = _model_runs(params, schedules, options)
     heights, speeds, angles, reactions, grid, times, reasons, values = outcome
     ok = np.isfinite(times) & (times <= options.max_contact_s)
-    ok &= path_holds(options.problem, heights, speeds, angles)
+    ok &= path_holds(options.problem, heights, speeds, angles,
+                     SPEED_TOLERANCE_M_PER_S[options.search_engine])
     ok &= contact_held(reactions, angles, grid, times, params)
     search = Search(engine=options.search_engine, schedules=schedules,
                     values=np.where(ok, values, np.nan), takeoff_time_s=times,

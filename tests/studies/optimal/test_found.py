@@ -45,17 +45,22 @@ def _held_against_search(found) -> None:
 
 
 @needs_casadi
-def test_a_small_squat_is_held_against_its_search():
+@pytest.mark.parametrize("goal", ["rise", "flight"])
+def test_a_small_squat_is_held_against_its_search(goal):
     """The reduced sibling of the slow checks below: a squat from the fixed families only
-    (the constants and the counter-movement onsets, 111 runs), one start, 80 intervals."""
-    options = OptimalOptions(problem="squat", search_runs=64, starts=1, mesh_intervals=80)
+    (the constants and the counter-movement onsets, 111 runs), one start, 80 intervals. For
+    the flight, the family's earliest onset dips by 1.2e-4 m/s and gains 0.5 %: a search that
+    counted it as a squat held the optimum to a run the squat's rule forbids."""
+    options = OptimalOptions(problem="squat", goal=goal, search_runs=64, starts=1,
+                             mesh_intervals=80)
     found = _found(options)
     _held_against_search(found)
     c = found.certificate
     assert c.search_runs == 111  # the fixed families need more than the 64 asked for
-    # maximal constant excitation keeps the squat's rule: the optimum is at least as high
+    assert c.best_counter_movement_family_value is None  # no onset keeps the squat's rule
+    # maximal constant excitation keeps the squat's rule: the optimum is at least as good
     # (the collocation against a forward run, within the margin)
-    assert found.jump.body_rise_peak_m >= c.best_constant_excitation_value * (1 - SEARCH_MARGIN)
+    assert found.jump.goal_value >= c.best_constant_excitation_value * (1 - SEARCH_MARGIN)
 
 
 @pytest.fixture(scope="module", params=["mujoco", "degroote2016"])

@@ -16,9 +16,13 @@ from mtc_mujoco.studies.optimal.options import (
 from mtc_mujoco.studies.optimal.problem import check_fixed, fields_read, path_holds
 from mtc_mujoco.studies.optimal.schedules import (
     SWITCH_GRID_S,
+    constant_schedules,
     counter_movement_schedules,
+    join,
     search_schedules,
 )
+
+TOLERANCE = SPEED_TOLERANCE_M_PER_S["mujoco"]  # the rules' table below, on MuJoCo's bound
 
 
 def test_the_search_holds_the_single_counter_movement_family_on_a_5_ms_grid():
@@ -63,20 +67,43 @@ def _path(speeds: list[float]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     ([0.0, -0.2, -0.3, -0.1, 0.2, 0.6], False, True),  # down, then up, once
     ([0.0, 0.2, -0.2, -0.3, 0.1, 0.6], False, False),  # up first: two changes of sign
     ([0.0, -0.2, -0.3, 0.2, -0.1, 0.6], False, False),  # down, up, down, up
-    ([0.0, -0.5 * SPEED_TOLERANCE_M_PER_S, 0.2, 0.5], True, False),  # within the tolerance
+    ([0.0, -0.5 * TOLERANCE, 0.2, 0.5], True, False),  # within the tolerance
+    ([0.0, -1.5 * TOLERANCE, 0.2, 0.5], False, False),  # beyond it, and less than the dip
 ])
 def test_the_problems_rules_on_paths(speeds, squat, counter):
     h, v, angle = _path(speeds)
-    assert bool(path_holds("squat", h, v, angle)[0]) is squat
-    assert bool(path_holds("counter-movement", h, v, angle)[0]) is counter
-    assert bool(path_holds("any-path", h, v, angle)[0])
+    assert bool(path_holds("squat", h, v, angle, TOLERANCE)[0]) is squat
+    assert bool(path_holds("counter-movement", h, v, angle, TOLERANCE)[0]) is counter
+    assert bool(path_holds("any-path", h, v, angle, TOLERANCE)[0])
+
+
+def test_a_squat_on_the_models_runs_allows_no_dip_and_mujocos_bound_would_allow_one():
+    # u = 1 from quiet standing never moves down; u = a_min for 5 ms, then 1, dips by about
+    # 1.2e-4 m/s, a counter-movement that gains its flight 0.5 % (it was the squat's "best")
+    from mtc_mujoco.studies.optimal import forward
+    from mtc_mujoco.studies.optimal.found import problem_params
+    from mtc_mujoco.studies.optimal.model import JumpModel
+
+    params = problem_params(Parameters(), OptimalOptions(problem="squat"))
+    constant = constant_schedules(params.hill_minimum_activation)
+    family = counter_movement_schedules(params.hill_minimum_activation, 0.45)
+    batch = join(constant.take(np.array([len(constant) - 1])), family.take(np.array([0])))
+    assert np.all(batch.levels[0] == 1.0)  # the constant u = 1, then the earliest onset
+    runs = forward.run_batch(JumpModel(params), batch, 0.3)
+    h, v, theta = runs.height_m, runs.velocity_m_per_s, runs.foot_angle_rad
+    assert np.nanmin(v[0]) >= 0.0
+    assert -SPEED_TOLERANCE_M_PER_S["mujoco"] < np.nanmin(v[1]) < -1e-5
+    held = path_holds("squat", h, v, theta, SPEED_TOLERANCE_M_PER_S["model"])
+    assert held.tolist() == [True, False]
+    assert path_holds("squat", h, v, theta, SPEED_TOLERANCE_M_PER_S["mujoco"]).tolist() == [
+        True, True]
 
 
 def test_a_counter_movement_goes_down_far_enough_and_the_plate_stays_above_its_bound():
     h, v, angle = _path([0.0, -0.5 * COUNTER_MOVEMENT_DIP_M / 0.01, 0.1, 0.3])
-    assert not path_holds("counter-movement", h, v, angle)[0]  # half the dip
+    assert not path_holds("counter-movement", h, v, angle, TOLERANCE)[0]  # half the dip
     h, v, angle = _path([0.0, 0.1, 0.3])
-    assert not path_holds("any-path", h, v, angle - 1.0)[0]  # the plate below -pi/4
+    assert not path_holds("any-path", h, v, angle - 1.0, TOLERANCE)[0]  # the plate below -pi/4
 
 
 def test_the_fields_the_optimal_jump_reads():
