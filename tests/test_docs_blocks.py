@@ -7,10 +7,6 @@ import pytest
 from docs_blocks import ROOT, Block, blocks, check_install, run_bash, run_python, runnable
 
 PAGES = sorted(p for p in (ROOT / "docs").rglob("*.md") if runnable(p))
-# Pages whose every block together runs over ~30 s on one core (their engines' runs, OpenSim's
-# model building): they run whole in the slow suite (CI), not in the quick one.
-HEAVY = {"tutorials/opensim.md", "model/agreement.md", "tutorials/drive.md",
-         "getting-started.md"}
 
 
 def _name(page) -> str:
@@ -35,8 +31,7 @@ def _run(page, slow: bool) -> int:
     return ran
 
 
-@pytest.mark.parametrize("page", [pytest.param(p, marks=pytest.mark.slow) if _name(p) in HEAVY
-                                  else p for p in PAGES], ids=_name)
+@pytest.mark.parametrize("page", PAGES, ids=_name)
 def test_the_blocks_of_a_page_run_and_show_what_they_give(page, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     monkeypatch.setenv("MPLBACKEND", "Agg")
@@ -67,8 +62,3 @@ def test_an_unmarked_shell_command_that_is_not_the_package_fails():
     block = Block("page.md", 1, "bash", "pip install something")
     with pytest.raises(AssertionError, match="not a mtc-mujoco command"):
         run_bash(block)
-
-
-def test_the_heavy_pages_are_pages_with_blocks():
-    # a renamed page would otherwise leave the quick suite running it unnoticed
-    assert HEAVY <= {_name(p) for p in PAGES}

@@ -3,12 +3,10 @@ engine, the closed form's equations, its algebraic-loop fallbacks and its struct
 
 from __future__ import annotations
 
-import subprocess
-import sys
-
 import numpy as np
 import pytest
 import sympy as sp
+from cli_run import cli
 from numpy.testing import assert_allclose
 
 from mtc_mujoco.bondgraph import BondGraph, LinearI, LinearR, Symbolic, codegen
@@ -140,12 +138,7 @@ def test_symbolic_form_needs_a_callable():
 
 
 def test_graph_command_prints_the_symbolic_equations_and_latex():
-    proc = subprocess.run(
-        [sys.executable, "-m", "mtc_mujoco", "graph", "--pivot", "toe", "--latex"],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+    proc = cli("graph", "--pivot", "toe", "--latex")
     assert proc.returncode == 0, proc.stderr
     out = proc.stdout
     assert "symbolic state equations" in out and "numeric fallbacks: none" in out

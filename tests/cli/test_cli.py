@@ -8,6 +8,7 @@ import sys
 
 import numpy as np
 import pytest
+from cli_run import cli
 
 from mtc_mujoco.core.results import TIMESERIES_COLUMNS, read_timeseries
 
@@ -17,16 +18,6 @@ SUMMARY_KEYS = (
     "tendon_velocity_min_m_per_s tendon_power_max_W tendon_power_min_W tendon_energy_stored_J "
     "toe_reaction_force_peak_N toe_moment_peak_Nm"
 ).split()
-
-
-def cli(*args, cwd=None):
-    return subprocess.run(
-        [sys.executable, "-m", "mtc_mujoco", *args],
-        capture_output=True,
-        text=True,
-        cwd=cwd,
-        timeout=300,
-    )
 
 
 @pytest.mark.parametrize(

@@ -4,12 +4,11 @@ element against closed forms, the engines against each other, the CLI."""
 from __future__ import annotations
 
 import math
-import subprocess
-import sys
 
 import mujoco
 import numpy as np
 import pytest
+from cli_run import cli
 from numpy.testing import assert_allclose
 
 from mtc_mujoco.bondgraph import BondGraph, LinearC
@@ -177,23 +176,7 @@ def test_kawakami_cm_exceeds_nocm():
 
 def test_cli_simulate_hill_writes_the_hill_columns(tmp_path):
     out = tmp_path / "run"
-    proc = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "mtc_mujoco",
-            "simulate",
-            "--muscle",
-            "hill",
-            "--engine",
-            "mujoco",
-            "--out",
-            str(out),
-        ],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+    proc = cli("simulate", "--muscle", "hill", "--engine", "mujoco", "--out", out)
     assert proc.returncode == 0, proc.stderr
     header = (out / "timeseries.csv").read_text().splitlines()[0].split(",")
     for column in (
@@ -206,21 +189,7 @@ def test_cli_simulate_hill_writes_the_hill_columns(tmp_path):
         "tendon_power_W",
     ):
         assert column in header
-    bad = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "mtc_mujoco",
-            "simulate",
-            "--muscle",
-            "hill",
-            "--engine",
-            "analytic",
-        ],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+    bad = cli("simulate", "--muscle", "hill", "--engine", "analytic")
     assert bad.returncode == 2 and "no --muscle 'hill'" in bad.stderr
 
 

@@ -14,6 +14,7 @@ import sys
 
 import numpy as np
 import pytest
+from cli_run import cli
 from numpy.testing import assert_allclose
 
 from mtc_mujoco.core.parameters import COUNTER_MOVEMENT_START, Parameters
@@ -25,16 +26,6 @@ from mtc_mujoco.engines.opensim.quiet import osim  # noqa: E402 (its log out of 
 
 GRID_S = 1e-3
 PEAK_KEYS = ("tendon_force_peak_N", "tendon_force_peak_time_s", "tendon_elongation_peak_mm")
-
-
-def cli(*args, cwd=None):
-    return subprocess.run(
-        [sys.executable, "-m", "mtc_mujoco", *args],
-        capture_output=True,
-        text=True,
-        cwd=cwd,
-        timeout=300,
-    )
 
 
 @pytest.fixture(scope="module")

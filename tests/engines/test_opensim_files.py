@@ -10,6 +10,7 @@ import sys
 
 import numpy as np
 import pytest
+from cli_run import cli
 from numpy.testing import assert_allclose
 
 from mtc_mujoco.core.invariants import MAX_LOOP_GAP_M
@@ -22,7 +23,8 @@ from mtc_mujoco.engines.opensim.quiet import osim  # noqa: E402 (its log out of 
 COORDINATES = ["toe_plantarflexion", "tibia_ty", "ankle_slot_tx", "junction_tx", "junction_ty"]
 
 
-def cli(*args, cwd=None):
+def cli_process(*args, cwd=None):
+    """The command in a process of its own: OpenSim opens its log at its first import."""
     return subprocess.run(
         [sys.executable, "-m", "mtc_mujoco", *args],
         capture_output=True, text=True, cwd=cwd, timeout=600,
@@ -154,7 +156,7 @@ def test_no_opensim_log_is_left_in_the_working_directory(tmp_path):
          "--out", "run"),
         ("export-osim", "--scenario", "free", "--out", "leg.osim"),
     ):
-        proc = cli(*args, cwd=run)
+        proc = cli_process(*args, cwd=run)
         assert proc.returncode == 0, proc.stderr
     # A model loaded at OpenSim's info level logs a line; the package's OpenSim sends it nowhere.
     code = (

@@ -100,3 +100,16 @@ def test_an_optimum_reaches_its_search_on_mujocos_batch():
     found = _found(options)
     _held_against_search(found)
     assert found.certificate.search_engine == "mujoco"
+
+
+@needs_casadi
+def test_a_take_off_speed_that_unloads_the_toe_says_so(caplog):
+    """The goal takeoff_speed (Moco's problem) does not hold the toe's load: from a
+    counter-movement its optimum pulls the toe's reaction below zero, and the run says so."""
+    options = OptimalOptions(problem="counter-movement", goal="takeoff_speed", search_runs=64,
+                             starts=1, mesh_intervals=80)
+    with caplog.at_level("WARNING", logger="mtc_mujoco.optimal"):
+        found = _found(options)
+    assert found.jump.least_toe_reaction_N < 0.0
+    assert f"falls to {found.jump.least_toe_reaction_N:.1f} N" in caplog.text
+    assert "--goal flight" in caplog.text

@@ -10,6 +10,7 @@ import time
 
 import numpy as np
 import pytest
+from cli_run import cli
 
 from mtc_mujoco.engines.simulate import simulate
 from mtc_mujoco.studies.sweep.run import (
@@ -167,13 +168,7 @@ def test_bad_sweeps_are_refused(tmp_path):
 
 
 def test_one_line_errors_and_exit_codes(tmp_path):
-    proc = subprocess.run(
-        [sys.executable, "-m", "mtc_mujoco", "sweep", "--grid", "body_mass_kg=1:2", "--out", "x"],
-        capture_output=True,
-        text=True,
-        cwd=tmp_path,
-        timeout=60,
-    )
+    proc = cli("sweep", "--grid", "body_mass_kg=1:2", "--out", "x", cwd=tmp_path)
     assert proc.returncode == 2
     assert proc.stderr.count("\n") == 1 and "START:STOP:N" in proc.stderr
 
