@@ -9,7 +9,9 @@ evaluated and must equal VALUE as shown (a number to the significant digits writ
 An HTML comment on the line before a block marks it:
 
 - ``<!-- docs-test: skip WHY -->``: not run (it needs what the test machine cannot have, WHY);
-- ``<!-- docs-test: slow -->``: run only with the ``slow`` tests (the main job, a long study);
+- ``<!-- docs-test: slow; quick: OLD => NEW; ... -->``: a long study, run as written with the
+  ``slow`` tests and at the reduced settings the substitutions give in the quick ones (each OLD
+  must occur in the block; the exit statuses are checked, the shown values only as written);
 - ``<!-- docs-test: install -->``: installation; each command must be one the README's Quick
   start runs (CI runs those for real on a fresh machine).
 
@@ -27,7 +29,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-MARK = re.compile(r"^<!-- docs-test: (skip|slow|install)\b ?(.*?) ?-->\s*$")
+MARK = re.compile(r"^<!-- docs-test: (skip|slow|install)\b;? ?(.*?) ?-->\s*$")
+QUICK = re.compile(r"^quick: (.+)$")
 FENCE = re.compile(r"^(\s*)```(\w*)\s*$")
 SHOWN = re.compile(r"^(?P<code>.*?)\s+# -> (?P<value>.+?)\s*$")
 
@@ -42,6 +45,19 @@ class Block:
     code: str
     mark: str | None = None  # "skip", "slow", "install", "setup", or None
     why: str = ""
+
+    def quick(self) -> Block:
+        """A slow block at its reduced settings (``quick: OLD => NEW; ...`` in its mark)."""
+        found = QUICK.match(self.why)
+        assert self.mark == "slow" and found, (
+            f"{self.page}:{self.line}: a slow block gives its reduced settings "
+            "(<!-- docs-test: slow; quick: OLD => NEW -->)")
+        code = self.code
+        for pair in found.group(1).split("; "):
+            old, _, new = pair.partition(" => ")
+            assert old and old in code, f"{self.page}:{self.line}: {old!r} is not in the block"
+            code = code.replace(old, new)
+        return Block(self.page, self.line, self.language, code, "quick")
 
 
 def blocks(page: Path) -> list[Block]:
@@ -127,7 +143,8 @@ def _number_text(shown: str, expected: float) -> str:
 
 
 def run_python(block: Block, namespace: dict) -> None:
-    """Run a python block in ``namespace``; check every ``# -> VALUE`` line."""
+    """Run a python block in ``namespace``; check every ``# -> VALUE`` line (a block at reduced
+    settings, `Block.quick`, evaluates it without the check)."""
     where = f"{block.page}:{block.line}"
     code = block.code.split("\n")
     chunk: list[str] = []
@@ -137,7 +154,8 @@ def run_python(block: Block, namespace: dict) -> None:
             exec(_compiled("\n".join(chunk), where, "exec"), namespace)  # noqa: S102
             chunk = []
             value = eval(_compiled(shown.group("code").strip(), where, "eval"), namespace)  # noqa: S307
-            check_shown(value, shown.group("value"), f"{block.page}:{block.line + n}")
+            if block.mark != "quick":
+                check_shown(value, shown.group("value"), f"{block.page}:{block.line + n}")
         else:
             chunk.append(line)
     exec(_compiled("\n".join(chunk), where, "exec"), namespace)  # noqa: S102

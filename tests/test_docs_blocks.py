@@ -25,7 +25,7 @@ def _run(page, slow: bool) -> int:
             check_install(block)
             continue
         if block.mark == "slow" and not slow:
-            continue
+            block = block.quick()
         (run_python(block, namespace) if block.language == "python" else run_bash(block))
         ran += 1
     return ran
@@ -45,6 +45,16 @@ def test_the_slow_blocks_of_a_page_run(page, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     monkeypatch.setenv("MPLBACKEND", "Agg")
     assert _run(page, slow=True) > 0
+
+
+def test_a_slow_block_runs_its_reduced_settings_and_refuses_one_that_does_not_apply():
+    block = Block("page.md", 1, "bash", "mtc-mujoco fit --bootstrap 200", "slow",
+                  "quick: --bootstrap 200 => --bootstrap 8")
+    assert block.quick().code == "mtc-mujoco fit --bootstrap 8"
+    with pytest.raises(AssertionError, match="is not in the block"):
+        Block("page.md", 1, "bash", "mtc-mujoco fit", "slow", "quick: --x 1 => --x 2").quick()
+    with pytest.raises(AssertionError, match="gives its reduced settings"):
+        Block("page.md", 1, "bash", "mtc-mujoco fit", "slow", "").quick()
 
 
 def test_a_shown_value_is_checked_to_its_digits():
