@@ -12,6 +12,7 @@ An HTML comment on the line before a block marks it:
 - ``<!-- docs-test: slow; quick: OLD => NEW; ... -->``: a long study, run as written with the
   ``slow`` tests and at the reduced settings the substitutions give in the quick ones (each OLD
   must occur in the block; the exit statuses are checked, the shown values only as written);
+  ``<!-- docs-test: slow; only: WHY -->``: one with no cheaper form, run with the slow tests only;
 - ``<!-- docs-test: install -->``: installation; each command must be one the README's Quick
   start runs (CI runs those for real on a fresh machine).
 
@@ -31,6 +32,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 MARK = re.compile(r"^<!-- docs-test: (skip|slow|install)\b;? ?(.*?) ?-->\s*$")
 QUICK = re.compile(r"^quick: (.+)$")
+ONLY = re.compile(r"^only: \S.+$")
 FENCE = re.compile(r"^(\s*)```(\w*)\s*$")
 SHOWN = re.compile(r"^(?P<code>.*?)\s+# -> (?P<value>.+?)\s*$")
 
@@ -46,12 +48,15 @@ class Block:
     mark: str | None = None  # "skip", "slow", "install", "setup", or None
     why: str = ""
 
-    def quick(self) -> Block:
-        """A slow block at its reduced settings (``quick: OLD => NEW; ...`` in its mark)."""
+    def quick(self) -> Block | None:
+        """A slow block at its reduced settings (``quick: OLD => NEW; ...`` in its mark), or
+        None for one run with the slow tests only (``only: WHY``)."""
+        if self.mark == "slow" and ONLY.match(self.why):
+            return None
         found = QUICK.match(self.why)
         assert self.mark == "slow" and found, (
             f"{self.page}:{self.line}: a slow block gives its reduced settings "
-            "(<!-- docs-test: slow; quick: OLD => NEW -->)")
+            "(<!-- docs-test: slow; quick: OLD => NEW -->) or why it has none (only: WHY)")
         code = self.code
         for pair in found.group(1).split("; "):
             old, _, new = pair.partition(" => ")

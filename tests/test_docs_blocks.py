@@ -25,7 +25,10 @@ def _run(page, slow: bool) -> int:
             check_install(block)
             continue
         if block.mark == "slow" and not slow:
-            block = block.quick()
+            reduced = block.quick()
+            if reduced is None:
+                continue
+            block = reduced
         (run_python(block, namespace) if block.language == "python" else run_bash(block))
         ran += 1
     return ran
@@ -55,6 +58,8 @@ def test_a_slow_block_runs_its_reduced_settings_and_refuses_one_that_does_not_ap
         Block("page.md", 1, "bash", "mtc-mujoco fit", "slow", "quick: --x 1 => --x 2").quick()
     with pytest.raises(AssertionError, match="gives its reduced settings"):
         Block("page.md", 1, "bash", "mtc-mujoco fit", "slow", "").quick()
+    assert Block("page.md", 1, "bash", "mtc-mujoco fit", "slow", "only: no cheaper form"
+                 ).quick() is None
 
 
 def test_a_shown_value_is_checked_to_its_digits():

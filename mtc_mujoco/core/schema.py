@@ -123,6 +123,7 @@ OPTIMAL_SCHEMA: tuple[SummaryKey, ...] = (
     _o("moco", "", "OpenSim Moco's solution against the package's (null: not asked)"),
     _o("moco_transcription", "", "Moco's transcription"),
     _o("own_mesh_intervals", "", "the package's mesh in the comparison"),
+    _o("moco_mesh_intervals", "", "solver moco: Moco's Hermite-Simpson intervals (an option)"),
     _o("moco_takeoff_velocity_m_per_s", "m/s", "Moco's take-off speed"),
     _o("own_takeoff_velocity_m_per_s", "m/s", "the package's take-off speed"),
     _o("moco_takeoff_time_s", "s", "Moco's take-off"),

@@ -70,3 +70,21 @@ def test_optimize_runs_from_a_process_that_inherited_opensim_s_library_path(tmp_
     assert done.returncode == 0, done.stderr[-2000:]
     jump = json.loads((out / "optimal.json").read_text())["jump"]
     assert jump["solver_stats"]["status"] == "Solve_Succeeded"
+
+
+@needs_both
+def test_the_opensim_engine_and_its_export_run_after_casadi_was_loaded(tmp_path):
+    # a notebook that optimised (casadi loaded), then compares or exports: OpenSim cannot
+    # load beside casadi's CasADi library, so the engine and the export run in a fresh
+    # process; a process of its own, since this one may have loaded either library already
+    code = (
+        "import sys, casadi; from mtc_mujoco import simulate; from mtc_mujoco.cli import main\n"
+        "r = simulate('paper', 'opensim', duration_s=0.05)\n"
+        "print(round(r.summary['tendon_force_peak_N'], 3))\n"
+        f"sys.exit(main(['export-osim', '--out', {str(tmp_path / 'leg.osim')!r}]))\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert float(done.stdout.split()[0]) > 1300.0  # F(0) = C = 1300 N, rising
+    assert (tmp_path / "leg.osim").stat().st_size > 0

@@ -62,11 +62,19 @@ class OpenSimEngine:
         return math.inf
 
     def run(self, plan: RunPlan) -> Result:
-        """OpenSim's Manager over the plan's grid (`engine.simulate_opensim`)."""
-        from mtc_mujoco.engines.opensim.engine import simulate_opensim
+        """OpenSim's Manager over the plan's grid (`engine.simulate_opensim`), in a fresh
+        process where the casadi package is loaded here (`core.isolation`)."""
+        from mtc_mujoco.core.isolation import run_apart
 
-        ts, entries, extras = simulate_opensim(plan)
-        return build_result(plan, ts, entries, extras)
+        return run_apart("opensim", _run_here, plan)
+
+
+def _run_here(plan: RunPlan) -> Result:
+    """`OpenSimEngine.run` in this process."""
+    from mtc_mujoco.engines.opensim.engine import simulate_opensim
+
+    ts, entries, extras = simulate_opensim(plan)
+    return build_result(plan, ts, entries, extras)
 
 
 ENGINE = OpenSimEngine()

@@ -17,9 +17,6 @@ from pathlib import Path
 
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.provenance import package_version
-from mtc_mujoco.engines.opensim.engine import simulate_opensim
-from mtc_mujoco.engines.opensim.limits import LIMIT_NAME
-from mtc_mujoco.engines.opensim.model import write_osim
 
 TAKEOFF_WORDS = {
     "toe_reaction": "the toe reaction reaches zero",
@@ -38,6 +35,8 @@ def validity(plan: RunPlan) -> tuple[str, float | None]:
             f"Eq. 1 from 0 to pi/omega = {p.half_period_s:.4f} s and beyond.",
             None,
         )
+    from mtc_mujoco.engines.opensim.engine import simulate_opensim
+
     summary = simulate_opensim(plan)[1]
     t_off = summary.get("takeoff_event_time_s")
     if t_off is None or not math.isfinite(t_off):
@@ -60,6 +59,8 @@ def validity(plan: RunPlan) -> tuple[str, float | None]:
 def describe(plan: RunPlan, validity_text: str) -> str:
     """The model's description (its credits): what it is, the muscle, and how long it is
     valid."""
+    from mtc_mujoco.engines.opensim.limits import LIMIT_NAME
+
     p = plan.params
     muscle = (
         "Hill muscle: a DeGrooteFregly2016Muscle (the lumped triceps surae, De Groote's curves)"
@@ -78,7 +79,16 @@ def describe(plan: RunPlan, validity_text: str) -> str:
 
 def export_osim(plan: RunPlan, path: str | Path) -> tuple[Path, float | None]:
     """Write the plan's model to ``path`` with its description; (path, take-off time [s] or
-    None)."""
+    None). In a fresh process where the casadi package is loaded here (`core.isolation`)."""
+    from mtc_mujoco.core.isolation import run_apart
+
+    return run_apart("opensim", _export_here, plan, path)
+
+
+def _export_here(plan: RunPlan, path: str | Path) -> tuple[Path, float | None]:
+    """`export_osim` in this process."""
+    from mtc_mujoco.engines.opensim.model import write_osim
+
     text, t_off = validity(plan)
     path = write_osim(plan.params, plan.scenario, path, describe(plan, text), plan.duration_s,
                       plan.drive)

@@ -13,12 +13,19 @@ OpenSim that is installed but whose libraries fail to load is refused in one lin
 
 from __future__ import annotations
 
+import sys
+
 from mtc_mujoco.core.errors import MissingDependency
 
 try:
     import opensim as osim
 except ImportError as error:  # installed (found) but its libraries fail to load
     detail = " ".join(str(error).split())[:160]
+    if "casadi" in sys.modules:  # its CasADi library is another version (`core.isolation`)
+        raise MissingDependency(
+            f"OpenSim cannot load in a process that has loaded the casadi package ({detail}): "
+            "their CasADi libraries differ; run it in a fresh process, or through the "
+            "package's entries, which start one") from None
     raise MissingDependency(
         f"OpenSim is installed but fails to import ({detail}); reinstall it with pip install "
         "--force-reinstall opensim (in a fresh environment if the fault stays)"

@@ -145,7 +145,7 @@ def _solved(params: Parameters, options: OptimalOptions) -> OptimalResult:
 
         from mtc_mujoco.studies.optimal.moco import compare_moco
 
-        out = replace(out, moco=compare_moco(run, options.mesh_intervals, solution.jump,
+        out = replace(out, moco=compare_moco(run, options.moco_mesh_intervals, solution.jump,
                                              options.max_iterations))
     return out
 

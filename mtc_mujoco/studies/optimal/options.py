@@ -134,6 +134,10 @@ class OptimalOptions(Options):
     # intervals, 0.05 % on 200 (the optimum must reach its search's best within 0.1 %)
     mesh_intervals: int = option(200, f"mesh intervals, {MIN_MESH} to {MAX_MESH} (the mesh "
                                  "check solves half as many too)", flag="--mesh")
+    moco_mesh_intervals: int = option(
+        MOCO_MESH, f"solver moco: Moco's Hermite-Simpson intervals, {MIN_MESH} to {MAX_MESH} "
+        "(from quiet standing it converges on 20; on 25 and 50 its IPOPT runs out of "
+        "iterations); the package's own solve beside it is on --mesh", flag="--moco-mesh")
     max_contact_s: float = option(0.6, "the longest contact [s], from quiet standing to "
                                   "take-off", flag="--max-contact-s", metavar="S")
     target_jump_height_m: float | None = option(
@@ -179,6 +183,7 @@ class OptimalOptions(Options):
                 raise ArgumentError(f"<{name}> must be one of {', '.join(choices)}, got "
                                     f"{value!r}")
         _integer("mesh_intervals", self.mesh_intervals, MIN_MESH, MAX_MESH)
+        _integer("moco_mesh_intervals", self.moco_mesh_intervals, MIN_MESH, MAX_MESH)
         _integer("max_iterations", self.max_iterations, 1, 10**6)
         _integer("search_runs", self.search_runs, 1, 10**6)
         _integer("starts", self.starts, 1, 64)
