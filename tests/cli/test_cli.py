@@ -67,14 +67,6 @@ def test_compare_passes_for_the_paper_scenario():
     assert "all 27 held outputs within tolerance" in proc.stdout  # 16, and OpenSim 11
 
 
-def test_compare_fails_when_mujoco_departs_from_the_graph():
-    # A 50 kg muscle-tendon junction is no longer the graph's massless node: its axial mode
-    # (~50 rad/s) is no longer fast against Eq. 1's 5.5 rad/s.
-    proc = cli("compare", "--set", "paper_junction_mass_kg=50")
-    assert proc.returncode == 1
-    assert "FAIL" in proc.stdout
-
-
 def test_graph_prints_the_state_equations():
     proc = cli("graph", "--pivot", "toe")
     assert proc.returncode == 0, proc.stderr

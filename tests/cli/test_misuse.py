@@ -220,9 +220,11 @@ def test_a_diverging_run_is_caught():
 
 
 def test_a_failed_comparison_exits_1(capsys):
-    # A 50 kg junction is no longer the graph's massless node (see test_cli): a run-time failure.
+    # A 50 kg muscle-tendon junction is no longer the graph's massless node: its axial mode
+    # (~50 rad/s) is no longer fast against Eq. 1's 5.5 rad/s. A run-time failure, exit 1.
     assert main(["compare", "--set", "paper_junction_mass_kg=50"]) == 1
-    assert "outside tolerance" in capsys.readouterr().err
+    captured = capsys.readouterr()
+    assert "outside tolerance" in captured.err and "FAIL" in captured.out
 
 
 def test_a_missing_ffmpeg_is_named_before_any_run(tmp_path):
