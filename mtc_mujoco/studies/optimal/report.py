@@ -102,7 +102,12 @@ def _study(count: int, *results: Any) -> dict[str, Any]:
 
 
 def _mm(value_m: float | None) -> str:
-    return "–" if value_m is None or not math.isfinite(value_m) else f"{value_m * 1e3:.2f}"
+    """``value_m`` in mm to 0.01 mm; a value that rounds to zero is 0.00, whatever its sign
+    (a squat's lowest point is its start, to the solver's tolerance)."""
+    if value_m is None or not math.isfinite(value_m):
+        return "–"
+    text = f"{value_m * 1e3:.2f}"
+    return "0.00" if text == "-0.00" else text
 
 
 def _pct(value: float | None) -> str:
