@@ -3,10 +3,9 @@
 OpenSim's wheels bundle their own CasADi library under the same file name as the casadi
 package's (libcasadi.so.3.7) but of another version (3.6.5 in OpenSim 4.6, 3.8 in casadi 3.8):
 the dynamic loader keeps whichever a process loads first, and the other's extension then fails
-to load (an undefined symbol). So a job that needs one of the two runs in a process of its own
-(multiprocessing's "spawn" start, one kept per library) whenever the other is already imported
-here, and in this process otherwise; its result comes back pickled, its exceptions re-raised
-as they were.
+to load (an undefined symbol). So a job that needs one of the two runs in a fresh process
+(multiprocessing's "spawn" start) whenever the other is already imported here, and in this
+process otherwise; its result comes back pickled, its exceptions re-raised as they were.
 
 Importing opensim also puts its own folder first on LD_LIBRARY_PATH and PATH (and sets
 SIMBODY_HOME) for the process and its children; a spawned process would then load OpenSim's
@@ -26,7 +25,6 @@ import os
 import sys
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import ProcessPoolExecutor
-from concurrent.futures.process import BrokenProcessPool
 from typing import Any, TypeVar
 
 from mtc_mujoco.core.interrupts import ignore_interrupts, workers_stopped_on_interrupt
@@ -77,31 +75,17 @@ def _opensim_on_loader_path() -> bool:
     return bool(folder) and any(_same_folder(entry, folder) for entry in entries)
 
 
-# The process each library's jobs run in when they cannot run here: started on first use
-# (spawned, without opensim's paths) and kept, so a notebook or a suite that runs OpenSim after
-# casadi pays one start, not one a call; one a Ctrl-C stopped or a crash broke is not reused
-_WORKERS: dict[str, ProcessPoolExecutor] = {}
-
-
 def run_apart(library: str, job: Callable[..., Result], *args: Any, **kwargs: Any) -> Result:
-    """``job(*args, **kwargs)``, in the library's own process when `needs_fresh_process`
-    (``job`` then a module-level function, its arguments and result picklable); returns its
-    result, or raises its exception."""
+    """``job(*args, **kwargs)``, in a fresh process when `needs_fresh_process` (``job`` then
+    a module-level function, its arguments and result picklable); returns its result."""
     if not needs_fresh_process(library):
         return job(*args, **kwargs)
-    pool = _WORKERS.get(library)
-    if pool is None:
-        pool = _WORKERS[library] = ProcessPoolExecutor(
-            1, mp_context=multiprocessing.get_context("spawn"), initializer=ignore_interrupts)
-    try:
+    with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"),
+                             initializer=ignore_interrupts) as pool:
         with workers_stopped_on_interrupt(pool):
             with without_opensim_paths():  # the worker starts here, with this environment
                 future = pool.submit(job, *args, **kwargs)
             return future.result()
-    except (KeyboardInterrupt, SystemExit, BrokenProcessPool):
-        _WORKERS.pop(library, None)
-        pool.shutdown(wait=False, cancel_futures=True)
-        raise
 
 
 def map_apart(job: Callable[[Any], Result], items: Iterable[Any], workers: int) -> list[Result]:
