@@ -6,6 +6,22 @@ import pytest
 
 from mtc_mujoco.core.parameters import Parameters
 
+# The suite's longest tests (tens of seconds each: the docs' pages, the checkers, the report's
+# group, the killed sweeps, the clusters) are sent to the workers first, so that the short ones
+# fill the end on every core rather than one core finishing a long test alone
+LONG_FIRST = ("tests/test_docs_blocks.py", "tests/test_checkers.py", "tests/outputs/",
+              "tests/studies/sweep/test_sweep_kill.py", "tests/studies/sweep/test_sweep_dask.py",
+              "tests/studies/sweep/test_distributed.py", "tests/core/test_isolation.py")
+
+
+def pytest_collection_modifyitems(items):
+    """The collected tests with `LONG_FIRST`'s first, in that order (the rest as collected)."""
+    def rank(item) -> int:
+        found = [i for i, prefix in enumerate(LONG_FIRST) if item.nodeid.startswith(prefix)]
+        return found[0] if found else len(LONG_FIRST)
+
+    items.sort(key=rank)
+
 
 @pytest.fixture(scope="session")
 def params() -> Parameters:
