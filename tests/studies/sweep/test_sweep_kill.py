@@ -87,8 +87,10 @@ def _end(proc: subprocess.Popen) -> None:
         proc.stderr.close()
 
 
-@pytest.mark.parametrize("signum", [pytest.param(signal.SIGKILL, marks=pytest.mark.slow),
-                                    signal.SIGTERM])  # SIGKILL: the slow suite
+# Both in the slow suite (two sweeps in processes of their own each, ~20 s of both cores);
+# the quick one keeps Ctrl-C's test below, which kills a sweep's workers as well
+@pytest.mark.slow
+@pytest.mark.parametrize("signum", [signal.SIGKILL, signal.SIGTERM])
 def test_a_killed_sweep_leaves_no_worker_and_no_lock(tmp_path, signum):
     out = tmp_path / "sweep"
     proc = _started(out)
