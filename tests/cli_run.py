@@ -20,5 +20,5 @@ def cli(*args: str, cwd=None) -> SimpleNamespace:
         try:
             code = main([str(a) for a in args])
         except SystemExit as stop:  # argparse's own exits (--help, a usage error)
-            code = stop.code if isinstance(stop.code, int) else 1
+            code = 0 if stop.code is None else stop.code if isinstance(stop.code, int) else 1
     return SimpleNamespace(returncode=code, stdout=out.getvalue(), stderr=err.getvalue())

@@ -7,7 +7,7 @@ import pytest
 from mtc_mujoco.core.parameters import Parameters
 
 # The suite's longest tests (tens of seconds each: the docs' pages, the checkers, the report's
-# group, the killed sweeps, the clusters) are sent to the workers first, so that the short ones
+# group, Ctrl-C to a sweep, the clusters) are sent to the workers first, so that the short ones
 # fill the end on every core rather than one core finishing a long test alone
 LONG_FIRST = ("tests/test_docs_blocks.py", "tests/test_checkers.py", "tests/outputs/",
               "tests/studies/sweep/test_sweep_kill.py", "tests/studies/sweep/test_sweep_dask.py",

@@ -45,7 +45,7 @@ class Block:
     line: int
     language: str
     code: str
-    mark: str | None = None  # "skip", "slow", "install", "setup", or None
+    mark: str | None = None  # "skip", "slow", "install", "setup", "quick" (reduced), or None
     why: str = ""
 
     def quick(self) -> Block | None:
@@ -58,9 +58,11 @@ class Block:
             f"{self.page}:{self.line}: a slow block gives its reduced settings "
             "(<!-- docs-test: slow; quick: OLD => NEW -->) or why it has none (only: WHY)")
         code = self.code
-        for pair in found.group(1).split("; "):
-            old, _, new = pair.partition(" => ")
-            assert old and old in code, f"{self.page}:{self.line}: {old!r} is not in the block"
+        for pair in found.group(1).split("; "):  # each OLD replaced wherever it occurs
+            old, arrow, new = pair.partition(" => ")
+            assert arrow, f"{self.page}:{self.line}: {pair!r} is not OLD => NEW"
+            assert old and old in self.code, (
+                f"{self.page}:{self.line}: {old!r} is not in the block")
             code = code.replace(old, new)
         return Block(self.page, self.line, self.language, code, "quick")
 
@@ -201,7 +203,7 @@ def run_bash(block: Block) -> None:
         try:
             code = main(words[1:])
         except SystemExit as exit_:  # argparse's own exits: --version, --help, a usage error
-            code = exit_.code if isinstance(exit_.code, int) else 1
+            code = 0 if exit_.code is None else exit_.code if isinstance(exit_.code, int) else 1
         assert code == expected, f"{where}: {command!r} exited {code}, expected {expected}"
 
 

@@ -9,8 +9,8 @@ from docs_blocks import ROOT, Block, blocks, check_install, run_bash, run_python
 PAGES = sorted(p for p in (ROOT / "docs").rglob("*.md") if runnable(p))
 # Pages whose blocks run OpenSim's Hill muscle (a DeGrooteFregly2016Muscle under OpenSim's
 # integrator, about 10 s a run: the comparisons, the exports' take-off, the MuscleAnalysis):
-# 45 s of a core in all, which the README's test command cannot hold within its 5 minutes;
-# they run whole with the slow tests
+# 45 s of a core in all: they run whole with the slow tests, which keeps the README's test
+# command short
 OPENSIM_HILL_PAGES = {"model/agreement.md", "tutorials/opensim.md"}
 
 

@@ -80,12 +80,13 @@ def test_the_opensim_engine_and_its_export_run_after_casadi_was_loaded(tmp_path)
     code = (
         "import sys, casadi; from mtc_mujoco import simulate; from mtc_mujoco.cli import main\n"
         "r = simulate('paper', 'opensim', duration_s=0.05)\n"
-        "print(round(r.summary['tendon_force_peak_N'], 3))\n"
+        "print('peak', round(r.summary['tendon_force_peak_N'], 3))\n"
         f"sys.exit(main(['export-osim', '--out', {str(tmp_path / 'leg.osim')!r}]))\n"
     )
     with isolation.without_opensim_paths():  # casadi loads first there, as in a notebook
         done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                               timeout=300)
     assert done.returncode == 0, done.stderr
-    assert float(done.stdout.split()[0]) > 1300.0  # F(0) = C = 1300 N, rising
+    peak = next(line for line in done.stdout.splitlines() if line.startswith("peak "))
+    assert float(peak.split()[1]) > 1300.0  # F(0) = C = 1300 N, rising
     assert (tmp_path / "leg.osim").stat().st_size > 0

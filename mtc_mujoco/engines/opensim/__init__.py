@@ -12,6 +12,9 @@ from mtc_mujoco.core.plan import Capabilities, RunPlan
 from mtc_mujoco.core.results import Result, build_result
 from mtc_mujoco.core.run_options import DEFAULT_SAMPLE_S, SCENARIOS
 
+# The Manager's integrator accuracy (relative; 1e-5 to 1e-9 give the same peaks to 1e-9)
+INTEGRATOR_ACCURACY = 1e-7
+
 # the mechanism's bodies; the paper scenario holds the plate, the free one starts it; the Hill
 # muscle has its own passive curve in place of Eq. 1's parallel spring
 _BODIES = reads.LEVERS | reads.WEIGHT | reads.GEOMETRY | {"junction_mass_kg"}
@@ -63,7 +66,8 @@ class OpenSimEngine:
 
     def run(self, plan: RunPlan) -> Result:
         """OpenSim's Manager over the plan's grid (`engine.simulate_opensim`), in a fresh
-        process where the casadi package is loaded here (`core.isolation`)."""
+        process where the casadi package is loaded here (`core.isolation`; the Result then
+        comes back without the OpenSim model in its extras)."""
         from mtc_mujoco.core.isolation import run_apart
 
         return run_apart("opensim", _run_here, plan)

@@ -30,6 +30,7 @@ from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.results import TIMESERIES_COLUMNS
 from mtc_mujoco.core.takeoff import Takeoff, find_takeoff
 from mtc_mujoco.core.tendon_law import tendon_law
+from mtc_mujoco.engines.opensim import INTEGRATOR_ACCURACY
 from mtc_mujoco.engines.opensim.model import (
     COORDINATES,
     build_model,
@@ -43,7 +44,6 @@ from mtc_mujoco.engines.opensim.quiet import osim
 NEARER = "bring the parameters you set nearer the defaults"
 
 INTEGRATOR = "RungeKuttaMerson"
-INTEGRATOR_ACCURACY = 1e-7  # relative; 1e-5 to 1e-9 give the same peaks to 1e-9 (measured)
 CONSTRAINT_TOLERANCE = 1e-10  # loop-closure projection tolerance (m)
 # Columns of the free scenario beyond the schema (the energy bookkeeping, as the other engines).
 FREE_COLUMNS = (

@@ -21,6 +21,8 @@ try:
     import opensim as osim
 except ImportError as error:  # installed (found) but its libraries fail to load
     detail = " ".join(str(error).split())[:160]
+    if isinstance(error, ModuleNotFoundError) and error.name == "opensim":
+        raise  # not installed: the callers name the extra
     if "casadi" in sys.modules:  # its CasADi library is another version (`core.isolation`)
         raise MissingDependency(
             f"OpenSim cannot load in a process that has loaded the casadi package ({detail}): "

@@ -51,7 +51,7 @@ def output_error(plan: RunPlan) -> tuple[float, str]:
         tolerance = float(mujoco.MjOption().tolerance)
         return tolerance, (f"MuJoCo's constraint-solver tolerance ({tolerance:g}; the fixed "
                            "step is otherwise smooth in the parameters)")
-    from mtc_mujoco.engines.opensim.engine import INTEGRATOR_ACCURACY
+    from mtc_mujoco.engines.opensim import INTEGRATOR_ACCURACY
 
     return INTEGRATOR_ACCURACY, f"OpenSim's integrator accuracy ({INTEGRATOR_ACCURACY:g})"
 

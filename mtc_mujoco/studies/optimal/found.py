@@ -115,7 +115,7 @@ def optimal_jump(params: Parameters, options: OptimalOptions, replay: bool = Tru
     if options.goal == "takeoff_speed" and jump.least_toe_reaction_N < 0.0:
         LOG.warning("[optimal] the toe's reaction falls to %.1f N: the foot would leave the "
                     "plate before its limit (the goal takeoff_speed does not hold the toe's "
-                    "load; --goal flight does)", jump.least_toe_reaction_N)
+                    "load; the goals rise and flight do)", jump.least_toe_reaction_N)
     return Found(jump=jump, certificate=certificate)
 
 

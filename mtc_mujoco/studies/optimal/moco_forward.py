@@ -40,7 +40,8 @@ def _forward_here(params: Parameters) -> dict[str, float]:
     """`maximal_excitation_forward` in this process."""
     osim = osim_module()
     from mtc_mujoco.core.run_options import time_grid
-    from mtc_mujoco.engines.opensim.engine import INTEGRATOR_ACCURACY, Handles, run_rows
+    from mtc_mujoco.engines.opensim import INTEGRATOR_ACCURACY
+    from mtc_mujoco.engines.opensim.engine import Handles, run_rows
 
     model = moco_model(params)
     check_activation_dynamics(model, params)

@@ -59,14 +59,14 @@ SEARCH_MARGIN = 1e-3
 # Two starts reached the same optimum when their goals agree to this (relative)
 SAME_OPTIMUM = 1e-3
 # The path rules' tolerances: the search's filter counts a speed this small as no motion
-# [m/s], by the search's engine. The collocation's equations run forward start in exact
+# [m/s], by the search's engine. The collocation's equations, run forward, start in exact
 # equilibrium and hold a body at rest to rounding (u = 1 from quiet standing never moves down:
 # its least speed is 0.0), so any lower speed is a movement down; a squat's dip of 1.2e-4 m/s
 # (u = a_min for 5 ms, then 1) already gains 0.5 % of flight. MuJoCo's maximal push dips to
 # 1.4e-4 m/s in its first millisecond, its bead and soft loop closure settling, so its bound is
 # above that (a dip within it gains its runs < 0.02 % of rise). A counter-movement goes at
 # least `COUNTER_MOVEMENT_DIP_M` down [m].
-SPEED_TOLERANCE_M_PER_S: dict[str, float] = {"model": 1e-9, "mujoco": 2e-4}
+SPEED_TOLERANCE_M_PER_S: dict[str, float] = {"model": 1e-9, "mujoco": 2e-4}  # SEARCH_ENGINES
 COUNTER_MOVEMENT_DIP_M = 1e-3
 # The replays' check of the rule allows their own speed error [m/s]: the optimum's activation
 # joined linearly between nodes moves a body the collocation holds still by up to 2.4e-4 m/s

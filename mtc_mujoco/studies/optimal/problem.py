@@ -107,14 +107,14 @@ def contact_held(reaction_N: np.ndarray, foot_angle_rad: np.ndarray, time_s: np.
 
 
 def path_holds(problem: str, height_m: np.ndarray, velocity_m_per_s: np.ndarray,
-               foot_angle_rad: np.ndarray, tolerance: float) -> np.ndarray:
+               foot_angle_rad: np.ndarray, tolerance_m_per_s: float) -> np.ndarray:
     """Whether each path (rows of (B, n) samples in contact, NaN past its end) keeps the
-    problem's rule (`RULES`) and the plate above -pi/4, to ``tolerance`` [m/s]."""
+    problem's rule (`RULES`) and the plate above -pi/4, to ``tolerance_m_per_s``."""
     v, h = np.atleast_2d(velocity_m_per_s), np.atleast_2d(height_m)
     # fmin ignores NaN; a path of no sample (a run that never started) keeps no rule
     ok = np.fmin.reduce(np.atleast_2d(foot_angle_rad), axis=1) >= -MAX_INITIAL_DORSIFLEXION_RAD
     if problem == "squat":
-        return ok & (np.fmin.reduce(v, axis=1) >= -tolerance)
+        return ok & (np.fmin.reduce(v, axis=1) >= -tolerance_m_per_s)
     if problem == "counter-movement":
         # the lowest sample's own speed has either sign (the turn lies within its step)
         lowest = np.nanargmin(np.where(np.isnan(h), np.inf, h), axis=1)
@@ -122,8 +122,8 @@ def path_holds(problem: str, height_m: np.ndarray, velocity_m_per_s: np.ndarray,
         before = np.where(columns < lowest[:, None], v, np.nan)
         after = np.where(columns > lowest[:, None], v, np.nan)
         dip = h[np.arange(len(h)), lowest] - h[:, 0]
-        return (ok & (np.nanmax(before, axis=1, initial=-np.inf) <= tolerance)
-                & (np.nanmin(after, axis=1, initial=np.inf) >= -tolerance)
+        return (ok & (np.nanmax(before, axis=1, initial=-np.inf) <= tolerance_m_per_s)
+                & (np.nanmin(after, axis=1, initial=np.inf) >= -tolerance_m_per_s)
                 & (dip <= -COUNTER_MOVEMENT_DIP_M))
     return ok
 

@@ -112,4 +112,4 @@ def test_a_take_off_speed_that_unloads_the_toe_says_so(caplog):
         found = _found(options)
     assert found.jump.least_toe_reaction_N < 0.0
     assert f"falls to {found.jump.least_toe_reaction_N:.1f} N" in caplog.text
-    assert "--goal flight" in caplog.text
+    assert "the goals rise and flight do" in caplog.text

@@ -10,6 +10,7 @@ from mtc_mujoco import Parameters
 from mtc_mujoco.core.errors import ArgumentError
 from mtc_mujoco.studies.optimal.options import (
     COUNTER_MOVEMENT_DIP_M,
+    SEARCH_ENGINES,
     SPEED_TOLERANCE_M_PER_S,
     OptimalOptions,
 )
@@ -75,6 +76,10 @@ def test_the_problems_rules_on_paths(speeds, squat, counter):
     assert bool(path_holds("squat", h, v, angle, TOLERANCE)[0]) is squat
     assert bool(path_holds("counter-movement", h, v, angle, TOLERANCE)[0]) is counter
     assert bool(path_holds("any-path", h, v, angle, TOLERANCE)[0])
+
+
+def test_every_search_engine_has_its_speed_bound():
+    assert set(SPEED_TOLERANCE_M_PER_S) == set(SEARCH_ENGINES)
 
 
 def test_a_squat_on_the_models_runs_allows_no_dip_and_mujocos_bound_would_allow_one():
