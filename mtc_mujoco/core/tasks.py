@@ -50,7 +50,7 @@ class Task:
     cost_s: its rough duration [s] on one core; the longest path of costs goes first.
     here: run in this process (cheap work on other results, loading neither library).
     fresh: run in a worker that has run no other task (a library that keeps state from its
-        first use in a process: `studies.optimal.moco.check_activation_dynamics`).
+        first use in a process: `studies.optimal.moco_model.check_activation_dynamics`).
     """
 
     key: str

@@ -10,13 +10,11 @@ from typing import Any
 from mtc_mujoco.core.errors import RunFailure
 from mtc_mujoco.core.isolation import run_apart
 from mtc_mujoco.core.parameters import Parameters
-from mtc_mujoco.studies.optimal.moco import (
-    MIN_MESH_INTERVALS,
+from mtc_mujoco.studies.optimal.moco import MIN_MESH_INTERVALS, check_moco_problem, moco_params
+from mtc_mujoco.studies.optimal.moco_model import (
     MUSCLE_PATH,
     check_activation_dynamics,
-    check_moco_problem,
     moco_model,
-    moco_params,
     osim_module,
 )
 

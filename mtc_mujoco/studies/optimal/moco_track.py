@@ -1,6 +1,6 @@
 """Tracking a recording with OpenSim Moco: the cross-check of `studies.optimal.track`.
 
-The same problem on the package's OpenSim model (`moco.moco_model`, De Groote's curves): from
+The same problem on the package's OpenSim model (`moco_model.moco_model`, De Groote's curves): from
 quiet standing at the recorded weight over the recording's fixed window, a
 `MocoOutputTrackingGoal` on the vertical force of the toe hinge's reaction on the plate
 (``reaction_on_child``, a SpatialVec: index 4, the force's y), divided by the window and
@@ -25,10 +25,10 @@ from mtc_mujoco.core.errors import RunFailure
 from mtc_mujoco.core.interrupts import interrupts_kept
 from mtc_mujoco.core.isolation import run_apart
 from mtc_mujoco.core.parameters import Parameters
-from mtc_mujoco.studies.optimal.moco import (
+from mtc_mujoco.studies.optimal.moco import configure_solver
+from mtc_mujoco.studies.optimal.moco_model import (
     MUSCLE_PATH,
     check_activation_dynamics,
-    configure_solver,
     coordinate_path,
     moco_model,
     multiplier_bound_N,
@@ -103,7 +103,7 @@ def _track_here(params: Parameters, time_s: np.ndarray, force_N: np.ndarray, wei
 
 
 def _states(osim: Any, problem: Any, params: Parameters, guess: dict[str, np.ndarray]) -> None:
-    """The states' bounds (`moco.state_bounds`), the start from the guess's first values."""
+    """The states' bounds (`moco_model.state_bounds`), the start from the guess's first values."""
     from mtc_mujoco.core.muscle_law import HillMuscle
     from mtc_mujoco.core.parameters import MAX_INITIAL_DORSIFLEXION_RAD
 

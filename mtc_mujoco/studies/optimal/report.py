@@ -15,7 +15,8 @@ from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.report_section import FigureSpec, MainRuns, ReportSection
 from mtc_mujoco.core.tasks import Task, run_tasks
 from mtc_mujoco.studies.optimal.found import Found
-from mtc_mujoco.studies.optimal.moco import ACTIVATION_SMOOTHING, MocoComparison
+from mtc_mujoco.studies.optimal.moco import MocoComparison
+from mtc_mujoco.studies.optimal.moco_model import ACTIVATION_SMOOTHING
 from mtc_mujoco.studies.optimal.options import (
     ACTIVATION_SWITCH_WIDTH,
     MOCO_MESH,

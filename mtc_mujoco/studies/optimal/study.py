@@ -120,7 +120,7 @@ def job_task(job: OptimalJob, key: str) -> Task:
 
 def moco_task(task: MocoTask, key: str) -> Task:
     """The Moco comparison (`run_moco`) as a task: OpenSim in a worker that has run nothing
-    else (`moco.check_activation_dynamics`); the package's solve of the same problem runs
+    else (`moco_model.check_activation_dynamics`); the package's solve of the same problem runs
     apart from it (`core.isolation`)."""
     return Task(key=key, call=run_moco, args=(task,), library="opensim", label="OpenSim Moco",
                 cost_s=MOCO_COST_S, fresh=True)
