@@ -6,7 +6,7 @@ n_heel = 1/l2, C_muscle = 1/k_m, J, m, W, k2), its taut-tendon branch must be, i
     dq/dt = (F'(t) - k_m (l2 - l1) omega) / (g'(q) + k_m),     omega = p / J,
     dp/dt = J (g(q) (l2 - l1) - W l1) / (J + m l1^2),           g(q) = k2 q^2,
 
-the equations `studies.bench.suite.hand_written_toe_pivot` integrates; with the plate held
+the equations `studies.bench.bond_graph.hand_written_toe_pivot` integrates; with the plate held
 (p = 0) the closed form's x(t) solves dq/dt (`engines.closed_form`). `toe_reduction` lets sympy
 show each difference simplifies to 0.
 """
