@@ -33,7 +33,7 @@ def normal_value(name: str, value: Any) -> str:
 def variant_key(values: Mapping[str, Any], names: Sequence[str]) -> tuple[str, ...]:
     """The key of a variant: its swept values (``names``, in order) normalised. Rows read
     back and grid points match by it, and the sweep's store keys its rows by it with the
-    sweep's settings (`store.store_key`)."""
+    sweep's settings (`keys.store_key`)."""
     return tuple(normal_value(n, values[n]) for n in names)
 
 

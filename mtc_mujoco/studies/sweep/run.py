@@ -14,7 +14,7 @@ for it, bit for bit: the single MuJoCo run is a batch of one through the same fu
 
 A sweep runs under one drive (`core.drive`), held fixed: Eq. 1, whose constants may be swept,
 or a table, under which they are not read (sweeping one is refused); a table is part of the
-sweep's settings, by its content (`store.sweep_config`).
+sweep's settings, by its content (`keys.sweep_config`).
 
 A sweep resumes from its database (`DIR/sweep.sqlite`): variants already there (the same key:
 settings and normalised values) are not rerun, and every batch goes in with one transaction, so
@@ -58,6 +58,7 @@ from mtc_mujoco.studies.sweep.grid import (  # noqa: F401  (re-exported: part of
     variant_key,
     variant_parameters,
 )
+from mtc_mujoco.studies.sweep.keys import check_unique, sweep_config
 from mtc_mujoco.studies.sweep.options import DEFAULT_PLOTS, SweepOptions  # noqa: F401
 from mtc_mujoco.studies.sweep.plots import (
     check_plot_columns,
@@ -67,10 +68,8 @@ from mtc_mujoco.studies.sweep.plots import (
 )
 from mtc_mujoco.studies.sweep.store import (  # noqa: F401  (re-exported: part of this API)
     STORE_NAME,
-    check_unique,
     open_store,
     read_results,
-    sweep_config,
 )
 from mtc_mujoco.studies.sweep.table import (  # noqa: F401  (re-exported: part of this API)
     CONFIG_NAME,

@@ -37,9 +37,8 @@ from mtc_mujoco.core.input_files import (
     read_input_text,
 )
 from mtc_mujoco.core.parameters import CHOICE_FIELDS
-from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.provenance import provenance
-from mtc_mujoco.studies.sweep.grid import normal_value, variant_key
+from mtc_mujoco.studies.sweep.keys import store_key
 from mtc_mujoco.studies.sweep.table import (
     CONFIG_NAME,
     CSV_NAME,
@@ -53,73 +52,6 @@ STORE_NAME = "sweep.sqlite"
 # A database of ten million rows stays below it; a larger file is no sweep of the package's.
 MAX_STORE_BYTES = 16 * 2**30
 EXPORT_INTERVAL_S = 1.0  # while a sweep runs, the CSV is rewritten at most this often
-
-
-def sweep_config(base: RunPlan, names: Sequence[str]) -> dict[str, Any]:
-    """sweep.json's settings: what must match for a folder's sweep to be resumed (the engine,
-    scenario, given step and window, swept fields; the backend, the base run's changes and a
-    drive table, by its content, when they are not the defaults)."""
-    config: dict[str, Any] = {
-        "engine": base.engine,
-        "scenario": base.scenario,
-        "timestep_s": base.timestep_s if base.timestep_given else None,
-        "duration_s": base.duration_s if base.duration_given else None,
-        "parameters": list(names),
-    }
-    if base.backend != "cpu":  # its rows are not C MuJoCo's: a CSV holds one backend's
-        config["backend"] = base.backend
-    changed = base.params.changed_fields()
-    if changed:  # the base run's own values, however they were given (params or keywords)
-        config["base"] = changed
-    drive = base.drive.settings()
-    if drive is not None:  # a table's kind, samples, span and sha256: another is refused
-        config["drive"] = drive
-    return config
-
-
-def store_key(config: Mapping[str, Any], values: Mapping[str, Any],
-              names: Sequence[str]) -> str:
-    """The unique key of a variant's row in the store: the sweep's engine, scenario and run
-    settings, and the variant's key (`grid.variant_key`, its normalised values)."""
-    settings = {k: v for k, v in config.items() if k not in ("engine", "scenario")}
-    return json.dumps(
-        [config.get("engine"), config.get("scenario"), settings,
-         [list(pair) for pair in zip(names, variant_key(values, names), strict=True)]],
-        sort_keys=True,
-    )
-
-
-def store_keys(config: Mapping[str, Any], grid: Sequence[Mapping[str, Any]],
-               names: Sequence[str]) -> list[str]:
-    """`store_key` of every variant of ``grid``, the same text: the settings' part encoded
-    once, each variant's values by JSON's own string encoder."""
-    settings = {k: v for k, v in config.items() if k not in ("engine", "scenario")}
-    head = json.dumps([config.get("engine"), config.get("scenario"), settings], sort_keys=True)
-    head = head[:-1] + ", ["  # the list goes on with the values' list
-    text = json.encoder.encode_basestring_ascii  # (json.dumps' own, ensure_ascii)
-    return [
-        head + ", ".join(f"[{text(n)}, {text(normal_value(n, values[n]))}]" for n in names)
-        + "]]"
-        for values in grid
-    ]
-
-
-def check_unique(config: Mapping[str, Any], grid: Sequence[Mapping[str, Any]],
-                 names: Sequence[str]) -> list[str]:
-    """Every variant's key; two variants with one key (``30`` and ``30.0``) are refused."""
-    keys: list[str] = []
-    seen: dict[str, int] = {}
-    for i, key in enumerate(store_keys(config, grid, names)):
-        values = grid[i]
-        if key in seen:
-            raise ArgumentError(
-                f"variants {seen[key] + 1} and {i + 1} are the same run "
-                f"({', '.join(f'{n}={normal_value(n, values[n])}' for n in names)}); "
-                "give each value once"
-            )
-        seen[key] = i
-        keys.append(key)
-    return keys
 
 
 def _quote(name: str) -> str:

@@ -18,13 +18,8 @@ from mtc_mujoco.core.parameters import Parameters, field_names
 from mtc_mujoco.engines.mujoco import measure
 from mtc_mujoco.engines.simulate import simulate
 from mtc_mujoco.studies.sweep import run as sweep
-from mtc_mujoco.studies.sweep.store import (
-    _csv_text,
-    open_store,
-    store_key,
-    store_keys,
-    sweep_config,
-)
+from mtc_mujoco.studies.sweep.keys import store_key, store_keys, sweep_config
+from mtc_mujoco.studies.sweep.store import _csv_text, open_store
 
 
 def _all_terms(length: np.ndarray, pieces: np.ndarray) -> np.ndarray:

@@ -14,8 +14,8 @@ from mtc_mujoco.core.spec import RunSpec
 from mtc_mujoco.core.study_schema import study_keys
 from mtc_mujoco.studies.sweep import run as sweep
 from mtc_mujoco.studies.sweep.grid import variant_key
+from mtc_mujoco.studies.sweep.keys import store_key
 from mtc_mujoco.studies.sweep.options import SweepOptions
-from mtc_mujoco.studies.sweep.store import store_key
 
 SPECS = [("body_mass_kg", [30.0, 50.0])]
 
