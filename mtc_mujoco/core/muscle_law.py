@@ -1,8 +1,9 @@
 """The Hill-type muscle shared by every engine: curves, lumped triceps-surae values, activation.
 
 Curves, two sets (`hill_curves`): MuJoCo's piecewise-quadratic FL(L), FV(V) and FP(L) (MuJoCo
-4.0.1, engine_util_misc.c: mju_muscleGain / mju_muscleBias), written here once, the default; and
-De Groote et al.'s (2016) (`core.degroote_curves`, OpenSim's DeGrooteFregly2016Muscle). The
+4.0.1, engine_util_misc.c: mju_muscleGain / mju_muscleBias; `core.mujoco_curves`), the
+default; and De Groote et al.'s (2016) (`core.degroote_curves`, OpenSim's
+DeGrooteFregly2016Muscle). The
 engines that share a set use the same curves exactly. L = l_fibre / l_opt, V = v_fibre /
 (v_max l_opt) (negative when shortening). Line force: T = cos(alpha) F_max (a FL FV + FP), with
 rigid pennation (the fibre velocity cos(alpha) times the line's, power-conserving; how it
@@ -48,6 +49,17 @@ from mtc_mujoco.core.degroote_curves import (  # noqa: F401 (the second set, nam
     degroote_tendon_force,
     degroote_tendon_length,
 )
+from mtc_mujoco.core.mujoco_curves import (  # noqa: F401 (the first set, named here too)
+    MILLARD_2012_ECCENTRIC_MULTIPLIER,
+    MUJOCO_LMAX,
+    MUJOCO_LMIN,
+    force_length,
+    force_velocity,
+    fpmax_for_passive_strain,
+    inverse_force_velocity,
+    passive_energy,
+    passive_force,
+)
 
 # a(t), an activation or excitation as a function of time [s]
 TimeFunction: TypeAlias = Callable[[npt.ArrayLike], Real]
@@ -61,12 +73,9 @@ RAJAGOPAL_2016_TRICEPS_SURAE = {
 }
 # max_contraction_velocity of the model's muscles, in optimal fibre lengths per second.
 RAJAGOPAL_2016_MAX_CONTRACTION_VELOCITY_PER_S = 10.0
-# Millard 2012 defaults in that model: passive fibre strain 0.7 at one normalised force, the
-# eccentric force-velocity multiplier 1.4.
+# Millard 2012 defaults in that model: passive fibre strain 0.7 at one normalised force (its
+# eccentric force-velocity multiplier, 1.4, is `mujoco_curves.MILLARD_2012_ECCENTRIC_MULTIPLIER`).
 MILLARD_2012_PASSIVE_STRAIN = 0.7
-MILLARD_2012_ECCENTRIC_MULTIPLIER = 1.4
-# MuJoCo's <muscle> defaults for the active force-length range (normalised lengths).
-MUJOCO_LMIN, MUJOCO_LMAX = 0.5, 1.6
 # MuJoCo's <muscle> default activation and deactivation time constants (dynprm), the same as
 # Thelen (2003) and the Leg39 OpenSim model: 10 ms and 40 ms.
 MUJOCO_TAU_ACTIVATION_S, MUJOCO_TAU_DEACTIVATION_S = 0.01, 0.04
@@ -109,67 +118,6 @@ def lumped_triceps_surae(
 
 
 LUMPED = lumped_triceps_surae()
-
-
-# --- MuJoCo's curves ---------------------------------------------------------------------------
-def force_length(L: npt.ArrayLike, lmin: float = MUJOCO_LMIN, lmax: float = MUJOCO_LMAX) -> Real:
-    """Active force-length FL(L), 1 at L = 1, zero outside [lmin, lmax] (dimensionless)."""
-    L = np.asarray(L, dtype=float)
-    a, b = 0.5 * (lmin + 1.0), 0.5 * (1.0 + lmax)
-    x1 = (L - lmin) / (a - lmin)
-    x2 = (1.0 - L) / (1.0 - a)
-    x3 = (L - 1.0) / (b - 1.0)
-    x4 = (lmax - L) / (lmax - b)
-    out = np.select(
-        [L < lmin, L <= a, L <= 1.0, L <= b, L <= lmax],
-        [0.0, 0.5 * x1 * x1, 1.0 - 0.5 * x2 * x2, 1.0 - 0.5 * x3 * x3, 0.5 * x4 * x4],
-        0.0,
-    )
-    return out[()] if out.ndim == 0 else out
-
-
-def force_velocity(V: npt.ArrayLike, fvmax: float = MILLARD_2012_ECCENTRIC_MULTIPLIER) -> Real:
-    """Force-velocity FV(V): 0 at V <= -1, 1 at V = 0, fvmax for lengthening V >= fvmax - 1."""
-    V = np.asarray(V, dtype=float)
-    y = fvmax - 1.0
-    out = np.select(
-        [V <= -1.0, V <= 0.0, V <= y],
-        [0.0, (V + 1.0) ** 2, fvmax - (y - V) ** 2 / y],
-        fvmax,
-    )
-    return out[()] if out.ndim == 0 else out
-
-
-def inverse_force_velocity(f: float, fvmax: float = MILLARD_2012_ECCENTRIC_MULTIPLIER) -> float:
-    """V with FV(V) = f, for 0 <= f < fvmax (closed form of the two quadratic branches).
-
-    Outside that range there is no finite velocity: f < 0 maps to -1 (the fastest shortening)
-    and f >= fvmax is refused, as the muscle cannot hold more than fvmax times its isometric
-    force in this model.
-    """
-    f = float(f)
-    y = fvmax - 1.0
-    if f >= fvmax:
-        raise FloatingPointError(
-            f"the muscle is asked for {f:.4g} times its isometric force, above fvmax = {fvmax:g}"
-        )
-    if f <= 1.0:
-        return math.sqrt(max(f, 0.0)) - 1.0
-    return y - math.sqrt((fvmax - f) * y)
-
-
-def passive_force(L: npt.ArrayLike, lmax: float = MUJOCO_LMAX, fpmax: float = 1.0) -> Real:
-    """Passive force-length FP(L), 0 for L <= 1, quadratic to L = b = (1 + lmax)/2, then linear."""
-    L = np.asarray(L, dtype=float)
-    b = 0.5 * (1.0 + lmax)
-    x = (L - 1.0) / (b - 1.0)
-    out = np.select([L <= 1.0, L <= b], [0.0, fpmax * 0.5 * x * x], fpmax * (0.5 + x - 1.0))
-    return out[()] if out.ndim == 0 else out
-
-
-def fpmax_for_passive_strain(strain: float, lmax: float = MUJOCO_LMAX) -> float:
-    """MuJoCo's fpmax that gives one normalised passive force at L = 1 + strain."""
-    return 1.0 / float(passive_force(1.0 + strain, lmax=lmax, fpmax=1.0))
 
 
 # --- the muscle of one Parameters object ------------------------------------------------------
@@ -486,14 +434,3 @@ def mujoco_muscle_prm(params: HillFields) -> list[float]:
         muscle.fpmax,
         muscle.fvmax,
     ]
-
-
-def passive_energy(L: npt.ArrayLike, lmax: float = MUJOCO_LMAX, fpmax: float = 1.0) -> Real:
-    """The integral of FP from L = 1 to L (in units of F_max l_opt)."""
-    L = np.asarray(L, dtype=float)
-    b = 0.5 * (1.0 + lmax)
-    x = np.clip((L - 1.0) / (b - 1.0), 0.0, 1.0)
-    quadratic = 0.5 * (b - 1.0) * x**3 / 3.0
-    over = np.maximum(L - b, 0.0)
-    out = fpmax * (quadratic + 0.5 * over + over**2 / (2.0 * (b - 1.0)))
-    return out[()] if out.ndim == 0 else out
