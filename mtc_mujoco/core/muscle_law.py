@@ -402,7 +402,7 @@ def check_hill(params: HillFields) -> None:
         )
     check_holding(params, muscle.holding_activation())
     # Eq. 1's activation within [0, 1] (where the activation follows Eq. 1) is checked with the
-    # run's drive (`core.drive.check_drive`): an activation table does not read Eq. 1.
+    # run's drive (`core.drive_checks.check_drive`): an activation table does not read Eq. 1.
 
 
 def lengthrange(params: HillFields, actuator_length_at_start_m: float) -> tuple[float, float]:

@@ -17,7 +17,8 @@ from __future__ import annotations
 import math
 from typing import Any, cast
 
-from mtc_mujoco.core.drive import EQUATION_ONE, Drive, check_drive
+from mtc_mujoco.core.drive import EQUATION_ONE, Drive
+from mtc_mujoco.core.drive_checks import check_drive
 from mtc_mujoco.core.drive_files import read_drive
 from mtc_mujoco.core.engine import Engine
 from mtc_mujoco.core.errors import ArgumentError, MissingDependency, UnsupportedRun, either

@@ -19,7 +19,8 @@ from typing import Any
 
 import numpy as np
 
-from mtc_mujoco.core.drive import EQUATION_ONE, Drive, check_drive
+from mtc_mujoco.core.drive import EQUATION_ONE, Drive
+from mtc_mujoco.core.drive_checks import check_drive
 from mtc_mujoco.core.parameters import MAX_INITIAL_DORSIFLEXION_RAD, Parameters
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.run_options import SCENARIOS, check_choice
