@@ -457,6 +457,12 @@ def _field_set() -> frozenset[str]:
     return frozenset(_field_names())
 
 
+def check_field_name(name: str) -> None:
+    """Refuse a name that is no `Parameters` field (ArgumentError listing the fields)."""
+    if name not in _field_set():
+        raise ArgumentError(f"unknown parameter {name!r}; valid names: {', '.join(field_names())}")
+
+
 def parse_assignment(text: str) -> tuple[str, object]:
     """Parse a CLI ``NAME=VALUE`` into a field name and a typed value."""
     name, sep, raw = text.partition("=")
@@ -465,8 +471,7 @@ def parse_assignment(text: str) -> tuple[str, object]:
         raise ArgumentError(
             f"<fixed> {text!r} is malformed; write NAME=VALUE, e.g. body_mass_kg=60"
         )
-    if name not in field_names():
-        raise ArgumentError(f"unknown parameter {name!r}; valid names: {', '.join(field_names())}")
+    check_field_name(name)
     if name in CHOICE_FIELDS:
         return name, raw
     try:

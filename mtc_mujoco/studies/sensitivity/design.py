@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from mtc_mujoco.core.errors import ArgumentError
-from mtc_mujoco.core.parameters import field_names
+from mtc_mujoco.core.parameters import check_field_name
 from mtc_mujoco.core.run_options import check_choice
 from mtc_mujoco.core.validation import count_text
 from mtc_mujoco.studies.sensitivity.options import METHODS
@@ -35,8 +35,7 @@ def parse_range(text: str) -> Range:
     parts = raw.split(":")
     if not sep or not name or len(parts) != 2:
         raise ArgumentError(f"<ranges> {text!r} must be NAME=LOW:HIGH, e.g. body_mass_kg=30:60")
-    if name not in field_names():
-        raise ArgumentError(f"unknown parameter {name!r}; valid names: {', '.join(field_names())}")
+    check_field_name(name)
     if name == "tendon_law":
         raise ArgumentError("tendon_law is a choice, not a number; give numeric parameters")
     try:

@@ -10,7 +10,7 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 from mtc_mujoco.core.errors import ArgumentError
-from mtc_mujoco.core.parameters import CHOICE_FIELDS, Parameters, field_names
+from mtc_mujoco.core.parameters import CHOICE_FIELDS, Parameters, check_field_name
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.reads import unread_by, why_unread
 from mtc_mujoco.core.validation import count_text
@@ -46,8 +46,7 @@ def parse_param_spec(text: str) -> tuple[str, list[Any]]:
             f"<specs> {text!r} is malformed; write NAME=START:STOP:N or NAME=v1,v2,... "
             "e.g. body_mass_kg=30:60:4"
         )
-    if name not in field_names():
-        raise ArgumentError(f"unknown parameter {name!r}; valid names: {', '.join(field_names())}")
+    check_field_name(name)
     values: list[Any]
     if name in CHOICE_FIELDS:
         if ":" in raw:
