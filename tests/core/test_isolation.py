@@ -88,5 +88,7 @@ def test_the_opensim_engine_and_its_export_run_after_casadi_was_loaded(tmp_path)
                               timeout=300)
     assert done.returncode == 0, done.stderr
     peak = next(line for line in done.stdout.splitlines() if line.startswith("peak "))
-    assert float(peak.split()[1]) > 1300.0  # F(0) = C = 1300 N, rising
+    from mtc_mujoco.core.parameters import Parameters
+
+    assert float(peak.split()[1]) > Parameters().force_offset_N  # F(0) = C, rising
     assert (tmp_path / "leg.osim").stat().st_size > 0
