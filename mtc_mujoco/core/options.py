@@ -30,6 +30,9 @@ def option(default: Any = dataclasses.MISSING, doc: str = "", *, flag: str | Non
     return dataclasses.field(default=default, metadata=metadata)
 
 
+_FIELD_NAMES: dict[type, tuple[str, ...]] = {}
+
+
 class Options:
     """The base of every options class (a frozen, keyword-only dataclass of `option` fields)."""
 
@@ -39,7 +42,11 @@ class Options:
     @classmethod
     def field_names(cls) -> tuple[str, ...]:
         """The fields, in declaration order."""
-        return tuple(f.name for f in dataclasses.fields(cls))  # type: ignore[arg-type]
+        names = _FIELD_NAMES.get(cls)
+        if names is None:  # a dataclass's fields are fixed once the class is made
+            names = _FIELD_NAMES[cls] = tuple(
+                f.name for f in dataclasses.fields(cls))  # type: ignore[arg-type]
+        return names
 
     @classmethod
     def doc(cls, name: str) -> str:

@@ -66,28 +66,27 @@ class RunSpec(Options):
         """The spec a call describes: ``spec`` (a RunSpec, or the scenario's name), ``engine``
         and keyword ``fields`` (the spec's own, else `Parameters` fields, which become
         overrides); ``default_engine`` is the entry's engine when none is given."""
-        if isinstance(spec, RunSpec):
-            base = spec
-        elif spec is None or isinstance(spec, str):
-            start: dict[str, Any] = {"scenario": spec} if spec is not None else {}
-            if default_engine:
-                start["engine"] = default_engine
-            base = cls(**start)
-        else:
+        if not (spec is None or isinstance(spec, str | RunSpec)):
             raise ArgumentError(
                 f"<scenario> must be a scenario's name or a RunSpec, got {type(spec).__name__}")
         mine, rest = cls.split(fields)
         if engine is not None:
             mine["engine"] = engine
-        from mtc_mujoco.core.parameters import field_names
-
-        unknown = sorted(set(rest) - set(field_names()))
-        if unknown:
-            own = ", ".join(n for n in cls.field_names() if n != "overrides")
-            raise ArgumentError(
-                f"unknown parameter {unknown[0]!r}; valid names: {', '.join(field_names())} "
-                f"(and the run's own choices: {own})"
-            )
         if rest:
-            mine["overrides"] = {**dict(mine.get("overrides", base.overrides)), **rest}
-        return dataclasses.replace(base, **mine) if mine else base
+            from mtc_mujoco.core.parameters import field_names
+
+            unknown = sorted(set(rest) - set(field_names()))
+            if unknown:
+                own = ", ".join(n for n in cls.field_names() if n != "overrides")
+                raise ArgumentError(
+                    f"unknown parameter {unknown[0]!r}; valid names: "
+                    f"{', '.join(field_names())} (and the run's own choices: {own})"
+                )
+            given = spec.overrides if isinstance(spec, RunSpec) else {}
+            mine["overrides"] = {**dict(mine.get("overrides", given)), **rest}
+        if isinstance(spec, RunSpec):
+            return dataclasses.replace(spec, **mine) if mine else spec
+        start: dict[str, Any] = {"scenario": spec} if spec is not None else {}
+        if default_engine:
+            start["engine"] = default_engine
+        return cls(**{**start, **mine})

@@ -15,6 +15,8 @@ it when it runs.
 from __future__ import annotations
 
 import math
+import threading
+import weakref
 from typing import Any, cast
 
 from mtc_mujoco.core.drive import EQUATION_ONE, Drive
@@ -117,8 +119,10 @@ def make_plan(spec: RunSpec | str | None = None, engine: str | None = None, /, *
     if check_reads:
         check_fields_read(capabilities.reads, capabilities.label, scenario, params, given, table)
     check_plan(engine, scenario, params, table)
-    return _resolved(scenario, engine, pivot, backend, table, duration_s, timestep_s, params,
+    plan = _resolved(scenario, engine, pivot, backend, table, duration_s, timestep_s, params,
                      s.preset)
+    _remember(plan)
+    return plan
 
 
 def check_made(plan: object) -> None:
@@ -127,9 +131,33 @@ def check_made(plan: object) -> None:
     runs them, the step is within its stability bound, the limits hold)."""
     if not isinstance(plan, RunPlan):
         raise ArgumentError(f"<plan> must be a RunPlan, got {type(plan).__name__}")
+    if _was_made(plan):
+        return
     make_plan(plan.scenario, plan.engine, pivot=plan.pivot, duration_s=plan.duration_s,
               timestep_s=plan.timestep_s, params=plan.params, backend=plan.backend,
               check_reads=False, drive=plan.drive)
+
+
+# The plans `make_plan` returned in this process, the latest MADE_KEPT, by identity: `simulate`
+# runs the very plan it made, and `check_made` of it would repeat checks that cost a fifth of
+# a MuJoCo paper run. A plan read back or built by hand, equal or not, is checked in full.
+MADE_KEPT = 256
+_MADE: dict[int, weakref.ref[RunPlan]] = {}
+_MADE_LOCK = threading.Lock()  # a sweep's threads make and run plans at once
+
+
+def _remember(plan: RunPlan) -> None:
+    """Keep ``plan`` among the checked ones (the oldest dropped past MADE_KEPT)."""
+    with _MADE_LOCK:
+        _MADE[id(plan)] = weakref.ref(plan)
+        if len(_MADE) > MADE_KEPT:
+            del _MADE[next(iter(_MADE))]
+
+
+def _was_made(plan: RunPlan) -> bool:
+    """Whether ``plan`` itself (not an equal one) came from `make_plan` in this process."""
+    kept = _MADE.get(id(plan))
+    return kept is not None and kept() is plan
 
 
 def preset_base(preset: str | None, params: Parameters | None) -> Parameters | None:
