@@ -164,7 +164,8 @@ def test_the_default_window_is_the_tables_end_and_a_longer_one_is_refused():
 
 
 def test_mujoco_control_range_and_keyframe_follow_the_table():
-    from mtc_mujoco.engines.mujoco.model import build_model, diff_models, spec_for, variant_model
+    from mtc_mujoco.engines.mujoco.model import build_model, spec_for
+    from mtc_mujoco.engines.mujoco.variants import diff_models, variant_model
 
     # a force whose largest value lies between two samples: the range is the spline's
     times = np.linspace(0.0, 0.6, 7)

@@ -12,12 +12,12 @@ from mtc_mujoco.core.parameters import Parameters
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.validation import ArgumentError
 from mtc_mujoco.engines.mujoco.batch import run_on_models, run_plans
-from mtc_mujoco.engines.mujoco.model import (
+from mtc_mujoco.engines.mujoco.model import build_model
+from mtc_mujoco.engines.mujoco.structure import structure
+from mtc_mujoco.engines.mujoco.variants import (
     apply_batch,
     apply_parameters,
-    build_model,
     diff_models,
-    structure,
     template,
     variant_model,
 )

@@ -34,6 +34,7 @@ from mtc_mujoco.core.parameters import COUNTER_MOVEMENT_START, Parameters
 from mtc_mujoco.engines.registry import make_plan, plan_variant
 from mtc_mujoco.engines.simulate import simulate
 from mtc_mujoco.engines.warp import batch as wb
+from mtc_mujoco.engines.warp import support
 
 pytestmark = pytest.mark.slow  # the first call compiles (~50 s cold cache, ~2 s warm)
 
@@ -137,8 +138,8 @@ def test_unsupported_model_feature_is_refused_in_one_line():
     xml = """<mujoco><option solver="PGS"/><worldbody><body><joint type="slide"/>
     <geom size="0.1" mass="1"/></body></worldbody></mujoco>"""
     model = mujoco.MjModel.from_xml_string(xml)
-    with pytest.raises(wb.WarpUnsupported, match="use backend cpu") as error:  # CLI: --backend
-        wb.put_model_checked(model)
+    with pytest.raises(support.WarpUnsupported, match="use backend cpu") as error:  # CLI: --backend
+        support.put_model_checked(model)
     assert "\n" not in str(error.value)
 
 
@@ -156,7 +157,7 @@ def test_unknown_device_is_refused_in_one_line():
 def test_without_the_extra_the_message_names_it():
     code = (
         "import sys; sys.modules['warp'] = None\n"  # as if warp-lang were not installed
-        "from mtc_mujoco.engines.warp.batch import load_warp\n"
+        "from mtc_mujoco.engines.warp.support import load_warp\n"
         "try:\n    load_warp()\nexcept RuntimeError as e:\n    print(e)\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)

@@ -2,7 +2,7 @@
 
 `run_plans(plans)` groups plans by (model structure, samples, step); each group writes its
 variants' numbers into a pool of copies of the structure's compiled template
-(`model.apply_batch`, bit-identical to a spec compile), builds every variant's controls at once
+(`variants.apply_batch`, bit-identical to a spec compile), builds every variant's controls at once
 (its drive at the step times), rolls out with one `Rollout.rollout(..., skip_checks=True)` call
 per chunk for `POOL_SIZE` variants (the free scenario in `CHUNK_S` chunks, each variant dropped
 at its take-off; every chunk starts from a zero solver warm start, so the chunking is part of
@@ -28,9 +28,10 @@ from mtc_mujoco.core.schema import SUMMARY_KEYS
 from mtc_mujoco.core.takeoff import Takeoff
 from mtc_mujoco.engines.mujoco import measure
 from mtc_mujoco.engines.mujoco.controller import control_sequence
-from mtc_mujoco.engines.mujoco.model import apply_batch, model_index, structure, template
 from mtc_mujoco.engines.mujoco.quiet import mujoco
+from mtc_mujoco.engines.mujoco.structure import structure
 from mtc_mujoco.engines.mujoco.variant_fields import ModelIndex
+from mtc_mujoco.engines.mujoco.variants import apply_batch, model_index, template
 
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
 CHUNK_S = 0.01  # the free scenario is rolled out in chunks of this length to stop at take-off

@@ -1,11 +1,11 @@
 """The structure of the MuJoCo model: what a compile's array sizes, actuator types and names
 depend on, as a hashable key.
 
-Most Parameters fields are numbers written into one compiled model (`model.apply_batch`); a few
+Most Parameters fields are numbers written into one compiled model (`variants.apply_batch`); a few
 choices change what the compiler builds: the muscle model (Eq. 1's force actuator or MuJoCo's
 muscle gain and bias), the Hill muscle's activation dynamics (an actuator state, na = 1) and the
 Thelen tendon (a spline of dead-band tendons; `thelen_spline.KNOTS_PER_TOE` fixes its pieces, so
-it is one structure). `model.template(key)` is compiled once per key.
+it is one structure). `variants.template(key)` is compiled once per key.
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """A variant's geometry, masses, inertias and tendon springs as model-field arrays: the numbers
 `model.build_spec` sets, computed for a batch in numpy (the operations of a one-by-one write,
-so the same bits) and written by `model.apply_batch` into copies of the structure's template.
+so the same bits) and written by `variants.apply_batch` into copies of the structure's template.
 
 Each function fills (B, ...) arrays of a dict of model fields from (B,) columns of numbers
 (`model._variant_scalars`); the ids come from a `ModelIndex`.

@@ -1,7 +1,7 @@
 """Many MuJoCo variants as one batched MuJoCo Warp run, on the CPU or a CUDA GPU.
 
 `run_warp_batch(plans)` gives each plan's row in the form the C MuJoCo path gives it (the row a
-sweep writes): every variant's model is the C path's (`model.variant_model`), the fields that
+sweep writes): every variant's model is the C path's (`variants.variant_model`), the fields that
 differ between variants are uploaded with one entry per world
 (`mujoco_warp.put_model(batch_sizes=...)`), each world starts from its own keyframe, the drive is
 a device table (step, world) copied into the controls by a kernel, and one step is captured as a
@@ -10,159 +10,41 @@ graph and replayed. The sensors go through the C path's own `measure.finish` and
 stepped in `CHUNK_S` chunks like the C path, each world cut at its take-off.
 
 MuJoCo Warp computes in float32 (C MuJoCo in float64), so a warp batch is for exploring, not for
-bit-identical rows; its kernels compile on the first call in a fresh cache (`kernel_cache_dir`).
-How far it is from C MuJoCo and what the compilation costs: the docs' beyond-one-machine tutorial.
+bit-identical rows; its kernels compile on the first call in a fresh cache
+(`support.kernel_cache_dir`). How far it is from C MuJoCo and what the compilation costs: the
+docs' beyond-one-machine tutorial.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import functools
-import os
 import time
-from collections.abc import Sequence
-from pathlib import Path
 from types import ModuleType
 from typing import Any, TypeAlias
 
 import numpy as np
 
-from mtc_mujoco.core.errors import ArgumentError, MissingDependency, SimulationDiverged
+from mtc_mujoco.core.errors import SimulationDiverged
 from mtc_mujoco.core.plan import RunPlan
 from mtc_mujoco.core.results import BatchRow
 from mtc_mujoco.core.takeoff import Takeoff
 from mtc_mujoco.engines.mujoco.batch import CHUNK_S, STATE_SPEC, mujoco_summary
 from mtc_mujoco.engines.mujoco.controller import control_sequence
 from mtc_mujoco.engines.mujoco.measure import finish, takeoff_index
-from mtc_mujoco.engines.mujoco.model import variant_model
 from mtc_mujoco.engines.mujoco.quiet import mujoco
+from mtc_mujoco.engines.mujoco.variants import variant_model
+from mtc_mujoco.engines.warp.support import (
+    WarpUnsupported,
+    check_device,
+    differing_fields,
+    kernels,
+    load_warp,
+    put_model_checked,
+)
 
-WARP_EXTRA = "pip install 'mtc_mujoco[warp]'"
 # Host memory for one launch's recorded sensors (float32, steps x worlds x sensors); a larger
 # batch runs as several launches of at most this many bytes each.
 RECORD_BUDGET_BYTES = 1 << 30
-# dof_length weights the velocity norm of sleeping only (sleep is off in this model) and is not
-# batchable in mujoco_warp 4.0; it differs with the foot's size.
-IGNORED_FIELDS = frozenset({"dof_length"})
-
-
-class WarpUnsupported(ArgumentError):
-    """The model or the variants use something MuJoCo Warp cannot run; the message says what."""
-
-
-# --------------------------------------------------------------------------------------------
-# Loading warp (optional extra) and its kernels
-# --------------------------------------------------------------------------------------------
-def kernel_cache_dir() -> Path:
-    """Where warp keeps compiled kernels: $WARP_CACHE_PATH if set, else ~/.cache/mtc_mujoco/warp."""
-    env = os.environ.get("WARP_CACHE_PATH")
-    return Path(env) if env else Path.home() / ".cache" / "mtc_mujoco" / "warp"
-
-
-@functools.cache
-def load_warp() -> tuple[ModuleType, ModuleType]:
-    """(warp, mujoco_warp), initialised once with the kernel cache; one-line error if absent."""
-    try:
-        import warp as wp
-    except ImportError:
-        raise MissingDependency(
-            f"<backend> warp needs MuJoCo Warp, which is not installed; {WARP_EXTRA}"
-        ) from None
-    cache = kernel_cache_dir()
-    cache.mkdir(parents=True, exist_ok=True)
-    wp.config.kernel_cache_dir = str(cache)  # read by wp.init(), so set first
-    # Module loads are logged at INFO, "no CUDA driver" at WARNING; `warp_devices` says which
-    # devices there are, so only errors are printed.
-    wp.config.log_level = wp.LOG_ERROR
-    try:
-        import mujoco_warp as mjw
-    except ImportError:
-        raise MissingDependency(
-            f"<backend> warp needs mujoco_warp, which is not installed; {WARP_EXTRA}"
-        ) from None
-    wp.init()
-    return wp, mjw
-
-
-def warp_devices() -> list[str]:
-    """The devices warp can run on here: "cpu" and every "cuda:N"."""
-    wp, _ = load_warp()
-    return [str(d) for d in wp.get_devices()]
-
-
-def check_device(device: str) -> None:
-    """Refuse, in one line, a device warp does not have here."""
-    devices = warp_devices()
-    if device not in devices:
-        raise ArgumentError(
-            f"warp device {device!r} is not available here; choose one of {', '.join(devices)}"
-        )
-
-
-def _kernels() -> tuple[Any, Any, Any]:
-    """The per-step kernels (their module imports warp, an optional extra)."""
-    load_warp()
-    from mtc_mujoco.engines.warp import kernels as warp_kernels
-    return warp_kernels.set_ctrl, warp_kernels.record, warp_kernels.advance
-
-
-# --------------------------------------------------------------------------------------------
-# Which model fields differ between variants
-# --------------------------------------------------------------------------------------------
-def _spec_fields(cls: Any) -> tuple[set[str], set[str]]:
-    """(array fields of a mujoco_warp dataclass, those with a per-world leading dimension '*')."""
-    arrays: set[str] = set()
-    batched: set[str] = set()
-    for f in dataclasses.fields(cls):
-        shape = getattr(f.type, "shape", None)
-        if isinstance(shape, tuple) and shape:
-            arrays.add(f.name)
-            if shape[0] == "*":
-                batched.add(f.name)
-    return arrays, batched
-
-
-def differing_fields(models: list[mujoco.MjModel]) -> tuple[list[str], list[str]]:
-    """(model fields, option fields) that differ between the compiled variants.
-
-    Raises WarpUnsupported when one of them cannot have a value per world in mujoco_warp.
-    """
-    _, mjw = load_warp()
-    arrays, batched = _spec_fields(mjw.Model)
-    _, opt_batched = _spec_fields(mjw.Option)
-    base = models[0]
-    model_out: list[str] = []
-    refused: list[str] = []
-    for name in sorted(arrays):
-        value = getattr(base, name, None)
-        # Keyframes are not used on the device: each world's start state is uploaded itself.
-        if not isinstance(value, np.ndarray) or name in IGNORED_FIELDS or name.startswith("key_"):
-            continue
-        if any(not np.array_equal(getattr(m, name), value) for m in models[1:]):
-            (model_out if name in batched else refused).append(name)
-    opt_out: list[str] = []
-    for name in ("timestep", "gravity", "wind", "magnetic", "density", "viscosity"):
-        value = getattr(base.opt, name)
-        if any(not np.array_equal(getattr(m.opt, name), value) for m in models[1:]):
-            (opt_out if name in opt_batched else refused).append("opt." + name)
-    if refused:
-        raise WarpUnsupported(
-            f"MuJoCo Warp cannot vary {', '.join(refused)} between worlds of one batch; run "
-            "these variants with <backend> cpu"
-        )
-    return model_out, opt_out
-
-
-def put_model_checked(mjm: mujoco.MjModel, nworld: int = 1, fields: Sequence[str] = ()) -> Any:
-    """`mujoco_warp.put_model` with `fields` per world; its NotImplementedError (a feature
-    MuJoCo Warp lacks) becomes a one-line WarpUnsupported naming the feature."""
-    _, mjw = load_warp()
-    try:
-        return mjw.put_model(mjm, batch_sizes={f: nworld for f in fields})
-    except NotImplementedError as error:
-        raise WarpUnsupported(
-            f"MuJoCo Warp does not support this model ({error}); use <backend> cpu"
-        ) from None
 
 
 def check_warp_model(plan: RunPlan) -> None:
@@ -278,7 +160,7 @@ class WarpLaunch:
         self.graph: Any = None  # the captured step (warp's Graph), once `steps` has run
 
     def _one_step(self) -> None:
-        set_ctrl, record, advance = _kernels()
+        set_ctrl, record, advance = kernels()
         wp, m, d = self.wp, self.m, self.d
         wp.launch(set_ctrl, dim=(d.nworld, m.nu), inputs=[self.table, self.counter, d.ctrl])
         self.mjw.step(m, d)

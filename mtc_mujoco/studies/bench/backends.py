@@ -88,7 +88,7 @@ def available_backends() -> list[str]:
     """ "mujoco-c" and, with the warp extra, "warp:cpu" and "warp:cuda:N" for each GPU."""
     names = ["mujoco-c"]
     try:
-        from mtc_mujoco.engines.warp.batch import warp_devices
+        from mtc_mujoco.engines.warp.support import warp_devices
 
         names += [f"warp:{device}" for device in warp_devices()]
     except MissingDependency:  # the extra is not installed

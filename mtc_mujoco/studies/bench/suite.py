@@ -72,7 +72,7 @@ SOBOL_RANGES = (
 # (a) one paper run against bare stepping
 # --------------------------------------------------------------------------------------------
 def _single_run(repeats: int) -> Figures:
-    from mtc_mujoco.engines.mujoco.model import variant_model
+    from mtc_mujoco.engines.mujoco.variants import variant_model
 
     result = simulate("paper", "mujoco")
     steps = len(result.timeseries["time_s"])
@@ -134,7 +134,7 @@ def _sweep_figures(scenario: str, specs: Sequence[GridSpec], out: Path, wall: fl
                    threads: int) -> Figures:
     """A finished sweep's figures: its variants, failures, wall time and steps, and the bare
     stepping rates of a sample of the same variants' models (one thread; all workers)."""
-    from mtc_mujoco.engines.mujoco.model import variant_model
+    from mtc_mujoco.engines.mujoco.variants import variant_model
     from mtc_mujoco.engines.registry import make_plan, plan_variant
     from mtc_mujoco.studies.sweep.run import (
         CSV_NAME,

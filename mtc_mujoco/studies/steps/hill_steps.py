@@ -100,8 +100,8 @@ class Probe:
 def probe(plan: RunPlan, layout: str) -> Probe:
     """The implicit step of `plan`'s model in ``layout`` from its keyframe (`Probe`)."""
     from mtc_mujoco.core.muscle_law import HillMuscle
-    from mtc_mujoco.engines.mujoco.model import variant_model
     from mtc_mujoco.engines.mujoco.quiet import mujoco
+    from mtc_mujoco.engines.mujoco.variants import variant_model
 
     model = world_hung_model(plan) if layout == "world" else variant_model(plan)
     data = mujoco.MjData(model)
@@ -175,7 +175,7 @@ def event_flight_m(result: Result) -> float | None:
 def _row(case: str, layout: str, plan: RunPlan, graph: Result) -> StepRow:
     from mtc_mujoco.core.results import build_result
     from mtc_mujoco.engines.mujoco.batch import run_on_models
-    from mtc_mujoco.engines.mujoco.model import variant_model
+    from mtc_mujoco.engines.mujoco.variants import variant_model
 
     model = world_hung_model(plan) if layout == "world" else variant_model(plan)
     out = run_on_models([plan], [model])[0]

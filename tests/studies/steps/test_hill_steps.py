@@ -39,8 +39,8 @@ def test_the_world_hung_layout_is_the_same_mechanism():
     # Only the bead's coordinates differ: the compiled models hold the same masses, the start
     # puts every site at the same place (1e-12 m) and the mass matrices describe the same
     # kinetic energy, T M_world T^T = M_tibia with the bead's z relative to the tibia (1e-12).
-    from mtc_mujoco.engines.mujoco.model import variant_model
     from mtc_mujoco.engines.mujoco.quiet import mujoco
+    from mtc_mujoco.engines.mujoco.variants import variant_model
 
     plan = make_plan("free", "mujoco", muscle_model="hill", counter_movement=True)
     models = hill_steps.world_hung_model(plan), variant_model(plan)
