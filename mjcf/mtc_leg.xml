@@ -147,6 +147,11 @@
     <jointvel name="slot_rate" joint="ankle_slot_x"/>
     <jointvel name="junction_x_rate" joint="junction_x"/>
     <jointvel name="junction_z_rate" joint="junction_z"/>
+    <!-- The positions no sensor above reads: with foot_angle and body_height every joint's, so a
+         run's positions at each sample (a clip's frames) come from the sensors. -->
+    <jointpos name="slot_position" joint="ankle_slot_x"/>
+    <jointpos name="junction_x_position" joint="junction_x"/>
+    <jointpos name="junction_z_position" joint="junction_z"/>
   </sensor>
 
   <keyframe>

@@ -209,3 +209,24 @@ def test_mixed_steps_in_one_batch():
         single = simulate("paper", "mujoco", params=params).summary
         single.pop("parameters")
         assert single == row
+
+
+@pytest.mark.parametrize("overrides", [{}, {"muscle_model": "hill"}, {"tendon_law": "thelen"}],
+                         ids=["eq1", "hill", "thelen"])
+def test_a_paper_runs_positions_are_its_states_bit_for_bit(overrides):
+    # The paper run reads its positions at t_k from the jointpos sensors, not from a state
+    # recorded at every step: the two must be the same doubles (the clip's frames use them).
+    from mtc_mujoco.engines.mujoco import batch
+    from mtc_mujoco.engines.mujoco.variants import model_index
+
+    plan = make_plan("paper", "mujoco", **overrides)
+    key = structure(plan.params, plan.scenario)
+    assert model_index(key).qpos_sensors is not None  # every joint has its position sensor
+    model = variant_model(plan)
+    initial = batch.thread_runner().initial_states([model], [plan], key)
+    ctrl = batch.controls([plan], plan.times)
+    _, states = batch.thread_runner().roll([model], initial, ctrl, key, want_states=True)
+    from_states = batch._positions(initial[0], states[0], model.nq)
+    sensed = run_plans([plan], want_series=True)[0].arrays["qpos"]
+    assert sensed.shape == (plan.samples, model.nq)
+    assert np.array_equal(sensed, from_states)  # exact: both copy data.qpos

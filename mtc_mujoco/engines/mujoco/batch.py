@@ -158,12 +158,13 @@ def roll_group(runner: BatchRunner, models: list[mujoco.MjModel], initial: np.nd
     out = Rolled(count, len(times))
     ix = model_index(key)
     if not free:  # the whole window in one chunk: its sensor data is the record
-        sd, st = runner.roll(models, initial, ctrl, key, want_states)
+        sensed = ix.qpos_sensors  # the positions at t_k as sensor rows, where every joint has one
+        sd, st = runner.roll(models, initial, ctrl, key, want_states and sensed is None)
         out.sensordata = sd
         _check_chunk(out, models, sd, times, ix, np.arange(count))
-        if st is not None:  # want_states
-            for i in range(count):  # positions at t_k: the state before each step
-                out.qpos[i].append(_positions(initial[i], st[i], nq))
+        for i in range(count if want_states else 0):
+            out.qpos[i].append(sd[i][:, sensed] if st is None else  # (a copy)
+                               _positions(initial[i], st[i], nq))  # the state before each step
         return out
     state = np.array(initial)
     out.sensordata = np.zeros((count, len(times), models[0].nsensordata))

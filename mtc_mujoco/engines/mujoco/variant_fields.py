@@ -56,6 +56,16 @@ class ModelIndex:
         self.sensor = {
             model.sensor(i).name: int(model.sensor_adr[i]) for i in range(model.nsensor)
         }
+        # Each position's jointpos sensor, in qpos order (None if a joint has none): the
+        # positions at t_k are then sensor rows, with no state recorded at every step.
+        joints = {int(model.sensor_objid[i]): int(model.sensor_adr[i])
+                  for i in range(model.nsensor)
+                  if model.sensor_type[i] == mujoco.mjtSensor.mjSENS_JOINTPOS}
+        ok = model.nq == model.njnt and all(j in joints for j in range(model.njnt))
+        self.qpos_sensors = (np.array([joints[j] for j in sorted(range(model.njnt),
+                                                              key=lambda j: model.jnt_qposadr[j])],
+                                      dtype=np.intp)
+                             if ok else None)
 
     def radius(self, geom: int) -> float:
         """A geom's first size [m] (a sphere's radius), as every variant has it."""
