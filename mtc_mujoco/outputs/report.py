@@ -18,6 +18,7 @@ from mtc_mujoco.core.transactions import OutputSet
 from mtc_mujoco.core.validation import ArgumentError
 
 if TYPE_CHECKING:  # the main job imports every study; it is imported where a report is made
+    from mtc_mujoco.core.report_section import ReportSection
     from mtc_mujoco.outputs.main_job import MainJob
 
 DEFAULT_CLIP = dict(scenario="free", camera="side", fps=20.0, size="480x270", slowmo=8.0)
@@ -76,24 +77,26 @@ def check_clip(out: Path, clip: dict | None, make_clip: bool) -> dict:
 
 
 def write_report_into(staging: Path, clip: dict | None, jobs: int | None, *, studies: bool,
-                      desc: str) -> MainJob:
+                      desc: str, chosen: tuple[ReportSection, ...] | None = None) -> MainJob:
     """The main job (`outputs.main_job`; with ``studies`` the main-job-only sections' too),
-    its figures, the clip (None: none) and report.md into ``staging``; returns the MainJob."""
+    its figures, the clip (None: none) and report.md into ``staging``; returns the MainJob.
+    ``chosen``: the sections (default every registered one, `outputs.sections`)."""
     from mtc_mujoco.outputs import main_job
     from mtc_mujoco.outputs.sections import sections
 
+    chosen = sections() if chosen is None else chosen
     options = None
     if clip is not None:
         options = {k: v for k, v in clip.items() if k != "extension"} | {"out": clip_name(clip)}
-    job = main_job.run(sections(), jobs, studies=studies, folder=staging, clip=options,
-                       desc=desc)
-    atomic_write(staging / "report.md", report_text(job, clip))
+    job = main_job.run(chosen, jobs, studies=studies, folder=staging, clip=options, desc=desc)
+    atomic_write(staging / "report.md", report_text(job, clip, chosen))
     return job
 
 
-def report_text(job: MainJob, clip: dict | None) -> str:
-    """report.md of a collected `MainJob`: the title, every section, the clip (None: none)
-    and the provenance."""
+def report_text(job: MainJob, clip: dict | None,
+                chosen: tuple[ReportSection, ...] | None = None) -> str:
+    """report.md of a collected `MainJob`: the title, every section (``chosen``, default every
+    registered one), the clip (None: none) and the provenance."""
     from mtc_mujoco.outputs.sections import sections
     from mtc_mujoco.studies.compare.report import count_words, engines
 
@@ -105,7 +108,7 @@ def report_text(job: MainJob, clip: dict | None) -> str:
         "summaries (paper and experiment values are the references).",
         "",
     ]
-    for section in sections():
+    for section in sections() if chosen is None else chosen:
         parts += [f"## {section.heading}", "", section.text(job.runs, job.data.get(section.name)),
                   ""]
     if clip is not None:

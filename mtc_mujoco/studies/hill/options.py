@@ -8,6 +8,7 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 from mtc_mujoco.core.options import Options, option
+from mtc_mujoco.studies.kawakami.options import REPORT_OPTIONS, KawakamiOptions
 
 # The Hill choices behind a maximal-effort jump-height claim, 10 % either side of the defaults
 # (the plantar-flexion limit 45-55 deg, the start fibre length 0.95-1.05 l_opt).
@@ -24,7 +25,8 @@ _CHOICE_RANGES = (
 @dataclass(frozen=True, kw_only=True)
 class HillOptions(Options):
     """The Hill section: the curve comparison's output grid, the plantar-flexion limits run
-    beside the default, and the Morris design of the maximal-effort jump's sensitivity."""
+    beside the default, the Morris design of the maximal-effort jump's sensitivity, and
+    Kawakami's protocol."""
 
     what: ClassVar[str] = "Hill section's options"
 
@@ -41,3 +43,6 @@ class HillOptions(Options):
         cli=False)
     sensitivity_trajectories: int = option(16, "Morris trajectories (N (D + 1) MuJoCo runs)",
                                            cli=False)
+    kawakami: KawakamiOptions = option(
+        REPORT_OPTIONS, "Kawakami's protocol as the section runs it (`kawakami.options`)",
+        cli=False)

@@ -59,7 +59,7 @@ def tasks(options: HillOptions | None = None) -> list[Task]:
                 label="the Hill muscle: compare, paper scenario"),
            Task(key="hill.pair", call=run_pair, args=("mujoco",), cost_s=2.0,
                 label="the Hill muscle: MuJoCo, free scenario, NoCM and CM")]
-    parts = [*own, *jump_report.tasks(options), *kawakami_report.tasks(),
+    parts = [*own, *jump_report.tasks(options), *kawakami_report.tasks(options.kawakami),
              *hill_curves_report.tasks(options)]
     return [*parts, Task(key="hill", call=_hill, needs=("hill.paper", "hill.pair", "hill.jumps",
                                                          "hill.kawakami", "hill.curves"),

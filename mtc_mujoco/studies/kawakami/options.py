@@ -43,3 +43,7 @@ class KawakamiOptions(Options):
                          "against it")
     graph_sample_s: float = option(1e-3, "the bond graph's output grid [s] (its solver picks "
                                    "its own steps)", cli=False)
+
+
+# The report's study: both presets on MuJoCo, the bond graph beside, the default band
+REPORT_OPTIONS = KawakamiOptions(graph=True)

@@ -25,7 +25,7 @@ from mtc_mujoco.studies.kawakami.files import (
     table_rows,
 )
 from mtc_mujoco.studies.kawakami.measured import ELONGATION, FORCE
-from mtc_mujoco.studies.kawakami.options import KawakamiOptions
+from mtc_mujoco.studies.kawakami.options import REPORT_OPTIONS, KawakamiOptions
 from mtc_mujoco.studies.kawakami.protocol import MOVEMENT_LABELS, MOVEMENTS
 from mtc_mujoco.studies.kawakami.study import (
     KawakamiStudy,
@@ -35,10 +35,6 @@ from mtc_mujoco.studies.kawakami.study import (
     run_preset,
     run_study,
 )
-
-# the report's study: both presets on MuJoCo, the bond graph beside, the default band
-REPORT_OPTIONS = KawakamiOptions(graph=True)
-
 
 # The band's draws per task of the main job: whole draws (NoCM and CM), the batch `run_study`
 # makes of the report's 256 draws on two cores
