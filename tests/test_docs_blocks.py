@@ -7,11 +7,6 @@ import pytest
 from docs_blocks import ROOT, Block, blocks, check_install, run_bash, run_python, runnable
 
 PAGES = sorted(p for p in (ROOT / "docs").rglob("*.md") if runnable(p))
-# Pages whose blocks run OpenSim's Hill muscle (a DeGrooteFregly2016Muscle under OpenSim's
-# integrator, about 10 s a run: the comparisons, the exports' take-off, the MuscleAnalysis):
-# 45 s of a core in all: they run whole with the slow tests, which keeps the README's test
-# command short
-OPENSIM_HILL_PAGES = {"model/agreement.md", "tutorials/opensim.md"}
 
 
 def _name(page) -> str:
@@ -39,9 +34,7 @@ def _run(page, slow: bool) -> int:
     return ran
 
 
-@pytest.mark.parametrize("page", [pytest.param(p, marks=pytest.mark.slow)
-                                  if _name(p) in OPENSIM_HILL_PAGES else p for p in PAGES],
-                         ids=_name)
+@pytest.mark.parametrize("page", PAGES, ids=_name)
 def test_the_blocks_of_a_page_run_and_show_what_they_give(page, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     monkeypatch.setenv("MPLBACKEND", "Agg")
@@ -85,7 +78,3 @@ def test_an_unmarked_shell_command_that_is_not_the_package_fails():
     with pytest.raises(AssertionError, match="not a mtc-mujoco command"):
         run_bash(block)
 
-
-def test_the_slow_pages_are_pages_with_blocks():
-    # a renamed page would otherwise leave its blocks run by neither suite's rule unnoticed
-    assert OPENSIM_HILL_PAGES <= {_name(p) for p in PAGES}
