@@ -128,7 +128,8 @@ def make_plan(spec: RunSpec | str | None = None, engine: str | None = None, /, *
 def check_made(plan: object) -> None:
     """`make_plan`'s checks of a plan made anywhere (read back by `load`, built by hand): its
     choices, window and step, taken as given, must be a plan `make_plan` makes (the engine
-    runs them, the step is within its stability bound, the limits hold)."""
+    runs them, the step is within its stability bound, the limits hold). A plan `make_plan`
+    itself returned in this process has passed them."""
     if not isinstance(plan, RunPlan):
         raise ArgumentError(f"<plan> must be a RunPlan, got {type(plan).__name__}")
     if _was_made(plan):
@@ -139,8 +140,8 @@ def check_made(plan: object) -> None:
 
 
 # The plans `make_plan` returned in this process, the latest MADE_KEPT, by identity: `simulate`
-# runs the very plan it made, and `check_made` of it would repeat checks that cost a fifth of
-# a MuJoCo paper run. A plan read back or built by hand, equal or not, is checked in full.
+# runs the very plan it made, and `check_made` of it would repeat the checks it has just
+# passed. A plan read back, copied or built by hand, equal or not, is checked in full.
 MADE_KEPT = 256
 _MADE: dict[int, weakref.ref[RunPlan]] = {}
 _MADE_LOCK = threading.Lock()  # a sweep's threads make and run plans at once

@@ -162,9 +162,10 @@ def roll_group(runner: BatchRunner, models: list[mujoco.MjModel], initial: np.nd
         sd, st = runner.roll(models, initial, ctrl, key, want_states and sensed is None)
         out.sensordata = sd
         _check_chunk(out, models, sd, times, ix, np.arange(count))
-        for i in range(count if want_states else 0):
-            out.qpos[i].append(sd[i][:, sensed] if st is None else  # (a copy)
-                               _positions(initial[i], st[i], nq))  # the state before each step
+        if want_states:
+            for i in range(count):  # a copy of the sensor rows, or the state before each step
+                out.qpos[i].append(sd[i][:, sensed] if st is None
+                                   else _positions(initial[i], st[i], nq))
         return out
     state = np.array(initial)
     out.sensordata = np.zeros((count, len(times), models[0].nsensordata))
