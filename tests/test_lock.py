@@ -147,6 +147,8 @@ def test_quick_start_installs_from_the_locks():
     lines = [line for line in block.group(1).splitlines() if line.strip()]
     assert len(lines) == 2  # .ci/run runs the second
     for line, lock in zip(lines, LOCKS, strict=True):
-        assert f"--require-hashes -r requirements/{lock}" in line, line
+        # the lock's install, hashes required (its bytecode compiled at install)
+        assert re.search(rf"--require-hashes (--compile-bytecode )?-r requirements/{lock}",
+                         line), line
         # The package itself from the checkout, its dependencies only from the lock above.
         assert re.search(r"install -q (--python \S+ )?--no-deps -e \.", line), line
