@@ -82,6 +82,42 @@ def _drained(pipe: tuple[int, int]) -> bool:
         os.close(write)
 
 
+@contextlib.contextmanager
+def signals_noticed() -> Iterator[int | None]:
+    """For the block, the read end of a pipe the interpreter's C-level handler writes the number
+    of each signal with a Python handler to (`signal.set_wakeup_fd`): a loop that waits on it
+    wakes at once, and `redeliver` raises what a lost handler's exception left unraised. None
+    outside the main thread or where a wake-up descriptor is already in use (an event loop's)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield None
+        return
+    pipe = _wakeup_pipe()
+    if pipe is None:
+        yield None
+        return
+    try:
+        yield pipe[0]
+    finally:
+        _drained(pipe)
+
+
+def redeliver(read: int | None) -> None:
+    """Deliver again, here, SIGINT and SIGTERM if the `signals_noticed` pipe ``read`` holds
+    them. The interpreter ignores an exception raised inside a fork's at-fork callback
+    (logging's lock, taken by every process start), so a Ctrl-C that lands while a worker is
+    started would be lost; a handler that raised where it should already ended the block, so a
+    signal still in the pipe here is one whose exception went nowhere."""
+    if read is None:
+        return
+    try:
+        came = os.read(read, 4096)
+    except BlockingIOError:
+        return
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        if signum in came:
+            signal.raise_signal(signum)  # its handler runs in this frame: KeyboardInterrupt...
+
+
 def ignore_interrupts() -> None:
     """A worker process's initializer: Ctrl-C is its parent's to handle (the parent ends its
     workers, `stop_workers`), so no worker dies of it inside a task or a queue's lock, which

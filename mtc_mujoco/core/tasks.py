@@ -31,6 +31,7 @@ from typing import Any
 
 from mtc_mujoco.core import progress
 from mtc_mujoco.core.errors import ArgumentError, RunFailure
+from mtc_mujoco.core.interrupts import redeliver, signals_noticed
 from mtc_mujoco.core.isolation import CONFLICTS, without_opensim_paths
 from mtc_mujoco.core.validation import check_count
 
@@ -214,19 +215,25 @@ class _Scheduler:
         self.timings = {} if timings is None else timings
         self.started: dict[str, float] = {}
         self.clock = time.monotonic()
+        self.signals: int | None = None  # `interrupts.signals_noticed`'s pipe, while running
 
     def run(self) -> dict[str, Any]:
         done = False
-        try:
-            while len(self.results) < len(self.tasks):
-                self._run_here()
-                self._assign()
-                if len(self.results) < len(self.tasks):
-                    self._receive()
-            done = True
-        finally:  # idle workers end on their own; any other (an error, Ctrl-C) is stopped
-            for worker in self.workers:
-                worker.stop(STOP_WAIT_S if done else 0.0)
+        # (a Ctrl-C or SIGTERM whose exception was lost while a worker started comes back
+        # through the pipe: `interrupts.redeliver`)
+        with signals_noticed() as self.signals:
+            try:
+                while len(self.results) < len(self.tasks):
+                    self._run_here()
+                    self._assign()
+                    redeliver(self.signals)
+                    if len(self.results) < len(self.tasks):
+                        self._receive()
+                done = True
+            finally:  # idle workers end on their own; any other (an error, Ctrl-C) is stopped
+                self.signals = None
+                for worker in self.workers:
+                    worker.stop(STOP_WAIT_S if done else 0.0)
         return self.results
 
     def _ready(self) -> list[Task]:
@@ -294,7 +301,11 @@ class _Scheduler:
     def _receive(self) -> None:
         busy = {w.connection: w for w in self.workers if w.task is not None}
         sentinels = {w.process.sentinel: w for w in busy.values()}
-        for ready in wait([*busy, *sentinels]):
+        signals = [] if self.signals is None else [self.signals]
+        for ready in wait([*busy, *sentinels, *signals]):
+            if self.signals is not None and ready == self.signals:
+                redeliver(self.signals)  # raises if a signal's exception was lost
+                continue
             worker = busy.get(ready) or sentinels[ready]
             if worker.task is None:
                 continue  # its result came in through the pipe this round

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import importlib.util
 import os
+import subprocess
 import sys
 
 import pytest
@@ -110,3 +111,38 @@ def test_a_worker_that_dies_is_a_run_failure():
     tasks = [Task(key="exit", call=os._exit, args=(3,))]
     with pytest.raises(RunFailure, match="'exit' ended without a result .exit status 3."):
         run_tasks(tasks, 1)
+
+
+LOST_INTERRUPT = """
+import signal, sys, time
+from mtc_mujoco.core.tasks import Task, run_tasks
+
+def lose_an_interrupt():
+    # what the interpreter does to a Ctrl-C landing in a fork's at-fork callback (logging's
+    # lock, at every worker start): the signal arrives, its handler's exception goes nowhere
+    signal.signal(signal.SIGINT, lambda signum, frame: None)
+    signal.raise_signal(signal.SIGINT)
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+
+if __name__ == "__main__":
+    tasks = [Task(key="lost", call=lose_an_interrupt, here=True),
+             Task(key="sleep", call=time.sleep, args=(20.0,))]
+    start = time.monotonic()
+    try:
+        run_tasks(tasks, 1)
+        print("finished")
+    except KeyboardInterrupt:
+        print(f"interrupted after {time.monotonic() - start:.1f} s")
+"""
+
+
+def test_a_ctrl_c_whose_exception_was_lost_still_stops_the_graph(tmp_path):
+    # A process of its own: the signal and the wake-up descriptor are process-wide. Without
+    # the redelivery the graph sleeps its 20 s and finishes.
+    script = tmp_path / "lost.py"
+    script.write_text(LOST_INTERRUPT)
+    out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                         timeout=120, check=True)
+    words = out.stdout.split()
+    assert words[0] == "interrupted", out.stdout + out.stderr
+    assert float(words[2]) < 10.0  # it stopped before the worker's task ended
