@@ -106,9 +106,12 @@ def test_an_interrupted_main_job_stops_its_workers_and_writes_nothing(tmp_path, 
     out = tmp_path / "job"
     out.mkdir()
     (out / "earlier.txt").write_text("kept")
+    # SIGINT as a terminal gives it, even where the suite runs in the background (there the
+    # shell starts it ignored, and a command started with Ctrl-C ignored keeps ignoring it)
     proc = subprocess.Popen([sys.executable, "-m", "mtc_mujoco", "reproduce", "--out", str(out)],
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-                            start_new_session=True)
+                            start_new_session=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     for line in proc.stderr:  # off a terminal: one line per task started
         if line.startswith("[reproduce 2/"):
             break
