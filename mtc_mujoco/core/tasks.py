@@ -219,14 +219,13 @@ class _Scheduler:
 
     def run(self) -> dict[str, Any]:
         done = False
-        # (a Ctrl-C or SIGTERM whose exception was lost while a worker started comes back
-        # through the pipe: `interrupts.redeliver`)
+        # (a Ctrl-C or SIGTERM whose exception was lost while a worker started wakes
+        # `_receive`'s wait through the pipe, which delivers it again: `interrupts.redeliver`)
         with signals_noticed() as self.signals:
             try:
                 while len(self.results) < len(self.tasks):
                     self._run_here()
                     self._assign()
-                    redeliver(self.signals)
                     if len(self.results) < len(self.tasks):
                         self._receive()
                 done = True
